@@ -1,0 +1,213 @@
+//! The orbit camera, and the ray through each pixel.
+//!
+//! World convention: right-handed, +Y up. At yaw 0 and pitch 0 the camera sits on +Z of
+//! its target and looks down −Z. Positive yaw swings it towards +X (counter-clockwise
+//! seen from above); positive pitch lifts it above the target.
+//!
+//! Projection matrices use wgpu's clip space: depth in `[0, 1]`, NDC y up, framebuffer
+//! row 0 at the top.
+
+use crate::material::{ParamError, check_range};
+use glam::{Mat4, Vec2, Vec3, Vec4Swizzles};
+use serde::{Deserialize, Serialize};
+
+/// A camera that orbits a target point.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct OrbitCamera {
+    /// Degrees about +Y; 0 puts the eye on the target's +Z side.
+    pub yaw_deg: f32,
+    /// Degrees above the target's horizontal plane, within ±[`OrbitCamera::MAX_PITCH`].
+    pub pitch_deg: f32,
+    /// Eye-to-target distance, > 0.
+    pub distance: f32,
+    /// The point looked at.
+    pub target: Vec3,
+    /// Vertical field of view in degrees, in (0, 180).
+    pub fov_y_deg: f32,
+    /// Near clip distance, > 0.
+    pub near: f32,
+    /// Far clip distance, > near.
+    pub far: f32,
+}
+
+impl Default for OrbitCamera {
+    fn default() -> Self {
+        OrbitCamera {
+            yaw_deg: 25.0,
+            pitch_deg: 18.0,
+            distance: 3.4,
+            target: Vec3::ZERO,
+            fov_y_deg: 50.0,
+            near: 0.05,
+            far: 100.0,
+        }
+    }
+}
+
+impl OrbitCamera {
+    /// Pitch is kept short of the poles, where "up" would be parallel to the view.
+    pub const MAX_PITCH: f32 = 89.5;
+
+    /// Check every field.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check_range("yaw", "a finite number of degrees", self.yaw_deg, f32::MIN, f32::MAX)?;
+        check_range(
+            "pitch",
+            "a number of degrees in [-89.5, 89.5]",
+            self.pitch_deg,
+            -Self::MAX_PITCH,
+            Self::MAX_PITCH,
+        )?;
+        check_range("distance", "a positive number", self.distance, 1e-4, 1e6)?;
+        check_range("fov", "a number of degrees in [1, 179]", self.fov_y_deg, 1.0, 179.0)?;
+        if !(self.target.is_finite()) {
+            return Err(ParamError::new("camera target", "finite", self.target));
+        }
+        check_range("near", "a positive number", self.near, 1e-6, 1e6)?;
+        if !(self.far.is_finite() && self.far > self.near) {
+            return Err(ParamError::new("far", "finite and greater than near", self.far));
+        }
+        Ok(())
+    }
+
+    /// Eye position in world space.
+    pub fn eye(&self) -> Vec3 {
+        let (yaw, pitch) = (self.yaw_deg.to_radians(), self.pitch_deg.to_radians());
+        let offset = Vec3::new(pitch.cos() * yaw.sin(), pitch.sin(), pitch.cos() * yaw.cos());
+        self.target + self.distance * offset
+    }
+
+    /// World-to-view matrix (right-handed, looking down −Z in view space).
+    pub fn view(&self) -> Mat4 {
+        Mat4::look_at_rh(self.eye(), self.target, Vec3::Y)
+    }
+
+    /// View-to-clip matrix for an image of `aspect` = width / height, depth in `[0, 1]`.
+    pub fn projection(&self, aspect: f32) -> Mat4 {
+        Mat4::perspective_rh(self.fov_y_deg.to_radians(), aspect, self.near, self.far)
+    }
+
+    /// World-to-clip.
+    pub fn view_proj(&self, aspect: f32) -> Mat4 {
+        self.projection(aspect) * self.view()
+    }
+
+    /// Orbit by mouse-style deltas in degrees; pitch stays clamped.
+    pub fn orbit(&mut self, d_yaw: f32, d_pitch: f32) {
+        self.yaw_deg = (self.yaw_deg + d_yaw).rem_euclid(360.0);
+        self.pitch_deg = (self.pitch_deg + d_pitch).clamp(-Self::MAX_PITCH, Self::MAX_PITCH);
+    }
+
+    /// Multiply the distance by `factor`, within sane bounds.
+    pub fn zoom(&mut self, factor: f32) {
+        if factor.is_finite() && factor > 0.0 {
+            self.distance = (self.distance * factor).clamp(0.2, 50.0);
+        }
+    }
+
+    /// Move the target in the view plane, by fractions of the distance.
+    pub fn pan(&mut self, dx: f32, dy: f32) {
+        let view = self.view();
+        let right = view.row(0).xyz();
+        let up = view.row(1).xyz();
+        self.target += (right * dx + up * dy) * self.distance;
+    }
+}
+
+/// Per-image data for turning pixels into world rays, computed once per frame.
+#[derive(Clone, Copy, Debug)]
+pub struct RayGen {
+    /// Inverse of the view-projection.
+    pub inv_view_proj: Mat4,
+    /// Eye position.
+    pub eye: Vec3,
+    /// Image size in pixels.
+    pub size: Vec2,
+}
+
+impl RayGen {
+    /// Prepare ray generation for an image of `width × height`.
+    pub fn new(camera: &OrbitCamera, width: u32, height: u32) -> Self {
+        let aspect = width as f32 / height.max(1) as f32;
+        RayGen {
+            inv_view_proj: camera.view_proj(aspect).inverse(),
+            eye: camera.eye(),
+            size: Vec2::new(width as f32, height as f32),
+        }
+    }
+
+    /// NDC of a framebuffer position (pixel `(px, py)`'s centre is `(px + 0.5, py + 0.5)`).
+    pub fn ndc(&self, pos: Vec2) -> Vec2 {
+        Vec2::new(2.0 * pos.x / self.size.x - 1.0, 1.0 - 2.0 * pos.y / self.size.y)
+    }
+
+    /// The unit world direction through NDC `ndc`: the point on the far plane
+    /// (`inverse(view_proj) · (x, y, 1, 1)`, divided by w), seen from the eye. This is
+    /// the skybox's ray, and also the primary ray for the objects.
+    pub fn dir(&self, ndc: Vec2) -> Vec3 {
+        let far = self.inv_view_proj * ndc.extend(1.0).extend(1.0);
+        (far.xyz() / far.w - self.eye).normalize()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_orientation() {
+        let cam = OrbitCamera { yaw_deg: 0.0, pitch_deg: 0.0, ..OrbitCamera::default() };
+        assert!((cam.eye() - Vec3::new(0.0, 0.0, cam.distance)).length() < 1e-5);
+        let rg = RayGen::new(&cam, 64, 64);
+        let d = rg.dir(Vec2::ZERO);
+        assert!((d - Vec3::NEG_Z).length() < 1e-5, "{d}");
+        // Right of the image is world +X, top is world +Y.
+        assert!(rg.dir(Vec2::new(0.5, 0.0)).x > 0.1);
+        assert!(rg.dir(Vec2::new(0.0, 0.5)).y > 0.1);
+        // The top edge of the image is half the vertical fov above the axis.
+        let top = rg.dir(Vec2::new(0.0, 1.0));
+        let angle = top.angle_between(Vec3::NEG_Z).to_degrees();
+        assert!((angle - cam.fov_y_deg / 2.0).abs() < 1e-3, "{angle}");
+    }
+
+    #[test]
+    fn yaw_moves_towards_plus_x() {
+        let cam = OrbitCamera { yaw_deg: 90.0, pitch_deg: 0.0, ..OrbitCamera::default() };
+        assert!((cam.eye() - Vec3::new(cam.distance, 0.0, 0.0)).length() < 1e-5);
+    }
+
+    #[test]
+    fn depth_range_is_zero_to_one() {
+        let cam = OrbitCamera::default();
+        let vp = cam.view_proj(1.5);
+        let fwd = (cam.target - cam.eye()).normalize();
+        let near = vp.project_point3(cam.eye() + fwd * cam.near);
+        let far = vp.project_point3(cam.eye() + fwd * cam.far);
+        assert!(near.z.abs() < 1e-4, "{near}");
+        assert!((far.z - 1.0).abs() < 1e-4, "{far}");
+    }
+
+    #[test]
+    fn validation() {
+        assert!(OrbitCamera::default().validate().is_ok());
+        for bad in [
+            OrbitCamera { pitch_deg: 90.0, ..Default::default() },
+            OrbitCamera { distance: 0.0, ..Default::default() },
+            OrbitCamera { fov_y_deg: f32::NAN, ..Default::default() },
+            OrbitCamera { far: 0.01, ..Default::default() },
+        ] {
+            assert!(bad.validate().is_err(), "{bad:?}");
+        }
+    }
+
+    #[test]
+    fn orbit_clamps_pitch() {
+        let mut cam = OrbitCamera::default();
+        cam.orbit(400.0, 1000.0);
+        assert_eq!(cam.pitch_deg, OrbitCamera::MAX_PITCH);
+        assert!((0.0..360.0).contains(&cam.yaw_deg));
+        cam.zoom(f32::NAN);
+        assert!(cam.distance.is_finite());
+    }
+}

@@ -1,0 +1,137 @@
+//! The CPU reference renderer: the oracle the GPU renderer is tested against.
+//!
+//! Per pixel it does exactly what the shaders do, in the same order:
+//!
+//! 1. the primary ray from the eye through the pixel, built from the inverse
+//!    view-projection ([`RayGen::dir`]);
+//! 2. if the ray hits the object (exact analytic intersection), N and V = −ray give
+//!    `R = 2(N·V)N − V`, `L_m` = the cube map along R, `L_d` = Phong, `F` = Schlick, and
+//!    `L_o = F·L_m + (1 − F)·L_d` ([`crate::material`]);
+//! 3. otherwise the skybox: the cube map along the ray (or the background colour);
+//! 4. linear to 8-bit sRGB.
+//!
+//! With 4 samples a pixel it uses the standard 4× MSAA sample positions and averages in
+//! linear light, as a GPU resolve of an sRGB target does. Rows run in parallel (rayon).
+
+use crate::camera::{OrbitCamera, RayGen};
+use crate::color::linear_to_srgb8;
+use crate::cubemap::CubeMap;
+use crate::material::{ParamError, SurfacePoint, blend, fresnel, phong};
+use crate::scene::{PreparedObject, Scene};
+use glam::{Vec2, Vec3};
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// The standard 4× MSAA sample positions (D3D and Vulkan), relative to the pixel's
+/// top-left corner.
+pub const MSAA4_POSITIONS: [Vec2; 4] =
+    [Vec2::new(0.375, 0.125), Vec2::new(0.875, 0.375), Vec2::new(0.125, 0.625), Vec2::new(0.625, 0.875)];
+
+/// The largest image side the renderers accept.
+pub const MAX_IMAGE_SIDE: u32 = 16384;
+
+/// Image size and antialiasing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RenderSettings {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Samples a pixel: 1 (the pixel centre) or 4 (the MSAA pattern).
+    pub samples: u32,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        RenderSettings { width: 1280, height: 720, samples: 4 }
+    }
+}
+
+impl RenderSettings {
+    /// Check the size (1 to [`MAX_IMAGE_SIDE`] a side) and the sample count (1 or 4).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        for (name, v) in [("width", self.width), ("height", self.height)] {
+            if v == 0 || v > MAX_IMAGE_SIDE {
+                return Err(ParamError::new(name, "between 1 and 16384 pixels", v));
+            }
+        }
+        if !matches!(self.samples, 1 | 4) {
+            return Err(ParamError::new("samples", "1 or 4", self.samples));
+        }
+        Ok(())
+    }
+
+    fn offsets(&self) -> &'static [Vec2] {
+        static CENTRE: [Vec2; 1] = [Vec2::new(0.5, 0.5)];
+        if self.samples == 4 { &MSAA4_POSITIONS } else { &CENTRE }
+    }
+}
+
+/// Linear radiance along the primary ray `eye + t·dir` (`dir` unit).
+pub fn shade_ray(scene: &Scene, env: &CubeMap, eye: Vec3, dir: Vec3) -> Vec3 {
+    shade(scene, scene.object.map(|o| o.prepare()).as_ref(), env, eye, dir)
+}
+
+fn shade(scene: &Scene, object: Option<&PreparedObject>, env: &CubeMap, eye: Vec3, dir: Vec3) -> Vec3 {
+    if let Some((_, n)) = object.and_then(|o| o.intersect(eye, dir)) {
+        let v = -dir;
+        // Seen from inside, the surface faces the other way (the GPU uses front_facing).
+        let n = if n.dot(v) < 0.0 { -n } else { n };
+        let p = SurfacePoint { n, v };
+        let m = &scene.material;
+        let l_d = phong(m, &scene.light, &p);
+        let l_m = env.sample(p.reflection());
+        return blend(m, fresnel(m, &p), l_m, l_d);
+    }
+    if scene.skybox { env.sample(dir) } else { scene.background }
+}
+
+/// Render to linear RGB, row-major from the top. `rows_done` counts finished rows, for
+/// progress reporting.
+pub fn render_linear(
+    scene: &Scene,
+    camera: &OrbitCamera,
+    env: &CubeMap,
+    settings: &RenderSettings,
+    rows_done: Option<&AtomicUsize>,
+) -> Result<Vec<Vec3>, ParamError> {
+    settings.validate()?;
+    scene.validate()?;
+    camera.validate()?;
+    let (w, h) = (settings.width as usize, settings.height as usize);
+    let rays = RayGen::new(camera, settings.width, settings.height);
+    let offsets = settings.offsets();
+    let object = scene.object.map(|o| o.prepare());
+    let mut out = vec![Vec3::ZERO; w * h];
+    out.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
+        for (x, px) in row.iter_mut().enumerate() {
+            let mut sum = Vec3::ZERO;
+            for o in offsets {
+                let ndc = rays.ndc(Vec2::new(x as f32, y as f32) + *o);
+                sum += shade(scene, object.as_ref(), env, rays.eye, rays.dir(ndc));
+            }
+            *px = sum / offsets.len() as f32;
+        }
+        if let Some(r) = rows_done {
+            r.fetch_add(1, Ordering::Relaxed);
+        }
+    });
+    Ok(out)
+}
+
+/// Render to an 8-bit sRGB RGBA image.
+pub fn render(
+    scene: &Scene,
+    camera: &OrbitCamera,
+    env: &CubeMap,
+    settings: &RenderSettings,
+    rows_done: Option<&AtomicUsize>,
+) -> Result<image::RgbaImage, ParamError> {
+    let linear = render_linear(scene, camera, env, settings, rows_done)?;
+    let mut img = image::RgbaImage::new(settings.width, settings.height);
+    for (px, c) in img.pixels_mut().zip(linear) {
+        let [r, g, b] = linear_to_srgb8(c);
+        *px = image::Rgba([r, g, b, 255]);
+    }
+    Ok(img)
+}

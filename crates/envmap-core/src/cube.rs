@@ -1,0 +1,325 @@
+//! Cube-map geometry: which face and texel a direction hits, and back.
+//!
+//! A cube map stores six square images, the *faces*, in the layer order that Vulkan,
+//! WebGPU, D3D and OpenGL share: +X, −X, +Y, −Y, +Z, −Z. A lookup direction
+//! `c = (x, y, z)` selects the face of its dominant axis (the *major axis* `ma`) and a
+//! position `(s, t)` on it from this table (Vulkan spec, "Cube Map Face Selection";
+//! WebGPU defers to the same table):
+//!
+//! | face | `ma` | `s`  | `t`  |
+//! |------|------|------|------|
+//! | +X   | +x   | −z   | −y   |
+//! | −X   | −x   | +z   | −y   |
+//! | +Y   | +y   | +x   | +z   |
+//! | −Y   | −y   | +x   | −z   |
+//! | +Z   | +z   | +x   | −y   |
+//! | −Z   | −z   | −x   | −y   |
+//!
+//! `u = (s / |ma| + 1) / 2` and `v = (t / |ma| + 1) / 2`, with `u` growing to the right
+//! and `v` growing **down** the stored image (row 0 is `v = 0`).
+//!
+//! **Ties.** On an edge or corner two or three components share the largest magnitude.
+//! The rule here: X wins over Y and Z, Y wins over Z (the first of x, y, z, in that
+//! order, whose magnitude is the largest). The sign of the winning component picks the
+//! positive face when it is `>= 0`. A zero or non-finite direction has no face; it maps
+//! to the centre of +X so that callers on the hot path never see a panic.
+//!
+//! **Cube space versus world space.** The face table is left-handed: seen from inside the
+//! cube, with +Y up, the +X face has −Z on its right. Our world is right-handed, so the
+//! world direction `d` is mirrored in z before the lookup, `c = (d.x, d.y, −d.z)`
+//! ([`world_to_cube`]). That single reflection is what makes a face set authored for
+//! OpenGL-style viewers look unmirrored, with continuous seams, in our skybox. With it the
+//! default camera, looking down world −Z, sees the +Z face (`posz`, "front").
+
+use glam::{Vec2, Vec3};
+use serde::{Deserialize, Serialize};
+
+/// One of the six faces of a cube map, in GPU layer order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub enum Face {
+    /// Layer 0, +X.
+    PosX = 0,
+    /// Layer 1, −X.
+    NegX = 1,
+    /// Layer 2, +Y.
+    PosY = 2,
+    /// Layer 3, −Y.
+    NegY = 3,
+    /// Layer 4, +Z.
+    PosZ = 4,
+    /// Layer 5, −Z.
+    NegZ = 5,
+}
+
+impl Face {
+    /// All faces in GPU layer order.
+    pub const ALL: [Face; 6] = [Face::PosX, Face::NegX, Face::PosY, Face::NegY, Face::PosZ, Face::NegZ];
+
+    /// The array layer of this face in a cube texture.
+    pub fn layer(self) -> usize {
+        self as usize
+    }
+
+    /// The face stored at `layer`, if `layer < 6`.
+    pub fn from_layer(layer: usize) -> Option<Face> {
+        Face::ALL.get(layer).copied()
+    }
+
+    /// A short label such as `"+X"`.
+    pub fn label(self) -> &'static str {
+        match self {
+            Face::PosX => "+X",
+            Face::NegX => "-X",
+            Face::PosY => "+Y",
+            Face::NegY => "-Y",
+            Face::PosZ => "+Z",
+            Face::NegZ => "-Z",
+        }
+    }
+
+    /// The outward axis of this face in cube space.
+    pub fn axis(self) -> Vec3 {
+        match self {
+            Face::PosX => Vec3::X,
+            Face::NegX => Vec3::NEG_X,
+            Face::PosY => Vec3::Y,
+            Face::NegY => Vec3::NEG_Y,
+            Face::PosZ => Vec3::Z,
+            Face::NegZ => Vec3::NEG_Z,
+        }
+    }
+}
+
+impl std::fmt::Display for Face {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.label())
+    }
+}
+
+/// Mirror a world-space direction into cube space (see the module docs).
+#[inline]
+pub fn world_to_cube(d: Vec3) -> Vec3 {
+    Vec3::new(d.x, d.y, -d.z)
+}
+
+/// Inverse of [`world_to_cube`] (the mirror is its own inverse).
+#[inline]
+pub fn cube_to_world(c: Vec3) -> Vec3 {
+    Vec3::new(c.x, c.y, -c.z)
+}
+
+/// The face a cube-space direction selects, and `(u, v)` in `[0, 1]²` on it.
+///
+/// Follows the table in the module docs, ties broken X before Y before Z.
+#[inline]
+pub fn dir_to_face_uv(c: Vec3) -> (Face, Vec2) {
+    let a = c.abs();
+    let (face, ma, s, t) = if a.x >= a.y && a.x >= a.z {
+        if c.x >= 0.0 { (Face::PosX, a.x, -c.z, -c.y) } else { (Face::NegX, a.x, c.z, -c.y) }
+    } else if a.y >= a.z {
+        if c.y >= 0.0 { (Face::PosY, a.y, c.x, c.z) } else { (Face::NegY, a.y, c.x, -c.z) }
+    } else if c.z >= 0.0 {
+        (Face::PosZ, a.z, c.x, -c.y)
+    } else {
+        (Face::NegZ, a.z, -c.x, -c.y)
+    };
+    // `ma > 0` is false for zero and NaN directions alike.
+    if !(ma > 0.0 && ma.is_finite()) {
+        return (Face::PosX, Vec2::splat(0.5));
+    }
+    let uv = Vec2::new(s / ma, t / ma) * 0.5 + 0.5;
+    (face, uv)
+}
+
+/// The cube-space direction through `(u, v)` on `face`; not normalised.
+///
+/// Values of `u` or `v` outside `[0, 1]` extend the face's plane, which is how texel
+/// filtering reaches across an edge into the neighbouring face.
+#[inline]
+pub fn face_uv_to_dir(face: Face, uv: Vec2) -> Vec3 {
+    let s = 2.0 * uv.x - 1.0;
+    let t = 2.0 * uv.y - 1.0;
+    match face {
+        Face::PosX => Vec3::new(1.0, -t, -s),
+        Face::NegX => Vec3::new(-1.0, -t, s),
+        Face::PosY => Vec3::new(s, 1.0, t),
+        Face::NegY => Vec3::new(s, -1.0, -t),
+        Face::PosZ => Vec3::new(s, -t, 1.0),
+        Face::NegZ => Vec3::new(-s, -t, -1.0),
+    }
+}
+
+/// Mirror reflection `R = 2(N·V)N − V` of the unit vector `v` (surface to eye) about the
+/// unit normal `n`. `R` points away from the surface, towards what the mirror shows.
+#[inline]
+pub fn reflect(n: Vec3, v: Vec3) -> Vec3 {
+    2.0 * n.dot(v) * n - v
+}
+
+/// Schlick's Fresnel approximation `F0 + (1 − F0)(1 − cos θ)^5`, with
+/// `cos θ = max(N·V, 0)` given as `n_dot_v`.
+#[inline]
+pub fn schlick(f0: f32, n_dot_v: f32) -> f32 {
+    let c = n_dot_v.clamp(0.0, 1.0);
+    let m = 1.0 - c;
+    let m2 = m * m;
+    f0 + (1.0 - f0) * m2 * m2 * m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: Vec3, b: Vec3) -> bool {
+        (a - b).abs().max_element() < 1e-5
+    }
+
+    #[test]
+    fn face_centres_follow_the_table() {
+        for face in Face::ALL {
+            let (f, uv) = dir_to_face_uv(face.axis());
+            assert_eq!(f, face);
+            assert!((uv - Vec2::splat(0.5)).abs().max_element() < 1e-6);
+            assert!(close(face_uv_to_dir(face, Vec2::splat(0.5)), face.axis()));
+        }
+    }
+
+    #[test]
+    fn uv_corners_match_the_spec_table() {
+        // u = 0, v = 0 is the top-left of the stored image: s = t = −1.
+        let tl = |f| face_uv_to_dir(f, Vec2::ZERO);
+        assert!(close(tl(Face::PosX), Vec3::new(1.0, 1.0, 1.0)));
+        assert!(close(tl(Face::NegX), Vec3::new(-1.0, 1.0, -1.0)));
+        assert!(close(tl(Face::PosY), Vec3::new(-1.0, 1.0, -1.0)));
+        assert!(close(tl(Face::NegY), Vec3::new(-1.0, -1.0, 1.0)));
+        assert!(close(tl(Face::PosZ), Vec3::new(-1.0, 1.0, 1.0)));
+        assert!(close(tl(Face::NegZ), Vec3::new(1.0, 1.0, -1.0)));
+    }
+
+    #[test]
+    fn round_trip_every_face_on_a_grid() {
+        for face in Face::ALL {
+            for i in 0..=16 {
+                for j in 0..=16 {
+                    // Stay inside the face: edges and corners are tested separately.
+                    let uv = Vec2::new(0.01 + 0.98 * i as f32 / 16.0, 0.01 + 0.98 * j as f32 / 16.0);
+                    let d = face_uv_to_dir(face, uv);
+                    for scale in [1.0, 0.25, 37.0] {
+                        let (f, uv2) = dir_to_face_uv(d * scale);
+                        assert_eq!(f, face, "uv {uv} scale {scale}");
+                        assert!((uv - uv2).abs().max_element() < 1e-5, "{face} {uv} {uv2}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn corners_pick_x_and_edges_follow_the_tie_rule() {
+        // The eight corners all have |x| = |y| = |z|: X wins.
+        for sx in [-1.0f32, 1.0] {
+            for sy in [-1.0f32, 1.0] {
+                for sz in [-1.0f32, 1.0] {
+                    let c = Vec3::new(sx, sy, sz);
+                    let (f, uv) = dir_to_face_uv(c);
+                    let want = if sx > 0.0 { Face::PosX } else { Face::NegX };
+                    assert_eq!(f, want, "corner {c}");
+                    assert!(uv.x == 0.0 || uv.x == 1.0);
+                    assert!(uv.y == 0.0 || uv.y == 1.0);
+                    // The corner's direction is reproduced from its (face, uv).
+                    assert!(close(face_uv_to_dir(f, uv), c), "corner {c}");
+                }
+            }
+        }
+        // The twelve edges: midpoints where two components tie.
+        let mut edges = 0;
+        for axis_zero in 0..3 {
+            for a in [-1.0f32, 1.0] {
+                for b in [-1.0f32, 1.0] {
+                    let mut c = [0.0f32; 3];
+                    let others: Vec<usize> = (0..3).filter(|&k| k != axis_zero).collect();
+                    c[others[0]] = a;
+                    c[others[1]] = b;
+                    let c = Vec3::from_array(c);
+                    let (f, uv) = dir_to_face_uv(c);
+                    // The winner is the first tied axis in x, y, z order.
+                    let winner = others[0];
+                    let want = match (winner, c[winner] > 0.0) {
+                        (0, true) => Face::PosX,
+                        (0, false) => Face::NegX,
+                        (1, true) => Face::PosY,
+                        (1, false) => Face::NegY,
+                        _ => unreachable!(),
+                    };
+                    assert_eq!(f, want, "edge {c}");
+                    assert!(close(face_uv_to_dir(f, uv), c), "edge {c}");
+                    edges += 1;
+                }
+            }
+        }
+        assert_eq!(edges, 12);
+    }
+
+    #[test]
+    fn degenerate_directions_do_not_panic() {
+        assert_eq!(dir_to_face_uv(Vec3::ZERO), (Face::PosX, Vec2::splat(0.5)));
+        assert_eq!(dir_to_face_uv(Vec3::NAN).0, Face::PosX);
+        assert_eq!(dir_to_face_uv(Vec3::new(f32::INFINITY, 0.0, 0.0)).0, Face::PosX);
+    }
+
+    #[test]
+    fn world_mirror_puts_front_on_pos_z() {
+        // The default camera looks down world −Z and must see the +Z ("front") face.
+        assert_eq!(dir_to_face_uv(world_to_cube(Vec3::NEG_Z)).0, Face::PosZ);
+        assert_eq!(dir_to_face_uv(world_to_cube(Vec3::X)).0, Face::PosX);
+        assert_eq!(dir_to_face_uv(world_to_cube(Vec3::Y)).0, Face::PosY);
+        // Looking down −Z, world +X is to the right: it must land on the right half
+        // of the +Z face (u > 0.5), and world +Y on the top half (v < 0.5).
+        let (_, uv) = dir_to_face_uv(world_to_cube(Vec3::new(0.3, 0.2, -1.0)));
+        assert!(uv.x > 0.5 && uv.y < 0.5);
+        // Looking down +X (right = world +Z): the right half of +X.
+        let (f, uv) = dir_to_face_uv(world_to_cube(Vec3::new(1.0, 0.0, 0.3)));
+        assert_eq!(f, Face::PosX);
+        assert!(uv.x > 0.5);
+        let v = Vec3::new(0.2, -0.7, 0.4);
+        assert_eq!(cube_to_world(world_to_cube(v)), v);
+    }
+
+    #[test]
+    fn reflection_known_cases() {
+        // Head-on: the mirror sends the view straight back.
+        assert!(close(reflect(Vec3::Z, Vec3::Z), Vec3::Z));
+        // 45° incidence on a floor.
+        let v = Vec3::new(-1.0, 1.0, 0.0).normalize();
+        assert!(close(reflect(Vec3::Y, v), Vec3::new(1.0, 1.0, 0.0).normalize()));
+        // Grazing: R = −V.
+        assert!(close(reflect(Vec3::Y, Vec3::X), Vec3::NEG_X));
+        // R is unit, and the angle to N equals that of V.
+        let n = Vec3::new(0.3, 0.9, -0.2).normalize();
+        let v = Vec3::new(-0.5, 0.4, 0.7).normalize();
+        let r = reflect(n, v);
+        assert!((r.length() - 1.0).abs() < 1e-6);
+        assert!((r.dot(n) - v.dot(n)).abs() < 1e-6);
+        // N, V and R are coplanar.
+        assert!(n.cross(v).dot(r).abs() < 1e-6);
+    }
+
+    #[test]
+    fn schlick_known_cases() {
+        assert_eq!(schlick(0.04, 1.0), 0.04);
+        assert_eq!(schlick(1.0, 0.3), 1.0);
+        assert_eq!(schlick(0.04, 0.0), 1.0);
+        // Behind the surface clamps like grazing.
+        assert_eq!(schlick(0.1, -0.5), 1.0);
+        // 60°: (1 − 0.5)^5 = 1/32.
+        let f = schlick(0.04, 0.5);
+        assert!((f - (0.04 + 0.96 / 32.0)).abs() < 1e-7);
+        // Monotone in angle.
+        let mut last = 0.0;
+        for i in (0..=100).rev() {
+            let f = schlick(0.1, i as f32 / 100.0);
+            assert!(f >= last);
+            last = f;
+        }
+    }
+}

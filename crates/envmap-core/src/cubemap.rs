@@ -1,0 +1,316 @@
+//! The in-memory cube map and its filtered lookup.
+//!
+//! Six square faces in GPU layer order (+X, −X, +Y, −Y, +Z, −Z), each stored row by row
+//! from the top (`v = 0`), as [`crate::cube`] defines. Two texel formats:
+//!
+//! - **LDR**: 8-bit sRGB codes, RGBA. They are exactly what an `Rgba8UnormSrgb` texture
+//!   holds, so the GPU upload is a copy and both renderers see identical texels. Every
+//!   read decodes them to linear; no maths is ever done on sRGB values.
+//! - **HDR**: linear `f32` RGBA, from Radiance `.hdr` or OpenEXR files.
+//!
+//! [`CubeMap::sample`] filters bilinearly *across* face edges, the way a GPU's seamless
+//! cube filtering does, so that the CPU reference and the GPU agree along seams.
+
+use crate::color::{linear_to_srgb8, srgb8_lut};
+use crate::cube::{Face, dir_to_face_uv, face_uv_to_dir, world_to_cube};
+use glam::{Vec2, Vec3, Vec4};
+
+/// Texel storage of a [`CubeMap`].
+#[derive(Clone, Debug, PartialEq)]
+pub enum CubeTexels {
+    /// 8-bit sRGB RGBA, all six faces back to back: `6 · size² · 4` bytes.
+    Srgb8(Vec<u8>),
+    /// Linear RGBA, all six faces back to back: `6 · size² · 4` floats.
+    LinearF32(Vec<f32>),
+}
+
+/// A cube map: six square faces of `size × size` texels.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CubeMap {
+    size: u32,
+    texels: CubeTexels,
+    label: String,
+}
+
+/// An invariant of [`CubeMap`] was broken by the caller.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("cube map data has {got} values, but six faces of {size}x{size} RGBA need {want}")]
+pub struct CubeSizeError {
+    size: u32,
+    got: usize,
+    want: usize,
+}
+
+impl CubeMap {
+    /// Wrap six faces of 8-bit sRGB RGBA data.
+    pub fn from_srgb8(size: u32, data: Vec<u8>, label: impl Into<String>) -> Result<Self, CubeSizeError> {
+        Self::new(size, CubeTexels::Srgb8(data), label.into())
+    }
+
+    /// Wrap six faces of linear `f32` RGBA data.
+    pub fn from_linear_f32(
+        size: u32,
+        data: Vec<f32>,
+        label: impl Into<String>,
+    ) -> Result<Self, CubeSizeError> {
+        Self::new(size, CubeTexels::LinearF32(data), label.into())
+    }
+
+    fn new(size: u32, texels: CubeTexels, label: String) -> Result<Self, CubeSizeError> {
+        let got = match &texels {
+            CubeTexels::Srgb8(d) => d.len(),
+            CubeTexels::LinearF32(d) => d.len(),
+        };
+        let want = 6 * size as usize * size as usize * 4;
+        if size == 0 || got != want {
+            return Err(CubeSizeError { size, got, want });
+        }
+        Ok(CubeMap { size, texels, label })
+    }
+
+    /// Build a cube map by evaluating `f` at the centre of every texel, given the texel's
+    /// unit **world** direction. Runs on all cores.
+    pub fn from_fn_linear(
+        size: u32,
+        label: impl Into<String>,
+        hdr: bool,
+        f: impl Fn(Vec3) -> Vec3 + Sync,
+    ) -> Self {
+        Self::from_fn_linear_supersampled(size, 1, label, hdr, f)
+    }
+
+    /// As [`CubeMap::from_fn_linear`], averaging `k × k` evenly spread evaluations a
+    /// texel (a box filter over the texel's area).
+    pub fn from_fn_linear_supersampled(
+        size: u32,
+        k: u32,
+        label: impl Into<String>,
+        hdr: bool,
+        f: impl Fn(Vec3) -> Vec3 + Sync,
+    ) -> Self {
+        use rayon::prelude::*;
+        let n = size as usize;
+        let k = k.max(1);
+        let texel = |i: usize| {
+            let face = Face::ALL[i / (n * n)];
+            let (y, x) = ((i / n) % n, i % n);
+            let mut sum = Vec3::ZERO;
+            for sy in 0..k {
+                for sx in 0..k {
+                    let uv = Vec2::new(
+                        (x as f32 + (sx as f32 + 0.5) / k as f32) / size as f32,
+                        (y as f32 + (sy as f32 + 0.5) / k as f32) / size as f32,
+                    );
+                    sum += f(crate::cube::cube_to_world(face_uv_to_dir(face, uv).normalize()));
+                }
+            }
+            sum / (k * k) as f32
+        };
+        let texels = if hdr {
+            let mut data = vec![0.0f32; 6 * n * n * 4];
+            data.par_chunks_mut(4).enumerate().for_each(|(i, px)| {
+                let c = texel(i);
+                px.copy_from_slice(&[c.x, c.y, c.z, 1.0]);
+            });
+            CubeTexels::LinearF32(data)
+        } else {
+            let mut data = vec![0u8; 6 * n * n * 4];
+            data.par_chunks_mut(4).enumerate().for_each(|(i, px)| {
+                let [r, g, b] = linear_to_srgb8(texel(i));
+                px.copy_from_slice(&[r, g, b, 255]);
+            });
+            CubeTexels::Srgb8(data)
+        };
+        CubeMap { size, texels, label: label.into() }
+    }
+
+    /// Face edge length in texels.
+    pub fn size(&self) -> u32 {
+        self.size
+    }
+
+    /// Whether texels are linear floats (HDR) rather than 8-bit sRGB.
+    pub fn is_hdr(&self) -> bool {
+        matches!(self.texels, CubeTexels::LinearF32(_))
+    }
+
+    /// Where the cube map came from (a path or a built-in name).
+    pub fn label(&self) -> &str {
+        &self.label
+    }
+
+    /// The raw texels.
+    pub fn texels(&self) -> &CubeTexels {
+        &self.texels
+    }
+
+    /// Bytes of texel data held.
+    pub fn byte_len(&self) -> usize {
+        match &self.texels {
+            CubeTexels::Srgb8(d) => d.len(),
+            CubeTexels::LinearF32(d) => d.len() * 4,
+        }
+    }
+
+    /// The 8-bit sRGB RGBA data of one face, if this is an LDR cube map.
+    pub fn face_srgb8(&self, face: Face) -> Option<&[u8]> {
+        let n = self.face_len();
+        match &self.texels {
+            CubeTexels::Srgb8(d) => Some(&d[face.layer() * n..][..n]),
+            CubeTexels::LinearF32(_) => None,
+        }
+    }
+
+    /// The linear RGBA data of one face, if this is an HDR cube map.
+    pub fn face_linear_f32(&self, face: Face) -> Option<&[f32]> {
+        let n = self.face_len();
+        match &self.texels {
+            CubeTexels::LinearF32(d) => Some(&d[face.layer() * n..][..n]),
+            CubeTexels::Srgb8(_) => None,
+        }
+    }
+
+    /// Values (not texels) per face.
+    fn face_len(&self) -> usize {
+        self.size as usize * self.size as usize * 4
+    }
+
+    /// The linear RGB of texel `(x, y)` on `face`; `x` and `y` must be `< size`.
+    #[inline]
+    pub fn texel(&self, face: Face, x: u32, y: u32) -> Vec3 {
+        let i = ((face.layer() * self.size as usize + y as usize) * self.size as usize + x as usize) * 4;
+        match &self.texels {
+            CubeTexels::Srgb8(d) => {
+                let lut = srgb8_lut();
+                Vec3::new(lut[d[i] as usize], lut[d[i + 1] as usize], lut[d[i + 2] as usize])
+            }
+            CubeTexels::LinearF32(d) => Vec3::new(d[i], d[i + 1], d[i + 2]),
+        }
+    }
+
+    /// The nearest texel to a cube-space direction.
+    pub fn nearest_texel(&self, c: Vec3) -> (Face, u32, u32) {
+        let (face, uv) = dir_to_face_uv(c);
+        let n = self.size as f32;
+        let max = self.size - 1;
+        let x = ((uv.x * n) as u32).min(max);
+        let y = ((uv.y * n) as u32).min(max);
+        (face, x, y)
+    }
+
+    /// The environment's radiance along the unit **world** direction `d`, filtered
+    /// bilinearly and seamlessly across face edges.
+    #[inline]
+    pub fn sample(&self, d: Vec3) -> Vec3 {
+        self.sample_cube(world_to_cube(d))
+    }
+
+    /// Bilinear, seamless lookup along a cube-space direction.
+    pub fn sample_cube(&self, c: Vec3) -> Vec3 {
+        let (face, uv) = dir_to_face_uv(c);
+        let n = self.size as i64;
+        let x = uv.x * self.size as f32 - 0.5;
+        let y = uv.y * self.size as f32 - 0.5;
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        let (x0, y0) = (x0 as i64, y0 as i64);
+        let fetch = |i: i64, j: i64| -> Vec3 {
+            if (0..n).contains(&i) && (0..n).contains(&j) {
+                self.texel(face, i as u32, j as u32)
+            } else {
+                // Off this face: follow the direction through that texel's centre,
+                // extended beyond the face's plane, to the face it really lies on.
+                let uv = Vec2::new((i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32);
+                let (f2, x2, y2) = self.nearest_texel(face_uv_to_dir(face, uv));
+                self.texel(f2, x2, y2)
+            }
+        };
+        let top = fetch(x0, y0).lerp(fetch(x0 + 1, y0), fx);
+        let bottom = fetch(x0, y0 + 1).lerp(fetch(x0 + 1, y0 + 1), fx);
+        top.lerp(bottom, fy)
+    }
+
+    /// The mean linear colour of all texels, weighted by the solid angle each covers.
+    pub fn mean_radiance(&self) -> Vec3 {
+        let n = self.size;
+        let mut sum = Vec4::ZERO;
+        for face in Face::ALL {
+            for y in 0..n {
+                for x in 0..n {
+                    let u = 2.0 * (x as f32 + 0.5) / n as f32 - 1.0;
+                    let v = 2.0 * (y as f32 + 0.5) / n as f32 - 1.0;
+                    // Solid angle of a texel ∝ (1 + u² + v²)^(-3/2).
+                    let w = (1.0 + u * u + v * v).powf(-1.5);
+                    sum += self.texel(face, x, y).extend(1.0) * w;
+                }
+            }
+        }
+        sum.truncate() / sum.w
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cube::cube_to_world;
+
+    fn gradient_cube(size: u32) -> CubeMap {
+        // A smooth function of direction: seamless filtering must reproduce it closely
+        // everywhere, across edges and corners included.
+        CubeMap::from_fn_linear(size, "test", true, |d| (d + Vec3::ONE) * 0.5)
+    }
+
+    #[test]
+    fn size_is_checked() {
+        assert!(CubeMap::from_srgb8(2, vec![0; 6 * 2 * 2 * 4], "x").is_ok());
+        let e = CubeMap::from_srgb8(2, vec![0; 10], "x").unwrap_err();
+        assert!(e.to_string().contains("need 96"));
+        assert!(CubeMap::from_linear_f32(0, vec![], "x").is_err());
+    }
+
+    #[test]
+    fn texel_centres_sample_exactly() {
+        let cube = gradient_cube(8);
+        for face in Face::ALL {
+            for (x, y) in [(0, 0), (3, 5), (7, 7)] {
+                let uv = Vec2::new((x as f32 + 0.5) / 8.0, (y as f32 + 0.5) / 8.0);
+                let d = cube_to_world(face_uv_to_dir(face, uv).normalize());
+                let s = cube.sample(d);
+                assert!((s - cube.texel(face, x, y)).abs().max_element() < 1e-5);
+            }
+        }
+    }
+
+    #[test]
+    fn filtering_is_seamless_across_edges_and_corners() {
+        let cube = gradient_cube(16);
+        // Walk great circles that cross every face edge; the filtered value must stay
+        // close to the smooth function, which it would not if edges clamped.
+        let mut worst = 0.0f32;
+        for k in 0..2000 {
+            let t = k as f32 / 2000.0 * std::f32::consts::TAU;
+            for d in [
+                Vec3::new(t.cos(), t.sin(), 0.0),
+                Vec3::new(0.0, t.cos(), t.sin()),
+                Vec3::new(t.sin(), 0.0, t.cos()),
+                Vec3::new(t.cos(), t.sin(), t.cos()).normalize(),
+                Vec3::new(1.0, 1.0, 1.0).normalize() * t.cos()
+                    + Vec3::new(1.0, -1.0, 0.0).normalize() * t.sin(),
+            ] {
+                let want = (d + Vec3::ONE) * 0.5;
+                worst = worst.max((cube.sample(d) - want).abs().max_element());
+            }
+        }
+        // The function changes by ~1/16 across a texel; bilinear error is far below that.
+        assert!(worst < 0.03, "worst {worst}");
+    }
+
+    #[test]
+    fn ldr_round_trip_and_mean() {
+        let cube = CubeMap::from_fn_linear(4, "grey", false, |_| Vec3::splat(0.5));
+        assert!(!cube.is_hdr());
+        assert_eq!(cube.face_srgb8(Face::NegZ).unwrap().len(), 64);
+        let m = cube.mean_radiance();
+        assert!((m - Vec3::splat(0.5)).abs().max_element() < 0.003, "{m}");
+    }
+}

@@ -1,0 +1,37 @@
+//! envmap-core: the GPU-free heart of envmap.
+//!
+//! Environment mapping shades a shiny object with a picture of its surroundings, a
+//! *cube map*, captured once and looked up by direction. This crate holds everything that
+//! does not need a GPU:
+//!
+//! - [`cube`]: the maths. Direction ↔ (face, u, v) by the Vulkan/WebGPU face table, the
+//!   world ↔ cube-space mirror, the reflection vector `R = 2(N·V)N − V` and Schlick's
+//!   Fresnel term.
+//! - [`material`]: F0 and its presets, Phong shading and the blend
+//!   `L_o = F·L_m + (1 − F)·L_d`.
+//! - [`camera`]: the orbit camera and per-pixel rays.
+//! - [`scene`]: the reflective object (sphere or cube), as an analytic shape for the CPU
+//!   and a triangle mesh for the GPU, from one definition.
+//! - [`cubemap`], [`load`], [`builtin`]: cube maps in memory, loaded from files (six
+//!   faces, crosses, strips, panoramas) or generated.
+//! - [`cpu`]: the multi-threaded CPU reference renderer, the oracle for the GPU tests.
+//!
+//! Conventions: a right-handed world with +Y up; the default camera looks down −Z;
+//! colours are linear RGB unless a name says sRGB.
+
+pub mod builtin;
+pub mod camera;
+pub mod color;
+pub mod cpu;
+pub mod cube;
+pub mod cubemap;
+pub mod load;
+pub mod material;
+pub mod scene;
+
+pub use camera::OrbitCamera;
+pub use cube::Face;
+pub use cubemap::CubeMap;
+pub use load::{EnvError, Layout, LoadOptions, load_environment};
+pub use material::{DirectionalLight, F0, F0Preset, Material, ParamError};
+pub use scene::{Mesh, Scene, SceneObject, Shape, Transform};

@@ -1,0 +1,369 @@
+//! Materials, Fresnel parameters and the shading model.
+//!
+//! A reflective surface's outgoing radiance is the Fresnel-weighted blend
+//!
+//! ```text
+//! L_o = F · L_m + (1 − F) · L_d
+//! ```
+//!
+//! of the mirror term `L_m` (the environment along the reflection vector) and local
+//! Phong shading `L_d`. `F` is Schlick's approximation with the material's reflectance at
+//! normal incidence `F0`; presets cover a dielectric (0.04, glass or plastic), a
+//! moderately reflective surface (0.1) and a metal (1.0). Turning environment mapping
+//! off leaves `L_o = L_d`, the classic comparison.
+//!
+//! The same functions run in the CPU reference renderer and, transcribed, in the WGSL
+//! shaders; the GPU tests compare the two.
+
+use crate::cube::{reflect, schlick};
+use glam::Vec3;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// A parameter value that is out of range or not a number.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{name} must be {expected}, got {value}")]
+pub struct ParamError {
+    /// Which parameter.
+    pub name: &'static str,
+    /// What it must be.
+    pub expected: &'static str,
+    /// What it was, as text (so NaN prints as NaN).
+    pub value: String,
+}
+
+impl ParamError {
+    pub(crate) fn new(name: &'static str, expected: &'static str, value: impl fmt::Display) -> Self {
+        ParamError { name, expected, value: value.to_string() }
+    }
+}
+
+/// Check that `value` is finite and within `[lo, hi]`.
+pub(crate) fn check_range(
+    name: &'static str,
+    expected: &'static str,
+    value: f32,
+    lo: f32,
+    hi: f32,
+) -> Result<f32, ParamError> {
+    if value.is_finite() && value >= lo && value <= hi {
+        Ok(value)
+    } else {
+        Err(ParamError::new(name, expected, value))
+    }
+}
+
+/// Reflectance at normal incidence, always a finite value in `[0, 1]`.
+#[derive(Clone, Copy, Debug, PartialEq, PartialOrd, Serialize, Deserialize)]
+#[serde(try_from = "f32", into = "f32")]
+pub struct F0(f32);
+
+impl F0 {
+    /// Glass, water, plastic: 4 % reflected head-on.
+    pub const DIELECTRIC: F0 = F0(0.04);
+    /// A moderately reflective surface.
+    pub const MODERATE: F0 = F0(0.1);
+    /// A perfect mirror metal: everything reflected.
+    pub const METAL: F0 = F0(1.0);
+
+    /// Validate `value`: finite and within `[0, 1]`.
+    pub fn new(value: f32) -> Result<F0, ParamError> {
+        check_range("F0", "a number in [0, 1]", value, 0.0, 1.0).map(F0)
+    }
+
+    /// The value.
+    pub fn get(self) -> f32 {
+        self.0
+    }
+
+    /// Parse a preset name (`dielectric`, `moderate`, `metal`) or a number.
+    pub fn parse(text: &str) -> Result<F0, ParamError> {
+        match text.trim().to_ascii_lowercase().as_str() {
+            "dielectric" => Ok(F0::DIELECTRIC),
+            "moderate" => Ok(F0::MODERATE),
+            "metal" => Ok(F0::METAL),
+            other => match other.parse::<f32>() {
+                Ok(v) => F0::new(v),
+                Err(_) => Err(ParamError::new(
+                    "F0",
+                    "dielectric, moderate, metal or a number in [0, 1]",
+                    format!("{text:?}"),
+                )),
+            },
+        }
+    }
+}
+
+impl Default for F0 {
+    fn default() -> Self {
+        F0::MODERATE
+    }
+}
+
+impl TryFrom<f32> for F0 {
+    type Error = ParamError;
+    fn try_from(v: f32) -> Result<F0, ParamError> {
+        F0::new(v)
+    }
+}
+
+impl From<F0> for f32 {
+    fn from(f: F0) -> f32 {
+        f.0
+    }
+}
+
+impl fmt::Display for F0 {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.0)
+    }
+}
+
+/// The named F0 presets, for menus and buttons.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum F0Preset {
+    /// 0.04.
+    Dielectric,
+    /// 0.1.
+    Moderate,
+    /// 1.0.
+    Metal,
+}
+
+impl F0Preset {
+    /// All presets, from least to most reflective.
+    pub const ALL: [F0Preset; 3] = [F0Preset::Dielectric, F0Preset::Moderate, F0Preset::Metal];
+
+    /// The F0 value of this preset.
+    pub fn f0(self) -> F0 {
+        match self {
+            F0Preset::Dielectric => F0::DIELECTRIC,
+            F0Preset::Moderate => F0::MODERATE,
+            F0Preset::Metal => F0::METAL,
+        }
+    }
+
+    /// A human-readable name.
+    pub fn name(self) -> &'static str {
+        match self {
+            F0Preset::Dielectric => "Dielectric",
+            F0Preset::Moderate => "Moderate",
+            F0Preset::Metal => "Metal",
+        }
+    }
+}
+
+/// One directional light ("the sun").
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct DirectionalLight {
+    /// Unit direction from the surface **towards** the light.
+    pub direction: Vec3,
+    /// Linear RGB radiance scale.
+    pub color: Vec3,
+}
+
+impl DirectionalLight {
+    /// The default light direction; the built-in sky puts its sun here too, so the Phong
+    /// highlight and the sun's reflection agree.
+    pub const DEFAULT_DIRECTION: Vec3 = Vec3::new(0.455_842_3, 0.683_763_5, 0.569_802_9);
+
+    /// A light from `direction` (normalised here), which must be finite and non-zero.
+    pub fn new(direction: Vec3, color: Vec3) -> Result<Self, ParamError> {
+        let len = direction.length();
+        if !(len.is_finite() && len > 1e-6) {
+            return Err(ParamError::new("light direction", "a finite, non-zero vector", direction));
+        }
+        if !(color.is_finite() && color.min_element() >= 0.0) {
+            return Err(ParamError::new("light colour", "finite and non-negative", color));
+        }
+        Ok(DirectionalLight { direction: direction / len, color })
+    }
+}
+
+impl Default for DirectionalLight {
+    fn default() -> Self {
+        DirectionalLight { direction: Self::DEFAULT_DIRECTION, color: Vec3::ONE }
+    }
+}
+
+/// Surface parameters of the reflective object.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Material {
+    /// Linear RGB albedo of the Phong term.
+    pub base_color: Vec3,
+    /// Phong exponent; larger is a tighter highlight.
+    pub shininess: f32,
+    /// Weight of the Phong specular highlight.
+    pub specular: f32,
+    /// Weight of the ambient term (a fraction of the base colour).
+    pub ambient: f32,
+    /// Reflectance at normal incidence.
+    pub f0: F0,
+    /// Environment mapping on: `L_o = F·L_m + (1 − F)·L_d`; off: `L_o = L_d`.
+    pub env_mapping: bool,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Material {
+            base_color: Vec3::new(0.8, 0.1, 0.1),
+            shininess: 64.0,
+            specular: 0.5,
+            ambient: 0.1,
+            f0: F0::default(),
+            env_mapping: true,
+        }
+    }
+}
+
+impl Material {
+    /// Check every field: finite, colours in `[0, 1]`, shininess in `[1, 10000]`,
+    /// weights in `[0, 1]`.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let c = self.base_color;
+        if !(c.is_finite() && c.min_element() >= 0.0 && c.max_element() <= 1.0) {
+            return Err(ParamError::new("base colour", "three numbers in [0, 1]", c));
+        }
+        check_range("shininess", "a number in [1, 10000]", self.shininess, 1.0, 10000.0)?;
+        check_range("specular", "a number in [0, 1]", self.specular, 0.0, 1.0)?;
+        check_range("ambient", "a number in [0, 1]", self.ambient, 0.0, 1.0)?;
+        F0::new(self.f0.get())?;
+        Ok(())
+    }
+}
+
+/// Everything the shading model needs at one surface point, all unit vectors.
+#[derive(Clone, Copy, Debug)]
+pub struct SurfacePoint {
+    /// Unit surface normal, facing the viewer.
+    pub n: Vec3,
+    /// Unit vector from the surface to the eye.
+    pub v: Vec3,
+}
+
+impl SurfacePoint {
+    /// The mirror direction `R = 2(N·V)N − V`.
+    pub fn reflection(&self) -> Vec3 {
+        reflect(self.n, self.v)
+    }
+
+    /// `cos θ = max(N·V, 0)`.
+    pub fn n_dot_v(&self) -> f32 {
+        self.n.dot(self.v).max(0.0)
+    }
+}
+
+/// Local Phong shading `L_d`: ambient + Lambert diffuse + specular highlight.
+///
+/// `ambient·base + base·light·max(N·L, 0) + specular·light·max(R_L·V, 0)^shininess`,
+/// with `R_L` the light direction mirrored about `N`. The highlight is gated by `N·L > 0`
+/// so that no light leaks through to the dark side.
+pub fn phong(material: &Material, light: &DirectionalLight, p: &SurfacePoint) -> Vec3 {
+    let n_dot_l = p.n.dot(light.direction);
+    let ambient = material.ambient * material.base_color;
+    if n_dot_l <= 0.0 {
+        return ambient;
+    }
+    let diffuse = material.base_color * light.color * n_dot_l;
+    let r_l = reflect(p.n, light.direction);
+    let spec = material.specular * r_l.dot(p.v).max(0.0).powf(material.shininess);
+    ambient + diffuse + light.color * spec
+}
+
+/// The Fresnel weight `F` for this material at this point.
+pub fn fresnel(material: &Material, p: &SurfacePoint) -> f32 {
+    schlick(material.f0.get(), p.n_dot_v())
+}
+
+/// Blend the mirror term `l_m` with local shading `l_d`: `F·L_m + (1 − F)·L_d`, or just
+/// `L_d` with environment mapping off.
+pub fn blend(material: &Material, f: f32, l_m: Vec3, l_d: Vec3) -> Vec3 {
+    if material.env_mapping { f * l_m + (1.0 - f) * l_d } else { l_d }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn f0_presets_and_parsing() {
+        assert_eq!(F0::parse("dielectric").unwrap().get(), 0.04);
+        assert_eq!(F0::parse("Moderate").unwrap().get(), 0.1);
+        assert_eq!(F0::parse("metal").unwrap().get(), 1.0);
+        assert_eq!(F0::parse("0.5").unwrap().get(), 0.5);
+        assert_eq!(F0::parse("0").unwrap().get(), 0.0);
+        assert_eq!(F0::parse("1").unwrap().get(), 1.0);
+        for bad in ["-0.1", "1.01", "NaN", "inf", "shiny", ""] {
+            let e = F0::parse(bad).unwrap_err();
+            assert!(e.to_string().starts_with("F0 must be"), "{bad}: {e}");
+        }
+        assert!(F0::new(f32::NAN).unwrap_err().to_string().contains("NaN"));
+        for p in F0Preset::ALL {
+            assert_eq!(F0::parse(p.name()).unwrap(), p.f0());
+        }
+    }
+
+    #[test]
+    fn f0_serde_rejects_out_of_range() {
+        let ok: Result<F0, _> = F0::try_from(0.3);
+        assert!(ok.is_ok());
+        assert!(F0::try_from(2.0).is_err());
+    }
+
+    #[test]
+    fn material_validation() {
+        assert!(Material::default().validate().is_ok());
+        let bad = Material { shininess: f32::NAN, ..Material::default() };
+        assert!(bad.validate().unwrap_err().to_string().contains("shininess"));
+        let bad = Material { base_color: Vec3::new(0.5, 1.5, 0.0), ..Material::default() };
+        assert!(bad.validate().is_err());
+    }
+
+    #[test]
+    fn light_validation() {
+        assert!(DirectionalLight::new(Vec3::ZERO, Vec3::ONE).is_err());
+        assert!(DirectionalLight::new(Vec3::new(f32::NAN, 1.0, 0.0), Vec3::ONE).is_err());
+        let l = DirectionalLight::new(Vec3::new(0.0, 3.0, 0.0), Vec3::ONE).unwrap();
+        assert_eq!(l.direction, Vec3::Y);
+        assert!((DirectionalLight::DEFAULT_DIRECTION.length() - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn phong_terms() {
+        let m = Material {
+            base_color: Vec3::new(0.5, 0.25, 1.0),
+            shininess: 10.0,
+            specular: 0.5,
+            ambient: 0.1,
+            ..Material::default()
+        };
+        let light = DirectionalLight { direction: Vec3::Y, color: Vec3::ONE };
+        // Light, view and normal aligned: ambient + full diffuse + full highlight.
+        let p = SurfacePoint { n: Vec3::Y, v: Vec3::Y };
+        let l = phong(&m, &light, &p);
+        let want = 0.1 * m.base_color + m.base_color + Vec3::splat(0.5);
+        assert!((l - want).abs().max_element() < 1e-6);
+        // Light from behind: ambient only.
+        let p = SurfacePoint { n: Vec3::NEG_Y, v: Vec3::NEG_Y };
+        assert!((phong(&m, &light, &p) - 0.1 * m.base_color).abs().max_element() < 1e-6);
+        // Light at 60° from the normal, viewer off the mirror direction: diffuse halves.
+        let light = DirectionalLight { direction: Vec3::new(3f32.sqrt() / 2.0, 0.5, 0.0), color: Vec3::ONE };
+        let p = SurfacePoint { n: Vec3::Y, v: Vec3::new(3f32.sqrt() / 2.0, 0.5, 0.0) };
+        let l = phong(&m, &light, &p);
+        // R_L = (−√3/2, 1/2, 0); R_L·V = −3/4 + 1/4 < 0, so no highlight.
+        let want = 0.1 * m.base_color + 0.5 * m.base_color;
+        assert!((l - want).abs().max_element() < 1e-6);
+    }
+
+    #[test]
+    fn blend_switch() {
+        let on = Material::default();
+        let off = Material { env_mapping: false, ..on };
+        let (lm, ld) = (Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0));
+        assert_eq!(blend(&on, 0.25, lm, ld), Vec3::new(0.25, 0.75, 0.0));
+        assert_eq!(blend(&off, 0.25, lm, ld), ld);
+        assert_eq!(blend(&on, 1.0, lm, ld), lm);
+    }
+}

@@ -1,0 +1,390 @@
+//! The scene: one reflective object, a light, and what surrounds them.
+//!
+//! Each object is defined once, as a [`Shape`] in its own unit space plus a
+//! [`Transform`]. The CPU reference renderer intersects the exact analytic shape; the GPU
+//! renderer draws [`Shape::mesh`], a triangle mesh of the same surface with its exact
+//! normals, under the same transform.
+
+use crate::material::{DirectionalLight, Material, ParamError};
+use glam::{Mat3, Mat4, Quat, Vec3};
+use serde::{Deserialize, Serialize};
+
+/// A primitive in its own unit space.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Shape {
+    /// The unit sphere, radius 1 about the origin.
+    Sphere,
+    /// The cube `[-1, 1]³`.
+    Cube,
+}
+
+impl Shape {
+    /// Parse `sphere` or `cube`.
+    pub fn parse(text: &str) -> Option<Shape> {
+        match text.trim().to_ascii_lowercase().as_str() {
+            "sphere" => Some(Shape::Sphere),
+            "cube" => Some(Shape::Cube),
+            _ => None,
+        }
+    }
+
+    /// A lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Shape::Sphere => "sphere",
+            Shape::Cube => "cube",
+        }
+    }
+
+    /// The nearest hit `t > t_min` of the ray `o + t·d` with this shape (unit space), and
+    /// the outward unit-space normal there (not normalised for the sphere's scale).
+    pub fn intersect(self, o: Vec3, d: Vec3, t_min: f32) -> Option<(f32, Vec3)> {
+        match self {
+            Shape::Sphere => {
+                // |o + t d|² = 1, solved with the numerically stable half-b form.
+                let a = d.dot(d);
+                let hb = o.dot(d);
+                let c = o.dot(o) - 1.0;
+                let disc = hb * hb - a * c;
+                if disc < 0.0 || a == 0.0 {
+                    return None;
+                }
+                let sq = disc.sqrt();
+                let t0 = (-hb - sq) / a;
+                let t1 = (-hb + sq) / a;
+                let t = if t0 > t_min {
+                    t0
+                } else if t1 > t_min {
+                    t1
+                } else {
+                    return None;
+                };
+                Some((t, o + t * d))
+            }
+            Shape::Cube => {
+                // Slab test against [-1, 1]³.
+                let inv = d.recip();
+                let ta = (Vec3::NEG_ONE - o) * inv;
+                let tb = (Vec3::ONE - o) * inv;
+                let t_near = ta.min(tb).max_element();
+                let t_far = ta.max(tb).min_element();
+                // NaN (a ray along a slab's plane) counts as a miss too.
+                if t_near.is_nan() || t_far.is_nan() || t_near > t_far {
+                    return None;
+                }
+                let t = if t_near > t_min {
+                    t_near
+                } else if t_far > t_min {
+                    t_far
+                } else {
+                    return None;
+                };
+                let p = o + t * d;
+                Some((t, cube_normal(p)))
+            }
+        }
+    }
+
+    /// A triangle mesh of this shape in unit space, counter-clockwise seen from outside.
+    pub fn mesh(self) -> Mesh {
+        match self {
+            Shape::Sphere => Mesh::uv_sphere(128, 64),
+            Shape::Cube => Mesh::cube(),
+        }
+    }
+}
+
+/// The outward normal of the face of `[-1, 1]³` that `p` lies on (its dominant axis).
+fn cube_normal(p: Vec3) -> Vec3 {
+    let a = p.abs();
+    if a.x >= a.y && a.x >= a.z {
+        Vec3::new(p.x.signum(), 0.0, 0.0)
+    } else if a.y >= a.z {
+        Vec3::new(0.0, p.y.signum(), 0.0)
+    } else {
+        Vec3::new(0.0, 0.0, p.z.signum())
+    }
+}
+
+/// Translation, rotation and per-axis scale.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Transform {
+    /// Where the unit shape's origin goes.
+    pub translation: Vec3,
+    /// Orientation.
+    pub rotation: Quat,
+    /// Per-axis scale, each > 0.
+    pub scale: Vec3,
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Transform { translation: Vec3::ZERO, rotation: Quat::IDENTITY, scale: Vec3::ONE }
+    }
+}
+
+impl Transform {
+    /// Object-to-world.
+    pub fn matrix(&self) -> Mat4 {
+        Mat4::from_scale_rotation_translation(self.scale, self.rotation, self.translation)
+    }
+
+    /// The matrix that takes object-space normals to world space: the inverse transpose
+    /// of the upper 3×3.
+    pub fn normal_matrix(&self) -> Mat3 {
+        Mat3::from_mat4(self.matrix()).inverse().transpose()
+    }
+}
+
+/// A shape placed in the world.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SceneObject {
+    /// What it is.
+    pub shape: Shape,
+    /// Where it is.
+    pub transform: Transform,
+}
+
+impl SceneObject {
+    /// The default placement of `shape`: a unit sphere, or a cube of half-size 0.75
+    /// turned so that three faces show.
+    pub fn new(shape: Shape) -> Self {
+        let transform = match shape {
+            Shape::Sphere => Transform::default(),
+            Shape::Cube => Transform {
+                scale: Vec3::splat(0.75),
+                rotation: Quat::from_rotation_y(-0.35),
+                ..Transform::default()
+            },
+        };
+        SceneObject { shape, transform }
+    }
+
+    /// The nearest world-space hit of the ray `o + t·d` (`d` unit): the distance and the
+    /// unit world normal. For many rays, [`SceneObject::prepare`] once instead.
+    pub fn intersect(&self, o: Vec3, d: Vec3) -> Option<(f32, Vec3)> {
+        self.prepare().intersect(o, d)
+    }
+
+    /// Precompute the matrices that intersection needs.
+    pub fn prepare(&self) -> PreparedObject {
+        PreparedObject {
+            shape: self.shape,
+            world_to_local: self.transform.matrix().inverse(),
+            normal_matrix: self.transform.normal_matrix(),
+        }
+    }
+}
+
+/// A [`SceneObject`] with its inverse transform computed, ready for many rays.
+#[derive(Clone, Copy, Debug)]
+pub struct PreparedObject {
+    shape: Shape,
+    world_to_local: Mat4,
+    normal_matrix: Mat3,
+}
+
+impl PreparedObject {
+    /// See [`SceneObject::intersect`].
+    #[inline]
+    pub fn intersect(&self, o: Vec3, d: Vec3) -> Option<(f32, Vec3)> {
+        // The parameter t is the same in both spaces, since d is transformed linearly.
+        let lo = self.world_to_local.transform_point3(o);
+        let ld = self.world_to_local.transform_vector3(d);
+        let (t, n_local) = self.shape.intersect(lo, ld, 1e-4)?;
+        Some((t, (self.normal_matrix * n_local).normalize()))
+    }
+}
+
+/// An indexed triangle mesh with per-vertex normals.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    /// Vertex positions.
+    pub positions: Vec<[f32; 3]>,
+    /// Unit vertex normals, one per position.
+    pub normals: Vec<[f32; 3]>,
+    /// Triangle list, counter-clockwise from outside.
+    pub indices: Vec<u32>,
+}
+
+impl Mesh {
+    /// A latitude-longitude sphere of radius 1 with `segments` around and `rings` from
+    /// pole to pole. Normals are the exact sphere normals.
+    pub fn uv_sphere(segments: u32, rings: u32) -> Mesh {
+        let (segments, rings) = (segments.max(3), rings.max(2));
+        let mut m = Mesh::default();
+        for r in 0..=rings {
+            let theta = std::f32::consts::PI * r as f32 / rings as f32;
+            for s in 0..=segments {
+                let phi = std::f32::consts::TAU * s as f32 / segments as f32;
+                let p = [theta.sin() * phi.sin(), theta.cos(), theta.sin() * phi.cos()];
+                m.positions.push(p);
+                m.normals.push(p);
+            }
+        }
+        let row = segments + 1;
+        for r in 0..rings {
+            for s in 0..segments {
+                let (a, b) = (r * row + s, (r + 1) * row + s);
+                // Ring r is above ring r + 1; phi grows counter-clockwise seen from +Y.
+                if r != 0 {
+                    m.indices.extend([a, b, a + 1]);
+                }
+                if r != rings - 1 {
+                    m.indices.extend([a + 1, b, b + 1]);
+                }
+            }
+        }
+        m
+    }
+
+    /// The cube `[-1, 1]³`, four vertices a face so that each face has its flat normal.
+    pub fn cube() -> Mesh {
+        let mut m = Mesh::default();
+        for axis in 0..3 {
+            for sign in [1.0f32, -1.0] {
+                let mut n = [0.0f32; 3];
+                n[axis] = sign;
+                let n = Vec3::from_array(n);
+                // Two tangents with t1 × t2 = n, so the corners run counter-clockwise.
+                let t1 =
+                    Vec3::from_array(std::array::from_fn(|k| if k == (axis + 1) % 3 { 1.0 } else { 0.0 }));
+                let t2 = n.cross(t1);
+                let base = m.positions.len() as u32;
+                for (a, b) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+                    m.positions.push((n + a * t1 + b * t2).to_array());
+                    m.normals.push(n.to_array());
+                }
+                m.indices.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
+            }
+        }
+        m
+    }
+
+    /// Number of triangles.
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len() / 3
+    }
+}
+
+/// Everything drawn besides the environment and the camera.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Scene {
+    /// The reflective object, or none for the skybox alone.
+    pub object: Option<SceneObject>,
+    /// Its material.
+    pub material: Material,
+    /// The light for the Phong term.
+    pub light: DirectionalLight,
+    /// Draw the environment behind the object; when off, [`Scene::background`] shows.
+    pub skybox: bool,
+    /// Linear RGB colour where nothing is drawn and the skybox is off.
+    pub background: Vec3,
+}
+
+impl Default for Scene {
+    fn default() -> Self {
+        Scene {
+            object: Some(SceneObject::new(Shape::Sphere)),
+            material: Material::default(),
+            light: DirectionalLight::default(),
+            skybox: true,
+            background: Vec3::splat(0.02),
+        }
+    }
+}
+
+impl Scene {
+    /// Check the material and light.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        self.material.validate()?;
+        DirectionalLight::new(self.light.direction, self.light.color)?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn check_mesh_matches_shape(shape: Shape) {
+        let mesh = shape.mesh();
+        assert_eq!(mesh.positions.len(), mesh.normals.len());
+        assert!(mesh.indices.iter().all(|&i| (i as usize) < mesh.positions.len()));
+        for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
+            let (p, n) = (Vec3::from_array(*p), Vec3::from_array(*n));
+            assert!((n.length() - 1.0).abs() < 1e-5);
+            // Cube vertices sit on edges, where a ray along the face plane is ambiguous:
+            // nudge them into their face (keeping p·n = 1).
+            let p = if shape == Shape::Cube { p * 0.999 + n * 0.001 } else { p };
+            // A ray from just outside the vertex, straight in, hits the analytic surface
+            // at the vertex with the same normal.
+            let (t, na) = shape.intersect(p + n * 0.5, -n, 0.0).expect("hit");
+            assert!((t - 0.5).abs() < 1e-4, "{shape:?} {p} t={t}");
+            if shape == Shape::Sphere {
+                assert!((na - n).length() < 1e-5);
+            } else {
+                // At the cube's edges the dominant-axis rule may pick the other face.
+                assert!(na.dot(n) >= 0.0);
+            }
+        }
+        // Every triangle winds counter-clockwise seen from outside.
+        for tri in mesh.indices.chunks(3) {
+            let [a, b, c] = [0, 1, 2].map(|k| Vec3::from_array(mesh.positions[tri[k] as usize]));
+            let area = (b - a).cross(c - a);
+            let centroid = (a + b + c) / 3.0;
+            assert!(area.dot(centroid) > 0.0, "{shape:?} triangle {tri:?} winds clockwise");
+        }
+    }
+
+    #[test]
+    fn meshes_match_analytic_shapes() {
+        check_mesh_matches_shape(Shape::Sphere);
+        check_mesh_matches_shape(Shape::Cube);
+        assert_eq!(Shape::Cube.mesh().triangle_count(), 12);
+        assert_eq!(Mesh::uv_sphere(8, 4).triangle_count(), 8 * 4 * 2 - 2 * 8);
+    }
+
+    #[test]
+    fn transformed_intersection() {
+        let obj = SceneObject {
+            shape: Shape::Sphere,
+            transform: Transform {
+                translation: Vec3::new(0.0, 0.0, -5.0),
+                scale: Vec3::splat(2.0),
+                ..Transform::default()
+            },
+        };
+        let (t, n) = obj.intersect(Vec3::ZERO, Vec3::NEG_Z).unwrap();
+        assert!((t - 3.0).abs() < 1e-5);
+        assert!((n - Vec3::Z).length() < 1e-5);
+        assert!(obj.intersect(Vec3::ZERO, Vec3::Z).is_none());
+        assert!(obj.intersect(Vec3::new(0.0, 2.5, 0.0), Vec3::NEG_Z).is_none());
+
+        // A rotated, non-uniformly scaled cube: the normal stays perpendicular to the face.
+        let cube = SceneObject {
+            shape: Shape::Cube,
+            transform: Transform {
+                rotation: Quat::from_rotation_y(0.5),
+                scale: Vec3::new(1.0, 2.0, 0.5),
+                ..Transform::default()
+            },
+        };
+        let (_, n) = cube.intersect(Vec3::new(0.0, 5.0, 0.0), Vec3::NEG_Y).unwrap();
+        assert!((n - Vec3::Y).length() < 1e-5);
+        let (t, n) = cube.intersect(Vec3::new(0.0, 0.0, 5.0), Vec3::NEG_Z).unwrap();
+        let expect = Quat::from_rotation_y(0.5) * Vec3::Z;
+        assert!((n - expect).length() < 1e-4, "{n}");
+        assert!(t > 4.0 && t < 5.0);
+    }
+
+    #[test]
+    fn rays_from_inside_hit_the_far_side() {
+        let (t, _) = Shape::Sphere.intersect(Vec3::ZERO, Vec3::X, 1e-4).unwrap();
+        assert!((t - 1.0).abs() < 1e-6);
+        let (t, n) = Shape::Cube.intersect(Vec3::ZERO, Vec3::NEG_Y, 1e-4).unwrap();
+        assert!((t - 1.0).abs() < 1e-6 && n == Vec3::NEG_Y);
+    }
+}

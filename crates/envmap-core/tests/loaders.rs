@@ -1,0 +1,290 @@
+//! Loading real cube maps and panoramas, layouts round-tripping, and bad input.
+
+// A test fails by panicking; unwrap is its assertion.
+#![allow(clippy::unwrap_used)]
+
+#[path = "../../../tests/common/testdata.rs"]
+mod testdata;
+
+use envmap_core::cube::{Face, cube_to_world, face_uv_to_dir};
+use envmap_core::load::{Decoded, EnvError, Layout, LoadOptions, decode_image, load_environment, load_path};
+use envmap_core::{CubeMap, color::srgb8_to_linear};
+use glam::{Vec2, Vec3};
+use std::path::Path;
+
+fn opts() -> LoadOptions {
+    LoadOptions::default()
+}
+
+#[test]
+fn six_face_folders_load() {
+    for name in ["Creek", "SaintLazarusChurch"] {
+        let Some(dir) = testdata::data(&format!("cubemaps/{name}")) else { return };
+        let cube = load_path(&dir, &opts()).unwrap();
+        assert_eq!(cube.size(), 512, "{name}");
+        assert!(!cube.is_hdr());
+        // Each face equals its file, pixel for pixel.
+        for (face, file) in Face::ALL.iter().zip(["posx", "negx", "posy", "negy", "posz", "negz"]) {
+            let img = image::open(dir.join(format!("{file}.jpg"))).unwrap().into_rgba8();
+            assert_eq!(cube.face_srgb8(*face).unwrap(), img.as_raw().as_slice(), "{name} {file}");
+        }
+    }
+}
+
+#[test]
+fn vertical_strip_loads_in_layer_order() {
+    let Some(path) = testdata::data("cubemaps/single-image/Ryfjallet_cubemap.png") else { return };
+    let cube = load_path(&path, &opts()).unwrap();
+    assert_eq!(cube.size(), 256);
+    let img = image::open(&path).unwrap().into_rgba8();
+    for face in Face::ALL {
+        let y0 = face.layer() as u32 * 256;
+        for (x, y) in [(0, 0), (17, 200), (255, 255)] {
+            let p = img.get_pixel(x, y0 + y).0;
+            assert_eq!(cube.texel(face, x, y), srgb8_to_linear([p[0], p[1], p[2]]));
+        }
+    }
+}
+
+#[test]
+fn panoramas_load_as_hdr_and_map_unmirrored() {
+    let Some(dir) = testdata::data("hdri") else { return };
+    for name in ["venice_sunset_1k.hdr", "royal_esplanade_1k.hdr", "dresden_square_1k.hdr"] {
+        let path = dir.join(name);
+        let cube = load_path(&path, &opts()).unwrap();
+        assert!(cube.is_hdr(), "{name}");
+        assert_eq!(cube.size(), 256, "{name}: face size defaults to width / 4");
+        let Decoded::Hdr(pano) = decode_image(&path, &opts()).unwrap() else { panic!("{name} is not HDR") };
+        // Texel centres of the cube against bilinear reads of the panorama at the same
+        // direction, through the documented mapping.
+        for face in Face::ALL {
+            for (x, y) in [(10u32, 20u32), (128, 128), (200, 31)] {
+                let uv = Vec2::new((x as f32 + 0.5) / 256.0, (y as f32 + 0.5) / 256.0);
+                let d = cube_to_world(face_uv_to_dir(face, uv).normalize());
+                let puv = envmap_core::load::equirect_uv(d);
+                // Bilinear, written out independently: wrap in x, clamp in y.
+                let (fx, fy) = (puv.x * 1024.0 - 0.5, (puv.y * 512.0 - 0.5).clamp(0.0, 511.0));
+                let (x0, y0) = (fx.floor(), fy.floor());
+                let at = |x: f32, y: f32| {
+                    let p = pano.get_pixel((x as i32).rem_euclid(1024) as u32, (y as u32).min(511)).0;
+                    Vec3::new(p[0], p[1], p[2])
+                };
+                let (ax, ay) = (fx - x0, fy - y0);
+                let want = (at(x0, y0) * (1.0 - ax) + at(x0 + 1.0, y0) * ax) * (1.0 - ay)
+                    + (at(x0, y0 + 1.0) * (1.0 - ax) + at(x0 + 1.0, y0 + 1.0) * ax) * ay;
+                let got = cube.texel(face, x, y);
+                assert!(
+                    (got - want).abs().max_element() < 1e-4 * want.max_element().max(1.0),
+                    "{name} {face} ({x},{y}): {got} vs {want}"
+                );
+            }
+        }
+        let custom = load_path(&path, &LoadOptions { face_size: Some(64), ..opts() }).unwrap();
+        assert_eq!(custom.size(), 64);
+        // Mean radiance is preserved by the conversion (within resampling error).
+        let (a, b) = (cube.mean_radiance(), custom.mean_radiance());
+        assert!((a - b).abs().max_element() < 0.05 * a.max_element(), "{name}: {a} vs {b}");
+    }
+}
+
+fn write(img: &image::DynamicImage, path: &Path) {
+    img.save(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+}
+
+#[test]
+fn layouts_round_trip_exactly() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut sources: Vec<CubeMap> = vec![envmap_core::builtin::debug(32)];
+    if let Some(dir) = testdata::data("cubemaps/Creek") {
+        sources.push(load_path(&dir, &opts()).unwrap());
+    }
+    for cube in &sources {
+        for layout in
+            [Layout::HorizontalCross, Layout::VerticalCross, Layout::HorizontalStrip, Layout::VerticalStrip]
+        {
+            let img = cube.to_layout_image(layout).unwrap();
+            let path = tmp.path().join(format!("{layout}.png").replace(' ', "-"));
+            write(&img, &path);
+            let back = load_path(&path, &opts()).unwrap();
+            assert_eq!(back.size(), cube.size(), "{layout}");
+            assert_eq!(back.texels(), cube.texels(), "{layout} of {}", cube.label());
+        }
+    }
+    // HDR survives a float EXR cross exactly too.
+    let hdr = CubeMap::from_fn_linear(16, "hdr", true, |d| (d + Vec3::ONE) * 2.5);
+    let path = tmp.path().join("cross.exr");
+    write(&hdr.to_layout_image(Layout::HorizontalCross).unwrap(), &path);
+    let back = load_path(&path, &opts()).unwrap();
+    assert!(back.is_hdr());
+    assert_eq!(back.texels(), hdr.texels());
+    assert!(hdr.to_layout_image(Layout::Equirect).is_none());
+}
+
+#[test]
+fn crosses_are_seamless_on_real_data() {
+    // A horizontal cross built from a real set, sampled across the +Z/+X seam, matches the
+    // six-face original: the layout table is right.
+    let Some(dir) = testdata::data("cubemaps/SaintLazarusChurch") else { return };
+    let cube = load_path(&dir, &opts()).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("cross.png");
+    write(&cube.to_layout_image(Layout::VerticalCross).unwrap(), &path);
+    let back = load_path(&path, &opts()).unwrap();
+    for k in 0..100 {
+        let t = k as f32 / 100.0 * std::f32::consts::TAU;
+        let d = Vec3::new(t.cos(), 0.3 * t.sin(), t.sin()).normalize();
+        assert_eq!(back.sample(d), cube.sample(d));
+    }
+}
+
+#[test]
+fn invalid_images_give_errors_not_panics() {
+    let Some(dir) = testdata::data("images-invalid") else { return };
+    let files: Vec<_> = testdata::files_under(&dir)
+        .into_iter()
+        .filter(|p| {
+            let e = p.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+            matches!(e.as_deref(), Some("png" | "jpg" | "jpeg"))
+        })
+        .collect();
+    assert!(files.len() >= 30, "expected the 33 malformed images, found {}", files.len());
+    let mut decoded = Vec::new();
+    for path in &files {
+        // Loading it as an environment must fail, whatever the reason.
+        let err = load_path(path, &opts()).expect_err(&path.display().to_string());
+        let msg = err.to_string();
+        let name = path.file_name().unwrap().to_string_lossy();
+        assert!(msg.contains(name.as_ref()), "error does not name the file: {msg}");
+        assert!(!msg.contains('\n'), "one line: {msg}");
+        if decode_image(path, &opts()).is_ok() {
+            decoded.push(name.into_owned());
+        }
+    }
+    // The decoders accept a few files whose only fault is a checksum or a predictor value
+    // (Pillow decodes the same three); those still fail as environments (they are not
+    // 2:1, 4:3, ... images). Everything else must be a decode error.
+    decoded.sort();
+    let tolerated = ["dc-predictor-overflow.jpg", "x_interlaced_chck.png", "xcsn0g01.png"];
+    for d in &decoded {
+        assert!(tolerated.contains(&d.as_str()), "{d} decoded although it is corrupt");
+    }
+    eprintln!("decoders accepted {} of {} malformed files: {decoded:?}", decoded.len(), files.len());
+}
+
+fn save_png(path: &Path, w: u32, h: u32, rgb: [u8; 3]) {
+    image::RgbImage::from_pixel(w, h, image::Rgb(rgb)).save(path).unwrap();
+}
+
+#[test]
+fn folder_errors_name_the_face_and_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    // Empty folder.
+    let e = load_path(d, &opts()).unwrap_err();
+    assert!(matches!(e, EnvError::NoFaces { .. }), "{e}");
+    assert!(e.to_string().contains("posx/negx"), "{e}");
+    // Five faces: the missing one is named.
+    for n in ["posx", "negx", "posy", "posz", "negz"] {
+        save_png(&d.join(format!("{n}.png")), 8, 8, [10, 20, 30]);
+    }
+    let e = load_path(d, &opts()).unwrap_err();
+    assert!(matches!(e, EnvError::MissingFace { face: Face::NegY, .. }), "{e}");
+    assert!(e.to_string().contains("missing cube face -Y") && e.to_string().contains("negy"), "{e}");
+    // Sixth face of another size: both sizes and both files named.
+    save_png(&d.join("negy.png"), 16, 16, [10, 20, 30]);
+    let e = load_path(d, &opts()).unwrap_err().to_string();
+    assert!(e.contains("negy.png is 16x16") && e.contains("posx.png is 8x8"), "{e}");
+    // Not square.
+    save_png(&d.join("negy.png"), 8, 9, [10, 20, 30]);
+    let e = load_path(d, &opts()).unwrap_err().to_string();
+    assert!(e.contains("negy.png") && e.contains("not square: 8x9"), "{e}");
+    // Two candidates for one face.
+    save_png(&d.join("negy.png"), 8, 8, [10, 20, 30]);
+    std::fs::copy(d.join("negy.png"), d.join("NEGY.jpg")).unwrap();
+    let e = load_path(d, &opts()).unwrap_err().to_string();
+    assert!(e.contains("more than one file for cube face -Y"), "{e}");
+    std::fs::remove_file(d.join("NEGY.jpg")).unwrap();
+    // Complete: loads.
+    let cube = load_path(d, &opts()).unwrap();
+    assert_eq!(cube.size(), 8);
+    // A face that is not an image.
+    std::fs::write(d.join("posy.png"), b"this is not a png").unwrap();
+    let e = load_path(d, &opts()).unwrap_err();
+    assert!(matches!(e, EnvError::Decode { .. }), "{e}");
+    assert!(e.to_string().contains("posy.png: cannot decode image"), "{e}");
+}
+
+#[test]
+fn other_naming_schemes_and_hdr_faces() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (i, n) in ["right", "left", "top", "bottom", "front", "back"].iter().enumerate() {
+        save_png(&tmp.path().join(format!("{n}.png")), 4, 4, [i as u8 * 40, 0, 0]);
+    }
+    let cube = load_path(tmp.path(), &opts()).unwrap();
+    for face in Face::ALL {
+        assert_eq!(cube.texel(face, 1, 1), srgb8_to_linear([face.layer() as u8 * 40, 0, 0]));
+    }
+    // px..nz with one float face makes the whole cube HDR.
+    let tmp = tempfile::tempdir().unwrap();
+    for n in ["px", "nx", "py", "ny", "pz"] {
+        save_png(&tmp.path().join(format!("{n}.png")), 4, 4, [255, 255, 255]);
+    }
+    let hdr = image::Rgb32FImage::from_pixel(4, 4, image::Rgb([4.0, 2.0, 1.0]));
+    image::DynamicImage::ImageRgb32F(hdr).save(tmp.path().join("nz.exr")).unwrap();
+    let cube = load_path(tmp.path(), &opts()).unwrap();
+    assert!(cube.is_hdr());
+    assert_eq!(cube.texel(Face::NegZ, 0, 0), Vec3::new(4.0, 2.0, 1.0));
+    assert!((cube.texel(Face::PosX, 0, 0) - Vec3::ONE).abs().max_element() < 1e-6);
+}
+
+#[test]
+fn single_image_errors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path().join("odd.png");
+    save_png(&p, 30, 20, [0, 0, 0]);
+    let e = load_path(&p, &opts()).unwrap_err().to_string();
+    assert!(e.contains("odd.png") && e.contains("30x20") && e.contains("horizontal cross 4:3"), "{e}");
+    let forced = LoadOptions { layout: Some(Layout::VerticalStrip), ..opts() };
+    let e = load_path(&p, &forced).unwrap_err().to_string();
+    assert!(e.contains("not a vertical strip") && e.contains("1:6"), "{e}");
+    let e = load_environment(tmp.path().join("nope.hdr").to_str().unwrap(), &opts()).unwrap_err();
+    assert!(matches!(e, EnvError::NotFound(_)), "{e}");
+}
+
+#[test]
+fn size_caps_stop_huge_headers_before_allocating() {
+    // A valid PNG header claiming 100000 x 50000 pixels, with no data behind it.
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path().join("huge.png");
+    let mut png = Vec::new();
+    png.extend_from_slice(b"\x89PNG\r\n\x1a\n");
+    let mut ihdr = Vec::new();
+    ihdr.extend_from_slice(b"IHDR");
+    ihdr.extend_from_slice(&100_000u32.to_be_bytes());
+    ihdr.extend_from_slice(&50_000u32.to_be_bytes());
+    ihdr.extend_from_slice(&[8, 2, 0, 0, 0]);
+    png.extend_from_slice(&13u32.to_be_bytes());
+    png.extend_from_slice(&ihdr);
+    png.extend_from_slice(&crc32(&ihdr).to_be_bytes());
+    std::fs::write(&p, &png).unwrap();
+    let e = load_path(&p, &opts()).unwrap_err();
+    assert!(matches!(e, EnvError::TooLarge { .. }), "{e}");
+    assert!(e.to_string().contains("huge.png: image too large"), "{e}");
+    // A lower cap rejects an ordinary image too.
+    let small = tmp.path().join("pano.png");
+    save_png(&small, 64, 32, [1, 2, 3]);
+    let capped = LoadOptions { max_dimension: 32, ..opts() };
+    assert!(matches!(load_path(&small, &capped), Err(EnvError::TooLarge { .. })));
+    assert!(load_path(&small, &opts()).is_ok());
+}
+
+fn crc32(data: &[u8]) -> u32 {
+    let mut crc = 0xffff_ffffu32;
+    for &b in data {
+        crc ^= b as u32;
+        for _ in 0..8 {
+            crc = if crc & 1 != 0 { (crc >> 1) ^ 0xedb8_8320 } else { crc >> 1 };
+        }
+    }
+    !crc
+}

@@ -1,0 +1,248 @@
+//! Command-line arguments shared by `render` and `bench`, and their parsers.
+//!
+//! Every value is checked while parsing, so a bad value is a usage error (exit code 2)
+//! that names the option, before anything is loaded or rendered.
+
+use clap::{Args, ValueEnum};
+use envmap_core::{
+    DirectionalLight, F0, LoadOptions, Material, OrbitCamera, Scene, SceneObject, Shape, cpu::RenderSettings,
+};
+use glam::Vec3;
+
+/// Which renderer runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Backend {
+    /// The multi-threaded CPU reference renderer.
+    Cpu,
+}
+
+/// What the reflective object is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ObjectArg {
+    /// A built-in shape.
+    Shape(Shape),
+    /// No object: the skybox alone.
+    None,
+}
+
+/// The scene, camera and image options common to `render` and `bench`.
+#[derive(Args, Debug, Clone)]
+pub struct SceneArgs {
+    /// Environment: builtin:sky, builtin:debug, a folder of six faces, or one image
+    /// (cross, strip or 2:1 panorama).
+    #[arg(long, default_value = "builtin:sky", value_name = "ENV")]
+    pub env: String,
+    /// Face size of a converted panorama or a built-in environment.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=16384))]
+    pub face_size: Option<u32>,
+    /// The reflective object.
+    #[arg(long, default_value = "sphere", value_parser = parse_object, value_name = "sphere|cube|none")]
+    pub object: ObjectArg,
+    /// Reflectance at normal incidence: a preset or a number in [0, 1].
+    #[arg(long, default_value = "moderate", value_parser = parse_f0, value_name = "dielectric|moderate|metal|FLOAT")]
+    pub f0: F0,
+    /// Base colour of the Phong term, linear R,G,B in [0, 1] (or #RRGGBB in sRGB).
+    #[arg(long, value_parser = parse_color, value_name = "R,G,B")]
+    pub base_color: Option<Vec3>,
+    /// Phong exponent, in [1, 10000].
+    #[arg(long, value_parser = parse_shininess, value_name = "N")]
+    pub shininess: Option<f32>,
+    /// Direction towards the light, X,Y,Z (any length but zero).
+    #[arg(long, value_parser = parse_light_dir, value_name = "X,Y,Z")]
+    pub light_dir: Option<Vec3>,
+    /// Turn environment mapping off: the object shows Phong shading alone.
+    #[arg(long)]
+    pub no_envmap: bool,
+    /// Do not draw the environment behind the object.
+    #[arg(long)]
+    pub no_skybox: bool,
+    /// Image size.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size, value_name = "WxH")]
+    pub size: (u32, u32),
+    /// Camera yaw in degrees (0 looks down -Z; positive swings the eye towards +X).
+    #[arg(long, value_parser = parse_finite, allow_negative_numbers = true, value_name = "DEG")]
+    pub yaw: Option<f32>,
+    /// Camera pitch in degrees, in [-89.5, 89.5] (positive looks down from above).
+    #[arg(long, value_parser = parse_pitch, allow_negative_numbers = true, value_name = "DEG")]
+    pub pitch: Option<f32>,
+    /// Camera distance from the target.
+    #[arg(long, value_parser = parse_distance, value_name = "D")]
+    pub distance: Option<f32>,
+    /// Vertical field of view in degrees, in [1, 179].
+    #[arg(long, value_parser = parse_fov, value_name = "DEG")]
+    pub fov: Option<f32>,
+    /// Samples a pixel: 4 (MSAA pattern) or 1.
+    #[arg(long, default_value_t = 4, value_parser = parse_msaa, value_name = "1|4")]
+    pub msaa: u32,
+    /// Renderer.
+    #[arg(long, value_enum, default_value = "cpu")]
+    pub backend: Backend,
+}
+
+impl SceneArgs {
+    /// The scene the options describe.
+    pub fn scene(&self) -> Scene {
+        let defaults = Material::default();
+        let material = Material {
+            base_color: self.base_color.unwrap_or(defaults.base_color),
+            shininess: self.shininess.unwrap_or(defaults.shininess),
+            f0: self.f0,
+            env_mapping: !self.no_envmap,
+            ..defaults
+        };
+        let light = DirectionalLight {
+            direction: self.light_dir.map_or(DirectionalLight::DEFAULT_DIRECTION, |d| d.normalize()),
+            ..DirectionalLight::default()
+        };
+        Scene {
+            object: match self.object {
+                ObjectArg::Shape(s) => Some(SceneObject::new(s)),
+                ObjectArg::None => None,
+            },
+            material,
+            light,
+            skybox: !self.no_skybox,
+            ..Scene::default()
+        }
+    }
+
+    /// The camera the options describe.
+    pub fn camera(&self) -> OrbitCamera {
+        let d = OrbitCamera::default();
+        OrbitCamera {
+            yaw_deg: self.yaw.unwrap_or(d.yaw_deg),
+            pitch_deg: self.pitch.unwrap_or(d.pitch_deg),
+            distance: self.distance.unwrap_or(d.distance),
+            fov_y_deg: self.fov.unwrap_or(d.fov_y_deg),
+            ..d
+        }
+    }
+
+    /// Image size and sampling.
+    pub fn settings(&self) -> RenderSettings {
+        RenderSettings { width: self.size.0, height: self.size.1, samples: self.msaa }
+    }
+
+    /// How to load the environment.
+    pub fn load_options(&self) -> LoadOptions {
+        LoadOptions { face_size: self.face_size, ..LoadOptions::default() }
+    }
+}
+
+fn parse_object(s: &str) -> Result<ObjectArg, String> {
+    if s.eq_ignore_ascii_case("none") {
+        return Ok(ObjectArg::None);
+    }
+    Shape::parse(s)
+        .map(ObjectArg::Shape)
+        .ok_or_else(|| format!("{s:?} is not an object; use sphere, cube or none"))
+}
+
+fn parse_f0(s: &str) -> Result<F0, String> {
+    F0::parse(s).map_err(|e| e.to_string())
+}
+
+fn parse_f32(s: &str) -> Result<f32, String> {
+    let v: f32 = s.trim().parse().map_err(|_| format!("{s:?} is not a number"))?;
+    if v.is_finite() { Ok(v) } else { Err(format!("{s:?} is not a finite number")) }
+}
+
+fn parse_finite(s: &str) -> Result<f32, String> {
+    parse_f32(s)
+}
+
+fn in_range(s: &str, lo: f32, hi: f32) -> Result<f32, String> {
+    let v = parse_f32(s)?;
+    if (lo..=hi).contains(&v) { Ok(v) } else { Err(format!("{v} is outside [{lo}, {hi}]")) }
+}
+
+fn parse_shininess(s: &str) -> Result<f32, String> {
+    in_range(s, 1.0, 10000.0)
+}
+
+fn parse_pitch(s: &str) -> Result<f32, String> {
+    in_range(s, -OrbitCamera::MAX_PITCH, OrbitCamera::MAX_PITCH)
+}
+
+fn parse_fov(s: &str) -> Result<f32, String> {
+    in_range(s, 1.0, 179.0)
+}
+
+fn parse_distance(s: &str) -> Result<f32, String> {
+    let v = parse_f32(s)?;
+    if v > 0.0 && v <= 1e4 { Ok(v) } else { Err(format!("{v} is not a distance in (0, 10000]")) }
+}
+
+fn parse_msaa(s: &str) -> Result<u32, String> {
+    match s.trim() {
+        "1" => Ok(1),
+        "4" => Ok(4),
+        _ => Err(format!("{s:?}: use 1 or 4")),
+    }
+}
+
+fn parse_vec3(s: &str) -> Result<Vec3, String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    if parts.len() != 3 {
+        return Err(format!("{s:?} is not three comma-separated numbers"));
+    }
+    let mut v = [0.0; 3];
+    for (slot, p) in v.iter_mut().zip(parts) {
+        *slot = parse_f32(p)?;
+    }
+    Ok(Vec3::from_array(v))
+}
+
+fn parse_color(s: &str) -> Result<Vec3, String> {
+    if let Some(hex) = s.strip_prefix('#') {
+        let bad = || format!("{s:?} is not a #RRGGBB colour");
+        if hex.len() != 6 {
+            return Err(bad());
+        }
+        let byte = |i: usize| u8::from_str_radix(&hex[i..i + 2], 16).map_err(|_| bad());
+        return Ok(envmap_core::color::srgb8_to_linear([byte(0)?, byte(2)?, byte(4)?]));
+    }
+    let c = parse_vec3(s)?;
+    if c.min_element() < 0.0 || c.max_element() > 1.0 {
+        return Err(format!("{s:?}: each component must be in [0, 1]"));
+    }
+    Ok(c)
+}
+
+fn parse_light_dir(s: &str) -> Result<Vec3, String> {
+    let d = parse_vec3(s)?;
+    DirectionalLight::new(d, Vec3::ONE).map(|l| l.direction).map_err(|e| e.to_string())
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("{s:?} is not a size like 1280x720");
+    let (w, h) = s.trim().split_once(['x', 'X']).ok_or_else(bad)?;
+    let w: u32 = w.trim().parse().map_err(|_| bad())?;
+    let h: u32 = h.trim().parse().map_err(|_| bad())?;
+    let max = envmap_core::cpu::MAX_IMAGE_SIDE;
+    if w == 0 || h == 0 || w > max || h > max {
+        return Err(format!("{w}x{h}: each side must be between 1 and {max}"));
+    }
+    Ok((w, h))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parsers() {
+        assert_eq!(parse_size("640x480"), Ok((640, 480)));
+        assert!(parse_size("0x10").is_err());
+        assert!(parse_size("640").is_err());
+        assert!(parse_f32("NaN").is_err());
+        assert_eq!(parse_vec3("1, 2,3"), Ok(Vec3::new(1.0, 2.0, 3.0)));
+        assert!(parse_color("1.5,0,0").is_err());
+        let white = parse_color("#ffffff").unwrap();
+        assert!((white - Vec3::ONE).abs().max_element() < 1e-6);
+        assert!(parse_light_dir("0,0,0").is_err());
+        assert_eq!(parse_object("none"), Ok(ObjectArg::None));
+        assert_eq!(parse_object("Cube"), Ok(ObjectArg::Shape(Shape::Cube)));
+        assert!(parse_f0("2").is_err());
+    }
+}

@@ -1,0 +1,116 @@
+//! The `envmap` command: render environment-mapped scenes to PNG, and benchmark.
+//!
+//! `envmap render ...` writes a PNG headless; `envmap bench ...` measures frame times.
+//! Exit codes: 0 on success, 2 on a usage error, 1 on any other error, always with a
+//! one-line message on stderr.
+
+mod args;
+mod bench;
+mod output;
+mod progress;
+
+use anyhow::{Context, Result};
+use args::{Backend, SceneArgs};
+use clap::{Parser, Subcommand};
+use envmap_core::{CubeMap, cpu};
+use std::path::PathBuf;
+use std::sync::atomic::AtomicUsize;
+use std::time::Instant;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "envmap",
+    version,
+    about = "Environment mapping: a skybox and reflective objects from a cube map"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Render one frame to a PNG file.
+    Render {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Output PNG file.
+        #[arg(long, value_name = "FILE.png")]
+        out: PathBuf,
+        /// Overwrite the output file if it exists.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Measure steady-state frame times.
+    Bench {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Frames to measure.
+        #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=100000))]
+        frames: u32,
+        /// Frames rendered first and not measured.
+        #[arg(long, default_value_t = 3)]
+        warmup: u32,
+    },
+}
+
+fn main() {
+    let cli = Cli::parse();
+    if let Err(e) = run(cli) {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Render { scene, out, force } => render(&scene, &out, force),
+        Command::Bench { scene, frames, warmup } => bench::run(&scene, frames, warmup),
+    }
+}
+
+/// Load the environment the options name, with a progress indication.
+pub fn load_env(args: &SceneArgs) -> Result<CubeMap> {
+    let counter = AtomicUsize::new(0);
+    let opts = args.load_options();
+    let start = Instant::now();
+    let env = progress::with_progress(&format!("loading {}", args.env), None, &counter, || {
+        envmap_core::load_environment(&args.env, &opts)
+    })
+    .with_context(|| "cannot load the environment".to_string())?;
+    eprintln!(
+        "environment {}: 6 faces of {}x{} ({}) in {:.0} ms",
+        env.label(),
+        env.size(),
+        env.size(),
+        if env.is_hdr() { "HDR, linear float" } else { "LDR, sRGB 8-bit" },
+        start.elapsed().as_secs_f64() * 1e3
+    );
+    Ok(env)
+}
+
+fn render(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result<()> {
+    output::check_output(out, force)?;
+    let env = load_env(args)?;
+    let (scene, camera, settings) = (args.scene(), args.camera(), args.settings());
+    let start = Instant::now();
+    let img = match args.backend {
+        Backend::Cpu => {
+            let rows = AtomicUsize::new(0);
+            progress::with_progress("rendering", Some(settings.height as u64), &rows, || {
+                cpu::render(&scene, &camera, &env, &settings, Some(&rows))
+            })?
+        }
+    };
+    let took = start.elapsed();
+    output::write_png(&img, out, force)?;
+    eprintln!(
+        "wrote {} ({}x{}, {:?} backend, rendered in {:.0} ms)",
+        out.display(),
+        settings.width,
+        settings.height,
+        args.backend,
+        took.as_secs_f64() * 1e3
+    );
+    Ok(())
+}

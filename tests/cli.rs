@@ -1,0 +1,162 @@
+//! The `envmap` binary, run as a user would: files written, exit codes, messages.
+
+// A test fails by panicking; unwrap is its assertion.
+#![allow(clippy::unwrap_used)]
+
+mod common {
+    pub mod testdata;
+}
+use common::testdata;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn envmap(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_envmap")).args(args).output().expect("run envmap")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn render(dir: &Path, name: &str, extra: &[&str]) -> (Output, std::path::PathBuf) {
+    let out = dir.join(name);
+    let mut args = vec!["render", "--out", out.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    (envmap(&args), out)
+}
+
+#[test]
+fn default_render_writes_a_png_of_the_right_size_and_content() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (o, out) = render(tmp.path(), "default.png", &["--size", "160x90", "--backend", "cpu"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image::open(&out).unwrap().into_rgb8();
+    assert_eq!(img.dimensions(), (160, 90));
+    // The centre is the red Phong sphere; the top row is blue sky; the bottom is ground.
+    let c = img.get_pixel(80, 45).0;
+    assert!(c[0] > c[1] + 60 && c[0] > c[2] + 60, "centre should be the red sphere: {c:?}");
+    let sky = img.get_pixel(5, 2).0;
+    assert!(sky[2] > sky[0] && sky[2] > 150, "top should be sky: {sky:?}");
+    let ground = img.get_pixel(5, 88).0;
+    assert!(ground[2] < 200 && ground[0] > 50, "bottom should be ground: {ground:?}");
+    assert!(stderr(&o).contains("wrote"), "{}", stderr(&o));
+}
+
+#[test]
+fn options_change_the_picture() {
+    let tmp = tempfile::tempdir().unwrap();
+    let size = ["--size", "64x64"];
+    let pixel = |name: &str, extra: &[&str]| {
+        let mut a = size.to_vec();
+        a.extend_from_slice(extra);
+        let (o, out) = render(tmp.path(), name, &a);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        image::open(out).unwrap().into_rgb8().get_pixel(32, 32).0
+    };
+    let metal = pixel("metal.png", &["--f0", "metal"]);
+    let dielectric = pixel("dielectric.png", &["--f0", "dielectric"]);
+    let off = pixel("off.png", &["--f0", "metal", "--no-envmap"]);
+    let green = pixel("green.png", &["--f0", "0.04", "--base-color", "0.1,0.8,0.1"]);
+    let none = pixel("none.png", &["--object", "none"]);
+    assert_ne!(metal, dielectric);
+    assert!(dielectric[0] > dielectric[2], "dielectric shows the red base colour: {dielectric:?}");
+    assert!(metal[2] >= metal[0], "metal shows the environment, not red: {metal:?}");
+    assert!(off[0] > off[2] + 40, "no envmap: the red Phong colour only: {off:?}");
+    assert!(green[1] > green[0], "{green:?}");
+    assert_ne!(none, dielectric);
+    let (o, out) =
+        render(tmp.path(), "noskybox.png", &["--size", "64x64", "--no-skybox", "--object", "none"]);
+    assert!(o.status.success());
+    let corner = image::open(out).unwrap().into_rgb8().get_pixel(0, 0).0;
+    assert!(corner.iter().all(|&v| v < 40), "background without skybox: {corner:?}");
+}
+
+#[test]
+fn never_overwrites_without_force() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("mine.png");
+    std::fs::write(&out, b"precious").unwrap();
+    let o = envmap(&["render", "--size", "8x8", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("already exists") && stderr(&o).contains("--force"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(&out).unwrap(), b"precious");
+    let o = envmap(&["render", "--size", "8x8", "--out", out.to_str().unwrap(), "--force"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(image::open(&out).unwrap().width(), 8);
+    // No temporary files are left behind.
+    let left: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(left.len(), 1, "{left:?}");
+}
+
+#[test]
+fn usage_errors_exit_2_with_a_message() {
+    for (args, needle) in [
+        (vec!["render", "--out", "x.png", "--f0", "1.5"], "F0 must be a number in [0, 1]"),
+        (vec!["render", "--out", "x.png", "--f0", "NaN"], "F0"),
+        (vec!["render", "--out", "x.png", "--size", "0x10"], "between 1 and"),
+        (vec!["render", "--out", "x.png", "--object", "teapot"], "teapot"),
+        (vec!["render", "--out", "x.png", "--shininess", "nan"], "finite"),
+        (vec!["render", "--out", "x.png", "--light-dir", "0,0,0"], "non-zero"),
+        (vec!["render", "--out", "x.png", "--pitch", "95"], "outside"),
+        (vec!["render", "--out", "x.png", "--backend", "quantum"], "quantum"),
+        (vec!["render"], "--out"),
+        (vec!["paint"], "paint"),
+    ] {
+        let o = envmap(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(needle), "{args:?}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn bad_files_exit_1_naming_the_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let bad = tmp.path().join("broken.png");
+    std::fs::write(&bad, b"\x89PNG\r\n\x1a\nnot really").unwrap();
+    let out = tmp.path().join("o.png");
+    let cases: Vec<(String, &str)> = vec![
+        (bad.display().to_string(), "broken.png: cannot decode image"),
+        (tmp.path().join("missing.hdr").display().to_string(), "missing.hdr: no such file or folder"),
+        (tmp.path().display().to_string(), "no cube faces found"),
+        ("builtin:nothing".to_string(), "unknown built-in environment"),
+    ];
+    for (env, needle) in cases {
+        let o = envmap(&["render", "--env", &env, "--size", "8x8", "--out", out.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(1), "{env}: {}", stderr(&o));
+        let err = stderr(&o);
+        let last = err.lines().last().unwrap_or_default();
+        assert!(last.starts_with("error: ") && last.contains(needle), "{env}: {err}");
+        assert!(!out.exists(), "no output on failure");
+    }
+    let o = envmap(&["render", "--out", tmp.path().join("x.jpg").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("must be a .png"), "{}", stderr(&o));
+    let o = envmap(&["render", "--out", tmp.path().join("no/such/dir.png").to_str().unwrap()]);
+    assert!(stderr(&o).contains("does not exist"), "{}", stderr(&o));
+}
+
+#[test]
+fn real_environments_render() {
+    let Some(data) = testdata::data_dir() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    for (i, env) in
+        ["cubemaps/Creek", "cubemaps/single-image/Ryfjallet_cubemap.png", "hdri/royal_esplanade_1k.hdr"]
+            .iter()
+            .enumerate()
+    {
+        let path = data.join(env);
+        let (o, out) =
+            render(tmp.path(), &format!("{i}.png"), &["--env", path.to_str().unwrap(), "--size", "48x32"]);
+        assert!(o.status.success(), "{env}: {}", stderr(&o));
+        assert_eq!(image::open(out).unwrap().width(), 48);
+    }
+}
+
+#[test]
+fn bench_reports_median_and_p95() {
+    let o = envmap(&["bench", "--size", "32x32", "--frames", "5", "--warmup", "1", "--backend", "cpu"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("median") && text.contains("p95") && text.contains("fps"), "{text}");
+}
