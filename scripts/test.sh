@@ -19,7 +19,14 @@ apt_need() {
 }
 
 if command -v apt-get >/dev/null 2>&1; then
-  apt_need pkg-config
+  # pkg-config and a C++ compiler build nv-flip; Mesa gives Vulkan (lavapipe) and GL
+  # (llvmpipe) without a GPU, so the GPU tests always have an adapter.
+  apt_need pkg-config g++ mesa-vulkan-drivers libvulkan1 libegl1 libgl1-mesa-dri
+fi
+
+# Mesa's Vulkan device-select layer probes Wayland and complains when this is unset.
+if [ -z "${XDG_RUNTIME_DIR:-}" ]; then
+  export XDG_RUNTIME_DIR="$(mktemp -d)"
 fi
 
 log "toolchain"

@@ -12,6 +12,8 @@ use glam::Vec3;
 /// Which renderer runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Backend {
+    /// The wgpu renderer (Vulkan, Metal, DX12 or GL; lavapipe without a GPU).
+    Gpu,
     /// The multi-threaded CPU reference renderer.
     Cpu,
 }
@@ -62,7 +64,7 @@ pub struct SceneArgs {
     /// Camera yaw in degrees (0 looks down -Z; positive swings the eye towards +X).
     #[arg(long, value_parser = parse_finite, allow_negative_numbers = true, value_name = "DEG")]
     pub yaw: Option<f32>,
-    /// Camera pitch in degrees, in [-89.5, 89.5] (positive looks down from above).
+    /// Camera pitch in degrees, in [-90, 90] (positive looks down from above).
     #[arg(long, value_parser = parse_pitch, allow_negative_numbers = true, value_name = "DEG")]
     pub pitch: Option<f32>,
     /// Camera distance from the target.
@@ -75,11 +77,19 @@ pub struct SceneArgs {
     #[arg(long, default_value_t = 4, value_parser = parse_msaa, value_name = "1|4")]
     pub msaa: u32,
     /// Renderer.
-    #[arg(long, value_enum, default_value = "cpu")]
+    #[arg(long, value_enum, default_value = "gpu")]
     pub backend: Backend,
 }
 
 impl SceneArgs {
+    /// `"gpu"` or `"cpu"`.
+    pub fn backend_name(&self) -> &'static str {
+        match self.backend {
+            Backend::Gpu => "gpu",
+            Backend::Cpu => "cpu",
+        }
+    }
+
     /// The scene the options describe.
     pub fn scene(&self) -> Scene {
         let defaults = Material::default();

@@ -1,4 +1,7 @@
 //! `envmap bench`: steady-state frame times, reported as median and p95.
+//!
+//! Each measured frame is complete: for the GPU, prepare, encode, submit and wait until
+//! the GPU has finished (readback only with `--readback`); for the CPU, the whole render.
 
 use crate::args::{Backend, SceneArgs};
 use anyhow::Result;
@@ -36,18 +39,8 @@ fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
 }
 
-/// Run the benchmark and print the result.
-pub fn run(args: &SceneArgs, frames: u32, warmup: u32) -> Result<()> {
-    let env = crate::load_env(args)?;
-    let (scene, camera, settings) = (args.scene(), args.camera(), args.settings());
-    let frame = || -> Result<()> {
-        match args.backend {
-            Backend::Cpu => {
-                cpu::render_linear(&scene, &camera, &env, &settings, None)?;
-            }
-        }
-        Ok(())
-    };
+/// Time `frames` calls of `frame` after `warmup` unmeasured ones.
+fn measure(frames: u32, warmup: u32, mut frame: impl FnMut() -> Result<()>) -> Result<Stats> {
     for _ in 0..warmup {
         frame()?;
     }
@@ -57,23 +50,45 @@ pub fn run(args: &SceneArgs, frames: u32, warmup: u32) -> Result<()> {
         frame()?;
         times.push(start.elapsed());
     }
-    let s = Stats::of(&times);
+    Ok(Stats::of(&times))
+}
+
+/// Run the benchmark and print the result.
+pub fn run(args: &SceneArgs, frames: u32, warmup: u32, readback: bool) -> Result<()> {
+    let env = crate::load_env(args)?;
+    let (scene, camera, settings) = (args.scene(), args.camera(), args.settings());
+    let size = (settings.width, settings.height);
+    let (what, stats) = match args.backend {
+        Backend::Cpu => {
+            let s = measure(frames, warmup, || {
+                cpu::render_linear(&scene, &camera, &env, &settings, None)?;
+                Ok(())
+            })?;
+            (format!("cpu reference renderer, {} threads", rayon::current_num_threads()), s)
+        }
+        Backend::Gpu => {
+            let mut gpu = crate::open_gpu(&settings)?;
+            gpu.set_environment(&env)?;
+            let samples = gpu.renderer.config().sample_count;
+            let s = measure(frames, warmup, || {
+                gpu.render_frame(&scene, &camera, size, readback)?;
+                Ok(())
+            })?;
+            let rb = if readback { "readback included" } else { "readback not included" };
+            (format!("gpu on {}, {samples}x MSAA, submit and wait, {rb}", gpu.gpu.describe()), s)
+        }
+    };
     println!(
-        "backend: cpu reference renderer, {} threads; {}x{}, {} sample(s) a pixel; {} frames after {} warm-up",
-        rayon::current_num_threads(),
-        settings.width,
-        settings.height,
-        settings.samples,
-        frames,
-        warmup
+        "backend: {what}; {}x{}; {frames} frames after {warmup} warm-up",
+        settings.width, settings.height
     );
     println!(
         "frame time: median {:.2} ms, p95 {:.2} ms, min {:.2} ms, mean {:.2} ms; {:.1} fps at the median",
-        ms(s.median),
-        ms(s.p95),
-        ms(s.min),
-        ms(s.mean),
-        1.0 / s.median.as_secs_f64()
+        ms(stats.median),
+        ms(stats.p95),
+        ms(stats.min),
+        ms(stats.mean),
+        1.0 / stats.median.as_secs_f64()
     );
     Ok(())
 }

@@ -51,6 +51,9 @@ enum Command {
         /// Frames rendered first and not measured.
         #[arg(long, default_value_t = 3)]
         warmup: u32,
+        /// Include copying each frame back to the CPU (GPU backend).
+        #[arg(long)]
+        readback: bool,
     },
 }
 
@@ -65,7 +68,7 @@ fn main() {
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Render { scene, out, force } => render(&scene, &out, force),
-        Command::Bench { scene, frames, warmup } => bench::run(&scene, frames, warmup),
+        Command::Bench { scene, frames, warmup, readback } => bench::run(&scene, frames, warmup, readback),
     }
 }
 
@@ -89,6 +92,13 @@ pub fn load_env(args: &SceneArgs) -> Result<CubeMap> {
     Ok(env)
 }
 
+/// Open the GPU renderer for headless use, saying which adapter it runs on.
+pub fn open_gpu(settings: &cpu::RenderSettings) -> Result<envmap_render::Headless> {
+    let gpu = envmap_render::Headless::new(settings.samples)?;
+    eprintln!("GPU: {}", gpu.gpu.describe());
+    Ok(gpu)
+}
+
 fn render(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result<()> {
     output::check_output(out, force)?;
     let env = load_env(args)?;
@@ -101,15 +111,20 @@ fn render(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result<()> {
                 cpu::render(&scene, &camera, &env, &settings, Some(&rows))
             })?
         }
+        Backend::Gpu => {
+            let mut gpu = open_gpu(&settings)?;
+            gpu.set_environment(&env)?;
+            gpu.render(&scene, &camera, (settings.width, settings.height))?
+        }
     };
     let took = start.elapsed();
     output::write_png(&img, out, force)?;
     eprintln!(
-        "wrote {} ({}x{}, {:?} backend, rendered in {:.0} ms)",
+        "wrote {} ({}x{}, {} backend, rendered in {:.0} ms)",
         out.display(),
         settings.width,
         settings.height,
-        args.backend,
+        args.backend_name(),
         took.as_secs_f64() * 1e3
     );
     Ok(())

@@ -3,10 +3,8 @@
 // A test fails by panicking; unwrap is its assertion.
 #![allow(clippy::unwrap_used)]
 
-mod common {
-    pub mod testdata;
-}
-use common::testdata;
+mod common;
+use common::{snapshot, testdata};
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -49,6 +47,7 @@ fn options_change_the_picture() {
     let size = ["--size", "64x64"];
     let pixel = |name: &str, extra: &[&str]| {
         let mut a = size.to_vec();
+        a.extend_from_slice(&["--backend", "cpu"]);
         a.extend_from_slice(extra);
         let (o, out) = render(tmp.path(), name, &a);
         assert!(o.status.success(), "{name}: {}", stderr(&o));
@@ -77,11 +76,12 @@ fn never_overwrites_without_force() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("mine.png");
     std::fs::write(&out, b"precious").unwrap();
-    let o = envmap(&["render", "--size", "8x8", "--out", out.to_str().unwrap()]);
+    let o = envmap(&["render", "--size", "8x8", "--backend", "cpu", "--out", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("already exists") && stderr(&o).contains("--force"), "{}", stderr(&o));
     assert_eq!(std::fs::read(&out).unwrap(), b"precious");
-    let o = envmap(&["render", "--size", "8x8", "--out", out.to_str().unwrap(), "--force"]);
+    let o =
+        envmap(&["render", "--size", "8x8", "--backend", "cpu", "--out", out.to_str().unwrap(), "--force"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(image::open(&out).unwrap().width(), 8);
     // No temporary files are left behind.
@@ -146,8 +146,11 @@ fn real_environments_render() {
             .enumerate()
     {
         let path = data.join(env);
-        let (o, out) =
-            render(tmp.path(), &format!("{i}.png"), &["--env", path.to_str().unwrap(), "--size", "48x32"]);
+        let (o, out) = render(
+            tmp.path(),
+            &format!("{i}.png"),
+            &["--env", path.to_str().unwrap(), "--size", "48x32", "--backend", "cpu"],
+        );
         assert!(o.status.success(), "{env}: {}", stderr(&o));
         assert_eq!(image::open(out).unwrap().width(), 48);
     }
@@ -159,4 +162,117 @@ fn bench_reports_median_and_p95() {
     assert!(o.status.success(), "{}", stderr(&o));
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("median") && text.contains("p95") && text.contains("fps"), "{text}");
+}
+
+/// Whether a failed GPU run failed only for want of an adapter, outside CI.
+fn no_gpu_here(o: &Output) -> bool {
+    let missing = !o.status.success() && stderr(o).contains("no GPU adapter found");
+    if missing {
+        assert!(!testdata::in_ci(), "CI must have a GPU adapter (lavapipe): {}", stderr(o));
+        eprintln!("note: SKIPPED: no GPU adapter");
+    }
+    missing
+}
+
+#[test]
+fn gpu_and_cpu_backends_give_the_same_picture() {
+    let tmp = tempfile::tempdir().unwrap();
+    for scene in [
+        &["--f0", "metal"][..],
+        &["--object", "cube", "--f0", "dielectric", "--yaw", "-60"],
+        &["--no-envmap"],
+    ] {
+        let mut args = vec!["--size", "192x128"];
+        args.extend_from_slice(scene);
+        let mut gpu_args = args.clone();
+        gpu_args.extend_from_slice(&["--backend", "gpu"]);
+        let (o, gpu) = render(tmp.path(), "gpu.png", &gpu_args);
+        if no_gpu_here(&o) {
+            return;
+        }
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(stderr(&o).contains("GPU: "), "names the adapter: {}", stderr(&o));
+        let mut cpu_args = args.clone();
+        cpu_args.extend_from_slice(&["--backend", "cpu"]);
+        let (o, cpu) = render(tmp.path(), "cpu.png", &cpu_args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let (g, c) = (image::open(&gpu).unwrap().into_rgba8(), image::open(&cpu).unwrap().into_rgba8());
+        let f = snapshot::flip(&c, &g);
+        // The same limits as the renderer's own agreement test (envmap-render/tests/gpu.rs).
+        assert!(f.mean < 0.04 && f.p99 < 0.25, "{scene:?}: mean {:.4} p99 {:.4}", f.mean, f.p99);
+        std::fs::remove_file(gpu).unwrap();
+        std::fs::remove_file(cpu).unwrap();
+    }
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn no_adapter_is_a_clear_error() {
+    // Linux has no Metal: asking for it leaves wgpu without an adapter.
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("x.png");
+    let o = Command::new(env!("CARGO_BIN_EXE_envmap"))
+        .args(["render", "--size", "8x8", "--out", out.to_str().unwrap()])
+        .env("WGPU_BACKEND", "metal")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("error: no GPU adapter found: install mesa-vulkan-drivers, or use --backend cpu"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!out.exists());
+}
+
+#[test]
+fn gpu_bench_names_the_adapter() {
+    let o = envmap(&["bench", "--size", "64x64", "--frames", "3", "--warmup", "1", "--backend", "gpu"]);
+    if no_gpu_here(&o) {
+        return;
+    }
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("gpu on ") && text.contains("readback not included") && text.contains("median"),
+        "{text}"
+    );
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn gl_backend_renders_the_same_picture() {
+    // The GLES path is the one closest to WebGL2. Mesa's llvmpipe GL picks slightly
+    // different mip levels from lavapipe's Vulkan (sharper reflections near the sphere's
+    // rim), so the limit on the 99th percentile is looser here; the mean is not.
+    let tmp = tempfile::tempdir().unwrap();
+    let run = |backend: &str, gl: bool| {
+        let out = tmp.path().join(format!("{backend}-{gl}.png"));
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_envmap"));
+        cmd.args([
+            "render",
+            "--size",
+            "192x128",
+            "--f0",
+            "metal",
+            "--backend",
+            backend,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        if gl {
+            cmd.env("WGPU_BACKEND", "gl");
+        }
+        (cmd.output().unwrap(), out)
+    };
+    let (o, gl) = run("gpu", true);
+    if no_gpu_here(&o) {
+        return;
+    }
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("(Gl, "), "ran on GL: {}", stderr(&o));
+    let (o, cpu) = run("cpu", false);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let f = snapshot::flip(&image::open(cpu).unwrap().into_rgba8(), &image::open(gl).unwrap().into_rgba8());
+    assert!(f.mean < 0.04 && f.p99 < 0.4, "GL vs CPU: mean {:.4} p99 {:.4}", f.mean, f.p99);
 }

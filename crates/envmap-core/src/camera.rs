@@ -17,7 +17,8 @@ use serde::{Deserialize, Serialize};
 pub struct OrbitCamera {
     /// Degrees about +Y; 0 puts the eye on the target's +Z side.
     pub yaw_deg: f32,
-    /// Degrees above the target's horizontal plane, within ±[`OrbitCamera::MAX_PITCH`].
+    /// Degrees above the target's horizontal plane, within ±[`OrbitCamera::MAX_PITCH`]
+    /// (±90 looks straight down or up).
     pub pitch_deg: f32,
     /// Eye-to-target distance, > 0.
     pub distance: f32,
@@ -46,15 +47,15 @@ impl Default for OrbitCamera {
 }
 
 impl OrbitCamera {
-    /// Pitch is kept short of the poles, where "up" would be parallel to the view.
-    pub const MAX_PITCH: f32 = 89.5;
+    /// Pitch stops at the poles; the view basis stays defined there (see [`OrbitCamera::view`]).
+    pub const MAX_PITCH: f32 = 90.0;
 
     /// Check every field.
     pub fn validate(&self) -> Result<(), ParamError> {
         check_range("yaw", "a finite number of degrees", self.yaw_deg, f32::MIN, f32::MAX)?;
         check_range(
             "pitch",
-            "a number of degrees in [-89.5, 89.5]",
+            "a number of degrees in [-90, 90]",
             self.pitch_deg,
             -Self::MAX_PITCH,
             Self::MAX_PITCH,
@@ -79,8 +80,23 @@ impl OrbitCamera {
     }
 
     /// World-to-view matrix (right-handed, looking down −Z in view space).
+    ///
+    /// The basis comes from yaw and pitch directly: "right" is always horizontal,
+    /// `(cos yaw, 0, −sin yaw)`, and "up" is right × forward. Below the poles this is
+    /// exactly `look_at` with +Y up; at the poles it stays defined, with the top of the
+    /// picture pointing away from the eye's yaw side (looking straight up from yaw 0, the
+    /// top is +Z, as when tilting one's head back while facing −Z).
     pub fn view(&self) -> Mat4 {
-        Mat4::look_at_rh(self.eye(), self.target, Vec3::Y)
+        let (forward, up) = self.basis();
+        Mat4::look_to_rh(self.eye(), forward, up)
+    }
+
+    /// Unit forward and up vectors of the view.
+    pub fn basis(&self) -> (Vec3, Vec3) {
+        let (yaw, pitch) = (self.yaw_deg.to_radians(), self.pitch_deg.to_radians());
+        let forward = -Vec3::new(pitch.cos() * yaw.sin(), pitch.sin(), pitch.cos() * yaw.cos());
+        let right = Vec3::new(yaw.cos(), 0.0, -yaw.sin());
+        (forward, right.cross(forward).normalize())
     }
 
     /// View-to-clip matrix for an image of `aspect` = width / height, depth in `[0, 1]`.
@@ -172,6 +188,23 @@ mod tests {
     }
 
     #[test]
+    fn view_matches_look_at_and_survives_the_poles() {
+        for (yaw, pitch) in [(0.0, 0.0), (25.0, 18.0), (-130.0, -40.0), (200.0, 89.0)] {
+            let cam = OrbitCamera { yaw_deg: yaw, pitch_deg: pitch, ..OrbitCamera::default() };
+            let look_at = Mat4::look_at_rh(cam.eye(), cam.target, Vec3::Y);
+            assert!(cam.view().abs_diff_eq(look_at, 1e-4), "yaw {yaw} pitch {pitch}");
+        }
+        // Straight up from yaw 0: forward +Y, top of the picture +Z.
+        let up = OrbitCamera { yaw_deg: 0.0, pitch_deg: -90.0, ..OrbitCamera::default() };
+        let (f, u) = up.basis();
+        assert!((f - Vec3::Y).length() < 1e-5 && (u - Vec3::Z).length() < 1e-5, "{f} {u}");
+        assert!(up.view().is_finite());
+        let down = OrbitCamera { pitch_deg: 90.0, ..up };
+        let (f, u) = down.basis();
+        assert!((f - Vec3::NEG_Y).length() < 1e-5 && (u - Vec3::NEG_Z).length() < 1e-5, "{f} {u}");
+    }
+
+    #[test]
     fn yaw_moves_towards_plus_x() {
         let cam = OrbitCamera { yaw_deg: 90.0, pitch_deg: 0.0, ..OrbitCamera::default() };
         assert!((cam.eye() - Vec3::new(cam.distance, 0.0, 0.0)).length() < 1e-5);
@@ -192,7 +225,7 @@ mod tests {
     fn validation() {
         assert!(OrbitCamera::default().validate().is_ok());
         for bad in [
-            OrbitCamera { pitch_deg: 90.0, ..Default::default() },
+            OrbitCamera { pitch_deg: 90.5, ..Default::default() },
             OrbitCamera { distance: 0.0, ..Default::default() },
             OrbitCamera { fov_y_deg: f32::NAN, ..Default::default() },
             OrbitCamera { far: 0.01, ..Default::default() },

@@ -10,6 +10,11 @@
 //! 3. otherwise the skybox: the cube map along the ray (or the background colour);
 //! 4. linear to 8-bit sRGB.
 //!
+//! Every lookup is trilinear from the mip chain at the level of detail a GPU would pick:
+//! the lookup directions of the neighbouring pixels (one right, one down) give the
+//! footprint, as a GPU's derivatives do ([`CubeMap::lod`]). Without this, a curved mirror
+//! that shrinks the environment would alias on the CPU and blur on the GPU.
+//!
 //! With 4 samples a pixel it uses the standard 4× MSAA sample positions and averages in
 //! linear light, as a GPU resolve of an sRGB target does. Rows run in parallel (rayon).
 
@@ -19,6 +24,7 @@ use crate::cubemap::CubeMap;
 use crate::material::{ParamError, SurfacePoint, blend, fresnel, phong};
 use crate::scene::{PreparedObject, Scene};
 use glam::{Vec2, Vec3};
+
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -67,23 +73,51 @@ impl RenderSettings {
     }
 }
 
-/// Linear radiance along the primary ray `eye + t·dir` (`dir` unit).
-pub fn shade_ray(scene: &Scene, env: &CubeMap, eye: Vec3, dir: Vec3) -> Vec3 {
-    shade(scene, scene.object.map(|o| o.prepare()).as_ref(), env, eye, dir)
+/// Linear radiance of the pixel sample at framebuffer position `pos`.
+pub fn shade_sample(scene: &Scene, env: &CubeMap, rays: &RayGen, pos: Vec2) -> Vec3 {
+    shade(scene, scene.object.map(|o| o.prepare()).as_ref(), env, rays, pos)
 }
 
-fn shade(scene: &Scene, object: Option<&PreparedObject>, env: &CubeMap, eye: Vec3, dir: Vec3) -> Vec3 {
-    if let Some((_, n)) = object.and_then(|o| o.intersect(eye, dir)) {
-        let v = -dir;
-        // Seen from inside, the surface faces the other way (the GPU uses front_facing).
-        let n = if n.dot(v) < 0.0 { -n } else { n };
-        let p = SurfacePoint { n, v };
+/// The mirror direction seen along primary ray `dir` from `eye`, if it hits `object`.
+fn reflection(object: &PreparedObject, eye: Vec3, dir: Vec3) -> Option<(Vec3, SurfacePoint)> {
+    let (_, n) = object.intersect(eye, dir)?;
+    let v = -dir;
+    // Seen from inside, the surface faces the other way (the GPU uses front_facing).
+    let n = if n.dot(v) < 0.0 { -n } else { n };
+    let p = SurfacePoint { n, v };
+    Some((p.reflection(), p))
+}
+
+fn shade(scene: &Scene, object: Option<&PreparedObject>, env: &CubeMap, rays: &RayGen, pos: Vec2) -> Vec3 {
+    let dir_at = |p: Vec2| rays.dir(rays.ndc(p));
+    let dir = dir_at(pos);
+    if let Some(obj) = object
+        && let Some((r, p)) = reflection(obj, rays.eye, dir)
+    {
+        // The neighbours' mirror directions, as a GPU's derivatives see them: within one
+        // smooth patch of surface. A forward difference where the neighbour is on the
+        // same patch, else a backward one (past a silhouette or a crease), else the
+        // neighbour's view mirrored in this normal (a GPU extrapolates the triangle).
+        let neighbour = |step: Vec2| -> Vec3 {
+            let r_of = |q: Vec2| {
+                reflection(obj, rays.eye, dir_at(q)).filter(|(_, pq)| pq.n.dot(p.n) > 0.9).map(|(r, _)| r)
+            };
+            r_of(pos + step)
+                .or_else(|| r_of(pos - step).map(|b| 2.0 * r - b))
+                .unwrap_or_else(|| crate::cube::reflect(p.n, -dir_at(pos + step)))
+        };
+        let lod = env.lod(r, neighbour(Vec2::X), neighbour(Vec2::Y));
         let m = &scene.material;
         let l_d = phong(m, &scene.light, &p);
-        let l_m = env.sample(p.reflection());
+        let l_m = env.sample_lod(r, lod);
         return blend(m, fresnel(m, &p), l_m, l_d);
     }
-    if scene.skybox { env.sample(dir) } else { scene.background }
+    if scene.skybox {
+        let lod = env.lod(dir, dir_at(pos + Vec2::X), dir_at(pos + Vec2::Y));
+        env.sample_lod(dir, lod)
+    } else {
+        scene.background
+    }
 }
 
 /// Render to linear RGB, row-major from the top. `rows_done` counts finished rows, for
@@ -107,8 +141,7 @@ pub fn render_linear(
         for (x, px) in row.iter_mut().enumerate() {
             let mut sum = Vec3::ZERO;
             for o in offsets {
-                let ndc = rays.ndc(Vec2::new(x as f32, y as f32) + *o);
-                sum += shade(scene, object.as_ref(), env, rays.eye, rays.dir(ndc));
+                sum += shade(scene, object.as_ref(), env, &rays, Vec2::new(x as f32, y as f32) + *o);
             }
             *px = sum / offsets.len() as f32;
         }

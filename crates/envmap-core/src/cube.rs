@@ -131,6 +131,24 @@ pub fn dir_to_face_uv(c: Vec3) -> (Face, Vec2) {
     (face, uv)
 }
 
+/// The face coordinates `(s / |ma|, t / |ma|)` in `[-1, 1]²` of cube-space direction `c`
+/// projected onto `face`'s plane, whether or not `face` is the one `c` selects. Texture
+/// derivatives use this: neighbouring lookups are measured on the centre's face.
+#[inline]
+pub fn face_st(face: Face, c: Vec3) -> Vec2 {
+    let (ma, s, t) = match face {
+        Face::PosX => (c.x, -c.z, -c.y),
+        Face::NegX => (-c.x, c.z, -c.y),
+        Face::PosY => (c.y, c.x, c.z),
+        Face::NegY => (-c.y, c.x, -c.z),
+        Face::PosZ => (c.z, c.x, -c.y),
+        Face::NegZ => (-c.z, -c.x, -c.y),
+    };
+    // Behind the plane there is no projection; clamp far away rather than divide by ~0.
+    let ma = ma.max(1e-6);
+    Vec2::new(s / ma, t / ma)
+}
+
 /// The cube-space direction through `(u, v)` on `face`; not normalised.
 ///
 /// Values of `u` or `v` outside `[0, 1]` extend the face's plane, which is how texel

@@ -10,10 +10,15 @@
 //!
 //! [`CubeMap::sample`] filters bilinearly *across* face edges, the way a GPU's seamless
 //! cube filtering does, so that the CPU reference and the GPU agree along seams.
+//! [`CubeMap::sample_lod`] adds the mip chain and trilinear filtering, as a GPU sampler
+//! does when a surface shrinks the environment. The chain is made the way the GPU makes
+//! its own (`shaders/mipmap.wgsl`): each texel of level i is one seamless bilinear tap of
+//! level i − 1 at the texel's centre, which for even sizes is the 2 × 2 box average.
 
 use crate::color::{linear_to_srgb8, srgb8_lut};
 use crate::cube::{Face, dir_to_face_uv, face_uv_to_dir, world_to_cube};
 use glam::{Vec2, Vec3, Vec4};
+use std::sync::OnceLock;
 
 /// Texel storage of a [`CubeMap`].
 #[derive(Clone, Debug, PartialEq)]
@@ -25,11 +30,114 @@ pub enum CubeTexels {
 }
 
 /// A cube map: six square faces of `size × size` texels.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct CubeMap {
     size: u32,
     texels: CubeTexels,
     label: String,
+    /// Levels 1.. of the mip chain, made on first use.
+    mips: OnceLock<Vec<CubeTexels>>,
+}
+
+impl PartialEq for CubeMap {
+    fn eq(&self, other: &Self) -> bool {
+        // The mip chain follows from level 0.
+        self.size == other.size && self.texels == other.texels && self.label == other.label
+    }
+}
+
+/// Number of levels in a full mip chain for faces of `size`: `floor(log2(size)) + 1`.
+pub fn mip_count(size: u32) -> u32 {
+    32 - size.max(1).leading_zeros()
+}
+
+/// Face size of mip `level` of a cube with faces of `size`.
+pub fn mip_size(size: u32, level: u32) -> u32 {
+    (size >> level).max(1)
+}
+
+/// One level's texels, read as linear RGB.
+#[derive(Clone, Copy)]
+struct LevelRef<'a> {
+    size: u32,
+    texels: &'a CubeTexels,
+}
+
+impl LevelRef<'_> {
+    #[inline]
+    fn texel(&self, face: Face, x: u32, y: u32) -> Vec3 {
+        let i = ((face.layer() * self.size as usize + y as usize) * self.size as usize + x as usize) * 4;
+        match self.texels {
+            CubeTexels::Srgb8(d) => {
+                let lut = srgb8_lut();
+                Vec3::new(lut[d[i] as usize], lut[d[i + 1] as usize], lut[d[i + 2] as usize])
+            }
+            CubeTexels::LinearF32(d) => Vec3::new(d[i], d[i + 1], d[i + 2]),
+        }
+    }
+
+    fn nearest(&self, c: Vec3) -> (Face, u32, u32) {
+        let (face, uv) = dir_to_face_uv(c);
+        let n = self.size as f32;
+        let max = self.size - 1;
+        (face, ((uv.x * n) as u32).min(max), ((uv.y * n) as u32).min(max))
+    }
+
+    /// Bilinear, seamless lookup along a cube-space direction.
+    fn bilinear(&self, c: Vec3) -> Vec3 {
+        let (face, uv) = dir_to_face_uv(c);
+        let n = self.size as i64;
+        let x = uv.x * self.size as f32 - 0.5;
+        let y = uv.y * self.size as f32 - 0.5;
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        let (x0, y0) = (x0 as i64, y0 as i64);
+        let fetch = |i: i64, j: i64| -> Vec3 {
+            if (0..n).contains(&i) && (0..n).contains(&j) {
+                self.texel(face, i as u32, j as u32)
+            } else {
+                // Off this face: follow the direction through that texel's centre,
+                // extended beyond the face's plane, to the face it really lies on.
+                let uv = Vec2::new((i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32);
+                let (f2, x2, y2) = self.nearest(face_uv_to_dir(face, uv));
+                self.texel(f2, x2, y2)
+            }
+        };
+        let top = fetch(x0, y0).lerp(fetch(x0 + 1, y0), fx);
+        let bottom = fetch(x0, y0 + 1).lerp(fetch(x0 + 1, y0 + 1), fx);
+        top.lerp(bottom, fy)
+    }
+
+    /// The next level down, made as the GPU makes it.
+    fn downsample(&self) -> CubeTexels {
+        use rayon::prelude::*;
+        let size = mip_size(self.size, 1);
+        let n = size as usize;
+        let texel = |i: usize| {
+            let face = Face::ALL[i / (n * n)];
+            let (y, x) = ((i / n) % n, i % n);
+            let uv = Vec2::new((x as f32 + 0.5) / size as f32, (y as f32 + 0.5) / size as f32);
+            self.bilinear(face_uv_to_dir(face, uv))
+        };
+        match self.texels {
+            CubeTexels::Srgb8(_) => {
+                let mut data = vec![0u8; 6 * n * n * 4];
+                data.par_chunks_mut(4).enumerate().for_each(|(i, px)| {
+                    let [r, g, b] = linear_to_srgb8(texel(i));
+                    px.copy_from_slice(&[r, g, b, 255]);
+                });
+                CubeTexels::Srgb8(data)
+            }
+            CubeTexels::LinearF32(_) => {
+                let mut data = vec![0.0f32; 6 * n * n * 4];
+                data.par_chunks_mut(4).enumerate().for_each(|(i, px)| {
+                    let c = texel(i);
+                    px.copy_from_slice(&[c.x, c.y, c.z, 1.0]);
+                });
+                CubeTexels::LinearF32(data)
+            }
+        }
+    }
 }
 
 /// An invariant of [`CubeMap`] was broken by the caller.
@@ -65,7 +173,7 @@ impl CubeMap {
         if size == 0 || got != want {
             return Err(CubeSizeError { size, got, want });
         }
-        Ok(CubeMap { size, texels, label })
+        Ok(CubeMap { size, texels, label, mips: OnceLock::new() })
     }
 
     /// Build a cube map by evaluating `f` at the centre of every texel, given the texel's
@@ -121,7 +229,7 @@ impl CubeMap {
             });
             CubeTexels::Srgb8(data)
         };
-        CubeMap { size, texels, label: label.into() }
+        CubeMap { size, texels, label: label.into(), mips: OnceLock::new() }
     }
 
     /// Face edge length in texels.
@@ -175,59 +283,98 @@ impl CubeMap {
         self.size as usize * self.size as usize * 4
     }
 
+    fn level0(&self) -> LevelRef<'_> {
+        LevelRef { size: self.size, texels: &self.texels }
+    }
+
+    /// Number of mip levels, down to 1 × 1.
+    pub fn mip_levels(&self) -> u32 {
+        mip_count(self.size)
+    }
+
+    /// The texels of mip `level` (0 is the cube itself); levels past the last clamp to it.
+    pub fn mip_texels(&self, level: u32) -> &CubeTexels {
+        self.level(level).texels
+    }
+
+    fn level(&self, level: u32) -> LevelRef<'_> {
+        let level = level.min(self.mip_levels() - 1);
+        if level == 0 {
+            return self.level0();
+        }
+        let mips = self.mips.get_or_init(|| {
+            let mut out: Vec<CubeTexels> = Vec::new();
+            let mut size = self.size;
+            for _ in 1..self.mip_levels() {
+                let above = LevelRef { size, texels: out.last().unwrap_or(&self.texels) };
+                let next = above.downsample();
+                size = mip_size(size, 1);
+                out.push(next);
+            }
+            out
+        });
+        LevelRef { size: mip_size(self.size, level), texels: &mips[level as usize - 1] }
+    }
+
     /// The linear RGB of texel `(x, y)` on `face`; `x` and `y` must be `< size`.
     #[inline]
     pub fn texel(&self, face: Face, x: u32, y: u32) -> Vec3 {
-        let i = ((face.layer() * self.size as usize + y as usize) * self.size as usize + x as usize) * 4;
-        match &self.texels {
-            CubeTexels::Srgb8(d) => {
-                let lut = srgb8_lut();
-                Vec3::new(lut[d[i] as usize], lut[d[i + 1] as usize], lut[d[i + 2] as usize])
-            }
-            CubeTexels::LinearF32(d) => Vec3::new(d[i], d[i + 1], d[i + 2]),
-        }
+        self.level0().texel(face, x, y)
+    }
+
+    /// The linear RGB of texel `(x, y)` on `face` of mip `level`.
+    pub fn mip_texel(&self, level: u32, face: Face, x: u32, y: u32) -> Vec3 {
+        self.level(level).texel(face, x, y)
     }
 
     /// The nearest texel to a cube-space direction.
     pub fn nearest_texel(&self, c: Vec3) -> (Face, u32, u32) {
-        let (face, uv) = dir_to_face_uv(c);
-        let n = self.size as f32;
-        let max = self.size - 1;
-        let x = ((uv.x * n) as u32).min(max);
-        let y = ((uv.y * n) as u32).min(max);
-        (face, x, y)
+        self.level0().nearest(c)
     }
 
     /// The environment's radiance along the unit **world** direction `d`, filtered
-    /// bilinearly and seamlessly across face edges.
+    /// bilinearly and seamlessly across face edges, from level 0.
     #[inline]
     pub fn sample(&self, d: Vec3) -> Vec3 {
         self.sample_cube(world_to_cube(d))
     }
 
-    /// Bilinear, seamless lookup along a cube-space direction.
+    /// Bilinear, seamless lookup along a cube-space direction, from level 0.
     pub fn sample_cube(&self, c: Vec3) -> Vec3 {
-        let (face, uv) = dir_to_face_uv(c);
-        let n = self.size as i64;
-        let x = uv.x * self.size as f32 - 0.5;
-        let y = uv.y * self.size as f32 - 0.5;
-        let (x0, y0) = (x.floor(), y.floor());
-        let (fx, fy) = (x - x0, y - y0);
-        let (x0, y0) = (x0 as i64, y0 as i64);
-        let fetch = |i: i64, j: i64| -> Vec3 {
-            if (0..n).contains(&i) && (0..n).contains(&j) {
-                self.texel(face, i as u32, j as u32)
-            } else {
-                // Off this face: follow the direction through that texel's centre,
-                // extended beyond the face's plane, to the face it really lies on.
-                let uv = Vec2::new((i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32);
-                let (f2, x2, y2) = self.nearest_texel(face_uv_to_dir(face, uv));
-                self.texel(f2, x2, y2)
-            }
-        };
-        let top = fetch(x0, y0).lerp(fetch(x0 + 1, y0), fx);
-        let bottom = fetch(x0, y0 + 1).lerp(fetch(x0 + 1, y0 + 1), fx);
-        top.lerp(bottom, fy)
+        self.level0().bilinear(c)
+    }
+
+    /// Trilinear lookup along the unit world direction `d` at level of detail `lod`
+    /// (log2 of texels per pixel): bilinear in the two nearest levels, blended. `lod <= 0`
+    /// is exactly [`CubeMap::sample`].
+    pub fn sample_lod(&self, d: Vec3, lod: f32) -> Vec3 {
+        let c = world_to_cube(d);
+        let max = (self.mip_levels() - 1) as f32;
+        let lod = if lod.is_nan() { 0.0 } else { lod.clamp(0.0, max) };
+        if lod == 0.0 {
+            return self.level0().bilinear(c);
+        }
+        let l0 = lod.floor();
+        let t = lod - l0;
+        let a = self.level(l0 as u32).bilinear(c);
+        if t == 0.0 {
+            return a;
+        }
+        a.lerp(self.level(l0 as u32 + 1).bilinear(c), t)
+    }
+
+    /// The level of detail a GPU would pick for a lookup along world direction `d` whose
+    /// neighbours one pixel to the right and one down look along `d_dx` and `d_dy`:
+    /// log2 of the larger footprint, in level-0 texels, both projected onto `d`'s face.
+    pub fn lod(&self, d: Vec3, d_dx: Vec3, d_dy: Vec3) -> f32 {
+        let c = world_to_cube(d);
+        let (face, _) = dir_to_face_uv(c);
+        let st = |v: Vec3| crate::cube::face_st(face, world_to_cube(v));
+        let p = st(d);
+        // Face coordinates span [-1, 1] across `size` texels.
+        let texels = |q: Vec2| (q - p).length() * self.size as f32 * 0.5;
+        let rho = texels(st(d_dx)).max(texels(st(d_dy)));
+        if rho > 0.0 { rho.log2() } else { 0.0 }
     }
 
     /// The mean linear colour of all texels, weighted by the solid angle each covers.
@@ -303,6 +450,58 @@ mod tests {
         }
         // The function changes by ~1/16 across a texel; bilinear error is far below that.
         assert!(worst < 0.03, "worst {worst}");
+    }
+
+    #[test]
+    fn mip_chain_is_the_box_filter() {
+        let cube = crate::builtin::debug(16);
+        assert_eq!(cube.mip_levels(), 5);
+        for face in Face::ALL {
+            for (x, y) in [(0, 0), (3, 5), (7, 7)] {
+                let mut sum = Vec3::ZERO;
+                for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                    sum += cube.texel(face, 2 * x + dx, 2 * y + dy);
+                }
+                let want = crate::color::linear_to_srgb8(sum / 4.0);
+                let got = crate::color::linear_to_srgb8(cube.mip_texel(1, face, x, y));
+                for k in 0..3 {
+                    assert!(got[k].abs_diff(want[k]) <= 1, "{face} ({x},{y}): {got:?} vs {want:?}");
+                }
+            }
+        }
+        // The last level is one texel a face; past it, lookups clamp.
+        assert!(matches!(cube.mip_texels(4), CubeTexels::Srgb8(d) if d.len() == 24));
+        assert_eq!(cube.mip_texels(9), cube.mip_texels(4));
+        // A constant environment stays constant at every level.
+        let grey = CubeMap::from_fn_linear(8, "grey", true, |_| Vec3::splat(0.25));
+        for lod in [0.0, 0.5, 1.7, 3.0, 10.0] {
+            assert!(
+                (grey.sample_lod(Vec3::new(0.3, -0.2, 0.9).normalize(), lod) - Vec3::splat(0.25))
+                    .abs()
+                    .max_element()
+                    < 1e-6
+            );
+        }
+    }
+
+    #[test]
+    fn trilinear_lookup_and_level_of_detail() {
+        let cube = gradient_cube(64);
+        let d = Vec3::new(0.2, 0.5, -0.8).normalize();
+        assert_eq!(cube.sample_lod(d, 0.0), cube.sample(d));
+        assert_eq!(cube.sample_lod(d, -3.0), cube.sample(d));
+        assert_eq!(cube.sample_lod(d, f32::NAN), cube.sample(d));
+        // A footprint of one texel is level 0; of four texels, level 2.
+        let texel = 2.0 / 64.0;
+        let face_centre = Vec3::NEG_Z; // world −Z is the +Z face's centre
+        let right = Vec3::new(texel, 0.0, -1.0);
+        assert!(cube.lod(face_centre, right, face_centre).abs() < 0.01);
+        let four = Vec3::new(4.0 * texel, 0.0, -1.0);
+        assert!((cube.lod(face_centre, face_centre, four) - 2.0).abs() < 0.01);
+        // Halfway between levels blends them.
+        let mid = cube.sample_lod(d, 1.5);
+        let (a, b) = (cube.sample_lod(d, 1.0), cube.sample_lod(d, 2.0));
+        assert!((mid - (a + b) * 0.5).abs().max_element() < 1e-6);
     }
 
     #[test]

@@ -88,7 +88,7 @@ impl Shape {
     /// A triangle mesh of this shape in unit space, counter-clockwise seen from outside.
     pub fn mesh(self) -> Mesh {
         match self {
-            Shape::Sphere => Mesh::uv_sphere(128, 64),
+            Shape::Sphere => Mesh::uv_sphere(64, 32),
             Shape::Cube => Mesh::cube(),
         }
     }

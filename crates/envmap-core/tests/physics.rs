@@ -34,10 +34,18 @@ fn environments() -> Vec<CubeMap> {
     envs
 }
 
+/// Narrow views: the sphere's centre then fills many pixels, the mirror shrinks the
+/// environment by less than a texel a pixel, and the lookup is an exact level-0 bilinear
+/// read (level of detail below 0) that the test can repeat with `CubeMap::sample`.
 fn cameras() -> Vec<OrbitCamera> {
     [(0.0, 0.0), (25.0, 18.0), (-130.0, -40.0), (200.0, 75.0)]
         .into_iter()
-        .map(|(yaw_deg, pitch_deg)| OrbitCamera { yaw_deg, pitch_deg, ..OrbitCamera::default() })
+        .map(|(yaw_deg, pitch_deg)| OrbitCamera {
+            yaw_deg,
+            pitch_deg,
+            fov_y_deg: 3.0,
+            ..OrbitCamera::default()
+        })
         .collect()
 }
 
@@ -156,7 +164,10 @@ fn fresnel_rises_towards_the_rim_as_schlick_says() {
 
 #[test]
 fn skybox_pixels_are_the_environment_along_the_ray() {
-    let env = load_environment("builtin:debug", &LoadOptions::default()).unwrap();
+    // Small faces: every pixel is smaller than a texel, so lookups read level 0.
+    let env =
+        load_environment("builtin:debug", &LoadOptions { face_size: Some(16), ..LoadOptions::default() })
+            .unwrap();
     let scene = Scene { object: None, ..Scene::default() };
     for cam in cameras() {
         let s = RenderSettings { width: 64, height: 48, samples: 1 };
@@ -171,9 +182,9 @@ fn skybox_pixels_are_the_environment_along_the_ray() {
     // Straight ahead at yaw 0 is the +Z face (blue); straight up is +Y (green).
     let look = |yaw_deg: f32, pitch_deg: f32| {
         let cam = OrbitCamera { yaw_deg, pitch_deg, ..OrbitCamera::default() };
-        centre_pixel(&scene, &cam, &env)
+        centre_pixel(&scene, &cam, &load_environment("builtin:debug", &LoadOptions::default()).unwrap())
     };
     assert_eq!(look(0.0, 0.0), envmap_core::builtin::DEBUG_COLORS[4]);
-    assert_eq!(look(0.0, -89.0), envmap_core::builtin::DEBUG_COLORS[2]);
+    assert_eq!(look(0.0, -90.0), envmap_core::builtin::DEBUG_COLORS[2]);
     assert_eq!(look(-90.0, 0.0), envmap_core::builtin::DEBUG_COLORS[0], "yaw -90 looks towards +X");
 }

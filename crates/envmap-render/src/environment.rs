@@ -1,0 +1,328 @@
+//! The environment on the GPU: a cube texture with a full mip chain, and its sampler.
+//!
+//! LDR cube maps upload their 8-bit sRGB codes unchanged into `Rgba8UnormSrgb`, so the
+//! GPU filters exactly the texels the CPU reference reads; HDR ones become `Rgba16Float`.
+//! The mip chain is rendered on the GPU, one render pass per face and level
+//! (`shaders/mipmap.wgsl`), which needs no compute shaders or storage textures and so
+//! works on WebGL2. Where the format cannot be rendered to (half floats on some WebGL2
+//! devices), the core's CPU chain, made the same way, is uploaded instead.
+
+use crate::RenderError;
+use crate::shaders;
+use crate::uniforms::MipUniforms;
+use envmap_core::CubeMap;
+use envmap_core::cubemap::CubeTexels;
+
+/// A cube map resident on the GPU.
+pub struct GpuEnvironment {
+    /// The cube texture.
+    pub texture: wgpu::Texture,
+    /// A `Cube` view of all its mips.
+    pub view: wgpu::TextureView,
+    /// Face size of level 0.
+    pub size: u32,
+    /// Mip levels.
+    pub mip_levels: u32,
+    /// `Rgba8UnormSrgb` or `Rgba16Float`.
+    pub format: wgpu::TextureFormat,
+    /// Where it came from.
+    pub label: String,
+    /// How the mips were made.
+    pub mips_on_gpu: bool,
+}
+
+pub use envmap_core::cubemap::mip_count;
+
+/// The texture format a cube map uploads to.
+pub fn format_for(cube: &CubeMap) -> wgpu::TextureFormat {
+    if cube.is_hdr() { wgpu::TextureFormat::Rgba16Float } else { wgpu::TextureFormat::Rgba8UnormSrgb }
+}
+
+/// The pipeline that renders one mip level of one face from the level above.
+pub struct MipGenerator {
+    layout: wgpu::BindGroupLayout,
+    pipelines: Vec<(wgpu::TextureFormat, wgpu::RenderPipeline)>,
+    module: wgpu::ShaderModule,
+    sampler: wgpu::Sampler,
+    pipeline_layout: wgpu::PipelineLayout,
+}
+
+impl MipGenerator {
+    /// Compile the mip shader.
+    pub fn new(device: &wgpu::Device) -> Result<Self, RenderError> {
+        let module = shaders::create_module(device, shaders::MIPMAP)?;
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("mipmap"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: true,
+                        min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<MipUniforms>() as u64),
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::Cube,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("mipmap"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("mipmap source"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            mipmap_filter: wgpu::MipmapFilterMode::Nearest,
+            ..Default::default()
+        });
+        Ok(MipGenerator { layout, pipelines: Vec::new(), module, sampler, pipeline_layout })
+    }
+
+    fn pipeline(&mut self, device: &wgpu::Device, format: wgpu::TextureFormat) -> &wgpu::RenderPipeline {
+        if let Some(i) = self.pipelines.iter().position(|(f, _)| *f == format) {
+            return &self.pipelines[i].1;
+        }
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("mipmap"),
+            layout: Some(&self.pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &self.module,
+                entry_point: Some("vs_mip"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &self.module,
+                entry_point: Some("fs_mip"),
+                compilation_options: Default::default(),
+                targets: &[Some(format.into())],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        self.pipelines.push((format, pipeline));
+        &self.pipelines.last().expect("just pushed").1
+    }
+
+    /// Render levels 1.. of `texture` from level 0, in one command buffer.
+    fn generate(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, texture: &wgpu::Texture, size: u32) {
+        let levels = mip_count(size);
+        if levels < 2 {
+            return;
+        }
+        let format = texture.format();
+        let stride = device.limits().min_uniform_buffer_offset_alignment.max(16) as u64;
+        // One uniform slot per (level, face), selected by dynamic offset.
+        let slots = (levels as u64 - 1) * 6;
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("mipmap uniforms"),
+            size: slots * stride,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut data = vec![0u8; (slots * stride) as usize];
+        for level in 1..levels {
+            for face in 0..6u32 {
+                let slot = ((level as u64 - 1) * 6 + face as u64) * stride;
+                let u = MipUniforms { face, size: (size >> level).max(1), _pad: [0; 2] };
+                data[slot as usize..slot as usize + 16].copy_from_slice(bytemuck::bytes_of(&u));
+            }
+        }
+        queue.write_buffer(&uniforms, 0, &data);
+        self.pipeline(device, format);
+        let pipeline = &self.pipelines.iter().find(|(f, _)| *f == format).expect("created above").1;
+        let mut encoder =
+            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("mipmap") });
+        for level in 1..levels {
+            let src = texture.create_view(&wgpu::TextureViewDescriptor {
+                label: Some("mipmap source"),
+                dimension: Some(wgpu::TextureViewDimension::Cube),
+                base_mip_level: level - 1,
+                mip_level_count: Some(1),
+                ..Default::default()
+            });
+            let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("mipmap"),
+                layout: &self.layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                            buffer: &uniforms,
+                            offset: 0,
+                            size: wgpu::BufferSize::new(16),
+                        }),
+                    },
+                    wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&src) },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: wgpu::BindingResource::Sampler(&self.sampler),
+                    },
+                ],
+            });
+            for face in 0..6u32 {
+                let dst = texture.create_view(&wgpu::TextureViewDescriptor {
+                    label: Some("mipmap target"),
+                    dimension: Some(wgpu::TextureViewDimension::D2),
+                    base_mip_level: level,
+                    mip_level_count: Some(1),
+                    base_array_layer: face,
+                    array_layer_count: Some(1),
+                    ..Default::default()
+                });
+                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("mipmap"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: &dst,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                            store: wgpu::StoreOp::Store,
+                        },
+                    })],
+                    ..Default::default()
+                });
+                pass.set_pipeline(pipeline);
+                let offset = ((level as u64 - 1) * 6 + face as u64) * stride;
+                pass.set_bind_group(0, &bind_group, &[offset as u32]);
+                pass.draw(0..3, 0..1);
+            }
+        }
+        queue.submit([encoder.finish()]);
+    }
+}
+
+impl GpuEnvironment {
+    /// Upload `cube` and build its mip chain. Fails if a face is larger than the device
+    /// allows.
+    pub fn upload(
+        adapter: &wgpu::Adapter,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        mips: &mut MipGenerator,
+        cube: &CubeMap,
+    ) -> Result<GpuEnvironment, RenderError> {
+        let max = device.limits().max_texture_dimension_2d;
+        let size = cube.size();
+        if size > max {
+            return Err(RenderError::EnvironmentTooLarge { label: cube.label().to_string(), size, max });
+        }
+        let format = format_for(cube);
+        let mip_levels = mip_count(size);
+        let renderable = adapter
+            .get_texture_format_features(format)
+            .allowed_usages
+            .contains(wgpu::TextureUsages::RENDER_ATTACHMENT);
+        // COPY_SRC lets tests read levels back.
+        let mut usage = wgpu::TextureUsages::TEXTURE_BINDING
+            | wgpu::TextureUsages::COPY_DST
+            | wgpu::TextureUsages::COPY_SRC;
+        if renderable {
+            usage |= wgpu::TextureUsages::RENDER_ATTACHMENT;
+        }
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(cube.label()),
+            size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: 6 },
+            mip_level_count: mip_levels,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage,
+            view_formats: &[],
+        });
+        if renderable {
+            let (bytes, texel_size) = level_bytes(cube, 0);
+            write_level(queue, &texture, 0, size, texel_size, &bytes);
+            mips.generate(device, queue, &texture, size);
+        } else {
+            // The core's chain is made the way mipmap.wgsl makes it.
+            for level in 0..mip_levels {
+                let (bytes, texel_size) = level_bytes(cube, level);
+                write_level(
+                    queue,
+                    &texture,
+                    level,
+                    envmap_core::cubemap::mip_size(size, level),
+                    texel_size,
+                    &bytes,
+                );
+            }
+        }
+        let view = texture.create_view(&wgpu::TextureViewDescriptor {
+            label: Some("environment"),
+            dimension: Some(wgpu::TextureViewDimension::Cube),
+            ..Default::default()
+        });
+        Ok(GpuEnvironment {
+            texture,
+            view,
+            size,
+            mip_levels,
+            format,
+            label: cube.label().to_string(),
+            mips_on_gpu: renderable,
+        })
+    }
+}
+
+/// Mip `level` of `cube` as upload bytes, and bytes a texel.
+fn level_bytes(cube: &CubeMap, level: u32) -> (Vec<u8>, u32) {
+    match cube.mip_texels(level) {
+        CubeTexels::Srgb8(d) => (d.clone(), 4),
+        CubeTexels::LinearF32(d) => (f32_to_f16_bytes(d), 8),
+    }
+}
+
+fn f32_to_f16_bytes(d: &[f32]) -> Vec<u8> {
+    // Clamp to the largest finite half so that a very bright sun does not become +inf.
+    let h: Vec<half::f16> = d.iter().map(|&v| half::f16::from_f32(v.clamp(-65504.0, 65504.0))).collect();
+    bytemuck::cast_slice(&h).to_vec()
+}
+
+fn write_level(
+    queue: &wgpu::Queue,
+    texture: &wgpu::Texture,
+    level: u32,
+    size: u32,
+    texel: u32,
+    bytes: &[u8],
+) {
+    queue.write_texture(
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: level,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        bytes,
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(size * texel),
+            rows_per_image: Some(size),
+        },
+        wgpu::Extent3d { width: size, height: size, depth_or_array_layers: 6 },
+    );
+}

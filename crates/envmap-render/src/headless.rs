@@ -1,0 +1,153 @@
+//! Offscreen rendering and readback: the path behind `envmap render --backend gpu`, the
+//! benchmark and the snapshot tests.
+
+use crate::RenderError;
+use crate::gpu::Gpu;
+use crate::renderer::{Renderer, RendererConfig};
+use envmap_core::{CubeMap, OrbitCamera, Scene};
+
+/// Format of offscreen targets: 8-bit sRGB, what a PNG holds.
+pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+
+struct Offscreen {
+    size: (u32, u32),
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    readback: wgpu::Buffer,
+    padded_row: u32,
+}
+
+/// A GPU, a renderer and an offscreen target.
+pub struct Headless {
+    /// The device the renderer runs on.
+    pub gpu: Gpu,
+    /// The renderer.
+    pub renderer: Renderer,
+    target: Option<Offscreen>,
+}
+
+/// Bytes a row takes in a buffer copy: `width × 4` rounded up to 256.
+pub fn padded_row_bytes(width: u32) -> u32 {
+    let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    (width * 4).div_ceil(align) * align
+}
+
+impl Headless {
+    /// Open the default adapter and build a renderer with `sample_count` MSAA samples.
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn new(sample_count: u32) -> Result<Self, RenderError> {
+        Self::with_gpu(Gpu::headless()?, sample_count)
+    }
+
+    /// Build a renderer on an existing device.
+    pub fn with_gpu(gpu: Gpu, sample_count: u32) -> Result<Self, RenderError> {
+        let renderer = Renderer::new(
+            &gpu.adapter,
+            &gpu.device,
+            RendererConfig { target_format: OFFSCREEN_FORMAT, sample_count },
+        )?;
+        gpu.check()?;
+        Ok(Headless { gpu, renderer, target: None })
+    }
+
+    /// Upload the environment.
+    pub fn set_environment(&mut self, cube: &CubeMap) -> Result<(), RenderError> {
+        self.renderer.set_environment(&self.gpu.device, &self.gpu.queue, cube)?;
+        self.gpu.check()
+    }
+
+    fn target(&mut self, size: (u32, u32)) -> &Offscreen {
+        if self.target.as_ref().is_none_or(|t| t.size != size) {
+            let device = &self.gpu.device;
+            let texture = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("offscreen"),
+                size: wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: OFFSCREEN_FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            });
+            let view = texture.create_view(&Default::default());
+            let padded_row = padded_row_bytes(size.0);
+            let readback = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("readback"),
+                size: padded_row as u64 * size.1 as u64,
+                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                mapped_at_creation: false,
+            });
+            self.target = Some(Offscreen { size, texture, view, readback, padded_row });
+        }
+        self.target.as_ref().expect("created above")
+    }
+
+    /// Render one frame and wait for the GPU to finish it; with `readback`, also copy it
+    /// back and return the image.
+    pub fn render_frame(
+        &mut self,
+        scene: &Scene,
+        camera: &OrbitCamera,
+        size: (u32, u32),
+        readback: bool,
+    ) -> Result<Option<image::RgbaImage>, RenderError> {
+        self.renderer.prepare(&self.gpu.device, &self.gpu.queue, scene, camera, size)?;
+        self.target(size);
+        let t = self.target.as_ref().expect("target exists");
+        let device = &self.gpu.device;
+        let mut encoder =
+            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+        self.renderer.encode(&mut encoder, &t.view)?;
+        if readback {
+            encoder.copy_texture_to_buffer(
+                t.texture.as_image_copy(),
+                wgpu::TexelCopyBufferInfo {
+                    buffer: &t.readback,
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(t.padded_row),
+                        rows_per_image: Some(size.1),
+                    },
+                },
+                wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
+            );
+        }
+        self.gpu.queue.submit([encoder.finish()]);
+        if !readback {
+            device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| RenderError::Gpu(e.to_string()))?;
+            self.gpu.check()?;
+            return Ok(None);
+        }
+        let slice = t.readback.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| RenderError::Gpu(e.to_string()))?;
+        self.gpu.check()?;
+        rx.recv()
+            .map_err(|_| RenderError::Readback("the map callback never ran".into()))?
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        let mut pixels = Vec::with_capacity(size.0 as usize * size.1 as usize * 4);
+        {
+            let data = slice.get_mapped_range().map_err(|e| RenderError::Readback(e.to_string()))?;
+            for row in data.chunks_exact(t.padded_row as usize) {
+                pixels.extend_from_slice(&row[..size.0 as usize * 4]);
+            }
+        }
+        t.readback.unmap();
+        let img = image::RgbaImage::from_raw(size.0, size.1, pixels)
+            .ok_or_else(|| RenderError::Readback("wrong number of bytes read back".into()))?;
+        Ok(Some(img))
+    }
+
+    /// Render one frame and read it back.
+    pub fn render(
+        &mut self,
+        scene: &Scene,
+        camera: &OrbitCamera,
+        size: (u32, u32),
+    ) -> Result<image::RgbaImage, RenderError> {
+        self.render_frame(scene, camera, size, true)?.ok_or_else(|| RenderError::Readback("no image".into()))
+    }
+}

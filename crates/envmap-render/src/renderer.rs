@@ -1,0 +1,408 @@
+//! The renderer: the skybox and the reflective object, drawn into any texture view.
+//!
+//! [`Renderer::prepare`] writes this frame's uniforms and makes sure the mesh and the
+//! multisampled colour and depth targets exist at the right size; [`Renderer::encode`]
+//! records one render pass that draws the object, then the sky behind it, and resolves
+//! into the caller's view. The window, the browser and headless snapshots all call these
+//! two, so one code path serves them all.
+
+use crate::environment::{GpuEnvironment, MipGenerator};
+use crate::uniforms::{ObjectUniforms, SkyUniforms};
+use crate::{RenderError, shaders};
+use envmap_core::{CubeMap, OrbitCamera, Scene, Shape};
+use wgpu::util::DeviceExt;
+
+/// Depth format: supported everywhere, WebGL2 included.
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth24Plus;
+
+/// What the renderer draws into.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RendererConfig {
+    /// Format of the views passed to [`Renderer::encode`].
+    pub target_format: wgpu::TextureFormat,
+    /// MSAA samples: 4, or 1 for none. Lowered to 1 when the format cannot do 4.
+    pub sample_count: u32,
+}
+
+impl Default for RendererConfig {
+    fn default() -> Self {
+        RendererConfig { target_format: wgpu::TextureFormat::Rgba8UnormSrgb, sample_count: 4 }
+    }
+}
+
+struct GpuMesh {
+    shape: Shape,
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    index_count: u32,
+}
+
+struct Targets {
+    size: (u32, u32),
+    msaa: Option<wgpu::TextureView>,
+    depth: wgpu::TextureView,
+}
+
+/// Draws a scene with a camera and an environment into a texture view.
+pub struct Renderer {
+    config: RendererConfig,
+    adapter: wgpu::Adapter,
+    bind_layout: wgpu::BindGroupLayout,
+    sky_pipeline: wgpu::RenderPipeline,
+    object_pipeline: wgpu::RenderPipeline,
+    sky_uniforms: wgpu::Buffer,
+    object_uniforms: wgpu::Buffer,
+    sampler: wgpu::Sampler,
+    mips: MipGenerator,
+    env: Option<GpuEnvironment>,
+    bind_groups: Option<(wgpu::BindGroup, wgpu::BindGroup)>,
+    mesh: Option<GpuMesh>,
+    targets: Option<Targets>,
+    // What this frame draws, set by prepare.
+    draw_object: bool,
+    draw_sky: bool,
+    clear: wgpu::Color,
+}
+
+impl Renderer {
+    /// Build the pipelines for `config` on `device` (created from `adapter`).
+    pub fn new(
+        adapter: &wgpu::Adapter,
+        device: &wgpu::Device,
+        config: RendererConfig,
+    ) -> Result<Self, RenderError> {
+        let features = adapter.get_texture_format_features(config.target_format);
+        let sample_count =
+            if config.sample_count > 1 && features.flags.sample_count_supported(config.sample_count) {
+                config.sample_count
+            } else {
+                1
+            };
+        let config = RendererConfig { sample_count, ..config };
+        let sky_module = shaders::create_module(device, shaders::SKYBOX)?;
+        let object_module = shaders::create_module(device, shaders::REFLECT)?;
+        let bind_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("envmap"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::Cube,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("envmap"),
+            bind_group_layouts: &[Some(&bind_layout)],
+            immediate_size: 0,
+        });
+        let multisample = wgpu::MultisampleState { count: sample_count, ..Default::default() };
+        let target = [Some(wgpu::ColorTargetState::from(config.target_format))];
+        let sky_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("skybox"),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &sky_module,
+                entry_point: Some("vs_sky"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            // Drawn after the object at depth 1: only where nothing is in front.
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(false),
+                depth_compare: Some(wgpu::CompareFunction::LessEqual),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample,
+            fragment: Some(wgpu::FragmentState {
+                module: &sky_module,
+                entry_point: Some("fs_sky"),
+                compilation_options: Default::default(),
+                targets: &target,
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let object_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("reflective object"),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &object_module,
+                entry_point: Some("vs_object"),
+                compilation_options: Default::default(),
+                buffers: &[Some(wgpu::VertexBufferLayout {
+                    array_stride: 24,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
+                })],
+            },
+            // No culling: from inside an object its back faces show, flipped in the shader,
+            // as the CPU reference does.
+            primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample,
+            fragment: Some(wgpu::FragmentState {
+                module: &object_module,
+                entry_point: Some("fs_object"),
+                compilation_options: Default::default(),
+                targets: &target,
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let uniform = |label, size| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        };
+        let sky_uniforms = uniform("sky uniforms", std::mem::size_of::<SkyUniforms>() as u64);
+        let object_uniforms = uniform("object uniforms", std::mem::size_of::<ObjectUniforms>() as u64);
+        // Trilinear and clamped: the seamless cube filter handles the edges.
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("environment"),
+            address_mode_u: wgpu::AddressMode::ClampToEdge,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            address_mode_w: wgpu::AddressMode::ClampToEdge,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            mipmap_filter: wgpu::MipmapFilterMode::Linear,
+            ..Default::default()
+        });
+        Ok(Renderer {
+            config,
+            adapter: adapter.clone(),
+            bind_layout,
+            sky_pipeline,
+            object_pipeline,
+            sky_uniforms,
+            object_uniforms,
+            sampler,
+            mips: MipGenerator::new(device)?,
+            env: None,
+            bind_groups: None,
+            mesh: None,
+            targets: None,
+            draw_object: false,
+            draw_sky: false,
+            clear: wgpu::Color::BLACK,
+        })
+    }
+
+    /// The configuration in effect (the sample count may have been lowered).
+    pub fn config(&self) -> RendererConfig {
+        self.config
+    }
+
+    /// The environment on the GPU, if one was set.
+    pub fn environment(&self) -> Option<&GpuEnvironment> {
+        self.env.as_ref()
+    }
+
+    /// Upload a new environment, replacing the old one only on success.
+    pub fn set_environment(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        cube: &CubeMap,
+    ) -> Result<&GpuEnvironment, RenderError> {
+        let env = GpuEnvironment::upload(&self.adapter, device, queue, &mut self.mips, cube)?;
+        let group = |buffer: &wgpu::Buffer, label| {
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some(label),
+                layout: &self.bind_layout,
+                entries: &[
+                    wgpu::BindGroupEntry { binding: 0, resource: buffer.as_entire_binding() },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: wgpu::BindingResource::TextureView(&env.view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: wgpu::BindingResource::Sampler(&self.sampler),
+                    },
+                ],
+            })
+        };
+        self.bind_groups = Some((group(&self.sky_uniforms, "sky"), group(&self.object_uniforms, "object")));
+        Ok(self.env.insert(env))
+    }
+
+    /// Get ready to draw `scene` from `camera` into a target of `size`: uniforms, the
+    /// object's mesh, and the MSAA and depth targets.
+    pub fn prepare(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+        camera: &OrbitCamera,
+        size: (u32, u32),
+    ) -> Result<(), RenderError> {
+        scene.validate()?;
+        camera.validate()?;
+        if self.env.is_none() {
+            return Err(RenderError::NoEnvironment);
+        }
+        let max = device.limits().max_texture_dimension_2d;
+        if size.0 == 0 || size.1 == 0 || size.0 > max || size.1 > max {
+            return Err(RenderError::TargetTooLarge { width: size.0, height: size.1, max });
+        }
+        let aspect = size.0 as f32 / size.1 as f32;
+        let encode = !self.config.target_format.is_srgb();
+        queue.write_buffer(
+            &self.sky_uniforms,
+            0,
+            bytemuck::bytes_of(&SkyUniforms::new(camera, aspect, encode)),
+        );
+        self.draw_object = match ObjectUniforms::new(scene, camera, aspect, encode) {
+            Some(u) => {
+                queue.write_buffer(&self.object_uniforms, 0, bytemuck::bytes_of(&u));
+                let shape = scene.object.map(|o| o.shape).expect("uniforms imply an object");
+                if self.mesh.as_ref().is_none_or(|m| m.shape != shape) {
+                    self.mesh = Some(upload_mesh(device, shape));
+                }
+                true
+            }
+            None => false,
+        };
+        self.draw_sky = scene.skybox;
+        let bg = scene.background;
+        self.clear = if encode {
+            let e = envmap_core::color::linear_to_srgb;
+            wgpu::Color { r: e(bg.x) as f64, g: e(bg.y) as f64, b: e(bg.z) as f64, a: 1.0 }
+        } else {
+            wgpu::Color { r: bg.x as f64, g: bg.y as f64, b: bg.z as f64, a: 1.0 }
+        };
+        if self.targets.as_ref().is_none_or(|t| t.size != size) {
+            self.targets = Some(self.create_targets(device, size));
+        }
+        Ok(())
+    }
+
+    fn create_targets(&self, device: &wgpu::Device, size: (u32, u32)) -> Targets {
+        let extent = wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 };
+        let texture = |label, format| {
+            device
+                .create_texture(&wgpu::TextureDescriptor {
+                    label: Some(label),
+                    size: extent,
+                    mip_level_count: 1,
+                    sample_count: self.config.sample_count,
+                    dimension: wgpu::TextureDimension::D2,
+                    format,
+                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                    view_formats: &[],
+                })
+                .create_view(&Default::default())
+        };
+        Targets {
+            size,
+            msaa: (self.config.sample_count > 1).then(|| texture("msaa colour", self.config.target_format)),
+            depth: texture("depth", DEPTH_FORMAT),
+        }
+    }
+
+    /// Record the frame prepared by [`Renderer::prepare`] into `encoder`, resolving into
+    /// `target` (of the configured format and the prepared size).
+    pub fn encode(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+    ) -> Result<(), RenderError> {
+        let (Some(targets), Some((sky_group, object_group))) = (&self.targets, &self.bind_groups) else {
+            return Err(RenderError::NotPrepared);
+        };
+        let (view, resolve_target) = match &targets.msaa {
+            Some(msaa) => (msaa, Some(target)),
+            None => (target, None),
+        };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("envmap"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(self.clear),
+                    // The multisampled image is only needed until it is resolved.
+                    store: if resolve_target.is_some() {
+                        wgpu::StoreOp::Discard
+                    } else {
+                        wgpu::StoreOp::Store
+                    },
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &targets.depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            ..Default::default()
+        });
+        if let (true, Some(mesh)) = (self.draw_object, &self.mesh) {
+            pass.set_pipeline(&self.object_pipeline);
+            pass.set_bind_group(0, object_group, &[]);
+            pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+            pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..mesh.index_count, 0, 0..1);
+        }
+        if self.draw_sky {
+            pass.set_pipeline(&self.sky_pipeline);
+            pass.set_bind_group(0, sky_group, &[]);
+            pass.draw(0..3, 0..1);
+        }
+        Ok(())
+    }
+}
+
+fn upload_mesh(device: &wgpu::Device, shape: Shape) -> GpuMesh {
+    let mesh = shape.mesh();
+    let interleaved: Vec<[f32; 6]> =
+        mesh.positions.iter().zip(&mesh.normals).map(|(p, n)| [p[0], p[1], p[2], n[0], n[1], n[2]]).collect();
+    let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(shape.name()),
+        contents: bytemuck::cast_slice(&interleaved),
+        usage: wgpu::BufferUsages::VERTEX,
+    });
+    let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(shape.name()),
+        contents: bytemuck::cast_slice(&mesh.indices),
+        usage: wgpu::BufferUsages::INDEX,
+    });
+    GpuMesh { shape, vertices, indices, index_count: mesh.indices.len() as u32 }
+}

@@ -1,0 +1,114 @@
+//! Uniform blocks shared with the WGSL, as `#[repr(C)]` bytemuck structs.
+//!
+//! Each struct mirrors one WGSL struct field for field; a test lays out the WGSL with
+//! naga and checks every size and offset against these, and the sizes are also asserted
+//! at compile time.
+
+use bytemuck::{Pod, Zeroable};
+use envmap_core::{OrbitCamera, Scene};
+use glam::{Mat4, Vec3};
+
+/// `SkyUniforms` in `shaders/skybox.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct SkyUniforms {
+    /// Inverse of the view-projection matrix.
+    pub inv_view_proj: [[f32; 4]; 4],
+    /// Eye position (w unused).
+    pub eye: [f32; 4],
+    /// 1 when the target format is not sRGB, so the shader must encode.
+    pub encode_srgb: u32,
+    /// Padding to 16 bytes.
+    pub _pad: [u32; 3],
+}
+
+/// `ObjectUniforms` in `shaders/reflect.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct ObjectUniforms {
+    /// World to clip.
+    pub view_proj: [[f32; 4]; 4],
+    /// Object to world.
+    pub model: [[f32; 4]; 4],
+    /// Inverse transpose of the model matrix, in the upper 3×3.
+    pub normal_matrix: [[f32; 4]; 4],
+    /// Eye position (w unused).
+    pub eye: [f32; 4],
+    /// Unit direction towards the light (w unused).
+    pub light_dir: [f32; 4],
+    /// Light colour (w unused).
+    pub light_color: [f32; 4],
+    /// Linear base colour (w unused).
+    pub base_color: [f32; 4],
+    /// Phong exponent.
+    pub shininess: f32,
+    /// Phong highlight weight.
+    pub specular: f32,
+    /// Ambient weight.
+    pub ambient: f32,
+    /// Reflectance at normal incidence.
+    pub f0: f32,
+    /// 1: environment mapping on.
+    pub env_mapping: u32,
+    /// 1 when the target format is not sRGB.
+    pub encode_srgb: u32,
+    /// Padding to 16 bytes.
+    pub _pad: [u32; 2],
+}
+
+/// `MipUniforms` in `shaders/mipmap.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct MipUniforms {
+    /// Face being written.
+    pub face: u32,
+    /// Edge length of the level being written.
+    pub size: u32,
+    /// Padding to 16 bytes.
+    pub _pad: [u32; 2],
+}
+
+const _: () = assert!(std::mem::size_of::<SkyUniforms>() == 96);
+const _: () = assert!(std::mem::size_of::<ObjectUniforms>() == 288);
+const _: () = assert!(std::mem::size_of::<MipUniforms>() == 16);
+
+fn vec4(v: Vec3) -> [f32; 4] {
+    v.extend(0.0).to_array()
+}
+
+impl SkyUniforms {
+    /// The sky's uniforms for `camera` and an image of `aspect` = width / height.
+    pub fn new(camera: &OrbitCamera, aspect: f32, encode_srgb: bool) -> Self {
+        SkyUniforms {
+            inv_view_proj: camera.view_proj(aspect).inverse().to_cols_array_2d(),
+            eye: vec4(camera.eye()),
+            encode_srgb: encode_srgb as u32,
+            _pad: [0; 3],
+        }
+    }
+}
+
+impl ObjectUniforms {
+    /// The object's uniforms; `None` when the scene has no object.
+    pub fn new(scene: &Scene, camera: &OrbitCamera, aspect: f32, encode_srgb: bool) -> Option<Self> {
+        let object = scene.object?;
+        let m = &scene.material;
+        let normal = Mat4::from_mat3(object.transform.normal_matrix());
+        Some(ObjectUniforms {
+            view_proj: camera.view_proj(aspect).to_cols_array_2d(),
+            model: object.transform.matrix().to_cols_array_2d(),
+            normal_matrix: normal.to_cols_array_2d(),
+            eye: vec4(camera.eye()),
+            light_dir: vec4(scene.light.direction.normalize()),
+            light_color: vec4(scene.light.color),
+            base_color: vec4(m.base_color),
+            shininess: m.shininess,
+            specular: m.specular,
+            ambient: m.ambient,
+            f0: m.f0.get(),
+            env_mapping: m.env_mapping as u32,
+            encode_srgb: encode_srgb as u32,
+            _pad: [0; 2],
+        })
+    }
+}

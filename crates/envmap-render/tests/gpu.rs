@@ -1,0 +1,436 @@
+//! The wgpu renderer on a real adapter (lavapipe in CI): golden snapshots, agreement with
+//! the CPU reference, cube-map orientation, the mip chain, and errors.
+//!
+//! Without an adapter these tests skip with a note, except under CI, where they fail.
+
+// A test fails by panicking; unwrap is its assertion.
+#![allow(clippy::unwrap_used)]
+
+#[path = "../../../tests/common/mod.rs"]
+mod common;
+use common::snapshot::{self, Tolerance};
+use common::testdata;
+
+use envmap_core::cpu::{RenderSettings, render as cpu_render};
+use envmap_core::{
+    CubeMap, F0, Face, LoadOptions, Material, OrbitCamera, Scene, SceneObject, Shape, load_environment,
+};
+use envmap_render::{Gpu, Headless, RenderError};
+
+const SIZE: (u32, u32) = (256, 160);
+
+/// A renderer on the default adapter, or `None` (with a note) where there is none and
+/// this is not CI.
+fn headless() -> Option<Headless> {
+    match Headless::new(4) {
+        Ok(h) => Some(h),
+        Err(RenderError::NoAdapter) if !testdata::in_ci() => {
+            eprintln!("note: SKIPPED: {}", envmap_render::gpu::NO_ADAPTER);
+            None
+        }
+        Err(e) => panic!("GPU unavailable under CI: {e}"),
+    }
+}
+
+fn env(spec: &str) -> CubeMap {
+    load_environment(spec, &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn scene(object: Option<Shape>, f0: F0, env_mapping: bool) -> Scene {
+    Scene {
+        object: object.map(SceneObject::new),
+        material: Material { f0, env_mapping, ..Material::default() },
+        ..Scene::default()
+    }
+}
+
+fn camera(yaw_deg: f32, pitch_deg: f32, fov_y_deg: f32) -> OrbitCamera {
+    OrbitCamera { yaw_deg, pitch_deg, fov_y_deg, ..OrbitCamera::default() }
+}
+
+/// The canonical scenes: name, environment, scene, camera.
+fn canonical() -> Vec<(String, &'static str, Scene, OrbitCamera)> {
+    let mut v = Vec::new();
+    let default_cam = OrbitCamera::default();
+    for (env_name, spec) in [("sky", "builtin:sky"), ("debug", "builtin:debug")] {
+        for shape in [Shape::Sphere, Shape::Cube] {
+            for (f0_name, f0) in [("f0-0.04", F0::DIELECTRIC), ("f0-0.1", F0::MODERATE), ("f0-1", F0::METAL)]
+            {
+                v.push((
+                    format!("{env_name}-{}-{f0_name}", shape.name()),
+                    spec,
+                    scene(Some(shape), f0, true),
+                    default_cam,
+                ));
+            }
+            v.push((
+                format!("{env_name}-{}-no-envmap", shape.name()),
+                spec,
+                scene(Some(shape), F0::METAL, false),
+                default_cam,
+            ));
+        }
+    }
+    // The skybox alone, looking along each axis.
+    for (axis, yaw, pitch) in [
+        ("px", -90.0, 0.0),
+        ("nx", 90.0, 0.0),
+        ("py", 0.0, -90.0),
+        ("ny", 0.0, 90.0),
+        ("pz", 180.0, 0.0),
+        ("nz", 0.0, 0.0),
+    ] {
+        v.push((
+            format!("skybox-debug-look-{axis}"),
+            "builtin:debug",
+            scene(None, F0::METAL, true),
+            camera(yaw, pitch, 90.0),
+        ));
+    }
+    v
+}
+
+/// Renders from one adapter on one machine are bit-identical; other adapters may round
+/// and filter differently by a little.
+const SNAPSHOT: Tolerance = Tolerance { mean: 0.01, p99: 0.15 };
+
+#[test]
+fn canonical_scenes_match_their_goldens() {
+    let Some(mut gpu) = headless() else { return };
+    let mut failures = Vec::new();
+    let mut last_env = "";
+    for (name, spec, scene, cam) in canonical() {
+        if spec != last_env {
+            gpu.set_environment(&env(spec)).unwrap();
+            last_env = spec;
+        }
+        let img = gpu.render(&scene, &cam, SIZE).unwrap();
+        if let Err(e) = snapshot::check(&name, &img, SNAPSHOT) {
+            failures.push(e);
+        }
+    }
+    assert!(failures.is_empty(), "{} snapshot(s) failed:\n{}", failures.len(), failures.join("\n"));
+}
+
+/// Where CPU and GPU may still differ, all at the pixel scale: the GPU draws a tessellated
+/// sphere (64 × 32 quads) where the CPU intersects the exact one, so silhouettes differ
+/// by a fraction of a pixel; MSAA shades once a pixel where the CPU shades each of its 4
+/// samples; the GPU's level of detail comes from its own derivative hardware, the CPU's
+/// from neighbouring rays (`CubeMap::lod`); and LDR texels round to 8 bits at each mip
+/// level, HDR ones to half floats. Measured on lavapipe over the scenes below (builtin
+/// sky and debug cubes, Creek, Venice HDR; sphere and cube; three F0 values and no
+/// envmap), the worst mean ꟻLIP error was 0.025 and the worst 99th percentile 0.17.
+/// The limits keep a margin of about 1.5× for other GPUs' filtering; real mistakes are
+/// far above them (a wrong F0 or a mirrored environment, checked below, score several
+/// times the limit).
+const AGREEMENT: Tolerance = Tolerance { mean: 0.04, p99: 0.25 };
+
+fn cpu(scene: &Scene, cam: &OrbitCamera, env: &CubeMap) -> image::RgbaImage {
+    cpu_render(scene, cam, env, &RenderSettings { width: SIZE.0, height: SIZE.1, samples: 4 }, None).unwrap()
+}
+
+#[test]
+fn gpu_agrees_with_the_cpu_reference() {
+    let Some(mut gpu) = headless() else { return };
+    let mut failures = Vec::new();
+    let mut report = Vec::new();
+    let mut envs: Vec<(String, CubeMap)> =
+        vec![("builtin:sky".into(), env("builtin:sky")), ("builtin:debug".into(), env("builtin:debug"))];
+    if let Some(d) = testdata::data_dir() {
+        for rel in ["cubemaps/Creek", "hdri/venice_sunset_1k.hdr"] {
+            let p = d.join(rel);
+            envs.push((rel.into(), env(p.to_str().unwrap())));
+        }
+    }
+    for (label, cube) in &envs {
+        gpu.set_environment(cube).unwrap();
+        for (name, _, scene, cam) in canonical().into_iter().filter(|c| c.1 == "builtin:sky") {
+            let g = gpu.render(&scene, &cam, SIZE).unwrap();
+            let c = cpu(&scene, &cam, cube);
+            let f = snapshot::flip(&c, &g);
+            report.push(format!("{label} {name}: mean {:.4} p99 {:.4}", f.mean, f.p99));
+            if !f.within(AGREEMENT) {
+                let tag = format!("agreement-{}-{name}", label.replace(['/', ':', '.'], "_"));
+                snapshot::keep_failure(&format!("{tag}-gpu"), &g, Some(&f.map));
+                snapshot::keep_failure(&format!("{tag}-cpu"), &c, None);
+                failures.push(format!("{label} {name}: mean {:.4}, p99 {:.4}", f.mean, f.p99));
+            }
+        }
+    }
+    eprintln!("{}", report.join("\n"));
+    assert!(failures.is_empty(), "CPU and GPU disagree:\n{}", failures.join("\n"));
+}
+
+#[test]
+fn agreement_threshold_catches_real_mistakes() {
+    let Some(mut gpu) = headless() else { return };
+    let sky = env("builtin:sky");
+    gpu.set_environment(&sky).unwrap();
+    let cam = OrbitCamera::default();
+    // The wrong F0.
+    let g = gpu.render(&scene(Some(Shape::Sphere), F0::METAL, true), &cam, SIZE).unwrap();
+    let c = cpu(&scene(Some(Shape::Sphere), F0::DIELECTRIC, true), &cam, &sky);
+    let f = snapshot::flip(&c, &g);
+    eprintln!("wrong F0: mean {:.4} p99 {:.4}", f.mean, f.p99);
+    assert!(!f.within(AGREEMENT), "F0 1 vs 0.04 must fail");
+    // A mirrored environment (x flipped): what a missing world-to-cube mirror looks like.
+    let mirrored = CubeMap::from_fn_linear(256, "mirrored", false, |d| {
+        envmap_core::builtin::sky_radiance(
+            glam::Vec3::new(-d.x, d.y, d.z),
+            std::f32::consts::FRAC_PI_2 / 256.0,
+        )
+    });
+    let debug = env("builtin:debug");
+    let s = scene(Some(Shape::Sphere), F0::METAL, true);
+    gpu.set_environment(&debug).unwrap();
+    let g = gpu.render(&s, &cam, SIZE).unwrap();
+    let mirrored_debug = CubeMap::from_fn_linear(64, "mirrored debug", false, |d| {
+        debug.sample(glam::Vec3::new(-d.x, d.y, d.z))
+    });
+    let c = cpu(&s, &cam, &mirrored_debug);
+    let f = snapshot::flip(&c, &g);
+    eprintln!("mirrored debug cube: mean {:.4} p99 {:.4}", f.mean, f.p99);
+    assert!(!f.within(AGREEMENT), "a mirrored debug cube must fail");
+    gpu.set_environment(&sky).unwrap();
+    let g = gpu.render(&s, &cam, SIZE).unwrap();
+    let c = cpu(&s, &cam, &mirrored);
+    let f = snapshot::flip(&c, &g);
+    eprintln!("mirrored sky: mean {:.4} p99 {:.4}", f.mean, f.p99);
+    assert!(!f.within(AGREEMENT), "a mirrored sky must fail");
+}
+
+/// Look along a world axis with a 90° square view: the picture is then exactly one face
+/// image, unmirrored (see the README's table).
+fn face_view(face: Face) -> OrbitCamera {
+    let (yaw, pitch) = match face {
+        Face::PosX => (-90.0, 0.0),
+        Face::NegX => (90.0, 0.0),
+        Face::PosY => (0.0, -90.0),
+        Face::NegY => (0.0, 90.0),
+        Face::PosZ => (0.0, 0.0),
+        Face::NegZ => (180.0, 0.0),
+    };
+    camera(yaw, pitch, 90.0)
+}
+
+#[test]
+fn real_cube_maps_show_each_face_unmirrored() {
+    let Some(mut gpu) = headless() else { return };
+    let Some(data) = testdata::data_dir() else { return };
+    // Each pixel centre is a texel centre; only MSAA at the 90° view's rim and rounding
+    // differ. A mirrored face scores ~0.3.
+    let tol = Tolerance { mean: 0.02, p99: 0.3 };
+    for set in ["Creek", "SaintLazarusChurch"] {
+        let dir = data.join("cubemaps").join(set);
+        gpu.set_environment(&env(dir.to_str().unwrap())).unwrap();
+        for (face, file) in Face::ALL.into_iter().zip(["posx", "negx", "posy", "negy", "posz", "negz"]) {
+            // At the face's own resolution each pixel centre is a texel centre.
+            let photo = image::open(dir.join(format!("{file}.jpg"))).unwrap().into_rgba8();
+            let img =
+                gpu.render(&scene(None, F0::METAL, true), &face_view(face), photo.dimensions()).unwrap();
+            let straight = snapshot::flip(&photo, &img);
+            let mirrored = snapshot::flip(&image::imageops::flip_horizontal(&photo), &img);
+            assert!(
+                straight.within(tol),
+                "{set} {face}: the view does not match {file}.jpg (mean {:.3}, p99 {:.3})",
+                straight.mean,
+                straight.p99
+            );
+            assert!(
+                mirrored.mean > 2.0 * straight.mean,
+                "{set} {face}: cannot tell {file}.jpg from its mirror image ({:.3} vs {:.3})",
+                straight.mean,
+                mirrored.mean
+            );
+        }
+    }
+}
+
+/// Mean absolute step between columns `x` and `x + 1`, over all rows.
+fn column_step(img: &image::RgbaImage, x: u32) -> f32 {
+    let mut sum = 0.0;
+    for y in 0..img.height() {
+        let (a, b) = (img.get_pixel(x, y).0, img.get_pixel(x + 1, y).0);
+        sum += (0..3).map(|k| (a[k] as f32 - b[k] as f32).abs()).sum::<f32>();
+    }
+    sum / img.height() as f32
+}
+
+#[test]
+fn real_cube_map_seams_are_continuous() {
+    let Some(mut gpu) = headless() else { return };
+    let Some(data) = testdata::data_dir() else { return };
+    let dir = data.join("cubemaps/SaintLazarusChurch");
+    let cube = env(dir.to_str().unwrap());
+    // Yaw 45° (eye towards +X and +Z) looks between world −Z and −X: the +Z/−X seam runs
+    // down the middle of the picture. Yaw −45° puts the +Z/+X seam there.
+    let step_ratio = |gpu: &mut Headless, cube: &CubeMap, yaw: f32| {
+        gpu.set_environment(cube).unwrap();
+        let img = gpu.render(&scene(None, F0::METAL, true), &camera(yaw, 0.0, 60.0), (256, 256)).unwrap();
+        let seam = column_step(&img, 127).max(column_step(&img, 128));
+        let mut others: Vec<f32> =
+            (20..236).filter(|x| !(120..136).contains(x)).map(|x| column_step(&img, x)).collect();
+        others.sort_by(f32::total_cmp);
+        seam / others[others.len() / 2].max(1.0)
+    };
+    for yaw in [45.0, -45.0, 135.0, -135.0] {
+        let r = step_ratio(&mut gpu, &cube, yaw);
+        assert!(r < 3.0, "seam at yaw {yaw}: step {r:.1}× the median column step");
+    }
+    // The same measure sees a broken seam: mirror the +Z face alone.
+    let size = cube.size();
+    let broken = CubeMap::from_fn_linear(size, "broken", false, |d| {
+        let c = envmap_core::cube::world_to_cube(d);
+        let (face, uv) = envmap_core::cube::dir_to_face_uv(c);
+        let uv = if face == Face::PosZ { glam::Vec2::new(1.0 - uv.x, uv.y) } else { uv };
+        let x = ((uv.x * size as f32) as u32).min(size - 1);
+        let y = ((uv.y * size as f32) as u32).min(size - 1);
+        cube.texel(face, x, y)
+    });
+    let r = step_ratio(&mut gpu, &broken, 45.0);
+    assert!(r > 3.0, "a mirrored face must show a seam (ratio {r:.1})");
+}
+
+#[test]
+fn mirror_sphere_reflects_the_sky_behind_the_camera() {
+    let Some(mut gpu) = headless() else { return };
+    let mut envs = vec![env("builtin:sky"), env("builtin:debug")];
+    if let Some(d) = testdata::data("cubemaps/Creek") {
+        envs.push(env(d.to_str().unwrap()));
+    }
+    for cube in &envs {
+        gpu.set_environment(cube).unwrap();
+        for (yaw, pitch) in [(0.0, 10.0), (25.0, 18.0), (-120.0, -30.0), (160.0, 45.0)] {
+            // A narrow view fills the picture with the sphere's centre, where the convex
+            // mirror shrinks the environment least: its lookup then uses level 0, like
+            // the sky's, and the two can be compared texel for texel.
+            let cam = camera(yaw, pitch, 8.0);
+            let sphere = gpu.render(&scene(Some(Shape::Sphere), F0::METAL, true), &cam, (257, 257)).unwrap();
+            // Turn the camera around: the sky straight behind it, at the centre.
+            let back = OrbitCamera { yaw_deg: yaw + 180.0, pitch_deg: -pitch, ..cam };
+            let sky = gpu.render(&scene(None, F0::METAL, true), &back, (257, 257)).unwrap();
+            let (a, b) = (sphere.get_pixel(128, 128).0, sky.get_pixel(128, 128).0);
+            let diff = (0..3).map(|k| a[k].abs_diff(b[k])).max().unwrap();
+            assert!(diff <= 3, "{} yaw {yaw} pitch {pitch}: sphere {a:?} vs sky {b:?}", cube.label());
+        }
+    }
+}
+
+#[test]
+fn mip_chain_is_the_box_filtered_level_above() {
+    let Some(mut gpu) = headless() else { return };
+    let cube = env("builtin:debug");
+    gpu.set_environment(&cube).unwrap();
+    let env_gpu = gpu.renderer.environment().unwrap();
+    assert_eq!(env_gpu.mip_levels, 9, "256 → 1 is 9 levels");
+    assert!(env_gpu.mips_on_gpu);
+    let level = 2u32;
+    let n = 256 >> level;
+    let face = Face::PosZ;
+    let row = envmap_render::headless::padded_row_bytes(n);
+    let buf = gpu.gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size: (row * n) as u64,
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let mut enc = gpu.gpu.device.create_command_encoder(&Default::default());
+    enc.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture: &env_gpu.texture,
+            mip_level: level,
+            origin: wgpu::Origin3d { x: 0, y: 0, z: face.layer() as u32 },
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buf,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(row),
+                rows_per_image: Some(n),
+            },
+        },
+        wgpu::Extent3d { width: n, height: n, depth_or_array_layers: 1 },
+    );
+    gpu.gpu.queue.submit([enc.finish()]);
+    buf.slice(..).map_async(wgpu::MapMode::Read, |r| r.unwrap());
+    gpu.gpu.device.poll(wgpu::PollType::wait_indefinitely()).unwrap();
+    let data = buf.slice(..).get_mapped_range().unwrap().to_vec();
+    let mut worst = 0u8;
+    for y in 0..n {
+        for x in 0..n {
+            // Level 2 texel = the mean of a 4 × 4 block of level 0, in linear light.
+            let mut sum = glam::Vec3::ZERO;
+            for dy in 0..4 {
+                for dx in 0..4 {
+                    sum += cube.texel(face, x * 4 + dx, y * 4 + dy);
+                }
+            }
+            let want = envmap_core::color::linear_to_srgb8(sum / 16.0);
+            let i = (y * row + x * 4) as usize;
+            for k in 0..3 {
+                worst = worst.max(data[i + k].abs_diff(want[k]));
+            }
+        }
+    }
+    // Two rounds of 8-bit rounding between levels.
+    assert!(worst <= 2, "level {level} differs from the box filter by up to {worst} codes");
+    // And it is the chain the CPU reference samples.
+    for y in 0..n {
+        for x in 0..n {
+            let want = envmap_core::color::linear_to_srgb8(cube.mip_texel(level, face, x, y));
+            let i = (y * row + x * 4) as usize;
+            for k in 0..3 {
+                assert!(
+                    data[i + k].abs_diff(want[k]) <= 1,
+                    "({x},{y}): GPU {:?} vs CPU {want:?}",
+                    &data[i..i + 3]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn errors_are_reported_not_panicked() {
+    let Some(gpu) = headless() else { return };
+    // A shader with a mistake: the message names the file and the line.
+    let bad = envmap_render::shaders::Shader {
+        path: "shaders/broken.wgsl",
+        source: "fn main() {\n  let x = ;\n}\n",
+    };
+    let e = envmap_render::shaders::create_module(&gpu.gpu.device, bad).unwrap_err().to_string();
+    assert!(e.starts_with("shaders/broken.wgsl:2:"), "{e}");
+
+    // A device whose textures may be at most 256 on a side refuses a 512 cube map.
+    let adapter = gpu.gpu.adapter.clone();
+    let small = pollster::block_on(async {
+        let limits =
+            wgpu::Limits { max_texture_dimension_2d: 256, ..envmap_render::gpu::required_limits(&adapter) };
+        Gpu::from_adapter_with_limits(adapter, limits).await
+    })
+    .unwrap();
+    let mut small = Headless::with_gpu(small, 4).unwrap();
+    let e = small.set_environment(&env("builtin:sky")).unwrap_err().to_string();
+    assert!(e.contains("builtin:sky") && e.contains("512x512") && e.contains("256x256"), "{e}");
+    // And the renderer still works with one that fits; oversized targets are refused too.
+    small
+        .set_environment(
+            &load_environment("builtin:sky", &LoadOptions { face_size: Some(128), ..Default::default() })
+                .unwrap(),
+        )
+        .unwrap();
+    let e = small.render(&Scene::default(), &OrbitCamera::default(), (300, 100)).unwrap_err().to_string();
+    assert!(e.contains("300x100") && e.contains("256x256"), "{e}");
+    assert!(small.render(&Scene::default(), &OrbitCamera::default(), (64, 64)).is_ok());
+
+    // A bad parameter is an error before any GPU work.
+    let mut s = Scene::default();
+    s.material.shininess = f32::NAN;
+    assert!(matches!(small.render(&s, &OrbitCamera::default(), (8, 8)), Err(RenderError::Param(_))));
+
+    // A destroyed device gives an error on the next frame.
+    small.gpu.device.destroy();
+    let r = small.render(&Scene::default(), &OrbitCamera::default(), (64, 64));
+    assert!(r.is_err(), "rendering on a destroyed device must fail");
+}

@@ -1,0 +1,62 @@
+// Skybox: the environment seen along each pixel's ray.
+//
+// One full-screen triangle at the far plane (depth 1). Each fragment's NDC is un-projected
+// through the inverse view-projection to a point on the far plane; the ray from the eye
+// to that point looks up the cube map. Same maths as envmap_core::camera::RayGen::dir.
+// The un-projection is done per vertex, in homogeneous coordinates: the triangle has
+// w = 1 everywhere, so the interpolated 4-vector divided per fragment is exactly the
+// per-fragment un-projection, for a quarter of the arithmetic.
+
+struct SkyUniforms {
+    inv_view_proj: mat4x4<f32>,
+    // xyz: eye position in world space.
+    eye: vec4<f32>,
+    // 1: the target is not sRGB, so encode here.
+    encode_srgb: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
+@group(0) @binding(0) var<uniform> u: SkyUniforms;
+@group(0) @binding(1) var env_tex: texture_cube<f32>;
+@group(0) @binding(2) var env_sampler: sampler;
+
+struct SkyOut {
+    @builtin(position) position: vec4<f32>,
+    // inverse(view_proj) * (ndc, 1, 1): the far-plane point, not yet divided by w.
+    @location(0) far: vec4<f32>,
+}
+
+@vertex
+fn vs_sky(@builtin(vertex_index) index: u32) -> SkyOut {
+    // (-1, -1), (3, -1), (-1, 3): one triangle covering the whole viewport.
+    let uv = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
+    let ndc = uv * 2.0 - 1.0;
+    var out: SkyOut;
+    out.position = vec4<f32>(ndc, 1.0, 1.0);
+    out.far = u.inv_view_proj * vec4<f32>(ndc, 1.0, 1.0);
+    return out;
+}
+
+// World to cube space: the face table is left-handed, our world right-handed.
+fn world_to_cube(d: vec3<f32>) -> vec3<f32> {
+    return vec3<f32>(d.x, d.y, -d.z);
+}
+
+fn linear_to_srgb(c: vec3<f32>) -> vec3<f32> {
+    let x = clamp(c, vec3<f32>(0.0), vec3<f32>(1.0));
+    let lo = x * 12.92;
+    let hi = 1.055 * pow(x, vec3<f32>(1.0 / 2.4)) - 0.055;
+    return select(hi, lo, x <= vec3<f32>(0.0031308));
+}
+
+@fragment
+fn fs_sky(in: SkyOut) -> @location(0) vec4<f32> {
+    let dir = normalize(in.far.xyz / in.far.w - u.eye.xyz);
+    var c = textureSample(env_tex, env_sampler, world_to_cube(dir)).rgb;
+    if u.encode_srgb != 0u {
+        c = linear_to_srgb(c);
+    }
+    return vec4<f32>(c, 1.0);
+}

@@ -1,0 +1,133 @@
+//! Golden-image checks with a perceptual metric (NVIDIA's ꟻLIP, through nv-flip).
+//!
+//! Goldens live in `tests/snapshots/NAME.png`. A missing golden is a failure unless
+//! `UPDATE_SNAPSHOTS=1`, which writes goldens that are missing or out of tolerance (and
+//! leaves passing ones alone, so history only changes when pictures do). On a failure the
+//! actual image and a ꟻLIP error map are written to `target/snapshots/NAME-actual.png` and
+//! `NAME-difference.png` for a person to look at.
+
+#![allow(dead_code)]
+
+use super::testdata::repo_root;
+use std::path::PathBuf;
+
+/// How different, perceptually, two images may be: the mean ꟻLIP error and its 99th
+/// (weighted) percentile, both in [0, 1].
+#[derive(Clone, Copy, Debug)]
+pub struct Tolerance {
+    /// Largest accepted mean error.
+    pub mean: f32,
+    /// Largest accepted 99th-percentile error.
+    pub p99: f32,
+}
+
+/// The ꟻLIP comparison of two images of the same size.
+pub struct Flip {
+    /// Mean error.
+    pub mean: f32,
+    /// 99th-percentile error.
+    pub p99: f32,
+    /// The error map, coloured with the magma scale.
+    pub map: image::RgbImage,
+}
+
+impl Flip {
+    /// Whether this comparison is within `tol`.
+    pub fn within(&self, tol: Tolerance) -> bool {
+        self.mean <= tol.mean && self.p99 <= tol.p99
+    }
+}
+
+fn rgb(img: &image::RgbaImage) -> Vec<u8> {
+    img.pixels().flat_map(|p| [p[0], p[1], p[2]]).collect()
+}
+
+/// Compare `test` against `reference` with ꟻLIP at its default viewing distance.
+pub fn flip(reference: &image::RgbaImage, test: &image::RgbaImage) -> Flip {
+    assert_eq!(reference.dimensions(), test.dimensions(), "images differ in size");
+    let (w, h) = reference.dimensions();
+    let r = nv_flip::FlipImageRgb8::with_data(w, h, &rgb(reference));
+    let t = nv_flip::FlipImageRgb8::with_data(w, h, &rgb(test));
+    let err = nv_flip::flip(r, t, nv_flip::DEFAULT_PIXELS_PER_DEGREE);
+    let mut pool = nv_flip::FlipPool::from_image(&err);
+    let map = err.apply_color_lut(&nv_flip::magma_lut());
+    Flip {
+        mean: pool.mean(),
+        p99: pool.get_percentile(0.99, true),
+        map: image::RgbImage::from_raw(w, h, map.to_vec()).expect("error map size"),
+    }
+}
+
+/// Where failure images go.
+pub fn failure_dir() -> PathBuf {
+    repo_root().join("target/snapshots")
+}
+
+/// Write `actual` (and the error map, if any) under `target/snapshots/`.
+pub fn keep_failure(name: &str, actual: &image::RgbaImage, map: Option<&image::RgbImage>) -> PathBuf {
+    let dir = failure_dir();
+    std::fs::create_dir_all(&dir).expect("create target/snapshots");
+    let a = dir.join(format!("{name}-actual.png"));
+    actual.save(&a).expect("write actual image");
+    if let Some(m) = map {
+        m.save(dir.join(format!("{name}-difference.png"))).expect("write difference image");
+    }
+    a
+}
+
+fn updating() -> bool {
+    std::env::var("UPDATE_SNAPSHOTS").is_ok_and(|v| v == "1" || v == "true")
+}
+
+/// Check `actual` against the golden `tests/snapshots/NAME.png`. Returns a one-line
+/// description of the failure, if any.
+pub fn check(name: &str, actual: &image::RgbaImage, tol: Tolerance) -> Result<Flip, String> {
+    let golden = repo_root().join("tests/snapshots").join(format!("{name}.png"));
+    let write_golden = || {
+        std::fs::create_dir_all(golden.parent().expect("parent")).expect("create tests/snapshots");
+        actual.save(&golden).expect("write golden");
+    };
+    let Ok(expected) = image::open(&golden).map(|i| i.into_rgba8()) else {
+        if updating() {
+            write_golden();
+            eprintln!("snapshot {name}: wrote new golden {}", golden.display());
+            return Ok(Flip { mean: 0.0, p99: 0.0, map: image::RgbImage::new(1, 1) });
+        }
+        let a = keep_failure(name, actual, None);
+        return Err(format!(
+            "{name}: golden {} is missing (actual image at {}); run with UPDATE_SNAPSHOTS=1 to create it",
+            golden.display(),
+            a.display()
+        ));
+    };
+    if expected.dimensions() != actual.dimensions() {
+        if updating() {
+            write_golden();
+            return Ok(Flip { mean: 0.0, p99: 0.0, map: image::RgbImage::new(1, 1) });
+        }
+        keep_failure(name, actual, None);
+        return Err(format!(
+            "{name}: size {:?} but the golden is {:?}",
+            actual.dimensions(),
+            expected.dimensions()
+        ));
+    }
+    let f = flip(&expected, actual);
+    if f.within(tol) {
+        return Ok(f);
+    }
+    if updating() {
+        write_golden();
+        eprintln!("snapshot {name}: updated golden (mean {:.4}, p99 {:.4})", f.mean, f.p99);
+        return Ok(f);
+    }
+    let a = keep_failure(name, actual, Some(&f.map));
+    Err(format!(
+        "{name}: ꟻLIP mean {:.4} (max {}), p99 {:.4} (max {}); actual and difference in {}",
+        f.mean,
+        tol.mean,
+        f.p99,
+        tol.p99,
+        a.parent().expect("dir").display()
+    ))
+}
