@@ -21,7 +21,10 @@ apt_need() {
 if command -v apt-get >/dev/null 2>&1; then
   # pkg-config and a C++ compiler build nv-flip; Mesa gives Vulkan (lavapipe) and GL
   # (llvmpipe) without a GPU, so the GPU tests always have an adapter.
-  apt_need pkg-config g++ mesa-vulkan-drivers libvulkan1 libegl1 libgl1-mesa-dri
+  # Xvfb runs the viewer's real window in the smoke test; winit loads the X11 and
+  # xkbcommon libraries at run time.
+  apt_need pkg-config g++ mesa-vulkan-drivers libvulkan1 libegl1 libgl1-mesa-dri xvfb xauth \
+    libx11-6 libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxkbcommon0 libxkbcommon-x11-0
 fi
 
 # Mesa's Vulkan device-select layer probes Wayland and complains when this is unset.
@@ -41,5 +44,11 @@ cargo clippy --workspace --all-targets --locked -- -D warnings
 
 log "cargo test"
 cargo test --workspace --locked
+
+log "viewer smoke test: a real window under Xvfb"
+# Keep the smoke run's remembered settings away from the user's own.
+XDG_DATA_HOME="$(mktemp -d)" timeout 300 xvfb-run -a -s "-screen 0 1280x800x24" \
+  cargo run --locked --quiet -- --fresh --quit-after-frames 30
+echo "viewer rendered 30 frames and exited cleanly"
 
 log "all checks passed"

@@ -27,6 +27,43 @@ pub enum ObjectArg {
     None,
 }
 
+/// How `envmap` with no subcommand opens the viewer.
+#[derive(Args, Debug, Clone, Default)]
+pub struct ViewerArgs {
+    /// Open this environment (builtin:sky, builtin:debug, a folder or an image).
+    #[arg(long, value_name = "ENV")]
+    pub env: Option<String>,
+    /// Show this object.
+    #[arg(long, value_parser = parse_object, value_name = "sphere|cube|none")]
+    pub object: Option<ObjectArg>,
+    /// Start with this F0.
+    #[arg(long, value_parser = parse_f0, value_name = "dielectric|moderate|metal|FLOAT")]
+    pub f0: Option<F0>,
+    /// Close the window after this many frames (for smoke tests).
+    #[arg(long, value_name = "N")]
+    pub quit_after_frames: Option<u64>,
+    /// Ignore the settings remembered from the last run.
+    #[arg(long)]
+    pub fresh: bool,
+}
+
+impl ViewerArgs {
+    /// The viewer's start-up options.
+    pub fn options(&self) -> envmap_viewer::ViewerOptions {
+        envmap_viewer::ViewerOptions {
+            env: self.env.clone(),
+            object: self.object.map(|o| match o {
+                ObjectArg::Shape(s) => Some(s),
+                ObjectArg::None => None,
+            }),
+            f0: self.f0,
+            quit_after_frames: self.quit_after_frames,
+            fresh: self.fresh,
+            screenshot_dir: None,
+        }
+    }
+}
+
 /// The scene, camera and image options common to `render` and `bench`.
 #[derive(Args, Debug, Clone)]
 pub struct SceneArgs {
@@ -70,7 +107,7 @@ pub struct SceneArgs {
     /// Camera distance from the target.
     #[arg(long, value_parser = parse_distance, value_name = "D")]
     pub distance: Option<f32>,
-    /// Vertical field of view in degrees, in [1, 179].
+    /// Field of view in degrees across the image's shorter side, in [1, 179].
     #[arg(long, value_parser = parse_fov, value_name = "DEG")]
     pub fov: Option<f32>,
     /// Samples a pixel: 4 (MSAA pattern) or 1.
@@ -139,7 +176,7 @@ impl SceneArgs {
     }
 }
 
-fn parse_object(s: &str) -> Result<ObjectArg, String> {
+pub fn parse_object(s: &str) -> Result<ObjectArg, String> {
     if s.eq_ignore_ascii_case("none") {
         return Ok(ObjectArg::None);
     }
@@ -148,7 +185,7 @@ fn parse_object(s: &str) -> Result<ObjectArg, String> {
         .ok_or_else(|| format!("{s:?} is not an object; use sphere, cube or none"))
 }
 
-fn parse_f0(s: &str) -> Result<F0, String> {
+pub fn parse_f0(s: &str) -> Result<F0, String> {
     F0::parse(s).map_err(|e| e.to_string())
 }
 

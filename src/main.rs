@@ -1,16 +1,16 @@
-//! The `envmap` command: render environment-mapped scenes to PNG, and benchmark.
+//! The `envmap` command: the viewer, headless rendering to PNG, and benchmarks.
 //!
-//! `envmap render ...` writes a PNG headless; `envmap bench ...` measures frame times.
+//! `envmap` opens the viewer; `envmap render ...` writes a PNG headless; `envmap bench
+//! ...` measures frame times.
 //! Exit codes: 0 on success, 2 on a usage error, 1 on any other error, always with a
 //! one-line message on stderr.
 
 mod args;
 mod bench;
-mod output;
 mod progress;
 
 use anyhow::{Context, Result};
-use args::{Backend, SceneArgs};
+use args::{Backend, SceneArgs, ViewerArgs};
 use clap::{Parser, Subcommand};
 use envmap_core::{CubeMap, cpu};
 use std::path::PathBuf;
@@ -21,11 +21,16 @@ use std::time::Instant;
 #[command(
     name = "envmap",
     version,
-    about = "Environment mapping: a skybox and reflective objects from a cube map"
+    about = "Environment mapping: a skybox and reflective objects from a cube map",
+    long_about = "Environment mapping: a skybox and reflective objects from a cube map.\n\n\
+                  With no subcommand, envmap opens the interactive viewer.",
+    args_conflicts_with_subcommands = true
 )]
 struct Cli {
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
+    #[command(flatten)]
+    viewer: ViewerArgs,
 }
 
 #[derive(Subcommand, Debug)]
@@ -67,8 +72,11 @@ fn main() {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Render { scene, out, force } => render(&scene, &out, force),
-        Command::Bench { scene, frames, warmup, readback } => bench::run(&scene, frames, warmup, readback),
+        None => envmap_viewer::run_native(cli.viewer.options()).map_err(|e| anyhow::anyhow!("viewer: {e}")),
+        Some(Command::Render { scene, out, force }) => render(&scene, &out, force),
+        Some(Command::Bench { scene, frames, warmup, readback }) => {
+            bench::run(&scene, frames, warmup, readback)
+        }
     }
 }
 
@@ -100,7 +108,7 @@ pub fn open_gpu(settings: &cpu::RenderSettings) -> Result<envmap_render::Headles
 }
 
 fn render(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result<()> {
-    output::check_output(out, force)?;
+    envmap_core::output::check_png_path(out, force)?;
     let env = load_env(args)?;
     let (scene, camera, settings) = (args.scene(), args.camera(), args.settings());
     let start = Instant::now();
@@ -118,7 +126,7 @@ fn render(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result<()> {
         }
     };
     let took = start.elapsed();
-    output::write_png(&img, out, force)?;
+    envmap_core::output::write_png(&img, out, force)?;
     eprintln!(
         "wrote {} ({}x{}, {} backend, rendered in {:.0} ms)",
         out.display(),

@@ -24,7 +24,8 @@ pub struct OrbitCamera {
     pub distance: f32,
     /// The point looked at.
     pub target: Vec3,
-    /// Vertical field of view in degrees, in (0, 180).
+    /// Field of view in degrees across the image's shorter side (vertically for
+    /// landscape images, horizontally for portrait ones), in [1, 179].
     pub fov_y_deg: f32,
     /// Near clip distance, > 0.
     pub near: f32,
@@ -100,8 +101,13 @@ impl OrbitCamera {
     }
 
     /// View-to-clip matrix for an image of `aspect` = width / height, depth in `[0, 1]`.
+    ///
+    /// The field of view spans the shorter side, so a tall, narrow view (a pane of the
+    /// viewer's comparison, a phone held upright) still shows the whole object.
     pub fn projection(&self, aspect: f32) -> Mat4 {
-        Mat4::perspective_rh(self.fov_y_deg.to_radians(), aspect, self.near, self.far)
+        let fov = self.fov_y_deg.to_radians();
+        let fov_y = if aspect < 1.0 { 2.0 * ((fov * 0.5).tan() / aspect).atan() } else { fov };
+        Mat4::perspective_rh(fov_y, aspect, self.near, self.far)
     }
 
     /// World-to-clip.
@@ -208,6 +214,19 @@ mod tests {
     fn yaw_moves_towards_plus_x() {
         let cam = OrbitCamera { yaw_deg: 90.0, pitch_deg: 0.0, ..OrbitCamera::default() };
         assert!((cam.eye() - Vec3::new(cam.distance, 0.0, 0.0)).length() < 1e-5);
+    }
+
+    #[test]
+    fn field_of_view_spans_the_shorter_side() {
+        let cam = OrbitCamera { yaw_deg: 0.0, pitch_deg: 0.0, ..OrbitCamera::default() };
+        // Portrait: the right edge is half the fov from the axis.
+        let rg = RayGen::new(&cam, 50, 100);
+        let right = rg.dir(Vec2::new(1.0, 0.0)).angle_between(Vec3::NEG_Z).to_degrees();
+        assert!((right - cam.fov_y_deg / 2.0).abs() < 1e-3, "{right}");
+        // Landscape: the top edge is.
+        let rg = RayGen::new(&cam, 100, 50);
+        let top = rg.dir(Vec2::new(0.0, 1.0)).angle_between(Vec3::NEG_Z).to_degrees();
+        assert!((top - cam.fov_y_deg / 2.0).abs() < 1e-3, "{top}");
     }
 
     #[test]

@@ -15,6 +15,7 @@
 //! - [`cubemap`], [`load`], [`builtin`]: cube maps in memory, loaded from files (six
 //!   faces, crosses, strips, panoramas) or generated.
 //! - [`cpu`]: the multi-threaded CPU reference renderer, the oracle for the GPU tests.
+//! - [`output`]: writing PNGs atomically, never over a user's file.
 //!
 //! Conventions: a right-handed world with +Y up; the default camera looks down −Z;
 //! colours are linear RGB unless a name says sRGB.
@@ -27,6 +28,7 @@ pub mod cube;
 pub mod cubemap;
 pub mod load;
 pub mod material;
+pub mod output;
 pub mod scene;
 
 pub use camera::OrbitCamera;

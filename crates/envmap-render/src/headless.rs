@@ -3,27 +3,18 @@
 
 use crate::RenderError;
 use crate::gpu::Gpu;
-use crate::renderer::{Renderer, RendererConfig};
+use crate::renderer::{Renderer, RendererConfig, View};
 use envmap_core::{CubeMap, OrbitCamera, Scene};
 
 /// Format of offscreen targets: 8-bit sRGB, what a PNG holds.
 pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 
-struct Offscreen {
+struct Target {
     size: (u32, u32),
     texture: wgpu::Texture,
     view: wgpu::TextureView,
     readback: wgpu::Buffer,
     padded_row: u32,
-}
-
-/// A GPU, a renderer and an offscreen target.
-pub struct Headless {
-    /// The device the renderer runs on.
-    pub gpu: Gpu,
-    /// The renderer.
-    pub renderer: Renderer,
-    target: Option<Offscreen>,
 }
 
 /// Bytes a row takes in a buffer copy: `width × 4` rounded up to 256.
@@ -32,33 +23,16 @@ pub fn padded_row_bytes(width: u32) -> u32 {
     (width * 4).div_ceil(align) * align
 }
 
-impl Headless {
-    /// Open the default adapter and build a renderer with `sample_count` MSAA samples.
-    #[cfg(not(target_arch = "wasm32"))]
-    pub fn new(sample_count: u32) -> Result<Self, RenderError> {
-        Self::with_gpu(Gpu::headless()?, sample_count)
-    }
+/// An offscreen colour target with its readback buffer, resized on demand. It works on
+/// any device, a window's included (the viewer's screenshots use it).
+#[derive(Default)]
+pub struct Offscreen {
+    target: Option<Target>,
+}
 
-    /// Build a renderer on an existing device.
-    pub fn with_gpu(gpu: Gpu, sample_count: u32) -> Result<Self, RenderError> {
-        let renderer = Renderer::new(
-            &gpu.adapter,
-            &gpu.device,
-            RendererConfig { target_format: OFFSCREEN_FORMAT, sample_count },
-        )?;
-        gpu.check()?;
-        Ok(Headless { gpu, renderer, target: None })
-    }
-
-    /// Upload the environment.
-    pub fn set_environment(&mut self, cube: &CubeMap) -> Result<(), RenderError> {
-        self.renderer.set_environment(&self.gpu.device, &self.gpu.queue, cube)?;
-        self.gpu.check()
-    }
-
-    fn target(&mut self, size: (u32, u32)) -> &Offscreen {
+impl Offscreen {
+    fn target(&mut self, device: &wgpu::Device, size: (u32, u32)) -> &Target {
         if self.target.as_ref().is_none_or(|t| t.size != size) {
-            let device = &self.gpu.device;
             let texture = device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("offscreen"),
                 size: wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
@@ -77,27 +51,36 @@ impl Headless {
                 usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
                 mapped_at_creation: false,
             });
-            self.target = Some(Offscreen { size, texture, view, readback, padded_row });
+            self.target = Some(Target { size, texture, view, readback, padded_row });
         }
         self.target.as_ref().expect("created above")
     }
 
-    /// Render one frame and wait for the GPU to finish it; with `readback`, also copy it
-    /// back and return the image.
-    pub fn render_frame(
+    /// Render one frame of `view` (whose renderer must target [`OFFSCREEN_FORMAT`]) and
+    /// wait for the GPU to finish it; with `readback`, also copy it back and return it.
+    #[allow(clippy::too_many_arguments)]
+    pub fn render(
         &mut self,
+        renderer: &mut Renderer,
+        view: &mut View,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
         scene: &Scene,
         camera: &OrbitCamera,
         size: (u32, u32),
         readback: bool,
     ) -> Result<Option<image::RgbaImage>, RenderError> {
-        self.renderer.prepare(&self.gpu.device, &self.gpu.queue, scene, camera, size)?;
-        self.target(size);
-        let t = self.target.as_ref().expect("target exists");
-        let device = &self.gpu.device;
+        if renderer.config().target_format != OFFSCREEN_FORMAT {
+            return Err(RenderError::Gpu(format!(
+                "offscreen rendering needs a renderer for {OFFSCREEN_FORMAT:?}, not {:?}",
+                renderer.config().target_format
+            )));
+        }
+        renderer.prepare(view, device, queue, scene, camera, size)?;
+        let t = self.target(device, size);
         let mut encoder =
             device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
-        self.renderer.encode(&mut encoder, &t.view)?;
+        renderer.encode(view, &mut encoder, &t.view)?;
         if readback {
             encoder.copy_texture_to_buffer(
                 t.texture.as_image_copy(),
@@ -112,10 +95,9 @@ impl Headless {
                 wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
             );
         }
-        self.gpu.queue.submit([encoder.finish()]);
+        queue.submit([encoder.finish()]);
         if !readback {
             device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| RenderError::Gpu(e.to_string()))?;
-            self.gpu.check()?;
             return Ok(None);
         }
         let slice = t.readback.slice(..);
@@ -124,7 +106,6 @@ impl Headless {
             let _ = tx.send(r);
         });
         device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| RenderError::Gpu(e.to_string()))?;
-        self.gpu.check()?;
         rx.recv()
             .map_err(|_| RenderError::Readback("the map callback never ran".into()))?
             .map_err(|e| RenderError::Readback(e.to_string()))?;
@@ -139,6 +120,66 @@ impl Headless {
         let img = image::RgbaImage::from_raw(size.0, size.1, pixels)
             .ok_or_else(|| RenderError::Readback("wrong number of bytes read back".into()))?;
         Ok(Some(img))
+    }
+}
+
+/// A GPU, a renderer, one view and an offscreen target.
+pub struct Headless {
+    /// The device the renderer runs on.
+    pub gpu: Gpu,
+    /// The renderer.
+    pub renderer: Renderer,
+    view: View,
+    offscreen: Offscreen,
+}
+
+impl Headless {
+    /// Open the default adapter and build a renderer with `sample_count` MSAA samples.
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn new(sample_count: u32) -> Result<Self, RenderError> {
+        Self::with_gpu(Gpu::headless()?, sample_count)
+    }
+
+    /// Build a renderer on an existing device.
+    pub fn with_gpu(gpu: Gpu, sample_count: u32) -> Result<Self, RenderError> {
+        let renderer = Renderer::new(
+            &gpu.adapter,
+            &gpu.device,
+            RendererConfig { target_format: OFFSCREEN_FORMAT, sample_count },
+        )?;
+        gpu.check()?;
+        let view = renderer.new_view(&gpu.device);
+        Ok(Headless { gpu, renderer, view, offscreen: Offscreen::default() })
+    }
+
+    /// Upload the environment.
+    pub fn set_environment(&mut self, cube: &CubeMap) -> Result<(), RenderError> {
+        self.renderer.set_environment(&self.gpu.device, &self.gpu.queue, cube)?;
+        self.gpu.check()
+    }
+
+    /// Render one frame and wait for the GPU to finish it; with `readback`, also copy it
+    /// back and return the image.
+    pub fn render_frame(
+        &mut self,
+        scene: &Scene,
+        camera: &OrbitCamera,
+        size: (u32, u32),
+        readback: bool,
+    ) -> Result<Option<image::RgbaImage>, RenderError> {
+        let r = self.offscreen.render(
+            &mut self.renderer,
+            &mut self.view,
+            &self.gpu.device,
+            &self.gpu.queue,
+            scene,
+            camera,
+            size,
+            readback,
+        );
+        // A lost device or a validation error shows up here, after the frame.
+        self.gpu.check()?;
+        r
     }
 
     /// Render one frame and read it back.

@@ -11,6 +11,7 @@
 //! headless snapshots ([`headless`]) share one code path. Nothing here needs more than
 //! WebGL2 offers: no compute, no storage textures, WebGL2 limits.
 
+pub mod blit;
 pub mod environment;
 pub mod gpu;
 pub mod headless;
@@ -18,9 +19,10 @@ pub mod renderer;
 pub mod shaders;
 pub mod uniforms;
 
+pub use blit::Blitter;
 pub use gpu::Gpu;
 pub use headless::Headless;
-pub use renderer::{Renderer, RendererConfig};
+pub use renderer::{Renderer, RendererConfig, View};
 
 /// What can go wrong on the GPU path. Every message is one line.
 #[derive(Debug, thiserror::Error)]

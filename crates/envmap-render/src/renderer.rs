@@ -1,10 +1,13 @@
 //! The renderer: the skybox and the reflective object, drawn into any texture view.
 //!
-//! [`Renderer::prepare`] writes this frame's uniforms and makes sure the mesh and the
-//! multisampled colour and depth targets exist at the right size; [`Renderer::encode`]
-//! records one render pass that draws the object, then the sky behind it, and resolves
-//! into the caller's view. The window, the browser and headless snapshots all call these
-//! two, so one code path serves them all.
+//! A [`Renderer`] holds what every picture shares: the pipelines, the environment's cube
+//! texture and the object meshes. A [`View`] holds what one picture needs: its uniforms
+//! and its multisampled colour and depth targets, so one renderer can draw several views
+//! in a frame (the viewer's side-by-side comparison). [`Renderer::prepare`] writes a
+//! view's uniforms and sizes its targets; [`Renderer::encode`] records one render pass
+//! that draws the object, then the sky behind it, and resolves into the caller's texture
+//! view. The window, the browser and headless snapshots all call these two, so one code
+//! path serves them all.
 
 use crate::environment::{GpuEnvironment, MipGenerator};
 use crate::uniforms::{ObjectUniforms, SkyUniforms};
@@ -43,6 +46,19 @@ struct Targets {
     depth: wgpu::TextureView,
 }
 
+/// One picture's state: uniforms, bind groups and render targets.
+pub struct View {
+    sky_uniforms: wgpu::Buffer,
+    object_uniforms: wgpu::Buffer,
+    // Built for the environment of this generation.
+    bind_groups: Option<(u64, wgpu::BindGroup, wgpu::BindGroup)>,
+    targets: Option<Targets>,
+    // What this frame draws, set by prepare.
+    shape: Option<Shape>,
+    draw_sky: bool,
+    clear: wgpu::Color,
+}
+
 /// Draws a scene with a camera and an environment into a texture view.
 pub struct Renderer {
     config: RendererConfig,
@@ -50,18 +66,11 @@ pub struct Renderer {
     bind_layout: wgpu::BindGroupLayout,
     sky_pipeline: wgpu::RenderPipeline,
     object_pipeline: wgpu::RenderPipeline,
-    sky_uniforms: wgpu::Buffer,
-    object_uniforms: wgpu::Buffer,
     sampler: wgpu::Sampler,
     mips: MipGenerator,
     env: Option<GpuEnvironment>,
-    bind_groups: Option<(wgpu::BindGroup, wgpu::BindGroup)>,
-    mesh: Option<GpuMesh>,
-    targets: Option<Targets>,
-    // What this frame draws, set by prepare.
-    draw_object: bool,
-    draw_sky: bool,
-    clear: wgpu::Color,
+    env_generation: u64,
+    meshes: Vec<GpuMesh>,
 }
 
 impl Renderer {
@@ -180,16 +189,6 @@ impl Renderer {
             multiview_mask: None,
             cache: None,
         });
-        let uniform = |label, size| {
-            device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size,
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            })
-        };
-        let sky_uniforms = uniform("sky uniforms", std::mem::size_of::<SkyUniforms>() as u64);
-        let object_uniforms = uniform("object uniforms", std::mem::size_of::<ObjectUniforms>() as u64);
         // Trilinear and clamped: the seamless cube filter handles the edges.
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("environment"),
@@ -207,18 +206,33 @@ impl Renderer {
             bind_layout,
             sky_pipeline,
             object_pipeline,
-            sky_uniforms,
-            object_uniforms,
             sampler,
             mips: MipGenerator::new(device)?,
             env: None,
+            env_generation: 0,
+            meshes: Vec::new(),
+        })
+    }
+
+    /// A new view, to be prepared before it is drawn.
+    pub fn new_view(&self, device: &wgpu::Device) -> View {
+        let uniform = |label, size| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        };
+        View {
+            sky_uniforms: uniform("sky uniforms", std::mem::size_of::<SkyUniforms>() as u64),
+            object_uniforms: uniform("object uniforms", std::mem::size_of::<ObjectUniforms>() as u64),
             bind_groups: None,
-            mesh: None,
             targets: None,
-            draw_object: false,
+            shape: None,
             draw_sky: false,
             clear: wgpu::Color::BLACK,
-        })
+        }
     }
 
     /// The configuration in effect (the sample count may have been lowered).
@@ -239,31 +253,15 @@ impl Renderer {
         cube: &CubeMap,
     ) -> Result<&GpuEnvironment, RenderError> {
         let env = GpuEnvironment::upload(&self.adapter, device, queue, &mut self.mips, cube)?;
-        let group = |buffer: &wgpu::Buffer, label| {
-            device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some(label),
-                layout: &self.bind_layout,
-                entries: &[
-                    wgpu::BindGroupEntry { binding: 0, resource: buffer.as_entire_binding() },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: wgpu::BindingResource::TextureView(&env.view),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 2,
-                        resource: wgpu::BindingResource::Sampler(&self.sampler),
-                    },
-                ],
-            })
-        };
-        self.bind_groups = Some((group(&self.sky_uniforms, "sky"), group(&self.object_uniforms, "object")));
+        self.env_generation += 1;
         Ok(self.env.insert(env))
     }
 
-    /// Get ready to draw `scene` from `camera` into a target of `size`: uniforms, the
-    /// object's mesh, and the MSAA and depth targets.
+    /// Get `view` ready to draw `scene` from `camera` into a target of `size`: uniforms,
+    /// the object's mesh, and the MSAA and depth targets.
     pub fn prepare(
         &mut self,
+        view: &mut View,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         scene: &Scene,
@@ -272,41 +270,62 @@ impl Renderer {
     ) -> Result<(), RenderError> {
         scene.validate()?;
         camera.validate()?;
-        if self.env.is_none() {
+        let Some(env) = &self.env else {
             return Err(RenderError::NoEnvironment);
-        }
+        };
         let max = device.limits().max_texture_dimension_2d;
         if size.0 == 0 || size.1 == 0 || size.0 > max || size.1 > max {
             return Err(RenderError::TargetTooLarge { width: size.0, height: size.1, max });
         }
+        if view.bind_groups.as_ref().is_none_or(|(g, _, _)| *g != self.env_generation) {
+            let group = |buffer: &wgpu::Buffer, label| {
+                device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some(label),
+                    layout: &self.bind_layout,
+                    entries: &[
+                        wgpu::BindGroupEntry { binding: 0, resource: buffer.as_entire_binding() },
+                        wgpu::BindGroupEntry {
+                            binding: 1,
+                            resource: wgpu::BindingResource::TextureView(&env.view),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 2,
+                            resource: wgpu::BindingResource::Sampler(&self.sampler),
+                        },
+                    ],
+                })
+            };
+            view.bind_groups = Some((
+                self.env_generation,
+                group(&view.sky_uniforms, "sky"),
+                group(&view.object_uniforms, "object"),
+            ));
+        }
         let aspect = size.0 as f32 / size.1 as f32;
         let encode = !self.config.target_format.is_srgb();
         queue.write_buffer(
-            &self.sky_uniforms,
+            &view.sky_uniforms,
             0,
             bytemuck::bytes_of(&SkyUniforms::new(camera, aspect, encode)),
         );
-        self.draw_object = match ObjectUniforms::new(scene, camera, aspect, encode) {
-            Some(u) => {
-                queue.write_buffer(&self.object_uniforms, 0, bytemuck::bytes_of(&u));
-                let shape = scene.object.map(|o| o.shape).expect("uniforms imply an object");
-                if self.mesh.as_ref().is_none_or(|m| m.shape != shape) {
-                    self.mesh = Some(upload_mesh(device, shape));
-                }
-                true
+        view.shape = None;
+        if let (Some(u), Some(object)) = (ObjectUniforms::new(scene, camera, aspect, encode), scene.object) {
+            queue.write_buffer(&view.object_uniforms, 0, bytemuck::bytes_of(&u));
+            if !self.meshes.iter().any(|m| m.shape == object.shape) {
+                self.meshes.push(upload_mesh(device, object.shape));
             }
-            None => false,
-        };
-        self.draw_sky = scene.skybox;
+            view.shape = Some(object.shape);
+        }
+        view.draw_sky = scene.skybox;
         let bg = scene.background;
-        self.clear = if encode {
+        view.clear = if encode {
             let e = envmap_core::color::linear_to_srgb;
             wgpu::Color { r: e(bg.x) as f64, g: e(bg.y) as f64, b: e(bg.z) as f64, a: 1.0 }
         } else {
             wgpu::Color { r: bg.x as f64, g: bg.y as f64, b: bg.z as f64, a: 1.0 }
         };
-        if self.targets.as_ref().is_none_or(|t| t.size != size) {
-            self.targets = Some(self.create_targets(device, size));
+        if view.targets.as_ref().is_none_or(|t| t.size != size) {
+            view.targets = Some(self.create_targets(device, size));
         }
         Ok(())
     }
@@ -334,28 +353,29 @@ impl Renderer {
         }
     }
 
-    /// Record the frame prepared by [`Renderer::prepare`] into `encoder`, resolving into
-    /// `target` (of the configured format and the prepared size).
+    /// Record the frame prepared for `view` by [`Renderer::prepare`] into `encoder`,
+    /// resolving into `target` (of the configured format and the prepared size).
     pub fn encode(
         &self,
+        view: &View,
         encoder: &mut wgpu::CommandEncoder,
         target: &wgpu::TextureView,
     ) -> Result<(), RenderError> {
-        let (Some(targets), Some((sky_group, object_group))) = (&self.targets, &self.bind_groups) else {
+        let (Some(targets), Some((_, sky_group, object_group))) = (&view.targets, &view.bind_groups) else {
             return Err(RenderError::NotPrepared);
         };
-        let (view, resolve_target) = match &targets.msaa {
+        let (color, resolve_target) = match &targets.msaa {
             Some(msaa) => (msaa, Some(target)),
             None => (target, None),
         };
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("envmap"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view,
+                view: color,
                 depth_slice: None,
                 resolve_target,
                 ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(self.clear),
+                    load: wgpu::LoadOp::Clear(view.clear),
                     // The multisampled image is only needed until it is resolved.
                     store: if resolve_target.is_some() {
                         wgpu::StoreOp::Discard
@@ -374,14 +394,14 @@ impl Renderer {
             }),
             ..Default::default()
         });
-        if let (true, Some(mesh)) = (self.draw_object, &self.mesh) {
+        if let Some(mesh) = view.shape.and_then(|s| self.meshes.iter().find(|m| m.shape == s)) {
             pass.set_pipeline(&self.object_pipeline);
             pass.set_bind_group(0, object_group, &[]);
             pass.set_vertex_buffer(0, mesh.vertices.slice(..));
             pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
             pass.draw_indexed(0..mesh.index_count, 0, 0..1);
         }
-        if self.draw_sky {
+        if view.draw_sky {
             pass.set_pipeline(&self.sky_pipeline);
             pass.set_bind_group(0, sky_group, &[]);
             pass.draw(0..3, 0..1);

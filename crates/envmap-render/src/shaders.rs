@@ -21,8 +21,12 @@ pub const REFLECT: Shader =
 pub const MIPMAP: Shader =
     Shader { path: "shaders/mipmap.wgsl", source: include_str!("../../../shaders/mipmap.wgsl") };
 
+/// Copying a rendered frame into another render pass.
+pub const BLIT: Shader =
+    Shader { path: "shaders/blit.wgsl", source: include_str!("../../../shaders/blit.wgsl") };
+
 /// Every shader the renderer uses.
-pub const ALL: [Shader; 3] = [SKYBOX, REFLECT, MIPMAP];
+pub const ALL: [Shader; 4] = [SKYBOX, REFLECT, MIPMAP, BLIT];
 
 /// Create a shader module, turning a compile error into [`RenderError::Shader`] with its
 /// WGSL location. (On the web, errors go to the device's uncaptured-error handler.)

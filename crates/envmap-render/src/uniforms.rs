@@ -68,6 +68,17 @@ pub struct MipUniforms {
     pub _pad: [u32; 2],
 }
 
+/// `BlitUniforms` in `shaders/blit.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct BlitUniforms {
+    /// 1 when the target format is not sRGB.
+    pub encode_srgb: u32,
+    /// Padding to 16 bytes.
+    pub _pad: [u32; 3],
+}
+
+const _: () = assert!(std::mem::size_of::<BlitUniforms>() == 16);
 const _: () = assert!(std::mem::size_of::<SkyUniforms>() == 96);
 const _: () = assert!(std::mem::size_of::<ObjectUniforms>() == 288);
 const _: () = assert!(std::mem::size_of::<MipUniforms>() == 16);

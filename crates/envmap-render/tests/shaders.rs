@@ -9,7 +9,7 @@
 mod testdata;
 
 use envmap_render::shaders;
-use envmap_render::uniforms::{MipUniforms, ObjectUniforms, SkyUniforms};
+use envmap_render::uniforms::{BlitUniforms, MipUniforms, ObjectUniforms, SkyUniforms};
 use naga::valid::{Capabilities, ValidationFlags, Validator};
 use std::collections::BTreeMap;
 use std::mem::offset_of;
@@ -164,5 +164,11 @@ fn uniform_structs_match_their_rust_twins() {
         "MipUniforms",
         size_of::<MipUniforms>(),
         &[("face", offset_of!(MipUniforms, face)), ("size", offset_of!(MipUniforms, size))],
+    );
+    check(
+        "shaders/blit.wgsl",
+        "BlitUniforms",
+        size_of::<BlitUniforms>(),
+        &[("encode_srgb", offset_of!(BlitUniforms, encode_srgb))],
     );
 }

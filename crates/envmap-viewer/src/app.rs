@@ -1,0 +1,653 @@
+//! The viewer's UI: a side panel of controls, the 3D view, and a status line.
+
+use crate::gpu_view::{ViewCallback, ViewerGpu};
+use crate::loader::{Loading, Poll};
+use crate::settings::{ObjectChoice, Settings};
+use envmap_core::{CubeMap, F0, F0Preset, Material, OrbitCamera, Shape};
+use std::path::PathBuf;
+
+/// How the viewer starts.
+#[derive(Clone, Debug, Default)]
+pub struct ViewerOptions {
+    /// Open this environment instead of the remembered one.
+    pub env: Option<String>,
+    /// Show this object instead of the remembered one (`None` inside: no object).
+    pub object: Option<Option<Shape>>,
+    /// Use this F0 instead of the remembered one.
+    pub f0: Option<F0>,
+    /// Close after this many frames (smoke tests).
+    pub quit_after_frames: Option<u64>,
+    /// Ignore remembered settings.
+    pub fresh: bool,
+    /// Where screenshots go (default: the current folder).
+    pub screenshot_dir: Option<PathBuf>,
+}
+
+/// What the status line says about the environment on screen.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnvInfo {
+    /// Where it came from.
+    pub label: String,
+    /// Face size.
+    pub size: u32,
+    /// Linear float texels.
+    pub hdr: bool,
+}
+
+/// The keyboard and mouse shortcuts, shown in the help window.
+pub const SHORTCUTS: [(&str, &str); 10] = [
+    ("Left drag", "orbit"),
+    ("Right or middle drag", "pan"),
+    ("Scroll, pinch", "zoom"),
+    ("Double-click, R", "reset the camera"),
+    ("1, 2, 3", "F0 presets: dielectric, moderate, metal"),
+    ("E", "environment mapping on/off"),
+    ("C", "compare the F0 presets side by side"),
+    ("F12", "save a screenshot of the 3D view"),
+    ("P", "show or hide the side panel"),
+    ("F1, H", "this help"),
+];
+
+/// The envmap viewer.
+pub struct ViewerApp {
+    settings: Settings,
+    loading: Option<Loading>,
+    env: Option<EnvInfo>,
+    last_error: Option<String>,
+    status: Option<String>,
+    gpu_ready: bool,
+    frames: u64,
+    quit_after: Option<u64>,
+    dt_history: Vec<f32>,
+    show_help: bool,
+    show_render: bool,
+    env_text: String,
+    screenshot_dir: PathBuf,
+    view_rect: Option<egui::Rect>,
+    take_screenshot: bool,
+}
+
+impl ViewerApp {
+    /// Build the viewer inside eframe: restore settings, set up the GPU side, and load the
+    /// environment.
+    pub fn new(cc: &eframe::CreationContext<'_>, options: ViewerOptions) -> Self {
+        let stored: Option<Settings> =
+            if options.fresh { None } else { cc.storage.and_then(|s| eframe::get_value(s, eframe::APP_KEY)) };
+        let mut settings = stored.unwrap_or_default().sanitized();
+        if let Some(env) = &options.env {
+            settings.env = env.clone();
+        }
+        if let Some(object) = options.object {
+            settings.object = ObjectChoice::from_shape(object);
+        }
+        if let Some(f0) = options.f0 {
+            settings.material.f0 = f0;
+        }
+        let mut app = ViewerApp {
+            env_text: settings.env.clone(),
+            settings,
+            loading: None,
+            env: None,
+            last_error: None,
+            status: None,
+            gpu_ready: false,
+            frames: 0,
+            quit_after: options.quit_after_frames,
+            dt_history: Vec::new(),
+            show_help: false,
+            show_render: false,
+            screenshot_dir: options.screenshot_dir.unwrap_or_else(|| PathBuf::from(".")),
+            view_rect: None,
+            take_screenshot: false,
+        };
+        match &cc.wgpu_render_state {
+            Some(rs) => match ViewerGpu::new(&rs.adapter, &rs.device, rs.target_format) {
+                Ok(gpu) => {
+                    rs.renderer.write().callback_resources.insert(gpu);
+                    app.gpu_ready = true;
+                }
+                Err(e) => app.last_error = Some(format!("cannot start the renderer: {e}")),
+            },
+            None => app.last_error = Some("this viewer needs the wgpu renderer, which did not start".into()),
+        }
+        if app.gpu_ready {
+            // The built-in sky first, so that the view is never empty; then what was asked.
+            let wanted = app.settings.env.clone();
+            let sky = envmap_core::builtin::sky(512);
+            app.install(cc.wgpu_render_state.as_ref(), &sky, "builtin:sky");
+            if wanted != "builtin:sky" {
+                app.load(&cc.egui_ctx, wanted, 0.0);
+            }
+        }
+        app
+    }
+
+    /// The current settings.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    /// Change the settings (the view follows on the next frame).
+    pub fn settings_mut(&mut self) -> &mut Settings {
+        &mut self.settings
+    }
+
+    /// The environment on screen.
+    pub fn environment(&self) -> Option<&EnvInfo> {
+        self.env.as_ref()
+    }
+
+    /// The last error shown to the user.
+    pub fn last_error(&self) -> Option<&str> {
+        self.last_error.as_deref()
+    }
+
+    /// Whether an environment is being loaded.
+    pub fn is_loading(&self) -> bool {
+        self.loading.is_some()
+    }
+
+    /// Where the 3D view was drawn last frame, in points.
+    pub fn view_rect(&self) -> Option<egui::Rect> {
+        self.view_rect
+    }
+
+    /// Frames shown so far.
+    pub fn frames(&self) -> u64 {
+        self.frames
+    }
+
+    /// Start loading `spec` in the background; the current environment stays meanwhile.
+    pub fn load(&mut self, ctx: &egui::Context, spec: String, now: f64) {
+        self.env_text = spec.clone();
+        self.loading = Some(Loading::start(spec, now, ctx));
+    }
+
+    fn install(&mut self, rs: Option<&egui_wgpu::RenderState>, cube: &CubeMap, spec: &str) {
+        let Some(rs) = rs else { return };
+        let mut renderer = rs.renderer.write();
+        let Some(gpu) = renderer.callback_resources.get_mut::<ViewerGpu>() else { return };
+        match gpu.set_environment(&rs.device, &rs.queue, cube) {
+            Ok(()) => {
+                self.env = Some(EnvInfo { label: spec.to_string(), size: cube.size(), hdr: cube.is_hdr() });
+                self.settings.env = spec.to_string();
+                self.env_text = spec.to_string();
+                self.last_error = None;
+            }
+            Err(e) => self.last_error = Some(e.to_string()),
+        }
+    }
+
+    fn poll_loading(&mut self, rs: Option<&egui_wgpu::RenderState>) {
+        let Some(loading) = &self.loading else { return };
+        match loading.poll() {
+            Poll::Pending => {}
+            Poll::Done(result) => {
+                let spec = loading.spec.clone();
+                self.loading = None;
+                match result {
+                    Ok(cube) => self.install(rs, &cube, &spec),
+                    Err(e) => {
+                        // The previous environment stays on screen.
+                        self.last_error = Some(e);
+                        self.env_text = self.settings.env.clone();
+                    }
+                }
+            }
+        }
+    }
+
+    fn handle_input(&mut self, ui: &egui::Ui) {
+        let (dropped, now) =
+            ui.input(|i| (i.raw.dropped_files.first().map(|f| f.path().to_path_buf()), i.time));
+        if let Some(path) = dropped {
+            self.load(ui.ctx(), path.display().to_string(), now);
+        }
+        if ui.ctx().egui_wants_keyboard_input() {
+            return;
+        }
+        ui.input(|i| {
+            use egui::Key;
+            let s = &mut self.settings;
+            if i.key_pressed(Key::Num1) {
+                s.material.f0 = F0::DIELECTRIC;
+            }
+            if i.key_pressed(Key::Num2) {
+                s.material.f0 = F0::MODERATE;
+            }
+            if i.key_pressed(Key::Num3) {
+                s.material.f0 = F0::METAL;
+            }
+            if i.key_pressed(Key::E) {
+                s.material.env_mapping = !s.material.env_mapping;
+            }
+            if i.key_pressed(Key::C) {
+                s.compare = !s.compare;
+            }
+            if i.key_pressed(Key::R) {
+                s.camera = OrbitCamera::default();
+            }
+            if i.key_pressed(Key::P) {
+                s.side_panel = !s.side_panel;
+            }
+            if i.key_pressed(Key::F1) || i.key_pressed(Key::H) {
+                self.show_help = !self.show_help;
+            }
+            if i.key_pressed(Key::F12) {
+                self.take_screenshot = true;
+            }
+        });
+    }
+
+    fn side_panel(&mut self, ui: &mut egui::Ui) {
+        let now = ui.input(|i| i.time);
+        ui.horizontal(|ui| {
+            ui.strong("envmap");
+            ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                if ui.small_button("<<").on_hover_text("Hide the panel (P)").clicked() {
+                    self.settings.side_panel = false;
+                }
+                if ui.small_button("?").on_hover_text("Help (F1)").clicked() {
+                    self.show_help = true;
+                }
+            });
+        });
+        ui.separator();
+        egui::ScrollArea::vertical().show(ui, |ui| {
+            ui.heading("Environment");
+            ui.horizontal(|ui| {
+                for (label, spec) in [("Sky", "builtin:sky"), ("Debug", "builtin:debug")] {
+                    let on = self.settings.env == spec;
+                    if ui.selectable_label(on, label).clicked() && !on {
+                        self.load(ui.ctx(), spec.into(), now);
+                    }
+                }
+                #[cfg(not(target_arch = "wasm32"))]
+                {
+                    if ui.button("Open file…").on_hover_text("A cross, strip or 2:1 panorama image").clicked()
+                        && let Some(path) = rfd::FileDialog::new()
+                            .add_filter("images", &["png", "jpg", "jpeg", "hdr", "exr"])
+                            .pick_file()
+                    {
+                        self.load(ui.ctx(), path.display().to_string(), now);
+                    }
+                    if ui
+                        .button("Open folder…")
+                        .on_hover_text("Six faces: posx…negz, px…nz or right…back")
+                        .clicked()
+                        && let Some(path) = rfd::FileDialog::new().pick_folder()
+                    {
+                        self.load(ui.ctx(), path.display().to_string(), now);
+                    }
+                }
+            });
+            ui.horizontal(|ui| {
+                let edit =
+                    ui.add(egui::TextEdit::singleline(&mut self.env_text).hint_text("path or builtin:NAME"));
+                if edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter)) {
+                    let spec = self.env_text.trim().to_string();
+                    self.load(ui.ctx(), spec, now);
+                }
+            });
+            ui.label(egui::RichText::new("Or drop a file or folder onto the window.").weak());
+            if let Some(l) = &self.loading {
+                ui.horizontal(|ui| {
+                    ui.spinner();
+                    ui.label(format!("loading {} ({:.1} s)", l.spec, now - l.started));
+                });
+            }
+            if let Some(e) = &self.last_error {
+                ui.colored_label(ui.visuals().error_fg_color, e);
+            }
+
+            ui.separator();
+            ui.heading("Object");
+            ui.horizontal(|ui| {
+                for choice in ObjectChoice::ALL {
+                    ui.selectable_value(&mut self.settings.object, choice, choice.label());
+                }
+            });
+
+            ui.separator();
+            ui.heading("Fresnel");
+            let m = &mut self.settings.material;
+            ui.horizontal(|ui| {
+                for p in F0Preset::ALL {
+                    let text = format!("{} {}", p.name(), p.f0());
+                    if ui.selectable_label(m.f0 == p.f0(), text).clicked() {
+                        m.f0 = p.f0();
+                    }
+                }
+            });
+            let mut f0 = m.f0.get();
+            if ui.add(egui::Slider::new(&mut f0, 0.0..=1.0).fixed_decimals(2).text("F0")).changed()
+                && let Ok(v) = F0::new(f0)
+            {
+                m.f0 = v;
+            }
+            ui.checkbox(&mut m.env_mapping, "Environment mapping");
+            ui.checkbox(&mut self.settings.skybox, "Skybox");
+            ui.checkbox(&mut self.settings.compare, "Compare F0 0.04 / 0.1 / 1.0 / no envmap");
+
+            ui.separator();
+            ui.heading("Material");
+            let m = &mut self.settings.material;
+            ui.horizontal(|ui| {
+                let mut c = m.base_color.to_array();
+                egui::color_picker::color_edit_button_rgb(ui, &mut c);
+                m.base_color = glam::Vec3::from_array(c).clamp(glam::Vec3::ZERO, glam::Vec3::ONE);
+                ui.label("Base colour");
+            });
+            ui.add(egui::Slider::new(&mut m.shininess, 1.0..=1000.0).logarithmic(true).text("Shininess"));
+            ui.add(egui::Slider::new(&mut m.specular, 0.0..=1.0).text("Highlight"));
+            ui.add(egui::Slider::new(&mut m.ambient, 0.0..=1.0).text("Ambient"));
+            ui.label("Light direction (towards the light)");
+            let l = &mut self.settings.light;
+            let (mut az, mut el) =
+                (l.direction.x.atan2(l.direction.z).to_degrees(), l.direction.y.asin().to_degrees());
+            let a = ui.add(egui::Slider::new(&mut az, -180.0..=180.0).text("Azimuth °"));
+            let b = ui.add(egui::Slider::new(&mut el, -90.0..=90.0).text("Elevation °"));
+            if a.changed() || b.changed() {
+                let (az, el) = (az.to_radians(), el.to_radians());
+                l.direction = glam::Vec3::new(el.cos() * az.sin(), el.sin(), el.cos() * az.cos());
+            }
+            if ui.button("Reset material").clicked() {
+                self.settings.material = Material::default();
+                self.settings.light = Default::default();
+            }
+
+            ui.separator();
+            ui.heading("Camera");
+            let c = &mut self.settings.camera;
+            ui.add(egui::Slider::new(&mut c.yaw_deg, 0.0..=360.0).text("Yaw °"));
+            ui.add(egui::Slider::new(&mut c.pitch_deg, -90.0..=90.0).text("Pitch °"));
+            ui.add(egui::Slider::new(&mut c.distance, 1.2..=20.0).logarithmic(true).text("Distance"));
+            ui.add(egui::Slider::new(&mut c.fov_y_deg, 10.0..=120.0).text("Field of view °"));
+            if ui.button("Reset camera").clicked() {
+                self.settings.camera = OrbitCamera::default();
+            }
+
+            ui.separator();
+            ui.heading("Output");
+            ui.horizontal(|ui| {
+                if ui.button("Screenshot (F12)").clicked() {
+                    self.take_screenshot = true;
+                }
+                if ui.button("Render…").clicked() {
+                    self.show_render = true;
+                }
+            });
+        });
+    }
+
+    fn status_line(&self, ui: &mut egui::Ui, frame: &eframe::Frame) {
+        ui.horizontal(|ui| {
+            // Frame-to-frame times of recent back-to-back frames (egui sleeps when nothing
+            // changes, and those pauses are not frames).
+            if !self.dt_history.is_empty() {
+                let dt = self.dt_history.iter().sum::<f32>() / self.dt_history.len() as f32;
+                ui.label(format!("{:.1} ms ({:.0} fps)", dt * 1e3, 1.0 / dt))
+                    .on_hover_text("Wall time between recent frames while the view changes");
+            }
+            if let Some(rs) = frame.wgpu_render_state() {
+                let info = rs.adapter.get_info();
+                ui.separator();
+                ui.label(format!("{} ({:?})", info.name, info.backend));
+            }
+            if let Some(env) = &self.env {
+                ui.separator();
+                let kind = if env.hdr { "HDR" } else { "LDR" };
+                ui.label(format!("{}: 6 × {}² {kind}", env.label, env.size));
+            }
+            ui.separator();
+            ui.label(format!("F0 {}", self.settings.material.f0));
+            if let Some(s) = &self.status {
+                ui.separator();
+                ui.label(s);
+            }
+        });
+    }
+
+    fn controls(&mut self, ui: &egui::Ui, response: &egui::Response) {
+        let c = &mut self.settings.camera;
+        if response.dragged_by(egui::PointerButton::Primary) {
+            let d = response.drag_delta();
+            c.orbit(-d.x * 0.3, d.y * 0.3);
+        }
+        if response.dragged_by(egui::PointerButton::Secondary)
+            || response.dragged_by(egui::PointerButton::Middle)
+        {
+            let d = response.drag_delta();
+            let h = response.rect.height().max(1.0);
+            c.pan(-d.x / h, d.y / h);
+        }
+        if response.double_clicked() {
+            *c = OrbitCamera::default();
+        }
+        if response.hovered() {
+            let (scroll, zoom) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
+            if scroll != 0.0 {
+                c.zoom((-scroll * 0.002).exp());
+            }
+            if zoom != 1.0 {
+                c.zoom(1.0 / zoom);
+            }
+        }
+    }
+
+    fn view_3d(&mut self, ui: &mut egui::Ui, frame: &eframe::Frame) {
+        let rect = ui.available_rect_before_wrap();
+        let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+        self.view_rect = Some(rect);
+        self.controls(ui, &response);
+        if !self.gpu_ready {
+            ui.painter().text(
+                rect.center(),
+                egui::Align2::CENTER_CENTER,
+                self.last_error.as_deref().unwrap_or("no renderer"),
+                egui::FontId::proportional(16.0),
+                ui.visuals().error_fg_color,
+            );
+            return;
+        }
+        let ppp = ui.ctx().pixels_per_point();
+        let max = frame.wgpu_render_state().map_or(8192, |rs| ViewerGpu::max_size(&rs.device));
+        let base = self.settings.scene();
+        let panes: Vec<(String, envmap_core::Scene)> = if self.settings.compare {
+            let mut v: Vec<(String, envmap_core::Scene)> = F0Preset::ALL
+                .iter()
+                .map(|p| {
+                    let mut s = base;
+                    s.material.f0 = p.f0();
+                    s.material.env_mapping = true;
+                    (format!("{} F0 {}", p.name(), p.f0()), s)
+                })
+                .collect();
+            let mut off = base;
+            off.material.env_mapping = false;
+            v.push(("Environment mapping off".into(), off));
+            v
+        } else {
+            vec![(String::new(), base)]
+        };
+        // One pane, or a 2 × 2 grid: dielectric, moderate / metal, no envmap.
+        let (cols, rows) = if panes.len() == 1 { (1, 1) } else { (2, 2) };
+        let cell = egui::vec2(rect.width() / cols as f32, rect.height() / rows as f32);
+        let hovering_files = ui.input(|i| !i.raw.hovered_files.is_empty());
+        for (i, (label, scene)) in panes.into_iter().enumerate() {
+            let at = egui::vec2((i % cols) as f32 * cell.x, (i / cols) as f32 * cell.y);
+            let pane = egui::Rect::from_min_size(rect.min + at, cell);
+            let size = ((pane.width() * ppp).round() as u32, (pane.height() * ppp).round() as u32);
+            // A window shrunk to nothing draws nothing, and crashes nothing.
+            if size.0 == 0 || size.1 == 0 {
+                continue;
+            }
+            let size = (size.0.min(max), size.1.min(max));
+            let cb = ViewCallback { slot: i, scene, camera: self.settings.camera, size };
+            ui.painter().add(egui_wgpu::Callback::new_paint_callback(pane, cb));
+            if !label.is_empty() {
+                let at = egui::Rect::from_min_size(
+                    pane.min + egui::vec2(8.0, 8.0),
+                    egui::vec2(pane.width() - 16.0, 20.0),
+                );
+                let text = egui::RichText::new(label)
+                    .color(egui::Color32::WHITE)
+                    .background_color(egui::Color32::from_black_alpha(140));
+                ui.put(at, egui::Label::new(text).selectable(false));
+            }
+        }
+        if hovering_files {
+            ui.painter().rect_filled(rect, 0.0, egui::Color32::from_black_alpha(120));
+            ui.painter().text(
+                rect.center(),
+                egui::Align2::CENTER_CENTER,
+                "Drop to load this environment",
+                egui::FontId::proportional(22.0),
+                egui::Color32::WHITE,
+            );
+        }
+    }
+
+    fn screenshot(&mut self, frame: &eframe::Frame, size: (u32, u32), prefix: &str) {
+        let Some(rs) = frame.wgpu_render_state() else { return };
+        let scene = self.settings.scene();
+        let result = {
+            let mut renderer = rs.renderer.write();
+            match renderer.callback_resources.get_mut::<ViewerGpu>() {
+                Some(gpu) => gpu
+                    .render_image(&rs.device, &rs.queue, &scene, &self.settings.camera, size)
+                    .map_err(|e| e.to_string()),
+                None => Err("no renderer".into()),
+            }
+        };
+        match result.and_then(|img| {
+            envmap_core::output::write_png_numbered(&img, &self.screenshot_dir, prefix)
+                .map_err(|e| e.to_string())
+        }) {
+            Ok(path) => self.status = Some(format!("saved {}", path.display())),
+            Err(e) => self.last_error = Some(e),
+        }
+    }
+
+    fn windows(&mut self, ctx: &egui::Context, frame: &eframe::Frame) {
+        egui::Window::new("Help")
+            .open(&mut self.show_help)
+            .resizable(false)
+            .anchor(egui::Align2::RIGHT_TOP, egui::vec2(-12.0, 12.0))
+            .show(ctx, |ui| {
+                ui.label("envmap shows how a cube map lights a reflective object:");
+                ui.label("L_o = F·L_m + (1 − F)·L_d, with Schlick's F = F0 + (1 − F0)(1 − cos θ)^5.");
+                ui.separator();
+                egui::Grid::new("shortcuts").striped(true).show(ui, |ui| {
+                    for (key, what) in SHORTCUTS {
+                        ui.strong(key);
+                        ui.label(what);
+                        ui.end_row();
+                    }
+                });
+            });
+        let mut open = self.show_render;
+        let mut go = false;
+        egui::Window::new("Render").open(&mut open).resizable(false).show(ctx, |ui| {
+            let [w, h] = &mut self.settings.render_size;
+            ui.horizontal(|ui| {
+                ui.add(egui::DragValue::new(w).range(16..=16384).suffix(" px"));
+                ui.label("×");
+                ui.add(egui::DragValue::new(h).range(16..=16384).suffix(" px"));
+            });
+            ui.label(format!("Saved as envmap-render-NNNN.png in {}", self.screenshot_dir.display()));
+            go = ui.button("Render").clicked();
+        });
+        self.show_render = open && !go;
+        if go {
+            let [w, h] = self.settings.render_size;
+            let max = frame.wgpu_render_state().map_or(8192, |rs| ViewerGpu::max_size(&rs.device));
+            if w > max || h > max {
+                self.last_error = Some(format!("{w}x{h} exceeds this GPU's largest texture, {max}x{max}"));
+            } else {
+                self.screenshot(frame, (w, h), "envmap-render");
+            }
+        }
+    }
+}
+
+impl eframe::App for ViewerApp {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        self.frames += 1;
+        let dt = ui.input(|i| i.unstable_dt);
+        if dt > 0.0 && dt < 1.0 {
+            self.dt_history.push(dt);
+            if self.dt_history.len() > 30 {
+                self.dt_history.remove(0);
+            }
+        }
+        self.poll_loading(frame.wgpu_render_state());
+        self.handle_input(ui);
+        if let Some(rs) = frame.wgpu_render_state()
+            && let Some(gpu) = rs.renderer.read().callback_resources.get::<ViewerGpu>()
+            && let Ok(mut errors) = gpu.errors.lock()
+            && let Some(e) = errors.pop()
+        {
+            errors.clear();
+            self.last_error = Some(e);
+        }
+
+        egui::Panel::bottom("status").show(ui, |ui| self.status_line(ui, frame));
+        let mut open = self.settings.side_panel;
+        egui::Panel::left("controls").resizable(true).default_size(300.0).show_collapsible(
+            ui,
+            &mut open,
+            |ui| {
+                self.side_panel(ui);
+            },
+        );
+        self.settings.side_panel = open;
+        egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| {
+            self.view_3d(ui, frame);
+            if !self.settings.side_panel {
+                let r = ui.max_rect();
+                if ui
+                    .put(
+                        egui::Rect::from_min_size(r.min + egui::vec2(6.0, 6.0), egui::vec2(36.0, 24.0)),
+                        egui::Button::new(">>"),
+                    )
+                    .on_hover_text("Show the panel (P)")
+                    .clicked()
+                {
+                    self.settings.side_panel = true;
+                }
+            }
+        });
+        let ctx = ui.ctx().clone();
+        self.windows(&ctx, frame);
+
+        if self.take_screenshot {
+            self.take_screenshot = false;
+            if let Some(r) = self.view_rect {
+                let ppp = ctx.pixels_per_point();
+                let size =
+                    (((r.width() * ppp).round() as u32).max(1), ((r.height() * ppp).round() as u32).max(1));
+                self.screenshot(frame, size, "envmap");
+            }
+        }
+        if self.loading.is_some() {
+            ctx.request_repaint_after(std::time::Duration::from_millis(50));
+        }
+        if let Some(n) = self.quit_after {
+            if self.frames >= n {
+                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            } else {
+                ctx.request_repaint();
+            }
+        }
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        eframe::set_value(storage, eframe::APP_KEY, &self.settings);
+    }
+
+    #[cfg(target_arch = "wasm32")]
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        Some(&mut *self)
+    }
+}

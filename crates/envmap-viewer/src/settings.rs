@@ -1,0 +1,178 @@
+//! What the viewer remembers between runs (eframe persistence).
+
+use envmap_core::{DirectionalLight, Material, OrbitCamera, Scene, SceneObject, Shape};
+use serde::{Deserialize, Serialize};
+
+/// The reflective object chosen in the UI.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ObjectChoice {
+    /// The unit sphere.
+    Sphere,
+    /// The cube.
+    Cube,
+    /// No object: the skybox alone.
+    None,
+}
+
+impl ObjectChoice {
+    /// Every choice, in menu order.
+    pub const ALL: [ObjectChoice; 3] = [ObjectChoice::Sphere, ObjectChoice::Cube, ObjectChoice::None];
+
+    /// The menu label.
+    pub fn label(self) -> &'static str {
+        match self {
+            ObjectChoice::Sphere => "Sphere",
+            ObjectChoice::Cube => "Cube",
+            ObjectChoice::None => "None",
+        }
+    }
+
+    /// The choice for a shape, or none.
+    pub fn from_shape(shape: Option<Shape>) -> Self {
+        match shape {
+            Some(Shape::Sphere) => ObjectChoice::Sphere,
+            Some(Shape::Cube) => ObjectChoice::Cube,
+            None => ObjectChoice::None,
+        }
+    }
+
+    fn shape(self) -> Option<Shape> {
+        match self {
+            ObjectChoice::Sphere => Some(Shape::Sphere),
+            ObjectChoice::Cube => Some(Shape::Cube),
+            ObjectChoice::None => None,
+        }
+    }
+}
+
+/// The viewer's persistent state.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Settings {
+    /// The environment: `builtin:...` or a path.
+    pub env: String,
+    /// The object.
+    pub object: ObjectChoice,
+    /// Its material, F0 included.
+    pub material: Material,
+    /// The light.
+    pub light: DirectionalLight,
+    /// The camera.
+    pub camera: OrbitCamera,
+    /// Draw the environment behind the object.
+    pub skybox: bool,
+    /// Show F0 0.04, 0.1, 1.0 and no envmap side by side.
+    pub compare: bool,
+    /// The side panel is open.
+    pub side_panel: bool,
+    /// Size for "Render…".
+    pub render_size: [u32; 2],
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            env: "builtin:sky".into(),
+            object: ObjectChoice::Sphere,
+            material: Material::default(),
+            light: DirectionalLight::default(),
+            camera: OrbitCamera::default(),
+            skybox: true,
+            compare: false,
+            side_panel: true,
+            render_size: [1920, 1080],
+        }
+    }
+}
+
+impl Settings {
+    /// The scene these settings describe.
+    pub fn scene(&self) -> Scene {
+        Scene {
+            object: self.object.shape().map(SceneObject::new),
+            material: self.material,
+            light: self.light,
+            skybox: self.skybox,
+            ..Scene::default()
+        }
+    }
+
+    /// Repair values a stored file (or a bug) could have made invalid.
+    pub fn sanitized(mut self) -> Self {
+        let d = Settings::default();
+        if self.material.validate().is_err() {
+            self.material = d.material;
+        }
+        if DirectionalLight::new(self.light.direction, self.light.color).is_err() {
+            self.light = d.light;
+        }
+        if self.camera.validate().is_err() {
+            self.camera = d.camera;
+        }
+        self.render_size = [self.render_size[0].clamp(16, 16384), self.render_size[1].clamp(16, 16384)];
+        self
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::HashMap;
+
+    /// eframe's storage, in memory.
+    #[derive(Default)]
+    struct Memory(HashMap<String, String>);
+
+    impl eframe::Storage for Memory {
+        fn get_string(&self, key: &str) -> Option<String> {
+            self.0.get(key).cloned()
+        }
+        fn set_string(&mut self, key: &str, value: String) {
+            self.0.insert(key.to_string(), value);
+        }
+        fn remove_string(&mut self, key: &str) {
+            self.0.remove(key);
+        }
+        fn flush(&mut self) {}
+    }
+
+    #[test]
+    fn settings_survive_a_restart() {
+        let mut s = Settings {
+            env: "/some/where/Creek".into(),
+            object: ObjectChoice::Cube,
+            compare: true,
+            ..Settings::default()
+        };
+        s.material.f0 = envmap_core::F0::METAL;
+        s.material.shininess = 12.0;
+        s.camera.yaw_deg = 123.0;
+        let mut store = Memory::default();
+        eframe::set_value(&mut store, eframe::APP_KEY, &s);
+        let back: Settings = eframe::get_value(&store, eframe::APP_KEY).unwrap();
+        assert_eq!(back, s);
+    }
+
+    #[test]
+    fn stored_nonsense_is_repaired_or_ignored() {
+        let mut store = Memory::default();
+        // An F0 out of range fails to load, so the defaults are used instead.
+        let mut s = Settings::default();
+        s.material.f0 = envmap_core::F0::METAL;
+        eframe::set_value(&mut store, eframe::APP_KEY, &s);
+        let text = eframe::Storage::get_string(&store, eframe::APP_KEY).unwrap();
+        assert!(text.contains("f0:1.0"), "{text}");
+        let text = text.replace("f0:1.0", "f0:7.0");
+        eframe::Storage::set_string(&mut store, eframe::APP_KEY, text);
+        assert!(eframe::get_value::<Settings>(&store, eframe::APP_KEY).is_none());
+        // Other bad values are repaired field by field.
+        let mut s = Settings::default();
+        s.camera.distance = -1.0;
+        s.material.shininess = f32::NAN;
+        s.render_size = [0, 100_000];
+        let fixed = s.sanitized();
+        assert_eq!(fixed.camera, OrbitCamera::default());
+        assert_eq!(fixed.material, Material::default());
+        assert_eq!(fixed.render_size, [16, 16384]);
+    }
+}

@@ -1,0 +1,209 @@
+//! The viewer driven as a user would, with egui_kittest rendering through wgpu (lavapipe
+//! in CI): buttons and sliders change the app state, and the rendered 3D view changes
+//! the way the physics says.
+
+// A test fails by panicking; unwrap is its assertion.
+#![allow(clippy::unwrap_used)]
+
+#[path = "../../../tests/common/mod.rs"]
+mod common;
+use common::testdata;
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use envmap_core::{F0, LoadOptions, OrbitCamera, load_environment};
+use envmap_viewer::{ViewerApp, ViewerOptions};
+
+/// A viewer in a wgpu-backed harness, or `None` (with a note) where no adapter exists
+/// outside CI.
+fn viewer(options: ViewerOptions) -> Option<Harness<'static, ViewerApp>> {
+    if let Err(e) = envmap_render::Gpu::headless() {
+        if testdata::in_ci() {
+            panic!("CI must have a GPU adapter: {e}");
+        }
+        eprintln!("note: SKIPPED: {e}");
+        return None;
+    }
+    let options = ViewerOptions { fresh: true, ..options };
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1000.0, 640.0))
+        .wgpu()
+        .build_eframe(move |cc| ViewerApp::new(cc, options));
+    h.run_steps(3);
+    Some(h)
+}
+
+/// Wait (a bounded number of frames) for a background load to finish.
+fn settle(h: &mut Harness<'static, ViewerApp>) {
+    for _ in 0..600 {
+        if !h.state().is_loading() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        h.step();
+    }
+    assert!(!h.state().is_loading(), "the environment did not load in time");
+    h.run_steps(2);
+}
+
+/// The rendered colour at the centre of the 3D view.
+fn view_centre(h: &mut Harness<'static, ViewerApp>) -> [u8; 3] {
+    let img = h.render().unwrap();
+    let rect = h.state().view_rect().expect("the view was drawn");
+    let ppp = img.width() as f32 / 1000.0;
+    let c = rect.center();
+    let p = img.get_pixel((c.x * ppp) as u32, (c.y * ppp) as u32).0;
+    [p[0], p[1], p[2]]
+}
+
+fn dist(a: [u8; 3], b: [u8; 3]) -> f32 {
+    (0..3).map(|k| (a[k] as f32 - b[k] as f32).powi(2)).sum::<f32>().sqrt()
+}
+
+#[test]
+fn f0_presets_and_slider_change_state_and_picture() {
+    let Some(mut h) = viewer(ViewerOptions::default()) else { return };
+    // Look straight at the sphere from the default distance, head-on.
+    h.state_mut().settings_mut().camera =
+        OrbitCamera { yaw_deg: 0.0, pitch_deg: 10.0, ..OrbitCamera::default() };
+    h.run_steps(2);
+
+    h.get_by_label("Metal 1").click();
+    h.run_steps(2);
+    assert_eq!(h.state().settings().material.f0, F0::METAL);
+    let metal = view_centre(&mut h);
+
+    h.get_by_label("Dielectric 0.04").click();
+    h.run_steps(2);
+    assert_eq!(h.state().settings().material.f0, F0::DIELECTRIC);
+    let dielectric = view_centre(&mut h);
+
+    // At the sphere's centre the mirror shows the sky behind the camera.
+    let sky = load_environment("builtin:sky", &LoadOptions::default()).unwrap();
+    let cam = h.state().settings().camera;
+    let behind = envmap_core::color::linear_to_srgb8(sky.sample((cam.eye() - cam.target).normalize()));
+    assert!(
+        dist(metal, behind) < 0.5 * dist(dielectric, behind),
+        "metal {metal:?} should show the environment {behind:?} far more than dielectric {dielectric:?}"
+    );
+    // The dielectric shows the red base colour.
+    assert!(dielectric[0] > dielectric[2] + 50, "{dielectric:?}");
+
+    // The slider sets any value in between.
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, "F0").set_value_accesskit(0.5);
+    h.run_steps(2);
+    assert!(
+        (h.state().settings().material.f0.get() - 0.5).abs() < 1e-3,
+        "{}",
+        h.state().settings().material.f0
+    );
+    let half = view_centre(&mut h);
+    assert!(dist(half, behind) < dist(dielectric, behind) && dist(half, behind) > dist(metal, behind));
+
+    // Keyboard presets.
+    h.key_press(egui::Key::Num3);
+    h.run_steps(2);
+    assert_eq!(h.state().settings().material.f0, F0::METAL);
+    // Environment mapping off: Phong only, the red comes back.
+    h.get_by_label("Environment mapping").click();
+    h.run_steps(2);
+    assert!(!h.state().settings().material.env_mapping);
+    let off = view_centre(&mut h);
+    assert!(off[0] > off[2] + 50, "{off:?}");
+}
+
+#[test]
+fn bad_file_shows_the_error_and_keeps_the_environment() {
+    let Some(mut h) = viewer(ViewerOptions::default()) else { return };
+    let before = h.state().environment().cloned().expect("builtin:sky is loaded at start");
+    let tmp = tempfile::tempdir().unwrap();
+    let bad = tmp.path().join("broken.png");
+    std::fs::write(&bad, b"not a png at all").unwrap();
+    let ctx = h.ctx.clone();
+    h.state_mut().load(&ctx, bad.display().to_string(), 0.0);
+    settle(&mut h);
+    let err = h.state().last_error().expect("an error is shown").to_string();
+    assert!(err.contains("broken.png"), "{err}");
+    assert_eq!(h.state().environment(), Some(&before), "the previous environment stays");
+    // The message is on screen.
+    h.get_by_label_contains("broken.png");
+
+    // A good one replaces it, and the error goes.
+    h.state_mut().load(&ctx, "builtin:debug".into(), 0.0);
+    settle(&mut h);
+    assert_eq!(h.state().environment().unwrap().label, "builtin:debug");
+    assert!(h.state().last_error().is_none());
+}
+
+#[test]
+fn real_environment_loads_and_compare_mode_shows_four_views() {
+    let Some(creek) = testdata::data("cubemaps/Creek") else { return };
+    let Some(mut h) = viewer(ViewerOptions { env: Some(creek.display().to_string()), ..Default::default() })
+    else {
+        return;
+    };
+    settle(&mut h);
+    let env = h.state().environment().unwrap().clone();
+    assert_eq!((env.size, env.hdr), (512, false), "{env:?}");
+    h.get_by_label("Compare F0 0.04 / 0.1 / 1.0 / no envmap").click();
+    h.run_steps(2);
+    assert!(h.state().settings().compare);
+    for label in ["Dielectric F0 0.04", "Moderate F0 0.1", "Metal F0 1", "Environment mapping off"] {
+        h.get_by_label(label);
+    }
+    let img = h.render().unwrap();
+    let rect = h.state().view_rect().unwrap();
+    let ppp = img.width() as f32 / 1000.0;
+    // A 2 × 2 grid: dielectric, moderate / metal, no envmap.
+    let pane_centre = |i: usize| {
+        let (w, hgt) = (rect.width() / 2.0, rect.height() / 2.0);
+        let x = rect.left() + w * ((i % 2) as f32 + 0.5);
+        let y = rect.top() + hgt * ((i / 2) as f32 + 0.5);
+        let p = img.get_pixel((x * ppp) as u32, (y * ppp) as u32).0;
+        [p[0], p[1], p[2]]
+    };
+    let panes: Vec<[u8; 3]> = (0..4).map(pane_centre).collect();
+    // Dielectric and no-envmap are red; metal is not.
+    assert!(panes[0][0] > panes[0][2] + 40, "{panes:?}");
+    assert!(panes[3][0] > panes[3][2] + 40, "{panes:?}");
+    assert!(dist(panes[2], panes[0]) > 40.0, "metal differs from dielectric: {panes:?}");
+}
+
+#[test]
+fn options_open_the_viewer_in_that_state_and_screenshots_never_overwrite() {
+    let tmp = tempfile::tempdir().unwrap();
+    let opts = ViewerOptions {
+        env: Some("builtin:debug".into()),
+        object: Some(Some(envmap_core::Shape::Cube)),
+        f0: Some(F0::METAL),
+        screenshot_dir: Some(tmp.path().to_path_buf()),
+        ..Default::default()
+    };
+    let Some(mut h) = viewer(opts) else { return };
+    settle(&mut h);
+    assert_eq!(h.state().environment().unwrap().label, "builtin:debug");
+    assert_eq!(h.state().settings().object, envmap_viewer::ObjectChoice::Cube);
+    assert_eq!(h.state().settings().material.f0, F0::METAL);
+    // Two screenshots: two numbered files of the view's size, the first untouched.
+    h.key_press(egui::Key::F12);
+    h.run_steps(2);
+    let first = tmp.path().join("envmap-0001.png");
+    let bytes = std::fs::read(&first).unwrap();
+    // The button sits low in the side panel: scroll to it as a user would, and let the
+    // scrolling settle before clicking.
+    h.get_by_label("Screenshot (F12)").scroll_to_me();
+    h.run();
+    h.get_by_label("Screenshot (F12)").click();
+    h.run();
+    let second = tmp.path().join("envmap-0002.png");
+    assert!(second.exists());
+    assert_eq!(std::fs::read(&first).unwrap(), bytes);
+    let img = image::open(&second).unwrap();
+    let rect = h.state().view_rect().unwrap();
+    assert_eq!((img.width(), img.height()), (rect.width().round() as u32, rect.height().round() as u32));
+    // Shrinking the window to nothing does not crash.
+    h.set_size(egui::vec2(1.0, 1.0));
+    h.run_steps(2);
+    h.set_size(egui::vec2(800.0, 500.0));
+    h.run_steps(2);
+}

@@ -1,0 +1,48 @@
+// Blit: copy a rendered frame into another render pass (the viewer draws its 3D view into
+// egui's pass this way, on the GPU, without a round trip through the CPU).
+//
+// The source is sRGB, so sampling decodes it to linear; a target that is not sRGB (egui
+// draws into a plain UNORM framebuffer) gets the values encoded back here.
+
+struct BlitUniforms {
+    // 1: the target is not sRGB, so encode here.
+    encode_srgb: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
+@group(0) @binding(0) var<uniform> u: BlitUniforms;
+@group(0) @binding(1) var src_tex: texture_2d<f32>;
+@group(0) @binding(2) var src_sampler: sampler;
+
+struct BlitOut {
+    @builtin(position) position: vec4<f32>,
+    @location(0) uv: vec2<f32>,
+}
+
+@vertex
+fn vs_blit(@builtin(vertex_index) index: u32) -> BlitOut {
+    let corner = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
+    var out: BlitOut;
+    out.position = vec4<f32>(corner * 2.0 - 1.0, 0.0, 1.0);
+    // Texture rows run down, NDC y up.
+    out.uv = vec2<f32>(corner.x, 1.0 - corner.y);
+    return out;
+}
+
+fn linear_to_srgb(c: vec3<f32>) -> vec3<f32> {
+    let x = clamp(c, vec3<f32>(0.0), vec3<f32>(1.0));
+    let lo = x * 12.92;
+    let hi = 1.055 * pow(x, vec3<f32>(1.0 / 2.4)) - 0.055;
+    return select(hi, lo, x <= vec3<f32>(0.0031308));
+}
+
+@fragment
+fn fs_blit(in: BlitOut) -> @location(0) vec4<f32> {
+    var c = textureSample(src_tex, src_sampler, in.uv).rgb;
+    if u.encode_srgb != 0u {
+        c = linear_to_srgb(c);
+    }
+    return vec4<f32>(c, 1.0);
+}
