@@ -23,8 +23,9 @@ if command -v apt-get >/dev/null 2>&1; then
   # (llvmpipe) without a GPU, so the GPU tests always have an adapter.
   # Xvfb runs the viewer's real window in the smoke test; winit loads the X11 and
   # xkbcommon libraries at run time.
+  # Chromium runs the browser build's end-to-end test.
   apt_need pkg-config g++ mesa-vulkan-drivers libvulkan1 libegl1 libgl1-mesa-dri xvfb xauth \
-    libx11-6 libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxkbcommon0 libxkbcommon-x11-0
+    libx11-6 libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxkbcommon0 libxkbcommon-x11-0 chromium
 fi
 
 # Mesa's Vulkan device-select layer probes Wayland and complains when this is unset.
@@ -34,13 +35,25 @@ fi
 
 log "toolchain"
 rustup component add rustfmt clippy >/dev/null 2>&1 || true
+rustup target list --installed | grep -qx wasm32-unknown-unknown || rustup target add wasm32-unknown-unknown
 cargo --version
+# wasm-bindgen-cli must be the version of the wasm-bindgen crate in Cargo.lock. Installing
+# it takes minutes, so only when the one on PATH differs.
+wb_version=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/[^0-9.]/, ""); print; exit }' Cargo.lock)
+if [ "$(wasm-bindgen --version 2>/dev/null | awk '{print $2}')" != "$wb_version" ]; then
+  log "installing wasm-bindgen-cli $wb_version"
+  cargo install wasm-bindgen-cli --version "$wb_version" --locked || cargo install wasm-bindgen-cli --version "$wb_version"
+fi
+wasm-bindgen --version
+log "node packages for the browser test"
+(cd tests/web && npm ci --no-audit --no-fund)
 
 log "cargo fmt --check"
 cargo fmt --all --check
 
 log "cargo clippy"
 cargo clippy --workspace --all-targets --locked -- -D warnings
+cargo clippy --target wasm32-unknown-unknown -p envmap-viewer --locked -- -D warnings
 
 log "cargo test"
 cargo test --workspace --locked
@@ -50,5 +63,18 @@ log "viewer smoke test: a real window under Xvfb"
 XDG_DATA_HOME="$(mktemp -d)" timeout 300 xvfb-run -a -s "-screen 0 1280x800x24" \
   cargo run --locked --quiet -- --fresh --quit-after-frames 30
 echo "viewer rendered 30 frames and exited cleanly"
+
+log "browser build"
+bash scripts/web-build.sh dist
+gz=$(gzip -9 -c dist/envmap_viewer_bg.wasm | wc -c)
+budget=$((4 * 1024 * 1024))
+if [ "$gz" -ge "$budget" ]; then
+  echo "the gzipped .wasm is $gz bytes, over the budget of $budget" >&2
+  exit 1
+fi
+echo "size budget: $gz of $budget bytes gzipped"
+
+log "browser end-to-end test: headless Chromium, WebGPU and WebGL2"
+node tests/web/e2e.mjs dist
 
 log "all checks passed"

@@ -28,6 +28,7 @@ pub mod cube;
 pub mod cubemap;
 pub mod load;
 pub mod material;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod output;
 pub mod scene;
 

@@ -139,6 +139,9 @@ pub enum EnvError {
         /// The largest allowed.
         max: u32,
     },
+    /// No file was given.
+    #[error("no files: choose one image (a cross, a strip or a 2:1 panorama) or six faces named posx…negz")]
+    NoFiles,
     /// `builtin:NAME` with an unknown name.
     #[error("unknown built-in environment {0:?}; available: builtin:sky, builtin:debug")]
     UnknownBuiltin(String),
@@ -313,7 +316,23 @@ impl Decoded {
 /// Decode one image file under the limits in `opts`.
 pub fn decode_image(path: &Path, opts: &LoadOptions) -> Result<Decoded, EnvError> {
     let io = |source| EnvError::Io { path: path.to_path_buf(), source };
-    let mut reader = ImageReader::open(path).map_err(io)?.with_guessed_format().map_err(io)?;
+    let reader = ImageReader::open(path).map_err(io)?;
+    decode_reader(reader, path, opts)
+}
+
+/// Decode an image held in memory (a dropped or picked file in the browser); `name`
+/// stands for its path in messages and picks nothing else: the format is sniffed.
+pub fn decode_image_bytes(name: &str, bytes: &[u8], opts: &LoadOptions) -> Result<Decoded, EnvError> {
+    decode_reader(ImageReader::new(std::io::Cursor::new(bytes)), Path::new(name), opts)
+}
+
+fn decode_reader<R: std::io::BufRead + std::io::Seek>(
+    reader: ImageReader<R>,
+    path: &Path,
+    opts: &LoadOptions,
+) -> Result<Decoded, EnvError> {
+    let io = |source| EnvError::Io { path: path.to_path_buf(), source };
+    let mut reader = reader.with_guessed_format().map_err(io)?;
     let mut limits = Limits::default();
     limits.max_image_width = Some(opts.max_dimension);
     limits.max_image_height = Some(opts.max_dimension);
@@ -393,9 +412,17 @@ const EXTENSIONS: [&str; 5] = ["png", "jpg", "jpeg", "hdr", "exr"];
 /// Find the six face files of a folder: the naming scheme with the most matches wins.
 pub fn find_faces(dir: &Path) -> Result<[PathBuf; 6], EnvError> {
     let io = |source| EnvError::Io { path: dir.to_path_buf(), source };
-    let mut found: [[Vec<PathBuf>; 6]; 3] = Default::default();
+    let mut names = Vec::new();
     for entry in std::fs::read_dir(dir).map_err(io)? {
-        let path = entry.map_err(io)?.path();
+        names.push(entry.map_err(io)?.path());
+    }
+    select_faces(dir, names)
+}
+
+/// Pick the six faces among `candidates` by their names (`dir` names the set in errors).
+fn select_faces(dir: &Path, candidates: Vec<PathBuf>) -> Result<[PathBuf; 6], EnvError> {
+    let mut found: [[Vec<PathBuf>; 6]; 3] = Default::default();
+    for path in candidates {
         let (Some(stem), Some(ext)) = (path.file_stem(), path.extension()) else {
             continue;
         };
@@ -452,26 +479,50 @@ pub fn load_face_folder(dir: &Path, opts: &LoadOptions) -> Result<CubeMap, EnvEr
     let paths = find_faces(dir)?;
     let mut faces = Vec::with_capacity(6);
     for path in &paths {
-        let img = decode_image(path, opts)?;
+        faces.push(decode_image(path, opts)?);
+    }
+    faces_to_cube(&paths, faces, dir.display().to_string())
+}
+
+/// Check six decoded faces (square, all one size) and build the cube.
+fn faces_to_cube(paths: &[PathBuf; 6], faces: Vec<Decoded>, label: String) -> Result<CubeMap, EnvError> {
+    let first_size = faces[0].dimensions().0;
+    for (path, img) in paths.iter().zip(&faces) {
         let (w, h) = img.dimensions();
         if w != h {
             return Err(EnvError::NotSquare { path: path.clone(), width: w, height: h });
         }
-        if let Some((first, first_img)) = paths.iter().zip(&faces).next() {
-            let first_size = Decoded::dimensions(first_img).0;
-            if w != first_size {
-                return Err(EnvError::FaceSizeMismatch {
-                    path: path.clone(),
-                    size: w,
-                    other: first.clone(),
-                    other_size: first_size,
-                });
-            }
+        if w != first_size {
+            return Err(EnvError::FaceSizeMismatch {
+                path: path.clone(),
+                size: w,
+                other: paths[0].clone(),
+                other_size: first_size,
+            });
         }
-        faces.push(img);
     }
-    let size = faces[0].dimensions().0;
-    Ok(assemble(size, dir.display().to_string(), |layer, x, y| (&faces[layer], x, y)))
+    Ok(assemble(first_size, label, |layer, x, y| (&faces[layer], x, y)))
+}
+
+/// Load an environment from files held in memory (picked or dropped in a browser): one
+/// image (a cross, a strip or a panorama) or six faces named as in a folder.
+pub fn load_files(files: &[(String, Vec<u8>)], opts: &LoadOptions) -> Result<CubeMap, EnvError> {
+    match files {
+        [] => Err(EnvError::NoFiles),
+        [(name, bytes)] => cube_from_image(decode_image_bytes(name, bytes, opts)?, Path::new(name), opts),
+        _ => {
+            let set = Path::new("the chosen files");
+            let paths = select_faces(set, files.iter().map(|(n, _)| PathBuf::from(n)).collect())?;
+            let mut faces = Vec::with_capacity(6);
+            for path in &paths {
+                let name = path.to_string_lossy();
+                let (_, bytes) = files.iter().find(|(n, _)| *n == name).expect("selected from these names");
+                faces.push(decode_image_bytes(&name, bytes, opts)?);
+            }
+            let label = paths.iter().map(|p| p.to_string_lossy()).collect::<Vec<_>>().join(", ");
+            faces_to_cube(&paths, faces, label)
+        }
+    }
 }
 
 /// Build a cube map from a texel source: `src(layer, x, y)` names the image and pixel
@@ -512,7 +563,11 @@ fn assemble<'a>(
 
 /// Load one image holding all six faces, or a panorama.
 pub fn load_single_image(path: &Path, opts: &LoadOptions) -> Result<CubeMap, EnvError> {
-    let img = decode_image(path, opts)?;
+    cube_from_image(decode_image(path, opts)?, path, opts)
+}
+
+/// Split a decoded single image by its layout (detected, or forced in `opts`).
+fn cube_from_image(img: Decoded, path: &Path, opts: &LoadOptions) -> Result<CubeMap, EnvError> {
     let (w, h) = img.dimensions();
     let layout = match opts.layout {
         Some(l) => {

@@ -288,3 +288,34 @@ fn crc32(data: &[u8]) -> u32 {
     }
     !crc
 }
+
+#[test]
+fn files_in_memory_load_like_files_on_disk() {
+    use envmap_core::load::load_files;
+    let cube = envmap_core::builtin::debug(16);
+    // One image: a cross, encoded to PNG bytes.
+    let mut png = Vec::new();
+    cube.to_layout_image(Layout::HorizontalCross)
+        .unwrap()
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .unwrap();
+    let back = load_files(&[("cross.png".into(), png)], &opts()).unwrap();
+    assert_eq!(back.texels(), cube.texels());
+    // Six faces named px..nz, in any order.
+    let mut files = Vec::new();
+    for (face, name) in Face::ALL.iter().zip(["px", "nx", "py", "ny", "pz", "nz"]).rev() {
+        let mut bytes = Vec::new();
+        cube.face_image(*face)
+            .write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
+            .unwrap();
+        files.push((format!("{name}.png"), bytes));
+    }
+    let back = load_files(&files, &opts()).unwrap();
+    assert_eq!(back.texels(), cube.texels());
+    // Errors name the files.
+    let e = load_files(&files[..3], &opts()).unwrap_err().to_string();
+    assert!(e.contains("missing cube face"), "{e}");
+    let e = load_files(&[("junk.jpg".into(), b"nope".to_vec())], &opts()).unwrap_err().to_string();
+    assert!(e.starts_with("junk.jpg: cannot decode image"), "{e}");
+    assert!(load_files(&[], &opts()).unwrap_err().to_string().contains("no files"));
+}

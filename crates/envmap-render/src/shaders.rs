@@ -64,6 +64,7 @@ pub fn create_module(device: &wgpu::Device, shader: Shader) -> Result<wgpu::Shad
     Ok(module)
 }
 
+#[cfg(not(target_arch = "wasm32"))]
 fn first_line(s: &str) -> String {
     s.lines().map(str::trim).find(|l| !l.is_empty()).unwrap_or("unknown error").to_string()
 }

@@ -1,7 +1,7 @@
 //! The viewer's UI: a side panel of controls, the 3D view, and a status line.
 
 use crate::gpu_view::{ViewCallback, ViewerGpu};
-use crate::loader::{Loading, Poll};
+use crate::loader::{Loading, Poll, Source};
 use crate::settings::{ObjectChoice, Settings};
 use envmap_core::{CubeMap, F0, F0Preset, Material, OrbitCamera, Shape};
 use std::path::PathBuf;
@@ -60,11 +60,22 @@ pub struct ViewerApp {
     quit_after: Option<u64>,
     dt_history: Vec<f32>,
     show_help: bool,
+    #[cfg_attr(target_arch = "wasm32", allow(dead_code))]
     show_render: bool,
     env_text: String,
+    #[cfg_attr(target_arch = "wasm32", allow(dead_code))]
     screenshot_dir: PathBuf,
     view_rect: Option<egui::Rect>,
     take_screenshot: bool,
+    // Files picked or dropped in the browser arrive here from async tasks.
+    #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
+    incoming_tx: std::sync::mpsc::Sender<Source>,
+    incoming: std::sync::mpsc::Receiver<Source>,
+    // The environment on screen, kept for the page's test hook (browser only).
+    #[cfg(target_arch = "wasm32")]
+    cube: Option<std::sync::Arc<CubeMap>>,
+    backend: String,
+    ctx: egui::Context,
 }
 
 impl ViewerApp {
@@ -83,7 +94,17 @@ impl ViewerApp {
         if let Some(f0) = options.f0 {
             settings.material.f0 = f0;
         }
+        let (incoming_tx, incoming) = std::sync::mpsc::channel();
         let mut app = ViewerApp {
+            incoming_tx,
+            incoming,
+            #[cfg(target_arch = "wasm32")]
+            cube: None,
+            backend: cc
+                .wgpu_render_state
+                .as_ref()
+                .map_or_else(|| "none".into(), |rs| format!("{:?}", rs.adapter.get_info().backend)),
+            ctx: cc.egui_ctx.clone(),
             env_text: settings.env.clone(),
             settings,
             loading: None,
@@ -159,8 +180,38 @@ impl ViewerApp {
 
     /// Start loading `spec` in the background; the current environment stays meanwhile.
     pub fn load(&mut self, ctx: &egui::Context, spec: String, now: f64) {
-        self.env_text = spec.clone();
-        self.loading = Some(Loading::start(spec, now, ctx));
+        self.load_source(ctx, Source::Spec(spec), now);
+    }
+
+    /// Ask for a new frame (after a change from outside the UI).
+    pub fn request_repaint(&self) {
+        self.ctx.request_repaint();
+    }
+
+    /// Start loading `spec`, from outside a frame (the page's JavaScript API).
+    pub fn request_load(&mut self, spec: String) {
+        let (ctx, now) = (self.ctx.clone(), self.ctx.input(|i| i.time));
+        self.load(&ctx, spec, now);
+    }
+
+    /// Start loading `source` in the background; the current environment stays meanwhile.
+    pub fn load_source(&mut self, ctx: &egui::Context, source: Source, now: f64) {
+        self.env_text = source.label();
+        self.loading = Some(Loading::start(source, now, ctx));
+    }
+
+    /// The wgpu backend the viewer runs on ("Vulkan", "BrowserWebGpu", "Gl", …).
+    pub fn backend(&self) -> &str {
+        &self.backend
+    }
+
+    /// The colour of the environment straight behind the camera, as 8-bit sRGB: what the
+    /// centre of a mirror sphere must show (the browser test's oracle).
+    #[cfg(target_arch = "wasm32")]
+    pub fn sky_behind_camera(&self) -> Option<[u8; 3]> {
+        let cube = self.cube.as_ref()?;
+        let cam = &self.settings.camera;
+        Some(envmap_core::color::linear_to_srgb8(cube.sample((cam.eye() - cam.target).normalize())))
     }
 
     fn install(&mut self, rs: Option<&egui_wgpu::RenderState>, cube: &CubeMap, spec: &str) {
@@ -169,6 +220,10 @@ impl ViewerApp {
         let Some(gpu) = renderer.callback_resources.get_mut::<ViewerGpu>() else { return };
         match gpu.set_environment(&rs.device, &rs.queue, cube) {
             Ok(()) => {
+                #[cfg(target_arch = "wasm32")]
+                {
+                    self.cube = Some(std::sync::Arc::new(cube.clone()));
+                }
                 self.env = Some(EnvInfo { label: spec.to_string(), size: cube.size(), hdr: cube.is_hdr() });
                 self.settings.env = spec.to_string();
                 self.env_text = spec.to_string();
@@ -178,8 +233,11 @@ impl ViewerApp {
         }
     }
 
-    fn poll_loading(&mut self, rs: Option<&egui_wgpu::RenderState>) {
-        let Some(loading) = &self.loading else { return };
+    fn poll_loading(&mut self, rs: Option<&egui_wgpu::RenderState>, ctx: &egui::Context, now: f64) {
+        if let Ok(source) = self.incoming.try_recv() {
+            self.load_source(ctx, source, now);
+        }
+        let Some(loading) = &mut self.loading else { return };
         match loading.poll() {
             Poll::Pending => {}
             Poll::Done(result) => {
@@ -198,10 +256,29 @@ impl ViewerApp {
     }
 
     fn handle_input(&mut self, ui: &egui::Ui) {
-        let (dropped, now) =
-            ui.input(|i| (i.raw.dropped_files.first().map(|f| f.path().to_path_buf()), i.time));
-        if let Some(path) = dropped {
-            self.load(ui.ctx(), path.display().to_string(), now);
+        let (dropped, now) = ui.input(|i| (i.raw.dropped_files.clone(), i.time));
+        #[cfg(not(target_arch = "wasm32"))]
+        if let Some(file) = dropped.first() {
+            // A file or a folder: the path says which.
+            self.load(ui.ctx(), file.path().display().to_string(), now);
+        }
+        #[cfg(target_arch = "wasm32")]
+        if !dropped.is_empty() {
+            // The browser hands over contents, not paths: read them all, then load.
+            let tx = self.incoming_tx.clone();
+            let ctx = ui.ctx().clone();
+            wasm_bindgen_futures::spawn_local(async move {
+                let mut files = Vec::new();
+                for f in &dropped {
+                    let name = f.path().display().to_string();
+                    if let Ok(bytes) = f.bytes_async().await {
+                        files.push((name, bytes));
+                    }
+                }
+                let _ = tx.send(Source::Files(files));
+                ctx.request_repaint();
+            });
+            let _ = now;
         }
         if ui.ctx().egui_wants_keyboard_input() {
             return;
@@ -261,6 +338,29 @@ impl ViewerApp {
                     if ui.selectable_label(on, label).clicked() && !on {
                         self.load(ui.ctx(), spec.into(), now);
                     }
+                }
+                #[cfg(target_arch = "wasm32")]
+                if ui
+                    .button("Open files…")
+                    .on_hover_text("One cross, strip or 2:1 panorama, or six faces")
+                    .clicked()
+                {
+                    let tx = self.incoming_tx.clone();
+                    let ctx = ui.ctx().clone();
+                    wasm_bindgen_futures::spawn_local(async move {
+                        let picked = rfd::AsyncFileDialog::new()
+                            .add_filter("images", &["png", "jpg", "jpeg", "hdr", "exr"])
+                            .pick_files()
+                            .await;
+                        if let Some(handles) = picked {
+                            let mut files = Vec::new();
+                            for h in handles {
+                                files.push((h.file_name(), h.read().await));
+                            }
+                            let _ = tx.send(Source::Files(files));
+                            ctx.request_repaint();
+                        }
+                    });
                 }
                 #[cfg(not(target_arch = "wasm32"))]
                 {
@@ -367,16 +467,20 @@ impl ViewerApp {
                 self.settings.camera = OrbitCamera::default();
             }
 
-            ui.separator();
-            ui.heading("Output");
-            ui.horizontal(|ui| {
-                if ui.button("Screenshot (F12)").clicked() {
-                    self.take_screenshot = true;
-                }
-                if ui.button("Render…").clicked() {
-                    self.show_render = true;
-                }
-            });
+            // Reading frames back needs a blocking wait, which the browser does not allow.
+            #[cfg(not(target_arch = "wasm32"))]
+            {
+                ui.separator();
+                ui.heading("Output");
+                ui.horizontal(|ui| {
+                    if ui.button("Screenshot (F12)").clicked() {
+                        self.take_screenshot = true;
+                    }
+                    if ui.button("Render…").clicked() {
+                        self.show_render = true;
+                    }
+                });
+            }
         });
     }
 
@@ -392,7 +496,9 @@ impl ViewerApp {
             if let Some(rs) = frame.wgpu_render_state() {
                 let info = rs.adapter.get_info();
                 ui.separator();
-                ui.label(format!("{} ({:?})", info.name, info.backend));
+                // Browsers do not name their WebGPU adapter.
+                let name = if info.name.is_empty() { "WebGPU".to_string() } else { info.name };
+                ui.label(format!("{name} ({:?})", info.backend));
             }
             if let Some(env) = &self.env {
                 ui.separator();
@@ -508,6 +614,7 @@ impl ViewerApp {
         }
     }
 
+    #[cfg(not(target_arch = "wasm32"))]
     fn screenshot(&mut self, frame: &eframe::Frame, size: (u32, u32), prefix: &str) {
         let Some(rs) = frame.wgpu_render_state() else { return };
         let scene = self.settings.scene();
@@ -546,6 +653,15 @@ impl ViewerApp {
                     }
                 });
             });
+        #[cfg(not(target_arch = "wasm32"))]
+        self.render_window(ctx, frame);
+        #[cfg(target_arch = "wasm32")]
+        let _ = frame;
+    }
+
+    /// "Render…": a chosen size through the offscreen path.
+    #[cfg(not(target_arch = "wasm32"))]
+    fn render_window(&mut self, ctx: &egui::Context, frame: &eframe::Frame) {
         let mut open = self.show_render;
         let mut go = false;
         egui::Window::new("Render").open(&mut open).resizable(false).show(ctx, |ui| {
@@ -581,7 +697,8 @@ impl eframe::App for ViewerApp {
                 self.dt_history.remove(0);
             }
         }
-        self.poll_loading(frame.wgpu_render_state());
+        let now = ui.input(|i| i.time);
+        self.poll_loading(frame.wgpu_render_state(), &ui.ctx().clone(), now);
         self.handle_input(ui);
         if let Some(rs) = frame.wgpu_render_state()
             && let Some(gpu) = rs.renderer.read().callback_resources.get::<ViewerGpu>()
@@ -621,6 +738,7 @@ impl eframe::App for ViewerApp {
         let ctx = ui.ctx().clone();
         self.windows(&ctx, frame);
 
+        #[cfg(not(target_arch = "wasm32"))]
         if self.take_screenshot {
             self.take_screenshot = false;
             if let Some(r) = self.view_rect {

@@ -11,11 +11,14 @@ pub mod app;
 pub mod gpu_view;
 pub mod loader;
 pub mod settings;
+#[cfg(target_arch = "wasm32")]
+pub mod web;
 
 pub use app::{EnvInfo, ViewerApp, ViewerOptions};
 pub use settings::{ObjectChoice, Settings};
 
 /// The eframe options the viewer runs with: wgpu, and the device limits envmap needs.
+#[cfg(not(target_arch = "wasm32"))]
 pub fn native_options() -> eframe::NativeOptions {
     let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
     setup.device_descriptor = std::sync::Arc::new(|adapter| wgpu::DeviceDescriptor {

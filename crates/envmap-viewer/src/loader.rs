@@ -1,59 +1,103 @@
 //! Loading environments without freezing the UI.
 //!
 //! On the desktop the decode runs on a worker thread and the old environment stays on
-//! screen until the new one is ready. (The browser has no threads here; it decodes on
-//! the UI thread after one frame has shown the loading indicator.)
+//! screen until the new one is ready. The browser has no threads here: the decode runs on
+//! the UI thread, but only after one frame has shown the loading indicator.
 
 use envmap_core::{CubeMap, LoadOptions};
 use std::sync::mpsc::{Receiver, TryRecvError, channel};
 
+/// What to load.
+#[derive(Clone, Debug)]
+pub enum Source {
+    /// An `--env` argument: `builtin:NAME` or a path.
+    Spec(String),
+    /// Files held in memory (picked or dropped in a browser): one image, or six faces.
+    Files(Vec<(String, Vec<u8>)>),
+}
+
+impl Source {
+    /// How the source is named in the UI.
+    pub fn label(&self) -> String {
+        match self {
+            Source::Spec(s) => s.clone(),
+            Source::Files(f) => f.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>().join(", "),
+        }
+    }
+
+    fn load(&self) -> Result<CubeMap, String> {
+        let opts = LoadOptions::default();
+        match self {
+            Source::Spec(s) => envmap_core::load_environment(s, &opts),
+            Source::Files(f) => envmap_core::load::load_files(f, &opts),
+        }
+        .map_err(|e| e.to_string())
+    }
+}
+
+/// What a finished load sends back.
+type LoadResult = Result<CubeMap, String>;
+
 /// A load in progress.
 pub struct Loading {
-    /// What is being loaded.
+    /// What is being loaded, as shown.
     pub spec: String,
     /// `ui.input(|i| i.time)` when it started, for the elapsed time shown.
     pub started: f64,
-    rx: Receiver<Result<CubeMap, String>>,
+    rx: Receiver<LoadResult>,
+    /// In the browser: the work, run on the frame after the indicator first shows.
+    #[cfg(target_arch = "wasm32")]
+    deferred: Option<(Source, std::sync::mpsc::Sender<LoadResult>, u8)>,
 }
 
-/// Where a finished load stands.
+/// Where a load stands.
 pub enum Poll {
     /// Still working.
     Pending,
     /// Done: the cube map, or the error message.
-    Done(Result<CubeMap, String>),
+    Done(LoadResult),
 }
 
 impl Loading {
-    /// Start loading `spec`; `ctx` is asked to repaint when it is done.
-    pub fn start(spec: String, now: f64, ctx: &egui::Context) -> Loading {
+    /// Start loading `source`; `ctx` is asked to repaint when it is done.
+    pub fn start(source: Source, now: f64, ctx: &egui::Context) -> Loading {
+        let spec = source.label();
         let (tx, rx) = channel();
-        let job = {
-            let spec = spec.clone();
-            let ctx = ctx.clone();
-            move || {
-                let result =
-                    envmap_core::load_environment(&spec, &LoadOptions::default()).map_err(|e| e.to_string());
-                let _ = tx.send(result);
-                ctx.request_repaint();
-            }
-        };
         #[cfg(not(target_arch = "wasm32"))]
         {
-            let spawned = std::thread::Builder::new().name("envmap-load".into()).spawn(job);
-            if let Err(e) = spawned {
-                let (tx, rx2) = channel();
+            let ctx = ctx.clone();
+            let worker = std::thread::Builder::new().name("envmap-load".into()).spawn({
+                let tx = tx.clone();
+                move || {
+                    let _ = tx.send(source.load());
+                    ctx.request_repaint();
+                }
+            });
+            if let Err(e) = worker {
                 let _ = tx.send(Err(format!("{spec}: cannot start a loader thread: {e}")));
-                return Loading { spec, started: now, rx: rx2 };
             }
+            Loading { spec, started: now, rx }
         }
         #[cfg(target_arch = "wasm32")]
-        job();
-        Loading { spec, started: now, rx }
+        {
+            ctx.request_repaint();
+            Loading { spec, started: now, rx, deferred: Some((source, tx, 0)) }
+        }
     }
 
-    /// Check for the result without waiting.
-    pub fn poll(&self) -> Poll {
+    /// Check for the result without waiting (in the browser, do the work once the
+    /// indicator has been on screen).
+    pub fn poll(&mut self) -> Poll {
+        #[cfg(target_arch = "wasm32")]
+        if let Some((source, tx, frames)) = &mut self.deferred {
+            // Two frames: one to lay the indicator out, one to present it.
+            if *frames < 2 {
+                *frames += 1;
+                return Poll::Pending;
+            }
+            let _ = tx.send(source.load());
+            self.deferred = None;
+        }
         match self.rx.try_recv() {
             Ok(r) => Poll::Done(r),
             Err(TryRecvError::Empty) => Poll::Pending,

@@ -207,3 +207,35 @@ fn options_open_the_viewer_in_that_state_and_screenshots_never_overwrite() {
     h.set_size(egui::vec2(800.0, 500.0));
     h.run_steps(2);
 }
+
+#[test]
+fn files_handed_over_in_memory_load_as_the_browser_does() {
+    // The browser passes picked and dropped files as bytes; the same path runs here.
+    let Some(mut h) = viewer(ViewerOptions::default()) else { return };
+    let cube = envmap_core::builtin::debug(32);
+    let mut png = Vec::new();
+    cube.to_layout_image(envmap_core::Layout::VerticalCross)
+        .unwrap()
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .unwrap();
+    let ctx = h.ctx.clone();
+    let files = envmap_viewer::loader::Source::Files(vec![("cross.png".into(), png)]);
+    h.state_mut().load_source(&ctx, files, 0.0);
+    settle(&mut h);
+    let env = h.state().environment().unwrap();
+    assert_eq!((env.label.as_str(), env.size), ("cross.png", 32));
+    // Three loose faces are not a cube map: the error says so and the cube stays.
+    let face = |name: &str| {
+        let mut b = Vec::new();
+        cube.face_image(envmap_core::Face::PosX)
+            .write_to(&mut std::io::Cursor::new(&mut b), image::ImageFormat::Png)
+            .unwrap();
+        (name.to_string(), b)
+    };
+    let three =
+        envmap_viewer::loader::Source::Files(vec![face("posx.png"), face("negx.png"), face("posy.png")]);
+    h.state_mut().load_source(&ctx, three, 0.0);
+    settle(&mut h);
+    assert!(h.state().last_error().unwrap().contains("missing cube face -Y"), "{:?}", h.state().last_error());
+    assert_eq!(h.state().environment().unwrap().label, "cross.png");
+}

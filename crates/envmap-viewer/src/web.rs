@@ -1,0 +1,133 @@
+//! The browser entry point, and a small JavaScript API for pages and tests.
+//!
+//! `index.html` creates a [`WebHandle`], calls `start(canvas, forceWebgl2)`, and keeps it
+//! as `window.envmap`. WebGPU is used where the browser offers it, WebGL2 otherwise (or
+//! always, with `forceWebgl2`). The other methods drive the same app state as the UI:
+//!
+//! - `state()`: a JSON string `{frames, f0, envMapping, env, loading, error, backend,
+//!   view: [x, y, w, h] (CSS pixels), skyBehindCamera: [r, g, b]}`;
+//! - `setF0(value)`, `setEnvMapping(on)`, `setCamera(yaw, pitch, distance)`,
+//!   `loadEnvironment("builtin:debug")`, and `redraw()` (egui draws only on change).
+
+use crate::ViewerApp;
+use wasm_bindgen::prelude::*;
+
+/// The viewer running on a canvas.
+#[wasm_bindgen]
+pub struct WebHandle {
+    runner: eframe::WebRunner,
+}
+
+#[wasm_bindgen]
+impl WebHandle {
+    /// A handle that is not yet running.
+    #[wasm_bindgen(constructor)]
+    #[allow(clippy::new_without_default)]
+    pub fn new() -> Self {
+        eframe::WebLogger::init(log::LevelFilter::Warn).ok();
+        WebHandle { runner: eframe::WebRunner::new() }
+    }
+
+    /// Start the viewer on `canvas`; with `force_webgl2`, never use WebGPU.
+    pub async fn start(&self, canvas: web_sys::HtmlCanvasElement, force_webgl2: bool) -> Result<(), JsValue> {
+        let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
+        setup.instance_descriptor.backends = if force_webgl2 {
+            wgpu::Backends::GL
+        } else {
+            wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL
+        };
+        setup.device_descriptor = std::sync::Arc::new(|adapter| wgpu::DeviceDescriptor {
+            label: Some("envmap viewer"),
+            required_limits: envmap_render::gpu::required_limits(adapter),
+            ..Default::default()
+        });
+        let options = eframe::WebOptions {
+            wgpu_options: egui_wgpu::WgpuConfiguration {
+                wgpu_setup: egui_wgpu::WgpuSetup::CreateNew(setup),
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        self.runner
+            .start(canvas, options, Box::new(|cc| Ok(Box::new(ViewerApp::new(cc, Default::default())))))
+            .await
+    }
+
+    /// Whether the app has panicked (the page then shows an error).
+    #[wasm_bindgen(js_name = hasPanicked)]
+    pub fn has_panicked(&self) -> bool {
+        self.runner.has_panicked()
+    }
+
+    /// The app's state as JSON (see the module docs).
+    pub fn state(&self) -> Result<String, JsValue> {
+        let app = self.app()?;
+        let s = app.settings();
+        let view = app.view_rect().map(|r| [r.min.x, r.min.y, r.width(), r.height()]);
+        let json = serde_json::json!({
+            "frames": app.frames(),
+            "f0": s.material.f0.get(),
+            "envMapping": s.material.env_mapping,
+            "env": app.environment().map(|e| e.label.clone()),
+            "loading": app.is_loading(),
+            "error": app.last_error(),
+            "backend": app.backend(),
+            "view": view,
+            "skyBehindCamera": app.sky_behind_camera(),
+        });
+        Ok(json.to_string())
+    }
+
+    /// Ask for a new frame (the viewer otherwise draws only when something changes).
+    pub fn redraw(&self) -> Result<(), JsValue> {
+        self.app()?.request_repaint();
+        Ok(())
+    }
+
+    /// Set F0 (0 to 1), as the slider does.
+    #[wasm_bindgen(js_name = setF0)]
+    pub fn set_f0(&self, value: f32) -> Result<(), JsValue> {
+        let f0 = envmap_core::F0::new(value).map_err(|e| JsValue::from_str(&e.to_string()))?;
+        let mut app = self.app()?;
+        app.settings_mut().material.f0 = f0;
+        app.request_repaint();
+        Ok(())
+    }
+
+    /// Turn environment mapping on or off.
+    #[wasm_bindgen(js_name = setEnvMapping)]
+    pub fn set_env_mapping(&self, on: bool) -> Result<(), JsValue> {
+        let mut app = self.app()?;
+        app.settings_mut().material.env_mapping = on;
+        app.request_repaint();
+        Ok(())
+    }
+
+    /// Place the camera (degrees, degrees, distance).
+    #[wasm_bindgen(js_name = setCamera)]
+    pub fn set_camera(&self, yaw: f32, pitch: f32, distance: f32) -> Result<(), JsValue> {
+        let mut app = self.app()?;
+        let cam =
+            envmap_core::OrbitCamera { yaw_deg: yaw, pitch_deg: pitch, distance, ..app.settings().camera };
+        cam.validate().map_err(|e| JsValue::from_str(&e.to_string()))?;
+        app.settings_mut().camera = cam;
+        app.request_repaint();
+        Ok(())
+    }
+
+    /// Load `builtin:sky` or `builtin:debug`.
+    #[wasm_bindgen(js_name = loadEnvironment)]
+    pub fn load_environment(&self, spec: String) -> Result<(), JsValue> {
+        self.app()?.request_load(spec);
+        Ok(())
+    }
+
+    /// Stop the viewer and release the canvas.
+    pub fn destroy(&self) {
+        self.runner.destroy();
+    }
+
+    fn app(&self) -> Result<std::cell::RefMut<'_, ViewerApp>, JsValue> {
+        self.runner.app_mut::<ViewerApp>().ok_or_else(|| JsValue::from_str("the viewer is not running"))
+    }
+}

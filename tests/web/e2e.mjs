@@ -1,0 +1,151 @@
+// End-to-end test of the browser build in real headless Chromium (Debian's), once on
+// WebGPU and once with WebGL2 forced. It checks that the page loads without console
+// errors, that the canvas shows the sphere and the skybox (by pixels), and that setting
+// F0 through the page's API (window.envmap, see crates/envmap-viewer/src/web.rs) changes
+// the sphere the way the physics says: metal shows the environment behind the camera,
+// dielectric its red base colour. Screenshots of both paths go to target/web-artifacts/.
+//
+// Run: node tests/web/e2e.mjs [dist-folder]   (after scripts/web-build.sh)
+
+import { chromium } from "playwright-core";
+import { PNG } from "pngjs";
+import http from "node:http";
+import fs from "node:fs";
+import path from "node:path";
+import { fileURLToPath } from "node:url";
+
+const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), "../..");
+const dist = path.resolve(root, process.argv[2] ?? "dist");
+const artifacts = path.join(root, "target/web-artifacts");
+const chromiumPath = process.env.CHROMIUM ?? "/usr/bin/chromium";
+fs.mkdirSync(artifacts, { recursive: true });
+if (!fs.existsSync(path.join(dist, "index.html"))) {
+  console.error(`no ${dist}/index.html: run scripts/web-build.sh first`);
+  process.exit(1);
+}
+
+// A static server on loopback (a secure context, as WebGPU requires).
+const types = { ".html": "text/html", ".js": "text/javascript", ".wasm": "application/wasm" };
+const server = http.createServer((req, res) => {
+  const url = new URL(req.url, "http://127.0.0.1");
+  const file = path.join(dist, url.pathname === "/" ? "index.html" : path.normalize(url.pathname));
+  if (!file.startsWith(dist) || !fs.existsSync(file)) {
+    res.writeHead(404).end();
+    return;
+  }
+  res.writeHead(200, { "content-type": types[path.extname(file)] ?? "application/octet-stream" });
+  fs.createReadStream(file).pipe(res);
+});
+await new Promise((ok) => server.listen(0, "127.0.0.1", ok));
+const base = `http://127.0.0.1:${server.address().port}/`;
+
+// ../shared/notes/browser.md: the network is closed, and WebGPU on a canvas needs
+// SwiftShader for both Vulkan and ANGLE (and no --disable-gpu).
+const flags = [
+  "--no-sandbox", "--disable-quic", "--no-first-run", "--disable-background-networking",
+  "--disable-component-update", "--disable-sync",
+  "--enable-unsafe-webgpu", "--enable-features=Vulkan", "--use-vulkan=swiftshader",
+  "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+];
+
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+const dist3 = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+let failures = 0;
+const check = (ok, what) => {
+  console.log(`${ok ? "ok  " : "FAIL"} ${what}`);
+  if (!ok) failures++;
+};
+
+async function state(page) {
+  return JSON.parse(await page.evaluate(() => window.envmap.state()));
+}
+
+// Wait until the viewer has drawn `frames` more frames with `pred` true.
+async function settle(page, pred = () => true, frames = 4, timeoutMs = 60000) {
+  const start = Date.now();
+  let s = await state(page);
+  const target = s.frames + frames;
+  while (Date.now() - start < timeoutMs) {
+    await page.evaluate(() => window.envmap.redraw());
+    s = await state(page);
+    if (s.frames >= target && !s.loading && pred(s)) return s;
+    await sleep(100);
+  }
+  throw new Error(`timed out waiting for the viewer: ${JSON.stringify(s)}`);
+}
+
+async function pixelAt(page, file, x, y) {
+  const png = PNG.sync.read(await page.screenshot({ path: file }));
+  const i = (Math.round(y) * png.width + Math.round(x)) * 4;
+  return [png.data[i], png.data[i + 1], png.data[i + 2]];
+}
+
+async function run(mode) {
+  console.log(`\n== ${mode}`);
+  const browser = await chromium.launch({ executablePath: chromiumPath, headless: true, args: flags });
+  const errors = [];
+  try {
+    const page = await browser.newPage({ viewport: { width: 1100, height: 700 } });
+    page.on("console", (m) => { if (m.type() === "error") errors.push(m.text()); });
+    page.on("pageerror", (e) => errors.push(String(e)));
+    await page.goto(base + (mode === "webgl2" ? "?backend=webgl2" : ""));
+    await page.waitForFunction(() => window.envmap || window.envmapError, null, { timeout: 90000 });
+    const startError = await page.evaluate(() => window.envmapError ?? null);
+    check(startError === null, `the viewer starts (${startError ?? "no error"})`);
+    if (startError) return;
+
+    let s = await settle(page, (s) => s.env === "builtin:sky");
+    const want = mode === "webgl2" ? "Gl" : "BrowserWebGpu";
+    check(s.backend === want, `runs on ${want} (got ${s.backend})`);
+
+    // Head-on, with the sphere filling the middle of the view.
+    await page.evaluate(() => { window.envmap.setCamera(0, 10, 3.4); window.envmap.setF0(0.04); });
+    s = await settle(page, (s) => Math.abs(s.f0 - 0.04) < 1e-6);
+    const [vx, vy, vw, vh] = s.view;
+    const centre = [vx + vw / 2, vy + vh / 2];
+    const dielectric = await pixelAt(page, path.join(artifacts, `${mode}.png`), ...centre);
+    const sky = await pixelAt(page, path.join(artifacts, `${mode}.png`), centre[0], vy + 12);
+    const ground = await pixelAt(page, path.join(artifacts, `${mode}.png`), vx + 12, vy + vh - 12);
+    check(sky[2] > sky[0] && sky[2] > 150, `the skybox shows sky at the top of the view ${JSON.stringify(sky)}`);
+    check(Math.abs(ground[0] - ground[2]) < 60 && ground[2] < 200, `and ground at the bottom ${JSON.stringify(ground)}`);
+    check(dielectric[0] > dielectric[2] + 50, `the dielectric sphere shows its red base colour ${JSON.stringify(dielectric)}`);
+
+    await page.evaluate(() => window.envmap.setF0(1.0));
+    s = await settle(page, (s) => Math.abs(s.f0 - 1) < 1e-6);
+    const metal = await pixelAt(page, path.join(artifacts, `${mode}-metal.png`), ...centre);
+    const behind = s.skyBehindCamera;
+    check(
+      dist3(metal, behind) < 0.5 * dist3(dielectric, behind),
+      `metal shows the environment behind the camera ${JSON.stringify(behind)}: ` +
+        `metal ${JSON.stringify(metal)}, dielectric ${JSON.stringify(dielectric)}`,
+    );
+    check(dist3(metal, behind) < 30, `metal's centre is that colour within 30 (off by ${dist3(metal, behind).toFixed(1)})`);
+
+    // The other controls drive the same state.
+    await page.evaluate(() => window.envmap.setEnvMapping(false));
+    s = await settle(page, (s) => s.envMapping === false);
+    const off = await pixelAt(page, path.join(artifacts, `${mode}-no-envmap.png`), ...centre);
+    check(off[0] > off[2] + 50, `environment mapping off brings the red back ${JSON.stringify(off)}`);
+    await page.evaluate(() => { window.envmap.setEnvMapping(true); window.envmap.loadEnvironment("builtin:debug"); });
+    s = await settle(page, (s) => s.env === "builtin:debug");
+    await page.screenshot({ path: path.join(artifacts, `${mode}-debug.png`) });
+    check(s.error === null, `builtin:debug loads (${s.error ?? "no error"})`);
+  } finally {
+    check(errors.length === 0, `no console errors${errors.length ? ": " + errors.join(" | ") : ""}`);
+    await browser.close();
+  }
+}
+
+try {
+  for (const mode of ["webgpu", "webgl2"]) {
+    await run(mode);
+  }
+} catch (e) {
+  console.error(e);
+  failures++;
+} finally {
+  server.close();
+}
+console.log(`\nscreenshots in ${artifacts}`);
+console.log(failures ? `${failures} check(s) failed` : "all browser checks passed");
+process.exit(failures ? 1 : 0);
