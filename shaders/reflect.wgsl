@@ -4,6 +4,8 @@
 // R = 2(N.V)N - V, L_m = the cube map along R, L_d = Phong with one directional light,
 // F = Schlick with the material's F0. With environment mapping off, L_o = L_d.
 // Same maths, in the same order, as envmap_core::material and envmap_core::cpu.
+// A glTF model brings its own base colour (factor times texture) and, optionally, F0
+// from its metallic factor, through the material bind group (group 1).
 
 struct ObjectUniforms {
     view_proj: mat4x4<f32>,
@@ -21,23 +23,41 @@ struct ObjectUniforms {
     f0: f32,
     env_mapping: u32,
     encode_srgb: u32,
-    _pad0: u32,
-    _pad1: u32,
+    // 1: use the material's F0 (a glTF metallic factor) instead of `f0`.
+    f0_from_model: u32,
+    // 1: use the material's base colour and texture instead of `base_color`.
+    material_from_model: u32,
+}
+
+// One glTF material (or white, for the built-in shapes).
+struct MaterialUniforms {
+    // Linear RGBA base colour factor.
+    base_color: vec4<f32>,
+    // 0.04 + 0.96 * metallic.
+    f0: f32,
+    _pad0: f32,
+    _pad1: f32,
+    _pad2: f32,
 }
 
 @group(0) @binding(0) var<uniform> u: ObjectUniforms;
 @group(0) @binding(1) var env_tex: texture_cube<f32>;
 @group(0) @binding(2) var env_sampler: sampler;
+@group(1) @binding(0) var<uniform> material: MaterialUniforms;
+@group(1) @binding(1) var base_tex: texture_2d<f32>;
+@group(1) @binding(2) var base_sampler: sampler;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
     @location(1) normal: vec3<f32>,
+    @location(2) uv: vec2<f32>,
 }
 
 struct VertexOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) world_pos: vec3<f32>,
     @location(1) normal: vec3<f32>,
+    @location(2) uv: vec2<f32>,
 }
 
 @vertex
@@ -47,6 +67,7 @@ fn vs_object(in: VertexIn) -> VertexOut {
     out.clip = u.view_proj * world;
     out.world_pos = world.xyz;
     out.normal = (u.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz;
+    out.uv = in.uv;
     return out;
 }
 
@@ -69,9 +90,8 @@ fn schlick(f0: f32, n_dot_v: f32) -> f32 {
 }
 
 // Ambient + Lambert + Phong highlight, the highlight gated by N.L > 0.
-fn phong(n: vec3<f32>, v: vec3<f32>) -> vec3<f32> {
+fn phong(n: vec3<f32>, v: vec3<f32>, base: vec3<f32>) -> vec3<f32> {
     let l = u.light_dir.xyz;
-    let base = u.base_color.rgb;
     let n_dot_l = dot(n, l);
     var c = u.ambient * base;
     if n_dot_l > 0.0 {
@@ -90,8 +110,11 @@ fn fs_object(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) 
     let r = 2.0 * dot(n, v) * n - v;
     // Sampled in uniform control flow, so implicit derivatives pick the mip level.
     let l_m = textureSample(env_tex, env_sampler, world_to_cube(r)).rgb;
-    let l_d = phong(n, v);
-    let f = schlick(u.f0, max(dot(n, v), 0.0));
+    let texel = textureSample(base_tex, base_sampler, in.uv).rgb;
+    let base = select(u.base_color.rgb, material.base_color.rgb * texel, u.material_from_model != 0u);
+    let f0 = select(u.f0, material.f0, u.f0_from_model != 0u);
+    let l_d = phong(n, v, base);
+    let f = schlick(f0, max(dot(n, v), 0.0));
     var c = l_d;
     if u.env_mapping != 0u {
         c = f * l_m + (1.0 - f) * l_d;

@@ -19,10 +19,12 @@ pub enum Backend {
 }
 
 /// What the reflective object is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub enum ObjectArg {
     /// A built-in shape.
     Shape(Shape),
+    /// A glTF model (`.gltf` or `.glb`).
+    Model(std::path::PathBuf),
     /// No object: the skybox alone.
     None,
 }
@@ -52,10 +54,15 @@ impl ViewerArgs {
     pub fn options(&self) -> envmap_viewer::ViewerOptions {
         envmap_viewer::ViewerOptions {
             env: self.env.clone(),
-            object: self.object.map(|o| match o {
-                ObjectArg::Shape(s) => Some(s),
-                ObjectArg::None => None,
-            }),
+            object: match &self.object {
+                Some(ObjectArg::Shape(s)) => Some(Some(*s)),
+                Some(ObjectArg::None) => Some(None),
+                Some(ObjectArg::Model(_)) | None => None,
+            },
+            model: match &self.object {
+                Some(ObjectArg::Model(p)) => Some(p.display().to_string()),
+                _ => None,
+            },
             f0: self.f0,
             quit_after_frames: self.quit_after_frames,
             fresh: self.fresh,
@@ -74,12 +81,13 @@ pub struct SceneArgs {
     /// Face size of a converted panorama or a built-in environment.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=16384))]
     pub face_size: Option<u32>,
-    /// The reflective object.
-    #[arg(long, default_value = "sphere", value_parser = parse_object, value_name = "sphere|cube|none")]
+    /// The reflective object: a built-in shape, none, or a glTF model file.
+    #[arg(long, default_value = "sphere", value_parser = parse_object, value_name = "sphere|cube|none|PATH.gltf|PATH.glb")]
     pub object: ObjectArg,
-    /// Reflectance at normal incidence: a preset or a number in [0, 1].
-    #[arg(long, default_value = "moderate", value_parser = parse_f0, value_name = "dielectric|moderate|metal|FLOAT")]
-    pub f0: F0,
+    /// Reflectance at normal incidence: a preset or a number in [0, 1]. Default: moderate,
+    /// or for a glTF model, 0.04 + 0.96 × its metallic factor.
+    #[arg(long, value_parser = parse_f0, value_name = "dielectric|moderate|metal|FLOAT")]
+    pub f0: Option<F0>,
     /// Base colour of the Phong term, linear R,G,B in [0, 1] (or #RRGGBB in sRGB).
     #[arg(long, value_parser = parse_color, value_name = "R,G,B")]
     pub base_color: Option<Vec3>,
@@ -127,14 +135,38 @@ impl SceneArgs {
         }
     }
 
+    /// The glTF model `--object` names, loaded (with a progress indication).
+    pub fn load_model(&self) -> anyhow::Result<Option<envmap_core::model::Model>> {
+        let ObjectArg::Model(path) = &self.object else { return Ok(None) };
+        let counter = std::sync::atomic::AtomicUsize::new(0);
+        let model =
+            crate::progress::with_progress(&format!("loading {}", path.display()), None, &counter, || {
+                envmap_core::model::load_model(path, &Default::default())
+            })?;
+        for w in &model.warnings {
+            eprintln!("warning: {}: {w}", path.display());
+        }
+        eprintln!(
+            "model {}: {} vertices, {} triangles, {} textures",
+            path.display(),
+            model.vertex_count(),
+            model.triangle_count(),
+            model.textures.len()
+        );
+        Ok(Some(model))
+    }
+
     /// The scene the options describe.
     pub fn scene(&self) -> Scene {
         let defaults = Material::default();
+        let is_model = matches!(self.object, ObjectArg::Model(_));
         let material = Material {
             base_color: self.base_color.unwrap_or(defaults.base_color),
             shininess: self.shininess.unwrap_or(defaults.shininess),
-            f0: self.f0,
+            f0: self.f0.unwrap_or(defaults.f0),
             env_mapping: !self.no_envmap,
+            // A model suggests its own F0 unless one is given.
+            f0_from_model: is_model && self.f0.is_none(),
             ..defaults
         };
         let light = DirectionalLight {
@@ -142,8 +174,9 @@ impl SceneArgs {
             ..DirectionalLight::default()
         };
         Scene {
-            object: match self.object {
-                ObjectArg::Shape(s) => Some(SceneObject::new(s)),
+            object: match &self.object {
+                ObjectArg::Shape(s) => Some(SceneObject::new(*s)),
+                ObjectArg::Model(_) => Some(SceneObject::new(Shape::Model)),
                 ObjectArg::None => None,
             },
             material,
@@ -153,16 +186,21 @@ impl SceneArgs {
         }
     }
 
-    /// The camera the options describe.
-    pub fn camera(&self) -> OrbitCamera {
+    /// The camera the options describe, framing `model` when there is one (its distance
+    /// and clip planes scale with the model's size unless `--distance` is given).
+    pub fn camera(&self, model: Option<&envmap_core::model::Model>) -> OrbitCamera {
         let d = OrbitCamera::default();
-        OrbitCamera {
+        let angles = OrbitCamera {
             yaw_deg: self.yaw.unwrap_or(d.yaw_deg),
             pitch_deg: self.pitch.unwrap_or(d.pitch_deg),
-            distance: self.distance.unwrap_or(d.distance),
             fov_y_deg: self.fov.unwrap_or(d.fov_y_deg),
             ..d
-        }
+        };
+        let framed = match model {
+            Some(m) => angles.framing(m.center(), m.radius()),
+            None => angles,
+        };
+        OrbitCamera { distance: self.distance.unwrap_or(framed.distance), ..framed }
     }
 
     /// Image size and sampling.
@@ -180,9 +218,13 @@ pub fn parse_object(s: &str) -> Result<ObjectArg, String> {
     if s.eq_ignore_ascii_case("none") {
         return Ok(ObjectArg::None);
     }
+    let lower = s.to_ascii_lowercase();
+    if lower.ends_with(".gltf") || lower.ends_with(".glb") {
+        return Ok(ObjectArg::Model(s.into()));
+    }
     Shape::parse(s)
         .map(ObjectArg::Shape)
-        .ok_or_else(|| format!("{s:?} is not an object; use sphere, cube or none"))
+        .ok_or_else(|| format!("{s:?} is not an object; use sphere, cube, none, or a .gltf or .glb file"))
 }
 
 pub fn parse_f0(s: &str) -> Result<F0, String> {

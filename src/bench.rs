@@ -56,7 +56,8 @@ fn measure(frames: u32, warmup: u32, mut frame: impl FnMut() -> Result<()>) -> R
 /// Run the benchmark and print the result.
 pub fn run(args: &SceneArgs, frames: u32, warmup: u32, readback: bool) -> Result<()> {
     let env = crate::load_env(args)?;
-    let (scene, camera, settings) = (args.scene(), args.camera(), args.settings());
+    let model = args.load_model()?;
+    let (scene, camera, settings) = (args.scene(), args.camera(model.as_ref()), args.settings());
     let size = (settings.width, settings.height);
     let (what, stats) = match args.backend {
         Backend::Cpu => {
@@ -69,6 +70,7 @@ pub fn run(args: &SceneArgs, frames: u32, warmup: u32, readback: bool) -> Result
         Backend::Gpu => {
             let mut gpu = crate::open_gpu(&settings)?;
             gpu.set_environment(&env)?;
+            gpu.set_model(model.as_ref())?;
             let samples = gpu.renderer.config().sample_count;
             let s = measure(frames, warmup, || {
                 gpu.render_frame(&scene, &camera, size, readback)?;

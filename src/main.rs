@@ -110,7 +110,8 @@ pub fn open_gpu(settings: &cpu::RenderSettings) -> Result<envmap_render::Headles
 fn render(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result<()> {
     envmap_core::output::check_png_path(out, force)?;
     let env = load_env(args)?;
-    let (scene, camera, settings) = (args.scene(), args.camera(), args.settings());
+    let model = args.load_model()?;
+    let (scene, camera, settings) = (args.scene(), args.camera(model.as_ref()), args.settings());
     let start = Instant::now();
     let img = match args.backend {
         Backend::Cpu => {
@@ -122,6 +123,7 @@ fn render(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result<()> {
         Backend::Gpu => {
             let mut gpu = open_gpu(&settings)?;
             gpu.set_environment(&env)?;
+            gpu.set_model(model.as_ref())?;
             gpu.render(&scene, &camera, (settings.width, settings.height))?
         }
     };

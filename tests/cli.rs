@@ -276,3 +276,50 @@ fn gl_backend_renders_the_same_picture() {
     let f = snapshot::flip(&image::open(cpu).unwrap().into_rgba8(), &image::open(gl).unwrap().into_rgba8());
     assert!(f.mean < 0.04 && f.p99 < 0.4, "GL vs CPU: mean {:.4} p99 {:.4}", f.mean, f.p99);
 }
+
+#[test]
+fn gltf_models_render_and_bad_models_fail_clearly() {
+    let Some(data) = testdata::data_dir() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let fox = data.join("gltf/Fox/Fox.glb");
+    let (o, out) =
+        render(tmp.path(), "fox.png", &["--object", fox.to_str().unwrap(), "--size", "96x64", "--yaw", "90"]);
+    if no_gpu_here(&o) {
+        return;
+    }
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("1728 vertices, 576 triangles"), "{}", stderr(&o));
+    assert_eq!(image::open(&out).unwrap().width(), 96);
+    // The CPU reference draws only its analytic shapes, and says so.
+    let o = envmap(&[
+        "render",
+        "--object",
+        fox.to_str().unwrap(),
+        "--backend",
+        "cpu",
+        "--size",
+        "8x8",
+        "--out",
+        tmp.path().join("c.png").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("--backend gpu"), "{}", stderr(&o));
+    // A model that does not exist, or is not glTF, is named in the error.
+    for (file, needle) in [("missing.glb", "missing.glb"), ("junk.gltf", "junk.gltf: not valid glTF")] {
+        let path = tmp.path().join(file);
+        if file == "junk.gltf" {
+            std::fs::write(&path, b"{ not json").unwrap();
+        }
+        let o = envmap(&[
+            "render",
+            "--object",
+            path.to_str().unwrap(),
+            "--size",
+            "8x8",
+            "--out",
+            tmp.path().join("x.png").to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(1), "{file}");
+        assert!(stderr(&o).contains(needle), "{file}: {}", stderr(&o));
+    }
+}

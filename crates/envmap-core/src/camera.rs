@@ -121,11 +121,19 @@ impl OrbitCamera {
         self.pitch_deg = (self.pitch_deg + d_pitch).clamp(-Self::MAX_PITCH, Self::MAX_PITCH);
     }
 
-    /// Multiply the distance by `factor`, within sane bounds.
+    /// Multiply the distance by `factor`, staying well within the clip range.
     pub fn zoom(&mut self, factor: f32) {
         if factor.is_finite() && factor > 0.0 {
-            self.distance = (self.distance * factor).clamp(0.2, 50.0);
+            self.distance = (self.distance * factor).clamp(self.near * 4.0, self.far * 0.5);
         }
+    }
+
+    /// Frame an object of `radius` around `center` the way the default camera frames the
+    /// unit sphere: the same angles, with distance and clip planes scaled by the radius.
+    pub fn framing(&self, center: Vec3, radius: f32) -> OrbitCamera {
+        let d = OrbitCamera::default();
+        let r = if radius.is_finite() && radius > 0.0 { radius } else { 1.0 };
+        OrbitCamera { target: center, distance: d.distance * r, near: d.near * r, far: d.far * r, ..*self }
     }
 
     /// Move the target in the view plane, by fractions of the distance.

@@ -22,7 +22,7 @@ use crate::camera::{OrbitCamera, RayGen};
 use crate::color::linear_to_srgb8;
 use crate::cubemap::CubeMap;
 use crate::material::{ParamError, SurfacePoint, blend, fresnel, phong};
-use crate::scene::{PreparedObject, Scene};
+use crate::scene::{PreparedObject, Scene, Shape};
 use glam::{Vec2, Vec3};
 
 use rayon::prelude::*;
@@ -132,6 +132,13 @@ pub fn render_linear(
     settings.validate()?;
     scene.validate()?;
     camera.validate()?;
+    if scene.object.is_some_and(|o| o.shape == Shape::Model) {
+        return Err(ParamError::new(
+            "object",
+            "a sphere or a cube for the CPU renderer (render glTF models with --backend gpu)",
+            "a glTF model",
+        ));
+    }
     let (w, h) = (settings.width as usize, settings.height as usize);
     let rays = RayGen::new(camera, settings.width, settings.height);
     let offsets = settings.offsets();

@@ -14,6 +14,7 @@
 //!   and a triangle mesh for the GPU, from one definition.
 //! - [`cubemap`], [`load`], [`builtin`]: cube maps in memory, loaded from files (six
 //!   faces, crosses, strips, panoramas) or generated.
+//! - [`model`]: glTF 2.0 models as the reflective object, loaded defensively.
 //! - [`cpu`]: the multi-threaded CPU reference renderer, the oracle for the GPU tests.
 //! - [`output`]: writing PNGs atomically, never over a user's file.
 //!
@@ -28,6 +29,7 @@ pub mod cube;
 pub mod cubemap;
 pub mod load;
 pub mod material;
+pub mod model;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod output;
 pub mod scene;

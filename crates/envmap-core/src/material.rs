@@ -203,6 +203,9 @@ pub struct Material {
     pub f0: F0,
     /// Environment mapping on: `L_o = F·L_m + (1 − F)·L_d`; off: `L_o = L_d`.
     pub env_mapping: bool,
+    /// For a glTF model: take F0 from each primitive's metallic factor instead of
+    /// [`Material::f0`], and the base colour from its material (see [`crate::model`]).
+    pub f0_from_model: bool,
 }
 
 impl Default for Material {
@@ -214,6 +217,7 @@ impl Default for Material {
             ambient: 0.1,
             f0: F0::default(),
             env_mapping: true,
+            f0_from_model: false,
         }
     }
 }

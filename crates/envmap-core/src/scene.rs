@@ -1,9 +1,10 @@
 //! The scene: one reflective object, a light, and what surrounds them.
 //!
-//! Each object is defined once, as a [`Shape`] in its own unit space plus a
+//! Each built-in object is defined once, as a [`Shape`] in its own unit space plus a
 //! [`Transform`]. The CPU reference renderer intersects the exact analytic shape; the GPU
 //! renderer draws [`Shape::mesh`], a triangle mesh of the same surface with its exact
-//! normals, under the same transform.
+//! normals, under the same transform. [`Shape::Model`] stands for the loaded glTF model
+//! ([`crate::model`]), whose triangles only the GPU renderer draws.
 
 use crate::material::{DirectionalLight, Material, ParamError};
 use glam::{Mat3, Mat4, Quat, Vec3};
@@ -16,6 +17,8 @@ pub enum Shape {
     Sphere,
     /// The cube `[-1, 1]³`.
     Cube,
+    /// The glTF model loaded alongside the scene (its geometry lives outside the scene).
+    Model,
 }
 
 impl Shape {
@@ -33,6 +36,7 @@ impl Shape {
         match self {
             Shape::Sphere => "sphere",
             Shape::Cube => "cube",
+            Shape::Model => "model",
         }
     }
 
@@ -82,14 +86,18 @@ impl Shape {
                 let p = o + t * d;
                 Some((t, cube_normal(p)))
             }
+            // The CPU renderer refuses models before it shoots any ray.
+            Shape::Model => None,
         }
     }
 
-    /// A triangle mesh of this shape in unit space, counter-clockwise seen from outside.
+    /// A triangle mesh of this shape in unit space, counter-clockwise seen from outside
+    /// (empty for [`Shape::Model`], whose triangles come from the model).
     pub fn mesh(self) -> Mesh {
         match self {
             Shape::Sphere => Mesh::uv_sphere(64, 32),
             Shape::Cube => Mesh::cube(),
+            Shape::Model => Mesh::default(),
         }
     }
 }
@@ -151,7 +159,7 @@ impl SceneObject {
     /// turned so that three faces show.
     pub fn new(shape: Shape) -> Self {
         let transform = match shape {
-            Shape::Sphere => Transform::default(),
+            Shape::Sphere | Shape::Model => Transform::default(),
             Shape::Cube => Transform {
                 scale: Vec3::splat(0.75),
                 rotation: Quat::from_rotation_y(-0.35),
@@ -204,6 +212,8 @@ pub struct Mesh {
     pub positions: Vec<[f32; 3]>,
     /// Unit vertex normals, one per position.
     pub normals: Vec<[f32; 3]>,
+    /// Texture coordinates, one per position.
+    pub uvs: Vec<[f32; 2]>,
     /// Triangle list, counter-clockwise from outside.
     pub indices: Vec<u32>,
 }
@@ -221,6 +231,7 @@ impl Mesh {
                 let p = [theta.sin() * phi.sin(), theta.cos(), theta.sin() * phi.cos()];
                 m.positions.push(p);
                 m.normals.push(p);
+                m.uvs.push([s as f32 / segments as f32, r as f32 / rings as f32]);
             }
         }
         let row = segments + 1;
@@ -255,6 +266,7 @@ impl Mesh {
                 for (a, b) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
                     m.positions.push((n + a * t1 + b * t2).to_array());
                     m.normals.push(n.to_array());
+                    m.uvs.push([(a + 1.0) * 0.5, (1.0 - b) * 0.5]);
                 }
                 m.indices.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
             }
@@ -312,6 +324,8 @@ mod tests {
     fn check_mesh_matches_shape(shape: Shape) {
         let mesh = shape.mesh();
         assert_eq!(mesh.positions.len(), mesh.normals.len());
+        assert_eq!(mesh.positions.len(), mesh.uvs.len());
+        assert!(mesh.uvs.iter().flatten().all(|t| (0.0..=1.0).contains(t)));
         assert!(mesh.indices.iter().all(|&i| (i as usize) < mesh.positions.len()));
         for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
             let (p, n) = (Vec3::from_array(*p), Vec3::from_array(*n));

@@ -145,6 +145,7 @@ impl Headless {
         let renderer = Renderer::new(
             &gpu.adapter,
             &gpu.device,
+            &gpu.queue,
             RendererConfig { target_format: OFFSCREEN_FORMAT, sample_count },
         )?;
         gpu.check()?;
@@ -155,6 +156,12 @@ impl Headless {
     /// Upload the environment.
     pub fn set_environment(&mut self, cube: &CubeMap) -> Result<(), RenderError> {
         self.renderer.set_environment(&self.gpu.device, &self.gpu.queue, cube)?;
+        self.gpu.check()
+    }
+
+    /// Upload a glTF model for scenes that show [`envmap_core::Shape::Model`].
+    pub fn set_model(&mut self, model: Option<&envmap_core::model::Model>) -> Result<(), RenderError> {
+        self.renderer.set_model(&self.gpu.device, &self.gpu.queue, model)?;
         self.gpu.check()
     }
 

@@ -15,6 +15,7 @@ pub mod blit;
 pub mod environment;
 pub mod gpu;
 pub mod headless;
+pub mod model;
 pub mod renderer;
 pub mod shaders;
 pub mod uniforms;
@@ -85,4 +86,7 @@ pub enum RenderError {
     /// `encode` was called before `prepare`.
     #[error("encode called before prepare")]
     NotPrepared,
+    /// The scene shows the model, but none has been set.
+    #[error("the scene shows a glTF model, but none has been loaded")]
+    NoModel,
 }

@@ -10,8 +10,10 @@
 //! path serves them all.
 
 use crate::environment::{GpuEnvironment, MipGenerator};
+use crate::model::{GpuDraw, VERTEX_STRIDE, default_material, interleave, material_layout, upload_model};
 use crate::uniforms::{ObjectUniforms, SkyUniforms};
 use crate::{RenderError, shaders};
+use envmap_core::model::Model;
 use envmap_core::{CubeMap, OrbitCamera, Scene, Shape};
 use wgpu::util::DeviceExt;
 
@@ -71,6 +73,9 @@ pub struct Renderer {
     env: Option<GpuEnvironment>,
     env_generation: u64,
     meshes: Vec<GpuMesh>,
+    material_layout: wgpu::BindGroupLayout,
+    default_material: wgpu::BindGroup,
+    model: Option<Vec<GpuDraw>>,
 }
 
 impl Renderer {
@@ -78,6 +83,7 @@ impl Renderer {
     pub fn new(
         adapter: &wgpu::Adapter,
         device: &wgpu::Device,
+        queue: &wgpu::Queue,
         config: RendererConfig,
     ) -> Result<Self, RenderError> {
         let features = adapter.get_texture_format_features(config.target_format);
@@ -126,6 +132,12 @@ impl Renderer {
             bind_group_layouts: &[Some(&bind_layout)],
             immediate_size: 0,
         });
+        let material_layout = material_layout(device);
+        let object_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("reflective object"),
+            bind_group_layouts: &[Some(&bind_layout), Some(&material_layout)],
+            immediate_size: 0,
+        });
         let multisample = wgpu::MultisampleState { count: sample_count, ..Default::default() };
         let target = [Some(wgpu::ColorTargetState::from(config.target_format))];
         let sky_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -158,15 +170,15 @@ impl Renderer {
         });
         let object_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("reflective object"),
-            layout: Some(&layout),
+            layout: Some(&object_layout),
             vertex: wgpu::VertexState {
                 module: &object_module,
                 entry_point: Some("vs_object"),
                 compilation_options: Default::default(),
                 buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: 24,
+                    array_stride: VERTEX_STRIDE,
                     step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
+                    attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2],
                 })],
             },
             // No culling: from inside an object its back faces show, flipped in the shader,
@@ -211,7 +223,30 @@ impl Renderer {
             env: None,
             env_generation: 0,
             meshes: Vec::new(),
+            default_material: default_material(device, queue, &material_layout)?,
+            material_layout,
+            model: None,
         })
+    }
+
+    /// Upload a glTF model (or drop the current one), for scenes whose object is
+    /// [`Shape::Model`]. The old model stays if this fails.
+    pub fn set_model(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        model: Option<&Model>,
+    ) -> Result<(), RenderError> {
+        self.model = match model {
+            Some(m) => Some(upload_model(device, queue, &self.material_layout, m)?),
+            None => None,
+        };
+        Ok(())
+    }
+
+    /// Whether a model is uploaded.
+    pub fn has_model(&self) -> bool {
+        self.model.is_some()
     }
 
     /// A new view, to be prepared before it is drawn.
@@ -310,8 +345,11 @@ impl Renderer {
         );
         view.shape = None;
         if let (Some(u), Some(object)) = (ObjectUniforms::new(scene, camera, aspect, encode), scene.object) {
+            if object.shape == Shape::Model && self.model.is_none() {
+                return Err(RenderError::NoModel);
+            }
             queue.write_buffer(&view.object_uniforms, 0, bytemuck::bytes_of(&u));
-            if !self.meshes.iter().any(|m| m.shape == object.shape) {
+            if object.shape != Shape::Model && !self.meshes.iter().any(|m| m.shape == object.shape) {
                 self.meshes.push(upload_mesh(device, object.shape));
             }
             view.shape = Some(object.shape);
@@ -394,12 +432,28 @@ impl Renderer {
             }),
             ..Default::default()
         });
-        if let Some(mesh) = view.shape.and_then(|s| self.meshes.iter().find(|m| m.shape == s)) {
-            pass.set_pipeline(&self.object_pipeline);
-            pass.set_bind_group(0, object_group, &[]);
-            pass.set_vertex_buffer(0, mesh.vertices.slice(..));
-            pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..mesh.index_count, 0, 0..1);
+        match (view.shape, &self.model) {
+            (Some(Shape::Model), Some(draws)) => {
+                pass.set_pipeline(&self.object_pipeline);
+                pass.set_bind_group(0, object_group, &[]);
+                for d in draws {
+                    pass.set_bind_group(1, &d.material, &[]);
+                    pass.set_vertex_buffer(0, d.vertices.slice(..));
+                    pass.set_index_buffer(d.indices.slice(..), wgpu::IndexFormat::Uint32);
+                    pass.draw_indexed(0..d.index_count, 0, 0..1);
+                }
+            }
+            (Some(shape), _) => {
+                if let Some(mesh) = self.meshes.iter().find(|m| m.shape == shape) {
+                    pass.set_pipeline(&self.object_pipeline);
+                    pass.set_bind_group(0, object_group, &[]);
+                    pass.set_bind_group(1, &self.default_material, &[]);
+                    pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+                    pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+                    pass.draw_indexed(0..mesh.index_count, 0, 0..1);
+                }
+            }
+            (None, _) => {}
         }
         if view.draw_sky {
             pass.set_pipeline(&self.sky_pipeline);
@@ -412,8 +466,7 @@ impl Renderer {
 
 fn upload_mesh(device: &wgpu::Device, shape: Shape) -> GpuMesh {
     let mesh = shape.mesh();
-    let interleaved: Vec<[f32; 6]> =
-        mesh.positions.iter().zip(&mesh.normals).map(|(p, n)| [p[0], p[1], p[2], n[0], n[1], n[2]]).collect();
+    let interleaved = interleave(&mesh.positions, &mesh.normals, &mesh.uvs);
     let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some(shape.name()),
         contents: bytemuck::cast_slice(&interleaved),

@@ -5,7 +5,7 @@
 //! at compile time.
 
 use bytemuck::{Pod, Zeroable};
-use envmap_core::{OrbitCamera, Scene};
+use envmap_core::{OrbitCamera, Scene, Shape};
 use glam::{Mat4, Vec3};
 
 /// `SkyUniforms` in `shaders/skybox.wgsl`.
@@ -52,8 +52,22 @@ pub struct ObjectUniforms {
     pub env_mapping: u32,
     /// 1 when the target format is not sRGB.
     pub encode_srgb: u32,
+    /// 1: F0 from the model's material.
+    pub f0_from_model: u32,
+    /// 1: base colour from the model's material.
+    pub material_from_model: u32,
+}
+
+/// `MaterialUniforms` in `shaders/reflect.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct MaterialUniforms {
+    /// Linear RGBA base colour factor.
+    pub base_color: [f32; 4],
+    /// The F0 the metallic factor suggests.
+    pub f0: f32,
     /// Padding to 16 bytes.
-    pub _pad: [u32; 2],
+    pub _pad: [f32; 3],
 }
 
 /// `MipUniforms` in `shaders/mipmap.wgsl`.
@@ -79,6 +93,7 @@ pub struct BlitUniforms {
 }
 
 const _: () = assert!(std::mem::size_of::<BlitUniforms>() == 16);
+const _: () = assert!(std::mem::size_of::<MaterialUniforms>() == 32);
 const _: () = assert!(std::mem::size_of::<SkyUniforms>() == 96);
 const _: () = assert!(std::mem::size_of::<ObjectUniforms>() == 288);
 const _: () = assert!(std::mem::size_of::<MipUniforms>() == 16);
@@ -119,7 +134,8 @@ impl ObjectUniforms {
             f0: m.f0.get(),
             env_mapping: m.env_mapping as u32,
             encode_srgb: encode_srgb as u32,
-            _pad: [0; 2],
+            f0_from_model: (m.f0_from_model && object.shape == Shape::Model) as u32,
+            material_from_model: (object.shape == Shape::Model) as u32,
         })
     }
 }

@@ -434,3 +434,68 @@ fn errors_are_reported_not_panicked() {
     let r = small.render(&Scene::default(), &OrbitCamera::default(), (64, 64));
     assert!(r.is_err(), "rendering on a destroyed device must fail");
 }
+
+fn model_scene(f0: F0, from_model: bool) -> Scene {
+    Scene {
+        object: Some(SceneObject::new(Shape::Model)),
+        material: Material { f0, f0_from_model: from_model, ..Material::default() },
+        ..Scene::default()
+    }
+}
+
+#[test]
+fn gltf_model_snapshots_at_dielectric_and_metal() {
+    let Some(mut gpu) = headless() else { return };
+    let Some(dir) = testdata::data("gltf") else { return };
+    let fox = envmap_core::model::load_model(&dir.join("Fox/Fox.glb"), &Default::default()).unwrap();
+    gpu.set_environment(&env("builtin:sky")).unwrap();
+    gpu.set_model(Some(&fox)).unwrap();
+    // From the side, framed by its bounds as the CLI and the viewer frame it.
+    let cam = camera(90.0, 10.0, 50.0).framing(fox.center(), fox.radius());
+    let mut failures = Vec::new();
+    for (name, f0) in [("model-fox-f0-0.04", F0::DIELECTRIC), ("model-fox-f0-1", F0::METAL)] {
+        let img = gpu.render(&model_scene(f0, false), &cam, SIZE).unwrap();
+        if let Err(e) = snapshot::check(name, &img, SNAPSHOT) {
+            failures.push(e);
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn gltf_materials_feed_the_shading() {
+    let Some(mut gpu) = headless() else { return };
+    let Some(dir) = testdata::data("gltf") else { return };
+    gpu.set_environment(&env("builtin:debug")).unwrap();
+    let centre = |gpu: &mut Headless, file: &str, scene: &Scene| {
+        let m = envmap_core::model::load_model(&dir.join(file), &Default::default()).unwrap();
+        gpu.set_model(Some(&m)).unwrap();
+        let cam = camera(0.0, 0.0, 20.0).framing(m.center(), m.radius());
+        gpu.render(scene, &cam, (65, 65)).unwrap().get_pixel(32, 32).0
+    };
+    // Box: base colour (0.8, 0, 0), metallic 0, so F0 0.04: red.
+    let red = centre(&mut gpu, "Box/Box.glb", &model_scene(F0::MODERATE, true));
+    assert!(red[0] > 150 && red[1] < 60 && red[2] < 60, "{red:?}");
+    // BoxInterleaved has no metallic factor: glTF's default is 1, a mirror. Head-on it
+    // shows what is behind the camera, the debug cube's −Z face (yellow), not red.
+    let mirror = centre(&mut gpu, "BoxInterleaved/BoxInterleaved.glb", &model_scene(F0::MODERATE, true));
+    let yellow = envmap_core::builtin::DEBUG_COLORS[5];
+    let d = (0..3).map(|k| mirror[k].abs_diff(yellow[k])).max().unwrap();
+    assert!(d < 40, "metallic 1 should mirror the yellow face: {mirror:?}");
+    // The user's F0 overrides the suggestion: dielectric, so red again.
+    let over = centre(&mut gpu, "BoxInterleaved/BoxInterleaved.glb", &model_scene(F0::DIELECTRIC, false));
+    assert!(over[0] > 150 && over[2] < 80, "{over:?}");
+    // The texture feeds the base colour: BoxTextured's face is not uniform.
+    let m = envmap_core::model::load_model(&dir.join("BoxTextured/BoxTextured.glb"), &Default::default())
+        .unwrap();
+    gpu.set_model(Some(&m)).unwrap();
+    let cam = camera(0.0, 0.0, 20.0).framing(m.center(), m.radius());
+    let img = gpu.render(&model_scene(F0::DIELECTRIC, false), &cam, (129, 129)).unwrap();
+    let distinct: std::collections::HashSet<[u8; 4]> = (40..90).map(|x| img.get_pixel(x, 64).0).collect();
+    assert!(distinct.len() > 10, "the textured face shows its texture ({} colours)", distinct.len());
+    // A scene that shows a model needs one.
+    let mut fresh = Headless::new(1).unwrap();
+    fresh.set_environment(&env("builtin:sky")).unwrap();
+    let e = fresh.render(&model_scene(F0::METAL, false), &OrbitCamera::default(), (8, 8)).unwrap_err();
+    assert!(matches!(e, RenderError::NoModel), "{e}");
+}

@@ -9,7 +9,7 @@
 mod testdata;
 
 use envmap_render::shaders;
-use envmap_render::uniforms::{BlitUniforms, MipUniforms, ObjectUniforms, SkyUniforms};
+use envmap_render::uniforms::{BlitUniforms, MaterialUniforms, MipUniforms, ObjectUniforms, SkyUniforms};
 use naga::valid::{Capabilities, ValidationFlags, Validator};
 use std::collections::BTreeMap;
 use std::mem::offset_of;
@@ -157,7 +157,15 @@ fn uniform_structs_match_their_rust_twins() {
             ("f0", offset_of!(ObjectUniforms, f0)),
             ("env_mapping", offset_of!(ObjectUniforms, env_mapping)),
             ("encode_srgb", offset_of!(ObjectUniforms, encode_srgb)),
+            ("f0_from_model", offset_of!(ObjectUniforms, f0_from_model)),
+            ("material_from_model", offset_of!(ObjectUniforms, material_from_model)),
         ],
+    );
+    check(
+        "shaders/reflect.wgsl",
+        "MaterialUniforms",
+        size_of::<MaterialUniforms>(),
+        &[("base_color", offset_of!(MaterialUniforms, base_color)), ("f0", offset_of!(MaterialUniforms, f0))],
     );
     check(
         "shaders/mipmap.wgsl",

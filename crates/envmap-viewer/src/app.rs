@@ -1,7 +1,7 @@
 //! The viewer's UI: a side panel of controls, the 3D view, and a status line.
 
 use crate::gpu_view::{ViewCallback, ViewerGpu};
-use crate::loader::{Loading, Poll, Source};
+use crate::loader::{Loaded, Loading, Poll, Source};
 use crate::settings::{ObjectChoice, Settings};
 use envmap_core::{CubeMap, F0, F0Preset, Material, OrbitCamera, Shape};
 use std::path::PathBuf;
@@ -13,6 +13,8 @@ pub struct ViewerOptions {
     pub env: Option<String>,
     /// Show this object instead of the remembered one (`None` inside: no object).
     pub object: Option<Option<Shape>>,
+    /// Open this glTF model (`.gltf` or `.glb`) as the object.
+    pub model: Option<String>,
     /// Use this F0 instead of the remembered one.
     pub f0: Option<F0>,
     /// Close after this many frames (smoke tests).
@@ -76,6 +78,9 @@ pub struct ViewerApp {
     cube: Option<std::sync::Arc<CubeMap>>,
     backend: String,
     ctx: egui::Context,
+    // The loaded model's label, centre and radius, for framing the camera.
+    model: Option<(String, glam::Vec3, f32)>,
+    model_warnings: Vec<String>,
 }
 
 impl ViewerApp {
@@ -105,6 +110,8 @@ impl ViewerApp {
                 .as_ref()
                 .map_or_else(|| "none".into(), |rs| format!("{:?}", rs.adapter.get_info().backend)),
             ctx: cc.egui_ctx.clone(),
+            model: None,
+            model_warnings: Vec::new(),
             env_text: settings.env.clone(),
             settings,
             loading: None,
@@ -122,7 +129,7 @@ impl ViewerApp {
             take_screenshot: false,
         };
         match &cc.wgpu_render_state {
-            Some(rs) => match ViewerGpu::new(&rs.adapter, &rs.device, rs.target_format) {
+            Some(rs) => match ViewerGpu::new(&rs.adapter, &rs.device, &rs.queue, rs.target_format) {
                 Ok(gpu) => {
                     rs.renderer.write().callback_resources.insert(gpu);
                     app.gpu_ready = true;
@@ -138,6 +145,17 @@ impl ViewerApp {
             app.install(cc.wgpu_render_state.as_ref(), &sky, "builtin:sky");
             if wanted != "builtin:sky" {
                 app.load(&cc.egui_ctx, wanted, 0.0);
+            }
+            // A model asked for, or the one shown last time.
+            let model = options.model.clone().or_else(|| {
+                (app.settings.object == ObjectChoice::Model).then(|| app.settings.model.clone()).flatten()
+            });
+            if app.settings.object == ObjectChoice::Model {
+                // Until it has loaded, show the sphere.
+                app.settings.object = ObjectChoice::Sphere;
+            }
+            if let Some(path) = model {
+                app.queue_model(path, options.f0.is_none());
             }
         }
         app
@@ -183,6 +201,31 @@ impl ViewerApp {
         self.load_source(ctx, Source::Spec(spec), now);
     }
 
+    /// Start loading the glTF model at `path`; `model_f0` takes F0 from its materials.
+    pub fn load_model(&mut self, ctx: &egui::Context, path: String, now: f64) {
+        self.load_source(ctx, Source::ModelPath(path), now);
+    }
+
+    /// Queue a model load to start on the next frame (a second load may be running).
+    fn queue_model(&mut self, path: String, model_f0: bool) {
+        self.settings.material.f0_from_model = model_f0;
+        let _ = self.incoming_tx.send(Source::ModelPath(path));
+        self.ctx.request_repaint();
+    }
+
+    /// The loaded model: label, vertices and triangles.
+    pub fn model_info(&self) -> Option<&str> {
+        self.model.as_ref().map(|(l, _, _)| l.as_str())
+    }
+
+    /// The camera framing the current object, at the current angles.
+    fn framed(&self, camera: OrbitCamera) -> OrbitCamera {
+        match (&self.model, self.settings.object) {
+            (Some((_, c, r)), ObjectChoice::Model) => camera.framing(*c, *r),
+            _ => camera.framing(glam::Vec3::ZERO, 1.0),
+        }
+    }
+
     /// Ask for a new frame (after a change from outside the UI).
     pub fn request_repaint(&self) {
         self.ctx.request_repaint();
@@ -212,6 +255,29 @@ impl ViewerApp {
         let cube = self.cube.as_ref()?;
         let cam = &self.settings.camera;
         Some(envmap_core::color::linear_to_srgb8(cube.sample((cam.eye() - cam.target).normalize())))
+    }
+
+    fn install_model(&mut self, rs: Option<&egui_wgpu::RenderState>, model: &envmap_core::model::Model) {
+        let Some(rs) = rs else { return };
+        let mut renderer = rs.renderer.write();
+        let Some(gpu) = renderer.callback_resources.get_mut::<ViewerGpu>() else { return };
+        match gpu.set_model(&rs.device, &rs.queue, model) {
+            Ok(()) => {
+                let label = format!(
+                    "{} ({} vertices, {} triangles)",
+                    model.label,
+                    model.vertex_count(),
+                    model.triangle_count()
+                );
+                self.model = Some((label, model.center(), model.radius()));
+                self.model_warnings = model.warnings.clone();
+                self.settings.model = Some(model.label.clone());
+                self.settings.object = ObjectChoice::Model;
+                self.settings.camera = self.framed(self.settings.camera);
+                self.last_error = None;
+            }
+            Err(e) => self.last_error = Some(e.to_string()),
+        }
     }
 
     fn install(&mut self, rs: Option<&egui_wgpu::RenderState>, cube: &CubeMap, spec: &str) {
@@ -244,9 +310,10 @@ impl ViewerApp {
                 let spec = loading.spec.clone();
                 self.loading = None;
                 match result {
-                    Ok(cube) => self.install(rs, &cube, &spec),
+                    Ok(Loaded::Env(cube)) => self.install(rs, &cube, &spec),
+                    Ok(Loaded::Model(model)) => self.install_model(rs, &model),
                     Err(e) => {
-                        // The previous environment stays on screen.
+                        // What was on screen stays.
                         self.last_error = Some(e);
                         self.env_text = self.settings.env.clone();
                     }
@@ -259,8 +326,14 @@ impl ViewerApp {
         let (dropped, now) = ui.input(|i| (i.raw.dropped_files.clone(), i.time));
         #[cfg(not(target_arch = "wasm32"))]
         if let Some(file) = dropped.first() {
-            // A file or a folder: the path says which.
-            self.load(ui.ctx(), file.path().display().to_string(), now);
+            // A model, a folder of faces or an environment image: the path says which.
+            let path = file.path().display().to_string();
+            if Source::is_model_name(&path) {
+                self.settings.material.f0_from_model = true;
+                self.load_model(ui.ctx(), path, now);
+            } else {
+                self.load(ui.ctx(), path, now);
+            }
         }
         #[cfg(target_arch = "wasm32")]
         if !dropped.is_empty() {
@@ -275,7 +348,13 @@ impl ViewerApp {
                         files.push((name, bytes));
                     }
                 }
-                let _ = tx.send(Source::Files(files));
+                let source = match files.as_slice() {
+                    [(name, bytes)] if Source::is_model_name(name) => {
+                        Source::ModelBytes(name.clone(), bytes.clone())
+                    }
+                    _ => Source::Files(files),
+                };
+                let _ = tx.send(source);
                 ctx.request_repaint();
             });
             let _ = now;
@@ -283,17 +362,16 @@ impl ViewerApp {
         if ui.ctx().egui_wants_keyboard_input() {
             return;
         }
+        let mut reset = false;
         ui.input(|i| {
             use egui::Key;
             let s = &mut self.settings;
-            if i.key_pressed(Key::Num1) {
-                s.material.f0 = F0::DIELECTRIC;
-            }
-            if i.key_pressed(Key::Num2) {
-                s.material.f0 = F0::MODERATE;
-            }
-            if i.key_pressed(Key::Num3) {
-                s.material.f0 = F0::METAL;
+            for (key, f0) in [(Key::Num1, F0::DIELECTRIC), (Key::Num2, F0::MODERATE), (Key::Num3, F0::METAL)]
+            {
+                if i.key_pressed(key) {
+                    s.material.f0 = f0;
+                    s.material.f0_from_model = false;
+                }
             }
             if i.key_pressed(Key::E) {
                 s.material.env_mapping = !s.material.env_mapping;
@@ -302,7 +380,7 @@ impl ViewerApp {
                 s.compare = !s.compare;
             }
             if i.key_pressed(Key::R) {
-                s.camera = OrbitCamera::default();
+                reset = true;
             }
             if i.key_pressed(Key::P) {
                 s.side_panel = !s.side_panel;
@@ -314,6 +392,9 @@ impl ViewerApp {
                 self.take_screenshot = true;
             }
         });
+        if reset {
+            self.settings.camera = self.framed(OrbitCamera::default());
+        }
     }
 
     fn side_panel(&mut self, ui: &mut egui::Ui) {
@@ -402,20 +483,59 @@ impl ViewerApp {
 
             ui.separator();
             ui.heading("Object");
+            let before = self.settings.object;
             ui.horizontal(|ui| {
                 for choice in ObjectChoice::ALL {
+                    if choice == ObjectChoice::Model && self.model.is_none() {
+                        continue;
+                    }
                     ui.selectable_value(&mut self.settings.object, choice, choice.label());
                 }
+                #[cfg(not(target_arch = "wasm32"))]
+                if ui.button("Open model…").on_hover_text("A glTF model: .gltf or .glb").clicked()
+                    && let Some(path) =
+                        rfd::FileDialog::new().add_filter("glTF", &["gltf", "glb"]).pick_file()
+                {
+                    self.settings.material.f0_from_model = true;
+                    self.load_model(ui.ctx(), path.display().to_string(), now);
+                }
+                #[cfg(target_arch = "wasm32")]
+                if ui.button("Open model…").on_hover_text("A .glb, or a .gltf with embedded data").clicked()
+                {
+                    let tx = self.incoming_tx.clone();
+                    let ctx = ui.ctx().clone();
+                    wasm_bindgen_futures::spawn_local(async move {
+                        if let Some(h) =
+                            rfd::AsyncFileDialog::new().add_filter("glTF", &["gltf", "glb"]).pick_file().await
+                        {
+                            let _ = tx.send(Source::ModelBytes(h.file_name(), h.read().await));
+                            ctx.request_repaint();
+                        }
+                    });
+                }
             });
+            if self.settings.object != before {
+                // Each object is framed by the camera at the same angles.
+                self.settings.camera = self.framed(self.settings.camera);
+            }
+            if let (Some((label, _, _)), ObjectChoice::Model) = (&self.model, self.settings.object) {
+                ui.label(egui::RichText::new(label).weak());
+                for w in &self.model_warnings {
+                    ui.colored_label(ui.visuals().warn_fg_color, w);
+                }
+            }
 
             ui.separator();
             ui.heading("Fresnel");
             let m = &mut self.settings.material;
+            let model = self.settings.object == ObjectChoice::Model;
             ui.horizontal(|ui| {
                 for p in F0Preset::ALL {
                     let text = format!("{} {}", p.name(), p.f0());
-                    if ui.selectable_label(m.f0 == p.f0(), text).clicked() {
+                    let on = m.f0 == p.f0() && !(model && m.f0_from_model);
+                    if ui.selectable_label(on, text).clicked() {
                         m.f0 = p.f0();
+                        m.f0_from_model = false;
                     }
                 }
             });
@@ -424,6 +544,10 @@ impl ViewerApp {
                 && let Ok(v) = F0::new(f0)
             {
                 m.f0 = v;
+                m.f0_from_model = false;
+            }
+            if model {
+                ui.checkbox(&mut m.f0_from_model, "F0 from the model (0.04 + 0.96 × metallic)");
             }
             ui.checkbox(&mut m.env_mapping, "Environment mapping");
             ui.checkbox(&mut self.settings.skybox, "Skybox");
@@ -461,10 +585,12 @@ impl ViewerApp {
             let c = &mut self.settings.camera;
             ui.add(egui::Slider::new(&mut c.yaw_deg, 0.0..=360.0).text("Yaw °"));
             ui.add(egui::Slider::new(&mut c.pitch_deg, -90.0..=90.0).text("Pitch °"));
-            ui.add(egui::Slider::new(&mut c.distance, 1.2..=20.0).logarithmic(true).text("Distance"));
+            // Distances in units of the object's size.
+            let range = c.near * 4.0..=c.far * 0.5;
+            ui.add(egui::Slider::new(&mut c.distance, range).logarithmic(true).text("Distance"));
             ui.add(egui::Slider::new(&mut c.fov_y_deg, 10.0..=120.0).text("Field of view °"));
             if ui.button("Reset camera").clicked() {
-                self.settings.camera = OrbitCamera::default();
+                self.settings.camera = self.framed(OrbitCamera::default());
             }
 
             // Reading frames back needs a blocking wait, which the browser does not allow.
@@ -528,8 +654,9 @@ impl ViewerApp {
             c.pan(-d.x / h, d.y / h);
         }
         if response.double_clicked() {
-            *c = OrbitCamera::default();
+            self.settings.camera = self.framed(OrbitCamera::default());
         }
+        let c = &mut self.settings.camera;
         if response.hovered() {
             let (scroll, zoom) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
             if scroll != 0.0 {

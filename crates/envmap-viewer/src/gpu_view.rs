@@ -36,11 +36,13 @@ impl ViewerGpu {
     pub fn new(
         adapter: &wgpu::Adapter,
         device: &wgpu::Device,
+        queue: &wgpu::Queue,
         target_format: wgpu::TextureFormat,
     ) -> Result<Self, RenderError> {
         let renderer = Renderer::new(
             adapter,
             device,
+            queue,
             RendererConfig { target_format: OFFSCREEN_FORMAT, sample_count: 4 },
         )?;
         let blitter = Blitter::new(device, target_format)?;
@@ -74,6 +76,16 @@ impl ViewerGpu {
         cube: &CubeMap,
     ) -> Result<(), RenderError> {
         self.renderer.set_environment(device, queue, cube).map(|_| ())
+    }
+
+    /// Upload a glTF model; the old one stays if this fails.
+    pub fn set_model(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        model: &envmap_core::model::Model,
+    ) -> Result<(), RenderError> {
+        self.renderer.set_model(device, queue, Some(model))
     }
 
     /// The largest texture side the device allows.

@@ -1,47 +1,84 @@
-//! Loading environments without freezing the UI.
+//! Loading environments and models without freezing the UI.
 //!
-//! On the desktop the decode runs on a worker thread and the old environment stays on
-//! screen until the new one is ready. The browser has no threads here: the decode runs on
-//! the UI thread, but only after one frame has shown the loading indicator.
+//! On the desktop the decode runs on a worker thread and what is on screen stays until
+//! the new one is ready. The browser has no threads here: the decode runs on the UI
+//! thread, but only after one frame has shown the loading indicator.
 
+use envmap_core::model::{Model, ModelLimits};
 use envmap_core::{CubeMap, LoadOptions};
 use std::sync::mpsc::{Receiver, TryRecvError, channel};
 
 /// What to load.
 #[derive(Clone, Debug)]
 pub enum Source {
-    /// An `--env` argument: `builtin:NAME` or a path.
+    /// An environment: `builtin:NAME` or a path.
     Spec(String),
-    /// Files held in memory (picked or dropped in a browser): one image, or six faces.
+    /// An environment from files held in memory (picked or dropped in a browser): one
+    /// image, or six faces.
     Files(Vec<(String, Vec<u8>)>),
+    /// A glTF model on disk.
+    ModelPath(String),
+    /// A glTF model held in memory (a `.glb`, or a `.gltf` with embedded data).
+    ModelBytes(String, Vec<u8>),
+}
+
+/// What a load produced.
+pub enum Loaded {
+    /// An environment.
+    Env(CubeMap),
+    /// A model.
+    Model(Box<Model>),
 }
 
 impl Source {
     /// How the source is named in the UI.
     pub fn label(&self) -> String {
         match self {
-            Source::Spec(s) => s.clone(),
+            Source::Spec(s) | Source::ModelPath(s) | Source::ModelBytes(s, _) => s.clone(),
             Source::Files(f) => f.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>().join(", "),
         }
     }
 
-    fn load(&self) -> Result<CubeMap, String> {
+    /// Whether this is a model rather than an environment.
+    pub fn is_model(&self) -> bool {
+        matches!(self, Source::ModelPath(_) | Source::ModelBytes(..))
+    }
+
+    /// Whether a file name is a glTF model's.
+    pub fn is_model_name(name: &str) -> bool {
+        let lower = name.to_ascii_lowercase();
+        lower.ends_with(".gltf") || lower.ends_with(".glb")
+    }
+
+    fn load(&self) -> Result<Loaded, String> {
         let opts = LoadOptions::default();
+        let limits = ModelLimits::default();
         match self {
-            Source::Spec(s) => envmap_core::load_environment(s, &opts),
-            Source::Files(f) => envmap_core::load::load_files(f, &opts),
+            Source::Spec(s) => {
+                envmap_core::load_environment(s, &opts).map(Loaded::Env).map_err(|e| e.to_string())
+            }
+            Source::Files(f) => {
+                envmap_core::load::load_files(f, &opts).map(Loaded::Env).map_err(|e| e.to_string())
+            }
+            Source::ModelPath(p) => envmap_core::model::load_model(std::path::Path::new(p), &limits)
+                .map(|m| Loaded::Model(Box::new(m)))
+                .map_err(|e| e.to_string()),
+            Source::ModelBytes(name, bytes) => envmap_core::model::load_model_bytes(name, bytes, &limits)
+                .map(|m| Loaded::Model(Box::new(m)))
+                .map_err(|e| e.to_string()),
         }
-        .map_err(|e| e.to_string())
     }
 }
 
 /// What a finished load sends back.
-type LoadResult = Result<CubeMap, String>;
+type LoadResult = Result<Loaded, String>;
 
 /// A load in progress.
 pub struct Loading {
     /// What is being loaded, as shown.
     pub spec: String,
+    /// Whether it is a model.
+    pub model: bool,
     /// `ui.input(|i| i.time)` when it started, for the elapsed time shown.
     pub started: f64,
     rx: Receiver<LoadResult>,
@@ -54,14 +91,14 @@ pub struct Loading {
 pub enum Poll {
     /// Still working.
     Pending,
-    /// Done: the cube map, or the error message.
+    /// Done: what was loaded, or the error message.
     Done(LoadResult),
 }
 
 impl Loading {
     /// Start loading `source`; `ctx` is asked to repaint when it is done.
     pub fn start(source: Source, now: f64, ctx: &egui::Context) -> Loading {
-        let spec = source.label();
+        let (spec, model) = (source.label(), source.is_model());
         let (tx, rx) = channel();
         #[cfg(not(target_arch = "wasm32"))]
         {
@@ -76,12 +113,12 @@ impl Loading {
             if let Err(e) = worker {
                 let _ = tx.send(Err(format!("{spec}: cannot start a loader thread: {e}")));
             }
-            Loading { spec, started: now, rx }
+            Loading { spec, model, started: now, rx }
         }
         #[cfg(target_arch = "wasm32")]
         {
             ctx.request_repaint();
-            Loading { spec, started: now, rx, deferred: Some((source, tx, 0)) }
+            Loading { spec, model, started: now, rx, deferred: Some((source, tx, 0)) }
         }
     }
 

@@ -10,19 +10,23 @@ pub enum ObjectChoice {
     Sphere,
     /// The cube.
     Cube,
+    /// The loaded glTF model.
+    Model,
     /// No object: the skybox alone.
     None,
 }
 
 impl ObjectChoice {
     /// Every choice, in menu order.
-    pub const ALL: [ObjectChoice; 3] = [ObjectChoice::Sphere, ObjectChoice::Cube, ObjectChoice::None];
+    pub const ALL: [ObjectChoice; 4] =
+        [ObjectChoice::Sphere, ObjectChoice::Cube, ObjectChoice::Model, ObjectChoice::None];
 
     /// The menu label.
     pub fn label(self) -> &'static str {
         match self {
             ObjectChoice::Sphere => "Sphere",
             ObjectChoice::Cube => "Cube",
+            ObjectChoice::Model => "Model",
             ObjectChoice::None => "None",
         }
     }
@@ -32,6 +36,7 @@ impl ObjectChoice {
         match shape {
             Some(Shape::Sphere) => ObjectChoice::Sphere,
             Some(Shape::Cube) => ObjectChoice::Cube,
+            Some(Shape::Model) => ObjectChoice::Model,
             None => ObjectChoice::None,
         }
     }
@@ -40,6 +45,7 @@ impl ObjectChoice {
         match self {
             ObjectChoice::Sphere => Some(Shape::Sphere),
             ObjectChoice::Cube => Some(Shape::Cube),
+            ObjectChoice::Model => Some(Shape::Model),
             ObjectChoice::None => None,
         }
     }
@@ -53,6 +59,8 @@ pub struct Settings {
     pub env: String,
     /// The object.
     pub object: ObjectChoice,
+    /// The glTF model last opened (shown when `object` is `Model`).
+    pub model: Option<String>,
     /// Its material, F0 included.
     pub material: Material,
     /// The light.
@@ -74,6 +82,7 @@ impl Default for Settings {
         Settings {
             env: "builtin:sky".into(),
             object: ObjectChoice::Sphere,
+            model: None,
             material: Material::default(),
             light: DirectionalLight::default(),
             camera: OrbitCamera::default(),

@@ -239,3 +239,40 @@ fn files_handed_over_in_memory_load_as_the_browser_does() {
     assert!(h.state().last_error().unwrap().contains("missing cube face -Y"), "{:?}", h.state().last_error());
     assert_eq!(h.state().environment().unwrap().label, "cross.png");
 }
+
+#[test]
+fn models_open_as_the_object_and_are_framed() {
+    let Some(dir) = testdata::data("gltf") else { return };
+    let fox = dir.join("Fox/Fox.glb");
+    let Some(mut h) = viewer(ViewerOptions { model: Some(fox.display().to_string()), ..Default::default() })
+    else {
+        return;
+    };
+    // The load is queued for the first frame; wait for it.
+    h.run_steps(2);
+    settle(&mut h);
+    assert_eq!(h.state().settings().object, envmap_viewer::ObjectChoice::Model);
+    assert!(h.state().model_info().unwrap().contains("576 triangles"), "{:?}", h.state().model_info());
+    assert!(h.state().settings().material.f0_from_model, "a model suggests its own F0");
+    // The camera frames the model: its target is the model's centre, far enough away.
+    let m = envmap_core::model::load_model(&fox, &Default::default()).unwrap();
+    let cam = h.state().settings().camera;
+    assert!((cam.target - m.center()).length() < 1e-3 && cam.distance > 2.0 * m.radius(), "{cam:?}");
+    // A preset overrides the model's F0; switching to the sphere re-frames it.
+    h.get_by_label("Metal 1").click();
+    h.run_steps(2);
+    assert!(!h.state().settings().material.f0_from_model);
+    h.get_by_label("Sphere").click();
+    h.run_steps(2);
+    assert_eq!(h.state().settings().camera.target, glam::Vec3::ZERO);
+    assert!((h.state().settings().camera.distance - OrbitCamera::default().distance).abs() < 1e-4);
+    // A bad model keeps what is on screen.
+    let tmp = tempfile::tempdir().unwrap();
+    let bad = tmp.path().join("broken.glb");
+    std::fs::write(&bad, b"glTF\x02\0\0\0\xff\xff\xff\xff").unwrap();
+    let ctx = h.ctx.clone();
+    h.state_mut().load_model(&ctx, bad.display().to_string(), 0.0);
+    settle(&mut h);
+    assert!(h.state().last_error().unwrap().contains("broken.glb"), "{:?}", h.state().last_error());
+    assert_eq!(h.state().settings().object, envmap_viewer::ObjectChoice::Sphere);
+}

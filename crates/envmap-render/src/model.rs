@@ -1,0 +1,217 @@
+//! glTF models on the GPU: vertex and index buffers per primitive, and a material bind
+//! group (factor, base colour texture, sampler) for each.
+
+use crate::RenderError;
+use crate::uniforms::MaterialUniforms;
+use envmap_core::model::{Model, ModelTexture, Wrap};
+use wgpu::util::DeviceExt;
+
+/// Bytes a vertex: position, normal, texture coordinates.
+pub const VERTEX_STRIDE: u64 = 32;
+
+/// One draw: a primitive with its material.
+pub struct GpuDraw {
+    /// Interleaved vertices.
+    pub vertices: wgpu::Buffer,
+    /// `u32` indices.
+    pub indices: wgpu::Buffer,
+    /// Number of indices.
+    pub index_count: u32,
+    /// Group 1 of the object pipeline.
+    pub material: wgpu::BindGroup,
+}
+
+/// The material bind group layout (group 1 of `shaders/reflect.wgsl`).
+pub fn material_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("material"),
+        entries: &[
+            wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            },
+            wgpu::BindGroupLayoutEntry {
+                binding: 1,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+                count: None,
+            },
+            wgpu::BindGroupLayoutEntry {
+                binding: 2,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                count: None,
+            },
+        ],
+    })
+}
+
+/// Interleave positions, normals and UVs into vertex bytes.
+pub fn interleave(positions: &[[f32; 3]], normals: &[[f32; 3]], uvs: &[[f32; 2]]) -> Vec<[f32; 8]> {
+    positions
+        .iter()
+        .zip(normals)
+        .zip(uvs)
+        .map(|((p, n), t)| [p[0], p[1], p[2], n[0], n[1], n[2], t[0], t[1]])
+        .collect()
+}
+
+fn address(w: Wrap) -> wgpu::AddressMode {
+    match w {
+        Wrap::Repeat => wgpu::AddressMode::Repeat,
+        Wrap::MirroredRepeat => wgpu::AddressMode::MirrorRepeat,
+        Wrap::ClampToEdge => wgpu::AddressMode::ClampToEdge,
+    }
+}
+
+/// Upload an 8-bit sRGB image with a box-filtered mip chain.
+pub fn upload_texture(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    label: &str,
+    image: &image::RgbaImage,
+) -> Result<wgpu::TextureView, RenderError> {
+    let (w, h) = image.dimensions();
+    let max = device.limits().max_texture_dimension_2d;
+    if w > max || h > max {
+        return Err(RenderError::Gpu(format!(
+            "{label}: texture of {w}x{h} exceeds this GPU's largest, {max}x{max}"
+        )));
+    }
+    let levels = 32 - w.max(h).max(1).leading_zeros();
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+        mip_level_count: levels,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba8UnormSrgb,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    let mut level = image.clone();
+    for mip in 0..levels {
+        let (lw, lh) = level.dimensions();
+        queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture: &texture,
+                mip_level: mip,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            level.as_raw(),
+            wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(lw * 4), rows_per_image: Some(lh) },
+            wgpu::Extent3d { width: lw, height: lh, depth_or_array_layers: 1 },
+        );
+        if mip + 1 < levels {
+            level = image::imageops::resize(
+                &level,
+                (lw / 2).max(1),
+                (lh / 2).max(1),
+                image::imageops::FilterType::Triangle,
+            );
+        }
+    }
+    Ok(texture.create_view(&Default::default()))
+}
+
+fn material_group(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    uniforms: &MaterialUniforms,
+    texture: &wgpu::TextureView,
+    sampler: &wgpu::Sampler,
+) -> wgpu::BindGroup {
+    let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("material"),
+        contents: bytemuck::bytes_of(uniforms),
+        usage: wgpu::BufferUsages::UNIFORM,
+    });
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("material"),
+        layout,
+        entries: &[
+            wgpu::BindGroupEntry { binding: 0, resource: buffer.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(texture) },
+            wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(sampler) },
+        ],
+    })
+}
+
+/// The white material the built-in shapes use (their colour comes from the scene).
+pub fn default_material(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    layout: &wgpu::BindGroupLayout,
+) -> Result<wgpu::BindGroup, RenderError> {
+    let white = image::RgbaImage::from_pixel(1, 1, image::Rgba([255; 4]));
+    let view = upload_texture(device, queue, "white", &white)?;
+    let sampler = device.create_sampler(&wgpu::SamplerDescriptor::default());
+    let u = MaterialUniforms { base_color: [1.0; 4], f0: 0.04, _pad: [0.0; 3] };
+    Ok(material_group(device, layout, &u, &view, &sampler))
+}
+
+/// Upload every primitive and texture of `model`.
+pub fn upload_model(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    layout: &wgpu::BindGroupLayout,
+    model: &Model,
+) -> Result<Vec<GpuDraw>, RenderError> {
+    let textures: Vec<(wgpu::TextureView, wgpu::Sampler)> = model
+        .textures
+        .iter()
+        .enumerate()
+        .map(|(i, ModelTexture { image, wrap })| {
+            let view = upload_texture(device, queue, &format!("{} texture {i}", model.label), image)?;
+            let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+                label: Some("model texture"),
+                address_mode_u: address(wrap[0]),
+                address_mode_v: address(wrap[1]),
+                mag_filter: wgpu::FilterMode::Linear,
+                min_filter: wgpu::FilterMode::Linear,
+                mipmap_filter: wgpu::MipmapFilterMode::Linear,
+                ..Default::default()
+            });
+            Ok((view, sampler))
+        })
+        .collect::<Result<_, RenderError>>()?;
+    let white = image::RgbaImage::from_pixel(1, 1, image::Rgba([255; 4]));
+    let white_view = upload_texture(device, queue, "white", &white)?;
+    let white_sampler = device.create_sampler(&wgpu::SamplerDescriptor::default());
+    let mut draws = Vec::with_capacity(model.primitives.len());
+    for p in &model.primitives {
+        let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(&model.label),
+            contents: bytemuck::cast_slice(&interleave(&p.positions, &p.normals, &p.uvs)),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(&model.label),
+            contents: bytemuck::cast_slice(&p.indices),
+            usage: wgpu::BufferUsages::INDEX,
+        });
+        let u = MaterialUniforms {
+            base_color: p.material.base_color,
+            f0: p.material.suggested_f0(),
+            _pad: [0.0; 3],
+        };
+        let (view, sampler) = match p.material.texture.and_then(|t| textures.get(t)) {
+            Some((v, s)) => (v, s),
+            None => (&white_view, &white_sampler),
+        };
+        let material = material_group(device, layout, &u, view, sampler);
+        draws.push(GpuDraw { vertices, indices, index_count: p.indices.len() as u32, material });
+    }
+    Ok(draws)
+}
