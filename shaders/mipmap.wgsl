@@ -1,4 +1,5 @@
-// Cube-map mip generation with render passes (no compute, so it runs on WebGL2 too).
+// Cube-map mip generation with render passes (no compute, so it runs on WebGL2 too);
+// common.wgsl is prepended.
 //
 // Each pass draws one face of level i. The centre of a level-i texel is the corner shared
 // by four level-(i-1) texels, so one bilinear tap there is their exact 2x2 average; the
@@ -22,23 +23,6 @@ struct MipUniforms {
 fn vs_mip(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
     let uv = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
     return vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
-}
-
-// (face, u, v) to a cube-space direction: the Vulkan/WebGPU table, as
-// envmap_core::cube::face_uv_to_dir.
-fn face_uv_to_dir(face: u32, uv: vec2<f32>) -> vec3<f32> {
-    let s = 2.0 * uv.x - 1.0;
-    let t = 2.0 * uv.y - 1.0;
-    var d: vec3<f32>;
-    switch face {
-        case 0u: { d = vec3<f32>(1.0, -t, -s); }
-        case 1u: { d = vec3<f32>(-1.0, -t, s); }
-        case 2u: { d = vec3<f32>(s, 1.0, t); }
-        case 3u: { d = vec3<f32>(s, -1.0, -t); }
-        case 4u: { d = vec3<f32>(s, -t, 1.0); }
-        default: { d = vec3<f32>(-s, -t, -1.0); }
-    }
-    return d;
 }
 
 @fragment

@@ -1,9 +1,11 @@
-// Reflective object: L_o = F * L_m + (1 - F) * L_d.
+// Reflective object: L_o = F * L_m + (1 - F) * L_d (common.wgsl is prepended).
 //
 // Per fragment: N (interpolated, flipped on back faces), V (surface to eye),
 // R = 2(N.V)N - V, L_m = the cube map along R, L_d = Phong with one directional light,
 // F = Schlick with the material's F0. With environment mapping off, L_o = L_d.
-// Same maths, in the same order, as envmap_core::material and envmap_core::cpu.
+// Rough surfaces read the GGX-prefiltered chain at roughness * max_lod with the
+// split-sum Fresnel; diffuse IBL takes the ambient light from spherical harmonics.
+// Same maths, in the same order, as envmap_core::material, ::ibl and ::cpu.
 // A glTF model brings its own base colour (factor times texture) and, optionally, F0
 // from its metallic factor, through the material bind group (group 1).
 
@@ -17,6 +19,10 @@ struct ObjectUniforms {
     light_dir: vec4<f32>,
     light_color: vec4<f32>,
     base_color: vec4<f32>,
+    // xy: (cos, sin) of the environment's rotation about +Y.
+    env_rot: vec4<f32>,
+    // Irradiance / pi as nine SH coefficients (envmap_core::ibl::irradiance_coefficients).
+    sh: array<vec4<f32>, 9>,
     shininess: f32,
     specular: f32,
     ambient: f32,
@@ -27,7 +33,23 @@ struct ObjectUniforms {
     f0_from_model: u32,
     // 1: use the material's base colour and texture instead of `base_color`.
     material_from_model: u32,
+    roughness: f32,
+    exposure: f32,
+    // Last level of the prefiltered chain (levels - 1).
+    max_lod: f32,
+    _pad0: u32,
 }
+
+// Pipeline constants: the renderer builds one pipeline per combination in use. A branch
+// on a uniform would do, but a CPU rasterizer such as lavapipe runs fragments in SIMD
+// lanes under masks and pays for both sides (measured: the unused SH branch alone cost
+// 14 ms of a 58 ms frame at 1280x720).
+// Rough surfaces read the prefiltered chain with the split-sum Fresnel.
+override GLOSSY: bool = false;
+// Ambient light from the SH irradiance instead of a constant.
+override DIFFUSE_IBL: bool = false;
+// envmap_core::tonemap::ToneMapper::index.
+override TONEMAP: u32 = 0u;
 
 // One glTF material (or white, for the built-in shapes).
 struct MaterialUniforms {
@@ -43,6 +65,7 @@ struct MaterialUniforms {
 @group(0) @binding(0) var<uniform> u: ObjectUniforms;
 @group(0) @binding(1) var env_tex: texture_cube<f32>;
 @group(0) @binding(2) var env_sampler: sampler;
+@group(0) @binding(3) var prefiltered_tex: texture_cube<f32>;
 @group(1) @binding(0) var<uniform> material: MaterialUniforms;
 @group(1) @binding(1) var base_tex: texture_2d<f32>;
 @group(1) @binding(2) var base_sampler: sampler;
@@ -71,29 +94,11 @@ fn vs_object(in: VertexIn) -> VertexOut {
     return out;
 }
 
-fn world_to_cube(d: vec3<f32>) -> vec3<f32> {
-    return vec3<f32>(d.x, d.y, -d.z);
-}
-
-fn linear_to_srgb(c: vec3<f32>) -> vec3<f32> {
-    let x = clamp(c, vec3<f32>(0.0), vec3<f32>(1.0));
-    let lo = x * 12.92;
-    let hi = 1.055 * pow(x, vec3<f32>(1.0 / 2.4)) - 0.055;
-    return select(hi, lo, x <= vec3<f32>(0.0031308));
-}
-
-// Schlick: F0 + (1 - F0)(1 - cos)^5, cos = max(N.V, 0).
-fn schlick(f0: f32, n_dot_v: f32) -> f32 {
-    let m = 1.0 - clamp(n_dot_v, 0.0, 1.0);
-    let m2 = m * m;
-    return f0 + (1.0 - f0) * m2 * m2 * m;
-}
-
 // Ambient + Lambert + Phong highlight, the highlight gated by N.L > 0.
-fn phong(n: vec3<f32>, v: vec3<f32>, base: vec3<f32>) -> vec3<f32> {
+fn phong(n: vec3<f32>, v: vec3<f32>, base: vec3<f32>, ambient: vec3<f32>) -> vec3<f32> {
     let l = u.light_dir.xyz;
     let n_dot_l = dot(n, l);
-    var c = u.ambient * base;
+    var c = ambient * base;
     if n_dot_l > 0.0 {
         let r_l = 2.0 * n_dot_l * n - l;
         let spec = u.specular * pow(max(dot(r_l, v), 0.0), u.shininess);
@@ -102,23 +107,84 @@ fn phong(n: vec3<f32>, v: vec3<f32>, base: vec3<f32>) -> vec3<f32> {
     return c;
 }
 
+// Karis' analytic DFG fit: (A, B) with F ~ F0 * A + B (envmap_core::ibl::env_brdf_approx).
+fn env_brdf_approx(roughness: f32, n_dot_v: f32) -> vec2<f32> {
+    let c0 = vec4<f32>(-1.0, -0.0275, -0.572, 0.022);
+    let c1 = vec4<f32>(1.0, 0.0425, 1.04, -0.04);
+    let r = roughness * c0 + c1;
+    let a004 = min(r.x * r.x, exp2(-9.28 * n_dot_v)) * r.x + r.y;
+    return vec2<f32>(-1.04, 1.04) * a004 + r.zw;
+}
+
+// Split sum with multiple-scattering compensation (envmap_core::ibl::split_sum).
+fn split_sum(f0: f32, roughness: f32, n_dot_v: f32) -> f32 {
+    let ab = env_brdf_approx(roughness, n_dot_v);
+    let e = max(ab.x + ab.y, 1e-4);
+    return (f0 * ab.x + ab.y) * (1.0 + f0 * (1.0 / e - 1.0));
+}
+
+// Schlick plus the split sum's change from roughness 0 (envmap_core::ibl::specular_fresnel).
+fn specular_fresnel(f0: f32, roughness: f32, n_dot_v: f32) -> f32 {
+    let s = schlick(f0, n_dot_v);
+    let nv = clamp(n_dot_v, 0.0, 1.0);
+    return clamp(s + split_sum(f0, roughness, nv) - split_sum(f0, 0.0, nv), 0.0, 1.0);
+}
+
+// E(n) / pi from the nine SH coefficients (envmap_core::ibl::irradiance_over_pi).
+fn irradiance_over_pi(n: vec3<f32>) -> vec3<f32> {
+    let x = n.x;
+    let y = n.y;
+    let z = n.z;
+    var e = u.sh[0].rgb * 0.282095;
+    e += u.sh[1].rgb * (0.488603 * y);
+    e += u.sh[2].rgb * (0.488603 * z);
+    e += u.sh[3].rgb * (0.488603 * x);
+    e += u.sh[4].rgb * (1.092548 * x * y);
+    e += u.sh[5].rgb * (1.092548 * y * z);
+    e += u.sh[6].rgb * (0.315392 * (3.0 * z * z - 1.0));
+    e += u.sh[7].rgb * (1.092548 * x * z);
+    e += u.sh[8].rgb * (0.546274 * (x * x - y * y));
+    return max(e, vec3<f32>(0.0));
+}
+
 @fragment
 fn fs_object(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
     let n_geom = normalize(in.normal);
     let n = select(-n_geom, n_geom, front);
     let v = normalize(u.eye.xyz - in.world_pos);
     let r = 2.0 * dot(n, v) * n - v;
-    // Sampled in uniform control flow, so implicit derivatives pick the mip level.
-    let l_m = textureSample(env_tex, env_sampler, world_to_cube(r)).rgb;
+    let n_dot_v = max(dot(n, v), 0.0);
+    let rot = u.env_rot.xy;
     let texel = textureSample(base_tex, base_sampler, in.uv).rgb;
     let base = select(u.base_color.rgb, material.base_color.rgb * texel, u.material_from_model != 0u);
     let f0 = select(u.f0, material.f0, u.f0_from_model != 0u);
-    let l_d = phong(n, v, base);
-    let f = schlick(f0, max(dot(n, v), 0.0));
+    var l_m: vec3<f32>;
+    var f: f32;
+    // A branch on a pipeline constant: the implicit-derivative sample stays in uniform
+    // control flow.
+    if GLOSSY {
+        // The roughness's level of the chain; below level 1, the mirror lookup (filtered
+        // by derivatives) blended into level 1 (envmap_core::ibl::sample_specular).
+        let c = world_to_cube(env_dir(r, rot));
+        let lod = u.roughness * u.max_lod;
+        let sharp = textureSample(env_tex, env_sampler, c).rgb;
+        let glossy = textureSampleLevel(prefiltered_tex, env_sampler, c, max(lod, 1.0)).rgb;
+        l_m = mix(sharp, glossy, min(lod, 1.0));
+        f = specular_fresnel(f0, u.roughness, n_dot_v);
+    } else {
+        l_m = textureSample(env_tex, env_sampler, world_to_cube(env_dir(r, rot))).rgb;
+        f = schlick(f0, n_dot_v);
+    }
+    var ambient = vec3<f32>(u.ambient);
+    if DIFFUSE_IBL {
+        ambient = irradiance_over_pi(env_dir(n, rot));
+    }
+    let l_d = phong(n, v, base, ambient);
     var c = l_d;
     if u.env_mapping != 0u {
         c = f * l_m + (1.0 - f) * l_d;
     }
+    c = expose_and_map(c, u.exposure, TONEMAP);
     if u.encode_srgb != 0u {
         c = linear_to_srgb(c);
     }

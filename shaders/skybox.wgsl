@@ -1,4 +1,4 @@
-// Skybox: the environment seen along each pixel's ray.
+// Skybox: the environment seen along each pixel's ray (common.wgsl is prepended).
 //
 // One full-screen triangle at the far plane (depth 1). Each fragment's NDC is un-projected
 // through the inverse view-projection to a point on the far plane; the ray from the eye
@@ -11,12 +11,18 @@ struct SkyUniforms {
     inv_view_proj: mat4x4<f32>,
     // xyz: eye position in world space.
     eye: vec4<f32>,
+    // xy: (cos, sin) of the environment's rotation about +Y.
+    env_rot: vec4<f32>,
+    // Stops: radiance is scaled by 2^exposure before tone mapping.
+    exposure: f32,
     // 1: the target is not sRGB, so encode here.
     encode_srgb: u32,
     _pad0: u32,
     _pad1: u32,
-    _pad2: u32,
 }
+
+// envmap_core::tonemap::ToneMapper::index, a pipeline constant (see reflect.wgsl).
+override TONEMAP: u32 = 0u;
 
 @group(0) @binding(0) var<uniform> u: SkyUniforms;
 @group(0) @binding(1) var env_tex: texture_cube<f32>;
@@ -39,22 +45,11 @@ fn vs_sky(@builtin(vertex_index) index: u32) -> SkyOut {
     return out;
 }
 
-// World to cube space: the face table is left-handed, our world right-handed.
-fn world_to_cube(d: vec3<f32>) -> vec3<f32> {
-    return vec3<f32>(d.x, d.y, -d.z);
-}
-
-fn linear_to_srgb(c: vec3<f32>) -> vec3<f32> {
-    let x = clamp(c, vec3<f32>(0.0), vec3<f32>(1.0));
-    let lo = x * 12.92;
-    let hi = 1.055 * pow(x, vec3<f32>(1.0 / 2.4)) - 0.055;
-    return select(hi, lo, x <= vec3<f32>(0.0031308));
-}
-
 @fragment
 fn fs_sky(in: SkyOut) -> @location(0) vec4<f32> {
     let dir = normalize(in.far.xyz / in.far.w - u.eye.xyz);
-    var c = textureSample(env_tex, env_sampler, world_to_cube(dir)).rgb;
+    let hdr = textureSample(env_tex, env_sampler, world_to_cube(env_dir(dir, u.env_rot.xy))).rgb;
+    var c = expose_and_map(hdr, u.exposure, TONEMAP);
     if u.encode_srgb != 0u {
         c = linear_to_srgb(c);
     }

@@ -97,6 +97,21 @@ pub struct SceneArgs {
     /// Direction towards the light, X,Y,Z (any length but zero).
     #[arg(long, value_parser = parse_light_dir, value_name = "X,Y,Z")]
     pub light_dir: Option<Vec3>,
+    /// GGX roughness in [0, 1]: 0 is the mirror; larger blurs the reflection.
+    #[arg(long, value_parser = parse_unit, value_name = "R")]
+    pub roughness: Option<f32>,
+    /// Exposure in stops (EV), in [-20, 20].
+    #[arg(long, value_parser = parse_exposure, allow_negative_numbers = true, value_name = "EV")]
+    pub exposure: Option<f32>,
+    /// Tone mapper from HDR to the display.
+    #[arg(long, value_parser = parse_tonemap, value_name = "none|aces|neutral|reinhard")]
+    pub tonemap: Option<envmap_core::tonemap::ToneMapper>,
+    /// Rotation of the environment about +Y, in degrees.
+    #[arg(long, value_parser = parse_finite, allow_negative_numbers = true, value_name = "DEG")]
+    pub env_rotation: Option<f32>,
+    /// Light the ambient term with the environment's irradiance (spherical harmonics).
+    #[arg(long)]
+    pub diffuse_ibl: bool,
     /// Turn environment mapping off: the object shows Phong shading alone.
     #[arg(long)]
     pub no_envmap: bool,
@@ -164,6 +179,7 @@ impl SceneArgs {
             base_color: self.base_color.unwrap_or(defaults.base_color),
             shininess: self.shininess.unwrap_or(defaults.shininess),
             f0: self.f0.unwrap_or(defaults.f0),
+            roughness: self.roughness.unwrap_or(defaults.roughness),
             env_mapping: !self.no_envmap,
             // A model suggests its own F0 unless one is given.
             f0_from_model: is_model && self.f0.is_none(),
@@ -182,6 +198,10 @@ impl SceneArgs {
             material,
             light,
             skybox: !self.no_skybox,
+            exposure: self.exposure.unwrap_or(0.0),
+            tonemap: self.tonemap.unwrap_or_default(),
+            env_rotation_deg: self.env_rotation.unwrap_or(0.0),
+            diffuse_ibl: self.diffuse_ibl,
             ..Scene::default()
         }
     }
@@ -243,6 +263,19 @@ fn parse_finite(s: &str) -> Result<f32, String> {
 fn in_range(s: &str, lo: f32, hi: f32) -> Result<f32, String> {
     let v = parse_f32(s)?;
     if (lo..=hi).contains(&v) { Ok(v) } else { Err(format!("{v} is outside [{lo}, {hi}]")) }
+}
+
+fn parse_unit(s: &str) -> Result<f32, String> {
+    in_range(s, 0.0, 1.0)
+}
+
+fn parse_exposure(s: &str) -> Result<f32, String> {
+    in_range(s, -20.0, 20.0)
+}
+
+fn parse_tonemap(s: &str) -> Result<envmap_core::tonemap::ToneMapper, String> {
+    envmap_core::tonemap::ToneMapper::parse(s)
+        .ok_or_else(|| format!("{s:?} is not a tone mapper; use none, aces, neutral or reinhard"))
 }
 
 fn parse_shininess(s: &str) -> Result<f32, String> {

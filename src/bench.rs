@@ -54,8 +54,11 @@ fn measure(frames: u32, warmup: u32, mut frame: impl FnMut() -> Result<()>) -> R
 }
 
 /// Run the benchmark and print the result.
-pub fn run(args: &SceneArgs, frames: u32, warmup: u32, readback: bool) -> Result<()> {
+pub fn run(args: &SceneArgs, frames: u32, warmup: u32, readback: bool, prefilter: bool) -> Result<()> {
     let env = crate::load_env(args)?;
+    if prefilter {
+        return run_prefilter(args, &env, frames, warmup);
+    }
     let model = args.load_model()?;
     let (scene, camera, settings) = (args.scene(), args.camera(model.as_ref()), args.settings());
     let size = (settings.width, settings.height);
@@ -69,7 +72,7 @@ pub fn run(args: &SceneArgs, frames: u32, warmup: u32, readback: bool) -> Result
         }
         Backend::Gpu => {
             let mut gpu = crate::open_gpu(&settings)?;
-            gpu.set_environment(&env)?;
+            crate::upload_env(&mut gpu, &env)?;
             gpu.set_model(model.as_ref())?;
             let samples = gpu.renderer.config().sample_count;
             let s = measure(frames, warmup, || {
@@ -91,6 +94,53 @@ pub fn run(args: &SceneArgs, frames: u32, warmup: u32, readback: bool) -> Result
         ms(stats.min),
         ms(stats.mean),
         1.0 / stats.median.as_secs_f64()
+    );
+    Ok(())
+}
+
+/// Time the GGX prefilter of `env` (every level of the chain) on the chosen backend.
+fn run_prefilter(args: &SceneArgs, env: &envmap_core::CubeMap, frames: u32, warmup: u32) -> Result<()> {
+    let levels = envmap_core::ibl::prefilter_levels(env.size());
+    let base = envmap_core::ibl::prefilter_base(env.size());
+    let (what, stats) = match args.backend {
+        Backend::Cpu => {
+            env.build_mips();
+            let s = measure(frames, warmup, || {
+                std::hint::black_box(envmap_core::ibl::prefilter(env));
+                Ok(())
+            })?;
+            (format!("cpu, {} threads", rayon::current_num_threads()), s)
+        }
+        Backend::Gpu => {
+            let mut gpu = crate::open_gpu(&args.settings())?;
+            crate::upload_env(&mut gpu, env)?;
+            let mut times = Vec::new();
+            for i in 0..warmup + frames {
+                let Some(ms) = gpu.renderer.prefilter_again(&gpu.gpu.device, &gpu.gpu.queue) else {
+                    anyhow::bail!(
+                        "this GPU cannot render to the environment's format; the CPU prefilters it"
+                    );
+                };
+                if i >= warmup {
+                    times.push(Duration::from_secs_f64(ms / 1e3));
+                }
+            }
+            gpu.gpu.check()?;
+            (format!("gpu on {}, render passes, submit and wait", gpu.gpu.describe()), Stats::of(&times))
+        }
+    };
+    println!(
+        "prefilter: {what}; {} {}² source to {levels} levels from {base}², {} samples a texel; \
+         {frames} runs after {warmup} warm-up",
+        env.label(),
+        env.size(),
+        envmap_core::ibl::PREFILTER_SAMPLES
+    );
+    println!(
+        "prefilter time: median {:.1} ms, p95 {:.1} ms, min {:.1} ms",
+        ms(stats.median),
+        ms(stats.p95),
+        ms(stats.min)
     );
     Ok(())
 }

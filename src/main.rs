@@ -59,6 +59,9 @@ enum Command {
         /// Include copying each frame back to the CPU (GPU backend).
         #[arg(long)]
         readback: bool,
+        /// Measure the GGX prefilter of the environment (all levels) instead of frames.
+        #[arg(long)]
+        prefilter: bool,
     },
 }
 
@@ -74,8 +77,8 @@ fn run(cli: Cli) -> Result<()> {
     match cli.command {
         None => envmap_viewer::run_native(cli.viewer.options()).map_err(|e| anyhow::anyhow!("viewer: {e}")),
         Some(Command::Render { scene, out, force }) => render(&scene, &out, force),
-        Some(Command::Bench { scene, frames, warmup, readback }) => {
-            bench::run(&scene, frames, warmup, readback)
+        Some(Command::Bench { scene, frames, warmup, readback, prefilter }) => {
+            bench::run(&scene, frames, warmup, readback, prefilter)
         }
     }
 }
@@ -107,6 +110,21 @@ pub fn open_gpu(settings: &cpu::RenderSettings) -> Result<envmap_render::Headles
     Ok(gpu)
 }
 
+/// Upload the environment and say how long its GGX prefilter took.
+pub fn upload_env(gpu: &mut envmap_render::Headless, env: &CubeMap) -> Result<()> {
+    gpu.set_environment(env)?;
+    if let Some(e) = gpu.renderer.environment() {
+        eprintln!(
+            "prefiltered {} levels from {}² on the {} in {:.0} ms",
+            e.prefilter_levels,
+            e.size,
+            if e.prefilter_on_gpu { "GPU" } else { "CPU" },
+            e.prefilter_ms
+        );
+    }
+    Ok(())
+}
+
 fn render(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result<()> {
     envmap_core::output::check_png_path(out, force)?;
     let env = load_env(args)?;
@@ -122,7 +140,7 @@ fn render(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result<()> {
         }
         Backend::Gpu => {
             let mut gpu = open_gpu(&settings)?;
-            gpu.set_environment(&env)?;
+            upload_env(&mut gpu, &env)?;
             gpu.set_model(model.as_ref())?;
             gpu.render(&scene, &camera, (settings.width, settings.height))?
         }

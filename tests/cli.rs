@@ -100,6 +100,11 @@ fn usage_errors_exit_2_with_a_message() {
         (vec!["render", "--out", "x.png", "--light-dir", "0,0,0"], "non-zero"),
         (vec!["render", "--out", "x.png", "--pitch", "95"], "outside"),
         (vec!["render", "--out", "x.png", "--backend", "quantum"], "quantum"),
+        (vec!["render", "--out", "x.png", "--roughness", "1.5"], "outside [0, 1]"),
+        (vec!["render", "--out", "x.png", "--roughness", "NaN"], "roughness"),
+        (vec!["render", "--out", "x.png", "--exposure", "40"], "outside [-20, 20]"),
+        (vec!["render", "--out", "x.png", "--tonemap", "filmic"], "use none, aces, neutral or reinhard"),
+        (vec!["render", "--out", "x.png", "--env-rotation", "inf"], "finite"),
         (vec!["render"], "--out"),
         (vec!["paint"], "paint"),
     ] {
@@ -154,6 +159,83 @@ fn real_environments_render() {
         assert!(o.status.success(), "{env}: {}", stderr(&o));
         assert_eq!(image::open(out).unwrap().width(), 48);
     }
+}
+
+#[test]
+fn hdr_options_change_the_picture() {
+    let tmp = tempfile::tempdir().unwrap();
+    let pixels = |name: &str, extra: &[&str]| {
+        let mut a = vec!["--size", "64x64", "--backend", "cpu", "--f0", "metal"];
+        a.extend_from_slice(extra);
+        let (o, out) = render(tmp.path(), name, &a);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        image::open(out).unwrap().into_rgb8()
+    };
+    let plain = pixels("plain.png", &[]);
+    // Spelling out the defaults changes nothing.
+    let same = pixels(
+        "same.png",
+        &["--roughness", "0", "--exposure", "0", "--tonemap", "none", "--env-rotation", "0"],
+    );
+    assert_eq!(plain, same);
+    let differs = |name: &str, extra: &[&str]| {
+        let img = pixels(name, extra);
+        let changed = img.pixels().zip(plain.pixels()).filter(|(a, b)| a != b).count();
+        assert!(changed > 200, "{extra:?} changed only {changed} pixels");
+        img
+    };
+    // A rough metal is smoother: over the sphere, neighbouring pixels differ less than
+    // on the mirror, which shows the ground's grid and the horizon sharply.
+    let rough = differs("rough.png", &["--roughness", "0.6"]);
+    let variation = |img: &image::RgbImage| -> u32 {
+        let mut sum = 0;
+        for y in 18..46 {
+            for x in 18..46 {
+                let (p, r, d) = (img.get_pixel(x, y).0, img.get_pixel(x + 1, y).0, img.get_pixel(x, y + 1).0);
+                sum += (0..3).map(|k| (p[k].abs_diff(r[k]) + p[k].abs_diff(d[k])) as u32).sum::<u32>();
+            }
+        }
+        sum
+    };
+    assert!(variation(&rough) * 2 < variation(&plain), "{} vs {}", variation(&rough), variation(&plain));
+    let dark = differs("dark.png", &["--exposure", "-2"]);
+    let luma =
+        |img: &image::RgbImage| img.pixels().map(|p| p.0.iter().map(|&c| c as u32).sum::<u32>()).sum::<u32>();
+    assert!(luma(&dark) < luma(&plain) * 3 / 4);
+    differs("aces.png", &["--tonemap", "aces"]);
+    differs("turned.png", &["--env-rotation", "120"]);
+    let (o, _) = render(
+        tmp.path(),
+        "ibl.png",
+        &["--size", "64x64", "--backend", "cpu", "--diffuse-ibl", "--no-envmap"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn bench_measures_the_prefilter() {
+    let o = envmap(&[
+        "bench",
+        "--prefilter",
+        "--frames",
+        "2",
+        "--warmup",
+        "0",
+        "--backend",
+        "cpu",
+        "--env",
+        "builtin:debug",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("prefilter time: median") && text.contains("6 levels from 256²"), "{text}");
+    let o = envmap(&["bench", "--prefilter", "--frames", "2", "--warmup", "1", "--env", "builtin:debug"]);
+    if no_gpu_here(&o) {
+        return;
+    }
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("prefilter: gpu on ") && text.contains("prefilter time: median"), "{text}");
 }
 
 #[test]

@@ -8,7 +8,10 @@
 //!    `R = 2(N·V)N − V`, `L_m` = the cube map along R, `L_d` = Phong, `F` = Schlick, and
 //!    `L_o = F·L_m + (1 − F)·L_d` ([`crate::material`]);
 //! 3. otherwise the skybox: the cube map along the ray (or the background colour);
-//! 4. linear to 8-bit sRGB.
+//! 4. exposure and tone mapping, per sample; then linear to 8-bit sRGB.
+//!
+//! Rough surfaces read the GGX-prefiltered chain with the split-sum Fresnel, and diffuse
+//! image-based lighting takes the ambient term from spherical harmonics ([`crate::ibl`]).
 //!
 //! Every lookup is trilinear from the mip chain at the level of detail a GPU would pick:
 //! the lookup directions of the neighbouring pixels (one right, one down) give the
@@ -21,8 +24,10 @@
 use crate::camera::{OrbitCamera, RayGen};
 use crate::color::linear_to_srgb8;
 use crate::cubemap::CubeMap;
-use crate::material::{ParamError, SurfacePoint, blend, fresnel, phong};
+use crate::ibl::{irradiance_coefficients, irradiance_over_pi, sample_specular, specular_fresnel};
+use crate::material::{ParamError, SurfacePoint, blend, fresnel, phong_with_ambient};
 use crate::scene::{PreparedObject, Scene, Shape};
+use crate::tonemap::expose_and_map;
 use glam::{Vec2, Vec3};
 
 use rayon::prelude::*;
@@ -89,6 +94,20 @@ fn reflection(object: &PreparedObject, eye: Vec3, dir: Vec3) -> Option<(Vec3, Su
 }
 
 fn shade(scene: &Scene, object: Option<&PreparedObject>, env: &CubeMap, rays: &RayGen, pos: Vec2) -> Vec3 {
+    let c = shade_linear(scene, object, env, rays, pos);
+    expose_and_map(c, scene.exposure, scene.tonemap)
+}
+
+/// Linear HDR radiance of one sample, before exposure and tone mapping.
+fn shade_linear(
+    scene: &Scene,
+    object: Option<&PreparedObject>,
+    env: &CubeMap,
+    rays: &RayGen,
+    pos: Vec2,
+) -> Vec3 {
+    // Every lookup reads the environment in its own (rotated) frame.
+    let e = |d: Vec3| scene.env_dir(d);
     let dir_at = |p: Vec2| rays.dir(rays.ndc(p));
     let dir = dir_at(pos);
     if let Some(obj) = object
@@ -106,15 +125,27 @@ fn shade(scene: &Scene, object: Option<&PreparedObject>, env: &CubeMap, rays: &R
                 .or_else(|| r_of(pos - step).map(|b| 2.0 * r - b))
                 .unwrap_or_else(|| crate::cube::reflect(p.n, -dir_at(pos + step)))
         };
-        let lod = env.lod(r, neighbour(Vec2::X), neighbour(Vec2::Y));
         let m = &scene.material;
-        let l_d = phong(m, &scene.light, &p);
-        let l_m = env.sample_lod(r, lod);
-        return blend(m, fresnel(m, &p), l_m, l_d);
+        let ambient = if scene.diffuse_ibl {
+            irradiance_over_pi(&irradiance_coefficients(env.sh9()), e(p.n))
+        } else {
+            Vec3::splat(m.ambient)
+        };
+        let l_d = phong_with_ambient(m, &scene.light, &p, ambient);
+        let lod = env.lod(e(r), e(neighbour(Vec2::X)), e(neighbour(Vec2::Y)));
+        let (l_m, f) = if m.roughness > 0.0 {
+            (
+                sample_specular(env, e(r), m.roughness, lod),
+                specular_fresnel(m.f0.get(), m.roughness, p.n_dot_v()),
+            )
+        } else {
+            (env.sample_lod(e(r), lod), fresnel(m, &p))
+        };
+        return blend(m, f, l_m, l_d);
     }
     if scene.skybox {
-        let lod = env.lod(dir, dir_at(pos + Vec2::X), dir_at(pos + Vec2::Y));
-        env.sample_lod(dir, lod)
+        let lod = env.lod(e(dir), e(dir_at(pos + Vec2::X)), e(dir_at(pos + Vec2::Y)));
+        env.sample_lod(e(dir), lod)
     } else {
         scene.background
     }
@@ -138,6 +169,14 @@ pub fn render_linear(
             "a sphere or a cube for the CPU renderer (render glTF models with --backend gpu)",
             "a glTF model",
         ));
+    }
+    // Build what the lookups need before the parallel loop (see CubeMap::build_mips).
+    env.build_mips();
+    if scene.object.is_some() && scene.material.roughness > 0.0 {
+        env.prefiltered();
+    }
+    if scene.diffuse_ibl {
+        env.sh9();
     }
     let (w, h) = (settings.width as usize, settings.height as usize);
     let rays = RayGen::new(camera, settings.width, settings.height);

@@ -37,6 +37,10 @@ pub struct CubeMap {
     label: String,
     /// Levels 1.. of the mip chain, made on first use.
     mips: OnceLock<Vec<CubeTexels>>,
+    /// The GGX-prefiltered chain ([`crate::ibl`]), made on first use.
+    prefiltered: OnceLock<Vec<CubeMap>>,
+    /// The radiance's nine spherical-harmonic coefficients, made on first use.
+    sh9: OnceLock<[Vec3; 9]>,
 }
 
 impl PartialEq for CubeMap {
@@ -173,7 +177,14 @@ impl CubeMap {
         if size == 0 || got != want {
             return Err(CubeSizeError { size, got, want });
         }
-        Ok(CubeMap { size, texels, label, mips: OnceLock::new() })
+        Ok(CubeMap {
+            size,
+            texels,
+            label,
+            mips: OnceLock::new(),
+            prefiltered: OnceLock::new(),
+            sh9: OnceLock::new(),
+        })
     }
 
     /// Build a cube map by evaluating `f` at the centre of every texel, given the texel's
@@ -185,6 +196,29 @@ impl CubeMap {
         f: impl Fn(Vec3) -> Vec3 + Sync,
     ) -> Self {
         Self::from_fn_linear_supersampled(size, 1, label, hdr, f)
+    }
+
+    /// As [`CubeMap::from_fn_linear`], but `f` gets the texel's unit **cube-space**
+    /// direction.
+    pub fn from_cube_fn(
+        size: u32,
+        label: impl Into<String>,
+        hdr: bool,
+        f: impl Fn(Vec3) -> Vec3 + Sync,
+    ) -> Self {
+        Self::from_fn_linear(size, label, hdr, |d| f(world_to_cube(d)))
+    }
+
+    /// The GGX-prefiltered chain ([`crate::ibl::prefilter`]), computed on first use and
+    /// kept.
+    pub fn prefiltered(&self) -> &[CubeMap] {
+        self.prefiltered.get_or_init(|| crate::ibl::prefilter(self))
+    }
+
+    /// The nine spherical-harmonic coefficients of the radiance ([`crate::ibl::project_sh9`]),
+    /// computed on first use and kept.
+    pub fn sh9(&self) -> &[Vec3; 9] {
+        self.sh9.get_or_init(|| crate::ibl::project_sh9(self))
     }
 
     /// As [`CubeMap::from_fn_linear`], averaging `k × k` evenly spread evaluations a
@@ -229,7 +263,14 @@ impl CubeMap {
             });
             CubeTexels::Srgb8(data)
         };
-        CubeMap { size, texels, label: label.into(), mips: OnceLock::new() }
+        CubeMap {
+            size,
+            texels,
+            label: label.into(),
+            mips: OnceLock::new(),
+            prefiltered: OnceLock::new(),
+            sh9: OnceLock::new(),
+        }
     }
 
     /// Face edge length in texels.
@@ -290,6 +331,13 @@ impl CubeMap {
     /// Number of mip levels, down to 1 × 1.
     pub fn mip_levels(&self) -> u32 {
         mip_count(self.size)
+    }
+
+    /// Build the mip chain now, if it is not built yet. Call this before sampling from
+    /// many threads: lazy building inside a rayon job could re-enter itself through
+    /// rayon's work stealing.
+    pub fn build_mips(&self) {
+        let _ = self.level(self.mip_levels() - 1);
     }
 
     /// The texels of mip `level` (0 is the cube itself); levels past the last clamp to it.
@@ -361,6 +409,11 @@ impl CubeMap {
             return a;
         }
         a.lerp(self.level(l0 as u32 + 1).bilinear(c), t)
+    }
+
+    /// Trilinear lookup along a cube-space direction at level of detail `lod`.
+    pub fn sample_cube_lod(&self, c: Vec3, lod: f32) -> Vec3 {
+        self.sample_lod(crate::cube::cube_to_world(c), lod)
     }
 
     /// The level of detail a GPU would pick for a lookup along world direction `d` whose

@@ -15,6 +15,9 @@
 //! - [`cubemap`], [`load`], [`builtin`]: cube maps in memory, loaded from files (six
 //!   faces, crosses, strips, panoramas) or generated.
 //! - [`model`]: glTF 2.0 models as the reflective object, loaded defensively.
+//! - [`ibl`]: glossy reflections from a GGX-prefiltered chain, the split-sum Fresnel,
+//!   and diffuse irradiance from spherical harmonics; [`tonemap`]: exposure and tone
+//!   mapping.
 //! - [`cpu`]: the multi-threaded CPU reference renderer, the oracle for the GPU tests.
 //! - [`output`]: writing PNGs atomically, never over a user's file.
 //!
@@ -27,12 +30,14 @@ pub mod color;
 pub mod cpu;
 pub mod cube;
 pub mod cubemap;
+pub mod ibl;
 pub mod load;
 pub mod material;
 pub mod model;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod output;
 pub mod scene;
+pub mod tonemap;
 
 pub use camera::OrbitCamera;
 pub use cube::Face;

@@ -197,8 +197,12 @@ pub struct Material {
     pub shininess: f32,
     /// Weight of the Phong specular highlight.
     pub specular: f32,
-    /// Weight of the ambient term (a fraction of the base colour).
+    /// Weight of the ambient term (a fraction of the base colour), when the scene does
+    /// not use diffuse image-based lighting.
     pub ambient: f32,
+    /// GGX roughness in [0, 1]: 0 is the mirror, larger blurs the reflection
+    /// ([`crate::ibl`]).
+    pub roughness: f32,
     /// Reflectance at normal incidence.
     pub f0: F0,
     /// Environment mapping on: `L_o = F·L_m + (1 − F)·L_d`; off: `L_o = L_d`.
@@ -215,6 +219,7 @@ impl Default for Material {
             shininess: 64.0,
             specular: 0.5,
             ambient: 0.1,
+            roughness: 0.0,
             f0: F0::default(),
             env_mapping: true,
             f0_from_model: false,
@@ -233,6 +238,7 @@ impl Material {
         check_range("shininess", "a number in [1, 10000]", self.shininess, 1.0, 10000.0)?;
         check_range("specular", "a number in [0, 1]", self.specular, 0.0, 1.0)?;
         check_range("ambient", "a number in [0, 1]", self.ambient, 0.0, 1.0)?;
+        check_range("roughness", "a number in [0, 1]", self.roughness, 0.0, 1.0)?;
         F0::new(self.f0.get())?;
         Ok(())
     }
@@ -259,14 +265,25 @@ impl SurfacePoint {
     }
 }
 
-/// Local Phong shading `L_d`: ambient + Lambert diffuse + specular highlight.
-///
+/// Local Phong shading `L_d`: ambient + Lambert diffuse + specular highlight, with the
+/// constant ambient weight [`Material::ambient`].
+pub fn phong(material: &Material, light: &DirectionalLight, p: &SurfacePoint) -> Vec3 {
+    phong_with_ambient(material, light, p, Vec3::splat(material.ambient))
+}
+
+/// Local Phong shading `L_d`:
 /// `ambient·base + base·light·max(N·L, 0) + specular·light·max(R_L·V, 0)^shininess`,
 /// with `R_L` the light direction mirrored about `N`. The highlight is gated by `N·L > 0`
-/// so that no light leaks through to the dark side.
-pub fn phong(material: &Material, light: &DirectionalLight, p: &SurfacePoint) -> Vec3 {
+/// so that no light leaks through to the dark side. `ambient` is the ambient light: the
+/// constant weight, or the environment's irradiance `E(N)/π` ([`crate::ibl`]).
+pub fn phong_with_ambient(
+    material: &Material,
+    light: &DirectionalLight,
+    p: &SurfacePoint,
+    ambient: Vec3,
+) -> Vec3 {
     let n_dot_l = p.n.dot(light.direction);
-    let ambient = material.ambient * material.base_color;
+    let ambient = ambient * material.base_color;
     if n_dot_l <= 0.0 {
         return ambient;
     }

@@ -294,6 +294,14 @@ pub struct Scene {
     pub skybox: bool,
     /// Linear RGB colour where nothing is drawn and the skybox is off.
     pub background: Vec3,
+    /// Exposure in stops (EV): radiance is scaled by `2^exposure` before tone mapping.
+    pub exposure: f32,
+    /// The tone mapper from linear HDR to [0, 1].
+    pub tonemap: crate::tonemap::ToneMapper,
+    /// Rotation of the environment about +Y, in degrees (counter-clockwise from above).
+    pub env_rotation_deg: f32,
+    /// Light the ambient part of `L_d` with the environment's irradiance.
+    pub diffuse_ibl: bool,
 }
 
 impl Default for Scene {
@@ -304,16 +312,47 @@ impl Default for Scene {
             light: DirectionalLight::default(),
             skybox: true,
             background: Vec3::splat(0.02),
+            exposure: 0.0,
+            tonemap: crate::tonemap::ToneMapper::None,
+            env_rotation_deg: 0.0,
+            diffuse_ibl: false,
         }
     }
 }
 
 impl Scene {
-    /// Check the material and light.
+    /// Check the material, the light, the exposure and the rotation.
     pub fn validate(&self) -> Result<(), ParamError> {
         self.material.validate()?;
         DirectionalLight::new(self.light.direction, self.light.color)?;
+        crate::material::check_range(
+            "exposure",
+            "a number of stops in [-20, 20]",
+            self.exposure,
+            -20.0,
+            20.0,
+        )?;
+        crate::material::check_range(
+            "environment rotation",
+            "a finite number of degrees",
+            self.env_rotation_deg,
+            -1e6,
+            1e6,
+        )?;
         Ok(())
+    }
+
+    /// `(cos φ, sin φ)` of the environment's rotation φ.
+    pub fn env_rotation(&self) -> (f32, f32) {
+        let a = self.env_rotation_deg.to_radians();
+        (a.cos(), a.sin())
+    }
+
+    /// The direction in the environment's own frame that world direction `d` looks
+    /// along: `d` turned by −φ about +Y.
+    pub fn env_dir(&self, d: Vec3) -> Vec3 {
+        let (c, s) = self.env_rotation();
+        Vec3::new(c * d.x - s * d.z, d.y, s * d.x + c * d.z)
     }
 }
 

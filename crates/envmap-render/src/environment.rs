@@ -29,6 +29,34 @@ pub struct GpuEnvironment {
     pub label: String,
     /// How the mips were made.
     pub mips_on_gpu: bool,
+    /// The GGX-prefiltered chain: level `i` holds roughness `i / (levels − 1)`.
+    pub prefiltered: wgpu::Texture,
+    /// A `Cube` view of all of it.
+    pub prefiltered_view: wgpu::TextureView,
+    /// Levels in the prefiltered chain.
+    pub prefilter_levels: u32,
+    /// Wall time of the prefilter, GPU work included where the platform can wait for it.
+    pub prefilter_ms: f64,
+    /// Whether the GPU prefiltered (else the CPU did, where the format is not renderable).
+    pub prefilter_on_gpu: bool,
+    /// Irradiance coefficients for diffuse IBL ([`envmap_core::ibl::irradiance_coefficients`]).
+    pub irradiance: [glam::Vec3; 9],
+    /// A hash of the texels, for the renderer's cache.
+    pub key: u64,
+}
+
+/// A content hash of a cube map (FNV-1a over its texels and size), so that the same
+/// environment loaded again reuses its upload and prefilter.
+pub fn content_key(cube: &CubeMap) -> u64 {
+    let bytes: &[u8] = match cube.texels() {
+        CubeTexels::Srgb8(d) => d,
+        CubeTexels::LinearF32(d) => bytemuck::cast_slice(d),
+    };
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325 ^ cube.size() as u64;
+    for &b in bytes {
+        h = (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
 }
 
 pub use envmap_core::cubemap::mip_count;
@@ -223,6 +251,7 @@ impl GpuEnvironment {
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         mips: &mut MipGenerator,
+        prefilterer: &mut crate::prefilter::Prefilterer,
         cube: &CubeMap,
     ) -> Result<GpuEnvironment, RenderError> {
         let max = device.limits().max_texture_dimension_2d;
@@ -276,6 +305,37 @@ impl GpuEnvironment {
             dimension: Some(wgpu::TextureViewDimension::Cube),
             ..Default::default()
         });
+        // The GGX-prefiltered chain, timed.
+        let start = web_time::Instant::now();
+        let levels = envmap_core::ibl::prefilter_levels(size);
+        let base = envmap_core::ibl::prefilter_base(size);
+        let prefiltered = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("prefiltered environment"),
+            size: wgpu::Extent3d { width: base, height: base, depth_or_array_layers: 6 },
+            mip_level_count: levels,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage,
+            view_formats: &[],
+        });
+        if renderable {
+            prefilterer.run(device, queue, &view, &prefiltered, size, base, levels);
+            // Wait for the GPU, so that the time reported is the work's (a no-op on the web).
+            let _ = device.poll(wgpu::PollType::wait_indefinitely());
+        } else {
+            // The core's chain, made the same way.
+            for (i, level) in cube.prefiltered().iter().enumerate() {
+                let (bytes, texel) = level_bytes(level, 0);
+                write_level(queue, &prefiltered, i as u32, level.size(), texel, &bytes);
+            }
+        }
+        let prefilter_ms = start.elapsed().as_secs_f64() * 1e3;
+        let prefiltered_view = prefiltered.create_view(&wgpu::TextureViewDescriptor {
+            label: Some("prefiltered environment"),
+            dimension: Some(wgpu::TextureViewDimension::Cube),
+            ..Default::default()
+        });
         Ok(GpuEnvironment {
             texture,
             view,
@@ -284,6 +344,13 @@ impl GpuEnvironment {
             format,
             label: cube.label().to_string(),
             mips_on_gpu: renderable,
+            prefiltered,
+            prefiltered_view,
+            prefilter_levels: levels,
+            prefilter_ms,
+            prefilter_on_gpu: renderable,
+            irradiance: envmap_core::ibl::irradiance_coefficients(cube.sh9()),
+            key: content_key(cube),
         })
     }
 }

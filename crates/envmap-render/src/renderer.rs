@@ -11,7 +11,7 @@
 
 use crate::environment::{GpuEnvironment, MipGenerator};
 use crate::model::{GpuDraw, VERTEX_STRIDE, default_material, interleave, material_layout, upload_model};
-use crate::uniforms::{ObjectUniforms, SkyUniforms};
+use crate::uniforms::{EnvUniformInfo, ObjectUniforms, SkyUniforms};
 use crate::{RenderError, shaders};
 use envmap_core::model::Model;
 use envmap_core::{CubeMap, OrbitCamera, Scene, Shape};
@@ -59,6 +59,127 @@ pub struct View {
     shape: Option<Shape>,
     draw_sky: bool,
     clear: wgpu::Color,
+    // The pipelines this frame uses, indices into the renderer's.
+    sky_pipeline: usize,
+    object_pipeline: usize,
+}
+
+/// What a pipeline is specialised for: the shaders' pipeline constants.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Variant {
+    /// `GLOSSY`: the prefiltered chain and split-sum Fresnel (object only).
+    glossy: bool,
+    /// `DIFFUSE_IBL` (object only).
+    diffuse_ibl: bool,
+    /// `TONEMAP`.
+    tonemap: u32,
+}
+
+impl Variant {
+    fn sky(scene: &Scene) -> Variant {
+        Variant { glossy: false, diffuse_ibl: false, tonemap: scene.tonemap.index() }
+    }
+
+    fn object(scene: &Scene) -> Variant {
+        let m = &scene.material;
+        Variant {
+            glossy: m.env_mapping && m.roughness > 0.0,
+            diffuse_ibl: scene.diffuse_ibl,
+            tonemap: scene.tonemap.index(),
+        }
+    }
+
+    fn constants(self, object: bool) -> Vec<(&'static str, f64)> {
+        let mut c = vec![("TONEMAP", self.tonemap as f64)];
+        if object {
+            c.push(("GLOSSY", self.glossy as u32 as f64));
+            c.push(("DIFFUSE_IBL", self.diffuse_ibl as u32 as f64));
+        }
+        c
+    }
+}
+
+/// The modules and layouts pipelines are made from, kept to make new variants.
+struct PipelineSource {
+    sky_module: wgpu::ShaderModule,
+    object_module: wgpu::ShaderModule,
+    sky_layout: wgpu::PipelineLayout,
+    object_layout: wgpu::PipelineLayout,
+    format: wgpu::TextureFormat,
+    sample_count: u32,
+}
+
+impl PipelineSource {
+    fn sky(&self, device: &wgpu::Device, variant: Variant) -> wgpu::RenderPipeline {
+        let constants = variant.constants(false);
+        let options = wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() };
+        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("skybox"),
+            layout: Some(&self.sky_layout),
+            vertex: wgpu::VertexState {
+                module: &self.sky_module,
+                entry_point: Some("vs_sky"),
+                compilation_options: options.clone(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            // Drawn after the object at depth 1: only where nothing is in front.
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(false),
+                depth_compare: Some(wgpu::CompareFunction::LessEqual),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: wgpu::MultisampleState { count: self.sample_count, ..Default::default() },
+            fragment: Some(wgpu::FragmentState {
+                module: &self.sky_module,
+                entry_point: Some("fs_sky"),
+                compilation_options: options,
+                targets: &[Some(wgpu::ColorTargetState::from(self.format))],
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+    }
+
+    fn object(&self, device: &wgpu::Device, variant: Variant) -> wgpu::RenderPipeline {
+        let constants = variant.constants(true);
+        let options = wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() };
+        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("reflective object"),
+            layout: Some(&self.object_layout),
+            vertex: wgpu::VertexState {
+                module: &self.object_module,
+                entry_point: Some("vs_object"),
+                compilation_options: options.clone(),
+                buffers: &[Some(wgpu::VertexBufferLayout {
+                    array_stride: VERTEX_STRIDE,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2],
+                })],
+            },
+            // No culling: from inside an object its back faces show, flipped in the shader,
+            // as the CPU reference does.
+            primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: wgpu::MultisampleState { count: self.sample_count, ..Default::default() },
+            fragment: Some(wgpu::FragmentState {
+                module: &self.object_module,
+                entry_point: Some("fs_object"),
+                compilation_options: options,
+                targets: &[Some(wgpu::ColorTargetState::from(self.format))],
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+    }
 }
 
 /// Draws a scene with a camera and an environment into a texture view.
@@ -66,11 +187,16 @@ pub struct Renderer {
     config: RendererConfig,
     adapter: wgpu::Adapter,
     bind_layout: wgpu::BindGroupLayout,
-    sky_pipeline: wgpu::RenderPipeline,
-    object_pipeline: wgpu::RenderPipeline,
+    source: PipelineSource,
+    // Specialised pipelines, made on first use (compiling one takes tens of ms on lavapipe).
+    sky_pipelines: Vec<(Variant, wgpu::RenderPipeline)>,
+    object_pipelines: Vec<(Variant, wgpu::RenderPipeline)>,
     sampler: wgpu::Sampler,
     mips: MipGenerator,
+    prefilterer: crate::prefilter::Prefilterer,
     env: Option<GpuEnvironment>,
+    // Environments shown before, newest last, kept to come back to without a new upload.
+    cache: Vec<GpuEnvironment>,
     env_generation: u64,
     meshes: Vec<GpuMesh>,
     material_layout: wgpu::BindGroupLayout,
@@ -125,6 +251,17 @@ impl Renderer {
                     ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
                     count: None,
                 },
+                // The GGX-prefiltered chain (the sky leaves it unused).
+                wgpu::BindGroupLayoutEntry {
+                    binding: 3,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::Cube,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
             ],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -138,69 +275,19 @@ impl Renderer {
             bind_group_layouts: &[Some(&bind_layout), Some(&material_layout)],
             immediate_size: 0,
         });
-        let multisample = wgpu::MultisampleState { count: sample_count, ..Default::default() };
-        let target = [Some(wgpu::ColorTargetState::from(config.target_format))];
-        let sky_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("skybox"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &sky_module,
-                entry_point: Some("vs_sky"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            // Drawn after the object at depth 1: only where nothing is in front.
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(false),
-                depth_compare: Some(wgpu::CompareFunction::LessEqual),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample,
-            fragment: Some(wgpu::FragmentState {
-                module: &sky_module,
-                entry_point: Some("fs_sky"),
-                compilation_options: Default::default(),
-                targets: &target,
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
-        let object_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("reflective object"),
-            layout: Some(&object_layout),
-            vertex: wgpu::VertexState {
-                module: &object_module,
-                entry_point: Some("vs_object"),
-                compilation_options: Default::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: VERTEX_STRIDE,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2],
-                })],
-            },
-            // No culling: from inside an object its back faces show, flipped in the shader,
-            // as the CPU reference does.
-            primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Less),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample,
-            fragment: Some(wgpu::FragmentState {
-                module: &object_module,
-                entry_point: Some("fs_object"),
-                compilation_options: Default::default(),
-                targets: &target,
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let source = PipelineSource {
+            sky_module,
+            object_module,
+            sky_layout: layout,
+            object_layout,
+            format: config.target_format,
+            sample_count,
+        };
+        // The default look (mirror, constant ambient, no tone mapping) is ready at once.
+        let plain = Variant::sky(&Scene::default());
+        let sky_pipelines = vec![(plain, source.sky(device, plain))];
+        let plain = Variant::object(&Scene::default());
+        let object_pipelines = vec![(plain, source.object(device, plain))];
         // Trilinear and clamped: the seamless cube filter handles the edges.
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("environment"),
@@ -216,11 +303,14 @@ impl Renderer {
             config,
             adapter: adapter.clone(),
             bind_layout,
-            sky_pipeline,
-            object_pipeline,
+            source,
+            sky_pipelines,
+            object_pipelines,
             sampler,
             mips: MipGenerator::new(device)?,
+            prefilterer: crate::prefilter::Prefilterer::new(device)?,
             env: None,
+            cache: Vec::new(),
             env_generation: 0,
             meshes: Vec::new(),
             default_material: default_material(device, queue, &material_layout)?,
@@ -267,6 +357,8 @@ impl Renderer {
             shape: None,
             draw_sky: false,
             clear: wgpu::Color::BLACK,
+            sky_pipeline: 0,
+            object_pipeline: 0,
         }
     }
 
@@ -280,16 +372,71 @@ impl Renderer {
         self.env.as_ref()
     }
 
-    /// Upload a new environment, replacing the old one only on success.
+    /// How many environments besides the current one stay on the GPU.
+    pub const CACHED_ENVIRONMENTS: usize = 3;
+
+    /// Upload a new environment, replacing the old one only on success. One shown before
+    /// (the same texels) comes back from the cache, prefilter and all.
     pub fn set_environment(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         cube: &CubeMap,
     ) -> Result<&GpuEnvironment, RenderError> {
-        let env = GpuEnvironment::upload(&self.adapter, device, queue, &mut self.mips, cube)?;
+        let key = crate::environment::content_key(cube);
+        let env = match self.cache.iter().position(|e| e.key == key) {
+            // Shown before: its textures and prefilter are still here.
+            Some(i) => self.cache.remove(i),
+            None => GpuEnvironment::upload(
+                &self.adapter,
+                device,
+                queue,
+                &mut self.mips,
+                &mut self.prefilterer,
+                cube,
+            )?,
+        };
+        if let Some(old) = self.env.take() {
+            self.cache.push(old);
+            if self.cache.len() > Self::CACHED_ENVIRONMENTS {
+                self.cache.remove(0);
+            }
+        }
         self.env_generation += 1;
         Ok(self.env.insert(env))
+    }
+
+    /// Run the GGX prefilter of the current environment again, wait for it, and return its
+    /// wall time in milliseconds (for `envmap bench --prefilter`); `None` without an
+    /// environment or where the GPU cannot render to its format (the CPU prefiltered it).
+    pub fn prefilter_again(&mut self, device: &wgpu::Device, queue: &wgpu::Queue) -> Option<f64> {
+        let env = self.env.as_ref().filter(|e| e.prefilter_on_gpu)?;
+        let start = web_time::Instant::now();
+        let base = env.prefiltered.width();
+        self.prefilterer.run(
+            device,
+            queue,
+            &env.view,
+            &env.prefiltered,
+            env.size,
+            base,
+            env.prefilter_levels,
+        );
+        let _ = device.poll(wgpu::PollType::wait_indefinitely());
+        Some(start.elapsed().as_secs_f64() * 1e3)
+    }
+
+    /// The index of `variant` in `pipelines`, made with `make` when it is new.
+    fn pipeline_for(
+        pipelines: &mut Vec<(Variant, wgpu::RenderPipeline)>,
+        variant: Variant,
+        make: impl FnOnce(Variant) -> wgpu::RenderPipeline,
+    ) -> usize {
+        if let Some(i) = pipelines.iter().position(|(v, _)| *v == variant) {
+            return i;
+        }
+        pipelines.push((variant, make(variant)));
+        pipelines.len() - 1
     }
 
     /// Get `view` ready to draw `scene` from `camera` into a target of `size`: uniforms,
@@ -327,6 +474,10 @@ impl Renderer {
                             binding: 2,
                             resource: wgpu::BindingResource::Sampler(&self.sampler),
                         },
+                        wgpu::BindGroupEntry {
+                            binding: 3,
+                            resource: wgpu::BindingResource::TextureView(&env.prefiltered_view),
+                        },
                     ],
                 })
             };
@@ -341,10 +492,13 @@ impl Renderer {
         queue.write_buffer(
             &view.sky_uniforms,
             0,
-            bytemuck::bytes_of(&SkyUniforms::new(camera, aspect, encode)),
+            bytemuck::bytes_of(&SkyUniforms::new(scene, camera, aspect, encode)),
         );
         view.shape = None;
-        if let (Some(u), Some(object)) = (ObjectUniforms::new(scene, camera, aspect, encode), scene.object) {
+        let info = EnvUniformInfo { irradiance: env.irradiance, prefilter_levels: env.prefilter_levels };
+        if let (Some(u), Some(object)) =
+            (ObjectUniforms::new(scene, camera, aspect, encode, &info), scene.object)
+        {
             if object.shape == Shape::Model && self.model.is_none() {
                 return Err(RenderError::NoModel);
             }
@@ -355,6 +509,11 @@ impl Renderer {
             view.shape = Some(object.shape);
         }
         view.draw_sky = scene.skybox;
+        view.sky_pipeline =
+            Self::pipeline_for(&mut self.sky_pipelines, Variant::sky(scene), |v| self.source.sky(device, v));
+        view.object_pipeline = Self::pipeline_for(&mut self.object_pipelines, Variant::object(scene), |v| {
+            self.source.object(device, v)
+        });
         let bg = scene.background;
         view.clear = if encode {
             let e = envmap_core::color::linear_to_srgb;
@@ -434,7 +593,7 @@ impl Renderer {
         });
         match (view.shape, &self.model) {
             (Some(Shape::Model), Some(draws)) => {
-                pass.set_pipeline(&self.object_pipeline);
+                pass.set_pipeline(&self.object_pipelines[view.object_pipeline].1);
                 pass.set_bind_group(0, object_group, &[]);
                 for d in draws {
                     pass.set_bind_group(1, &d.material, &[]);
@@ -445,7 +604,7 @@ impl Renderer {
             }
             (Some(shape), _) => {
                 if let Some(mesh) = self.meshes.iter().find(|m| m.shape == shape) {
-                    pass.set_pipeline(&self.object_pipeline);
+                    pass.set_pipeline(&self.object_pipelines[view.object_pipeline].1);
                     pass.set_bind_group(0, object_group, &[]);
                     pass.set_bind_group(1, &self.default_material, &[]);
                     pass.set_vertex_buffer(0, mesh.vertices.slice(..));
@@ -456,7 +615,7 @@ impl Renderer {
             (None, _) => {}
         }
         if view.draw_sky {
-            pass.set_pipeline(&self.sky_pipeline);
+            pass.set_pipeline(&self.sky_pipelines[view.sky_pipeline].1);
             pass.set_bind_group(0, sky_group, &[]);
             pass.draw(0..3, 0..1);
         }

@@ -16,10 +16,14 @@ pub struct SkyUniforms {
     pub inv_view_proj: [[f32; 4]; 4],
     /// Eye position (w unused).
     pub eye: [f32; 4],
+    /// `(cos, sin)` of the environment's rotation (zw unused).
+    pub env_rot: [f32; 4],
+    /// Exposure in stops.
+    pub exposure: f32,
     /// 1 when the target format is not sRGB, so the shader must encode.
     pub encode_srgb: u32,
     /// Padding to 16 bytes.
-    pub _pad: [u32; 3],
+    pub _pad: [u32; 2],
 }
 
 /// `ObjectUniforms` in `shaders/reflect.wgsl`.
@@ -40,6 +44,10 @@ pub struct ObjectUniforms {
     pub light_color: [f32; 4],
     /// Linear base colour (w unused).
     pub base_color: [f32; 4],
+    /// `(cos, sin)` of the environment's rotation (zw unused).
+    pub env_rot: [f32; 4],
+    /// Irradiance / π as nine SH coefficients (w unused).
+    pub sh: [[f32; 4]; 9],
     /// Phong exponent.
     pub shininess: f32,
     /// Phong highlight weight.
@@ -56,6 +64,14 @@ pub struct ObjectUniforms {
     pub f0_from_model: u32,
     /// 1: base colour from the model's material.
     pub material_from_model: u32,
+    /// GGX roughness.
+    pub roughness: f32,
+    /// Exposure in stops.
+    pub exposure: f32,
+    /// Last level of the prefiltered chain.
+    pub max_lod: f32,
+    /// Padding to 16 bytes.
+    pub _pad: u32,
 }
 
 /// `MaterialUniforms` in `shaders/reflect.wgsl`.
@@ -82,6 +98,20 @@ pub struct MipUniforms {
     pub _pad: [u32; 2],
 }
 
+/// `PrefilterUniforms` in `shaders/prefilter.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct PrefilterUniforms {
+    /// Face being written.
+    pub face: u32,
+    /// Edge length of the level being written.
+    pub size: u32,
+    /// Roughness of this level.
+    pub roughness: f32,
+    /// Edge length of the source's level 0.
+    pub src_size: f32,
+}
+
 /// `BlitUniforms` in `shaders/blit.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
@@ -94,29 +124,52 @@ pub struct BlitUniforms {
 
 const _: () = assert!(std::mem::size_of::<BlitUniforms>() == 16);
 const _: () = assert!(std::mem::size_of::<MaterialUniforms>() == 32);
-const _: () = assert!(std::mem::size_of::<SkyUniforms>() == 96);
-const _: () = assert!(std::mem::size_of::<ObjectUniforms>() == 288);
+const _: () = assert!(std::mem::size_of::<SkyUniforms>() == 112);
+const _: () = assert!(std::mem::size_of::<ObjectUniforms>() == 464);
 const _: () = assert!(std::mem::size_of::<MipUniforms>() == 16);
+const _: () = assert!(std::mem::size_of::<PrefilterUniforms>() == 16);
 
 fn vec4(v: Vec3) -> [f32; 4] {
     v.extend(0.0).to_array()
 }
 
+fn rotation(scene: &Scene) -> [f32; 4] {
+    let (c, s) = scene.env_rotation();
+    [c, s, 0.0, 0.0]
+}
+
 impl SkyUniforms {
     /// The sky's uniforms for `camera` and an image of `aspect` = width / height.
-    pub fn new(camera: &OrbitCamera, aspect: f32, encode_srgb: bool) -> Self {
+    pub fn new(scene: &Scene, camera: &OrbitCamera, aspect: f32, encode_srgb: bool) -> Self {
         SkyUniforms {
             inv_view_proj: camera.view_proj(aspect).inverse().to_cols_array_2d(),
             eye: vec4(camera.eye()),
+            env_rot: rotation(scene),
+            exposure: scene.exposure,
             encode_srgb: encode_srgb as u32,
-            _pad: [0; 3],
+            _pad: [0; 2],
         }
     }
 }
 
+/// What the object's uniforms need from the environment on the GPU.
+#[derive(Clone, Copy, Debug)]
+pub struct EnvUniformInfo {
+    /// [`envmap_core::ibl::irradiance_coefficients`] of the environment.
+    pub irradiance: [Vec3; 9],
+    /// Levels in the prefiltered chain.
+    pub prefilter_levels: u32,
+}
+
 impl ObjectUniforms {
     /// The object's uniforms; `None` when the scene has no object.
-    pub fn new(scene: &Scene, camera: &OrbitCamera, aspect: f32, encode_srgb: bool) -> Option<Self> {
+    pub fn new(
+        scene: &Scene,
+        camera: &OrbitCamera,
+        aspect: f32,
+        encode_srgb: bool,
+        env: &EnvUniformInfo,
+    ) -> Option<Self> {
         let object = scene.object?;
         let m = &scene.material;
         let normal = Mat4::from_mat3(object.transform.normal_matrix());
@@ -128,6 +181,8 @@ impl ObjectUniforms {
             light_dir: vec4(scene.light.direction.normalize()),
             light_color: vec4(scene.light.color),
             base_color: vec4(m.base_color),
+            env_rot: rotation(scene),
+            sh: env.irradiance.map(vec4),
             shininess: m.shininess,
             specular: m.specular,
             ambient: m.ambient,
@@ -136,6 +191,10 @@ impl ObjectUniforms {
             encode_srgb: encode_srgb as u32,
             f0_from_model: (m.f0_from_model && object.shape == Shape::Model) as u32,
             material_from_model: (object.shape == Shape::Model) as u32,
+            roughness: m.roughness,
+            exposure: scene.exposure,
+            max_lod: env.prefilter_levels.saturating_sub(1) as f32,
+            _pad: 0,
         })
     }
 }

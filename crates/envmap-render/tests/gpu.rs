@@ -6,10 +6,10 @@
 // A test fails by panicking; unwrap is its assertion.
 #![allow(clippy::unwrap_used)]
 
-#[path = "../../../tests/common/mod.rs"]
-mod common;
-use common::snapshot::{self, Tolerance};
-use common::testdata;
+mod support;
+use support::common::snapshot::{self, Tolerance};
+use support::common::testdata;
+use support::{env, headless};
 
 use envmap_core::cpu::{RenderSettings, render as cpu_render};
 use envmap_core::{
@@ -18,23 +18,6 @@ use envmap_core::{
 use envmap_render::{Gpu, Headless, RenderError};
 
 const SIZE: (u32, u32) = (256, 160);
-
-/// A renderer on the default adapter, or `None` (with a note) where there is none and
-/// this is not CI.
-fn headless() -> Option<Headless> {
-    match Headless::new(4) {
-        Ok(h) => Some(h),
-        Err(RenderError::NoAdapter) if !testdata::in_ci() => {
-            eprintln!("note: SKIPPED: {}", envmap_render::gpu::NO_ADAPTER);
-            None
-        }
-        Err(e) => panic!("GPU unavailable under CI: {e}"),
-    }
-}
-
-fn env(spec: &str) -> CubeMap {
-    load_environment(spec, &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"))
-}
 
 fn scene(object: Option<Shape>, f0: F0, env_mapping: bool) -> Scene {
     Scene {
@@ -327,35 +310,9 @@ fn mip_chain_is_the_box_filtered_level_above() {
     let level = 2u32;
     let n = 256 >> level;
     let face = Face::PosZ;
+    let (data, read_n) = support::read_face(&gpu, &env_gpu.texture, level, face);
+    assert_eq!(read_n, n);
     let row = envmap_render::headless::padded_row_bytes(n);
-    let buf = gpu.gpu.device.create_buffer(&wgpu::BufferDescriptor {
-        label: None,
-        size: (row * n) as u64,
-        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-        mapped_at_creation: false,
-    });
-    let mut enc = gpu.gpu.device.create_command_encoder(&Default::default());
-    enc.copy_texture_to_buffer(
-        wgpu::TexelCopyTextureInfo {
-            texture: &env_gpu.texture,
-            mip_level: level,
-            origin: wgpu::Origin3d { x: 0, y: 0, z: face.layer() as u32 },
-            aspect: wgpu::TextureAspect::All,
-        },
-        wgpu::TexelCopyBufferInfo {
-            buffer: &buf,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(row),
-                rows_per_image: Some(n),
-            },
-        },
-        wgpu::Extent3d { width: n, height: n, depth_or_array_layers: 1 },
-    );
-    gpu.gpu.queue.submit([enc.finish()]);
-    buf.slice(..).map_async(wgpu::MapMode::Read, |r| r.unwrap());
-    gpu.gpu.device.poll(wgpu::PollType::wait_indefinitely()).unwrap();
-    let data = buf.slice(..).get_mapped_range().unwrap().to_vec();
     let mut worst = 0u8;
     for y in 0..n {
         for x in 0..n {
@@ -398,8 +355,14 @@ fn errors_are_reported_not_panicked() {
     let bad = envmap_render::shaders::Shader {
         path: "shaders/broken.wgsl",
         source: "fn main() {\n  let x = ;\n}\n",
+        uses_common: false,
     };
     let e = envmap_render::shaders::create_module(&gpu.gpu.device, bad).unwrap_err().to_string();
+    // With common.wgsl prepended, the line is still the file's own.
+    let bad_after_common = envmap_render::shaders::Shader { uses_common: true, ..bad };
+    let e2 =
+        envmap_render::shaders::create_module(&gpu.gpu.device, bad_after_common).unwrap_err().to_string();
+    assert!(e2.starts_with("shaders/broken.wgsl:2:"), "{e2}");
     assert!(e.starts_with("shaders/broken.wgsl:2:"), "{e}");
 
     // A device whose textures may be at most 256 on a side refuses a 512 cube map.

@@ -9,7 +9,9 @@
 mod testdata;
 
 use envmap_render::shaders;
-use envmap_render::uniforms::{BlitUniforms, MaterialUniforms, MipUniforms, ObjectUniforms, SkyUniforms};
+use envmap_render::uniforms::{
+    BlitUniforms, MaterialUniforms, MipUniforms, ObjectUniforms, PrefilterUniforms, SkyUniforms,
+};
 use naga::valid::{Capabilities, ValidationFlags, Validator};
 use std::collections::BTreeMap;
 use std::mem::offset_of;
@@ -30,47 +32,106 @@ fn wgsl_files() -> Vec<std::path::PathBuf> {
     files
 }
 
-fn parse_and_validate(path: &std::path::Path) -> (naga::Module, naga::valid::ModuleInfo) {
-    let source = std::fs::read_to_string(path).unwrap();
-    let name = path.display().to_string();
-    let module = naga::front::wgsl::parse_str(&source)
-        .unwrap_or_else(|e| panic!("{}", e.emit_to_string_with_path(&source, &name)));
+fn validate_source(name: &str, source: &str) -> (naga::Module, naga::valid::ModuleInfo) {
+    let module = naga::front::wgsl::parse_str(source)
+        .unwrap_or_else(|e| panic!("{}", e.emit_to_string_with_path(source, name)));
     let info = Validator::new(ValidationFlags::all(), webgl2_caps())
         .validate(&module)
-        .unwrap_or_else(|e| panic!("{}", e.emit_to_string_with_path(&source, &name)));
+        .unwrap_or_else(|e| panic!("{}", e.emit_to_string_with_path(source, name)));
     (module, info)
+}
+
+/// The compiled form of a shader file: with common.wgsl prepended where it is used.
+fn compiled(path: &str) -> (naga::Module, naga::valid::ModuleInfo) {
+    let shader =
+        shaders::ALL.iter().find(|s| s.path == path).unwrap_or_else(|| panic!("{path} is not compiled"));
+    validate_source(path, &shader.full_source())
 }
 
 #[test]
 fn every_shader_validates_for_webgl2() {
-    for path in wgsl_files() {
-        let (module, info) = parse_and_validate(&path);
-        assert!(!module.entry_points.is_empty(), "{}: no entry point", path.display());
-        // Translate each entry point to GLSL ES 3.00, as wgpu does for WebGL2.
-        for ep in &module.entry_points {
-            let options = naga::back::glsl::Options {
-                version: naga::back::glsl::Version::Embedded { version: 300, is_webgl: true },
-                ..Default::default()
-            };
-            let pipeline = naga::back::glsl::PipelineOptions {
-                shader_stage: ep.stage,
-                entry_point: ep.name.clone(),
-                multiview: None,
-            };
-            let mut out = String::new();
-            let mut writer = naga::back::glsl::Writer::new(
-                &mut out,
-                &module,
-                &info,
-                &options,
-                &pipeline,
-                naga::proc::BoundsCheckPolicies::default(),
-            )
-            .unwrap_or_else(|e| panic!("{} {}: {e}", path.display(), ep.name));
-            writer.write().unwrap_or_else(|e| panic!("{} {}: {e}", path.display(), ep.name));
-            assert!(out.starts_with("#version 300 es"), "{}", out.lines().next().unwrap_or_default());
+    // The shared functions must stand on their own too.
+    let common = std::fs::read_to_string(testdata::repo_root().join(shaders::COMMON.path)).unwrap();
+    validate_source(shaders::COMMON.path, &common);
+    for shader in shaders::ALL {
+        let (module, info) = validate_source(shader.path, &shader.full_source());
+        assert!(!module.entry_points.is_empty(), "{}: no entry point", shader.path);
+        // Translate each entry point to GLSL ES 3.00, as wgpu does for WebGL2, under every
+        // combination of the shader's pipeline constants.
+        let variants = override_combinations(&module);
+        for constants in &variants {
+            let (module, info) =
+                naga::back::pipeline_constants::process_overrides(&module, &info, None, constants)
+                    .unwrap_or_else(|e| panic!("{} with {constants:?}: {e}", shader.path));
+            for ep in &module.entry_points {
+                to_glsl(shader.path, &module, &info, ep);
+            }
         }
     }
+}
+
+/// Every assignment of the module's pipeline constants: booleans both ways, integers
+/// over 0..=3 (the tone mappers).
+fn override_combinations(module: &naga::Module) -> Vec<naga::back::PipelineConstants> {
+    let mut out = vec![naga::back::PipelineConstants::default()];
+    for (_, o) in module.overrides.iter() {
+        let name = o.name.clone().expect("pipeline constants are named");
+        let values: &[f64] = match module.types[o.ty].inner {
+            naga::TypeInner::Scalar(naga::Scalar::BOOL) => &[0.0, 1.0],
+            _ => &[0.0, 1.0, 2.0, 3.0],
+        };
+        out = out
+            .into_iter()
+            .flat_map(|c| {
+                let name = name.clone();
+                values.iter().map(move |v| {
+                    let mut c = c.clone();
+                    c.insert(name.clone(), *v);
+                    c
+                })
+            })
+            .collect();
+    }
+    out
+}
+
+fn to_glsl(path: &str, module: &naga::Module, info: &naga::valid::ModuleInfo, ep: &naga::EntryPoint) {
+    let options = naga::back::glsl::Options {
+        version: naga::back::glsl::Version::Embedded { version: 300, is_webgl: true },
+        ..Default::default()
+    };
+    let pipeline = naga::back::glsl::PipelineOptions {
+        shader_stage: ep.stage,
+        entry_point: ep.name.clone(),
+        multiview: None,
+    };
+    let mut out = String::new();
+    let mut writer = naga::back::glsl::Writer::new(
+        &mut out,
+        module,
+        info,
+        &options,
+        &pipeline,
+        naga::proc::BoundsCheckPolicies::default(),
+    )
+    .unwrap_or_else(|e| panic!("{path} {}: {e}", ep.name));
+    writer.write().unwrap_or_else(|e| panic!("{path} {}: {e}", ep.name));
+    assert!(out.starts_with("#version 300 es"), "{}", out.lines().next().unwrap_or_default());
+}
+
+#[test]
+fn the_renderer_sets_only_constants_the_shaders_declare() {
+    let (sky, _) = compiled(shaders::SKYBOX.path);
+    let (object, _) = compiled(shaders::REFLECT.path);
+    let names = |m: &naga::Module| -> Vec<String> {
+        let mut v: Vec<String> = m.overrides.iter().filter_map(|(_, o)| o.name.clone()).collect();
+        v.sort();
+        v
+    };
+    assert_eq!(names(&sky), ["TONEMAP"]);
+    assert_eq!(names(&object), ["DIFFUSE_IBL", "GLOSSY", "TONEMAP"]);
+    // Sixteen object variants, all of which translate (checked above).
+    assert_eq!(override_combinations(&object).len(), 16);
 }
 
 #[test]
@@ -80,14 +141,20 @@ fn every_shader_file_is_compiled_into_the_renderer() {
         .iter()
         .map(|p| p.strip_prefix(&root).unwrap().to_string_lossy().replace('\\', "/"))
         .collect();
-    let mut used: Vec<String> = shaders::ALL.iter().map(|s| s.path.to_string()).collect();
+    let mut used: Vec<String> =
+        shaders::ALL.iter().chain([&shaders::COMMON]).map(|s| s.path.to_string()).collect();
     on_disk.sort();
     used.sort();
-    assert_eq!(on_disk, used, "shaders/ and envmap_render::shaders::ALL must list the same files");
-    for s in shaders::ALL {
+    assert_eq!(on_disk, used, "shaders/ and envmap_render::shaders must list the same files");
+    for s in shaders::ALL.iter().chain([&shaders::COMMON]) {
         let text = std::fs::read_to_string(root.join(s.path)).unwrap();
         assert_eq!(text, s.source, "{} is stale in the build", s.path);
     }
+    // Error lines map back to the file they came from.
+    let common_lines = shaders::COMMON.source.lines().count() as u32 + 1;
+    assert_eq!(shaders::REFLECT.locate(3), ("shaders/common.wgsl", 3));
+    assert_eq!(shaders::REFLECT.locate(common_lines + 5), ("shaders/reflect.wgsl", 5));
+    assert_eq!(shaders::BLIT.locate(5), ("shaders/blit.wgsl", 5));
 }
 
 #[test]
@@ -103,7 +170,7 @@ fn broken_wgsl_gives_a_located_diagnostic() {
 
 /// Offsets of each named member of WGSL struct `name`, and the struct's size.
 fn wgsl_layout(path: &str, name: &str) -> (BTreeMap<String, u32>, u32) {
-    let (module, _) = parse_and_validate(&testdata::repo_root().join(path));
+    let (module, _) = compiled(path);
     let mut layouter = naga::proc::Layouter::default();
     layouter.update(module.to_ctx()).unwrap();
     let (handle, ty) = module
@@ -136,6 +203,8 @@ fn uniform_structs_match_their_rust_twins() {
         &[
             ("inv_view_proj", offset_of!(SkyUniforms, inv_view_proj)),
             ("eye", offset_of!(SkyUniforms, eye)),
+            ("env_rot", offset_of!(SkyUniforms, env_rot)),
+            ("exposure", offset_of!(SkyUniforms, exposure)),
             ("encode_srgb", offset_of!(SkyUniforms, encode_srgb)),
         ],
     );
@@ -151,6 +220,8 @@ fn uniform_structs_match_their_rust_twins() {
             ("light_dir", offset_of!(ObjectUniforms, light_dir)),
             ("light_color", offset_of!(ObjectUniforms, light_color)),
             ("base_color", offset_of!(ObjectUniforms, base_color)),
+            ("env_rot", offset_of!(ObjectUniforms, env_rot)),
+            ("sh", offset_of!(ObjectUniforms, sh)),
             ("shininess", offset_of!(ObjectUniforms, shininess)),
             ("specular", offset_of!(ObjectUniforms, specular)),
             ("ambient", offset_of!(ObjectUniforms, ambient)),
@@ -159,6 +230,20 @@ fn uniform_structs_match_their_rust_twins() {
             ("encode_srgb", offset_of!(ObjectUniforms, encode_srgb)),
             ("f0_from_model", offset_of!(ObjectUniforms, f0_from_model)),
             ("material_from_model", offset_of!(ObjectUniforms, material_from_model)),
+            ("roughness", offset_of!(ObjectUniforms, roughness)),
+            ("exposure", offset_of!(ObjectUniforms, exposure)),
+            ("max_lod", offset_of!(ObjectUniforms, max_lod)),
+        ],
+    );
+    check(
+        "shaders/prefilter.wgsl",
+        "PrefilterUniforms",
+        size_of::<PrefilterUniforms>(),
+        &[
+            ("face", offset_of!(PrefilterUniforms, face)),
+            ("size", offset_of!(PrefilterUniforms, size)),
+            ("roughness", offset_of!(PrefilterUniforms, roughness)),
+            ("src_size", offset_of!(PrefilterUniforms, src_size)),
         ],
     );
     check(

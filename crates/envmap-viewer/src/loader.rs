@@ -25,7 +25,7 @@ pub enum Source {
 /// What a load produced.
 pub enum Loaded {
     /// An environment.
-    Env(CubeMap),
+    Env(Box<CubeMap>),
     /// A model.
     Model(Box<Model>),
 }
@@ -54,12 +54,12 @@ impl Source {
         let opts = LoadOptions::default();
         let limits = ModelLimits::default();
         match self {
-            Source::Spec(s) => {
-                envmap_core::load_environment(s, &opts).map(Loaded::Env).map_err(|e| e.to_string())
-            }
-            Source::Files(f) => {
-                envmap_core::load::load_files(f, &opts).map(Loaded::Env).map_err(|e| e.to_string())
-            }
+            Source::Spec(s) => envmap_core::load_environment(s, &opts)
+                .map(|c| Loaded::Env(Box::new(c)))
+                .map_err(|e| e.to_string()),
+            Source::Files(f) => envmap_core::load::load_files(f, &opts)
+                .map(|c| Loaded::Env(Box::new(c)))
+                .map_err(|e| e.to_string()),
             Source::ModelPath(p) => envmap_core::model::load_model(std::path::Path::new(p), &limits)
                 .map(|m| Loaded::Model(Box::new(m)))
                 .map_err(|e| e.to_string()),

@@ -1,0 +1,69 @@
+//! What the GPU test crates of envmap-render share: a renderer on the default adapter and
+//! environment loading.
+
+#![allow(dead_code)]
+
+use envmap_core::{CubeMap, LoadOptions, load_environment};
+use envmap_render::{Headless, RenderError};
+
+#[path = "../../../../tests/common/mod.rs"]
+pub mod common;
+
+/// A renderer on the default adapter, or `None` (with a note) where there is none and
+/// this is not CI.
+pub fn headless() -> Option<Headless> {
+    match Headless::new(4) {
+        Ok(h) => Some(h),
+        Err(RenderError::NoAdapter) if !common::testdata::in_ci() => {
+            eprintln!("note: SKIPPED: {}", envmap_render::gpu::NO_ADAPTER);
+            None
+        }
+        Err(e) => panic!("GPU unavailable under CI: {e}"),
+    }
+}
+
+/// Load an environment by its CLI spec, or fail the test with the loader's message.
+pub fn env(spec: &str) -> CubeMap {
+    load_environment(spec, &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// One face of one mip level of a cube texture with 4-byte texels, read back:
+/// the bytes, rows padded to `padded_row_bytes(n)`, and `n`, the level's edge length.
+pub fn read_face(
+    gpu: &Headless,
+    texture: &wgpu::Texture,
+    level: u32,
+    face: envmap_core::Face,
+) -> (Vec<u8>, u32) {
+    let n = (texture.width() >> level).max(1);
+    let row = envmap_render::headless::padded_row_bytes(n);
+    let buf = gpu.gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size: (row * n) as u64,
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let mut enc = gpu.gpu.device.create_command_encoder(&Default::default());
+    enc.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: level,
+            origin: wgpu::Origin3d { x: 0, y: 0, z: face.layer() as u32 },
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buf,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(row),
+                rows_per_image: Some(n),
+            },
+        },
+        wgpu::Extent3d { width: n, height: n, depth_or_array_layers: 1 },
+    );
+    gpu.gpu.queue.submit([enc.finish()]);
+    buf.slice(..).map_async(wgpu::MapMode::Read, |r| r.expect("map the readback buffer"));
+    gpu.gpu.device.poll(wgpu::PollType::wait_indefinitely()).expect("wait for the GPU");
+    let data = buf.slice(..).get_mapped_range().expect("mapped").to_vec();
+    (data, n)
+}

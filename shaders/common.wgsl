@@ -1,0 +1,93 @@
+// Shared functions, prepended to each shader by envmap-render (WGSL has no includes).
+// Each is the twin of a function in envmap-core, named in its comment.
+
+// World to cube space: the face table is left-handed, our world right-handed
+// (envmap_core::cube::world_to_cube).
+fn world_to_cube(d: vec3<f32>) -> vec3<f32> {
+    return vec3<f32>(d.x, d.y, -d.z);
+}
+
+// (face, u, v) to a cube-space direction by the Vulkan/WebGPU table
+// (envmap_core::cube::face_uv_to_dir).
+fn face_uv_to_dir(face: u32, uv: vec2<f32>) -> vec3<f32> {
+    let s = 2.0 * uv.x - 1.0;
+    let t = 2.0 * uv.y - 1.0;
+    var d: vec3<f32>;
+    switch face {
+        case 0u: { d = vec3<f32>(1.0, -t, -s); }
+        case 1u: { d = vec3<f32>(-1.0, -t, s); }
+        case 2u: { d = vec3<f32>(s, 1.0, t); }
+        case 3u: { d = vec3<f32>(s, -1.0, -t); }
+        case 4u: { d = vec3<f32>(s, -t, 1.0); }
+        default: { d = vec3<f32>(-s, -t, -1.0); }
+    }
+    return d;
+}
+
+// The environment's own frame: world direction d turned by -phi about +Y, with
+// rot = (cos phi, sin phi) (envmap_core::Scene::env_dir).
+fn env_dir(d: vec3<f32>, rot: vec2<f32>) -> vec3<f32> {
+    return vec3<f32>(rot.x * d.x - rot.y * d.z, d.y, rot.y * d.x + rot.x * d.z);
+}
+
+fn linear_to_srgb(c: vec3<f32>) -> vec3<f32> {
+    let x = clamp(c, vec3<f32>(0.0), vec3<f32>(1.0));
+    let lo = x * 12.92;
+    let hi = 1.055 * pow(x, vec3<f32>(1.0 / 2.4)) - 0.055;
+    return select(hi, lo, x <= vec3<f32>(0.0031308));
+}
+
+// Hill's ACES fit (envmap_core::tonemap).
+fn aces_fitted(c: vec3<f32>) -> vec3<f32> {
+    let input = mat3x3<f32>(
+        vec3<f32>(0.59719, 0.07600, 0.02840),
+        vec3<f32>(0.35458, 0.90834, 0.13383),
+        vec3<f32>(0.04823, 0.01566, 0.83777),
+    );
+    let output = mat3x3<f32>(
+        vec3<f32>(1.60475, -0.10208, -0.00327),
+        vec3<f32>(-0.53108, 1.10813, -0.07276),
+        vec3<f32>(-0.07367, -0.00605, 1.07602),
+    );
+    let v = input * c;
+    let a = v * (v + 0.0245786) - 0.000090537;
+    let b = v * (0.983729 * v + 0.432951) + 0.238081;
+    return clamp(output * (a / b), vec3<f32>(0.0), vec3<f32>(1.0));
+}
+
+// Khronos PBR Neutral (envmap_core::tonemap).
+fn pbr_neutral(color: vec3<f32>) -> vec3<f32> {
+    let start = 0.8 - 0.04;
+    let desaturation = 0.15;
+    let x = min(color.r, min(color.g, color.b));
+    let offset = select(0.04, x - 6.25 * x * x, x < 0.08);
+    var c = color - offset;
+    let peak = max(c.r, max(c.g, c.b));
+    if peak < start {
+        return c;
+    }
+    let d = 1.0 - start;
+    let new_peak = 1.0 - d * d / (peak + d - start);
+    c = c * (new_peak / peak);
+    let g = 1.0 - 1.0 / (desaturation * (peak - new_peak) + 1.0);
+    return mix(c, vec3<f32>(new_peak), g);
+}
+
+// Exposure then tone mapping; mode as envmap_core::tonemap::ToneMapper::index:
+// 0 none (clamp), 1 ACES fitted, 2 PBR Neutral, 3 Reinhard.
+fn expose_and_map(color: vec3<f32>, exposure: f32, mode: u32) -> vec3<f32> {
+    let c = max(color * exp2(exposure), vec3<f32>(0.0));
+    switch mode {
+        case 1u: { return aces_fitted(c); }
+        case 2u: { return pbr_neutral(c); }
+        case 3u: { return c / (vec3<f32>(1.0) + c); }
+        default: { return min(c, vec3<f32>(1.0)); }
+    }
+}
+
+// Schlick: F0 + (1 - F0)(1 - cos)^5, cos = max(N.V, 0) (envmap_core::cube::schlick).
+fn schlick(f0: f32, n_dot_v: f32) -> f32 {
+    let m = 1.0 - clamp(n_dot_v, 0.0, 1.0);
+    let m2 = m * m;
+    return f0 + (1.0 - f0) * m2 * m2 * m;
+}
