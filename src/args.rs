@@ -41,6 +41,18 @@ pub struct ViewerArgs {
     /// Start with this F0.
     #[arg(long, value_parser = parse_f0, value_name = "dielectric|moderate|metal|FLOAT")]
     pub f0: Option<F0>,
+    /// Start with this GGX roughness in [0, 1].
+    #[arg(long, value_parser = parse_unit, value_name = "R")]
+    pub roughness: Option<f32>,
+    /// Start with this exposure in stops (EV).
+    #[arg(long, value_parser = parse_exposure, allow_negative_numbers = true, value_name = "EV")]
+    pub exposure: Option<f32>,
+    /// Start with this tone mapper.
+    #[arg(long, value_parser = parse_tonemap, value_name = "none|aces|neutral|reinhard")]
+    pub tonemap: Option<envmap_core::tonemap::ToneMapper>,
+    /// Start with the environment turned about +Y by this many degrees.
+    #[arg(long, value_parser = parse_finite, allow_negative_numbers = true, value_name = "DEG")]
+    pub env_rotation: Option<f32>,
     /// Close the window after this many frames (for smoke tests).
     #[arg(long, value_name = "N")]
     pub quit_after_frames: Option<u64>,
@@ -64,6 +76,10 @@ impl ViewerArgs {
                 _ => None,
             },
             f0: self.f0,
+            roughness: self.roughness,
+            exposure: self.exposure,
+            tonemap: self.tonemap,
+            env_rotation_deg: self.env_rotation,
             quit_after_frames: self.quit_after_frames,
             fresh: self.fresh,
             screenshot_dir: None,

@@ -3,6 +3,7 @@
 use crate::gpu_view::{ViewCallback, ViewerGpu};
 use crate::loader::{Loaded, Loading, Poll, Source};
 use crate::settings::{ObjectChoice, Settings};
+use envmap_core::tonemap::ToneMapper;
 use envmap_core::{CubeMap, F0, F0Preset, Material, OrbitCamera, Shape};
 use std::path::PathBuf;
 
@@ -17,6 +18,14 @@ pub struct ViewerOptions {
     pub model: Option<String>,
     /// Use this F0 instead of the remembered one.
     pub f0: Option<F0>,
+    /// Use this roughness instead of the remembered one.
+    pub roughness: Option<f32>,
+    /// Use this exposure (EV) instead of the remembered one.
+    pub exposure: Option<f32>,
+    /// Use this tone mapper instead of the remembered one.
+    pub tonemap: Option<ToneMapper>,
+    /// Use this environment rotation (degrees) instead of the remembered one.
+    pub env_rotation_deg: Option<f32>,
     /// Close after this many frames (smoke tests).
     pub quit_after_frames: Option<u64>,
     /// Ignore remembered settings.
@@ -34,6 +43,8 @@ pub struct EnvInfo {
     pub size: u32,
     /// Linear float texels.
     pub hdr: bool,
+    /// How long its GGX prefilter took, in milliseconds.
+    pub prefilter_ms: f64,
 }
 
 /// The keyboard and mouse shortcuts, shown in the help window.
@@ -99,6 +110,12 @@ impl ViewerApp {
         if let Some(f0) = options.f0 {
             settings.material.f0 = f0;
         }
+        settings.material.roughness = options.roughness.unwrap_or(settings.material.roughness);
+        settings.exposure = options.exposure.unwrap_or(settings.exposure);
+        settings.tonemap = options.tonemap.unwrap_or(settings.tonemap);
+        settings.env_rotation_deg = options.env_rotation_deg.unwrap_or(settings.env_rotation_deg);
+        // Flags are checked by the CLI; this keeps a caller's nonsense from the renderer.
+        let settings = settings.sanitized();
         let (incoming_tx, incoming) = std::sync::mpsc::channel();
         let mut app = ViewerApp {
             incoming_tx,
@@ -285,12 +302,17 @@ impl ViewerApp {
         let mut renderer = rs.renderer.write();
         let Some(gpu) = renderer.callback_resources.get_mut::<ViewerGpu>() else { return };
         match gpu.set_environment(&rs.device, &rs.queue, cube) {
-            Ok(()) => {
+            Ok(prefilter_ms) => {
                 #[cfg(target_arch = "wasm32")]
                 {
                     self.cube = Some(std::sync::Arc::new(cube.clone()));
                 }
-                self.env = Some(EnvInfo { label: spec.to_string(), size: cube.size(), hdr: cube.is_hdr() });
+                self.env = Some(EnvInfo {
+                    label: spec.to_string(),
+                    size: cube.size(),
+                    hdr: cube.is_hdr(),
+                    prefilter_ms,
+                });
                 self.settings.env = spec.to_string();
                 self.env_text = spec.to_string();
                 self.last_error = None;
@@ -562,6 +584,8 @@ impl ViewerApp {
                 m.base_color = glam::Vec3::from_array(c).clamp(glam::Vec3::ZERO, glam::Vec3::ONE);
                 ui.label("Base colour");
             });
+            ui.add(egui::Slider::new(&mut m.roughness, 0.0..=1.0).fixed_decimals(2).text("Roughness"))
+                .on_hover_text("GGX roughness of the reflection: 0 is a mirror");
             ui.add(egui::Slider::new(&mut m.shininess, 1.0..=1000.0).logarithmic(true).text("Shininess"));
             ui.add(egui::Slider::new(&mut m.specular, 0.0..=1.0).text("Highlight"));
             ui.add(egui::Slider::new(&mut m.ambient, 0.0..=1.0).text("Ambient"));
@@ -578,6 +602,27 @@ impl ViewerApp {
             if ui.button("Reset material").clicked() {
                 self.settings.material = Material::default();
                 self.settings.light = Default::default();
+            }
+
+            ui.separator();
+            ui.heading("Lighting and display");
+            let s = &mut self.settings;
+            ui.checkbox(&mut s.diffuse_ibl, "Diffuse light from the environment")
+                .on_hover_text("The ambient term from the environment's irradiance (spherical harmonics)");
+            ui.add(egui::Slider::new(&mut s.env_rotation_deg, -180.0..=180.0).text("Environment rotation °"));
+            ui.add(egui::Slider::new(&mut s.exposure, -8.0..=8.0).fixed_decimals(1).text("Exposure (EV)"));
+            egui::ComboBox::from_label("Tone mapper").selected_text(tonemap_label(s.tonemap)).show_ui(
+                ui,
+                |ui| {
+                    for t in ToneMapper::ALL {
+                        ui.selectable_value(&mut s.tonemap, t, tonemap_label(t));
+                    }
+                },
+            );
+            if ui.button("Reset display").clicked() {
+                let d = Settings::default();
+                (s.diffuse_ibl, s.env_rotation_deg, s.exposure, s.tonemap) =
+                    (d.diffuse_ibl, d.env_rotation_deg, d.exposure, d.tonemap);
             }
 
             ui.separator();
@@ -629,7 +674,8 @@ impl ViewerApp {
             if let Some(env) = &self.env {
                 ui.separator();
                 let kind = if env.hdr { "HDR" } else { "LDR" };
-                ui.label(format!("{}: 6 × {}² {kind}", env.label, env.size));
+                ui.label(format!("{}: 6 × {}² {kind}", env.label, env.size))
+                    .on_hover_text(format!("GGX prefilter: {:.0} ms", env.prefilter_ms));
             }
             ui.separator();
             ui.label(format!("F0 {}", self.settings.material.f0));
@@ -894,5 +940,15 @@ impl eframe::App for ViewerApp {
     #[cfg(target_arch = "wasm32")]
     fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
         Some(&mut *self)
+    }
+}
+
+/// The tone mapper's name in the UI.
+fn tonemap_label(t: ToneMapper) -> &'static str {
+    match t {
+        ToneMapper::None => "None (clamp)",
+        ToneMapper::AcesFitted => "ACES fitted",
+        ToneMapper::PbrNeutral => "Khronos PBR Neutral",
+        ToneMapper::Reinhard => "Reinhard",
     }
 }

@@ -74,8 +74,11 @@ impl ViewerGpu {
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         cube: &CubeMap,
-    ) -> Result<(), RenderError> {
-        self.renderer.set_environment(device, queue, cube).map(|_| ())
+    ) -> Result<f64, RenderError> {
+        // The prefilter's time (0 for one that came back from the renderer's cache).
+        let before = self.renderer.environment().map(|e| e.key);
+        let e = self.renderer.set_environment(device, queue, cube)?;
+        Ok(if before == Some(e.key) { 0.0 } else { e.prefilter_ms })
     }
 
     /// Upload a glTF model; the old one stays if this fails.

@@ -1,5 +1,6 @@
 //! What the viewer remembers between runs (eframe persistence).
 
+use envmap_core::tonemap::ToneMapper;
 use envmap_core::{DirectionalLight, Material, OrbitCamera, Scene, SceneObject, Shape};
 use serde::{Deserialize, Serialize};
 
@@ -75,6 +76,14 @@ pub struct Settings {
     pub side_panel: bool,
     /// Size for "Render…".
     pub render_size: [u32; 2],
+    /// Exposure in stops.
+    pub exposure: f32,
+    /// The tone mapper.
+    pub tonemap: ToneMapper,
+    /// Rotation of the environment about +Y, in degrees.
+    pub env_rotation_deg: f32,
+    /// Ambient light from the environment's irradiance.
+    pub diffuse_ibl: bool,
 }
 
 impl Default for Settings {
@@ -90,6 +99,10 @@ impl Default for Settings {
             compare: false,
             side_panel: true,
             render_size: [1920, 1080],
+            exposure: 0.0,
+            tonemap: ToneMapper::None,
+            env_rotation_deg: 0.0,
+            diffuse_ibl: false,
         }
     }
 }
@@ -102,6 +115,10 @@ impl Settings {
             material: self.material,
             light: self.light,
             skybox: self.skybox,
+            exposure: self.exposure,
+            tonemap: self.tonemap,
+            env_rotation_deg: self.env_rotation_deg,
+            diffuse_ibl: self.diffuse_ibl,
             ..Scene::default()
         }
     }
@@ -117,6 +134,12 @@ impl Settings {
         }
         if self.camera.validate().is_err() {
             self.camera = d.camera;
+        }
+        if !(-20.0..=20.0).contains(&self.exposure) {
+            self.exposure = d.exposure;
+        }
+        if !self.env_rotation_deg.is_finite() {
+            self.env_rotation_deg = d.env_rotation_deg;
         }
         self.render_size = [self.render_size[0].clamp(16, 16384), self.render_size[1].clamp(16, 16384)];
         self

@@ -276,3 +276,40 @@ fn models_open_as_the_object_and_are_framed() {
     assert!(h.state().last_error().unwrap().contains("broken.glb"), "{:?}", h.state().last_error());
     assert_eq!(h.state().settings().object, envmap_viewer::ObjectChoice::Sphere);
 }
+
+#[test]
+fn roughness_exposure_and_tone_mapper_controls_drive_the_picture() {
+    let Some(mut h) = viewer(ViewerOptions { f0: Some(F0::METAL), ..Default::default() }) else { return };
+    h.state_mut().settings_mut().camera =
+        OrbitCamera { yaw_deg: 0.0, pitch_deg: 10.0, ..OrbitCamera::default() };
+    h.run_steps(2);
+    let mirror = view_centre(&mut h);
+
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, "Roughness").set_value_accesskit(0.8);
+    h.run_steps(2);
+    assert!((h.state().settings().material.roughness - 0.8).abs() < 1e-3);
+    let rough = view_centre(&mut h);
+    assert!(dist(rough, mirror) > 5.0, "roughness 0.8 {rough:?} looks like the mirror {mirror:?}");
+
+    // −2 EV with no tone mapping: a quarter of the linear radiance.
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, "Exposure (EV)").set_value_accesskit(-2.0);
+    h.run_steps(2);
+    assert_eq!(h.state().settings().exposure, -2.0);
+    let dark = view_centre(&mut h);
+    let lin = |c: [u8; 3]| envmap_core::color::srgb8_to_linear(c);
+    let ratio = lin(dark).element_sum() / lin(rough).element_sum();
+    assert!((ratio - 0.25).abs() < 0.03, "−2 EV gave {ratio} of the radiance");
+
+    // The tone mapper menu and the diffuse-IBL toggle reach the scene.
+    h.get_by_role(egui::accesskit::Role::ComboBox).click_accesskit();
+    h.run_steps(3);
+    h.get_by_label_contains("ACES").click();
+    h.run_steps(2);
+    assert_eq!(h.state().settings().tonemap, envmap_core::tonemap::ToneMapper::AcesFitted);
+    assert_eq!(h.state().settings().scene().tonemap, envmap_core::tonemap::ToneMapper::AcesFitted);
+    let aces = view_centre(&mut h);
+    assert!(dist(aces, dark) > 2.0, "ACES {aces:?} vs none {dark:?}");
+    h.get_by_label("Diffuse light from the environment").click();
+    h.run_steps(2);
+    assert!(h.state().settings().scene().diffuse_ibl);
+}
