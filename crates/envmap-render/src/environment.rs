@@ -8,6 +8,9 @@
 //! devices), the core's CPU chain, made the same way, is uploaded instead.
 
 use crate::RenderError;
+use crate::passes::{
+    FacePipelines, draw_face, sampler_entry, slot_entry, texture_entry, uniform_entry, uniform_slots,
+};
 use crate::shaders;
 use crate::uniforms::MipUniforms;
 use envmap_core::CubeMap;
@@ -69,10 +72,8 @@ pub fn format_for(cube: &CubeMap) -> wgpu::TextureFormat {
 /// The pipeline that renders one mip level of one face from the level above.
 pub struct MipGenerator {
     layout: wgpu::BindGroupLayout,
-    pipelines: Vec<(wgpu::TextureFormat, wgpu::RenderPipeline)>,
-    module: wgpu::ShaderModule,
+    pipelines: FacePipelines,
     sampler: wgpu::Sampler,
-    pipeline_layout: wgpu::PipelineLayout,
 }
 
 impl MipGenerator {
@@ -82,39 +83,17 @@ impl MipGenerator {
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("mipmap"),
             entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: true,
-                        min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<MipUniforms>() as u64),
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::Cube,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 2,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
+                uniform_entry(
+                    0,
+                    wgpu::ShaderStages::FRAGMENT,
+                    true,
+                    wgpu::BufferSize::new(std::mem::size_of::<MipUniforms>() as u64),
+                ),
+                texture_entry(1, wgpu::TextureViewDimension::Cube),
+                sampler_entry(2),
             ],
         });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("mipmap"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
+        let pipelines = FacePipelines::new(device, "mipmap", module, &layout, "vs_mip", "fs_mip");
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("mipmap source"),
             mag_filter: wgpu::FilterMode::Linear,
@@ -122,36 +101,7 @@ impl MipGenerator {
             mipmap_filter: wgpu::MipmapFilterMode::Nearest,
             ..Default::default()
         });
-        Ok(MipGenerator { layout, pipelines: Vec::new(), module, sampler, pipeline_layout })
-    }
-
-    fn pipeline(&mut self, device: &wgpu::Device, format: wgpu::TextureFormat) -> &wgpu::RenderPipeline {
-        if let Some(i) = self.pipelines.iter().position(|(f, _)| *f == format) {
-            return &self.pipelines[i].1;
-        }
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("mipmap"),
-            layout: Some(&self.pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &self.module,
-                entry_point: Some("vs_mip"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: None,
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &self.module,
-                entry_point: Some("fs_mip"),
-                compilation_options: Default::default(),
-                targets: &[Some(format.into())],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
-        self.pipelines.push((format, pipeline));
-        &self.pipelines.last().expect("just pushed").1
+        Ok(MipGenerator { layout, pipelines, sampler })
     }
 
     /// Render levels 1.. of `texture` from level 0, in one command buffer.
@@ -160,27 +110,14 @@ impl MipGenerator {
         if levels < 2 {
             return;
         }
-        let format = texture.format();
-        let stride = device.limits().min_uniform_buffer_offset_alignment.max(16) as u64;
         // One uniform slot per (level, face), selected by dynamic offset.
-        let slots = (levels as u64 - 1) * 6;
-        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("mipmap uniforms"),
-            size: slots * stride,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let mut data = vec![0u8; (slots * stride) as usize];
-        for level in 1..levels {
-            for face in 0..6u32 {
-                let slot = ((level as u64 - 1) * 6 + face as u64) * stride;
-                let u = MipUniforms { face, size: (size >> level).max(1), _pad: [0; 2] };
-                data[slot as usize..slot as usize + 16].copy_from_slice(bytemuck::bytes_of(&u));
-            }
-        }
-        queue.write_buffer(&uniforms, 0, &data);
-        self.pipeline(device, format);
-        let pipeline = &self.pipelines.iter().find(|(f, _)| *f == format).expect("created above").1;
+        let blocks: Vec<MipUniforms> = (1..levels)
+            .flat_map(|level| {
+                (0..6u32).map(move |face| MipUniforms { face, size: (size >> level).max(1), _pad: [0; 2] })
+            })
+            .collect();
+        let (uniforms, stride) = uniform_slots(device, queue, "mipmap uniforms", &blocks);
+        let pipeline = self.pipelines.get(device, texture.format());
         let mut encoder =
             device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("mipmap") });
         for level in 1..levels {
@@ -195,14 +132,7 @@ impl MipGenerator {
                 label: Some("mipmap"),
                 layout: &self.layout,
                 entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                            buffer: &uniforms,
-                            offset: 0,
-                            size: wgpu::BufferSize::new(16),
-                        }),
-                    },
+                    slot_entry(0, &uniforms),
                     wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&src) },
                     wgpu::BindGroupEntry {
                         binding: 2,
@@ -211,32 +141,8 @@ impl MipGenerator {
                 ],
             });
             for face in 0..6u32 {
-                let dst = texture.create_view(&wgpu::TextureViewDescriptor {
-                    label: Some("mipmap target"),
-                    dimension: Some(wgpu::TextureViewDimension::D2),
-                    base_mip_level: level,
-                    mip_level_count: Some(1),
-                    base_array_layer: face,
-                    array_layer_count: Some(1),
-                    ..Default::default()
-                });
-                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("mipmap"),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &dst,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                            store: wgpu::StoreOp::Store,
-                        },
-                    })],
-                    ..Default::default()
-                });
-                pass.set_pipeline(pipeline);
                 let offset = ((level as u64 - 1) * 6 + face as u64) * stride;
-                pass.set_bind_group(0, &bind_group, &[offset as u32]);
-                pass.draw(0..3, 0..1);
+                draw_face(&mut encoder, "mipmap", texture, level, face, pipeline, &bind_group, offset);
             }
         }
         queue.submit([encoder.finish()]);

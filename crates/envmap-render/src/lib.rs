@@ -16,6 +16,7 @@ pub mod environment;
 pub mod gpu;
 pub mod headless;
 pub mod model;
+pub mod passes;
 pub mod prefilter;
 pub mod renderer;
 pub mod shaders;
