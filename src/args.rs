@@ -29,6 +29,24 @@ pub enum ObjectArg {
     None,
 }
 
+/// Roughness, exposure, tone mapping and rotation: the same flags for the viewer, `render`
+/// and `bench` (unset: the viewer keeps what it remembered, the others use the defaults).
+#[derive(Args, Debug, Clone, Default)]
+pub struct LookArgs {
+    /// GGX roughness in [0, 1]: 0 is the mirror; larger blurs the reflection.
+    #[arg(long, value_parser = parse_unit, value_name = "R")]
+    pub roughness: Option<f32>,
+    /// Exposure in stops (EV), in [-20, 20].
+    #[arg(long, value_parser = parse_exposure, allow_negative_numbers = true, value_name = "EV")]
+    pub exposure: Option<f32>,
+    /// Tone mapper from HDR to the display.
+    #[arg(long, value_parser = parse_tonemap, value_name = "none|aces|neutral|reinhard")]
+    pub tonemap: Option<envmap_core::tonemap::ToneMapper>,
+    /// Rotation of the environment about +Y, in degrees.
+    #[arg(long, value_parser = parse_finite, allow_negative_numbers = true, value_name = "DEG")]
+    pub env_rotation: Option<f32>,
+}
+
 /// How `envmap` with no subcommand opens the viewer.
 #[derive(Args, Debug, Clone, Default)]
 pub struct ViewerArgs {
@@ -41,18 +59,8 @@ pub struct ViewerArgs {
     /// Start with this F0.
     #[arg(long, value_parser = parse_f0, value_name = "dielectric|moderate|metal|FLOAT")]
     pub f0: Option<F0>,
-    /// Start with this GGX roughness in [0, 1].
-    #[arg(long, value_parser = parse_unit, value_name = "R")]
-    pub roughness: Option<f32>,
-    /// Start with this exposure in stops (EV).
-    #[arg(long, value_parser = parse_exposure, allow_negative_numbers = true, value_name = "EV")]
-    pub exposure: Option<f32>,
-    /// Start with this tone mapper.
-    #[arg(long, value_parser = parse_tonemap, value_name = "none|aces|neutral|reinhard")]
-    pub tonemap: Option<envmap_core::tonemap::ToneMapper>,
-    /// Start with the environment turned about +Y by this many degrees.
-    #[arg(long, value_parser = parse_finite, allow_negative_numbers = true, value_name = "DEG")]
-    pub env_rotation: Option<f32>,
+    #[command(flatten)]
+    pub look: LookArgs,
     /// Close the window after this many frames (for smoke tests).
     #[arg(long, value_name = "N")]
     pub quit_after_frames: Option<u64>,
@@ -76,10 +84,10 @@ impl ViewerArgs {
                 _ => None,
             },
             f0: self.f0,
-            roughness: self.roughness,
-            exposure: self.exposure,
-            tonemap: self.tonemap,
-            env_rotation_deg: self.env_rotation,
+            roughness: self.look.roughness,
+            exposure: self.look.exposure,
+            tonemap: self.look.tonemap,
+            env_rotation_deg: self.look.env_rotation,
             quit_after_frames: self.quit_after_frames,
             fresh: self.fresh,
             screenshot_dir: None,
@@ -113,18 +121,8 @@ pub struct SceneArgs {
     /// Direction towards the light, X,Y,Z (any length but zero).
     #[arg(long, value_parser = parse_light_dir, value_name = "X,Y,Z")]
     pub light_dir: Option<Vec3>,
-    /// GGX roughness in [0, 1]: 0 is the mirror; larger blurs the reflection.
-    #[arg(long, value_parser = parse_unit, value_name = "R")]
-    pub roughness: Option<f32>,
-    /// Exposure in stops (EV), in [-20, 20].
-    #[arg(long, value_parser = parse_exposure, allow_negative_numbers = true, value_name = "EV")]
-    pub exposure: Option<f32>,
-    /// Tone mapper from HDR to the display.
-    #[arg(long, value_parser = parse_tonemap, value_name = "none|aces|neutral|reinhard")]
-    pub tonemap: Option<envmap_core::tonemap::ToneMapper>,
-    /// Rotation of the environment about +Y, in degrees.
-    #[arg(long, value_parser = parse_finite, allow_negative_numbers = true, value_name = "DEG")]
-    pub env_rotation: Option<f32>,
+    #[command(flatten)]
+    pub look: LookArgs,
     /// Light the ambient term with the environment's irradiance (spherical harmonics).
     #[arg(long)]
     pub diffuse_ibl: bool,
@@ -195,7 +193,7 @@ impl SceneArgs {
             base_color: self.base_color.unwrap_or(defaults.base_color),
             shininess: self.shininess.unwrap_or(defaults.shininess),
             f0: self.f0.unwrap_or(defaults.f0),
-            roughness: self.roughness.unwrap_or(defaults.roughness),
+            roughness: self.look.roughness.unwrap_or(defaults.roughness),
             env_mapping: !self.no_envmap,
             // A model suggests its own F0 unless one is given.
             f0_from_model: is_model && self.f0.is_none(),
@@ -214,9 +212,9 @@ impl SceneArgs {
             material,
             light,
             skybox: !self.no_skybox,
-            exposure: self.exposure.unwrap_or(0.0),
-            tonemap: self.tonemap.unwrap_or_default(),
-            env_rotation_deg: self.env_rotation.unwrap_or(0.0),
+            exposure: self.look.exposure.unwrap_or(0.0),
+            tonemap: self.look.tonemap.unwrap_or_default(),
+            env_rotation_deg: self.look.env_rotation.unwrap_or(0.0),
             diffuse_ibl: self.diffuse_ibl,
             ..Scene::default()
         }
