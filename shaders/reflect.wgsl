@@ -3,7 +3,8 @@
 // Per fragment: N (interpolated, flipped on back faces), V (surface to eye),
 // R = 2(N.V)N - V, L_m = the cube map along R, L_d = Phong with one directional light,
 // F = Schlick with the material's F0. With environment mapping off, L_o = L_d.
-// Rough surfaces read the GGX-prefiltered chain at roughness * max_lod with the
+// Rough surfaces read the GGX-prefiltered chain at roughness * max_lod (below level 1,
+// the mirror lookup blended into level 1) with the
 // split-sum Fresnel; diffuse IBL takes the ambient light from spherical harmonics.
 // Same maths, in the same order, as envmap_core::material, ::ibl and ::cpu.
 // A glTF model brings its own base colour (factor times texture) and, optionally, F0

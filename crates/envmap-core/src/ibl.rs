@@ -5,9 +5,10 @@
 //! GGX distribution, into a chain of [`prefilter_levels`] cube maps whose level `i` holds
 //! roughness `i / (levels − 1)` at face size `base >> i`, the base ([`prefilter_base`])
 //! being at most 256 (level 0 is the environment itself, resampled). A surface of
-//! roughness `r > 0` reads it trilinearly at level `r · (levels − 1)`; at `r = 0` the
-//! mirror model reads the environment itself. Each prefiltered texel assumes N = V = R and importance-samples
-//! GGX with [`PREFILTER_SAMPLES`] Hammersley points; each sample reads the source at the
+//! roughness `r` reads it trilinearly at level `r · (levels − 1)`; below level 1 it blends
+//! the mirror lookup itself (filtered by the pixel's footprint) into level 1, so that at
+//! `r = 0` it is exactly the mirror model ([`sample_specular`]). Each prefiltered texel
+//! assumes N = V = R and importance-samples GGX with [`PREFILTER_SAMPLES`] Hammersley points; each sample reads the source at the
 //! mip level its pdf calls for (Colbert and Křivánek's filtered importance sampling), so
 //! a few samples give a smooth result without fireflies. The GPU runs the same
 //! algorithm, with the same sample points, in `shaders/prefilter.wgsl`.
