@@ -64,6 +64,7 @@ pub fn run(args: &SceneArgs, frames: u32, warmup: u32, readback: bool, prefilter
     let size = (settings.width, settings.height);
     let (what, stats) = match args.backend {
         Backend::Cpu => {
+            let env = envmap_core::PreparedEnvironment::with(env, envmap_core::Needs::cpu_render(&scene));
             let s = measure(frames, warmup, || {
                 cpu::render_linear(&scene, &camera, &env, &settings, None)?;
                 Ok(())
@@ -72,7 +73,7 @@ pub fn run(args: &SceneArgs, frames: u32, warmup: u32, readback: bool, prefilter
         }
         Backend::Gpu => {
             let mut gpu = crate::open_gpu(&settings)?;
-            crate::upload_env(&mut gpu, &env)?;
+            crate::upload_env(&mut gpu, env, &scene)?;
             gpu.set_model(model.as_ref())?;
             let samples = gpu.renderer.config().sample_count;
             let s = measure(frames, warmup, || {
@@ -104,16 +105,16 @@ fn run_prefilter(args: &SceneArgs, env: &envmap_core::CubeMap, frames: u32, warm
     let base = envmap_core::ibl::prefilter_base(env.size());
     let (what, stats) = match args.backend {
         Backend::Cpu => {
-            env.build_mips();
+            let chain = envmap_core::mips::MipChain::build(env.clone());
             let s = measure(frames, warmup, || {
-                std::hint::black_box(envmap_core::ibl::prefilter(env));
+                std::hint::black_box(envmap_core::ibl::prefilter(&chain));
                 Ok(())
             })?;
             (format!("cpu, {} threads", rayon::current_num_threads()), s)
         }
         Backend::Gpu => {
             let mut gpu = crate::open_gpu(&args.settings())?;
-            crate::upload_env(&mut gpu, env)?;
+            crate::upload_env(&mut gpu, env.clone(), &args.scene())?;
             let mut times = Vec::new();
             for i in 0..warmup + frames {
                 let Some(ms) = gpu.renderer.prefilter_again(&gpu.gpu.device, &gpu.gpu.queue) else {

@@ -12,7 +12,7 @@ mod progress;
 use anyhow::{Context, Result};
 use args::{Backend, SceneArgs, ViewerArgs};
 use clap::{Parser, Subcommand};
-use envmap_core::{CubeMap, cpu};
+use envmap_core::{CubeMap, Needs, PreparedEnvironment, Scene, cpu};
 use std::path::PathBuf;
 use std::sync::atomic::AtomicUsize;
 use std::time::Instant;
@@ -110,19 +110,24 @@ pub fn open_gpu(settings: &cpu::RenderSettings) -> Result<envmap_render::Headles
     Ok(gpu)
 }
 
-/// Upload the environment and say how long its GGX prefilter took.
-pub fn upload_env(gpu: &mut envmap_render::Headless, env: &CubeMap) -> Result<()> {
-    gpu.set_environment(env)?;
-    if let Some(e) = gpu.renderer.environment() {
-        eprintln!(
-            "prefiltered {} levels from {}² on the {} in {:.0} ms",
-            e.prefilter_levels,
-            e.size,
-            if e.prefilter_on_gpu { "GPU" } else { "CPU" },
-            e.prefilter_ms
-        );
-    }
+/// Prepare `env` with what `gpu` needs from the CPU to draw `scene` (usually nothing:
+/// the GPU makes its own mips and prefilter), and upload it.
+pub fn upload_env(gpu: &mut envmap_render::Headless, env: CubeMap, scene: &Scene) -> Result<()> {
+    let prepared = gpu.prepare_for(env, scene);
+    gpu.set_environment(&prepared)?;
     Ok(())
+}
+
+/// Say how long the GGX prefilter took, if the scene needed one (the time is known once
+/// the GPU has finished a frame that used it).
+pub fn report_prefilter(gpu: &envmap_render::Headless) {
+    if let Some(e) = gpu.renderer.environment()
+        && let Some(p) = &e.prefiltered
+    {
+        let took = p.ms().map_or_else(|| "(time not reported)".to_string(), |ms| format!("in {ms:.0} ms"));
+        let on = if p.on_gpu { "GPU" } else { "CPU" };
+        eprintln!("prefiltered {} levels from {}² on the {on} {took}", p.levels, e.size);
+    }
 }
 
 fn render(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result<()> {
@@ -133,6 +138,7 @@ fn render(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result<()> {
     let start = Instant::now();
     let img = match args.backend {
         Backend::Cpu => {
+            let env = PreparedEnvironment::with(env, Needs::cpu_render(&scene));
             let rows = AtomicUsize::new(0);
             progress::with_progress("rendering", Some(settings.height as u64), &rows, || {
                 cpu::render(&scene, &camera, &env, &settings, Some(&rows))
@@ -140,9 +146,11 @@ fn render(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result<()> {
         }
         Backend::Gpu => {
             let mut gpu = open_gpu(&settings)?;
-            upload_env(&mut gpu, &env)?;
+            upload_env(&mut gpu, env, &scene)?;
             gpu.set_model(model.as_ref())?;
-            gpu.render(&scene, &camera, (settings.width, settings.height))?
+            let img = gpu.render(&scene, &camera, (settings.width, settings.height))?;
+            report_prefilter(&gpu);
+            img
         }
     };
     let took = start.elapsed();

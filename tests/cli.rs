@@ -3,8 +3,9 @@
 // A test fails by panicking; unwrap is its assertion.
 #![allow(clippy::unwrap_used)]
 
-mod common;
-use common::{snapshot, testdata};
+use envmap_testkit::data as testdata;
+use envmap_testkit::snapshot;
+use envmap_testkit::thresholds::{AGREEMENT, GL_AGREEMENT};
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -250,8 +251,7 @@ fn bench_reports_median_and_p95() {
 fn no_gpu_here(o: &Output) -> bool {
     let missing = !o.status.success() && stderr(o).contains("no GPU adapter found");
     if missing {
-        assert!(!testdata::in_ci(), "CI must have a GPU adapter (lavapipe): {}", stderr(o));
-        eprintln!("note: SKIPPED: no GPU adapter");
+        envmap_testkit::skip(&format!("no GPU adapter: {}", stderr(o).trim()));
     }
     missing
 }
@@ -280,8 +280,8 @@ fn gpu_and_cpu_backends_give_the_same_picture() {
         assert!(o.status.success(), "{}", stderr(&o));
         let (g, c) = (image::open(&gpu).unwrap().into_rgba8(), image::open(&cpu).unwrap().into_rgba8());
         let f = snapshot::flip(&c, &g);
-        // The same limits as the renderer's own agreement test (envmap-render/tests/gpu.rs).
-        assert!(f.mean < 0.04 && f.p99 < 0.25, "{scene:?}: mean {:.4} p99 {:.4}", f.mean, f.p99);
+        // The same limits as the renderer's own agreement test.
+        assert!(f.within(AGREEMENT), "{scene:?}: mean {:.4} p99 {:.4}", f.mean, f.p99);
         std::fs::remove_file(gpu).unwrap();
         std::fs::remove_file(cpu).unwrap();
     }
@@ -356,7 +356,7 @@ fn gl_backend_renders_the_same_picture() {
     let (o, cpu) = run("cpu", false);
     assert!(o.status.success(), "{}", stderr(&o));
     let f = snapshot::flip(&image::open(cpu).unwrap().into_rgba8(), &image::open(gl).unwrap().into_rgba8());
-    assert!(f.mean < 0.04 && f.p99 < 0.4, "GL vs CPU: mean {:.4} p99 {:.4}", f.mean, f.p99);
+    assert!(f.within(GL_AGREEMENT), "GL vs CPU: mean {:.4} p99 {:.4}", f.mean, f.p99);
 }
 
 #[test]

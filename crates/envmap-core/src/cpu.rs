@@ -15,17 +15,21 @@
 //!
 //! Every lookup is trilinear from the mip chain at the level of detail a GPU would pick:
 //! the lookup directions of the neighbouring pixels (one right, one down) give the
-//! footprint, as a GPU's derivatives do ([`CubeMap::lod`]). Without this, a curved mirror
+//! footprint, as a GPU's derivatives do ([`crate::CubeMap::lod`]). Without this, a curved mirror
 //! that shrinks the environment would alias on the CPU and blur on the GPU.
 //!
 //! With 4 samples a pixel it uses the standard 4× MSAA sample positions and averages in
 //! linear light, as a GPU resolve of an sRGB target does. Rows run in parallel (rayon).
+//!
+//! The environment comes prepared ([`PreparedEnvironment`], with at least
+//! [`Needs::cpu_render`] of the scene), so nothing is built inside the parallel loop.
 
 use crate::camera::{OrbitCamera, RayGen};
 use crate::color::linear_to_srgb8;
 use crate::cubemap::CubeMap;
-use crate::ibl::{irradiance_coefficients, irradiance_over_pi, sample_specular, specular_fresnel};
+use crate::ibl::{Needs, PreparedEnvironment, irradiance_over_pi, sample_specular, specular_fresnel};
 use crate::material::{ParamError, SurfacePoint, blend, fresnel, phong_with_ambient};
+use crate::mips::MipChain;
 use crate::scene::{PreparedObject, Scene, Shape};
 use crate::tonemap::expose_and_map;
 use glam::{Vec2, Vec3};
@@ -78,9 +82,37 @@ impl RenderSettings {
     }
 }
 
+/// What the shading of one sample reads from the prepared environment.
+#[derive(Clone, Copy)]
+struct EnvParts<'a> {
+    mips: &'a MipChain,
+    prefiltered: &'a [CubeMap],
+    irradiance: Option<[Vec3; 9]>,
+}
+
+impl<'a> EnvParts<'a> {
+    fn of(env: &'a PreparedEnvironment, scene: &Scene) -> Result<Self, ParamError> {
+        let missing = env.missing(Needs::cpu_render(scene));
+        let mips = env.mips().filter(|_| missing.is_nothing()).ok_or_else(|| {
+            ParamError::new(
+                "environment",
+                "prepared for this scene (PreparedEnvironment::prepare with Needs::cpu_render)",
+                format!("one missing {missing:?}"),
+            )
+        })?;
+        Ok(EnvParts { mips, prefiltered: env.prefiltered().unwrap_or(&[]), irradiance: env.irradiance() })
+    }
+}
+
 /// Linear radiance of the pixel sample at framebuffer position `pos`.
-pub fn shade_sample(scene: &Scene, env: &CubeMap, rays: &RayGen, pos: Vec2) -> Vec3 {
-    shade(scene, scene.object.map(|o| o.prepare()).as_ref(), env, rays, pos)
+pub fn shade_sample(
+    scene: &Scene,
+    env: &PreparedEnvironment,
+    rays: &RayGen,
+    pos: Vec2,
+) -> Result<Vec3, ParamError> {
+    let parts = EnvParts::of(env, scene)?;
+    Ok(shade(scene, scene.object.map(|o| o.prepare()).as_ref(), parts, rays, pos))
 }
 
 /// The mirror direction seen along primary ray `dir` from `eye`, if it hits `object`.
@@ -93,7 +125,13 @@ fn reflection(object: &PreparedObject, eye: Vec3, dir: Vec3) -> Option<(Vec3, Su
     Some((p.reflection(), p))
 }
 
-fn shade(scene: &Scene, object: Option<&PreparedObject>, env: &CubeMap, rays: &RayGen, pos: Vec2) -> Vec3 {
+fn shade(
+    scene: &Scene,
+    object: Option<&PreparedObject>,
+    env: EnvParts<'_>,
+    rays: &RayGen,
+    pos: Vec2,
+) -> Vec3 {
     let c = shade_linear(scene, object, env, rays, pos);
     expose_and_map(c, scene.exposure, scene.tonemap)
 }
@@ -102,10 +140,11 @@ fn shade(scene: &Scene, object: Option<&PreparedObject>, env: &CubeMap, rays: &R
 fn shade_linear(
     scene: &Scene,
     object: Option<&PreparedObject>,
-    env: &CubeMap,
+    env: EnvParts<'_>,
     rays: &RayGen,
     pos: Vec2,
 ) -> Vec3 {
+    let cube = env.mips.base();
     // Every lookup reads the environment in its own (rotated) frame.
     let e = |d: Vec3| scene.env_dir(d);
     let dir_at = |p: Vec2| rays.dir(rays.ndc(p));
@@ -123,29 +162,29 @@ fn shade_linear(
             };
             r_of(pos + step)
                 .or_else(|| r_of(pos - step).map(|b| 2.0 * r - b))
-                .unwrap_or_else(|| crate::cube::reflect(p.n, -dir_at(pos + step)))
+                .unwrap_or_else(|| crate::material::reflect(p.n, -dir_at(pos + step)))
         };
         let m = &scene.material;
-        let ambient = if scene.diffuse_ibl {
-            irradiance_over_pi(&irradiance_coefficients(env.sh9()), e(p.n))
+        let ambient = if let (true, Some(k)) = (scene.diffuse_ibl, &env.irradiance) {
+            irradiance_over_pi(k, e(p.n))
         } else {
             Vec3::splat(m.ambient)
         };
         let l_d = phong_with_ambient(m, &scene.light, &p, ambient);
-        let lod = env.lod(e(r), e(neighbour(Vec2::X)), e(neighbour(Vec2::Y)));
+        let lod = cube.lod(e(r), e(neighbour(Vec2::X)), e(neighbour(Vec2::Y)));
         let (l_m, f) = if m.roughness > 0.0 {
             (
-                sample_specular(env, e(r), m.roughness, lod),
+                sample_specular(env.mips, env.prefiltered, e(r), m.roughness, lod),
                 specular_fresnel(m.f0.get(), m.roughness, p.n_dot_v()),
             )
         } else {
-            (env.sample_lod(e(r), lod), fresnel(m, &p))
+            (env.mips.sample_lod(e(r), lod), fresnel(m, &p))
         };
         return blend(m, f, l_m, l_d);
     }
     if scene.skybox {
-        let lod = env.lod(e(dir), e(dir_at(pos + Vec2::X)), e(dir_at(pos + Vec2::Y)));
-        env.sample_lod(e(dir), lod)
+        let lod = cube.lod(e(dir), e(dir_at(pos + Vec2::X)), e(dir_at(pos + Vec2::Y)));
+        env.mips.sample_lod(e(dir), lod)
     } else {
         scene.background
     }
@@ -156,7 +195,7 @@ fn shade_linear(
 pub fn render_linear(
     scene: &Scene,
     camera: &OrbitCamera,
-    env: &CubeMap,
+    env: &PreparedEnvironment,
     settings: &RenderSettings,
     rows_done: Option<&AtomicUsize>,
 ) -> Result<Vec<Vec3>, ParamError> {
@@ -170,14 +209,7 @@ pub fn render_linear(
             "a glTF model",
         ));
     }
-    // Build what the lookups need before the parallel loop (see CubeMap::build_mips).
-    env.build_mips();
-    if scene.object.is_some() && scene.material.roughness > 0.0 {
-        env.prefiltered();
-    }
-    if scene.diffuse_ibl {
-        env.sh9();
-    }
+    let parts = EnvParts::of(env, scene)?;
     let (w, h) = (settings.width as usize, settings.height as usize);
     let rays = RayGen::new(camera, settings.width, settings.height);
     let offsets = settings.offsets();
@@ -187,7 +219,7 @@ pub fn render_linear(
         for (x, px) in row.iter_mut().enumerate() {
             let mut sum = Vec3::ZERO;
             for o in offsets {
-                sum += shade(scene, object.as_ref(), env, &rays, Vec2::new(x as f32, y as f32) + *o);
+                sum += shade(scene, object.as_ref(), parts, &rays, Vec2::new(x as f32, y as f32) + *o);
             }
             *px = sum / offsets.len() as f32;
         }
@@ -202,7 +234,7 @@ pub fn render_linear(
 pub fn render(
     scene: &Scene,
     camera: &OrbitCamera,
-    env: &CubeMap,
+    env: &PreparedEnvironment,
     settings: &RenderSettings,
     rows_done: Option<&AtomicUsize>,
 ) -> Result<image::RgbaImage, ParamError> {

@@ -10,15 +10,15 @@
 //!
 //! [`CubeMap::sample`] filters bilinearly *across* face edges, the way a GPU's seamless
 //! cube filtering does, so that the CPU reference and the GPU agree along seams.
-//! [`CubeMap::sample_lod`] adds the mip chain and trilinear filtering, as a GPU sampler
-//! does when a surface shrinks the environment. The chain is made the way the GPU makes
-//! its own (`shaders/mipmap.wgsl`): each texel of level i is one seamless bilinear tap of
-//! level i − 1 at the texel's centre, which for even sizes is the 2 × 2 box average.
+//!
+//! A `CubeMap` is texels and nothing else: it caches no derived data. What is made from
+//! it (the mip chain in [`crate::mips`], the GGX-prefiltered chain and the spherical
+//! harmonics in [`crate::ibl`]) is built by one explicit call,
+//! [`crate::ibl::PreparedEnvironment::prepare`], which both renderers take.
 
 use crate::color::{linear_to_srgb8, srgb8_lut};
 use crate::cube::{Face, dir_to_face_uv, face_uv_to_dir, world_to_cube};
 use glam::{Vec2, Vec3, Vec4};
-use std::sync::OnceLock;
 
 /// Texel storage of a [`CubeMap`].
 #[derive(Clone, Debug, PartialEq)]
@@ -30,24 +30,11 @@ pub enum CubeTexels {
 }
 
 /// A cube map: six square faces of `size × size` texels.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct CubeMap {
     size: u32,
     texels: CubeTexels,
     label: String,
-    /// Levels 1.. of the mip chain, made on first use.
-    mips: OnceLock<Vec<CubeTexels>>,
-    /// The GGX-prefiltered chain ([`crate::ibl`]), made on first use.
-    prefiltered: OnceLock<Vec<CubeMap>>,
-    /// The radiance's nine spherical-harmonic coefficients, made on first use.
-    sh9: OnceLock<[Vec3; 9]>,
-}
-
-impl PartialEq for CubeMap {
-    fn eq(&self, other: &Self) -> bool {
-        // The mip chain follows from level 0.
-        self.size == other.size && self.texels == other.texels && self.label == other.label
-    }
 }
 
 /// Number of levels in a full mip chain for faces of `size`: `floor(log2(size)) + 1`.
@@ -177,14 +164,7 @@ impl CubeMap {
         if size == 0 || got != want {
             return Err(CubeSizeError { size, got, want });
         }
-        Ok(CubeMap {
-            size,
-            texels,
-            label,
-            mips: OnceLock::new(),
-            prefiltered: OnceLock::new(),
-            sh9: OnceLock::new(),
-        })
+        Ok(CubeMap { size, texels, label })
     }
 
     /// Build a cube map by evaluating `f` at the centre of every texel, given the texel's
@@ -207,18 +187,6 @@ impl CubeMap {
         f: impl Fn(Vec3) -> Vec3 + Sync,
     ) -> Self {
         Self::from_fn_linear(size, label, hdr, |d| f(world_to_cube(d)))
-    }
-
-    /// The GGX-prefiltered chain ([`crate::ibl::prefilter`]), computed on first use and
-    /// kept.
-    pub fn prefiltered(&self) -> &[CubeMap] {
-        self.prefiltered.get_or_init(|| crate::ibl::prefilter(self))
-    }
-
-    /// The nine spherical-harmonic coefficients of the radiance ([`crate::ibl::project_sh9`]),
-    /// computed on first use and kept.
-    pub fn sh9(&self) -> &[Vec3; 9] {
-        self.sh9.get_or_init(|| crate::ibl::project_sh9(self))
     }
 
     /// As [`CubeMap::from_fn_linear`], averaging `k × k` evenly spread evaluations a
@@ -263,14 +231,7 @@ impl CubeMap {
             });
             CubeTexels::Srgb8(data)
         };
-        CubeMap {
-            size,
-            texels,
-            label: label.into(),
-            mips: OnceLock::new(),
-            prefiltered: OnceLock::new(),
-            sh9: OnceLock::new(),
-        }
+        CubeMap { size, texels, label: label.into() }
     }
 
     /// Face edge length in texels.
@@ -328,40 +289,9 @@ impl CubeMap {
         LevelRef { size: self.size, texels: &self.texels }
     }
 
-    /// Number of mip levels, down to 1 × 1.
+    /// Number of mip levels a full chain of this cube has, down to 1 × 1.
     pub fn mip_levels(&self) -> u32 {
         mip_count(self.size)
-    }
-
-    /// Build the mip chain now, if it is not built yet. Call this before sampling from
-    /// many threads: lazy building inside a rayon job could re-enter itself through
-    /// rayon's work stealing.
-    pub fn build_mips(&self) {
-        let _ = self.level(self.mip_levels() - 1);
-    }
-
-    /// The texels of mip `level` (0 is the cube itself); levels past the last clamp to it.
-    pub fn mip_texels(&self, level: u32) -> &CubeTexels {
-        self.level(level).texels
-    }
-
-    fn level(&self, level: u32) -> LevelRef<'_> {
-        let level = level.min(self.mip_levels() - 1);
-        if level == 0 {
-            return self.level0();
-        }
-        let mips = self.mips.get_or_init(|| {
-            let mut out: Vec<CubeTexels> = Vec::new();
-            let mut size = self.size;
-            for _ in 1..self.mip_levels() {
-                let above = LevelRef { size, texels: out.last().unwrap_or(&self.texels) };
-                let next = above.downsample();
-                size = mip_size(size, 1);
-                out.push(next);
-            }
-            out
-        });
-        LevelRef { size: mip_size(self.size, level), texels: &mips[level as usize - 1] }
     }
 
     /// The linear RGB of texel `(x, y)` on `face`; `x` and `y` must be `< size`.
@@ -370,9 +300,15 @@ impl CubeMap {
         self.level0().texel(face, x, y)
     }
 
-    /// The linear RGB of texel `(x, y)` on `face` of mip `level`.
-    pub fn mip_texel(&self, level: u32, face: Face, x: u32, y: u32) -> Vec3 {
-        self.level(level).texel(face, x, y)
+    /// The next mip level, made as the GPU makes it (`shaders/mipmap.wgsl`): each texel is
+    /// one seamless bilinear tap of this level at the texel's centre, which for even sizes
+    /// is the 2 × 2 box average.
+    pub fn downsample(&self) -> CubeMap {
+        CubeMap {
+            size: mip_size(self.size, 1),
+            texels: self.level0().downsample(),
+            label: self.label.clone(),
+        }
     }
 
     /// The nearest texel to a cube-space direction.
@@ -390,30 +326,6 @@ impl CubeMap {
     /// Bilinear, seamless lookup along a cube-space direction, from level 0.
     pub fn sample_cube(&self, c: Vec3) -> Vec3 {
         self.level0().bilinear(c)
-    }
-
-    /// Trilinear lookup along the unit world direction `d` at level of detail `lod`
-    /// (log2 of texels per pixel): bilinear in the two nearest levels, blended. `lod <= 0`
-    /// is exactly [`CubeMap::sample`].
-    pub fn sample_lod(&self, d: Vec3, lod: f32) -> Vec3 {
-        let c = world_to_cube(d);
-        let max = (self.mip_levels() - 1) as f32;
-        let lod = if lod.is_nan() { 0.0 } else { lod.clamp(0.0, max) };
-        if lod == 0.0 {
-            return self.level0().bilinear(c);
-        }
-        let l0 = lod.floor();
-        let t = lod - l0;
-        let a = self.level(l0 as u32).bilinear(c);
-        if t == 0.0 {
-            return a;
-        }
-        a.lerp(self.level(l0 as u32 + 1).bilinear(c), t)
-    }
-
-    /// Trilinear lookup along a cube-space direction at level of detail `lod`.
-    pub fn sample_cube_lod(&self, c: Vec3, lod: f32) -> Vec3 {
-        self.sample_lod(crate::cube::cube_to_world(c), lod)
     }
 
     /// The level of detail a GPU would pick for a lookup along world direction `d` whose
@@ -503,58 +415,6 @@ mod tests {
         }
         // The function changes by ~1/16 across a texel; bilinear error is far below that.
         assert!(worst < 0.03, "worst {worst}");
-    }
-
-    #[test]
-    fn mip_chain_is_the_box_filter() {
-        let cube = crate::builtin::debug(16);
-        assert_eq!(cube.mip_levels(), 5);
-        for face in Face::ALL {
-            for (x, y) in [(0, 0), (3, 5), (7, 7)] {
-                let mut sum = Vec3::ZERO;
-                for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
-                    sum += cube.texel(face, 2 * x + dx, 2 * y + dy);
-                }
-                let want = crate::color::linear_to_srgb8(sum / 4.0);
-                let got = crate::color::linear_to_srgb8(cube.mip_texel(1, face, x, y));
-                for k in 0..3 {
-                    assert!(got[k].abs_diff(want[k]) <= 1, "{face} ({x},{y}): {got:?} vs {want:?}");
-                }
-            }
-        }
-        // The last level is one texel a face; past it, lookups clamp.
-        assert!(matches!(cube.mip_texels(4), CubeTexels::Srgb8(d) if d.len() == 24));
-        assert_eq!(cube.mip_texels(9), cube.mip_texels(4));
-        // A constant environment stays constant at every level.
-        let grey = CubeMap::from_fn_linear(8, "grey", true, |_| Vec3::splat(0.25));
-        for lod in [0.0, 0.5, 1.7, 3.0, 10.0] {
-            assert!(
-                (grey.sample_lod(Vec3::new(0.3, -0.2, 0.9).normalize(), lod) - Vec3::splat(0.25))
-                    .abs()
-                    .max_element()
-                    < 1e-6
-            );
-        }
-    }
-
-    #[test]
-    fn trilinear_lookup_and_level_of_detail() {
-        let cube = gradient_cube(64);
-        let d = Vec3::new(0.2, 0.5, -0.8).normalize();
-        assert_eq!(cube.sample_lod(d, 0.0), cube.sample(d));
-        assert_eq!(cube.sample_lod(d, -3.0), cube.sample(d));
-        assert_eq!(cube.sample_lod(d, f32::NAN), cube.sample(d));
-        // A footprint of one texel is level 0; of four texels, level 2.
-        let texel = 2.0 / 64.0;
-        let face_centre = Vec3::NEG_Z; // world −Z is the +Z face's centre
-        let right = Vec3::new(texel, 0.0, -1.0);
-        assert!(cube.lod(face_centre, right, face_centre).abs() < 0.01);
-        let four = Vec3::new(4.0 * texel, 0.0, -1.0);
-        assert!((cube.lod(face_centre, face_centre, four) - 2.0).abs() < 0.01);
-        // Halfway between levels blends them.
-        let mid = cube.sample_lod(d, 1.5);
-        let (a, b) = (cube.sample_lod(d, 1.0), cube.sample_lod(d, 2.0));
-        assert!((mid - (a + b) * 0.5).abs().max_element() < 1e-6);
     }
 
     #[test]

@@ -5,18 +5,19 @@
 //! does not need a GPU:
 //!
 //! - [`cube`]: the maths. Direction ↔ (face, u, v) by the Vulkan/WebGPU face table, the
-//!   world ↔ cube-space mirror, the reflection vector `R = 2(N·V)N − V` and Schlick's
-//!   Fresnel term.
-//! - [`material`]: F0 and its presets, Phong shading and the blend
-//!   `L_o = F·L_m + (1 − F)·L_d`.
+//!   world ↔ cube-space mirror.
+//! - [`material`]: F0 and its presets, the reflection vector `R = 2(N·V)N − V`,
+//!   Schlick's Fresnel term, Phong shading and the blend `L_o = F·L_m + (1 − F)·L_d`.
 //! - [`camera`]: the orbit camera and per-pixel rays.
 //! - [`scene`]: the reflective object (sphere or cube), as an analytic shape for the CPU
 //!   and a triangle mesh for the GPU, from one definition.
-//! - [`cubemap`], [`load`], [`builtin`]: cube maps in memory, loaded from files (six
-//!   faces, crosses, strips, panoramas) or generated.
+//! - [`cubemap`], [`mips`], [`load`], [`builtin`]: cube maps in memory (pure texels),
+//!   their mip chains, loaded from files (six faces, crosses, strips, panoramas) or
+//!   generated.
 //! - [`model`]: glTF 2.0 models as the reflective object, loaded defensively.
-//! - [`ibl`]: glossy reflections from a GGX-prefiltered chain, the split-sum Fresnel,
-//!   and diffuse irradiance from spherical harmonics; [`tonemap`]: exposure and tone
+//! - [`ibl`]: the prepared environment both renderers take
+//!   ([`ibl::PreparedEnvironment`]), glossy reflections from a GGX-prefiltered chain, the
+//!   split-sum Fresnel, and diffuse irradiance from spherical harmonics; [`tonemap`]: exposure and tone
 //!   mapping.
 //! - [`cpu`]: the multi-threaded CPU reference renderer, the oracle for the GPU tests.
 //! - [`output`]: writing PNGs atomically, never over a user's file.
@@ -33,6 +34,7 @@ pub mod cubemap;
 pub mod ibl;
 pub mod load;
 pub mod material;
+pub mod mips;
 pub mod model;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod output;
@@ -42,6 +44,7 @@ pub mod tonemap;
 pub use camera::OrbitCamera;
 pub use cube::Face;
 pub use cubemap::CubeMap;
+pub use ibl::{Needs, PreparedEnvironment};
 pub use load::{EnvError, Layout, LoadOptions, load_environment};
 pub use material::{DirectionalLight, F0, F0Preset, Material, ParamError};
 pub use scene::{Mesh, Scene, SceneObject, Shape, Transform};

@@ -15,7 +15,6 @@
 //! The same functions run in the CPU reference renderer and, transcribed, in the WGSL
 //! shaders; the GPU tests compare the two.
 
-use crate::cube::{reflect, schlick};
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -265,6 +264,23 @@ impl SurfacePoint {
     }
 }
 
+/// Mirror reflection `R = 2(N·V)N − V` of the unit vector `v` (surface to eye) about the
+/// unit normal `n`. `R` points away from the surface, towards what the mirror shows.
+#[inline]
+pub fn reflect(n: Vec3, v: Vec3) -> Vec3 {
+    2.0 * n.dot(v) * n - v
+}
+
+/// Schlick's Fresnel approximation `F0 + (1 − F0)(1 − cos θ)^5`, with
+/// `cos θ = max(N·V, 0)` given as `n_dot_v`.
+#[inline]
+pub fn schlick(f0: f32, n_dot_v: f32) -> f32 {
+    let c = n_dot_v.clamp(0.0, 1.0);
+    let m = 1.0 - c;
+    let m2 = m * m;
+    f0 + (1.0 - f0) * m2 * m2 * m
+}
+
 /// Local Phong shading `L_d`: ambient + Lambert diffuse + specular highlight, with the
 /// constant ambient weight [`Material::ambient`].
 pub fn phong(material: &Material, light: &DirectionalLight, p: &SurfacePoint) -> Vec3 {
@@ -306,6 +322,48 @@ pub fn blend(material: &Material, f: f32, l_m: Vec3, l_d: Vec3) -> Vec3 {
 
 #[cfg(test)]
 mod tests {
+    fn close3(a: Vec3, b: Vec3) -> bool {
+        (a - b).abs().max_element() < 1e-5
+    }
+
+    #[test]
+    fn reflection_known_cases() {
+        // Head-on: the mirror sends the view straight back.
+        assert!(close3(reflect(Vec3::Z, Vec3::Z), Vec3::Z));
+        // 45° incidence on a floor.
+        let v = Vec3::new(-1.0, 1.0, 0.0).normalize();
+        assert!(close3(reflect(Vec3::Y, v), Vec3::new(1.0, 1.0, 0.0).normalize()));
+        // Grazing: R = −V.
+        assert!(close3(reflect(Vec3::Y, Vec3::X), Vec3::NEG_X));
+        // R is unit, and the angle to N equals that of V.
+        let n = Vec3::new(0.3, 0.9, -0.2).normalize();
+        let v = Vec3::new(-0.5, 0.4, 0.7).normalize();
+        let r = reflect(n, v);
+        assert!((r.length() - 1.0).abs() < 1e-6);
+        assert!((r.dot(n) - v.dot(n)).abs() < 1e-6);
+        // N, V and R are coplanar.
+        assert!(n.cross(v).dot(r).abs() < 1e-6);
+    }
+
+    #[test]
+    fn schlick_known_cases() {
+        assert_eq!(schlick(0.04, 1.0), 0.04);
+        assert_eq!(schlick(1.0, 0.3), 1.0);
+        assert_eq!(schlick(0.04, 0.0), 1.0);
+        // Behind the surface clamps like grazing.
+        assert_eq!(schlick(0.1, -0.5), 1.0);
+        // 60°: (1 − 0.5)^5 = 1/32.
+        let f = schlick(0.04, 0.5);
+        assert!((f - (0.04 + 0.96 / 32.0)).abs() < 1e-7);
+        // Monotone in angle.
+        let mut last = 0.0;
+        for i in (0..=100).rev() {
+            let f = schlick(0.1, i as f32 / 100.0);
+            assert!(f >= last);
+            last = f;
+        }
+    }
+
     use super::*;
 
     #[test]

@@ -3,8 +3,7 @@
 // A test fails by panicking; unwrap is its assertion.
 #![allow(clippy::unwrap_used)]
 
-#[path = "../../../tests/common/testdata.rs"]
-mod testdata;
+use envmap_testkit::data as testdata;
 
 use envmap_core::cube::{Face, cube_to_world, face_uv_to_dir};
 use envmap_core::load::{Decoded, EnvError, Layout, LoadOptions, decode_image, load_environment, load_path};

@@ -4,8 +4,7 @@
 // A test fails by panicking; unwrap is its assertion.
 #![allow(clippy::unwrap_used)]
 
-#[path = "../../../tests/common/testdata.rs"]
-mod testdata;
+use envmap_testkit::data as testdata;
 
 use envmap_core::model::{ModelLimits, load_model, load_model_bytes};
 use std::path::{Path, PathBuf};

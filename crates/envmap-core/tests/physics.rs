@@ -4,13 +4,19 @@
 // A test fails by panicking; unwrap is its assertion.
 #![allow(clippy::unwrap_used)]
 
-#[path = "../../../tests/common/testdata.rs"]
-mod testdata;
+use envmap_testkit::data as testdata;
 
 use envmap_core::color::{linear_to_srgb8, srgb_to_linear};
-use envmap_core::cpu::{RenderSettings, render};
-use envmap_core::{CubeMap, F0, LoadOptions, Material, OrbitCamera, Scene, load_environment};
+use envmap_core::cpu::RenderSettings;
+use envmap_core::load_environment;
+use envmap_core::{CubeMap, F0, LoadOptions, Material, Needs, OrbitCamera, PreparedEnvironment, Scene};
 use glam::Vec3;
+
+/// The CPU reference on `env`, prepared for `scene` as the CLI prepares it.
+fn render(scene: &Scene, cam: &OrbitCamera, env: &CubeMap, s: &RenderSettings) -> image::RgbaImage {
+    let env = PreparedEnvironment::with(env.clone(), Needs::cpu_render(scene));
+    envmap_core::cpu::render(scene, cam, &env, s, None).unwrap()
+}
 
 /// An odd image size puts a pixel centre exactly on the optical axis, which passes
 /// through the sphere's centre.
@@ -18,7 +24,7 @@ const SIDE: u32 = 101;
 
 fn centre_pixel(scene: &Scene, cam: &OrbitCamera, env: &CubeMap) -> [u8; 3] {
     let s = RenderSettings { width: SIDE, height: SIDE, samples: 1 };
-    let img = render(scene, cam, env, &s, None).unwrap();
+    let img = render(scene, cam, env, &s);
     let p = img.get_pixel(SIDE / 2, SIDE / 2).0;
     [p[0], p[1], p[2]]
 }
@@ -132,7 +138,7 @@ fn fresnel_rises_towards_the_rim_as_schlick_says() {
     scene.skybox = false;
     let cam = OrbitCamera { yaw_deg: 0.0, pitch_deg: 0.0, distance: 3.0, ..OrbitCamera::default() };
     let s = RenderSettings { width: SIDE, height: SIDE, samples: 1 };
-    let img = render(&scene, &cam, &white, &s, None).unwrap();
+    let img = render(&scene, &cam, &white, &s);
     let rays = envmap_core::camera::RayGen::new(&cam, SIDE, SIDE);
     let mut checked = 0;
     let mut last = 0.0;
@@ -171,7 +177,7 @@ fn skybox_pixels_are_the_environment_along_the_ray() {
     let scene = Scene { object: None, ..Scene::default() };
     for cam in cameras() {
         let s = RenderSettings { width: 64, height: 48, samples: 1 };
-        let img = render(&scene, &cam, &env, &s, None).unwrap();
+        let img = render(&scene, &cam, &env, &s);
         let rays = envmap_core::camera::RayGen::new(&cam, 64, 48);
         for (x, y) in [(0, 0), (63, 47), (20, 30)] {
             let d = rays.dir(rays.ndc(glam::Vec2::new(x as f32 + 0.5, y as f32 + 0.5)));

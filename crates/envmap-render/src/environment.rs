@@ -6,6 +6,13 @@
 //! (`shaders/mipmap.wgsl`), which needs no compute shaders or storage textures and so
 //! works on WebGL2. Where the format cannot be rendered to (half floats on some WebGL2
 //! devices), the core's CPU chain, made the same way, is uploaded instead.
+//!
+//! The upload takes a [`PreparedEnvironment`] and nothing else: the GGX-prefiltered chain
+//! is made on the GPU only when a rough surface first needs it
+//! ([`GpuEnvironment::prefilter_on_gpu`]), and its time is reported by a submitted-work
+//! callback rather than by waiting, so a window keeps drawing meanwhile. What only the
+//! CPU makes (the harmonics; the chains where the format is not renderable) is prepared
+//! off the UI thread and handed over later ([`GpuEnvironment::take_parts`]).
 
 use crate::RenderError;
 use crate::passes::{
@@ -13,10 +20,34 @@ use crate::passes::{
 };
 use crate::shaders;
 use crate::uniforms::MipUniforms;
-use envmap_core::CubeMap;
-use envmap_core::cubemap::CubeTexels;
+use envmap_core::cubemap::{CubeTexels, mip_size};
+use envmap_core::ibl::{Needs, PreparedEnvironment, prefilter_base, prefilter_levels};
+use envmap_core::{CubeMap, Scene};
+use std::sync::{Arc, Mutex};
 
-/// A cube map resident on the GPU.
+/// The GGX-prefiltered chain on the GPU.
+pub struct GpuPrefiltered {
+    /// The cube texture: level `i` holds roughness `i / (levels − 1)`.
+    pub texture: wgpu::Texture,
+    /// A `Cube` view of all of it.
+    pub view: wgpu::TextureView,
+    /// Levels in the chain.
+    pub levels: u32,
+    /// Whether the GPU prefiltered (else the CPU did, where the format is not renderable).
+    pub on_gpu: bool,
+    /// Milliseconds from submitting the work to the GPU reporting it done (or the CPU's
+    /// time); `None` until then. Set by a submitted-work callback, so nobody waits for it.
+    timing: Arc<Mutex<Option<f64>>>,
+}
+
+impl GpuPrefiltered {
+    /// How long the prefilter took, once the GPU has finished it.
+    pub fn ms(&self) -> Option<f64> {
+        self.timing.lock().ok().and_then(|t| *t)
+    }
+}
+
+/// A cube map resident on the GPU, with what was made from it so far.
 pub struct GpuEnvironment {
     /// The cube texture.
     pub texture: wgpu::Texture,
@@ -30,43 +61,46 @@ pub struct GpuEnvironment {
     pub format: wgpu::TextureFormat,
     /// Where it came from.
     pub label: String,
-    /// How the mips were made.
+    /// How the mips were made (else uploaded from the CPU's chain).
     pub mips_on_gpu: bool,
-    /// The GGX-prefiltered chain: level `i` holds roughness `i / (levels − 1)`.
-    pub prefiltered: wgpu::Texture,
-    /// A `Cube` view of all of it.
-    pub prefiltered_view: wgpu::TextureView,
-    /// Levels in the prefiltered chain.
-    pub prefilter_levels: u32,
-    /// Wall time of the prefilter, GPU work included where the platform can wait for it.
-    pub prefilter_ms: f64,
-    /// Whether the GPU prefiltered (else the CPU did, where the format is not renderable).
-    pub prefilter_on_gpu: bool,
-    /// Irradiance coefficients for diffuse IBL ([`envmap_core::ibl::irradiance_coefficients`]).
-    pub irradiance: [glam::Vec3; 9],
-    /// A hash of the texels, for the renderer's cache.
+    /// The GGX-prefiltered chain, made when a rough surface first needs it.
+    pub prefiltered: Option<GpuPrefiltered>,
+    /// Irradiance coefficients for diffuse IBL
+    /// ([`envmap_core::ibl::irradiance_coefficients`]), once the CPU has projected them.
+    pub irradiance: Option<[glam::Vec3; 9]>,
+    /// The prepared environment's key ([`PreparedEnvironment::key`]), for the cache.
     pub key: u64,
-}
-
-/// A content hash of a cube map (FNV-1a over its texels and size), so that the same
-/// environment loaded again reuses its upload and prefilter.
-pub fn content_key(cube: &CubeMap) -> u64 {
-    let bytes: &[u8] = match cube.texels() {
-        CubeTexels::Srgb8(d) => d,
-        CubeTexels::LinearF32(d) => bytemuck::cast_slice(d),
-    };
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325 ^ cube.size() as u64;
-    for &b in bytes {
-        h = (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
+    usage: wgpu::TextureUsages,
 }
 
 pub use envmap_core::cubemap::mip_count;
 
 /// The texture format a cube map uploads to.
 pub fn format_for(cube: &CubeMap) -> wgpu::TextureFormat {
-    if cube.is_hdr() { wgpu::TextureFormat::Rgba16Float } else { wgpu::TextureFormat::Rgba8UnormSrgb }
+    format_for_hdr(cube.is_hdr())
+}
+
+fn format_for_hdr(hdr: bool) -> wgpu::TextureFormat {
+    if hdr { wgpu::TextureFormat::Rgba16Float } else { wgpu::TextureFormat::Rgba8UnormSrgb }
+}
+
+/// Whether the GPU can render into cube textures of an environment's format (so make its
+/// mips and its GGX prefilter itself).
+pub fn renderable(adapter: &wgpu::Adapter, hdr: bool) -> bool {
+    adapter
+        .get_texture_format_features(format_for_hdr(hdr))
+        .allowed_usages
+        .contains(wgpu::TextureUsages::RENDER_ATTACHMENT)
+}
+
+/// What the CPU must prepare of an environment (HDR or not) for this adapter to draw
+/// `scene`: the harmonics for diffuse light always (only the CPU projects them), and the
+/// mip and prefiltered chains only where the GPU cannot render to the format.
+pub fn cpu_needs(adapter: &wgpu::Adapter, scene: &Scene, hdr: bool) -> Needs {
+    let object = scene.object.is_some();
+    let glossy = object && scene.material.env_mapping && scene.material.roughness > 0.0;
+    let fallback = !renderable(adapter, hdr);
+    Needs { mips: fallback, prefiltered: fallback && glossy, sh9: object && scene.diffuse_ibl }
 }
 
 /// The pipeline that renders one mip level of one face from the level above.
@@ -150,16 +184,17 @@ impl MipGenerator {
 }
 
 impl GpuEnvironment {
-    /// Upload `cube` and build its mip chain. Fails if a face is larger than the device
-    /// allows.
+    /// Upload `env`'s cube and build its mip chain (on the GPU where the format is
+    /// renderable, else from the prepared CPU chain). Nothing waits for the GPU. Fails if
+    /// a face is larger than the device allows, or if the CPU chain is needed and missing.
     pub fn upload(
         adapter: &wgpu::Adapter,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         mips: &mut MipGenerator,
-        prefilterer: &mut crate::prefilter::Prefilterer,
-        cube: &CubeMap,
+        env: &PreparedEnvironment,
     ) -> Result<GpuEnvironment, RenderError> {
+        let cube = env.cube();
         let max = device.limits().max_texture_dimension_2d;
         let size = cube.size();
         if size > max {
@@ -167,10 +202,7 @@ impl GpuEnvironment {
         }
         let format = format_for(cube);
         let mip_levels = mip_count(size);
-        let renderable = adapter
-            .get_texture_format_features(format)
-            .allowed_usages
-            .contains(wgpu::TextureUsages::RENDER_ATTACHMENT);
+        let renderable = renderable(adapter, cube.is_hdr());
         // COPY_SRC lets tests read levels back.
         let mut usage = wgpu::TextureUsages::TEXTURE_BINDING
             | wgpu::TextureUsages::COPY_DST
@@ -178,6 +210,11 @@ impl GpuEnvironment {
         if renderable {
             usage |= wgpu::TextureUsages::RENDER_ATTACHMENT;
         }
+        let chain = match (renderable, env.mips()) {
+            (true, _) => None,
+            (false, Some(chain)) => Some(chain),
+            (false, None) => return Err(RenderError::NotPreparedPart("the CPU mip chain")),
+        };
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some(cube.label()),
             size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: 6 },
@@ -188,22 +225,18 @@ impl GpuEnvironment {
             usage,
             view_formats: &[],
         });
-        if renderable {
-            let (bytes, texel_size) = level_bytes(cube, 0);
-            write_level(queue, &texture, 0, size, texel_size, &bytes);
-            mips.generate(device, queue, &texture, size);
-        } else {
-            // The core's chain is made the way mipmap.wgsl makes it.
-            for level in 0..mip_levels {
-                let (bytes, texel_size) = level_bytes(cube, level);
-                write_level(
-                    queue,
-                    &texture,
-                    level,
-                    envmap_core::cubemap::mip_size(size, level),
-                    texel_size,
-                    &bytes,
-                );
+        match chain {
+            None => {
+                let (bytes, texel_size) = level_bytes(cube.texels());
+                write_level(queue, &texture, 0, size, texel_size, &bytes);
+                mips.generate(device, queue, &texture, size);
+            }
+            Some(chain) => {
+                // The core's chain is made the way mipmap.wgsl makes it.
+                for level in 0..mip_levels {
+                    let (bytes, texel_size) = level_bytes(chain.texels(level));
+                    write_level(queue, &texture, level, mip_size(size, level), texel_size, &bytes);
+                }
             }
         }
         let view = texture.create_view(&wgpu::TextureViewDescriptor {
@@ -211,38 +244,7 @@ impl GpuEnvironment {
             dimension: Some(wgpu::TextureViewDimension::Cube),
             ..Default::default()
         });
-        // The GGX-prefiltered chain, timed.
-        let start = web_time::Instant::now();
-        let levels = envmap_core::ibl::prefilter_levels(size);
-        let base = envmap_core::ibl::prefilter_base(size);
-        let prefiltered = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("prefiltered environment"),
-            size: wgpu::Extent3d { width: base, height: base, depth_or_array_layers: 6 },
-            mip_level_count: levels,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage,
-            view_formats: &[],
-        });
-        if renderable {
-            prefilterer.run(device, queue, &view, &prefiltered, size, base, levels);
-            // Wait for the GPU, so that the time reported is the work's (a no-op on the web).
-            let _ = device.poll(wgpu::PollType::wait_indefinitely());
-        } else {
-            // The core's chain, made the same way.
-            for (i, level) in cube.prefiltered().iter().enumerate() {
-                let (bytes, texel) = level_bytes(level, 0);
-                write_level(queue, &prefiltered, i as u32, level.size(), texel, &bytes);
-            }
-        }
-        let prefilter_ms = start.elapsed().as_secs_f64() * 1e3;
-        let prefiltered_view = prefiltered.create_view(&wgpu::TextureViewDescriptor {
-            label: Some("prefiltered environment"),
-            dimension: Some(wgpu::TextureViewDimension::Cube),
-            ..Default::default()
-        });
-        Ok(GpuEnvironment {
+        let mut gpu = GpuEnvironment {
             texture,
             view,
             size,
@@ -250,20 +252,90 @@ impl GpuEnvironment {
             format,
             label: cube.label().to_string(),
             mips_on_gpu: renderable,
-            prefiltered,
-            prefiltered_view,
-            prefilter_levels: levels,
-            prefilter_ms,
-            prefilter_on_gpu: renderable,
-            irradiance: envmap_core::ibl::irradiance_coefficients(cube.sh9()),
-            key: content_key(cube),
-        })
+            prefiltered: None,
+            irradiance: None,
+            key: env.key(),
+            usage,
+        };
+        gpu.take_parts(device, queue, env);
+        Ok(gpu)
+    }
+
+    /// Take what `env` (the same environment) has prepared since: the irradiance, and a
+    /// CPU-prefiltered chain where the GPU cannot make its own.
+    pub fn take_parts(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, env: &PreparedEnvironment) {
+        debug_assert_eq!(env.key(), self.key, "parts of another environment");
+        if self.irradiance.is_none() {
+            self.irradiance = env.irradiance();
+        }
+        if let (None, false, Some(levels)) = (&self.prefiltered, self.mips_on_gpu, env.prefiltered()) {
+            let p = self.create_prefiltered(device, false);
+            for (i, level) in levels.iter().enumerate() {
+                let (bytes, texel) = level_bytes(level.texels());
+                write_level(queue, &p.texture, i as u32, level.size(), texel, &bytes);
+            }
+            if let Ok(mut t) = p.timing.lock() {
+                *t = env.prefilter_ms();
+            }
+            self.prefiltered = Some(p);
+        }
+    }
+
+    /// Whether the GPU can make the prefiltered chain itself.
+    pub fn can_prefilter_on_gpu(&self) -> bool {
+        self.mips_on_gpu
+    }
+
+    /// Make the GGX-prefiltered chain on the GPU and submit the work, without waiting:
+    /// its time arrives through a submitted-work callback ([`GpuPrefiltered::ms`]). Does
+    /// nothing if there is one, or if the GPU cannot render to the format (the CPU's chain
+    /// comes through [`GpuEnvironment::take_parts`] then).
+    pub fn prefilter_on_gpu(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        prefilterer: &mut crate::prefilter::Prefilterer,
+    ) {
+        if self.prefiltered.is_some() || !self.mips_on_gpu {
+            return;
+        }
+        let p = self.create_prefiltered(device, true);
+        let start = web_time::Instant::now();
+        prefilterer.run(device, queue, &self.view, &p.texture, self.size, p.texture.width(), p.levels);
+        let timing = p.timing.clone();
+        queue.on_submitted_work_done(move || {
+            if let Ok(mut t) = timing.lock() {
+                *t = Some(start.elapsed().as_secs_f64() * 1e3);
+            }
+        });
+        self.prefiltered = Some(p);
+    }
+
+    fn create_prefiltered(&self, device: &wgpu::Device, on_gpu: bool) -> GpuPrefiltered {
+        let levels = prefilter_levels(self.size);
+        let base = prefilter_base(self.size);
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("prefiltered environment"),
+            size: wgpu::Extent3d { width: base, height: base, depth_or_array_layers: 6 },
+            mip_level_count: levels,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: self.format,
+            usage: self.usage,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor {
+            label: Some("prefiltered environment"),
+            dimension: Some(wgpu::TextureViewDimension::Cube),
+            ..Default::default()
+        });
+        GpuPrefiltered { texture, view, levels, on_gpu, timing: Arc::new(Mutex::new(None)) }
     }
 }
 
-/// Mip `level` of `cube` as upload bytes, and bytes a texel.
-fn level_bytes(cube: &CubeMap, level: u32) -> (Vec<u8>, u32) {
-    match cube.mip_texels(level) {
+/// Texels as upload bytes, and bytes a texel.
+fn level_bytes(texels: &CubeTexels) -> (Vec<u8>, u32) {
+    match texels {
         CubeTexels::Srgb8(d) => (d.clone(), 4),
         CubeTexels::LinearF32(d) => (f32_to_f16_bytes(d), 8),
     }

@@ -4,6 +4,7 @@
 use crate::RenderError;
 use crate::gpu::Gpu;
 use crate::renderer::{Renderer, RendererConfig, View};
+use envmap_core::ibl::PreparedEnvironment;
 use envmap_core::{CubeMap, OrbitCamera, Scene};
 
 /// Format of offscreen targets: 8-bit sRGB, what a PNG holds.
@@ -153,10 +154,16 @@ impl Headless {
         Ok(Headless { gpu, renderer, view, offscreen: Offscreen::default() })
     }
 
-    /// Upload the environment.
-    pub fn set_environment(&mut self, cube: &CubeMap) -> Result<(), RenderError> {
-        self.renderer.set_environment(&self.gpu.device, &self.gpu.queue, cube)?;
+    /// Show the environment (upload it, or take its new parts if it is the current one).
+    pub fn set_environment(&mut self, env: &PreparedEnvironment) -> Result<(), RenderError> {
+        self.renderer.set_environment(&self.gpu.device, &self.gpu.queue, env)?;
         self.gpu.check()
+    }
+
+    /// `cube`, prepared with what this renderer needs from the CPU to draw `scene`.
+    pub fn prepare_for(&self, cube: CubeMap, scene: &Scene) -> PreparedEnvironment {
+        let needs = self.renderer.cpu_needs(scene, cube.is_hdr());
+        PreparedEnvironment::with(cube, needs)
     }
 
     /// Upload a glTF model for scenes that show [`envmap_core::Shape::Model`].

@@ -88,6 +88,10 @@ pub enum RenderError {
     /// `encode` was called before `prepare`.
     #[error("encode called before prepare")]
     NotPrepared,
+    /// The scene needs a part of the environment that was not prepared on the CPU
+    /// ([`envmap_core::ibl::PreparedEnvironment::prepare`] with [`environment::cpu_needs`]).
+    #[error("the environment was not prepared with {0}, which this scene needs on this GPU")]
+    NotPreparedPart(&'static str),
     /// The scene shows the model, but none has been set.
     #[error("the scene shows a glTF model, but none has been loaded")]
     NoModel,

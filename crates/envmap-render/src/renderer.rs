@@ -14,8 +14,9 @@ use crate::model::{GpuDraw, VERTEX_STRIDE, default_material, interleave, materia
 use crate::passes::{sampler_entry, texture_entry, uniform_entry};
 use crate::uniforms::{EnvUniformInfo, ObjectUniforms, SkyUniforms};
 use crate::{RenderError, shaders};
+use envmap_core::ibl::{Needs, PreparedEnvironment};
 use envmap_core::model::Model;
-use envmap_core::{CubeMap, OrbitCamera, Scene, Shape};
+use envmap_core::{OrbitCamera, Scene, Shape};
 use wgpu::util::DeviceExt;
 
 /// Depth format: supported everywhere, WebGL2 included.
@@ -344,27 +345,31 @@ impl Renderer {
     /// How many environments besides the current one stay on the GPU.
     pub const CACHED_ENVIRONMENTS: usize = 3;
 
-    /// Upload a new environment, replacing the old one only on success. One shown before
-    /// (the same texels) comes back from the cache, prefilter and all.
+    /// Show a new environment, replacing the old one only on success. One shown before
+    /// (the same key) comes back from the cache with what was made from it. Parts that
+    /// `env` has and the GPU copy lacks (irradiance, a CPU-prefiltered chain) are taken
+    /// over, so calling this again with the same environment, better prepared, adds them.
+    /// Nothing here waits for the GPU.
     pub fn set_environment(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        cube: &CubeMap,
+        env: &PreparedEnvironment,
     ) -> Result<&GpuEnvironment, RenderError> {
-        let key = crate::environment::content_key(cube);
-        let env = match self.cache.iter().position(|e| e.key == key) {
+        if let Some(current) = self.env.as_mut().filter(|e| e.key == env.key()) {
+            let had = (current.irradiance.is_some(), current.prefiltered.is_some());
+            current.take_parts(device, queue, env);
+            if had != (current.irradiance.is_some(), current.prefiltered.is_some()) {
+                self.env_generation += 1;
+            }
+            return Ok(self.env.as_ref().expect("checked above"));
+        }
+        let mut gpu = match self.cache.iter().position(|e| e.key == env.key()) {
             // Shown before: its textures and prefilter are still here.
             Some(i) => self.cache.remove(i),
-            None => GpuEnvironment::upload(
-                &self.adapter,
-                device,
-                queue,
-                &mut self.mips,
-                &mut self.prefilterer,
-                cube,
-            )?,
+            None => GpuEnvironment::upload(&self.adapter, device, queue, &mut self.mips, env)?,
         };
+        gpu.take_parts(device, queue, env);
         if let Some(old) = self.env.take() {
             self.cache.push(old);
             if self.cache.len() > Self::CACHED_ENVIRONMENTS {
@@ -372,25 +377,29 @@ impl Renderer {
             }
         }
         self.env_generation += 1;
-        Ok(self.env.insert(env))
+        Ok(self.env.insert(gpu))
+    }
+
+    /// What the CPU must prepare of an environment for this renderer to draw `scene`
+    /// ([`crate::environment::cpu_needs`]).
+    pub fn cpu_needs(&self, scene: &Scene, hdr: bool) -> Needs {
+        crate::environment::cpu_needs(&self.adapter, scene, hdr)
     }
 
     /// Run the GGX prefilter of the current environment again, wait for it, and return its
     /// wall time in milliseconds (for `envmap bench --prefilter`); `None` without an
     /// environment or where the GPU cannot render to its format (the CPU prefiltered it).
     pub fn prefilter_again(&mut self, device: &wgpu::Device, queue: &wgpu::Queue) -> Option<f64> {
-        let env = self.env.as_ref().filter(|e| e.prefilter_on_gpu)?;
+        let env = self.env.as_mut().filter(|e| e.can_prefilter_on_gpu())?;
+        if env.prefiltered.is_none() {
+            env.prefilter_on_gpu(device, queue, &mut self.prefilterer);
+            self.env_generation += 1;
+            let _ = device.poll(wgpu::PollType::wait_indefinitely());
+        }
+        let p = env.prefiltered.as_ref()?;
         let start = web_time::Instant::now();
-        let base = env.prefiltered.width();
-        self.prefilterer.run(
-            device,
-            queue,
-            &env.view,
-            &env.prefiltered,
-            env.size,
-            base,
-            env.prefilter_levels,
-        );
+        self.prefilterer.run(device, queue, &env.view, &p.texture, env.size, p.texture.width(), p.levels);
+        // A benchmark may wait: this is the one place that does.
         let _ = device.poll(wgpu::PollType::wait_indefinitely());
         Some(start.elapsed().as_secs_f64() * 1e3)
     }
@@ -421,9 +430,22 @@ impl Renderer {
     ) -> Result<(), RenderError> {
         scene.validate()?;
         camera.validate()?;
-        let Some(env) = &self.env else {
+        let object = Variant::object(scene);
+        let Some(env) = &mut self.env else {
             return Err(RenderError::NoEnvironment);
         };
+        if scene.object.is_some() && object.glossy && env.prefiltered.is_none() {
+            // A rough surface is shown for the first time: make its chain now, on the GPU.
+            if !env.can_prefilter_on_gpu() {
+                return Err(RenderError::NotPreparedPart("the GGX-prefiltered chain"));
+            }
+            env.prefilter_on_gpu(device, queue, &mut self.prefilterer);
+            self.env_generation += 1;
+        }
+        if scene.object.is_some() && object.diffuse_ibl && env.irradiance.is_none() {
+            return Err(RenderError::NotPreparedPart("the spherical harmonics"));
+        }
+        let env = &*env;
         let max = device.limits().max_texture_dimension_2d;
         if size.0 == 0 || size.1 == 0 || size.0 > max || size.1 > max {
             return Err(RenderError::TargetTooLarge { width: size.0, height: size.1, max });
@@ -443,9 +465,13 @@ impl Renderer {
                             binding: 2,
                             resource: wgpu::BindingResource::Sampler(&self.sampler),
                         },
+                        // Until a rough surface needs the chain, the environment stands in
+                        // (pipelines without GLOSSY never read it).
                         wgpu::BindGroupEntry {
                             binding: 3,
-                            resource: wgpu::BindingResource::TextureView(&env.prefiltered_view),
+                            resource: wgpu::BindingResource::TextureView(
+                                env.prefiltered.as_ref().map_or(&env.view, |p| &p.view),
+                            ),
                         },
                     ],
                 })
@@ -464,7 +490,10 @@ impl Renderer {
             bytemuck::bytes_of(&SkyUniforms::new(scene, camera, aspect, encode)),
         );
         view.shape = None;
-        let info = EnvUniformInfo { irradiance: env.irradiance, prefilter_levels: env.prefilter_levels };
+        let info = EnvUniformInfo {
+            irradiance: env.irradiance.unwrap_or_default(),
+            prefilter_levels: env.prefiltered.as_ref().map_or(1, |p| p.levels),
+        };
         if let (Some(u), Some(object)) =
             (ObjectUniforms::new(scene, camera, aspect, encode, &info), scene.object)
         {

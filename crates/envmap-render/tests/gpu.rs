@@ -7,11 +7,12 @@
 #![allow(clippy::unwrap_used)]
 
 mod support;
-use support::common::snapshot::{self, Tolerance};
-use support::common::testdata;
-use support::{env, headless};
+use envmap_testkit::data as testdata;
+use envmap_testkit::snapshot;
+use envmap_testkit::thresholds::*;
+use support::{SetCube, cpu_image, env, headless};
 
-use envmap_core::cpu::{RenderSettings, render as cpu_render};
+use envmap_core::cpu::RenderSettings;
 use envmap_core::{
     CubeMap, F0, Face, LoadOptions, Material, OrbitCamera, Scene, SceneObject, Shape, load_environment,
 };
@@ -73,10 +74,6 @@ fn canonical() -> Vec<(String, &'static str, Scene, OrbitCamera)> {
     v
 }
 
-/// Renders from one adapter on one machine are bit-identical; other adapters may round
-/// and filter differently by a little.
-const SNAPSHOT: Tolerance = Tolerance { mean: 0.01, p99: 0.15 };
-
 #[test]
 fn canonical_scenes_match_their_goldens() {
     let Some(mut gpu) = headless() else { return };
@@ -84,7 +81,7 @@ fn canonical_scenes_match_their_goldens() {
     let mut last_env = "";
     for (name, spec, scene, cam) in canonical() {
         if spec != last_env {
-            gpu.set_environment(&env(spec)).unwrap();
+            gpu.set_cube(&env(spec)).unwrap();
             last_env = spec;
         }
         let img = gpu.render(&scene, &cam, SIZE).unwrap();
@@ -95,21 +92,8 @@ fn canonical_scenes_match_their_goldens() {
     assert!(failures.is_empty(), "{} snapshot(s) failed:\n{}", failures.len(), failures.join("\n"));
 }
 
-/// Where CPU and GPU may still differ, all at the pixel scale: the GPU draws a tessellated
-/// sphere (64 × 32 quads) where the CPU intersects the exact one, so silhouettes differ
-/// by a fraction of a pixel; MSAA shades once a pixel where the CPU shades each of its 4
-/// samples; the GPU's level of detail comes from its own derivative hardware, the CPU's
-/// from neighbouring rays (`CubeMap::lod`); and LDR texels round to 8 bits at each mip
-/// level, HDR ones to half floats. Measured on lavapipe over the scenes below (builtin
-/// sky and debug cubes, Creek, Venice HDR; sphere and cube; three F0 values and no
-/// envmap), the worst mean ꟻLIP error was 0.025 and the worst 99th percentile 0.17.
-/// The limits keep a margin of about 1.5× for other GPUs' filtering; real mistakes are
-/// far above them (a wrong F0 or a mirrored environment, checked below, score several
-/// times the limit).
-const AGREEMENT: Tolerance = Tolerance { mean: 0.04, p99: 0.25 };
-
 fn cpu(scene: &Scene, cam: &OrbitCamera, env: &CubeMap) -> image::RgbaImage {
-    cpu_render(scene, cam, env, &RenderSettings { width: SIZE.0, height: SIZE.1, samples: 4 }, None).unwrap()
+    cpu_image(scene, cam, env, &RenderSettings { width: SIZE.0, height: SIZE.1, samples: 4 }, None).unwrap()
 }
 
 #[test]
@@ -126,7 +110,7 @@ fn gpu_agrees_with_the_cpu_reference() {
         }
     }
     for (label, cube) in &envs {
-        gpu.set_environment(cube).unwrap();
+        gpu.set_cube(cube).unwrap();
         for (name, _, scene, cam) in canonical().into_iter().filter(|c| c.1 == "builtin:sky") {
             let g = gpu.render(&scene, &cam, SIZE).unwrap();
             let c = cpu(&scene, &cam, cube);
@@ -148,7 +132,7 @@ fn gpu_agrees_with_the_cpu_reference() {
 fn agreement_threshold_catches_real_mistakes() {
     let Some(mut gpu) = headless() else { return };
     let sky = env("builtin:sky");
-    gpu.set_environment(&sky).unwrap();
+    gpu.set_cube(&sky).unwrap();
     let cam = OrbitCamera::default();
     // The wrong F0.
     let g = gpu.render(&scene(Some(Shape::Sphere), F0::METAL, true), &cam, SIZE).unwrap();
@@ -165,7 +149,7 @@ fn agreement_threshold_catches_real_mistakes() {
     });
     let debug = env("builtin:debug");
     let s = scene(Some(Shape::Sphere), F0::METAL, true);
-    gpu.set_environment(&debug).unwrap();
+    gpu.set_cube(&debug).unwrap();
     let g = gpu.render(&s, &cam, SIZE).unwrap();
     let mirrored_debug = CubeMap::from_fn_linear(64, "mirrored debug", false, |d| {
         debug.sample(glam::Vec3::new(-d.x, d.y, d.z))
@@ -174,7 +158,7 @@ fn agreement_threshold_catches_real_mistakes() {
     let f = snapshot::flip(&c, &g);
     eprintln!("mirrored debug cube: mean {:.4} p99 {:.4}", f.mean, f.p99);
     assert!(!f.within(AGREEMENT), "a mirrored debug cube must fail");
-    gpu.set_environment(&sky).unwrap();
+    gpu.set_cube(&sky).unwrap();
     let g = gpu.render(&s, &cam, SIZE).unwrap();
     let c = cpu(&s, &cam, &mirrored);
     let f = snapshot::flip(&c, &g);
@@ -202,10 +186,10 @@ fn real_cube_maps_show_each_face_unmirrored() {
     let Some(data) = testdata::data_dir() else { return };
     // Each pixel centre is a texel centre; only MSAA at the 90° view's rim and rounding
     // differ. A mirrored face scores ~0.3.
-    let tol = Tolerance { mean: 0.02, p99: 0.3 };
+    let tol = FACE_ON_SCREEN;
     for set in ["Creek", "SaintLazarusChurch"] {
         let dir = data.join("cubemaps").join(set);
-        gpu.set_environment(&env(dir.to_str().unwrap())).unwrap();
+        gpu.set_cube(&env(dir.to_str().unwrap())).unwrap();
         for (face, file) in Face::ALL.into_iter().zip(["posx", "negx", "posy", "negy", "posz", "negz"]) {
             // At the face's own resolution each pixel centre is a texel centre.
             let photo = image::open(dir.join(format!("{file}.jpg"))).unwrap().into_rgba8();
@@ -248,7 +232,7 @@ fn real_cube_map_seams_are_continuous() {
     // Yaw 45° (eye towards +X and +Z) looks between world −Z and −X: the +Z/−X seam runs
     // down the middle of the picture. Yaw −45° puts the +Z/+X seam there.
     let step_ratio = |gpu: &mut Headless, cube: &CubeMap, yaw: f32| {
-        gpu.set_environment(cube).unwrap();
+        gpu.set_cube(cube).unwrap();
         let img = gpu.render(&scene(None, F0::METAL, true), &camera(yaw, 0.0, 60.0), (256, 256)).unwrap();
         let seam = column_step(&img, 127).max(column_step(&img, 128));
         let mut others: Vec<f32> =
@@ -282,7 +266,7 @@ fn mirror_sphere_reflects_the_sky_behind_the_camera() {
         envs.push(env(d.to_str().unwrap()));
     }
     for cube in &envs {
-        gpu.set_environment(cube).unwrap();
+        gpu.set_cube(cube).unwrap();
         for (yaw, pitch) in [(0.0, 10.0), (25.0, 18.0), (-120.0, -30.0), (160.0, 45.0)] {
             // A narrow view fills the picture with the sphere's centre, where the convex
             // mirror shrinks the environment least: its lookup then uses level 0, like
@@ -303,7 +287,7 @@ fn mirror_sphere_reflects_the_sky_behind_the_camera() {
 fn mip_chain_is_the_box_filtered_level_above() {
     let Some(mut gpu) = headless() else { return };
     let cube = env("builtin:debug");
-    gpu.set_environment(&cube).unwrap();
+    gpu.set_cube(&cube).unwrap();
     let env_gpu = gpu.renderer.environment().unwrap();
     assert_eq!(env_gpu.mip_levels, 9, "256 → 1 is 9 levels");
     assert!(env_gpu.mips_on_gpu);
@@ -333,9 +317,10 @@ fn mip_chain_is_the_box_filtered_level_above() {
     // Two rounds of 8-bit rounding between levels.
     assert!(worst <= 2, "level {level} differs from the box filter by up to {worst} codes");
     // And it is the chain the CPU reference samples.
+    let chain = envmap_core::mips::MipChain::build(cube.clone());
     for y in 0..n {
         for x in 0..n {
-            let want = envmap_core::color::linear_to_srgb8(cube.mip_texel(level, face, x, y));
+            let want = envmap_core::color::linear_to_srgb8(chain.texel(level, face, x, y));
             let i = (y * row + x * 4) as usize;
             for k in 0..3 {
                 assert!(
@@ -374,11 +359,11 @@ fn errors_are_reported_not_panicked() {
     })
     .unwrap();
     let mut small = Headless::with_gpu(small, 4).unwrap();
-    let e = small.set_environment(&env("builtin:sky")).unwrap_err().to_string();
+    let e = small.set_cube(&env("builtin:sky")).unwrap_err().to_string();
     assert!(e.contains("builtin:sky") && e.contains("512x512") && e.contains("256x256"), "{e}");
     // And the renderer still works with one that fits; oversized targets are refused too.
     small
-        .set_environment(
+        .set_cube(
             &load_environment("builtin:sky", &LoadOptions { face_size: Some(128), ..Default::default() })
                 .unwrap(),
         )
@@ -411,7 +396,7 @@ fn gltf_model_snapshots_at_dielectric_and_metal() {
     let Some(mut gpu) = headless() else { return };
     let Some(dir) = testdata::data("gltf") else { return };
     let fox = envmap_core::model::load_model(&dir.join("Fox/Fox.glb"), &Default::default()).unwrap();
-    gpu.set_environment(&env("builtin:sky")).unwrap();
+    gpu.set_cube(&env("builtin:sky")).unwrap();
     gpu.set_model(Some(&fox)).unwrap();
     // From the side, framed by its bounds as the CLI and the viewer frame it.
     let cam = camera(90.0, 10.0, 50.0).framing(fox.center(), fox.radius());
@@ -429,7 +414,7 @@ fn gltf_model_snapshots_at_dielectric_and_metal() {
 fn gltf_materials_feed_the_shading() {
     let Some(mut gpu) = headless() else { return };
     let Some(dir) = testdata::data("gltf") else { return };
-    gpu.set_environment(&env("builtin:debug")).unwrap();
+    gpu.set_cube(&env("builtin:debug")).unwrap();
     let centre = |gpu: &mut Headless, file: &str, scene: &Scene| {
         let m = envmap_core::model::load_model(&dir.join(file), &Default::default()).unwrap();
         gpu.set_model(Some(&m)).unwrap();
@@ -458,7 +443,7 @@ fn gltf_materials_feed_the_shading() {
     assert!(distinct.len() > 10, "the textured face shows its texture ({} colours)", distinct.len());
     // A scene that shows a model needs one.
     let mut fresh = Headless::new(1).unwrap();
-    fresh.set_environment(&env("builtin:sky")).unwrap();
+    fresh.set_cube(&env("builtin:sky")).unwrap();
     let e = fresh.render(&model_scene(F0::METAL, false), &OrbitCamera::default(), (8, 8)).unwrap_err();
     assert!(matches!(e, RenderError::NoModel), "{e}");
 }

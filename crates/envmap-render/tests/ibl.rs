@@ -8,12 +8,13 @@
 #![allow(clippy::unwrap_used)]
 
 mod support;
-use support::common::snapshot::{self, Tolerance};
-use support::common::testdata;
-use support::{env, headless};
+use envmap_testkit::data as testdata;
+use envmap_testkit::snapshot;
+use envmap_testkit::thresholds::*;
+use support::{SetCube, cpu_image, cpu_linear, env, headless};
 
 use envmap_core::color::{linear_to_srgb8, srgb8_to_linear};
-use envmap_core::cpu::{RenderSettings, render as cpu_render, render_linear};
+use envmap_core::cpu::RenderSettings;
 use envmap_core::tonemap::ToneMapper;
 use envmap_core::{CubeMap, DirectionalLight, F0, Face, Material, OrbitCamera, Scene, SceneObject, Shape};
 use glam::Vec3;
@@ -33,14 +34,11 @@ fn venice() -> Option<CubeMap> {
     Some(env(p.to_str().unwrap()))
 }
 
-/// Same tolerance as the other goldens: renders on one adapter are bit-identical.
-const SNAPSHOT: Tolerance = Tolerance { mean: 0.01, p99: 0.15 };
-
 #[test]
 fn glossy_metal_snapshots_on_a_real_hdr_panorama() {
     let Some(mut gpu) = headless() else { return };
     let Some(venice) = venice() else { return };
-    gpu.set_environment(&venice).unwrap();
+    gpu.set_cube(&venice).unwrap();
     let cam = OrbitCamera::default();
     let mut failures = Vec::new();
     for (name, r) in [("0", 0.0), ("0.25", 0.25), ("0.5", 0.5), ("1", 1.0)] {
@@ -83,7 +81,7 @@ fn interior(img: &image::RgbaImage, background: [u8; 3]) -> Vec<[u8; 3]> {
 fn white_furnace_metal_reflects_one_at_every_roughness() {
     let Some(mut gpu) = headless() else { return };
     let cube = furnace();
-    gpu.set_environment(&cube).unwrap();
+    gpu.set_cube(&cube).unwrap();
     let cam = OrbitCamera::default();
     let bg = Vec3::splat(0.0);
     for shape in [Shape::Sphere, Shape::Cube] {
@@ -95,7 +93,7 @@ fn white_furnace_metal_reflects_one_at_every_roughness() {
             let worst = px.iter().flat_map(|p| p.iter()).map(|c| 255 - c).max().unwrap();
             assert!(worst <= 1, "GPU {} r {r}: a pixel is {worst} codes below 255", shape.name());
             let settings = RenderSettings { width: 64, height: 40, samples: 1 };
-            let lin = render_linear(&scene, &cam, &cube, &settings, None).unwrap();
+            let lin = cpu_linear(&scene, &cam, &cube, &settings, None).unwrap();
             let hits: Vec<Vec3> = lin.into_iter().filter(|c| *c != bg).collect();
             assert!(hits.len() > 100);
             let err = hits.iter().map(|c| (*c - Vec3::ONE).abs().max_element()).fold(0.0, f32::max);
@@ -111,7 +109,7 @@ fn white_furnace_metal_reflects_one_at_every_roughness() {
 fn diffuse_irradiance_in_the_furnace_is_the_base_colour() {
     let Some(mut gpu) = headless() else { return };
     let cube = furnace();
-    gpu.set_environment(&cube).unwrap();
+    gpu.set_cube(&cube).unwrap();
     let base = Vec3::new(0.5, 0.25, 0.8);
     let scene = Scene {
         object: Some(SceneObject::new(Shape::Sphere)),
@@ -131,7 +129,7 @@ fn diffuse_irradiance_in_the_furnace_is_the_base_colour() {
             assert!(p[k].abs_diff(want[k]) <= 1, "{p:?} vs {want:?}");
         }
     }
-    let cpu = render_linear(
+    let cpu = cpu_linear(
         &scene,
         &OrbitCamera::default(),
         &cube,
@@ -151,7 +149,7 @@ fn diffuse_irradiance_in_the_furnace_is_the_base_colour() {
 fn roughness_zero_is_the_mirror_model() {
     let Some(mut gpu) = headless() else { return };
     let Some(venice) = venice() else { return };
-    gpu.set_environment(&venice).unwrap();
+    gpu.set_cube(&venice).unwrap();
     let cam = OrbitCamera::default();
     for shape in [Shape::Sphere, Shape::Cube] {
         let mirror = gpu.render(&metal(shape, 0.0), &cam, SIZE).unwrap();
@@ -170,19 +168,6 @@ fn roughness_zero_is_the_mirror_model() {
     }
 }
 
-/// Where the rough CPU and GPU images may differ, beyond what the mirror agreement test
-/// in gpu.rs lists (tessellation, MSAA against 4 samples, derivative LOD, 8-bit and
-/// half-float texels): the GPU stores an LDR environment's prefiltered chain in 8-bit
-/// sRGB where the CPU keeps floats, and samples it with its own trilinear filter. Both
-/// are compared on the object's region only (the sky is the same in all of them).
-/// Measured on lavapipe over the scenes below: on the 8-bit built-in sky the GPU comes
-/// out about one code darker over the whole smooth lobe (mean ꟻLIP up to 0.047, p99 up
-/// to 0.076, an absolute error of 1 code on average); on the Venice HDR the worst mean is
-/// 0.015 and the worst 99th percentile 0.136, at the rim of the moderate sphere. The
-/// limits keep a margin over both; a wrong roughness (0.5 rendered, 0.25 expected)
-/// scores 0.18 and 0.50, far outside them, as checked at the end.
-const ROUGH_AGREEMENT: Tolerance = Tolerance { mean: 0.06, p99: 0.2 };
-
 /// The middle of an image of `SIZE`, where the default camera shows the object: what the
 /// rough comparisons look at, so that the identical sky around it cannot dilute them.
 fn object_region(img: &image::RgbaImage) -> image::RgbaImage {
@@ -190,7 +175,7 @@ fn object_region(img: &image::RgbaImage) -> image::RgbaImage {
 }
 
 fn cpu(scene: &Scene, cam: &OrbitCamera, env: &CubeMap) -> image::RgbaImage {
-    cpu_render(scene, cam, env, &RenderSettings { width: SIZE.0, height: SIZE.1, samples: 4 }, None).unwrap()
+    cpu_image(scene, cam, env, &RenderSettings { width: SIZE.0, height: SIZE.1, samples: 4 }, None).unwrap()
 }
 
 #[test]
@@ -204,7 +189,7 @@ fn gpu_agrees_with_the_cpu_reference_on_rough_surfaces() {
     let mut report = Vec::new();
     let mut failures = Vec::new();
     for (label, cube) in &envs {
-        gpu.set_environment(cube).unwrap();
+        gpu.set_cube(cube).unwrap();
         for shape in [Shape::Sphere, Shape::Cube] {
             for r in [0.25, 0.5, 1.0] {
                 for (f0_name, f0) in [("metal", F0::METAL), ("moderate", F0::MODERATE)] {
@@ -233,7 +218,7 @@ fn gpu_agrees_with_the_cpu_reference_on_rough_surfaces() {
     assert!(failures.is_empty(), "CPU and GPU disagree:\n{}", failures.join("\n"));
     // The limit still tells roughnesses apart.
     let (_, cube) = &envs[envs.len() - 1];
-    gpu.set_environment(cube).unwrap();
+    gpu.set_cube(cube).unwrap();
     let g = object_region(&gpu.render(&metal(Shape::Sphere, 0.5), &cam, SIZE).unwrap());
     let c = object_region(&cpu(&metal(Shape::Sphere, 0.25), &cam, cube));
     let f = snapshot::flip(&c, &g);
@@ -249,16 +234,22 @@ fn gpu_agrees_with_the_cpu_reference_on_rough_surfaces() {
 fn gpu_prefilter_matches_the_cpu_prefilter() {
     let Some(mut gpu) = headless() else { return };
     let cube = env("builtin:sky");
-    gpu.set_environment(&cube).unwrap();
+    gpu.set_cube(&cube).unwrap();
+    // A mirror scene makes no prefiltered chain; the first rough surface makes it.
+    gpu.render(&metal(Shape::Sphere, 0.0), &OrbitCamera::default(), SIZE).unwrap();
+    assert!(gpu.renderer.environment().unwrap().prefiltered.is_none(), "a mirror needs no prefilter");
+    gpu.render(&metal(Shape::Sphere, 0.5), &OrbitCamera::default(), SIZE).unwrap();
     let e = gpu.renderer.environment().unwrap();
-    assert!(e.prefilter_on_gpu, "Rgba8UnormSrgb is renderable everywhere");
-    assert_eq!(e.prefilter_levels, 6);
-    let chain = cube.prefiltered();
+    let p = e.prefiltered.as_ref().expect("made for the rough sphere");
+    assert!(p.on_gpu, "Rgba8UnormSrgb is renderable everywhere");
+    assert!(p.ms().is_some_and(|ms| ms > 0.0), "the submitted-work callback reported its time");
+    assert_eq!(p.levels, 6);
+    let chain = envmap_core::ibl::prefilter(&envmap_core::mips::MipChain::build(cube.clone()));
     assert_eq!(chain.len(), 6);
     let (mut report, mut failures) = (Vec::new(), Vec::new());
-    for level in 0..e.prefilter_levels {
+    for level in 0..p.levels {
         for face in [Face::PosY, Face::PosZ] {
-            let (data, n) = support::read_face(&gpu, &e.prefiltered, level, face);
+            let (data, n) = support::read_face(&gpu, &p.texture, level, face);
             assert_eq!(n, chain[level as usize].size());
             let row = envmap_render::headless::padded_row_bytes(n) as usize;
             let (mut worst, mut sum, mut count) = (0u8, 0u64, 0u64);
@@ -309,7 +300,7 @@ fn centre_colour(img: &image::RgbaImage) -> [u8; 3] {
 fn environment_rotation_turns_the_sky_about_up() {
     let Some(mut gpu) = headless() else { return };
     let debug = env("builtin:debug");
-    gpu.set_environment(&debug).unwrap();
+    gpu.set_cube(&debug).unwrap();
     let cam = OrbitCamera { fov_y_deg: 60.0, ..OrbitCamera::default() };
     let colours = envmap_core::builtin::DEBUG_COLORS;
     // The default camera looks along world −Z, which is cube face +Z.
@@ -320,7 +311,7 @@ fn environment_rotation_turns_the_sky_about_up() {
             ("gpu", gpu.render(&scene, &cam, SIZE).unwrap()),
             (
                 "cpu",
-                cpu_render(&scene, &cam, &debug, &RenderSettings { width: 96, height: 60, samples: 1 }, None)
+                cpu_image(&scene, &cam, &debug, &RenderSettings { width: 96, height: 60, samples: 1 }, None)
                     .unwrap(),
             ),
         ] {
@@ -345,7 +336,7 @@ fn environment_rotation_turns_the_sky_about_up() {
 fn exposure_scales_radiance_and_tone_mappers_compress_it() {
     let Some(mut gpu) = headless() else { return };
     let sky = env("builtin:sky");
-    gpu.set_environment(&sky).unwrap();
+    gpu.set_cube(&sky).unwrap();
     let cam = OrbitCamera::default();
     let plain = Scene { object: None, ..Scene::default() };
     let base = gpu.render(&plain, &cam, SIZE).unwrap();
@@ -367,10 +358,13 @@ fn exposure_scales_radiance_and_tone_mappers_compress_it() {
     let hot = Scene { exposure: 3.0, ..plain };
     let clipped = gpu.render(&hot, &cam, SIZE).unwrap();
     let white = |img: &image::RgbaImage| img.pixels().filter(|p| p.0[..3] == [255, 255, 255]).count();
+    // The comparison means something only if "none" does clip a good part of the picture.
+    let pixels = (SIZE.0 * SIZE.1) as usize;
+    assert!(white(&clipped) * 20 > pixels, "+3 EV should clip over 5 % of the picture: {}", white(&clipped));
     for mapper in [ToneMapper::AcesFitted, ToneMapper::PbrNeutral, ToneMapper::Reinhard] {
         let mapped = gpu.render(&Scene { tonemap: mapper, ..hot }, &cam, SIZE).unwrap();
         assert!(
-            white(&mapped) * 4 < white(&clipped).max(1),
+            white(&mapped) * 4 < white(&clipped),
             "{}: {} white pixels against {} clipped",
             mapper.name(),
             white(&mapped),

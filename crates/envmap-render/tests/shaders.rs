@@ -5,8 +5,7 @@
 // A test fails by panicking; unwrap is its assertion.
 #![allow(clippy::unwrap_used)]
 
-#[path = "../../../tests/common/testdata.rs"]
-mod testdata;
+use envmap_testkit::data as testdata;
 
 use envmap_render::shaders;
 use envmap_render::uniforms::{

@@ -4,7 +4,7 @@ use crate::gpu_view::{ViewCallback, ViewerGpu};
 use crate::loader::{Loaded, Loading, Poll, Source};
 use crate::settings::{ObjectChoice, Settings};
 use envmap_core::tonemap::ToneMapper;
-use envmap_core::{CubeMap, F0, F0Preset, Material, OrbitCamera, Shape};
+use envmap_core::{F0, F0Preset, Material, Needs, OrbitCamera, PreparedEnvironment, Scene, Shape};
 use std::path::PathBuf;
 
 /// How the viewer starts.
@@ -43,8 +43,6 @@ pub struct EnvInfo {
     pub size: u32,
     /// Linear float texels.
     pub hdr: bool,
-    /// How long its GGX prefilter took, in milliseconds.
-    pub prefilter_ms: f64,
 }
 
 /// The keyboard and mouse shortcuts, shown in the help window.
@@ -84,10 +82,14 @@ pub struct ViewerApp {
     #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
     incoming_tx: std::sync::mpsc::Sender<Source>,
     incoming: std::sync::mpsc::Receiver<Source>,
-    // The environment on screen, kept for the page's test hook (browser only).
-    #[cfg(target_arch = "wasm32")]
-    cube: Option<std::sync::Arc<CubeMap>>,
+    // The environment on screen, as prepared so far (a cheap, shared clone): parts a
+    // changed scene needs are prepared from it off the UI thread.
+    prepared: Option<PreparedEnvironment>,
+    // That preparation, when one runs.
+    preparing: Option<Loading>,
     backend: String,
+    // The adapter, for what the CPU must prepare on it.
+    adapter: Option<wgpu::Adapter>,
     ctx: egui::Context,
     // The loaded model's label, centre and radius, for framing the camera.
     model: Option<(String, glam::Vec3, f32)>,
@@ -120,12 +122,13 @@ impl ViewerApp {
         let mut app = ViewerApp {
             incoming_tx,
             incoming,
-            #[cfg(target_arch = "wasm32")]
-            cube: None,
+            prepared: None,
+            preparing: None,
             backend: cc
                 .wgpu_render_state
                 .as_ref()
                 .map_or_else(|| "none".into(), |rs| format!("{:?}", rs.adapter.get_info().backend)),
+            adapter: cc.wgpu_render_state.as_ref().map(|rs| rs.adapter.clone()),
             ctx: cc.egui_ctx.clone(),
             model: None,
             model_warnings: Vec::new(),
@@ -159,6 +162,7 @@ impl ViewerApp {
             // The built-in sky first, so that the view is never empty; then what was asked.
             let wanted = app.settings.env.clone();
             let sky = envmap_core::builtin::sky(512);
+            let sky = PreparedEnvironment::with(sky, app.cpu_needs(false));
             app.install(cc.wgpu_render_state.as_ref(), &sky, "builtin:sky");
             if wanted != "builtin:sky" {
                 app.load(&cc.egui_ctx, wanted, 0.0);
@@ -257,7 +261,10 @@ impl ViewerApp {
     /// Start loading `source` in the background; the current environment stays meanwhile.
     pub fn load_source(&mut self, ctx: &egui::Context, source: Source, now: f64) {
         self.env_text = source.label();
-        self.loading = Some(Loading::start(source, now, ctx));
+        // The harmonics are prepared with the load when the scene shows diffuse light; what
+        // depends on the format (the fallback chains) follows once the file is decoded.
+        let needs = Needs { sh9: self.cpu_needs(false).sh9, ..Needs::NOTHING };
+        self.loading = Some(Loading::start(source, needs, now, ctx));
     }
 
     /// The wgpu backend the viewer runs on ("Vulkan", "BrowserWebGpu", "Gl", …).
@@ -269,7 +276,7 @@ impl ViewerApp {
     /// centre of a mirror sphere must show (the browser test's oracle).
     #[cfg(target_arch = "wasm32")]
     pub fn sky_behind_camera(&self) -> Option<[u8; 3]> {
-        let cube = self.cube.as_ref()?;
+        let cube = self.prepared.as_ref()?.cube();
         let cam = &self.settings.camera;
         Some(envmap_core::color::linear_to_srgb8(cube.sample((cam.eye() - cam.target).normalize())))
     }
@@ -297,22 +304,15 @@ impl ViewerApp {
         }
     }
 
-    fn install(&mut self, rs: Option<&egui_wgpu::RenderState>, cube: &CubeMap, spec: &str) {
+    fn install(&mut self, rs: Option<&egui_wgpu::RenderState>, env: &PreparedEnvironment, spec: &str) {
         let Some(rs) = rs else { return };
         let mut renderer = rs.renderer.write();
         let Some(gpu) = renderer.callback_resources.get_mut::<ViewerGpu>() else { return };
-        match gpu.set_environment(&rs.device, &rs.queue, cube) {
-            Ok(prefilter_ms) => {
-                #[cfg(target_arch = "wasm32")]
-                {
-                    self.cube = Some(std::sync::Arc::new(cube.clone()));
-                }
-                self.env = Some(EnvInfo {
-                    label: spec.to_string(),
-                    size: cube.size(),
-                    hdr: cube.is_hdr(),
-                    prefilter_ms,
-                });
+        match gpu.set_environment(&rs.device, &rs.queue, env) {
+            Ok(()) => {
+                self.prepared = Some(env.clone());
+                let cube = env.cube();
+                self.env = Some(EnvInfo { label: spec.to_string(), size: cube.size(), hdr: cube.is_hdr() });
                 self.settings.env = spec.to_string();
                 self.env_text = spec.to_string();
                 self.last_error = None;
@@ -321,10 +321,67 @@ impl ViewerApp {
         }
     }
 
+    /// What the CPU must prepare of an environment (HDR or not) for the current settings,
+    /// the compare mode's panes included.
+    fn cpu_needs(&self, hdr: bool) -> Needs {
+        let Some(adapter) = &self.adapter else { return Needs::NOTHING };
+        let mut scene = self.settings.scene();
+        let needs = envmap_render::environment::cpu_needs(adapter, &scene, hdr);
+        scene.material.env_mapping = true;
+        needs.union(envmap_render::environment::cpu_needs(adapter, &scene, hdr))
+    }
+
+    /// The scene as it can be drawn this frame: a part of the environment still being
+    /// prepared off the UI thread (diffuse light just switched on) is left out until it
+    /// arrives, a frame or two later.
+    fn drawable(&self, mut scene: Scene) -> Scene {
+        let (Some(env), Some(adapter)) = (&self.prepared, &self.adapter) else { return scene };
+        let missing =
+            env.missing(envmap_render::environment::cpu_needs(adapter, &scene, env.cube().is_hdr()));
+        if missing.sh9 {
+            scene.diffuse_ibl = false;
+        }
+        if missing.prefiltered || missing.mips {
+            scene.material.roughness = 0.0;
+        }
+        scene
+    }
+
+    /// Start preparing what the settings need and the environment on screen lacks, and
+    /// take the result when it is ready.
+    fn prepare_missing(&mut self, rs: Option<&egui_wgpu::RenderState>, ctx: &egui::Context, now: f64) {
+        if let Some(job) = &mut self.preparing {
+            match job.poll() {
+                Poll::Pending => return,
+                Poll::Done(result) => {
+                    self.preparing = None;
+                    match result {
+                        // Only for the environment still on screen.
+                        Ok(Loaded::Env(env))
+                            if self.prepared.as_ref().is_some_and(|p| p.key() == env.key()) =>
+                        {
+                            let spec = self.settings.env.clone();
+                            self.install(rs, &env, &spec);
+                        }
+                        Ok(_) => {}
+                        Err(e) => self.last_error = Some(e),
+                    }
+                }
+            }
+        }
+        let Some(env) = &self.prepared else { return };
+        let needs = self.cpu_needs(env.cube().is_hdr());
+        if !env.has(needs) {
+            let source = Source::Prepare(Box::new(env.clone()));
+            self.preparing = Some(Loading::start(source, needs, now, ctx));
+        }
+    }
+
     fn poll_loading(&mut self, rs: Option<&egui_wgpu::RenderState>, ctx: &egui::Context, now: f64) {
         if let Ok(source) = self.incoming.try_recv() {
             self.load_source(ctx, source, now);
         }
+        self.prepare_missing(rs, ctx, now);
         let Some(loading) = &mut self.loading else { return };
         match loading.poll() {
             Poll::Pending => {}
@@ -332,7 +389,7 @@ impl ViewerApp {
                 let spec = loading.spec.clone();
                 self.loading = None;
                 match result {
-                    Ok(Loaded::Env(cube)) => self.install(rs, &cube, &spec),
+                    Ok(Loaded::Env(env)) => self.install(rs, &env, &spec),
                     Ok(Loaded::Model(model)) => self.install_model(rs, &model),
                     Err(e) => {
                         // What was on screen stays.
@@ -674,8 +731,14 @@ impl ViewerApp {
             if let Some(env) = &self.env {
                 ui.separator();
                 let kind = if env.hdr { "HDR" } else { "LDR" };
-                ui.label(format!("{}: 6 × {}² {kind}", env.label, env.size))
-                    .on_hover_text(format!("GGX prefilter: {:.0} ms", env.prefilter_ms));
+                let prefilter = frame
+                    .wgpu_render_state()
+                    .and_then(|rs| rs.renderer.read().callback_resources.get::<ViewerGpu>()?.prefilter_ms());
+                let hover = prefilter.map_or_else(
+                    || "GGX prefilter: not needed yet (made when a rough surface shows)".to_string(),
+                    |ms| format!("GGX prefilter: {ms:.0} ms"),
+                );
+                ui.label(format!("{}: 6 × {}² {kind}", env.label, env.size)).on_hover_text(hover);
             }
             ui.separator();
             ui.label(format!("F0 {}", self.settings.material.f0));
@@ -731,7 +794,7 @@ impl ViewerApp {
         }
         let ppp = ui.ctx().pixels_per_point();
         let max = frame.wgpu_render_state().map_or(8192, |rs| ViewerGpu::max_size(&rs.device));
-        let base = self.settings.scene();
+        let base = self.drawable(self.settings.scene());
         let panes: Vec<(String, envmap_core::Scene)> = if self.settings.compare {
             let mut v: Vec<(String, envmap_core::Scene)> = F0Preset::ALL
                 .iter()
@@ -790,7 +853,7 @@ impl ViewerApp {
     #[cfg(not(target_arch = "wasm32"))]
     fn screenshot(&mut self, frame: &eframe::Frame, size: (u32, u32), prefix: &str) {
         let Some(rs) = frame.wgpu_render_state() else { return };
-        let scene = self.settings.scene();
+        let scene = self.drawable(self.settings.scene());
         let result = {
             let mut renderer = rs.renderer.write();
             match renderer.callback_resources.get_mut::<ViewerGpu>() {
@@ -921,7 +984,7 @@ impl eframe::App for ViewerApp {
                 self.screenshot(frame, size, "envmap");
             }
         }
-        if self.loading.is_some() {
+        if self.loading.is_some() || self.preparing.is_some() {
             ctx.request_repaint_after(std::time::Duration::from_millis(50));
         }
         if let Some(n) = self.quit_after {

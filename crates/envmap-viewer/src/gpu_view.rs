@@ -5,7 +5,7 @@
 //! recorded into egui's own command encoder; in `paint`, that texture is blitted into
 //! egui's render pass. No second device, and no pixel goes through the CPU.
 
-use envmap_core::{CubeMap, OrbitCamera, Scene};
+use envmap_core::{Needs, OrbitCamera, PreparedEnvironment, Scene};
 use envmap_render::headless::{OFFSCREEN_FORMAT, Offscreen};
 use envmap_render::{Blitter, RenderError, Renderer, RendererConfig, View};
 use std::sync::{Arc, Mutex};
@@ -68,17 +68,25 @@ impl ViewerGpu {
         })
     }
 
-    /// Upload a new environment; the old one stays if this fails.
+    /// Show a prepared environment (or take the new parts of the one on screen); the old
+    /// one stays if this fails. Nothing here waits for the GPU.
     pub fn set_environment(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        cube: &CubeMap,
-    ) -> Result<f64, RenderError> {
-        // The prefilter's time (0 for one that came back from the renderer's cache).
-        let before = self.renderer.environment().map(|e| e.key);
-        let e = self.renderer.set_environment(device, queue, cube)?;
-        Ok(if before == Some(e.key) { 0.0 } else { e.prefilter_ms })
+        env: &PreparedEnvironment,
+    ) -> Result<(), RenderError> {
+        self.renderer.set_environment(device, queue, env).map(|_| ())
+    }
+
+    /// What the CPU must prepare of an environment (HDR or not) to draw `scene` here.
+    pub fn cpu_needs(&self, scene: &Scene, hdr: bool) -> Needs {
+        self.renderer.cpu_needs(scene, hdr)
+    }
+
+    /// The GGX prefilter's time for the environment on screen, once the GPU has done it.
+    pub fn prefilter_ms(&self) -> Option<f64> {
+        self.renderer.environment()?.prefiltered.as_ref()?.ms()
     }
 
     /// Upload a glTF model; the old one stays if this fails.

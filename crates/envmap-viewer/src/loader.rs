@@ -3,9 +3,14 @@
 //! On the desktop the decode runs on a worker thread and what is on screen stays until
 //! the new one is ready. The browser has no threads here: the decode runs on the UI
 //! thread, but only after one frame has shown the loading indicator.
+//!
+//! An environment is prepared where it is loaded ([`PreparedEnvironment`]: the content
+//! key, and the derived parts the scene needs from the CPU), so the UI thread only
+//! uploads it. A part needed later (diffuse light switched on) is prepared the same way,
+//! from a cheap clone of the environment on screen ([`Source::Prepare`]).
 
 use envmap_core::model::{Model, ModelLimits};
-use envmap_core::{CubeMap, LoadOptions};
+use envmap_core::{LoadOptions, Needs, PreparedEnvironment};
 use std::sync::mpsc::{Receiver, TryRecvError, channel};
 
 /// What to load.
@@ -20,12 +25,14 @@ pub enum Source {
     ModelPath(String),
     /// A glTF model held in memory (a `.glb`, or a `.gltf` with embedded data).
     ModelBytes(String, Vec<u8>),
+    /// More parts of an environment already shown.
+    Prepare(Box<PreparedEnvironment>),
 }
 
 /// What a load produced.
 pub enum Loaded {
-    /// An environment.
-    Env(Box<CubeMap>),
+    /// An environment, prepared.
+    Env(Box<PreparedEnvironment>),
     /// A model.
     Model(Box<Model>),
 }
@@ -36,6 +43,7 @@ impl Source {
         match self {
             Source::Spec(s) | Source::ModelPath(s) | Source::ModelBytes(s, _) => s.clone(),
             Source::Files(f) => f.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>().join(", "),
+            Source::Prepare(env) => env.label().to_string(),
         }
     }
 
@@ -50,20 +58,25 @@ impl Source {
         lower.ends_with(".gltf") || lower.ends_with(".glb")
     }
 
-    fn load(&self) -> Result<Loaded, String> {
+    fn load(self, needs: Needs) -> Result<Loaded, String> {
         let opts = LoadOptions::default();
         let limits = ModelLimits::default();
+        let prepared = |c| Loaded::Env(Box::new(PreparedEnvironment::with(c, needs)));
         match self {
-            Source::Spec(s) => envmap_core::load_environment(s, &opts)
-                .map(|c| Loaded::Env(Box::new(c)))
-                .map_err(|e| e.to_string()),
-            Source::Files(f) => envmap_core::load::load_files(f, &opts)
-                .map(|c| Loaded::Env(Box::new(c)))
-                .map_err(|e| e.to_string()),
-            Source::ModelPath(p) => envmap_core::model::load_model(std::path::Path::new(p), &limits)
+            Source::Spec(s) => {
+                envmap_core::load_environment(&s, &opts).map(prepared).map_err(|e| e.to_string())
+            }
+            Source::Files(f) => {
+                envmap_core::load::load_files(&f, &opts).map(prepared).map_err(|e| e.to_string())
+            }
+            Source::Prepare(mut env) => {
+                env.prepare(needs);
+                Ok(Loaded::Env(env))
+            }
+            Source::ModelPath(p) => envmap_core::model::load_model(std::path::Path::new(&p), &limits)
                 .map(|m| Loaded::Model(Box::new(m)))
                 .map_err(|e| e.to_string()),
-            Source::ModelBytes(name, bytes) => envmap_core::model::load_model_bytes(name, bytes, &limits)
+            Source::ModelBytes(name, bytes) => envmap_core::model::load_model_bytes(&name, &bytes, &limits)
                 .map(|m| Loaded::Model(Box::new(m)))
                 .map_err(|e| e.to_string()),
         }
@@ -84,7 +97,7 @@ pub struct Loading {
     rx: Receiver<LoadResult>,
     /// In the browser: the work, run on the frame after the indicator first shows.
     #[cfg(target_arch = "wasm32")]
-    deferred: Option<(Source, std::sync::mpsc::Sender<LoadResult>, u8)>,
+    deferred: Option<(Source, Needs, std::sync::mpsc::Sender<LoadResult>, u8)>,
 }
 
 /// Where a load stands.
@@ -96,8 +109,9 @@ pub enum Poll {
 }
 
 impl Loading {
-    /// Start loading `source`; `ctx` is asked to repaint when it is done.
-    pub fn start(source: Source, now: f64, ctx: &egui::Context) -> Loading {
+    /// Start loading `source`, an environment prepared with `needs`; `ctx` is asked to
+    /// repaint when it is done.
+    pub fn start(source: Source, needs: Needs, now: f64, ctx: &egui::Context) -> Loading {
         let (spec, model) = (source.label(), source.is_model());
         let (tx, rx) = channel();
         #[cfg(not(target_arch = "wasm32"))]
@@ -106,7 +120,7 @@ impl Loading {
             let worker = std::thread::Builder::new().name("envmap-load".into()).spawn({
                 let tx = tx.clone();
                 move || {
-                    let _ = tx.send(source.load());
+                    let _ = tx.send(source.load(needs));
                     ctx.request_repaint();
                 }
             });
@@ -118,7 +132,7 @@ impl Loading {
         #[cfg(target_arch = "wasm32")]
         {
             ctx.request_repaint();
-            Loading { spec, model, started: now, rx, deferred: Some((source, tx, 0)) }
+            Loading { spec, model, started: now, rx, deferred: Some((source, needs, tx, 0)) }
         }
     }
 
@@ -126,14 +140,16 @@ impl Loading {
     /// indicator has been on screen).
     pub fn poll(&mut self) -> Poll {
         #[cfg(target_arch = "wasm32")]
-        if let Some((source, tx, frames)) = &mut self.deferred {
+        if let Some((_, _, _, frames)) = &mut self.deferred
+            && *frames < 2
+        {
             // Two frames: one to lay the indicator out, one to present it.
-            if *frames < 2 {
-                *frames += 1;
-                return Poll::Pending;
-            }
-            let _ = tx.send(source.load());
-            self.deferred = None;
+            *frames += 1;
+            return Poll::Pending;
+        }
+        #[cfg(target_arch = "wasm32")]
+        if let Some((source, needs, tx, _)) = self.deferred.take() {
+            let _ = tx.send(source.load(needs));
         }
         match self.rx.try_recv() {
             Ok(r) => Poll::Done(r),

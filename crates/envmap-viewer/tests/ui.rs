@@ -5,9 +5,7 @@
 // A test fails by panicking; unwrap is its assertion.
 #![allow(clippy::unwrap_used)]
 
-#[path = "../../../tests/common/mod.rs"]
-mod common;
-use common::testdata;
+use envmap_testkit::data as testdata;
 
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
@@ -18,10 +16,7 @@ use envmap_viewer::{ViewerApp, ViewerOptions};
 /// outside CI.
 fn viewer(options: ViewerOptions) -> Option<Harness<'static, ViewerApp>> {
     if let Err(e) = envmap_render::Gpu::headless() {
-        if testdata::in_ci() {
-            panic!("CI must have a GPU adapter: {e}");
-        }
-        eprintln!("note: SKIPPED: {e}");
+        envmap_testkit::skip(&e.to_string());
         return None;
     }
     let options = ViewerOptions { fresh: true, ..options };

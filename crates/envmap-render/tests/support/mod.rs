@@ -1,21 +1,23 @@
 //! What the GPU test crates of envmap-render share: a renderer on the default adapter and
-//! environment loading.
+//! environment loading (the rest is in envmap-testkit).
 
 #![allow(dead_code)]
 
-use envmap_core::{CubeMap, LoadOptions, load_environment};
+use envmap_core::cpu::RenderSettings;
+use envmap_core::{
+    CubeMap, LoadOptions, Needs, OrbitCamera, ParamError, PreparedEnvironment, Scene, load_environment,
+};
 use envmap_render::{Headless, RenderError};
-
-#[path = "../../../../tests/common/mod.rs"]
-pub mod common;
+use std::sync::Mutex;
+use std::sync::atomic::AtomicUsize;
 
 /// A renderer on the default adapter, or `None` (with a note) where there is none and
 /// this is not CI.
 pub fn headless() -> Option<Headless> {
     match Headless::new(4) {
         Ok(h) => Some(h),
-        Err(RenderError::NoAdapter) if !common::testdata::in_ci() => {
-            eprintln!("note: SKIPPED: {}", envmap_render::gpu::NO_ADAPTER);
+        Err(RenderError::NoAdapter) if !envmap_testkit::in_ci() => {
+            envmap_testkit::skip(envmap_render::gpu::NO_ADAPTER);
             None
         }
         Err(e) => panic!("GPU unavailable under CI: {e}"),
@@ -66,4 +68,63 @@ pub fn read_face(
     gpu.gpu.device.poll(wgpu::PollType::wait_indefinitely()).expect("wait for the GPU");
     let data = buf.slice(..).get_mapped_range().expect("mapped").to_vec();
     (data, n)
+}
+
+/// Showing a plain cube map on a headless renderer, prepared with what any test scene
+/// needs from the CPU here (the harmonics; the fallback chains where the format is not
+/// renderable).
+pub trait SetCube {
+    /// Prepare `cube` and show it.
+    fn set_cube(&mut self, cube: &CubeMap) -> Result<(), RenderError>;
+}
+
+impl SetCube for Headless {
+    fn set_cube(&mut self, cube: &CubeMap) -> Result<(), RenderError> {
+        let mut any = Scene { diffuse_ibl: true, ..Scene::default() };
+        any.material.roughness = 0.5;
+        let env = self.prepare_for(cube.clone(), &any);
+        self.set_environment(&env)
+    }
+}
+
+/// `cube` prepared for the CPU reference to draw `scene`. Preparations are kept (by
+/// content) across calls, so a loop over scenes prefilters an environment once.
+pub fn cpu_env(cube: &CubeMap, scene: &Scene) -> PreparedEnvironment {
+    static CACHE: Mutex<Vec<PreparedEnvironment>> = Mutex::new(Vec::new());
+    let key = envmap_core::ibl::prepared::content_key(cube);
+    let mut cache = CACHE.lock().unwrap_or_else(|e| e.into_inner());
+    let i = match cache.iter().position(|e| e.key() == key) {
+        Some(i) => i,
+        None => {
+            if cache.len() >= 4 {
+                cache.remove(0);
+            }
+            cache.push(PreparedEnvironment::new(cube.clone()));
+            cache.len() - 1
+        }
+    };
+    cache[i].prepare(Needs::cpu_render(scene));
+    cache[i].clone()
+}
+
+/// The CPU reference's 8-bit image of `scene` in `cube`.
+pub fn cpu_image(
+    scene: &Scene,
+    camera: &OrbitCamera,
+    cube: &CubeMap,
+    settings: &RenderSettings,
+    rows: Option<&AtomicUsize>,
+) -> Result<image::RgbaImage, ParamError> {
+    envmap_core::cpu::render(scene, camera, &cpu_env(cube, scene), settings, rows)
+}
+
+/// The CPU reference's linear image of `scene` in `cube`.
+pub fn cpu_linear(
+    scene: &Scene,
+    camera: &OrbitCamera,
+    cube: &CubeMap,
+    settings: &RenderSettings,
+    rows: Option<&AtomicUsize>,
+) -> Result<Vec<glam::Vec3>, ParamError> {
+    envmap_core::cpu::render_linear(scene, camera, &cpu_env(cube, scene), settings, rows)
 }

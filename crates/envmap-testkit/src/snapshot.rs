@@ -4,11 +4,10 @@
 //! `UPDATE_SNAPSHOTS=1`, which writes goldens that are missing or out of tolerance (and
 //! leaves passing ones alone, so history only changes when pictures do). On a failure the
 //! actual image and a ꟻLIP error map are written to `target/snapshots/NAME-actual.png` and
-//! `NAME-difference.png` for a person to look at.
+//! `NAME-difference.png` for a person to look at. Under CI, `UPDATE_SNAPSHOTS` is
+//! refused: goldens change only where a person has looked at the new pictures.
 
-#![allow(dead_code)]
-
-use super::testdata::repo_root;
+use crate::data::repo_root;
 use std::path::PathBuf;
 
 /// How different, perceptually, two images may be: the mean ꟻLIP error and its 99th
@@ -76,7 +75,11 @@ pub fn keep_failure(name: &str, actual: &image::RgbaImage, map: Option<&image::R
 }
 
 fn updating() -> bool {
-    std::env::var("UPDATE_SNAPSHOTS").is_ok_and(|v| v == "1" || v == "true")
+    let asked = std::env::var("UPDATE_SNAPSHOTS").is_ok_and(|v| v == "1" || v == "true");
+    if asked && crate::in_ci() {
+        panic!("UPDATE_SNAPSHOTS is refused under CI: look at new pictures and bless them locally");
+    }
+    asked
 }
 
 /// Check `actual` against the golden `tests/snapshots/NAME.png`. Returns a one-line

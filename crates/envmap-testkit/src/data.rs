@@ -1,11 +1,9 @@
-//! Where the shared test data lives, for every test crate of the workspace.
+//! Where the test data lives.
 //!
-//! The data (real cube maps, panoramas, models and malformed files) sits outside the
-//! repository, in `../shared/data` beside the checkout, or wherever `ENVMAP_TEST_DATA`
-//! points (a relative path is taken from the repository root). Where it is absent a test
-//! skips with a visible note, except under CI (`CI` set), where absence fails.
-
-#![allow(dead_code)]
+//! Real cube maps, panoramas, glTF models and malformed files travel with the repository
+//! in `tests/data` (sources and licences in its `SOURCES.md`), so a fresh clone runs every
+//! test. `ENVMAP_TEST_DATA` points elsewhere (a relative path is taken from the
+//! repository root); where that holds no data, tests skip visibly, or fail under CI.
 
 use std::path::{Path, PathBuf};
 
@@ -23,24 +21,28 @@ pub fn in_ci() -> bool {
     std::env::var_os("CI").is_some_and(|v| !v.is_empty() && v != "0" && v != "false")
 }
 
-/// The shared data folder, or `None` (after a note on stderr) when it is absent outside CI.
-pub fn data_dir() -> Option<PathBuf> {
+/// The test data folder: `ENVMAP_TEST_DATA` if set, else `tests/data`.
+pub fn data_root() -> PathBuf {
     let root = repo_root();
-    let dir = match std::env::var_os("ENVMAP_TEST_DATA") {
+    match std::env::var_os("ENVMAP_TEST_DATA") {
         Some(p) => root.join(p),
-        None => root.join("../shared/data"),
-    };
+        None => root.join("tests/data"),
+    }
+}
+
+/// The data folder, or `None` after a visible skip note when it holds no data (a failure
+/// under CI).
+pub fn data_dir() -> Option<PathBuf> {
+    let dir = data_root();
     if dir.join("SOURCES.md").is_file() {
         return Some(dir);
     }
-    if in_ci() {
-        panic!("test data not found at {} (set ENVMAP_TEST_DATA); CI must have it", dir.display());
-    }
-    eprintln!("note: SKIPPED: test data not found at {} (set ENVMAP_TEST_DATA)", dir.display());
+    crate::skip(&format!("test data not found at {} (set ENVMAP_TEST_DATA)", dir.display()));
     None
 }
 
-/// A path inside the data folder, or `None` as [`data_dir`].
+/// A path inside the data folder, or `None` as [`data_dir`]. A path missing from data
+/// that is there is a failure: the data set is incomplete.
 pub fn data(rel: &str) -> Option<PathBuf> {
     let p = data_dir()?.join(rel);
     assert!(p.exists(), "{} is missing from the test data", p.display());
@@ -53,7 +55,7 @@ pub fn files_under(dir: &Path) -> Vec<PathBuf> {
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
         for e in std::fs::read_dir(&d).unwrap_or_else(|e| panic!("{}: {e}", d.display())) {
-            let p = e.expect("dir entry").path();
+            let p = e.unwrap_or_else(|e| panic!("{}: {e}", d.display())).path();
             if p.is_dir() { stack.push(p) } else { out.push(p) }
         }
     }
