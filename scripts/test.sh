@@ -56,7 +56,16 @@ cargo clippy --workspace --all-targets --locked -- -D warnings
 cargo clippy --target wasm32-unknown-unknown -p envmap-viewer --locked -- -D warnings
 
 log "cargo test"
+# Tests that skip (no GPU adapter, no test data) list themselves here; see envmap-testkit.
+skips=target/test-skips.txt
+mkdir -p target && : > "$skips"
 cargo test --workspace --locked
+if [ -s "$skips" ]; then
+  echo "skipped tests ($(wc -l < "$skips")):"
+  cat "$skips"
+else
+  echo "no test skipped"
+fi
 
 log "viewer smoke test: a real window under Xvfb"
 # Keep the smoke run's remembered settings away from the user's own.

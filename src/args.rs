@@ -67,6 +67,18 @@ pub struct ViewerArgs {
     /// Ignore the settings remembered from the last run.
     #[arg(long)]
     pub fresh: bool,
+    /// Append each frame's time to FILE (one line a frame: frame number, milliseconds
+    /// since the previous frame, and the environment on screen).
+    #[arg(long, value_name = "FILE")]
+    pub frame_log: Option<std::path::PathBuf>,
+    /// Switch between these environments (comma-separated specs) every
+    /// --cycle-frames frames, redrawing continuously: for measuring frame times while
+    /// environments change.
+    #[arg(long, value_name = "SPEC,SPEC,...", value_delimiter = ',')]
+    pub cycle_envs: Vec<String>,
+    /// Frames between switches of --cycle-envs.
+    #[arg(long, value_name = "N", default_value_t = 30, value_parser = clap::value_parser!(u64).range(1..))]
+    pub cycle_frames: u64,
 }
 
 impl ViewerArgs {
@@ -90,6 +102,9 @@ impl ViewerArgs {
             env_rotation_deg: self.look.env_rotation,
             quit_after_frames: self.quit_after_frames,
             fresh: self.fresh,
+            frame_log: self.frame_log.clone(),
+            cycle_envs: self.cycle_envs.clone(),
+            cycle_frames: self.cycle_frames,
             screenshot_dir: None,
         }
     }
@@ -284,7 +299,8 @@ fn parse_unit(s: &str) -> Result<f32, String> {
 }
 
 fn parse_exposure(s: &str) -> Result<f32, String> {
-    in_range(s, -20.0, 20.0)
+    let r = envmap_core::Scene::EXPOSURE_RANGE;
+    in_range(s, *r.start(), *r.end())
 }
 
 fn parse_tonemap(s: &str) -> Result<envmap_core::tonemap::ToneMapper, String> {

@@ -180,6 +180,22 @@ impl DirectionalLight {
     }
 }
 
+impl DirectionalLight {
+    /// The direction as (azimuth, elevation) in degrees: azimuth about +Y from +Z
+    /// towards +X, elevation above the horizon.
+    pub fn azimuth_elevation_deg(&self) -> (f32, f32) {
+        let d = self.direction;
+        (d.x.atan2(d.z).to_degrees(), d.y.clamp(-1.0, 1.0).asin().to_degrees())
+    }
+
+    /// The unit direction of (azimuth, elevation) in degrees, as
+    /// [`DirectionalLight::azimuth_elevation_deg`] measures them.
+    pub fn direction_from_azimuth_elevation_deg(azimuth: f32, elevation: f32) -> Vec3 {
+        let (az, el) = (azimuth.to_radians(), elevation.to_radians());
+        Vec3::new(el.cos() * az.sin(), el.sin(), el.cos() * az.cos())
+    }
+}
+
 impl Default for DirectionalLight {
     fn default() -> Self {
         DirectionalLight { direction: Self::DEFAULT_DIRECTION, color: Vec3::ONE }
@@ -324,6 +340,18 @@ pub fn blend(material: &Material, f: f32, l_m: Vec3, l_d: Vec3) -> Vec3 {
 mod tests {
     fn close3(a: Vec3, b: Vec3) -> bool {
         (a - b).abs().max_element() < 1e-5
+    }
+
+    #[test]
+    fn light_angles_round_trip() {
+        let l = DirectionalLight::default();
+        let (az, el) = l.azimuth_elevation_deg();
+        let back = DirectionalLight::direction_from_azimuth_elevation_deg(az, el);
+        assert!(close3(back, l.direction), "{back} vs {}", l.direction);
+        // Straight ahead of the default camera's eye (+Z) is azimuth 0; +X is 90.
+        assert!(close3(DirectionalLight::direction_from_azimuth_elevation_deg(0.0, 0.0), Vec3::Z));
+        assert!(close3(DirectionalLight::direction_from_azimuth_elevation_deg(90.0, 0.0), Vec3::X));
+        assert!(close3(DirectionalLight::direction_from_azimuth_elevation_deg(0.0, 90.0), Vec3::Y));
     }
 
     #[test]

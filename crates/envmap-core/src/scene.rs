@@ -321,6 +321,27 @@ impl Default for Scene {
 }
 
 impl Scene {
+    /// The exposures accepted, in stops: far beyond any real scene's range, but finite.
+    pub const EXPOSURE_RANGE: std::ops::RangeInclusive<f32> = -20.0..=20.0;
+
+    /// The classic comparison from the method's write-up, as labelled variants of `self`:
+    /// the object at each F0 preset with environment mapping on, then with it off.
+    pub fn compare_variants(&self) -> Vec<(String, Scene)> {
+        let mut v: Vec<(String, Scene)> = crate::material::F0Preset::ALL
+            .iter()
+            .map(|p| {
+                let mut s = *self;
+                s.material.f0 = p.f0();
+                s.material.env_mapping = true;
+                (format!("{} F0 {}", p.name(), p.f0()), s)
+            })
+            .collect();
+        let mut off = *self;
+        off.material.env_mapping = false;
+        v.push(("Environment mapping off".into(), off));
+        v
+    }
+
     /// Check the material, the light, the exposure and the rotation.
     pub fn validate(&self) -> Result<(), ParamError> {
         self.material.validate()?;
@@ -329,8 +350,8 @@ impl Scene {
             "exposure",
             "a number of stops in [-20, 20]",
             self.exposure,
-            -20.0,
-            20.0,
+            *Self::EXPOSURE_RANGE.start(),
+            *Self::EXPOSURE_RANGE.end(),
         )?;
         crate::material::check_range(
             "environment rotation",

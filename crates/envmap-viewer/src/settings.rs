@@ -135,7 +135,7 @@ impl Settings {
         if self.camera.validate().is_err() {
             self.camera = d.camera;
         }
-        if !(-20.0..=20.0).contains(&self.exposure) {
+        if !Scene::EXPOSURE_RANGE.contains(&self.exposure) {
             self.exposure = d.exposure;
         }
         if !self.env_rotation_deg.is_finite() {

@@ -1,0 +1,395 @@
+//! The viewer's app: its state and `eframe::App`. The rest of the UI is in rooms of its
+//! own: [`panel`] (one file a section of the side panel), [`view3d`] (the 3D view and
+//! camera input), [`input`] (shortcuts and drops), [`files`] (native dialogs against the
+//! browser's async files), [`loading`] (background loads and preparation), [`status`]
+//! and [`windows`] (help, screenshots, Render).
+
+mod files;
+mod input;
+mod loading;
+mod panel;
+mod status;
+mod view3d;
+mod windows;
+
+pub use windows::SHORTCUTS;
+
+use crate::gpu_view::ViewerGpu;
+use crate::loader::{Loading, Source};
+use crate::settings::{ObjectChoice, Settings};
+use envmap_core::tonemap::ToneMapper;
+use envmap_core::{F0, OrbitCamera, PreparedEnvironment, Shape};
+use std::path::PathBuf;
+
+/// How the viewer starts.
+#[derive(Clone, Debug, Default)]
+pub struct ViewerOptions {
+    /// Open this environment instead of the remembered one.
+    pub env: Option<String>,
+    /// Show this object instead of the remembered one (`None` inside: no object).
+    pub object: Option<Option<Shape>>,
+    /// Open this glTF model (`.gltf` or `.glb`) as the object.
+    pub model: Option<String>,
+    /// Use this F0 instead of the remembered one.
+    pub f0: Option<F0>,
+    /// Use this roughness instead of the remembered one.
+    pub roughness: Option<f32>,
+    /// Use this exposure (EV) instead of the remembered one.
+    pub exposure: Option<f32>,
+    /// Use this tone mapper instead of the remembered one.
+    pub tonemap: Option<ToneMapper>,
+    /// Use this environment rotation (degrees) instead of the remembered one.
+    pub env_rotation_deg: Option<f32>,
+    /// Close after this many frames (smoke tests).
+    pub quit_after_frames: Option<u64>,
+    /// Append each frame's time to this file.
+    pub frame_log: Option<PathBuf>,
+    /// Switch between these environments every `cycle_frames` frames, redrawing
+    /// continuously (for measuring frame times while environments change).
+    pub cycle_envs: Vec<String>,
+    /// Frames between switches of `cycle_envs` (0 means 30).
+    pub cycle_frames: u64,
+    /// Ignore remembered settings.
+    pub fresh: bool,
+    /// Where screenshots go (default: the current folder).
+    pub screenshot_dir: Option<PathBuf>,
+}
+
+/// What the status line says about the environment on screen.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnvInfo {
+    /// Where it came from.
+    pub label: String,
+    /// Face size.
+    pub size: u32,
+    /// Linear float texels.
+    pub hdr: bool,
+}
+
+/// The envmap viewer.
+pub struct ViewerApp {
+    settings: Settings,
+    loading: Option<Loading>,
+    env: Option<EnvInfo>,
+    last_error: Option<String>,
+    status: Option<String>,
+    gpu_ready: bool,
+    frames: u64,
+    quit_after: Option<u64>,
+    // Frame times go here, with --frame-log.
+    frame_log: Option<std::fs::File>,
+    last_frame: Option<web_time::Instant>,
+    // --cycle-envs: the specs and the frames between switches.
+    cycle: Option<(Vec<String>, u64)>,
+    // Environments prepared recently, by spec and the file's modification time, so that
+    // going back to one is an install, not a load.
+    recent: Vec<(String, Option<std::time::SystemTime>, PreparedEnvironment)>,
+    // One of those, to be installed on the next frame.
+    ready: Option<(String, PreparedEnvironment)>,
+    dt_history: Vec<f32>,
+    show_help: bool,
+    #[cfg_attr(target_arch = "wasm32", allow(dead_code))]
+    show_render: bool,
+    env_text: String,
+    #[cfg_attr(target_arch = "wasm32", allow(dead_code))]
+    screenshot_dir: PathBuf,
+    view_rect: Option<egui::Rect>,
+    take_screenshot: bool,
+    // Files picked or dropped in the browser arrive here from async tasks.
+    #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
+    incoming_tx: std::sync::mpsc::Sender<Source>,
+    incoming: std::sync::mpsc::Receiver<Source>,
+    // The environment on screen, as prepared so far (a cheap, shared clone): parts a
+    // changed scene needs are prepared from it off the UI thread.
+    prepared: Option<PreparedEnvironment>,
+    // That preparation, when one runs.
+    preparing: Option<Loading>,
+    backend: String,
+    // The adapter, for what the CPU must prepare on it.
+    adapter: Option<wgpu::Adapter>,
+    ctx: egui::Context,
+    // The loaded model's label, centre and radius, for framing the camera.
+    model: Option<(String, glam::Vec3, f32)>,
+    model_warnings: Vec<String>,
+}
+
+impl ViewerApp {
+    /// Build the viewer inside eframe: restore settings, set up the GPU side, and load the
+    /// environment.
+    pub fn new(cc: &eframe::CreationContext<'_>, options: ViewerOptions) -> Self {
+        let stored: Option<Settings> =
+            if options.fresh { None } else { cc.storage.and_then(|s| eframe::get_value(s, eframe::APP_KEY)) };
+        let mut settings = stored.unwrap_or_default().sanitized();
+        if let Some(env) = &options.env {
+            settings.env = env.clone();
+        }
+        if let Some(object) = options.object {
+            settings.object = ObjectChoice::from_shape(object);
+        }
+        if let Some(f0) = options.f0 {
+            settings.material.f0 = f0;
+        }
+        settings.material.roughness = options.roughness.unwrap_or(settings.material.roughness);
+        settings.exposure = options.exposure.unwrap_or(settings.exposure);
+        settings.tonemap = options.tonemap.unwrap_or(settings.tonemap);
+        settings.env_rotation_deg = options.env_rotation_deg.unwrap_or(settings.env_rotation_deg);
+        // Flags are checked by the CLI; this keeps a caller's nonsense from the renderer.
+        let settings = settings.sanitized();
+        let (incoming_tx, incoming) = std::sync::mpsc::channel();
+        let mut app = ViewerApp {
+            incoming_tx,
+            incoming,
+            prepared: None,
+            preparing: None,
+            backend: cc
+                .wgpu_render_state
+                .as_ref()
+                .map_or_else(|| "none".into(), |rs| format!("{:?}", rs.adapter.get_info().backend)),
+            adapter: cc.wgpu_render_state.as_ref().map(|rs| rs.adapter.clone()),
+            ctx: cc.egui_ctx.clone(),
+            model: None,
+            model_warnings: Vec::new(),
+            env_text: settings.env.clone(),
+            settings,
+            loading: None,
+            env: None,
+            last_error: None,
+            status: None,
+            gpu_ready: false,
+            frames: 0,
+            quit_after: options.quit_after_frames,
+            frame_log: None,
+            last_frame: None,
+            cycle: (!options.cycle_envs.is_empty())
+                .then(|| (options.cycle_envs.clone(), options.cycle_frames.max(1))),
+            recent: Vec::new(),
+            ready: None,
+            dt_history: Vec::new(),
+            show_help: false,
+            show_render: false,
+            screenshot_dir: options.screenshot_dir.unwrap_or_else(|| PathBuf::from(".")),
+            view_rect: None,
+            take_screenshot: false,
+        };
+        if let Some(path) = &options.frame_log {
+            match std::fs::OpenOptions::new().create(true).append(true).open(path) {
+                Ok(f) => app.frame_log = Some(f),
+                Err(e) => {
+                    app.last_error = Some(format!("{}: cannot open the frame log: {e}", path.display()))
+                }
+            }
+        }
+        match &cc.wgpu_render_state {
+            Some(rs) => match ViewerGpu::new(&rs.adapter, &rs.device, &rs.queue, rs.target_format) {
+                Ok(gpu) => {
+                    rs.renderer.write().callback_resources.insert(gpu);
+                    app.gpu_ready = true;
+                }
+                Err(e) => app.last_error = Some(format!("cannot start the renderer: {e}")),
+            },
+            None => app.last_error = Some("this viewer needs the wgpu renderer, which did not start".into()),
+        }
+        if app.gpu_ready {
+            // The built-in sky first, so that the view is never empty; then what was asked.
+            let wanted = app.settings.env.clone();
+            let sky = envmap_core::builtin::sky(512);
+            let sky = PreparedEnvironment::with(sky, app.cpu_needs(false));
+            app.install(cc.wgpu_render_state.as_ref(), &sky, "builtin:sky");
+            if wanted != "builtin:sky" {
+                app.load(&cc.egui_ctx, wanted, 0.0);
+            }
+            // A model asked for, or the one shown last time.
+            let model = options.model.clone().or_else(|| {
+                (app.settings.object == ObjectChoice::Model).then(|| app.settings.model.clone()).flatten()
+            });
+            if app.settings.object == ObjectChoice::Model {
+                // Until it has loaded, show the sphere.
+                app.settings.object = ObjectChoice::Sphere;
+            }
+            if let Some(path) = model {
+                app.queue_model(path, options.f0.is_none());
+            }
+        }
+        app
+    }
+
+    /// The current settings.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    /// Change the settings (the view follows on the next frame).
+    pub fn settings_mut(&mut self) -> &mut Settings {
+        &mut self.settings
+    }
+
+    /// The environment on screen.
+    pub fn environment(&self) -> Option<&EnvInfo> {
+        self.env.as_ref()
+    }
+
+    /// The last error shown to the user.
+    pub fn last_error(&self) -> Option<&str> {
+        self.last_error.as_deref()
+    }
+
+    /// Whether an environment is being loaded.
+    pub fn is_loading(&self) -> bool {
+        self.loading.is_some()
+    }
+
+    /// Where the 3D view was drawn last frame, in points.
+    pub fn view_rect(&self) -> Option<egui::Rect> {
+        self.view_rect
+    }
+
+    /// Frames shown so far.
+    pub fn frames(&self) -> u64 {
+        self.frames
+    }
+
+    /// The loaded model: label, vertices and triangles.
+    pub fn model_info(&self) -> Option<&str> {
+        self.model.as_ref().map(|(l, _, _)| l.as_str())
+    }
+
+    /// The camera framing the current object, at the current angles.
+    fn framed(&self, camera: OrbitCamera) -> OrbitCamera {
+        match (&self.model, self.settings.object) {
+            (Some((_, c, r)), ObjectChoice::Model) => camera.framing(*c, *r),
+            _ => camera.framing(glam::Vec3::ZERO, 1.0),
+        }
+    }
+
+    /// Ask for a new frame (after a change from outside the UI).
+    pub fn request_repaint(&self) {
+        self.ctx.request_repaint();
+    }
+
+    /// The wgpu backend the viewer runs on ("Vulkan", "BrowserWebGpu", "Gl", …).
+    pub fn backend(&self) -> &str {
+        &self.backend
+    }
+
+    /// The colour of the environment straight behind the camera, as 8-bit sRGB: what the
+    /// centre of a mirror sphere must show (the browser test's oracle).
+    #[cfg(target_arch = "wasm32")]
+    pub fn sky_behind_camera(&self) -> Option<[u8; 3]> {
+        let cube = self.prepared.as_ref()?.cube();
+        let cam = &self.settings.camera;
+        Some(envmap_core::color::linear_to_srgb8(cube.sample((cam.eye() - cam.target).normalize())))
+    }
+}
+
+impl ViewerApp {
+    /// With --frame-log, append this frame's number, the wall time since the last frame
+    /// and the environment on screen.
+    fn log_frame(&mut self) {
+        let now = web_time::Instant::now();
+        let dt = self.last_frame.map(|t| (now - t).as_secs_f64() * 1e3);
+        self.last_frame = Some(now);
+        if let (Some(f), Some(dt)) = (&mut self.frame_log, dt) {
+            use std::io::Write;
+            let env = self.env.as_ref().map_or("", |e| e.label.as_str());
+            let _ = writeln!(f, "{}\t{dt:.3}\t{env}", self.frames);
+        }
+    }
+
+    /// With --cycle-envs, switch to the next environment every so many frames.
+    fn cycle_environments(&mut self, ctx: &egui::Context) {
+        let Some((specs, every)) = &self.cycle else { return };
+        if self.frames.is_multiple_of(*every) {
+            let spec = specs[(self.frames / every) as usize % specs.len()].clone();
+            let now = ctx.input(|i| i.time);
+            self.load(&ctx.clone(), spec, now);
+        }
+    }
+}
+
+impl eframe::App for ViewerApp {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        self.frames += 1;
+        self.log_frame();
+        self.cycle_environments(ui.ctx());
+        let dt = ui.input(|i| i.unstable_dt);
+        if dt > 0.0 && dt < 1.0 {
+            self.dt_history.push(dt);
+            if self.dt_history.len() > 30 {
+                self.dt_history.remove(0);
+            }
+        }
+        let now = ui.input(|i| i.time);
+        self.poll_loading(frame.wgpu_render_state(), &ui.ctx().clone(), now);
+        self.handle_input(ui);
+        if let Some(rs) = frame.wgpu_render_state()
+            && let Some(gpu) = rs.renderer.read().callback_resources.get::<ViewerGpu>()
+            && let Ok(mut errors) = gpu.errors.lock()
+            && let Some(e) = errors.pop()
+        {
+            errors.clear();
+            self.last_error = Some(e);
+        }
+
+        egui::Panel::bottom("status").show(ui, |ui| self.status_line(ui, frame));
+        let mut open = self.settings.side_panel;
+        egui::Panel::left("controls").resizable(true).default_size(300.0).show_collapsible(
+            ui,
+            &mut open,
+            |ui| {
+                self.side_panel(ui);
+            },
+        );
+        self.settings.side_panel = open;
+        egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| {
+            self.view_3d(ui, frame);
+            if !self.settings.side_panel {
+                let r = ui.max_rect();
+                if ui
+                    .put(
+                        egui::Rect::from_min_size(r.min + egui::vec2(6.0, 6.0), egui::vec2(36.0, 24.0)),
+                        egui::Button::new(">>"),
+                    )
+                    .on_hover_text("Show the panel (P)")
+                    .clicked()
+                {
+                    self.settings.side_panel = true;
+                }
+            }
+        });
+        let ctx = ui.ctx().clone();
+        self.windows(&ctx, frame);
+
+        #[cfg(not(target_arch = "wasm32"))]
+        if self.take_screenshot {
+            self.take_screenshot = false;
+            if let Some(r) = self.view_rect {
+                let ppp = ctx.pixels_per_point();
+                let size =
+                    (((r.width() * ppp).round() as u32).max(1), ((r.height() * ppp).round() as u32).max(1));
+                self.screenshot(frame, size, "envmap");
+            }
+        }
+        if self.loading.is_some() || self.preparing.is_some() {
+            ctx.request_repaint_after(std::time::Duration::from_millis(50));
+        }
+        if self.cycle.is_some() {
+            ctx.request_repaint();
+        }
+        if let Some(n) = self.quit_after {
+            if self.frames >= n {
+                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            } else {
+                ctx.request_repaint();
+            }
+        }
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        eframe::set_value(storage, eframe::APP_KEY, &self.settings);
+    }
+
+    #[cfg(target_arch = "wasm32")]
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        Some(&mut *self)
+    }
+}

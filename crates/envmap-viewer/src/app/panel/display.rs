@@ -1,0 +1,38 @@
+//! Lighting and display: diffuse light, rotation, exposure and the tone mapper.
+
+use crate::app::ViewerApp;
+use crate::settings::Settings;
+use envmap_core::tonemap::ToneMapper;
+
+impl ViewerApp {
+    pub(super) fn display_section(&mut self, ui: &mut egui::Ui, now: f64) {
+        ui.heading("Lighting and display");
+        let s = &mut self.settings;
+        ui.checkbox(&mut s.diffuse_ibl, "Diffuse light from the environment")
+            .on_hover_text("The ambient term from the environment's irradiance (spherical harmonics)");
+        ui.add(egui::Slider::new(&mut s.env_rotation_deg, -180.0..=180.0).text("Environment rotation °"));
+        ui.add(egui::Slider::new(&mut s.exposure, -8.0..=8.0).fixed_decimals(1).text("Exposure (EV)"));
+        egui::ComboBox::from_label("Tone mapper").selected_text(tonemap_label(s.tonemap)).show_ui(ui, |ui| {
+            for t in ToneMapper::ALL {
+                ui.selectable_value(&mut s.tonemap, t, tonemap_label(t));
+            }
+        });
+        if ui.button("Reset display").clicked() {
+            let d = Settings::default();
+            (s.diffuse_ibl, s.env_rotation_deg, s.exposure, s.tonemap) =
+                (d.diffuse_ibl, d.env_rotation_deg, d.exposure, d.tonemap);
+        }
+
+        let _ = now;
+    }
+}
+
+/// The tone mapper's name in the UI.
+fn tonemap_label(t: ToneMapper) -> &'static str {
+    match t {
+        ToneMapper::None => "None (clamp)",
+        ToneMapper::AcesFitted => "ACES fitted",
+        ToneMapper::PbrNeutral => "Khronos PBR Neutral",
+        ToneMapper::Reinhard => "Reinhard",
+    }
+}

@@ -1,0 +1,44 @@
+//! The side panel: a header, then one section a file, in this order.
+
+mod camera;
+mod display;
+mod environment;
+mod fresnel;
+mod material;
+mod object;
+mod output;
+
+use super::ViewerApp;
+
+impl ViewerApp {
+    /// The side panel's contents.
+    pub(super) fn side_panel(&mut self, ui: &mut egui::Ui) {
+        let now = ui.input(|i| i.time);
+        ui.horizontal(|ui| {
+            ui.strong("envmap");
+            ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                if ui.small_button("<<").on_hover_text("Hide the panel (P)").clicked() {
+                    self.settings.side_panel = false;
+                }
+                if ui.small_button("?").on_hover_text("Help (F1)").clicked() {
+                    self.show_help = true;
+                }
+            });
+        });
+        ui.separator();
+        egui::ScrollArea::vertical().show(ui, |ui| {
+            self.environment_section(ui, now);
+            ui.separator();
+            self.object_section(ui, now);
+            ui.separator();
+            self.fresnel_section(ui, now);
+            ui.separator();
+            self.material_section(ui, now);
+            ui.separator();
+            self.display_section(ui, now);
+            ui.separator();
+            self.camera_section(ui, now);
+            self.output_section(ui, now);
+        });
+    }
+}

@@ -1,0 +1,22 @@
+//! Screenshots and the Render window (desktop only: reading a frame back needs a blocking wait, which the browser does not allow).
+
+use crate::app::ViewerApp;
+
+impl ViewerApp {
+    pub(super) fn output_section(&mut self, ui: &mut egui::Ui, now: f64) {
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            ui.separator();
+            ui.heading("Output");
+            ui.horizontal(|ui| {
+                if ui.button("Screenshot (F12)").clicked() {
+                    self.take_screenshot = true;
+                }
+                if ui.button("Render…").clicked() {
+                    self.show_render = true;
+                }
+            });
+        }
+        let _ = now;
+    }
+}
