@@ -132,20 +132,28 @@ pub fn report_prefilter(gpu: &envmap_render::Headless) {
 
 fn render(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result<()> {
     envmap_core::output::check_png_path(out, force)?;
-    let env = load_env(args)?;
-    let model = args.load_model()?;
-    let (scene, camera, settings) = (args.scene(), args.camera(model.as_ref()), args.settings());
+    let settings = args.settings();
+    // The GPU device and its pipelines start on a thread of their own while the
+    // environment and the model load: on lavapipe each takes about 100 ms of a core.
+    let (loaded, gpu) = std::thread::scope(|s| {
+        let gpu = matches!(args.backend, Backend::Gpu).then(|| s.spawn(|| open_gpu(&settings)));
+        let loaded = load_env(args).and_then(|env| Ok((env, args.load_model()?)));
+        let gpu = gpu.map(|h| h.join().unwrap_or_else(|_| Err(anyhow::anyhow!("the GPU thread panicked"))));
+        (loaded, gpu)
+    });
+    let (env, model) = loaded?;
+    let (scene, camera) = (args.scene(), args.camera(model.as_ref()));
     let start = Instant::now();
-    let img = match args.backend {
-        Backend::Cpu => {
+    let img = match gpu {
+        None => {
             let env = PreparedEnvironment::with(env, Needs::cpu_render(&scene));
             let rows = AtomicUsize::new(0);
             progress::with_progress("rendering", Some(settings.height as u64), &rows, || {
                 cpu::render(&scene, &camera, &env, &settings, Some(&rows))
             })?
         }
-        Backend::Gpu => {
-            let mut gpu = open_gpu(&settings)?;
+        Some(gpu) => {
+            let mut gpu = gpu?;
             upload_env(&mut gpu, env, &scene)?;
             gpu.set_model(model.as_ref())?;
             let img = gpu.render(&scene, &camera, (settings.width, settings.height))?;

@@ -4,7 +4,7 @@ use crate::app::ViewerApp;
 use envmap_core::OrbitCamera;
 
 impl ViewerApp {
-    pub(super) fn camera_section(&mut self, ui: &mut egui::Ui, now: f64) {
+    pub(super) fn camera_section(&mut self, ui: &mut egui::Ui) {
         ui.heading("Camera");
         let c = &mut self.settings.camera;
         ui.add(egui::Slider::new(&mut c.yaw_deg, 0.0..=360.0).text("Yaw °"));
@@ -18,6 +18,5 @@ impl ViewerApp {
         }
 
         // Reading frames back needs a blocking wait, which the browser does not allow.
-        let _ = now;
     }
 }

@@ -5,7 +5,7 @@ use crate::settings::Settings;
 use envmap_core::tonemap::ToneMapper;
 
 impl ViewerApp {
-    pub(super) fn display_section(&mut self, ui: &mut egui::Ui, now: f64) {
+    pub(super) fn display_section(&mut self, ui: &mut egui::Ui) {
         ui.heading("Lighting and display");
         let s = &mut self.settings;
         ui.checkbox(&mut s.diffuse_ibl, "Diffuse light from the environment")
@@ -22,8 +22,6 @@ impl ViewerApp {
             (s.diffuse_ibl, s.env_rotation_deg, s.exposure, s.tonemap) =
                 (d.diffuse_ibl, d.env_rotation_deg, d.exposure, d.tonemap);
         }
-
-        let _ = now;
     }
 }
 

@@ -32,7 +32,5 @@ impl ViewerApp {
         if let Some(e) = &self.last_error {
             ui.colored_label(ui.visuals().error_fg_color, e);
         }
-
-        let _ = now;
     }
 }

@@ -5,7 +5,7 @@ use crate::settings::ObjectChoice;
 use envmap_core::{F0, F0Preset};
 
 impl ViewerApp {
-    pub(super) fn fresnel_section(&mut self, ui: &mut egui::Ui, now: f64) {
+    pub(super) fn fresnel_section(&mut self, ui: &mut egui::Ui) {
         ui.heading("Fresnel");
         let m = &mut self.settings.material;
         let model = self.settings.object == ObjectChoice::Model;
@@ -32,7 +32,5 @@ impl ViewerApp {
         ui.checkbox(&mut m.env_mapping, "Environment mapping");
         ui.checkbox(&mut self.settings.skybox, "Skybox");
         ui.checkbox(&mut self.settings.compare, "Compare F0 0.04 / 0.1 / 1.0 / no envmap");
-
-        let _ = now;
     }
 }

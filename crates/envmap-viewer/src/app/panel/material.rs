@@ -4,7 +4,7 @@ use crate::app::ViewerApp;
 use envmap_core::{DirectionalLight, Material};
 
 impl ViewerApp {
-    pub(super) fn material_section(&mut self, ui: &mut egui::Ui, now: f64) {
+    pub(super) fn material_section(&mut self, ui: &mut egui::Ui) {
         ui.heading("Material");
         let m = &mut self.settings.material;
         ui.horizontal(|ui| {
@@ -30,7 +30,5 @@ impl ViewerApp {
             self.settings.material = Material::default();
             self.settings.light = Default::default();
         }
-
-        let _ = now;
     }
 }

@@ -6,6 +6,7 @@ mod environment;
 mod fresnel;
 mod material;
 mod object;
+#[cfg(not(target_arch = "wasm32"))]
 mod output;
 
 use super::ViewerApp;
@@ -31,14 +32,15 @@ impl ViewerApp {
             ui.separator();
             self.object_section(ui, now);
             ui.separator();
-            self.fresnel_section(ui, now);
+            self.fresnel_section(ui);
             ui.separator();
-            self.material_section(ui, now);
+            self.material_section(ui);
             ui.separator();
-            self.display_section(ui, now);
+            self.display_section(ui);
             ui.separator();
-            self.camera_section(ui, now);
-            self.output_section(ui, now);
+            self.camera_section(ui);
+            #[cfg(not(target_arch = "wasm32"))]
+            self.output_section(ui);
         });
     }
 }

@@ -26,7 +26,5 @@ impl ViewerApp {
                 ui.colored_label(ui.visuals().warn_fg_color, w);
             }
         }
-
-        let _ = now;
     }
 }

@@ -1,10 +1,10 @@
-//! Screenshots and the Render window (desktop only: reading a frame back needs a blocking wait, which the browser does not allow).
+//! Screenshots and the Render window. Desktop only: reading a frame back needs a
+//! blocking wait, which the browser does not allow.
 
 use crate::app::ViewerApp;
 
 impl ViewerApp {
-    pub(super) fn output_section(&mut self, ui: &mut egui::Ui, now: f64) {
-        #[cfg(not(target_arch = "wasm32"))]
+    pub(super) fn output_section(&mut self, ui: &mut egui::Ui) {
         {
             ui.separator();
             ui.heading("Output");
@@ -17,6 +17,5 @@ impl ViewerApp {
                 }
             });
         }
-        let _ = now;
     }
 }
