@@ -33,11 +33,49 @@ pub fn srgb8_to_linear(rgb: [u8; 3]) -> Vec3 {
     Vec3::new(lut[rgb[0] as usize], lut[rgb[1] as usize], lut[rgb[2] as usize])
 }
 
+/// The 8-bit code of a linear value by the formula: `linear_to_srgb`, scaled, rounded to
+/// nearest. [`linear_to_srgb8`] gives exactly this, faster.
+#[inline]
+pub fn linear_to_srgb8_by_formula(x: f32) -> u8 {
+    (linear_to_srgb(x) * 255.0 + 0.5) as u8
+}
+
+/// `THRESHOLDS[k]` is the smallest `f32` whose code is above `k`: the formula is monotonic,
+/// so a binary search among these gives its result bit for bit, with no `powf`.
+fn thresholds() -> &'static [f32; 255] {
+    static T: OnceLock<[f32; 255]> = OnceLock::new();
+    T.get_or_init(|| {
+        std::array::from_fn(|k| {
+            // Bisect on the bit patterns of non-negative floats, which order as integers.
+            let (mut lo, mut hi) = (0u32, 1.0f32.to_bits());
+            while lo < hi {
+                let mid = lo + (hi - lo) / 2;
+                if linear_to_srgb8_by_formula(f32::from_bits(mid)) as usize > k {
+                    hi = mid
+                } else {
+                    lo = mid + 1
+                }
+            }
+            f32::from_bits(lo)
+        })
+    })
+}
+
+/// Encode one linear value to its 8-bit sRGB code, rounding to nearest (NaN is black,
+/// and values clamp to `[0, 1]`, as a UNORM store does).
+#[inline]
+pub fn linear_to_srgb8_channel(x: f32) -> u8 {
+    if x.is_nan() {
+        return 0;
+    }
+    // The number of thresholds at or below x is the code.
+    thresholds().partition_point(|&t| t <= x) as u8
+}
+
 /// Encode a linear colour to 8-bit sRGB, rounding to nearest.
 #[inline]
 pub fn linear_to_srgb8(c: Vec3) -> [u8; 3] {
-    let q = |x: f32| (linear_to_srgb(x) * 255.0 + 0.5) as u8;
-    [q(c.x), q(c.y), q(c.z)]
+    [linear_to_srgb8_channel(c.x), linear_to_srgb8_channel(c.y), linear_to_srgb8_channel(c.z)]
 }
 
 #[cfg(test)]
@@ -50,6 +88,24 @@ mod tests {
             let l = srgb8_to_linear([i, i, i]);
             assert_eq!(linear_to_srgb8(l), [i, i, i]);
         }
+    }
+
+    #[test]
+    fn the_table_encoder_is_the_formula_bit_for_bit() {
+        // Every threshold and its neighbours, then a dense sweep and the edges.
+        for &t in thresholds() {
+            for x in [f32::from_bits(t.to_bits() - 1), t, f32::from_bits(t.to_bits() + 1)] {
+                assert_eq!(linear_to_srgb8_channel(x), linear_to_srgb8_by_formula(x), "at {x:e}");
+            }
+        }
+        for i in 0..=200_000u32 {
+            let x = i as f32 / 200_000.0;
+            assert_eq!(linear_to_srgb8_channel(x), linear_to_srgb8_by_formula(x), "at {x:e}");
+        }
+        for x in [-1.0, -0.0, 0.0, 1e-30, 1.0, 1.5, f32::INFINITY, f32::NEG_INFINITY] {
+            assert_eq!(linear_to_srgb8_channel(x), linear_to_srgb8_by_formula(x), "at {x:e}");
+        }
+        assert_eq!(linear_to_srgb8_channel(f32::NAN), 0);
     }
 
     #[test]
