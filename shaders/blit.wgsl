@@ -3,6 +3,7 @@
 //
 // The source is sRGB, so sampling decodes it to linear; a target that is not sRGB (egui
 // draws into a plain UNORM framebuffer) gets the values encoded back here.
+// Modules: colour, fullscreen.
 
 struct BlitUniforms {
     // 1: the target is not sRGB, so encode here.
@@ -23,19 +24,12 @@ struct BlitOut {
 
 @vertex
 fn vs_blit(@builtin(vertex_index) index: u32) -> BlitOut {
-    let corner = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
+    let corner = fullscreen_uv(index);
     var out: BlitOut;
     out.position = vec4<f32>(corner * 2.0 - 1.0, 0.0, 1.0);
     // Texture rows run down, NDC y up.
     out.uv = vec2<f32>(corner.x, 1.0 - corner.y);
     return out;
-}
-
-fn linear_to_srgb(c: vec3<f32>) -> vec3<f32> {
-    let x = clamp(c, vec3<f32>(0.0), vec3<f32>(1.0));
-    let lo = x * 12.92;
-    let hi = 1.055 * pow(x, vec3<f32>(1.0 / 2.4)) - 0.055;
-    return select(hi, lo, x <= vec3<f32>(0.0031308));
 }
 
 @fragment

@@ -1,5 +1,5 @@
-// Cube-map mip generation with render passes (no compute, so it runs on WebGL2 too);
-// common.wgsl is prepended.
+// Cube-map mip generation with render passes (no compute, so it runs on WebGL2 too).
+// Modules: cube, fullscreen.
 //
 // Each pass draws one face of level i. The centre of a level-i texel is the corner shared
 // by four level-(i-1) texels, so one bilinear tap there is their exact 2x2 average; the
@@ -21,8 +21,7 @@ struct MipUniforms {
 
 @vertex
 fn vs_mip(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
-    let uv = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
-    return vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
+    return vec4<f32>(fullscreen_ndc(index), 0.0, 1.0);
 }
 
 @fragment

@@ -1,10 +1,13 @@
-// GGX prefiltering of a cube map with render passes (common.wgsl is prepended).
+// GGX prefiltering of a cube map with render passes.
+// Modules: cube, fullscreen, ggx; PREFILTER_SAMPLES is written in from Rust
+// (envmap_core::ibl::PREFILTER_SAMPLES).
 //
 // Each pass draws one face of one level of the prefiltered chain. A texel takes N = V = R
 // along its direction and importance-samples GGX of the level's roughness with the
 // Hammersley points in `samples`; each sample reads the source at the mip level its pdf
 // calls for (filtered importance sampling), which keeps it smooth with few samples.
-// Same algorithm, same points, same cube-space frames as envmap_core::ibl::prefilter.
+// Same algorithm, same steps (ggx.wgsl), same points and cube-space frames as
+// envmap_core::ibl::prefilter_texel.
 
 struct PrefilterUniforms {
     // Face being written, 0..5.
@@ -18,7 +21,7 @@ struct PrefilterUniforms {
 
 struct Samples {
     // xy: Hammersley points (envmap_core::ibl::prefilter_samples).
-    points: array<vec4<f32>, 64>,
+    points: array<vec4<f32>, PREFILTER_SAMPLES>,
 }
 
 @group(0) @binding(0) var<uniform> u: PrefilterUniforms;
@@ -26,19 +29,9 @@ struct Samples {
 @group(0) @binding(2) var src_sampler: sampler;
 @group(0) @binding(3) var<uniform> samples: Samples;
 
-const PI: f32 = 3.14159265;
-const SAMPLE_COUNT: u32 = 64u;
-
 @vertex
 fn vs_prefilter(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
-    let uv = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
-    return vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
-}
-
-// envmap_core::ibl::tangent_frame.
-fn tangent(n: vec3<f32>) -> vec3<f32> {
-    let up = select(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 0.0, 1.0), abs(n.z) < 0.999);
-    return normalize(cross(up, n));
+    return vec4<f32>(fullscreen_ndc(index), 0.0, 1.0);
 }
 
 @fragment
@@ -49,25 +42,16 @@ fn fs_prefilter(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32
         return textureSampleLevel(src_tex, src_sampler, n, log2(u.src_size / f32(u.size)));
     }
     let alpha = u.roughness * u.roughness;
-    let a2 = alpha * alpha;
-    let t = tangent(n);
-    let b = cross(n, t);
-    let omega_p = 4.0 * PI / (6.0 * u.src_size * u.src_size);
+    let omega_texel = texel_solid_angle(u.src_size);
     var sum = vec3<f32>(0.0);
     var weight = 0.0;
-    for (var i = 0u; i < SAMPLE_COUNT; i++) {
-        let xi = samples.points[i].xy;
-        let phi = 2.0 * PI * xi.x;
-        let cos_t = sqrt(max((1.0 - xi.y) / (1.0 + (a2 - 1.0) * xi.y), 0.0));
-        let sin_t = sqrt(max(1.0 - cos_t * cos_t, 0.0));
-        let h = normalize(t * (sin_t * cos(phi)) + b * (sin_t * sin(phi)) + n * cos_t);
+    for (var i = 0u; i < PREFILTER_SAMPLES; i++) {
+        let hc = ggx_half_vector(samples.points[i].xy, n, alpha);
+        let h = hc.xyz;
         let l = 2.0 * dot(n, h) * h - n;
         let n_dot_l = dot(n, l);
         if n_dot_l > 0.0 {
-            let d = cos_t * cos_t * (a2 - 1.0) + 1.0;
-            let pdf = a2 / (PI * d * d) * 0.25;
-            let omega_s = 1.0 / (f32(SAMPLE_COUNT) * pdf + 1e-6);
-            let lod = max(0.5 * log2(omega_s / omega_p) + 1.0, 0.0);
+            let lod = filtered_lod(ggx_pdf(hc.w, alpha), PREFILTER_SAMPLES, omega_texel);
             sum += textureSampleLevel(src_tex, src_sampler, l, lod).rgb * n_dot_l;
             weight += n_dot_l;
         }

@@ -1,4 +1,5 @@
-// Reflective object: L_o = F * L_m + (1 - F) * L_d (common.wgsl is prepended).
+// Reflective object: L_o = F * L_m + (1 - F) * L_d.
+// Modules: cube, tonemap, colour, material.
 //
 // Per fragment: N (interpolated, flipped on back faces), V (surface to eye),
 // R = 2(N.V)N - V, L_m = the cube map along R, L_d = Phong with one directional light,

@@ -1,4 +1,5 @@
-// Skybox: the environment seen along each pixel's ray (common.wgsl is prepended).
+// Skybox: the environment seen along each pixel's ray.
+// Modules: cube, tonemap, colour, fullscreen.
 //
 // One full-screen triangle at the far plane (depth 1). Each fragment's NDC is un-projected
 // through the inverse view-projection to a point on the far plane; the ray from the eye
@@ -36,9 +37,7 @@ struct SkyOut {
 
 @vertex
 fn vs_sky(@builtin(vertex_index) index: u32) -> SkyOut {
-    // (-1, -1), (3, -1), (-1, 3): one triangle covering the whole viewport.
-    let uv = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
-    let ndc = uv * 2.0 - 1.0;
+    let ndc = fullscreen_ndc(index);
     var out: SkyOut;
     out.position = vec4<f32>(ndc, 1.0, 1.0);
     out.far = u.inv_view_proj * vec4<f32>(ndc, 1.0, 1.0);

@@ -1,80 +1,122 @@
 //! The WGSL sources, compiled into the binary, and checked module creation.
 //!
-//! WGSL has no includes, so `shaders/common.wgsl` (functions shared with envmap-core's
-//! maths) is prepended to the shaders that use it; error locations are mapped back to
-//! the file and line they came from.
+//! WGSL has no imports, so each shader lists the WGSL modules it uses ([`Module`]: colour,
+//! cube, tone mapping, full-screen triangle, GGX, Fresnel), each the twin of a module of
+//! envmap-core, and constants both sides share are written in from Rust
+//! ([`Shader::constants`]: the prefilter's sample count). The text compiled is the modules,
+//! then the constants, then the shader's own file; error locations map back to the file and
+//! line they came from ([`Shader::locate`]).
 
 use crate::RenderError;
-use std::borrow::Cow;
 
-/// One WGSL file of `shaders/`.
+/// A WGSL file of functions (no entry points) that shaders include.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Module {
+    /// Path from the repository root, for messages.
+    pub path: &'static str,
+    /// The WGSL text.
+    pub source: &'static str,
+}
+
+macro_rules! wgsl {
+    ($file:literal) => {
+        (concat!("shaders/", $file), include_str!(concat!("../../../shaders/", $file)))
+    };
+}
+
+const fn module(file: (&'static str, &'static str)) -> Module {
+    Module { path: file.0, source: file.1 }
+}
+
+/// sRGB encoding (`envmap_core::color`).
+pub const COLOUR: Module = module(wgsl!("colour.wgsl"));
+/// Cube-map directions (`envmap_core::cube`).
+pub const CUBE: Module = module(wgsl!("cube.wgsl"));
+/// Exposure and tone mapping (`envmap_core::tonemap`).
+pub const TONEMAP: Module = module(wgsl!("tonemap.wgsl"));
+/// The full-screen triangle.
+pub const FULLSCREEN: Module = module(wgsl!("fullscreen.wgsl"));
+/// The steps of GGX importance sampling (`envmap_core::ibl::ggx`).
+pub const GGX: Module = module(wgsl!("ggx.wgsl"));
+/// Schlick's Fresnel (`envmap_core::material`).
+pub const MATERIAL: Module = module(wgsl!("material.wgsl"));
+
+/// Every module.
+pub const MODULES: [Module; 6] = [COLOUR, CUBE, TONEMAP, FULLSCREEN, GGX, MATERIAL];
+
+/// Where the constants written from Rust appear in locations.
+pub const CONSTANTS_PATH: &str = "<constants from envmap-render>";
+
+/// One shader of `shaders/`: its file, the modules it uses, and the constants it takes.
 #[derive(Clone, Copy, Debug)]
 pub struct Shader {
     /// Path from the repository root, for messages.
     pub path: &'static str,
     /// The WGSL text of the file itself.
     pub source: &'static str,
-    /// Whether [`COMMON`] is prepended.
-    pub uses_common: bool,
+    /// The modules compiled before it, in order.
+    pub modules: &'static [Module],
+    /// `const NAME: u32` values written before it, from their Rust originals.
+    pub constants: &'static [(&'static str, u32)],
 }
 
 impl Shader {
-    /// The text compiled: [`COMMON`] (if used) followed by this file.
-    pub fn full_source(&self) -> Cow<'static, str> {
-        if self.uses_common {
-            Cow::Owned(format!("{}\n{}", COMMON.source, self.source))
-        } else {
-            Cow::Borrowed(self.source)
+    const fn new(file: (&'static str, &'static str), modules: &'static [Module]) -> Self {
+        Shader { path: file.0, source: file.1, modules, constants: &[] }
+    }
+
+    /// The WGSL declaring [`Shader::constants`].
+    pub fn constants_source(&self) -> String {
+        self.constants.iter().map(|(name, v)| format!("const {name}: u32 = {v}u;\n")).collect()
+    }
+
+    /// The pieces compiled, in order: `(path, text)`, each text ending in a newline.
+    fn segments(&self) -> Vec<(&'static str, String)> {
+        let with_newline = |s: &str| if s.ends_with('\n') { s.to_string() } else { format!("{s}\n") };
+        let mut v: Vec<(&'static str, String)> =
+            self.modules.iter().map(|m| (m.path, with_newline(m.source))).collect();
+        if !self.constants.is_empty() {
+            v.push((CONSTANTS_PATH, self.constants_source()));
         }
+        v.push((self.path, with_newline(self.source)));
+        v
+    }
+
+    /// The text compiled: the modules, the constants, then this file.
+    pub fn full_source(&self) -> String {
+        self.segments().into_iter().map(|(_, text)| text).collect()
     }
 
     /// Map a 1-based line of [`Shader::full_source`] to `(file, line)`.
     pub fn locate(&self, line: u32) -> (&'static str, u32) {
-        let common_lines = COMMON.source.lines().count() as u32 + 1;
-        if self.uses_common && line > 0 {
-            if line <= common_lines { (COMMON.path, line) } else { (self.path, line - common_lines) }
-        } else {
-            (self.path, line)
+        if line == 0 {
+            return (self.path, 0);
         }
+        let mut first = 1;
+        for (path, text) in self.segments() {
+            let n = text.lines().count() as u32;
+            if line < first + n {
+                return (path, line.saturating_sub(first) + 1);
+            }
+            first += n;
+        }
+        (self.path, line)
     }
 }
 
-/// Functions shared by the shaders (prepended, never compiled alone).
-pub const COMMON: Shader = Shader {
-    path: "shaders/common.wgsl",
-    source: include_str!("../../../shaders/common.wgsl"),
-    uses_common: false,
-};
 /// The skybox: a full-screen triangle at the far plane.
-pub const SKYBOX: Shader = Shader {
-    path: "shaders/skybox.wgsl",
-    source: include_str!("../../../shaders/skybox.wgsl"),
-    uses_common: true,
-};
+pub const SKYBOX: Shader = Shader::new(wgsl!("skybox.wgsl"), &[CUBE, TONEMAP, COLOUR, FULLSCREEN]);
 /// The reflective object: Phong, Schlick, the mirror term, and the rough paths.
-pub const REFLECT: Shader = Shader {
-    path: "shaders/reflect.wgsl",
-    source: include_str!("../../../shaders/reflect.wgsl"),
-    uses_common: true,
-};
+pub const REFLECT: Shader = Shader::new(wgsl!("reflect.wgsl"), &[CUBE, TONEMAP, COLOUR, MATERIAL]);
 /// Cube-map mip generation by render passes.
-pub const MIPMAP: Shader = Shader {
-    path: "shaders/mipmap.wgsl",
-    source: include_str!("../../../shaders/mipmap.wgsl"),
-    uses_common: true,
-};
+pub const MIPMAP: Shader = Shader::new(wgsl!("mipmap.wgsl"), &[CUBE, FULLSCREEN]);
 /// GGX prefiltering by render passes.
 pub const PREFILTER: Shader = Shader {
-    path: "shaders/prefilter.wgsl",
-    source: include_str!("../../../shaders/prefilter.wgsl"),
-    uses_common: true,
+    constants: &[("PREFILTER_SAMPLES", envmap_core::ibl::PREFILTER_SAMPLES)],
+    ..Shader::new(wgsl!("prefilter.wgsl"), &[CUBE, FULLSCREEN, GGX])
 };
 /// Copying a rendered frame into another render pass.
-pub const BLIT: Shader = Shader {
-    path: "shaders/blit.wgsl",
-    source: include_str!("../../../shaders/blit.wgsl"),
-    uses_common: false,
-};
+pub const BLIT: Shader = Shader::new(wgsl!("blit.wgsl"), &[COLOUR, FULLSCREEN]);
 
 /// Every shader the renderer compiles.
 pub const ALL: [Shader; 5] = [SKYBOX, REFLECT, MIPMAP, PREFILTER, BLIT];
@@ -85,7 +127,7 @@ pub fn create_module(device: &wgpu::Device, shader: Shader) -> Result<wgpu::Shad
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some(shader.path),
-        source: wgpu::ShaderSource::Wgsl(shader.full_source()),
+        source: wgpu::ShaderSource::Wgsl(shader.full_source().into()),
     });
     #[cfg(not(target_arch = "wasm32"))]
     {

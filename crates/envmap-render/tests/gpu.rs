@@ -337,18 +337,31 @@ fn mip_chain_is_the_box_filtered_level_above() {
 fn errors_are_reported_not_panicked() {
     let Some(gpu) = headless() else { return };
     // A shader with a mistake: the message names the file and the line.
-    let bad = envmap_render::shaders::Shader {
+    use envmap_render::shaders::{self, Shader};
+    let bad = Shader {
         path: "shaders/broken.wgsl",
         source: "fn main() {\n  let x = ;\n}\n",
-        uses_common: false,
+        modules: &[],
+        constants: &[],
     };
-    let e = envmap_render::shaders::create_module(&gpu.gpu.device, bad).unwrap_err().to_string();
-    // With common.wgsl prepended, the line is still the file's own.
-    let bad_after_common = envmap_render::shaders::Shader { uses_common: true, ..bad };
-    let e2 =
-        envmap_render::shaders::create_module(&gpu.gpu.device, bad_after_common).unwrap_err().to_string();
-    assert!(e2.starts_with("shaders/broken.wgsl:2:"), "{e2}");
+    let e = shaders::create_module(&gpu.gpu.device, bad).unwrap_err().to_string();
     assert!(e.starts_with("shaders/broken.wgsl:2:"), "{e}");
+    // After modules and constants, the line is still the file's own...
+    let after = Shader { modules: &[shaders::CUBE, shaders::GGX], constants: &[("N", 3)], ..bad };
+    let e = shaders::create_module(&gpu.gpu.device, after).unwrap_err().to_string();
+    assert!(e.starts_with("shaders/broken.wgsl:2:"), "{e}");
+    // ...and a mistake in a module names the module.
+    let broken = shaders::Module {
+        path: "shaders/broken-module.wgsl",
+        source: "fn f() -> f32 {\n  return 1.0 +;\n}\n",
+    };
+    let fine = Shader {
+        source: "fn main() {}\n",
+        modules: std::slice::from_ref(Box::leak(Box::new(broken))),
+        ..bad
+    };
+    let e = shaders::create_module(&gpu.gpu.device, fine).unwrap_err().to_string();
+    assert!(e.starts_with("shaders/broken-module.wgsl:2:"), "{e}");
 
     // A device whose textures may be at most 256 on a side refuses a 512 cube map.
     let adapter = gpu.gpu.adapter.clone();

@@ -1,6 +1,7 @@
 //! Every WGSL file under `shaders/` parses and validates with naga under WebGL2-level
-//! capabilities, translates to GLSL ES 3.00 (what WebGL2 runs), is used by the renderer,
-//! and lays out its uniform structs exactly like their Rust twins.
+//! capabilities (each module alone, and each shader with the modules it lists), translates
+//! to GLSL ES 3.00 (what WebGL2 runs), is used by the renderer, and lays out its uniform
+//! structs exactly like their Rust twins; the GGX steps carry their Rust twins' names.
 
 // A test fails by panicking; unwrap is its assertion.
 #![allow(clippy::unwrap_used)]
@@ -40,7 +41,7 @@ fn validate_source(name: &str, source: &str) -> (naga::Module, naga::valid::Modu
     (module, info)
 }
 
-/// The compiled form of a shader file: with common.wgsl prepended where it is used.
+/// The compiled form of a shader file: its modules and constants, then the file.
 fn compiled(path: &str) -> (naga::Module, naga::valid::ModuleInfo) {
     let shader =
         shaders::ALL.iter().find(|s| s.path == path).unwrap_or_else(|| panic!("{path} is not compiled"));
@@ -49,9 +50,11 @@ fn compiled(path: &str) -> (naga::Module, naga::valid::ModuleInfo) {
 
 #[test]
 fn every_shader_validates_for_webgl2() {
-    // The shared functions must stand on their own too.
-    let common = std::fs::read_to_string(testdata::repo_root().join(shaders::COMMON.path)).unwrap();
-    validate_source(shaders::COMMON.path, &common);
+    // Each module must stand on its own too: none depends on another.
+    for m in shaders::MODULES {
+        let (module, _) = validate_source(m.path, m.source);
+        assert!(module.entry_points.is_empty(), "{}: a module has no entry points", m.path);
+    }
     for shader in shaders::ALL {
         let (module, info) = validate_source(shader.path, &shader.full_source());
         assert!(!module.entry_points.is_empty(), "{}: no entry point", shader.path);
@@ -140,20 +143,53 @@ fn every_shader_file_is_compiled_into_the_renderer() {
         .iter()
         .map(|p| p.strip_prefix(&root).unwrap().to_string_lossy().replace('\\', "/"))
         .collect();
-    let mut used: Vec<String> =
-        shaders::ALL.iter().chain([&shaders::COMMON]).map(|s| s.path.to_string()).collect();
+    let files = shaders::ALL
+        .iter()
+        .map(|s| (s.path, s.source))
+        .chain(shaders::MODULES.iter().map(|m| (m.path, m.source)));
+    let mut used: Vec<String> = files.clone().map(|(p, _)| p.to_string()).collect();
     on_disk.sort();
     used.sort();
     assert_eq!(on_disk, used, "shaders/ and envmap_render::shaders must list the same files");
-    for s in shaders::ALL.iter().chain([&shaders::COMMON]) {
-        let text = std::fs::read_to_string(root.join(s.path)).unwrap();
-        assert_eq!(text, s.source, "{} is stale in the build", s.path);
+    for (path, source) in files {
+        let text = std::fs::read_to_string(root.join(path)).unwrap();
+        assert_eq!(text, source, "{path} is stale in the build");
     }
-    // Error lines map back to the file they came from.
-    let common_lines = shaders::COMMON.source.lines().count() as u32 + 1;
-    assert_eq!(shaders::REFLECT.locate(3), ("shaders/common.wgsl", 3));
-    assert_eq!(shaders::REFLECT.locate(common_lines + 5), ("shaders/reflect.wgsl", 5));
-    assert_eq!(shaders::BLIT.locate(5), ("shaders/blit.wgsl", 5));
+    // Every module is used by some shader, and every shader names its modules in its header.
+    for m in shaders::MODULES {
+        assert!(shaders::ALL.iter().any(|s| s.modules.contains(&m)), "{} is used by no shader", m.path);
+    }
+    for s in shaders::ALL {
+        // The header's "Modules:" line lists exactly what the renderer compiles with it.
+        let line = s.source.lines().find(|l| l.starts_with("// Modules:"));
+        let line = line.unwrap_or_else(|| panic!("{}: no \"// Modules:\" line", s.path));
+        let listed: Vec<&str> = line["// Modules:".len()..]
+            .split(';')
+            .next()
+            .unwrap()
+            .split(',')
+            .map(|m| m.trim().trim_end_matches('.'))
+            .collect();
+        let compiled: Vec<&str> = s
+            .modules
+            .iter()
+            .map(|m| m.path.trim_start_matches("shaders/").trim_end_matches(".wgsl"))
+            .collect();
+        assert_eq!(listed, compiled, "{}: the header's module list", s.path);
+    }
+    // Error lines map back to the file they came from: the modules', the constants', then
+    // the shader's own.
+    let cube_lines = shaders::CUBE.source.lines().count() as u32;
+    assert_eq!(shaders::REFLECT.locate(3), ("shaders/cube.wgsl", 3));
+    assert_eq!(shaders::REFLECT.locate(cube_lines + 2), ("shaders/tonemap.wgsl", 2));
+    let before: u32 = shaders::REFLECT.modules.iter().map(|m| m.source.lines().count() as u32).sum();
+    assert_eq!(shaders::REFLECT.locate(before + 5), ("shaders/reflect.wgsl", 5));
+    let full = shaders::REFLECT.full_source();
+    assert_eq!(full.lines().nth(before as usize + 4), shaders::REFLECT.source.lines().nth(4));
+    let before: u32 = shaders::PREFILTER.modules.iter().map(|m| m.source.lines().count() as u32).sum();
+    assert_eq!(shaders::PREFILTER.locate(before + 1), (shaders::CONSTANTS_PATH, 1));
+    assert_eq!(shaders::PREFILTER.locate(before + 2), ("shaders/prefilter.wgsl", 1));
+    assert_eq!(shaders::BLIT.locate(0), ("shaders/blit.wgsl", 0));
 }
 
 #[test]
@@ -263,4 +299,25 @@ fn uniform_structs_match_their_rust_twins() {
         size_of::<BlitUniforms>(),
         &[("encode_srgb", offset_of!(BlitUniforms, encode_srgb))],
     );
+}
+
+#[test]
+fn the_sample_count_is_written_from_rust_and_the_ggx_steps_have_twins() {
+    // One number on both sides: the shader declares none of its own.
+    let n = envmap_core::ibl::PREFILTER_SAMPLES;
+    assert_eq!(shaders::PREFILTER.constants_source(), format!("const PREFILTER_SAMPLES: u32 = {n}u;\n"));
+    assert!(!shaders::PREFILTER.source.contains(&n.to_string()), "prefilter.wgsl hard-codes {n}");
+    let (module, _) = compiled(shaders::PREFILTER.path);
+    let samples = module.types.iter().find(|(_, t)| t.name.as_deref() == Some("Samples")).unwrap().1;
+    let naga::TypeInner::Struct { span, .. } = samples.inner else { panic!("Samples is a struct") };
+    assert_eq!(span, n * 16, "one vec4 a sample");
+    // Each GGX step in WGSL is named after its Rust original in envmap_core::ibl::ggx.
+    let rust =
+        std::fs::read_to_string(testdata::repo_root().join("crates/envmap-core/src/ibl/ggx.rs")).unwrap();
+    let (ggx, _) = validate_source(shaders::GGX.path, shaders::GGX.source);
+    assert!(ggx.functions.len() >= 5, "the GGX steps are functions");
+    for (_, f) in ggx.functions.iter() {
+        let name = f.name.as_deref().unwrap();
+        assert!(rust.contains(&format!("pub fn {name}(")), "ggx.wgsl {name} has no twin in ibl/ggx.rs");
+    }
 }

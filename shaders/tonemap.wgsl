@@ -1,41 +1,4 @@
-// Shared functions, prepended to each shader by envmap-render (WGSL has no includes).
-// Each is the twin of a function in envmap-core, named in its comment.
-
-// World to cube space: the face table is left-handed, our world right-handed
-// (envmap_core::cube::world_to_cube).
-fn world_to_cube(d: vec3<f32>) -> vec3<f32> {
-    return vec3<f32>(d.x, d.y, -d.z);
-}
-
-// (face, u, v) to a cube-space direction by the Vulkan/WebGPU table
-// (envmap_core::cube::face_uv_to_dir).
-fn face_uv_to_dir(face: u32, uv: vec2<f32>) -> vec3<f32> {
-    let s = 2.0 * uv.x - 1.0;
-    let t = 2.0 * uv.y - 1.0;
-    var d: vec3<f32>;
-    switch face {
-        case 0u: { d = vec3<f32>(1.0, -t, -s); }
-        case 1u: { d = vec3<f32>(-1.0, -t, s); }
-        case 2u: { d = vec3<f32>(s, 1.0, t); }
-        case 3u: { d = vec3<f32>(s, -1.0, -t); }
-        case 4u: { d = vec3<f32>(s, -t, 1.0); }
-        default: { d = vec3<f32>(-s, -t, -1.0); }
-    }
-    return d;
-}
-
-// The environment's own frame: world direction d turned by -phi about +Y, with
-// rot = (cos phi, sin phi) (envmap_core::Scene::env_dir).
-fn env_dir(d: vec3<f32>, rot: vec2<f32>) -> vec3<f32> {
-    return vec3<f32>(rot.x * d.x - rot.y * d.z, d.y, rot.y * d.x + rot.x * d.z);
-}
-
-fn linear_to_srgb(c: vec3<f32>) -> vec3<f32> {
-    let x = clamp(c, vec3<f32>(0.0), vec3<f32>(1.0));
-    let lo = x * 12.92;
-    let hi = 1.055 * pow(x, vec3<f32>(1.0 / 2.4)) - 0.055;
-    return select(hi, lo, x <= vec3<f32>(0.0031308));
-}
+// Exposure and tone mapping, the twin of envmap_core::tonemap.
 
 // Hill's ACES fit (envmap_core::tonemap).
 fn aces_fitted(c: vec3<f32>) -> vec3<f32> {
@@ -83,11 +46,4 @@ fn expose_and_map(color: vec3<f32>, exposure: f32, mode: u32) -> vec3<f32> {
         case 3u: { return c / (vec3<f32>(1.0) + c); }
         default: { return min(c, vec3<f32>(1.0)); }
     }
-}
-
-// Schlick: F0 + (1 - F0)(1 - cos)^5, cos = max(N.V, 0) (envmap_core::cube::schlick).
-fn schlick(f0: f32, n_dot_v: f32) -> f32 {
-    let m = 1.0 - clamp(n_dot_v, 0.0, 1.0);
-    let m2 = m * m;
-    return f0 + (1.0 - f0) * m2 * m2 * m;
 }
