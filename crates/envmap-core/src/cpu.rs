@@ -112,7 +112,7 @@ pub fn shade_sample(
     pos: Vec2,
 ) -> Result<Vec3, ParamError> {
     let parts = EnvParts::of(env, scene)?;
-    Ok(shade(scene, scene.object.map(|o| o.prepare()).as_ref(), parts, rays, pos))
+    Ok(shade(scene, scene.object.and_then(|o| o.prepare()).as_ref(), parts, rays, pos))
 }
 
 /// The mirror direction seen along primary ray `dir` from `eye`, if it hits `object`.
@@ -213,7 +213,7 @@ pub fn render_linear(
     let (w, h) = (settings.width as usize, settings.height as usize);
     let rays = RayGen::new(camera, settings.width, settings.height);
     let offsets = settings.offsets();
-    let object = scene.object.map(|o| o.prepare());
+    let object = scene.object.and_then(|o| o.prepare());
     let mut out = vec![Vec3::ZERO; w * h];
     out.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
         for (x, px) in row.iter_mut().enumerate() {

@@ -40,11 +40,41 @@ impl Shape {
         }
     }
 
+    /// The analytic shape this is, or `None` for the model (whose triangles live outside
+    /// the scene).
+    pub fn builtin(self) -> Option<Builtin> {
+        match self {
+            Shape::Sphere => Some(Builtin::Sphere),
+            Shape::Cube => Some(Builtin::Cube),
+            Shape::Model => None,
+        }
+    }
+}
+
+/// The shapes envmap defines itself: exact for rays (the CPU reference), and a mesh for
+/// the GPU, from one definition.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Builtin {
+    /// The unit sphere.
+    Sphere,
+    /// The cube `[-1, 1]³`.
+    Cube,
+}
+
+impl Builtin {
+    /// The shape it is.
+    pub fn shape(self) -> Shape {
+        match self {
+            Builtin::Sphere => Shape::Sphere,
+            Builtin::Cube => Shape::Cube,
+        }
+    }
+
     /// The nearest hit `t > t_min` of the ray `o + t·d` with this shape (unit space), and
     /// the outward unit-space normal there (not normalised for the sphere's scale).
     pub fn intersect(self, o: Vec3, d: Vec3, t_min: f32) -> Option<(f32, Vec3)> {
         match self {
-            Shape::Sphere => {
+            Builtin::Sphere => {
                 // |o + t d|² = 1, solved with the numerically stable half-b form.
                 let a = d.dot(d);
                 let hb = o.dot(d);
@@ -65,7 +95,7 @@ impl Shape {
                 };
                 Some((t, o + t * d))
             }
-            Shape::Cube => {
+            Builtin::Cube => {
                 // Slab test against [-1, 1]³.
                 let inv = d.recip();
                 let ta = (Vec3::NEG_ONE - o) * inv;
@@ -86,18 +116,14 @@ impl Shape {
                 let p = o + t * d;
                 Some((t, cube_normal(p)))
             }
-            // The CPU renderer refuses models before it shoots any ray.
-            Shape::Model => None,
         }
     }
 
-    /// A triangle mesh of this shape in unit space, counter-clockwise seen from outside
-    /// (empty for [`Shape::Model`], whose triangles come from the model).
+    /// A triangle mesh of this shape in unit space, counter-clockwise seen from outside.
     pub fn mesh(self) -> Mesh {
         match self {
-            Shape::Sphere => Mesh::uv_sphere(64, 32),
-            Shape::Cube => Mesh::cube(),
-            Shape::Model => Mesh::default(),
+            Builtin::Sphere => Mesh::uv_sphere(64, 32),
+            Builtin::Cube => Mesh::cube(),
         }
     }
 }
@@ -170,25 +196,26 @@ impl SceneObject {
     }
 
     /// The nearest world-space hit of the ray `o + t·d` (`d` unit): the distance and the
-    /// unit world normal. For many rays, [`SceneObject::prepare`] once instead.
+    /// unit world normal. For many rays, [`SceneObject::prepare`] once instead. A model
+    /// has no analytic surface: no hit.
     pub fn intersect(&self, o: Vec3, d: Vec3) -> Option<(f32, Vec3)> {
-        self.prepare().intersect(o, d)
+        self.prepare()?.intersect(o, d)
     }
 
-    /// Precompute the matrices that intersection needs.
-    pub fn prepare(&self) -> PreparedObject {
-        PreparedObject {
-            shape: self.shape,
+    /// Precompute the matrices that intersection needs (`None` for the model).
+    pub fn prepare(&self) -> Option<PreparedObject> {
+        Some(PreparedObject {
+            shape: self.shape.builtin()?,
             world_to_local: self.transform.matrix().inverse(),
             normal_matrix: self.transform.normal_matrix(),
-        }
+        })
     }
 }
 
 /// A [`SceneObject`] with its inverse transform computed, ready for many rays.
 #[derive(Clone, Copy, Debug)]
 pub struct PreparedObject {
-    shape: Shape,
+    shape: Builtin,
     world_to_local: Mat4,
     normal_matrix: Mat3,
 }
@@ -381,7 +408,7 @@ impl Scene {
 mod tests {
     use super::*;
 
-    fn check_mesh_matches_shape(shape: Shape) {
+    fn check_mesh_matches_shape(shape: Builtin) {
         let mesh = shape.mesh();
         assert_eq!(mesh.positions.len(), mesh.normals.len());
         assert_eq!(mesh.positions.len(), mesh.uvs.len());
@@ -392,12 +419,12 @@ mod tests {
             assert!((n.length() - 1.0).abs() < 1e-5);
             // Cube vertices sit on edges, where a ray along the face plane is ambiguous:
             // nudge them into their face (keeping p·n = 1).
-            let p = if shape == Shape::Cube { p * 0.999 + n * 0.001 } else { p };
+            let p = if shape == Builtin::Cube { p * 0.999 + n * 0.001 } else { p };
             // A ray from just outside the vertex, straight in, hits the analytic surface
             // at the vertex with the same normal.
             let (t, na) = shape.intersect(p + n * 0.5, -n, 0.0).expect("hit");
             assert!((t - 0.5).abs() < 1e-4, "{shape:?} {p} t={t}");
-            if shape == Shape::Sphere {
+            if shape == Builtin::Sphere {
                 assert!((na - n).length() < 1e-5);
             } else {
                 // At the cube's edges the dominant-axis rule may pick the other face.
@@ -415,9 +442,9 @@ mod tests {
 
     #[test]
     fn meshes_match_analytic_shapes() {
-        check_mesh_matches_shape(Shape::Sphere);
-        check_mesh_matches_shape(Shape::Cube);
-        assert_eq!(Shape::Cube.mesh().triangle_count(), 12);
+        check_mesh_matches_shape(Builtin::Sphere);
+        check_mesh_matches_shape(Builtin::Cube);
+        assert_eq!(Builtin::Cube.mesh().triangle_count(), 12);
         assert_eq!(Mesh::uv_sphere(8, 4).triangle_count(), 8 * 4 * 2 - 2 * 8);
     }
 
@@ -456,9 +483,9 @@ mod tests {
 
     #[test]
     fn rays_from_inside_hit_the_far_side() {
-        let (t, _) = Shape::Sphere.intersect(Vec3::ZERO, Vec3::X, 1e-4).unwrap();
+        let (t, _) = Builtin::Sphere.intersect(Vec3::ZERO, Vec3::X, 1e-4).unwrap();
         assert!((t - 1.0).abs() < 1e-6);
-        let (t, n) = Shape::Cube.intersect(Vec3::ZERO, Vec3::NEG_Y, 1e-4).unwrap();
+        let (t, n) = Builtin::Cube.intersect(Vec3::ZERO, Vec3::NEG_Y, 1e-4).unwrap();
         assert!((t - 1.0).abs() < 1e-6 && n == Vec3::NEG_Y);
     }
 }

@@ -32,27 +32,14 @@ impl Blitter {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("blit"),
-            layout: Some(&pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_blit"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: None,
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_blit"),
-                compilation_options: Default::default(),
-                targets: &[Some(format.into())],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let pipeline = crate::passes::fullscreen_pipeline(
+            device,
+            "blit",
+            &pipeline_layout,
+            &module,
+            ("vs_blit", "fs_blit"),
+            format,
+        );
         // The source has exactly the viewport's size: nearest is an exact copy.
         let sampler =
             device.create_sampler(&wgpu::SamplerDescriptor { label: Some("blit"), ..Default::default() });

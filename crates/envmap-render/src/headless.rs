@@ -3,7 +3,7 @@
 
 use crate::RenderError;
 use crate::gpu::Gpu;
-use crate::renderer::{Renderer, RendererConfig, View};
+use crate::renderer::{Picture, Renderer, RendererConfig};
 use envmap_core::ibl::PreparedEnvironment;
 use envmap_core::{CubeMap, OrbitCamera, Scene};
 
@@ -63,7 +63,7 @@ impl Offscreen {
     pub fn render(
         &mut self,
         renderer: &mut Renderer,
-        view: &mut View,
+        picture: &mut Picture,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         scene: &Scene,
@@ -77,11 +77,11 @@ impl Offscreen {
                 renderer.config().target_format
             )));
         }
-        renderer.prepare(view, device, queue, scene, camera, size)?;
+        renderer.prepare(picture, device, queue, scene, camera, size)?;
         let t = self.target(device, size);
         let mut encoder =
             device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
-        renderer.encode(view, &mut encoder, &t.view)?;
+        renderer.encode(picture, &mut encoder, &t.view)?;
         if readback {
             encoder.copy_texture_to_buffer(
                 t.texture.as_image_copy(),
@@ -124,13 +124,13 @@ impl Offscreen {
     }
 }
 
-/// A GPU, a renderer, one view and an offscreen target.
+/// A GPU, a renderer, one picture and an offscreen target.
 pub struct Headless {
     /// The device the renderer runs on.
     pub gpu: Gpu,
     /// The renderer.
     pub renderer: Renderer,
-    view: View,
+    picture: Picture,
     offscreen: Offscreen,
 }
 
@@ -150,8 +150,8 @@ impl Headless {
             RendererConfig { target_format: OFFSCREEN_FORMAT, sample_count },
         )?;
         gpu.check()?;
-        let view = renderer.new_view(&gpu.device);
-        Ok(Headless { gpu, renderer, view, offscreen: Offscreen::default() })
+        let picture = renderer.new_picture(&gpu.device);
+        Ok(Headless { gpu, renderer, picture, offscreen: Offscreen::default() })
     }
 
     /// Show the environment (upload it, or take its new parts if it is the current one).
@@ -183,7 +183,7 @@ impl Headless {
     ) -> Result<Option<image::RgbaImage>, RenderError> {
         let r = self.offscreen.render(
             &mut self.renderer,
-            &mut self.view,
+            &mut self.picture,
             &self.gpu.device,
             &self.gpu.queue,
             scene,

@@ -25,7 +25,7 @@ pub mod uniforms;
 pub use blit::Blitter;
 pub use gpu::Gpu;
 pub use headless::Headless;
-pub use renderer::{Renderer, RendererConfig, View};
+pub use renderer::{Picture, Renderer, RendererConfig};
 
 /// What can go wrong on the GPU path. Every message is one line.
 #[derive(Debug, thiserror::Error)]

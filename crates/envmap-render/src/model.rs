@@ -1,5 +1,7 @@
-//! glTF models on the GPU: vertex and index buffers per primitive, and a material bind
-//! group (factor, base colour texture, sampler) for each.
+//! Objects on the GPU, as one draw type ([`GpuDraw`]) whatever they are: the built-in
+//! shapes (with the default white material, their colour coming from the scene) and each
+//! primitive of a glTF model (with its own material bind group: factor, base colour
+//! texture, sampler).
 
 use crate::RenderError;
 use crate::uniforms::MaterialUniforms;
@@ -9,7 +11,7 @@ use wgpu::util::DeviceExt;
 /// Bytes a vertex: position, normal, texture coordinates.
 pub const VERTEX_STRIDE: u64 = 32;
 
-/// One draw: a primitive with its material.
+/// One draw: a triangle mesh with its material.
 pub struct GpuDraw {
     /// Interleaved vertices.
     pub vertices: wgpu::Buffer,
@@ -125,6 +127,39 @@ fn material_group(
     })
 }
 
+/// The arrays of one triangle mesh, a built-in shape's or a glTF primitive's.
+pub struct MeshArrays<'a> {
+    /// Vertex positions.
+    pub positions: &'a [[f32; 3]],
+    /// Unit normals, one a vertex.
+    pub normals: &'a [[f32; 3]],
+    /// Texture coordinates, one a vertex.
+    pub uvs: &'a [[f32; 2]],
+    /// Triangle list.
+    pub indices: &'a [u32],
+}
+
+/// Upload one triangle mesh as a draw with `material`.
+pub fn upload_draw(
+    device: &wgpu::Device,
+    label: &str,
+    mesh: MeshArrays<'_>,
+    material: wgpu::BindGroup,
+) -> GpuDraw {
+    let MeshArrays { positions, normals, uvs, indices } = mesh;
+    let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: bytemuck::cast_slice(&interleave(positions, normals, uvs)),
+        usage: wgpu::BufferUsages::VERTEX,
+    });
+    let index_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: bytemuck::cast_slice(indices),
+        usage: wgpu::BufferUsages::INDEX,
+    });
+    GpuDraw { vertices, indices: index_buffer, index_count: indices.len() as u32, material }
+}
+
 /// The white material the built-in shapes use (their colour comes from the scene).
 pub fn default_material(
     device: &wgpu::Device,
@@ -168,16 +203,6 @@ pub fn upload_model(
     let white_sampler = device.create_sampler(&wgpu::SamplerDescriptor::default());
     let mut draws = Vec::with_capacity(model.primitives.len());
     for p in &model.primitives {
-        let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some(&model.label),
-            contents: bytemuck::cast_slice(&interleave(&p.positions, &p.normals, &p.uvs)),
-            usage: wgpu::BufferUsages::VERTEX,
-        });
-        let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some(&model.label),
-            contents: bytemuck::cast_slice(&p.indices),
-            usage: wgpu::BufferUsages::INDEX,
-        });
         let u = MaterialUniforms {
             base_color: p.material.base_color,
             f0: p.material.suggested_f0(),
@@ -188,7 +213,9 @@ pub fn upload_model(
             None => (&white_view, &white_sampler),
         };
         let material = material_group(device, layout, &u, view, sampler);
-        draws.push(GpuDraw { vertices, indices, index_count: p.indices.len() as u32, material });
+        let mesh =
+            MeshArrays { positions: &p.positions, normals: &p.normals, uvs: &p.uvs, indices: &p.indices };
+        draws.push(upload_draw(device, &model.label, mesh, material));
     }
     Ok(draws)
 }

@@ -80,33 +80,49 @@ impl FacePipelines {
         let i = match self.pipelines.iter().position(|(f, _)| *f == format) {
             Some(i) => i,
             None => {
-                let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                    label: Some(self.label),
-                    layout: Some(&self.layout),
-                    vertex: wgpu::VertexState {
-                        module: &self.module,
-                        entry_point: Some(self.vertex),
-                        compilation_options: Default::default(),
-                        buffers: &[],
-                    },
-                    primitive: wgpu::PrimitiveState::default(),
-                    depth_stencil: None,
-                    multisample: wgpu::MultisampleState::default(),
-                    fragment: Some(wgpu::FragmentState {
-                        module: &self.module,
-                        entry_point: Some(self.fragment),
-                        compilation_options: Default::default(),
-                        targets: &[Some(format.into())],
-                    }),
-                    multiview_mask: None,
-                    cache: None,
-                });
+                let entry = (self.vertex, self.fragment);
+                let pipeline =
+                    fullscreen_pipeline(device, self.label, &self.layout, &self.module, entry, format);
                 self.pipelines.push((format, pipeline));
                 self.pipelines.len() - 1
             }
         };
         &self.pipelines[i].1
     }
+}
+
+/// A pipeline drawing the full-screen triangle (`shaders/fullscreen.wgsl`) with `module`'s
+/// `(vertex, fragment)` entry points into a `format` target: no vertex buffers, no depth,
+/// no multisampling. The mip, prefilter and blit passes are all made by it.
+pub fn fullscreen_pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    layout: &wgpu::PipelineLayout,
+    module: &wgpu::ShaderModule,
+    (vertex, fragment): (&str, &str),
+    format: wgpu::TextureFormat,
+) -> wgpu::RenderPipeline {
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(label),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module,
+            entry_point: Some(vertex),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        depth_stencil: None,
+        multisample: wgpu::MultisampleState::default(),
+        fragment: Some(wgpu::FragmentState {
+            module,
+            entry_point: Some(fragment),
+            compilation_options: Default::default(),
+            targets: &[Some(format.into())],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
 }
 
 /// Size of each pass's uniform block.

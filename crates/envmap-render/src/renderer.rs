@@ -1,23 +1,25 @@
 //! The renderer: the skybox and the reflective object, drawn into any texture view.
 //!
 //! A [`Renderer`] holds what every picture shares: the pipelines, the environment's cube
-//! texture and the object meshes. A [`View`] holds what one picture needs: its uniforms
-//! and its multisampled colour and depth targets, so one renderer can draw several views
-//! in a frame (the viewer's side-by-side comparison). [`Renderer::prepare`] writes a
-//! view's uniforms and sizes its targets; [`Renderer::encode`] records one render pass
-//! that draws the object, then the sky behind it, and resolves into the caller's texture
-//! view. The window, the browser and headless snapshots all call these two, so one code
-//! path serves them all.
+//! texture and the objects' draws (built-in shapes and glTF primitives alike, one
+//! [`GpuDraw`] type and one draw loop). A [`Picture`] holds what one picture needs: its
+//! uniforms and its multisampled colour and depth targets, so one renderer can draw
+//! several pictures in a frame (the viewer's side-by-side comparison).
+//! [`Renderer::prepare`] writes a picture's uniforms and sizes its targets;
+//! [`Renderer::encode`] records one render pass that draws the object, then the sky
+//! behind it, and resolves into the caller's `wgpu::TextureView`. The window, the browser
+//! and headless snapshots all call these two, so one code path serves them all.
 
 use crate::environment::{GpuEnvironment, MipGenerator};
-use crate::model::{GpuDraw, VERTEX_STRIDE, default_material, interleave, material_layout, upload_model};
+use crate::model::{
+    GpuDraw, MeshArrays, VERTEX_STRIDE, default_material, material_layout, upload_draw, upload_model,
+};
 use crate::passes::{sampler_entry, texture_entry, uniform_entry};
 use crate::uniforms::{EnvUniformInfo, ObjectUniforms, SkyUniforms};
 use crate::{RenderError, shaders};
 use envmap_core::ibl::{Needs, PreparedEnvironment};
 use envmap_core::model::Model;
-use envmap_core::{OrbitCamera, Scene, Shape};
-use wgpu::util::DeviceExt;
+use envmap_core::{Builtin, OrbitCamera, Scene, Shape};
 
 /// Depth format: supported everywhere, WebGL2 included.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth24Plus;
@@ -37,13 +39,6 @@ impl Default for RendererConfig {
     }
 }
 
-struct GpuMesh {
-    shape: Shape,
-    vertices: wgpu::Buffer,
-    indices: wgpu::Buffer,
-    index_count: u32,
-}
-
 struct Targets {
     size: (u32, u32),
     msaa: Option<wgpu::TextureView>,
@@ -51,7 +46,7 @@ struct Targets {
 }
 
 /// One picture's state: uniforms, bind groups and render targets.
-pub struct View {
+pub struct Picture {
     sky_uniforms: wgpu::Buffer,
     object_uniforms: wgpu::Buffer,
     // Built for the environment of this generation.
@@ -200,7 +195,8 @@ pub struct Renderer {
     // Environments shown before, newest last, kept to come back to without a new upload.
     cache: Vec<GpuEnvironment>,
     env_generation: u64,
-    meshes: Vec<GpuMesh>,
+    // The built-in shapes uploaded so far, drawn like a model's primitives.
+    builtins: Vec<(Builtin, GpuDraw)>,
     material_layout: wgpu::BindGroupLayout,
     default_material: wgpu::BindGroup,
     model: Option<Vec<GpuDraw>>,
@@ -282,7 +278,7 @@ impl Renderer {
             env: None,
             cache: Vec::new(),
             env_generation: 0,
-            meshes: Vec::new(),
+            builtins: Vec::new(),
             default_material: default_material(device, queue, &material_layout)?,
             material_layout,
             model: None,
@@ -309,8 +305,8 @@ impl Renderer {
         self.model.is_some()
     }
 
-    /// A new view, to be prepared before it is drawn.
-    pub fn new_view(&self, device: &wgpu::Device) -> View {
+    /// A new picture, to be prepared before it is drawn.
+    pub fn new_picture(&self, device: &wgpu::Device) -> Picture {
         let uniform = |label, size| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -319,7 +315,7 @@ impl Renderer {
                 mapped_at_creation: false,
             })
         };
-        View {
+        Picture {
             sky_uniforms: uniform("sky uniforms", std::mem::size_of::<SkyUniforms>() as u64),
             object_uniforms: uniform("object uniforms", std::mem::size_of::<ObjectUniforms>() as u64),
             bind_groups: None,
@@ -421,7 +417,7 @@ impl Renderer {
     /// the object's mesh, and the MSAA and depth targets.
     pub fn prepare(
         &mut self,
-        view: &mut View,
+        picture: &mut Picture,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         scene: &Scene,
@@ -450,7 +446,7 @@ impl Renderer {
         if size.0 == 0 || size.1 == 0 || size.0 > max || size.1 > max {
             return Err(RenderError::TargetTooLarge { width: size.0, height: size.1, max });
         }
-        if view.bind_groups.as_ref().is_none_or(|(g, _, _)| *g != self.env_generation) {
+        if picture.bind_groups.as_ref().is_none_or(|(g, _, _)| *g != self.env_generation) {
             let group = |buffer: &wgpu::Buffer, label| {
                 device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some(label),
@@ -476,20 +472,20 @@ impl Renderer {
                     ],
                 })
             };
-            view.bind_groups = Some((
+            picture.bind_groups = Some((
                 self.env_generation,
-                group(&view.sky_uniforms, "sky"),
-                group(&view.object_uniforms, "object"),
+                group(&picture.sky_uniforms, "sky"),
+                group(&picture.object_uniforms, "object"),
             ));
         }
         let aspect = size.0 as f32 / size.1 as f32;
         let encode = !self.config.target_format.is_srgb();
         queue.write_buffer(
-            &view.sky_uniforms,
+            &picture.sky_uniforms,
             0,
             bytemuck::bytes_of(&SkyUniforms::new(scene, camera, aspect, encode)),
         );
-        view.shape = None;
+        picture.shape = None;
         let info = EnvUniformInfo {
             irradiance: env.irradiance.unwrap_or_default(),
             prefilter_levels: env.prefiltered.as_ref().map_or(1, |p| p.levels),
@@ -497,30 +493,41 @@ impl Renderer {
         if let (Some(u), Some(object)) =
             (ObjectUniforms::new(scene, camera, aspect, encode, &info), scene.object)
         {
-            if object.shape == Shape::Model && self.model.is_none() {
-                return Err(RenderError::NoModel);
+            match object.shape.builtin() {
+                None if self.model.is_none() => return Err(RenderError::NoModel),
+                None => {}
+                Some(b) if !self.builtins.iter().any(|(have, _)| *have == b) => {
+                    let mesh = b.mesh();
+                    let arrays = MeshArrays {
+                        positions: &mesh.positions,
+                        normals: &mesh.normals,
+                        uvs: &mesh.uvs,
+                        indices: &mesh.indices,
+                    };
+                    let draw = upload_draw(device, b.shape().name(), arrays, self.default_material.clone());
+                    self.builtins.push((b, draw));
+                }
+                Some(_) => {}
             }
-            queue.write_buffer(&view.object_uniforms, 0, bytemuck::bytes_of(&u));
-            if object.shape != Shape::Model && !self.meshes.iter().any(|m| m.shape == object.shape) {
-                self.meshes.push(upload_mesh(device, object.shape));
-            }
-            view.shape = Some(object.shape);
+            queue.write_buffer(&picture.object_uniforms, 0, bytemuck::bytes_of(&u));
+            picture.shape = Some(object.shape);
         }
-        view.draw_sky = scene.skybox;
-        view.sky_pipeline =
+        picture.draw_sky = scene.skybox;
+        picture.sky_pipeline =
             Self::pipeline_for(&mut self.sky_pipelines, Variant::sky(scene), |v| self.source.sky(device, v));
-        view.object_pipeline = Self::pipeline_for(&mut self.object_pipelines, Variant::object(scene), |v| {
-            self.source.object(device, v)
-        });
+        picture.object_pipeline =
+            Self::pipeline_for(&mut self.object_pipelines, Variant::object(scene), |v| {
+                self.source.object(device, v)
+            });
         let bg = scene.background;
-        view.clear = if encode {
+        picture.clear = if encode {
             let e = envmap_core::color::linear_to_srgb;
             wgpu::Color { r: e(bg.x) as f64, g: e(bg.y) as f64, b: e(bg.z) as f64, a: 1.0 }
         } else {
             wgpu::Color { r: bg.x as f64, g: bg.y as f64, b: bg.z as f64, a: 1.0 }
         };
-        if view.targets.as_ref().is_none_or(|t| t.size != size) {
-            view.targets = Some(self.create_targets(device, size));
+        if picture.targets.as_ref().is_none_or(|t| t.size != size) {
+            picture.targets = Some(self.create_targets(device, size));
         }
         Ok(())
     }
@@ -552,11 +559,12 @@ impl Renderer {
     /// resolving into `target` (of the configured format and the prepared size).
     pub fn encode(
         &self,
-        view: &View,
+        picture: &Picture,
         encoder: &mut wgpu::CommandEncoder,
         target: &wgpu::TextureView,
     ) -> Result<(), RenderError> {
-        let (Some(targets), Some((_, sky_group, object_group))) = (&view.targets, &view.bind_groups) else {
+        let (Some(targets), Some((_, sky_group, object_group))) = (&picture.targets, &picture.bind_groups)
+        else {
             return Err(RenderError::NotPrepared);
         };
         let (color, resolve_target) = match &targets.msaa {
@@ -570,7 +578,7 @@ impl Renderer {
                 depth_slice: None,
                 resolve_target,
                 ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(view.clear),
+                    load: wgpu::LoadOp::Clear(picture.clear),
                     // The multisampled image is only needed until it is resolved.
                     store: if resolve_target.is_some() {
                         wgpu::StoreOp::Discard
@@ -589,50 +597,32 @@ impl Renderer {
             }),
             ..Default::default()
         });
-        match (view.shape, &self.model) {
-            (Some(Shape::Model), Some(draws)) => {
-                pass.set_pipeline(&self.object_pipelines[view.object_pipeline].1);
-                pass.set_bind_group(0, object_group, &[]);
-                for d in draws {
-                    pass.set_bind_group(1, &d.material, &[]);
-                    pass.set_vertex_buffer(0, d.vertices.slice(..));
-                    pass.set_index_buffer(d.indices.slice(..), wgpu::IndexFormat::Uint32);
-                    pass.draw_indexed(0..d.index_count, 0, 0..1);
-                }
-            }
-            (Some(shape), _) => {
-                if let Some(mesh) = self.meshes.iter().find(|m| m.shape == shape) {
-                    pass.set_pipeline(&self.object_pipelines[view.object_pipeline].1);
-                    pass.set_bind_group(0, object_group, &[]);
-                    pass.set_bind_group(1, &self.default_material, &[]);
-                    pass.set_vertex_buffer(0, mesh.vertices.slice(..));
-                    pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-                    pass.draw_indexed(0..mesh.index_count, 0, 0..1);
-                }
-            }
-            (None, _) => {}
+        // One draw loop for every object: a built-in shape is one draw, a model one a
+        // primitive.
+        let draws: &[GpuDraw] = match picture.shape.map(Shape::builtin) {
+            None => &[],
+            Some(None) => self.model.as_deref().unwrap_or(&[]),
+            Some(Some(b)) => self
+                .builtins
+                .iter()
+                .find(|(have, _)| *have == b)
+                .map_or(&[], |(_, d)| std::slice::from_ref(d)),
+        };
+        if !draws.is_empty() {
+            pass.set_pipeline(&self.object_pipelines[picture.object_pipeline].1);
+            pass.set_bind_group(0, object_group, &[]);
         }
-        if view.draw_sky {
-            pass.set_pipeline(&self.sky_pipelines[view.sky_pipeline].1);
+        for d in draws {
+            pass.set_bind_group(1, &d.material, &[]);
+            pass.set_vertex_buffer(0, d.vertices.slice(..));
+            pass.set_index_buffer(d.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..d.index_count, 0, 0..1);
+        }
+        if picture.draw_sky {
+            pass.set_pipeline(&self.sky_pipelines[picture.sky_pipeline].1);
             pass.set_bind_group(0, sky_group, &[]);
             pass.draw(0..3, 0..1);
         }
         Ok(())
     }
-}
-
-fn upload_mesh(device: &wgpu::Device, shape: Shape) -> GpuMesh {
-    let mesh = shape.mesh();
-    let interleaved = interleave(&mesh.positions, &mesh.normals, &mesh.uvs);
-    let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some(shape.name()),
-        contents: bytemuck::cast_slice(&interleaved),
-        usage: wgpu::BufferUsages::VERTEX,
-    });
-    let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some(shape.name()),
-        contents: bytemuck::cast_slice(&mesh.indices),
-        usage: wgpu::BufferUsages::INDEX,
-    });
-    GpuMesh { shape, vertices, indices, index_count: mesh.indices.len() as u32 }
 }

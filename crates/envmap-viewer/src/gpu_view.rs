@@ -7,11 +7,11 @@
 
 use envmap_core::{Needs, OrbitCamera, PreparedEnvironment, Scene};
 use envmap_render::headless::{OFFSCREEN_FORMAT, Offscreen};
-use envmap_render::{Blitter, RenderError, Renderer, RendererConfig, View};
+use envmap_render::{Blitter, Picture, RenderError, Renderer, RendererConfig};
 use std::sync::{Arc, Mutex};
 
 struct Slot {
-    view: View,
+    picture: Picture,
     size: (u32, u32),
     texture: Option<(wgpu::TextureView, wgpu::BindGroup)>,
     // Rendered this frame; a slot that failed to render is not blitted.
@@ -23,7 +23,7 @@ pub struct ViewerGpu {
     renderer: Renderer,
     blitter: Blitter,
     slots: Vec<Slot>,
-    shot_view: View,
+    shot_picture: Picture,
     offscreen: Offscreen,
     /// "name (backend, type)" of the adapter.
     pub adapter: String,
@@ -56,12 +56,12 @@ impl ViewerGpu {
                 }
             }));
         }
-        let shot_view = renderer.new_view(device);
+        let shot_picture = renderer.new_picture(device);
         Ok(ViewerGpu {
             renderer,
             blitter,
             slots: Vec::new(),
-            shot_view,
+            shot_picture,
             offscreen: Offscreen::default(),
             adapter: envmap_render::gpu::describe_adapter(&adapter.get_info()),
             errors,
@@ -114,7 +114,7 @@ impl ViewerGpu {
         size: (u32, u32),
     ) -> Result<image::RgbaImage, RenderError> {
         self.offscreen
-            .render(&mut self.renderer, &mut self.shot_view, device, queue, scene, camera, size, true)?
+            .render(&mut self.renderer, &mut self.shot_picture, device, queue, scene, camera, size, true)?
             .ok_or_else(|| RenderError::Readback("no image".into()))
     }
 
@@ -134,8 +134,8 @@ impl ViewerGpu {
         cb: &ViewCallback,
     ) -> Result<(), RenderError> {
         while self.slots.len() <= cb.slot {
-            let view = self.renderer.new_view(device);
-            self.slots.push(Slot { view, size: (0, 0), texture: None, ready: false });
+            let picture = self.renderer.new_picture(device);
+            self.slots.push(Slot { picture, size: (0, 0), texture: None, ready: false });
         }
         let slot = &mut self.slots[cb.slot];
         slot.ready = false;
@@ -155,9 +155,9 @@ impl ViewerGpu {
             slot.texture = Some((view, bind));
             slot.size = cb.size;
         }
-        self.renderer.prepare(&mut slot.view, device, queue, &cb.scene, &cb.camera, cb.size)?;
+        self.renderer.prepare(&mut slot.picture, device, queue, &cb.scene, &cb.camera, cb.size)?;
         let (target, _) = slot.texture.as_ref().expect("created above");
-        self.renderer.encode(&slot.view, encoder, target)?;
+        self.renderer.encode(&slot.picture, encoder, target)?;
         slot.ready = true;
         Ok(())
     }
