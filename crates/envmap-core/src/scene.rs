@@ -1,9 +1,10 @@
 //! The scene: one reflective object, a light, and what surrounds them.
 //!
-//! Each built-in object is defined once, as a [`Shape`] in its own unit space plus a
-//! [`Transform`]. The CPU reference renderer intersects the exact analytic shape; the GPU
-//! renderer draws [`Shape::mesh`], a triangle mesh of the same surface with its exact
-//! normals, under the same transform. [`Shape::Model`] stands for the loaded glTF model
+//! Each built-in object is defined once, as a [`Builtin`] shape in its own unit space plus
+//! a [`Transform`]. The CPU reference renderer intersects the exact analytic shape
+//! ([`Builtin::intersect`]); the GPU renderer draws [`Builtin::mesh`], a triangle mesh of
+//! the same surface with its exact normals, under the same transform. [`Shape`] names
+//! what the scene shows: a built-in, or [`Shape::Model`], the loaded glTF model
 //! ([`crate::model`]), whose triangles only the GPU renderer draws.
 
 use crate::material::{DirectionalLight, Material, ParamError};

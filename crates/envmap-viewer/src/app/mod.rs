@@ -1,8 +1,8 @@
 //! The viewer's app: its state and `eframe::App`. The rest of the UI is in rooms of its
-//! own: [`panel`] (one file a section of the side panel), [`view3d`] (the 3D view and
-//! camera input), [`input`] (shortcuts and drops), [`files`] (native dialogs against the
-//! browser's async files), [`loading`] (background loads and preparation), [`status`]
-//! and [`windows`] (help, screenshots, Render).
+//! own: `panel` (one file a section of the side panel), `view3d` (the 3D view and
+//! camera input), `input` (shortcuts and drops), `files` (native dialogs against the
+//! browser's async files), `loading` (background loads and preparation), `status`
+//! and `windows` (help, screenshots, Render).
 
 mod files;
 mod input;

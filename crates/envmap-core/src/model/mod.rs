@@ -24,6 +24,24 @@
 //! **F0.** A metal's F0 is its base colour, a dielectric's about 0.04; envmap's F0 is a
 //! single number, so the metallic factor `m` suggests `F0 = 0.04 + 0.96·m` (glTF's
 //! `mix(0.04, baseColor, m)` with a white base). The user's F0 replaces it when set.
+//!
+//! The rooms: `glb` (the container), `uri` (where bytes come from, security-critical),
+//! `accessors` (typed reads, all bounds checked first), `normals` and `textures`;
+//! this file holds the types and the walk of the scene graph.
+
+mod accessors;
+mod glb;
+mod normals;
+mod textures;
+mod uri;
+
+pub use normals::smooth_normals;
+pub use uri::safe_relative;
+
+use accessors::{read_primitive, read_uvs};
+use glb::split_glb;
+use textures::read_texture;
+use uri::{Files, read_uri};
 
 use crate::load::{Decoded, LoadOptions, decode_image_bytes};
 use glam::{Mat3, Mat4, Vec3};
@@ -178,14 +196,6 @@ impl Model {
     }
 }
 
-/// Where a model's external files come from.
-enum Files<'a> {
-    /// Next to the model on disk.
-    Dir(&'a Path),
-    /// None: only embedded data (a model handed over as bytes).
-    None,
-}
-
 /// Load a `.gltf` or `.glb` file.
 pub fn load_model(path: &Path, limits: &ModelLimits) -> Result<Model, ModelError> {
     let meta = std::fs::metadata(path).map_err(|e| err(path, e.to_string()))?;
@@ -218,44 +228,6 @@ pub fn load_model_bytes(name: &str, bytes: &[u8], limits: &ModelLimits) -> Resul
 
 fn one_line(s: &str) -> String {
     s.split_whitespace().collect::<Vec<_>>().join(" ")
-}
-
-/// Split a GLB container into its JSON and BIN chunks, every length checked. (The gltf
-/// crate's own reader overflows on some malformed headers.)
-fn split_glb<'b>(path: &Path, bytes: &'b [u8]) -> Result<(&'b [u8], Option<&'b [u8]>), ModelError> {
-    let word = |at: usize| -> Option<u32> {
-        bytes.get(at..at + 4).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-    };
-    let bad = |m: &str| err(path, format!("not valid glTF: GLB {m}"));
-    let (Some(version), Some(length)) = (word(4), word(8)) else { return Err(bad("header is truncated")) };
-    if version != 2 {
-        return Err(bad(&format!("version {version}, expected 2")));
-    }
-    let length = length as usize;
-    if length > bytes.len() || length < 12 {
-        return Err(bad(&format!("declares {length} bytes but the file has {}", bytes.len())));
-    }
-    let mut chunks = Vec::new();
-    let mut at = 12usize;
-    while at < length {
-        let (Some(len), Some(kind)) = (word(at), word(at + 4)) else {
-            return Err(bad("chunk header is truncated"));
-        };
-        let start = at + 8;
-        let end = start
-            .checked_add(len as usize)
-            .filter(|&e| e <= length)
-            .ok_or_else(|| bad("chunk runs past the end"))?;
-        chunks.push((kind, &bytes[start..end]));
-        // Chunks are padded to 4 bytes.
-        at = end.div_ceil(4) * 4;
-    }
-    const JSON: u32 = 0x4E4F_534A;
-    const BIN: u32 = 0x004E_4942;
-    match chunks.as_slice() {
-        [(JSON, json), rest @ ..] => Ok((json, rest.iter().find(|(k, _)| *k == BIN).map(|(_, b)| *b))),
-        _ => Err(bad("does not start with a JSON chunk")),
-    }
 }
 
 /// Parse and validate the JSON. Indices that the `gltf` crate's own validation would
@@ -443,342 +415,6 @@ fn load(path: &Path, bytes: &[u8], files: Files<'_>, limits: &ModelLimits) -> Re
         return Err(err(path, "vertex positions are not finite"));
     }
     Ok(Model { label: path.display().to_string(), primitives, textures, bounds: (lo, hi), warnings })
-}
-
-/// Resolve a URI: `data:` in memory, or a relative file inside the model's folder.
-fn read_uri(path: &Path, files: &Files<'_>, uri: &str, max: u64) -> Result<Vec<u8>, ModelError> {
-    if let Some(rest) = uri.strip_prefix("data:") {
-        let (media, payload) = rest.split_once(',').ok_or_else(|| err(path, "malformed data: URI"))?;
-        if !media.ends_with(";base64") {
-            // Plain data, percent-encoded (RFC 2397).
-            if payload.len() as u64 > max {
-                return Err(err(path, "embedded data is over the size limit"));
-            }
-            return Ok(percent_encoding::percent_decode_str(payload).collect());
-        }
-        // Base64 grows by 4/3: the decoded size is known before decoding.
-        if (payload.len() as u64) / 4 * 3 > max {
-            return Err(err(path, "embedded data is over the size limit"));
-        }
-        use base64::Engine;
-        return base64::engine::general_purpose::STANDARD
-            .decode(payload.trim())
-            .map_err(|e| err(path, format!("bad base64 in a data: URI: {e}")));
-    }
-    let rel = safe_relative(uri).map_err(|m| err(path, format!("URI {uri:?} refused: {m}")))?;
-    let Files::Dir(dir) = files else {
-        return Err(err(
-            path,
-            format!("refers to the external file {uri:?}; load a .glb, or the .gltf from its folder"),
-        ));
-    };
-    let file = dir.join(&rel);
-    // A symbolic link must not lead out of the folder either.
-    let (real_dir, real_file) = (dir.canonicalize(), file.canonicalize());
-    match (real_dir, real_file) {
-        (Ok(d), Ok(f)) if f.starts_with(&d) => {}
-        (_, Err(e)) => {
-            return Err(err(&file, format!("cannot open (referenced by {}): {e}", path.display())));
-        }
-        _ => return Err(err(path, format!("URI {uri:?} refused: it leads outside the model's folder"))),
-    }
-    let meta = std::fs::metadata(&file).map_err(|e| err(&file, e.to_string()))?;
-    if meta.len() > max {
-        return Err(err(&file, format!("{} bytes, over the limit of {max}", meta.len())));
-    }
-    std::fs::read(&file).map_err(|e| err(&file, e.to_string()))
-}
-
-/// A URI's path if it is relative and stays inside the folder; why not otherwise.
-pub fn safe_relative(uri: &str) -> Result<PathBuf, &'static str> {
-    // A scheme is letters, digits, + - . before a colon (RFC 3986).
-    if let Some((scheme, _)) = uri.split_once(':')
-        && !scheme.is_empty()
-        && scheme.chars().all(|c| c.is_ascii_alphanumeric() || "+-.".contains(c))
-    {
-        return Err("only relative paths and data: URIs are allowed");
-    }
-    if uri.starts_with('/') || uri.starts_with('\\') {
-        return Err("absolute paths are not allowed");
-    }
-    let decoded = percent_encoding::percent_decode_str(uri).decode_utf8().map_err(|_| "not valid UTF-8")?;
-    let p = PathBuf::from(decoded.replace('\\', "/"));
-    for c in p.components() {
-        match c {
-            Component::Normal(_) | Component::CurDir => {}
-            Component::ParentDir => return Err("\"..\" may not leave the model's folder"),
-            Component::RootDir | Component::Prefix(_) => return Err("absolute paths are not allowed"),
-        }
-    }
-    if p.as_os_str().is_empty() {
-        return Err("empty path");
-    }
-    Ok(p)
-}
-
-/// The bytes of `accessor` element by element: checked offset arithmetic, nothing read
-/// out of bounds. Returns the element size and a closure giving element `i`'s bytes.
-fn accessor_bytes<'b>(
-    path: &Path,
-    buffers: &'b [Option<Vec<u8>>],
-    accessor: &gltf::Accessor,
-) -> Result<(usize, usize, Vec<&'b [u8]>), ModelError> {
-    let what = || format!("accessor {}", accessor.index());
-    if accessor.sparse().is_some() {
-        return Err(err(path, format!("{}: sparse accessors are not supported", what())));
-    }
-    let view = accessor.view().ok_or_else(|| err(path, format!("{} has no buffer view", what())))?;
-    let buffer = buffers
-        .get(view.buffer().index())
-        .and_then(Option::as_ref)
-        .ok_or_else(|| err(path, format!("{}: its buffer was not loaded", what())))?;
-    let elem = accessor.size();
-    let count = accessor.count();
-    let stride = view.stride().unwrap_or(elem);
-    if stride < elem {
-        return Err(err(
-            path,
-            format!("{}: stride {stride} is smaller than the element size {elem}", what()),
-        ));
-    }
-    let view_end = view.offset().checked_add(view.length()).filter(|&e| e <= buffer.len());
-    let Some(view_end) = view_end else {
-        return Err(err(path, format!("buffer view {} runs past the end of its buffer", view.index())));
-    };
-    let view_bytes = &buffer[view.offset()..view_end];
-    if count > 0 {
-        let last = (count - 1)
-            .checked_mul(stride)
-            .and_then(|x| x.checked_add(accessor.offset()))
-            .and_then(|x| x.checked_add(elem));
-        if last.is_none_or(|l| l > view_bytes.len()) {
-            return Err(err(
-                path,
-                format!("{}: {count} elements do not fit in buffer view {}", what(), view.index()),
-            ));
-        }
-    }
-    let items = (0..count).map(|i| &view_bytes[accessor.offset() + i * stride..][..elem]).collect();
-    Ok((elem, count, items))
-}
-
-fn component(bytes: &[u8], data_type: DataType, normalized: bool) -> f32 {
-    match data_type {
-        DataType::F32 => f32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]),
-        DataType::U8 => {
-            let v = bytes[0] as f32;
-            if normalized { v / 255.0 } else { v }
-        }
-        DataType::I8 => {
-            let v = bytes[0] as i8 as f32;
-            if normalized { (v / 127.0).max(-1.0) } else { v }
-        }
-        DataType::U16 => {
-            let v = u16::from_le_bytes([bytes[0], bytes[1]]) as f32;
-            if normalized { v / 65535.0 } else { v }
-        }
-        DataType::I16 => {
-            let v = i16::from_le_bytes([bytes[0], bytes[1]]) as f32;
-            if normalized { (v / 32767.0).max(-1.0) } else { v }
-        }
-        DataType::U32 => u32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]) as f32,
-    }
-}
-
-/// Read a float vector accessor of `n` components (as allowed types for it).
-fn read_floats<const N: usize>(
-    path: &Path,
-    buffers: &[Option<Vec<u8>>],
-    accessor: &gltf::Accessor,
-    allowed: &[DataType],
-) -> Result<Vec<[f32; N]>, ModelError> {
-    let dims = match N {
-        2 => Dimensions::Vec2,
-        3 => Dimensions::Vec3,
-        _ => Dimensions::Vec4,
-    };
-    if accessor.dimensions() != dims || !allowed.contains(&accessor.data_type()) {
-        return Err(err(
-            path,
-            format!(
-                "accessor {} is {:?} of {:?}, expected {dims:?} of {allowed:?}",
-                accessor.index(),
-                accessor.dimensions(),
-                accessor.data_type()
-            ),
-        ));
-    }
-    let (_, _, items) = accessor_bytes(path, buffers, accessor)?;
-    let size = accessor.data_type().size();
-    let norm = accessor.normalized();
-    Ok(items
-        .into_iter()
-        .map(|b| std::array::from_fn(|k| component(&b[k * size..], accessor.data_type(), norm)))
-        .collect())
-}
-
-fn read_primitive(
-    path: &Path,
-    buffers: &[Option<Vec<u8>>],
-    prim: &gltf::Primitive,
-    world: Mat4,
-    limits: &ModelLimits,
-    counts: &mut (usize, usize),
-) -> Result<Option<ModelPrimitive>, ModelError> {
-    let Some(pos_acc) = prim.get(&gltf::Semantic::Positions) else { return Ok(None) };
-    // Check the size before reading anything.
-    counts.0 += pos_acc.count();
-    if counts.0 > limits.max_vertices {
-        return Err(err(path, format!("more than {} vertices", limits.max_vertices)));
-    }
-    let positions = read_floats::<3>(path, buffers, &pos_acc, &[DataType::F32])?;
-    let n = positions.len();
-    let indices: Vec<u32> = match prim.indices() {
-        Some(acc) => {
-            if acc.dimensions() != Dimensions::Scalar
-                || !matches!(acc.data_type(), DataType::U8 | DataType::U16 | DataType::U32)
-            {
-                return Err(err(path, format!("index accessor {} must be unsigned scalars", acc.index())));
-            }
-            if acc.count() / 3 + counts.1 > limits.max_triangles {
-                return Err(err(path, format!("more than {} triangles", limits.max_triangles)));
-            }
-            let (_, _, items) = accessor_bytes(path, buffers, &acc)?;
-            let mut out = Vec::with_capacity(items.len());
-            for b in items {
-                let i = match acc.data_type() {
-                    DataType::U8 => b[0] as u32,
-                    DataType::U16 => u16::from_le_bytes([b[0], b[1]]) as u32,
-                    _ => u32::from_le_bytes([b[0], b[1], b[2], b[3]]),
-                };
-                if i as usize >= n {
-                    return Err(err(
-                        path,
-                        format!("index {i} in accessor {} names no vertex (there are {n})", acc.index()),
-                    ));
-                }
-                out.push(i);
-            }
-            out
-        }
-        None => (0..n as u32).collect(),
-    };
-    // A trailing partial triangle is not drawn.
-    let mut indices = indices;
-    indices.truncate(indices.len() / 3 * 3);
-    counts.1 += indices.len() / 3;
-    if counts.1 > limits.max_triangles {
-        return Err(err(path, format!("more than {} triangles", limits.max_triangles)));
-    }
-    let normals = match prim.get(&gltf::Semantic::Normals) {
-        Some(acc) => {
-            let v = read_floats::<3>(path, buffers, &acc, &[DataType::F32])?;
-            if v.len() != n {
-                return Err(err(
-                    path,
-                    format!("accessor {} has {} normals for {n} positions", acc.index(), v.len()),
-                ));
-            }
-            v
-        }
-        None => smooth_normals(&positions, &indices),
-    };
-    // Bake the node's transform; normals by the inverse transpose.
-    let normal_matrix = Mat3::from_mat4(world).inverse().transpose();
-    let positions: Vec<[f32; 3]> =
-        positions.iter().map(|p| world.transform_point3(Vec3::from_array(*p)).to_array()).collect();
-    let normals = normals
-        .iter()
-        .map(|v| (normal_matrix * Vec3::from_array(*v)).normalize_or(Vec3::Y).to_array())
-        .collect();
-    // A mirroring transform turns the winding over; keep triangles counter-clockwise.
-    if world.determinant() < 0.0 {
-        for t in indices.chunks_exact_mut(3) {
-            t.swap(1, 2);
-        }
-    }
-    Ok(Some(ModelPrimitive {
-        positions,
-        normals,
-        uvs: vec![[0.0; 2]; n],
-        indices,
-        material: ModelMaterial::default(),
-    }))
-}
-
-fn read_uvs(
-    path: &Path,
-    buffers: &[Option<Vec<u8>>],
-    prim: &gltf::Primitive,
-    set: u32,
-    n: usize,
-) -> Result<Vec<[f32; 2]>, ModelError> {
-    let Some(acc) = prim.get(&gltf::Semantic::TexCoords(set)) else { return Ok(vec![[0.0; 2]; n]) };
-    let uvs = read_floats::<2>(path, buffers, &acc, &[DataType::F32, DataType::U8, DataType::U16])?;
-    if uvs.len() != n {
-        return Err(err(path, format!("accessor {} has {} UVs for {n} positions", acc.index(), uvs.len())));
-    }
-    Ok(uvs)
-}
-
-/// Area-weighted vertex normals, shared by vertices at the same position.
-pub fn smooth_normals(positions: &[[f32; 3]], indices: &[u32]) -> Vec<[f32; 3]> {
-    let key = |p: &[f32; 3]| p.map(f32::to_bits);
-    let mut sums: HashMap<[u32; 3], Vec3> = HashMap::new();
-    for t in indices.chunks_exact(3) {
-        let [a, b, c] = [t[0], t[1], t[2]].map(|i| Vec3::from_array(positions[i as usize]));
-        // The cross product's length is twice the area: larger triangles weigh more.
-        let n = (b - a).cross(c - a);
-        for &i in t {
-            *sums.entry(key(&positions[i as usize])).or_default() += n;
-        }
-    }
-    positions
-        .iter()
-        .map(|p| sums.get(&key(p)).copied().unwrap_or(Vec3::Y).normalize_or(Vec3::Y).to_array())
-        .collect()
-}
-
-fn read_texture(
-    path: &Path,
-    buffers: &[Option<Vec<u8>>],
-    files: &Files<'_>,
-    tex: &gltf::Texture,
-    limits: &ModelLimits,
-) -> Result<ModelTexture, ModelError> {
-    let image = tex.source();
-    let (bytes, name): (std::borrow::Cow<[u8]>, String) = match image.source() {
-        gltf::image::Source::View { view, .. } => {
-            let buffer = buffers
-                .get(view.buffer().index())
-                .and_then(Option::as_ref)
-                .ok_or_else(|| err(path, "image view names no loaded buffer"))?;
-            let end = view.offset().checked_add(view.length()).filter(|&e| e <= buffer.len());
-            let end = end.ok_or_else(|| {
-                err(path, format!("image {} runs past the end of its buffer", image.index()))
-            })?;
-            (
-                std::borrow::Cow::Borrowed(&buffer[view.offset()..end]),
-                format!("{} (image {})", path.display(), image.index()),
-            )
-        }
-        gltf::image::Source::Uri { uri, .. } => {
-            let bytes = read_uri(path, files, uri, limits.max_bytes)?;
-            (std::borrow::Cow::Owned(bytes), uri.to_string())
-        }
-    };
-    let decoded = decode_image_bytes(&name, &bytes, &limits.images).map_err(|e| err(path, e.to_string()))?;
-    let image = match decoded {
-        Decoded::Ldr(i) => i,
-        Decoded::Hdr(i) => image::DynamicImage::ImageRgba32F(i).into_rgba8(),
-    };
-    let wrap = |w: gltf::texture::WrappingMode| match w {
-        gltf::texture::WrappingMode::Repeat => Wrap::Repeat,
-        gltf::texture::WrappingMode::MirroredRepeat => Wrap::MirroredRepeat,
-        gltf::texture::WrappingMode::ClampToEdge => Wrap::ClampToEdge,
-    };
-    let sampler = tex.sampler();
-    Ok(ModelTexture { image, wrap: [wrap(sampler.wrap_s()), wrap(sampler.wrap_t())] })
 }
 
 #[cfg(test)]
