@@ -5,7 +5,7 @@
 
 use clap::{Args, ValueEnum};
 use envmap_core::{
-    DirectionalLight, F0, LoadOptions, Material, OrbitCamera, Scene, SceneObject, Shape, cpu::RenderSettings,
+    DirectionalLight, F0, LoadOptions, OrbitCamera, Scene, SceneChoices, Shape, cpu::RenderSettings,
 };
 use glam::Vec3;
 
@@ -27,6 +27,17 @@ pub enum ObjectArg {
     Model(std::path::PathBuf),
     /// No object: the skybox alone.
     None,
+}
+
+impl ObjectArg {
+    /// The object the scene shows (a model's file is loaded apart).
+    pub fn shape(&self) -> Option<Shape> {
+        match self {
+            ObjectArg::Shape(s) => Some(*s),
+            ObjectArg::Model(_) => Some(Shape::Model),
+            ObjectArg::None => None,
+        }
+    }
 }
 
 /// Roughness, exposure, tone mapping and rotation: the same flags for the viewer, `render`
@@ -81,25 +92,38 @@ pub struct ViewerArgs {
     pub cycle_frames: u64,
 }
 
+impl LookArgs {
+    /// These flags as scene choices.
+    pub fn choices(&self) -> SceneChoices {
+        SceneChoices {
+            roughness: self.roughness,
+            exposure: self.exposure,
+            tonemap: self.tonemap,
+            env_rotation_deg: self.env_rotation,
+            ..SceneChoices::default()
+        }
+    }
+}
+
 impl ViewerArgs {
     /// The viewer's start-up options.
     pub fn options(&self) -> envmap_viewer::ViewerOptions {
         envmap_viewer::ViewerOptions {
             env: self.env.clone(),
-            object: match &self.object {
-                Some(ObjectArg::Shape(s)) => Some(Some(*s)),
-                Some(ObjectArg::None) => Some(None),
-                Some(ObjectArg::Model(_)) | None => None,
+            // A model shows once it has loaded; until then, the remembered object.
+            scene: SceneChoices {
+                object: self
+                    .object
+                    .as_ref()
+                    .filter(|o| !matches!(o, ObjectArg::Model(_)))
+                    .map(ObjectArg::shape),
+                f0: self.f0,
+                ..self.look.choices()
             },
             model: match &self.object {
                 Some(ObjectArg::Model(p)) => Some(p.display().to_string()),
                 _ => None,
             },
-            f0: self.f0,
-            roughness: self.look.roughness,
-            exposure: self.look.exposure,
-            tonemap: self.look.tonemap,
-            env_rotation_deg: self.look.env_rotation,
             quit_after_frames: self.quit_after_frames,
             fresh: self.fresh,
             frame_log: self.frame_log.clone(),
@@ -202,37 +226,18 @@ impl SceneArgs {
 
     /// The scene the options describe.
     pub fn scene(&self) -> Scene {
-        let defaults = Material::default();
-        let is_model = matches!(self.object, ObjectArg::Model(_));
-        let material = Material {
-            base_color: self.base_color.unwrap_or(defaults.base_color),
-            shininess: self.shininess.unwrap_or(defaults.shininess),
-            f0: self.f0.unwrap_or(defaults.f0),
-            roughness: self.look.roughness.unwrap_or(defaults.roughness),
-            env_mapping: !self.no_envmap,
-            // A model suggests its own F0 unless one is given.
-            f0_from_model: is_model && self.f0.is_none(),
-            ..defaults
+        let choices = SceneChoices {
+            object: Some(self.object.shape()),
+            f0: self.f0,
+            base_color: self.base_color,
+            shininess: self.shininess,
+            env_mapping: Some(!self.no_envmap),
+            light_dir: self.light_dir,
+            skybox: Some(!self.no_skybox),
+            diffuse_ibl: Some(self.diffuse_ibl),
+            ..self.look.choices()
         };
-        let light = DirectionalLight {
-            direction: self.light_dir.map_or(DirectionalLight::DEFAULT_DIRECTION, |d| d.normalize()),
-            ..DirectionalLight::default()
-        };
-        Scene {
-            object: match &self.object {
-                ObjectArg::Shape(s) => Some(SceneObject::new(*s)),
-                ObjectArg::Model(_) => Some(SceneObject::new(Shape::Model)),
-                ObjectArg::None => None,
-            },
-            material,
-            light,
-            skybox: !self.no_skybox,
-            exposure: self.look.exposure.unwrap_or(0.0),
-            tonemap: self.look.tonemap.unwrap_or_default(),
-            env_rotation_deg: self.look.env_rotation.unwrap_or(0.0),
-            diffuse_ibl: self.diffuse_ibl,
-            ..Scene::default()
-        }
+        choices.scene()
     }
 
     /// The camera the options describe, framing `model` when there is one (its distance

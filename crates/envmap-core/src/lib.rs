@@ -47,4 +47,4 @@ pub use cubemap::CubeMap;
 pub use ibl::{Needs, PreparedEnvironment};
 pub use load::{EnvError, Layout, LoadOptions, load_environment};
 pub use material::{DirectionalLight, F0, F0Preset, Material, ParamError};
-pub use scene::{Builtin, Mesh, Scene, SceneObject, Shape, Transform};
+pub use scene::{Builtin, Mesh, Scene, SceneChoices, SceneObject, Shape, Transform};

@@ -348,6 +348,74 @@ impl Default for Scene {
     }
 }
 
+/// What a user chose of a scene, each choice optional: command-line flags, or the
+/// viewer's start-up options. [`SceneChoices::apply`] lays them over a scene (the
+/// defaults, or what the viewer remembered): the one place where choices become a
+/// [`Scene`], for `envmap render`, `envmap bench` and the viewer alike.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SceneChoices {
+    /// The object (`Some(None)`: none, the skybox alone).
+    pub object: Option<Option<Shape>>,
+    /// F0. Unset for a model, its metallic factor suggests one.
+    pub f0: Option<crate::material::F0>,
+    /// Base colour of the Phong term, linear.
+    pub base_color: Option<Vec3>,
+    /// Phong exponent.
+    pub shininess: Option<f32>,
+    /// GGX roughness.
+    pub roughness: Option<f32>,
+    /// Environment mapping on or off.
+    pub env_mapping: Option<bool>,
+    /// Direction towards the light, any length but zero.
+    pub light_dir: Option<Vec3>,
+    /// The skybox on or off.
+    pub skybox: Option<bool>,
+    /// Exposure in stops.
+    pub exposure: Option<f32>,
+    /// The tone mapper.
+    pub tonemap: Option<crate::tonemap::ToneMapper>,
+    /// Rotation of the environment about +Y, in degrees.
+    pub env_rotation_deg: Option<f32>,
+    /// Diffuse light from the environment's irradiance.
+    pub diffuse_ibl: Option<bool>,
+}
+
+impl SceneChoices {
+    /// Lay the choices that were made over `scene`.
+    pub fn apply(&self, scene: &mut Scene) {
+        if let Some(object) = self.object {
+            scene.object = object.map(SceneObject::new);
+        }
+        let m = &mut scene.material;
+        if let Some(f0) = self.f0 {
+            m.f0 = f0;
+        }
+        // A model suggests its own F0 unless one is chosen; a chosen F0 always wins.
+        if self.object == Some(Some(Shape::Model)) || self.f0.is_some() {
+            m.f0_from_model = self.f0.is_none();
+        }
+        m.base_color = self.base_color.unwrap_or(m.base_color);
+        m.shininess = self.shininess.unwrap_or(m.shininess);
+        m.roughness = self.roughness.unwrap_or(m.roughness);
+        m.env_mapping = self.env_mapping.unwrap_or(m.env_mapping);
+        if let Some(d) = self.light_dir {
+            scene.light.direction = d.normalize();
+        }
+        scene.skybox = self.skybox.unwrap_or(scene.skybox);
+        scene.exposure = self.exposure.unwrap_or(scene.exposure);
+        scene.tonemap = self.tonemap.unwrap_or(scene.tonemap);
+        scene.env_rotation_deg = self.env_rotation_deg.unwrap_or(scene.env_rotation_deg);
+        scene.diffuse_ibl = self.diffuse_ibl.unwrap_or(scene.diffuse_ibl);
+    }
+
+    /// The default scene with these choices.
+    pub fn scene(&self) -> Scene {
+        let mut s = Scene::default();
+        self.apply(&mut s);
+        s
+    }
+}
+
 impl Scene {
     /// The exposures accepted, in stops: far beyond any real scene's range, but finite.
     pub const EXPOSURE_RANGE: std::ops::RangeInclusive<f32> = -20.0..=20.0;
@@ -408,6 +476,35 @@ impl Scene {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn choices_lay_over_a_scene_and_leave_the_rest() {
+        let mut remembered = Scene { exposure: 1.5, diffuse_ibl: true, ..Scene::default() };
+        remembered.material.shininess = 12.0;
+        let choices = SceneChoices {
+            object: Some(Some(Shape::Cube)),
+            roughness: Some(0.25),
+            light_dir: Some(Vec3::new(0.0, 2.0, 0.0)),
+            ..SceneChoices::default()
+        };
+        let mut s = remembered;
+        choices.apply(&mut s);
+        assert_eq!(s.object.map(|o| o.shape), Some(Shape::Cube));
+        assert_eq!((s.material.roughness, s.material.shininess), (0.25, 12.0), "unchosen stays");
+        assert_eq!((s.exposure, s.diffuse_ibl), (1.5, true));
+        assert_eq!(s.light.direction, Vec3::Y, "normalised");
+        // A model suggests its F0 unless one is chosen, and a chosen one always wins.
+        let model = SceneChoices { object: Some(Some(Shape::Model)), ..SceneChoices::default() }.scene();
+        assert!(model.material.f0_from_model);
+        let chosen = SceneChoices {
+            object: Some(Some(Shape::Model)),
+            f0: Some(crate::material::F0::METAL),
+            ..SceneChoices::default()
+        };
+        assert!(!chosen.scene().material.f0_from_model);
+        assert_eq!(SceneChoices::default().scene(), Scene::default());
+        assert_eq!(SceneChoices { object: Some(None), ..SceneChoices::default() }.scene().object, None);
+    }
 
     fn check_mesh_matches_shape(shape: Builtin) {
         let mesh = shape.mesh();

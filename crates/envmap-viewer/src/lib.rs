@@ -15,6 +15,7 @@ pub mod settings;
 pub mod web;
 
 pub use app::{EnvInfo, ViewerApp, ViewerOptions};
+pub use envmap_core::SceneChoices;
 pub use settings::{ObjectChoice, Settings};
 
 /// The eframe options the viewer runs with: wgpu, and the device limits envmap needs.

@@ -123,6 +123,19 @@ impl Settings {
         }
     }
 
+    /// Take over what `scene` describes (object, material, light, skybox, exposure, tone
+    /// mapper, rotation, diffuse light): the inverse of [`Settings::scene`].
+    pub fn set_scene(&mut self, scene: &Scene) {
+        self.object = ObjectChoice::from_shape(scene.object.map(|o| o.shape));
+        self.material = scene.material;
+        self.light = scene.light;
+        self.skybox = scene.skybox;
+        self.exposure = scene.exposure;
+        self.tonemap = scene.tonemap;
+        self.env_rotation_deg = scene.env_rotation_deg;
+        self.diffuse_ibl = scene.diffuse_ibl;
+    }
+
     /// Repair values a stored file (or a bug) could have made invalid.
     pub fn sanitized(mut self) -> Self {
         let d = Settings::default();

@@ -10,7 +10,7 @@ use envmap_testkit::data as testdata;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use envmap_core::{F0, LoadOptions, OrbitCamera, load_environment};
-use envmap_viewer::{ViewerApp, ViewerOptions};
+use envmap_viewer::{SceneChoices, ViewerApp, ViewerOptions};
 
 /// A viewer in a wgpu-backed harness, or `None` (with a note) where no adapter exists
 /// outside CI.
@@ -169,8 +169,11 @@ fn options_open_the_viewer_in_that_state_and_screenshots_never_overwrite() {
     let tmp = tempfile::tempdir().unwrap();
     let opts = ViewerOptions {
         env: Some("builtin:debug".into()),
-        object: Some(Some(envmap_core::Shape::Cube)),
-        f0: Some(F0::METAL),
+        scene: SceneChoices {
+            object: Some(Some(envmap_core::Shape::Cube)),
+            f0: Some(F0::METAL),
+            ..Default::default()
+        },
         screenshot_dir: Some(tmp.path().to_path_buf()),
         ..Default::default()
     };
@@ -274,7 +277,12 @@ fn models_open_as_the_object_and_are_framed() {
 
 #[test]
 fn roughness_exposure_and_tone_mapper_controls_drive_the_picture() {
-    let Some(mut h) = viewer(ViewerOptions { f0: Some(F0::METAL), ..Default::default() }) else { return };
+    let Some(mut h) = viewer(ViewerOptions {
+        scene: SceneChoices { f0: Some(F0::METAL), ..Default::default() },
+        ..Default::default()
+    }) else {
+        return;
+    };
     h.state_mut().settings_mut().camera =
         OrbitCamera { yaw_deg: 0.0, pitch_deg: 10.0, ..OrbitCamera::default() };
     h.run_steps(2);
@@ -307,4 +315,36 @@ fn roughness_exposure_and_tone_mapper_controls_drive_the_picture() {
     h.get_by_label("Diffuse light from the environment").click();
     h.run_steps(2);
     assert!(h.state().settings().scene().diffuse_ibl);
+}
+
+/// Diffuse light needs the environment's spherical harmonics, which only the CPU makes:
+/// switching it on prepares them off the UI thread, the view draws without them
+/// meanwhile, and then shows them, with no error on the way.
+#[test]
+fn diffuse_light_is_prepared_off_the_ui_thread_then_shown() {
+    let Some(mut h) = viewer(ViewerOptions {
+        scene: SceneChoices { f0: Some(F0::DIELECTRIC), ..Default::default() },
+        ..Default::default()
+    }) else {
+        return;
+    };
+    h.state_mut().settings_mut().material.ambient = 1.0;
+    h.run_steps(2);
+    assert!(!h.state().is_preparing(), "a mirror-model scene needs nothing from the CPU");
+    let constant = view_centre(&mut h);
+    h.state_mut().settings_mut().diffuse_ibl = true;
+    h.run_steps(1);
+    assert!(h.state().is_preparing(), "the harmonics are prepared off the UI thread");
+    for _ in 0..500 {
+        if !h.state().is_preparing() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+        h.run_steps(1);
+    }
+    assert!(!h.state().is_preparing(), "the preparation finished");
+    h.run_steps(2);
+    let lit = view_centre(&mut h);
+    assert!(dist(lit, constant) > 3.0, "irradiance {lit:?} looks like the constant ambient {constant:?}");
+    assert_eq!(h.state().last_error(), None);
 }

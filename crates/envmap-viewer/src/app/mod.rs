@@ -17,8 +17,7 @@ pub use windows::SHORTCUTS;
 use crate::gpu_view::ViewerGpu;
 use crate::loader::{Loading, Source};
 use crate::settings::{ObjectChoice, Settings};
-use envmap_core::tonemap::ToneMapper;
-use envmap_core::{F0, OrbitCamera, PreparedEnvironment, Shape};
+use envmap_core::{OrbitCamera, PreparedEnvironment, SceneChoices};
 use std::path::PathBuf;
 
 /// How the viewer starts.
@@ -26,20 +25,10 @@ use std::path::PathBuf;
 pub struct ViewerOptions {
     /// Open this environment instead of the remembered one.
     pub env: Option<String>,
-    /// Show this object instead of the remembered one (`None` inside: no object).
-    pub object: Option<Option<Shape>>,
+    /// Scene choices laid over the remembered scene (object, F0, roughness, exposure...).
+    pub scene: SceneChoices,
     /// Open this glTF model (`.gltf` or `.glb`) as the object.
     pub model: Option<String>,
-    /// Use this F0 instead of the remembered one.
-    pub f0: Option<F0>,
-    /// Use this roughness instead of the remembered one.
-    pub roughness: Option<f32>,
-    /// Use this exposure (EV) instead of the remembered one.
-    pub exposure: Option<f32>,
-    /// Use this tone mapper instead of the remembered one.
-    pub tonemap: Option<ToneMapper>,
-    /// Use this environment rotation (degrees) instead of the remembered one.
-    pub env_rotation_deg: Option<f32>,
     /// Close after this many frames (smoke tests).
     pub quit_after_frames: Option<u64>,
     /// Append each frame's time to this file.
@@ -123,16 +112,9 @@ impl ViewerApp {
         if let Some(env) = &options.env {
             settings.env = env.clone();
         }
-        if let Some(object) = options.object {
-            settings.object = ObjectChoice::from_shape(object);
-        }
-        if let Some(f0) = options.f0 {
-            settings.material.f0 = f0;
-        }
-        settings.material.roughness = options.roughness.unwrap_or(settings.material.roughness);
-        settings.exposure = options.exposure.unwrap_or(settings.exposure);
-        settings.tonemap = options.tonemap.unwrap_or(settings.tonemap);
-        settings.env_rotation_deg = options.env_rotation_deg.unwrap_or(settings.env_rotation_deg);
+        let mut scene = settings.scene();
+        options.scene.apply(&mut scene);
+        settings.set_scene(&scene);
         // Flags are checked by the CLI; this keeps a caller's nonsense from the renderer.
         let settings = settings.sanitized();
         let (incoming_tx, incoming) = std::sync::mpsc::channel();
@@ -207,7 +189,7 @@ impl ViewerApp {
                 app.settings.object = ObjectChoice::Sphere;
             }
             if let Some(path) = model {
-                app.queue_model(path, options.f0.is_none());
+                app.queue_model(path, options.scene.f0.is_none());
             }
         }
         app
@@ -236,6 +218,11 @@ impl ViewerApp {
     /// Whether an environment is being loaded.
     pub fn is_loading(&self) -> bool {
         self.loading.is_some()
+    }
+
+    /// Whether a part of the environment on screen is being prepared off the UI thread.
+    pub fn is_preparing(&self) -> bool {
+        self.preparing.is_some()
     }
 
     /// Where the 3D view was drawn last frame, in points.
