@@ -353,7 +353,9 @@ fn parse_vec3(s: &str) -> Result<Vec3, String> {
 fn parse_color(s: &str) -> Result<Vec3, String> {
     if let Some(hex) = s.strip_prefix('#') {
         let bad = || format!("{s:?} is not a #RRGGBB colour");
-        if hex.len() != 6 {
+        // Six ASCII hex digits: checking the bytes first keeps the slicing below on
+        // character boundaries whatever was typed ('#a€bc' is six bytes, not six digits).
+        if hex.len() != 6 || !hex.bytes().all(|b| b.is_ascii_hexdigit()) {
             return Err(bad());
         }
         let byte = |i: usize| u8::from_str_radix(&hex[i..i + 2], 16).map_err(|_| bad());

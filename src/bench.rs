@@ -116,7 +116,7 @@ fn run_prefilter(args: &SceneArgs, env: &envmap_core::CubeMap, frames: u32, warm
             let mut gpu = crate::open_gpu(&args.settings())?;
             crate::upload_env(&mut gpu, env.clone(), &args.scene())?;
             let mut times = Vec::new();
-            for i in 0..warmup + frames {
+            for i in 0..warmup.saturating_add(frames) {
                 let Some(ms) = gpu.renderer.prefilter_again(&gpu.gpu.device, &gpu.gpu.queue) else {
                     anyhow::bail!(
                         "this GPU cannot render to the environment's format; the CPU prefilters it"

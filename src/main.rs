@@ -54,7 +54,7 @@ enum Command {
         #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=100000))]
         frames: u32,
         /// Frames rendered first and not measured.
-        #[arg(long, default_value_t = 3)]
+        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(0..=100000))]
         warmup: u32,
         /// Include copying each frame back to the CPU (GPU backend).
         #[arg(long)]

@@ -19,6 +19,14 @@ pub fn with_progress<T: Send>(
     work: impl FnOnce() -> T + Send,
 ) -> T {
     let done = AtomicBool::new(false);
+    // Set on the way out, panics included: otherwise a panicking `work` would leave the
+    // watcher waiting, and the scope waiting for the watcher, forever.
+    struct Done<'a>(&'a AtomicBool);
+    impl Drop for Done<'_> {
+        fn drop(&mut self) {
+            self.0.store(true, Ordering::Release);
+        }
+    }
     std::thread::scope(|s| {
         s.spawn(|| {
             let start = Instant::now();
@@ -44,8 +52,26 @@ pub fn with_progress<T: Send>(
             }
             bar.finish_and_clear();
         });
-        let out = work();
-        done.store(true, Ordering::Release);
-        out
+        let _done = Done(&done);
+        work()
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panicking_job_ends_the_watcher_instead_of_hanging_it() {
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let counter = AtomicUsize::new(0);
+            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                with_progress("loading", None, &counter, || -> u32 { panic!("a decoder bug") })
+            }));
+            let _ = tx.send(r.is_err());
+        });
+        // Before the fix this never returned: the watcher waited for a `done` never set.
+        assert_eq!(rx.recv_timeout(Duration::from_secs(20)), Ok(true));
+    }
 }

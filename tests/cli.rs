@@ -405,3 +405,42 @@ fn gltf_models_render_and_bad_models_fail_clearly() {
         assert!(stderr(&o).contains(needle), "{file}: {}", stderr(&o));
     }
 }
+
+/// Rows of the hardening issue's table: arguments that used to panic are usage errors.
+#[test]
+fn hostile_arguments_are_usage_errors_not_panics() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("x.png");
+    let out = out.to_str().unwrap();
+    for args in [
+        // A multi-byte character inside the six "digits" used to slice mid-character.
+        &["render", "--base-color", "#a\u{20ac}bc", "--out", out][..],
+        &["render", "--base-color", "#12345g", "--out", out],
+        // warmup + frames used to overflow, then index an empty list.
+        &["bench", "--prefilter", "--warmup", "4294967295", "--frames", "1"],
+    ] {
+        let o = envmap(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("panicked"), "{args:?}: {}", stderr(&o));
+    }
+    assert!(!tmp.path().join("x.png").exists());
+}
+
+/// Written PNGs follow the umask like any other tool's output, not tempfile's 0600.
+#[cfg(unix)]
+#[test]
+fn written_pngs_are_readable_by_others_as_the_umask_allows() {
+    use std::os::unix::fs::PermissionsExt;
+    let tmp = tempfile::tempdir().unwrap();
+    let (o, out) = render(tmp.path(), "shared.png", &["--size", "32x16", "--backend", "cpu"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mode = std::fs::metadata(&out).unwrap().permissions().mode() & 0o777;
+    // The test process's umask is inherited; with the usual 022 the file is 0644.
+    let umask = {
+        let probe = tmp.path().join("probe");
+        std::fs::write(&probe, b"").unwrap();
+        0o666 & !(std::fs::metadata(&probe).unwrap().permissions().mode() & 0o777)
+    };
+    assert_eq!(mode, 0o666 & !umask, "mode {mode:o} with umask {umask:o}");
+    assert_ne!(mode, 0o600, "not tempfile's private default");
+}

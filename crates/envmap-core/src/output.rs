@@ -73,11 +73,16 @@ pub fn check_png_path(path: &Path, force: bool) -> Result<(), OutputError> {
 /// Encode `img` as PNG at `path`, atomically; replace an existing file only with `force`.
 pub fn write_png(img: &image::RgbaImage, path: &Path, force: bool) -> Result<(), OutputError> {
     let io = |source| OutputError::Io { path: path.to_path_buf(), source };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".envmap-")
-        .suffix(".png.tmp")
-        .tempfile_in(parent_dir(path))
-        .map_err(io)?;
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".envmap-").suffix(".png.tmp");
+    // Like any other tool's output: read-write for all, less the user's umask (tempfile's
+    // default, 0600, would hide a render from everyone else).
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    let mut tmp = builder.tempfile_in(parent_dir(path)).map_err(io)?;
     {
         let mut w = std::io::BufWriter::new(tmp.as_file_mut());
         img.write_to(&mut w, image::ImageFormat::Png)

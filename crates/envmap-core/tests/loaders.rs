@@ -318,3 +318,20 @@ fn files_in_memory_load_like_files_on_disk() {
     assert!(e.starts_with("junk.jpg: cannot decode image"), "{e}");
     assert!(load_files(&[], &opts()).unwrap_err().to_string().contains("no files"));
 }
+
+/// A row of the hardening issue's table: six Radiance faces declaring 0x0 pixels used to
+/// panic while assembling the cube. Now: an error that names a file.
+#[test]
+fn empty_faces_are_an_error_not_a_panic() {
+    let tmp = tempfile::tempdir().unwrap();
+    for name in ["posx", "negx", "posy", "negy", "posz", "negz"] {
+        std::fs::write(
+            tmp.path().join(format!("{name}.hdr")),
+            b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 0 +X 0\n",
+        )
+        .unwrap();
+    }
+    let e = load_environment(tmp.path().to_str().unwrap(), &LoadOptions::default()).unwrap_err();
+    let text = e.to_string();
+    assert!(text.contains(".hdr"), "names the file: {text}");
+}

@@ -223,3 +223,33 @@ fn node_cycles_and_empty_scenes_are_errors() {
         .to_string();
     assert!(e.contains("junk.glb") && e.contains("not valid glTF"), "{e}");
 }
+
+/// A row of the hardening issue's table: a primitive with 2 indices (no whole triangle)
+/// used to reach the GPU as an empty index buffer and panic in wgpu. It is skipped with a
+/// warning; a model with nothing else to draw is refused with a message.
+#[test]
+fn a_primitive_without_a_whole_triangle_is_skipped() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("tri.bin"), triangle_bytes(2)).unwrap();
+    // The same buffer, read once as a triangle and once as two indices only.
+    let two = triangle("tri.bin", 48, 3)
+        .replace(r#""indices":1}]"#, r#""indices":1},{"attributes":{"POSITION":0},"indices":2}]"#)
+        .replace(
+            r#"{"bufferView":1,"componentType":5125,"count":3,"type":"SCALAR"}]"#,
+            r#"{"bufferView":1,"componentType":5125,"count":3,"type":"SCALAR"},{"bufferView":1,"componentType":5125,"count":2,"type":"SCALAR"}]"#,
+        );
+    assert!(two.contains(r#""count":2"#), "the fixture was edited: {two}");
+    let m = load_model(&write(tmp.path(), "two.gltf", &two), &ModelLimits::default()).unwrap();
+    assert_eq!(m.primitives.len(), 1, "the triangle stays, the pair of indices goes");
+    assert_eq!(m.triangle_count(), 1);
+    assert!(m.warnings.iter().any(|w| w.contains("no whole triangle")), "{:?}", m.warnings);
+    // Only the pair: nothing to draw, which is an error naming the file.
+    let only = triangle("tri.bin", 48, 3)
+        .replace(r#""indices":1}]"#, r#""indices":2}]"#)
+        .replace(
+            r#"{"bufferView":1,"componentType":5125,"count":3,"type":"SCALAR"}]"#,
+            r#"{"bufferView":1,"componentType":5125,"count":3,"type":"SCALAR"},{"bufferView":1,"componentType":5125,"count":2,"type":"SCALAR"}]"#,
+        );
+    let e = load_model(&write(tmp.path(), "only.gltf", &only), &ModelLimits::default()).unwrap_err();
+    assert!(e.to_string().contains("only.gltf"), "{e}");
+}

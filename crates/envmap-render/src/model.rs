@@ -202,7 +202,9 @@ pub fn upload_model(
     let white_view = upload_texture(device, queue, "white", &white)?;
     let white_sampler = device.create_sampler(&wgpu::SamplerDescriptor::default());
     let mut draws = Vec::with_capacity(model.primitives.len());
-    for p in &model.primitives {
+    // The loader skips primitives without a whole triangle; a Model built by other code
+    // must not reach a GPU with an empty index buffer either.
+    for p in model.primitives.iter().filter(|p| !p.indices.is_empty()) {
         let u = MaterialUniforms {
             base_color: p.material.base_color,
             f0: p.material.suggested_f0(),

@@ -119,6 +119,12 @@ pub enum EnvError {
         /// The largest allowed.
         max: u32,
     },
+    /// An image with no pixels.
+    #[error("{path}: the image has no pixels (0x0)")]
+    Empty {
+        /// The file (or the set of files).
+        path: PathBuf,
+    },
     /// No file was given.
     #[error("no files: choose one image (a cross, a strip or a 2:1 panorama) or six faces named posx…negz")]
     NoFiles,

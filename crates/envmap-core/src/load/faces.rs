@@ -95,6 +95,9 @@ pub(super) fn faces_to_cube(
     let first_size = faces[0].dimensions().0;
     for (path, img) in paths.iter().zip(&faces) {
         let (w, h) = img.dimensions();
+        if w == 0 || h == 0 {
+            return Err(EnvError::Empty { path: path.clone() });
+        }
         if w != h {
             return Err(EnvError::NotSquare { path: path.clone(), width: w, height: h });
         }
@@ -107,7 +110,7 @@ pub(super) fn faces_to_cube(
             });
         }
     }
-    Ok(assemble(first_size, label, |layer, x, y| (&faces[layer], x, y)))
+    assemble(first_size, label, |layer, x, y| (&faces[layer], x, y))
 }
 
 /// Load an environment from files held in memory (picked or dropped in a browser): one
@@ -137,7 +140,12 @@ pub(super) fn assemble<'a>(
     size: u32,
     label: String,
     src: impl Fn(usize, u32, u32) -> (&'a Decoded, u32, u32),
-) -> CubeMap {
+) -> Result<CubeMap, EnvError> {
+    // Callers check sizes first; an empty cube is an error here too, never a panic.
+    let empty = |_| EnvError::Empty { path: PathBuf::from(&label) };
+    if size == 0 {
+        return Err(empty(()));
+    }
     let hdr = (0..6).any(|l| matches!(src(l, 0, 0).0, Decoded::Hdr(_)));
     let n = size as usize;
     if hdr {
@@ -150,7 +158,7 @@ pub(super) fn assemble<'a>(
                 }
             }
         }
-        CubeMap::from_linear_f32(size, data, label).expect("six faces assembled")
+        CubeMap::from_linear_f32(size, data, label.clone()).map_err(|_| empty(()))
     } else {
         let mut data = Vec::with_capacity(6 * n * n * 4);
         for layer in 0..6 {
@@ -163,6 +171,6 @@ pub(super) fn assemble<'a>(
                 }
             }
         }
-        CubeMap::from_srgb8(size, data, label).expect("six faces assembled")
+        CubeMap::from_srgb8(size, data, label.clone()).map_err(|_| empty(()))
     }
 }

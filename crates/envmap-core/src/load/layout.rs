@@ -146,11 +146,11 @@ pub(super) fn cube_from_image(img: Decoded, path: &Path, opts: &LoadOptions) -> 
         return Ok(equirect_to_cube(&img, size, label));
     };
     let size = layout.face_size(w, h).expect("layout fits");
-    Ok(assemble(size, label, |layer, x, y| {
+    assemble(size, label, |layer, x, y| {
         let (cx, cy, turned) = cells[layer];
         let (x, y) = if turned { (size - 1 - x, size - 1 - y) } else { (x, y) };
         (&img, cx * size + x, cy * size + y)
-    }))
+    })
 }
 
 impl CubeMap {

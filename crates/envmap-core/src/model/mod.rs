@@ -370,6 +370,12 @@ fn load(path: &Path, bytes: &[u8], files: Files<'_>, limits: &ModelLimits) -> Re
             warnings.push(format!("primitive {mesh} has no positions; skipped"));
             continue;
         };
+        if p.indices.is_empty() {
+            // Fewer than three indices: nothing to draw (and an empty index buffer, which
+            // a GPU cannot bind).
+            warnings.push(format!("primitive {mesh} has no whole triangle; skipped"));
+            continue;
+        }
         let pbr = prim.material().pbr_metallic_roughness();
         p.material.base_color = pbr.base_color_factor();
         p.material.metallic = pbr.metallic_factor();
