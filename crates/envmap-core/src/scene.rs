@@ -420,6 +420,18 @@ impl Scene {
     /// The exposures accepted, in stops: far beyond any real scene's range, but finite.
     pub const EXPOSURE_RANGE: std::ops::RangeInclusive<f32> = -20.0..=20.0;
 
+    /// Whether the object reads the GGX-prefiltered chain: a rough surface, with
+    /// environment mapping on.
+    pub fn glossy(&self) -> bool {
+        self.object.is_some() && self.material.env_mapping && self.material.roughness > 0.0
+    }
+
+    /// Whether the object's ambient light comes from the environment's spherical
+    /// harmonics.
+    pub fn diffuse_from_sh(&self) -> bool {
+        self.object.is_some() && self.diffuse_ibl
+    }
+
     /// The classic comparison from the method's write-up, as labelled variants of `self`:
     /// the object at each F0 preset with environment mapping on, then with it off.
     pub fn compare_variants(&self) -> Vec<(String, Scene)> {

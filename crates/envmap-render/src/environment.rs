@@ -97,10 +97,8 @@ pub fn renderable(adapter: &wgpu::Adapter, hdr: bool) -> bool {
 /// `scene`: the harmonics for diffuse light always (only the CPU projects them), and the
 /// mip and prefiltered chains only where the GPU cannot render to the format.
 pub fn cpu_needs(adapter: &wgpu::Adapter, scene: &Scene, hdr: bool) -> Needs {
-    let object = scene.object.is_some();
-    let glossy = object && scene.material.env_mapping && scene.material.roughness > 0.0;
     let fallback = !renderable(adapter, hdr);
-    Needs { mips: fallback, prefiltered: fallback && glossy, sh9: object && scene.diffuse_ibl }
+    Needs { mips: fallback, prefiltered: fallback && scene.glossy(), sh9: scene.diffuse_from_sh() }
 }
 
 /// The pipeline that renders one mip level of one face from the level above.

@@ -78,10 +78,9 @@ impl Variant {
     }
 
     fn object(scene: &Scene) -> Variant {
-        let m = &scene.material;
         Variant {
-            glossy: m.env_mapping && m.roughness > 0.0,
-            diffuse_ibl: scene.diffuse_ibl,
+            glossy: scene.glossy(),
+            diffuse_ibl: scene.diffuse_from_sh(),
             tonemap: scene.tonemap.index(),
         }
     }
@@ -426,11 +425,10 @@ impl Renderer {
     ) -> Result<(), RenderError> {
         scene.validate()?;
         camera.validate()?;
-        let object = Variant::object(scene);
         let Some(env) = &mut self.env else {
             return Err(RenderError::NoEnvironment);
         };
-        if scene.object.is_some() && object.glossy && env.prefiltered.is_none() {
+        if scene.glossy() && env.prefiltered.is_none() {
             // A rough surface is shown for the first time: make its chain now, on the GPU.
             if !env.can_prefilter_on_gpu() {
                 return Err(RenderError::NotPreparedPart("the GGX-prefiltered chain"));
@@ -438,7 +436,7 @@ impl Renderer {
             env.prefilter_on_gpu(device, queue, &mut self.prefilterer);
             self.env_generation += 1;
         }
-        if scene.object.is_some() && object.diffuse_ibl && env.irradiance.is_none() {
+        if scene.diffuse_from_sh() && env.irradiance.is_none() {
             return Err(RenderError::NotPreparedPart("the spherical harmonics"));
         }
         let env = &*env;

@@ -38,12 +38,13 @@ impl Needs {
 
     /// What the CPU reference renderer needs to draw `scene`: the mip chain always (every
     /// lookup is trilinear), the prefiltered chain for a rough object, the harmonics for
-    /// diffuse light.
+    /// diffuse light. (The CPU reads the chain for a rough object even with environment
+    /// mapping off, so this is wider than [`Scene::glossy`].)
     pub fn cpu_render(scene: &Scene) -> Needs {
         Needs {
             mips: true,
             prefiltered: scene.object.is_some() && scene.material.roughness > 0.0,
-            sh9: scene.object.is_some() && scene.diffuse_ibl,
+            sh9: scene.diffuse_from_sh(),
         }
     }
 
