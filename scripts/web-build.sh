@@ -7,7 +7,8 @@ cd "$(dirname "$0")/.."
 out="${1:-dist}"
 
 cargo build --locked --profile web --target wasm32-unknown-unknown -p envmap-viewer --lib
-wasm=target/wasm32-unknown-unknown/web/envmap_viewer.wasm
+# Cargo puts the output where CARGO_TARGET_DIR says, when it is set.
+wasm="${CARGO_TARGET_DIR:-target}/wasm32-unknown-unknown/web/envmap_viewer.wasm"
 
 rm -rf "$out"
 mkdir -p "$out"
