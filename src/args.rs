@@ -72,6 +72,8 @@ pub struct ViewerArgs {
     pub f0: Option<F0>,
     #[command(flatten)]
     pub look: LookArgs,
+    #[command(flatten)]
+    pub load: LoadArgs,
     /// Close the window after this many frames (for smoke tests).
     #[arg(long, value_name = "N")]
     pub quit_after_frames: Option<u64>,
@@ -130,7 +132,39 @@ impl ViewerArgs {
             cycle_envs: self.cycle_envs.clone(),
             cycle_frames: self.cycle_frames,
             screenshot_dir: None,
+            memory_budget: self.load.memory_budget,
+            face_size: self.load.face_size,
         }
+    }
+}
+
+/// How environments and models load: the viewer's and `render`/`bench`'s.
+#[derive(Args, Debug, Clone, Default)]
+pub struct LoadArgs {
+    /// Face size of the cube: a panorama is converted to it, and six faces or a cross
+    /// are resampled to it while they decode (to fit large inputs in --memory-budget).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=16384))]
+    pub face_size: Option<u32>,
+    /// Most memory decoded data may take while loading (the cube and the images being
+    /// decoded; a model's buffers, vertices and textures), such as 512MiB or 2GiB.
+    /// Default: 1GiB (the viewer: the last one set).
+    #[arg(long, value_name = "SIZE", value_parser = envmap_core::load::parse_bytes)]
+    pub memory_budget: Option<u64>,
+}
+
+impl LoadArgs {
+    /// These flags as options for loading an environment.
+    pub fn load_options(&self) -> LoadOptions {
+        LoadOptions { face_size: self.face_size, memory_budget: self.budget(), ..LoadOptions::default() }
+    }
+
+    /// These flags as limits for loading a model.
+    pub fn model_limits(&self) -> envmap_core::model::ModelLimits {
+        envmap_core::model::ModelLimits { memory_budget: self.budget(), ..Default::default() }
+    }
+
+    fn budget(&self) -> u64 {
+        self.memory_budget.unwrap_or(envmap_core::load::DEFAULT_MEMORY_BUDGET)
     }
 }
 
@@ -141,9 +175,8 @@ pub struct SceneArgs {
     /// (cross, strip or 2:1 panorama).
     #[arg(long, default_value = "builtin:sky", value_name = "ENV")]
     pub env: String,
-    /// Face size of a converted panorama or a built-in environment.
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=16384))]
-    pub face_size: Option<u32>,
+    #[command(flatten)]
+    pub load: LoadArgs,
     /// The reflective object: a built-in shape, none, or a glTF model file.
     #[arg(long, default_value = "sphere", value_parser = parse_object, value_name = "sphere|cube|none|PATH.gltf|PATH.glb")]
     pub object: ObjectArg,
@@ -209,7 +242,7 @@ impl SceneArgs {
         let counter = std::sync::atomic::AtomicUsize::new(0);
         let model =
             crate::progress::with_progress(&format!("loading {}", path.display()), None, &counter, || {
-                envmap_core::model::load_model(path, &Default::default())
+                envmap_core::model::load_model(path, &self.load.model_limits())
             })?;
         for w in &model.warnings {
             eprintln!("warning: {}: {w}", path.display());
@@ -264,7 +297,7 @@ impl SceneArgs {
 
     /// How to load the environment.
     pub fn load_options(&self) -> LoadOptions {
-        LoadOptions { face_size: self.face_size, ..LoadOptions::default() }
+        self.load.load_options()
     }
 }
 

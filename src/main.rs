@@ -67,9 +67,41 @@ enum Command {
 
 fn main() {
     let cli = Cli::parse();
+    if cli.command.is_some() {
+        exit_on_panic();
+    }
     if let Err(e) = run(cli) {
         eprintln!("error: {e:#}");
         std::process::exit(1);
+    }
+}
+
+/// A panic on any thread ends `render` and `bench` at once: exit 1 with the message, never
+/// a hang waiting for a thread that died, nor a half-written result. (The viewer keeps
+/// its own handling: a load that panics is reported and what was on screen stays.)
+fn exit_on_panic() {
+    std::panic::set_hook(Box::new(|info| {
+        let payload = info.payload();
+        let message = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "(no message)".into());
+        let at = info.location().map_or_else(String::new, |l| format!(" at {}:{}", l.file(), l.line()));
+        let thread = std::thread::current().name().unwrap_or("unnamed").to_string();
+        eprintln!(
+            "error: internal error on thread {thread}{at}: {message} (this is a bug in envmap; please report it)"
+        );
+        std::process::exit(1);
+    }));
+}
+
+/// In debug builds, `ENVMAP_TEST_PANIC=1` panics on the thread that opens the GPU, so
+/// that the tests can check the handling above without a real bug to hand.
+fn test_panic() {
+    #[cfg(debug_assertions)]
+    if std::env::var_os("ENVMAP_TEST_PANIC").is_some() {
+        panic!("ENVMAP_TEST_PANIC is set");
     }
 }
 
@@ -88,10 +120,14 @@ pub fn load_env(args: &SceneArgs) -> Result<CubeMap> {
     let counter = AtomicUsize::new(0);
     let opts = args.load_options();
     let start = Instant::now();
-    let env = progress::with_progress(&format!("loading {}", args.env), None, &counter, || {
-        envmap_core::load_environment(&args.env, &opts)
+    let loaded = progress::with_progress(&format!("loading {}", args.env), None, &counter, || {
+        envmap_core::load::load(&args.env, &opts)
     })
     .with_context(|| "cannot load the environment".to_string())?;
+    for note in &loaded.notes {
+        eprintln!("note: {note}");
+    }
+    let env = loaded.cube;
     eprintln!(
         "environment {}: 6 faces of {}x{} ({}) in {:.0} ms",
         env.label(),
@@ -136,9 +172,17 @@ fn render(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result<()> {
     // The GPU device and its pipelines start on a thread of their own while the
     // environment and the model load: on lavapipe each takes about 100 ms of a core.
     let (loaded, gpu) = std::thread::scope(|s| {
-        let gpu = matches!(args.backend, Backend::Gpu).then(|| s.spawn(|| open_gpu(&settings)));
+        let gpu = matches!(args.backend, Backend::Gpu).then(|| {
+            std::thread::Builder::new().name("gpu-open".into()).spawn_scoped(s, || {
+                test_panic();
+                open_gpu(&settings)
+            })
+        });
         let loaded = load_env(args).and_then(|env| Ok((env, args.load_model()?)));
-        let gpu = gpu.map(|h| h.join().unwrap_or_else(|_| Err(anyhow::anyhow!("the GPU thread panicked"))));
+        let gpu = gpu.map(|spawned| match spawned {
+            Ok(h) => h.join().unwrap_or_else(|_| Err(anyhow::anyhow!("the GPU thread panicked"))),
+            Err(e) => Err(anyhow::anyhow!("cannot start the GPU thread: {e}")),
+        });
         (loaded, gpu)
     });
     let (env, model) = loaded?;

@@ -444,3 +444,80 @@ fn written_pngs_are_readable_by_others_as_the_umask_allows() {
     assert_eq!(mode, 0o666 & !umask, "mode {mode:o} with umask {umask:o}");
     assert_ne!(mode, 0o600, "not tempfile's private default");
 }
+
+/// A row of the hardening issue's table, as a user meets it: six 8192x8192 faces used to
+/// take 3.2 GB and 30 s before a GPU out-of-memory error. Now one line, at once, with the
+/// ways on; `--face-size` is one of them (its budget check passes: the decode itself then
+/// fails here, as these files have no pixels).
+#[test]
+fn faces_over_the_memory_budget_exit_1_with_a_way_on() {
+    let tmp = tempfile::tempdir().unwrap();
+    for f in ["posx", "negx", "posy", "negy", "posz", "negz"] {
+        envmap_testkit::files::png_header_only(&tmp.path().join(format!("{f}.png")), 8192, 8192);
+    }
+    let out = tmp.path().join("o.png");
+    let env = tmp.path().display().to_string();
+    let start = std::time::Instant::now();
+    let o = envmap(&[
+        "render",
+        "--env",
+        &env,
+        "--backend",
+        "cpu",
+        "--size",
+        "8x8",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(start.elapsed() < std::time::Duration::from_secs(10), "{:?}", start.elapsed());
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let err = stderr(&o);
+    let last = err.lines().last().unwrap_or_default();
+    assert!(last.contains("over the memory budget of 1 GiB") && last.contains("--face-size 4096"), "{err}");
+    // A larger budget moves the refusal on to the decoder, which finds no pixels.
+    let o = envmap(&[
+        "render",
+        "--env",
+        &env,
+        "--backend",
+        "cpu",
+        "--size",
+        "8x8",
+        "--memory-budget",
+        "3GiB",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(!stderr(&o).contains("memory budget"), "{}", stderr(&o));
+    let o = envmap(&["render", "--env", &env, "--memory-budget", "lots", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "a bad size is a usage error: {}", stderr(&o));
+    assert!(!out.exists());
+}
+
+/// A panic on any thread ends `render` with exit 1 and the message, never a hang or a
+/// silent death (`ENVMAP_TEST_PANIC` makes the GPU-opening thread panic, in debug builds).
+#[test]
+fn a_panic_on_a_thread_exits_1_with_the_message() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("o.png");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_envmap"))
+        .args(["render", "--size", "8x8", "--out", out.to_str().unwrap()])
+        .env("ENVMAP_TEST_PANIC", "1")
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    while child.try_wait().unwrap().is_none() {
+        if std::time::Instant::now() > deadline {
+            let _ = child.kill();
+            panic!("envmap hung after a panic");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(err.contains("internal error on thread gpu-open") && err.contains("ENVMAP_TEST_PANIC"), "{err}");
+    assert!(!out.exists());
+}

@@ -124,7 +124,9 @@ impl OrbitCamera {
     /// Multiply the distance by `factor`, staying well within the clip range.
     pub fn zoom(&mut self, factor: f32) {
         if factor.is_finite() && factor > 0.0 {
-            self.distance = (self.distance * factor).clamp(self.near * 4.0, self.far * 0.5);
+            // `far` may be close to `near` (it need only be greater): the range never inverts.
+            let lo = self.near * 4.0;
+            self.distance = (self.distance * factor).clamp(lo, (self.far * 0.5).max(lo));
         }
     }
 
@@ -259,6 +261,17 @@ mod tests {
         ] {
             assert!(bad.validate().is_err(), "{bad:?}");
         }
+    }
+
+    /// A review finding of the hardening issue: a remembered camera whose far plane is
+    /// just past its near plane passed `validate` and then panicked in `zoom`'s clamp.
+    #[test]
+    fn zoom_never_panics_on_a_valid_camera() {
+        let mut cam = OrbitCamera { near: 1.0, far: 1.5, distance: 3.0, ..Default::default() };
+        assert!(cam.validate().is_ok());
+        cam.zoom(0.5);
+        cam.zoom(10.0);
+        assert!(cam.distance.is_finite() && cam.distance >= 4.0);
     }
 
     #[test]

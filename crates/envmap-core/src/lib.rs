@@ -45,6 +45,6 @@ pub use camera::OrbitCamera;
 pub use cube::Face;
 pub use cubemap::CubeMap;
 pub use ibl::{Needs, PreparedEnvironment};
-pub use load::{EnvError, Layout, LoadOptions, load_environment};
+pub use load::{EnvError, Layout, LoadOptions, LoadedEnv, load_environment};
 pub use material::{DirectionalLight, F0, F0Preset, Material, ParamError};
 pub use scene::{Builtin, Mesh, Scene, SceneChoices, SceneObject, Shape, Transform};

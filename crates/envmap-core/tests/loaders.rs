@@ -4,6 +4,7 @@
 #![allow(clippy::unwrap_used)]
 
 use envmap_testkit::data as testdata;
+use envmap_testkit::files::{crc32, png_header_only};
 
 use envmap_core::cube::{Face, cube_to_world, face_uv_to_dir};
 use envmap_core::load::{Decoded, EnvError, Layout, LoadOptions, decode_image, load_environment, load_path};
@@ -19,7 +20,7 @@ fn opts() -> LoadOptions {
 fn six_face_folders_load() {
     for name in ["Creek", "SaintLazarusChurch"] {
         let Some(dir) = testdata::data(&format!("cubemaps/{name}")) else { return };
-        let cube = load_path(&dir, &opts()).unwrap();
+        let cube = load_path(&dir, &opts()).unwrap().cube;
         assert_eq!(cube.size(), 512, "{name}");
         assert!(!cube.is_hdr());
         // Each face equals its file, pixel for pixel.
@@ -33,7 +34,7 @@ fn six_face_folders_load() {
 #[test]
 fn vertical_strip_loads_in_layer_order() {
     let Some(path) = testdata::data("cubemaps/single-image/Ryfjallet_cubemap.png") else { return };
-    let cube = load_path(&path, &opts()).unwrap();
+    let cube = load_path(&path, &opts()).unwrap().cube;
     assert_eq!(cube.size(), 256);
     let img = image::open(&path).unwrap().into_rgba8();
     for face in Face::ALL {
@@ -50,7 +51,7 @@ fn panoramas_load_as_hdr_and_map_unmirrored() {
     let Some(dir) = testdata::data("hdri") else { return };
     for name in ["venice_sunset_1k.hdr", "royal_esplanade_1k.hdr", "dresden_square_1k.hdr"] {
         let path = dir.join(name);
-        let cube = load_path(&path, &opts()).unwrap();
+        let cube = load_path(&path, &opts()).unwrap().cube;
         assert!(cube.is_hdr(), "{name}");
         assert_eq!(cube.size(), 256, "{name}: face size defaults to width / 4");
         let Decoded::Hdr(pano) = decode_image(&path, &opts()).unwrap() else { panic!("{name} is not HDR") };
@@ -78,7 +79,7 @@ fn panoramas_load_as_hdr_and_map_unmirrored() {
                 );
             }
         }
-        let custom = load_path(&path, &LoadOptions { face_size: Some(64), ..opts() }).unwrap();
+        let custom = load_path(&path, &LoadOptions { face_size: Some(64), ..opts() }).unwrap().cube;
         assert_eq!(custom.size(), 64);
         // Mean radiance is preserved by the conversion (within resampling error).
         let (a, b) = (cube.mean_radiance(), custom.mean_radiance());
@@ -95,7 +96,7 @@ fn layouts_round_trip_exactly() {
     let tmp = tempfile::tempdir().unwrap();
     let mut sources: Vec<CubeMap> = vec![envmap_core::builtin::debug(32)];
     if let Some(dir) = testdata::data("cubemaps/Creek") {
-        sources.push(load_path(&dir, &opts()).unwrap());
+        sources.push(load_path(&dir, &opts()).unwrap().cube);
     }
     for cube in &sources {
         for layout in
@@ -104,7 +105,7 @@ fn layouts_round_trip_exactly() {
             let img = cube.to_layout_image(layout).unwrap();
             let path = tmp.path().join(format!("{layout}.png").replace(' ', "-"));
             write(&img, &path);
-            let back = load_path(&path, &opts()).unwrap();
+            let back = load_path(&path, &opts()).unwrap().cube;
             assert_eq!(back.size(), cube.size(), "{layout}");
             assert_eq!(back.texels(), cube.texels(), "{layout} of {}", cube.label());
         }
@@ -113,7 +114,7 @@ fn layouts_round_trip_exactly() {
     let hdr = CubeMap::from_fn_linear(16, "hdr", true, |d| (d + Vec3::ONE) * 2.5);
     let path = tmp.path().join("cross.exr");
     write(&hdr.to_layout_image(Layout::HorizontalCross).unwrap(), &path);
-    let back = load_path(&path, &opts()).unwrap();
+    let back = load_path(&path, &opts()).unwrap().cube;
     assert!(back.is_hdr());
     assert_eq!(back.texels(), hdr.texels());
     assert!(hdr.to_layout_image(Layout::Equirect).is_none());
@@ -124,11 +125,11 @@ fn crosses_are_seamless_on_real_data() {
     // A horizontal cross built from a real set, sampled across the +Z/+X seam, matches the
     // six-face original: the layout table is right.
     let Some(dir) = testdata::data("cubemaps/SaintLazarusChurch") else { return };
-    let cube = load_path(&dir, &opts()).unwrap();
+    let cube = load_path(&dir, &opts()).unwrap().cube;
     let tmp = tempfile::tempdir().unwrap();
     let path = tmp.path().join("cross.png");
     write(&cube.to_layout_image(Layout::VerticalCross).unwrap(), &path);
-    let back = load_path(&path, &opts()).unwrap();
+    let back = load_path(&path, &opts()).unwrap().cube;
     for k in 0..100 {
         let t = k as f32 / 100.0 * std::f32::consts::TAU;
         let d = Vec3::new(t.cos(), 0.3 * t.sin(), t.sin()).normalize();
@@ -204,7 +205,7 @@ fn folder_errors_name_the_face_and_file() {
     assert!(e.contains("more than one file for cube face -Y"), "{e}");
     std::fs::remove_file(d.join("NEGY.jpg")).unwrap();
     // Complete: loads.
-    let cube = load_path(d, &opts()).unwrap();
+    let cube = load_path(d, &opts()).unwrap().cube;
     assert_eq!(cube.size(), 8);
     // A face that is not an image.
     std::fs::write(d.join("posy.png"), b"this is not a png").unwrap();
@@ -219,7 +220,7 @@ fn other_naming_schemes_and_hdr_faces() {
     for (i, n) in ["right", "left", "top", "bottom", "front", "back"].iter().enumerate() {
         save_png(&tmp.path().join(format!("{n}.png")), 4, 4, [i as u8 * 40, 0, 0]);
     }
-    let cube = load_path(tmp.path(), &opts()).unwrap();
+    let cube = load_path(tmp.path(), &opts()).unwrap().cube;
     for face in Face::ALL {
         assert_eq!(cube.texel(face, 1, 1), srgb8_to_linear([face.layer() as u8 * 40, 0, 0]));
     }
@@ -230,7 +231,7 @@ fn other_naming_schemes_and_hdr_faces() {
     }
     let hdr = image::Rgb32FImage::from_pixel(4, 4, image::Rgb([4.0, 2.0, 1.0]));
     image::DynamicImage::ImageRgb32F(hdr).save(tmp.path().join("nz.exr")).unwrap();
-    let cube = load_path(tmp.path(), &opts()).unwrap();
+    let cube = load_path(tmp.path(), &opts()).unwrap().cube;
     assert!(cube.is_hdr());
     assert_eq!(cube.texel(Face::NegZ, 0, 0), Vec3::new(4.0, 2.0, 1.0));
     assert!((cube.texel(Face::PosX, 0, 0) - Vec3::ONE).abs().max_element() < 1e-6);
@@ -277,17 +278,6 @@ fn size_caps_stop_huge_headers_before_allocating() {
     assert!(load_path(&small, &opts()).is_ok());
 }
 
-fn crc32(data: &[u8]) -> u32 {
-    let mut crc = 0xffff_ffffu32;
-    for &b in data {
-        crc ^= b as u32;
-        for _ in 0..8 {
-            crc = if crc & 1 != 0 { (crc >> 1) ^ 0xedb8_8320 } else { crc >> 1 };
-        }
-    }
-    !crc
-}
-
 #[test]
 fn files_in_memory_load_like_files_on_disk() {
     use envmap_core::load::load_files;
@@ -298,7 +288,7 @@ fn files_in_memory_load_like_files_on_disk() {
         .unwrap()
         .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
         .unwrap();
-    let back = load_files(&[("cross.png".into(), png)], &opts()).unwrap();
+    let back = load_files(&[("cross.png".into(), png)], &opts()).unwrap().cube;
     assert_eq!(back.texels(), cube.texels());
     // Six faces named px..nz, in any order.
     let mut files = Vec::new();
@@ -309,7 +299,7 @@ fn files_in_memory_load_like_files_on_disk() {
             .unwrap();
         files.push((format!("{name}.png"), bytes));
     }
-    let back = load_files(&files, &opts()).unwrap();
+    let back = load_files(&files, &opts()).unwrap().cube;
     assert_eq!(back.texels(), cube.texels());
     // Errors name the files.
     let e = load_files(&files[..3], &opts()).unwrap_err().to_string();
@@ -334,4 +324,138 @@ fn empty_faces_are_an_error_not_a_panic() {
     let e = load_environment(tmp.path().to_str().unwrap(), &LoadOptions::default()).unwrap_err();
     let text = e.to_string();
     assert!(text.contains(".hdr"), "names the file: {text}");
+}
+
+const FACES: [&str; 6] = ["posx", "negx", "posy", "negy", "posz", "negz"];
+
+/// A row of the hardening issue's table: six solid 8192x8192 PNG faces (1.3 MB) took
+/// 3.2 GB and 30 s before "GPU error: Out of Memory". Their headers alone now say that
+/// they do not fit the budget, in one line with two ways on, before any decoding.
+#[test]
+fn faces_over_the_budget_are_refused_with_a_way_on() {
+    let tmp = tempfile::tempdir().unwrap();
+    for f in FACES {
+        png_header_only(&tmp.path().join(format!("{f}.png")), 8192, 8192);
+    }
+    let start = std::time::Instant::now();
+    let e = load_path(tmp.path(), &opts()).unwrap_err();
+    assert!(start.elapsed() < std::time::Duration::from_secs(2), "{:?}", start.elapsed());
+    let msg = e.to_string();
+    assert!(matches!(e, EnvError::OverBudget { .. }), "{msg}");
+    // Cube 1.5 GiB, one face decoding 448 MiB: 1.9 GiB of a 1 GiB budget; 4096 fits.
+    assert!(msg.contains("needs 1.9 GiB of memory decoded, over the memory budget of 1 GiB"), "{msg}");
+    assert!(msg.contains("--face-size 4096") && msg.contains("--memory-budget 2 GiB"), "{msg}");
+    assert!(!msg.contains('\n'));
+    // A smaller budget refuses smaller inputs the same way.
+    let small = LoadOptions { memory_budget: 64 << 20, ..opts() };
+    let e = load_path(tmp.path(), &LoadOptions { face_size: Some(4096), ..small }).unwrap_err();
+    assert!(matches!(e, EnvError::OverBudget { .. }), "{e}");
+}
+
+/// `--face-size` reduces a face set while it decodes (it used to apply to panoramas
+/// only): one face at full size at a time, within a budget the full cube exceeds. Each
+/// reduced texel is the mean, in linear light, of the pixels it covers.
+#[test]
+fn face_size_reduces_faces_and_crosses_while_decoding() {
+    let tmp = tempfile::tempdir().unwrap();
+    let n = 512u32;
+    for (i, f) in FACES.iter().enumerate() {
+        // A face of its own colour, with a 2x2 checker of black and white in the corner.
+        let img = image::RgbImage::from_fn(n, n, |x, y| match (x, y) {
+            (0..2, 0..2) => image::Rgb(if (x + y) % 2 == 0 { [255; 3] } else { [0; 3] }),
+            _ => image::Rgb([40 * i as u8, 200 - 30 * i as u8, 100]),
+        });
+        img.save(tmp.path().join(format!("{f}.png"))).unwrap();
+    }
+    // Full size: 6 MiB of cube; one face decoding: 1.75 MiB. A 4 MiB budget refuses it
+    // and names a face size that fits.
+    let budget = LoadOptions { memory_budget: 4 << 20, ..opts() };
+    let e = load_path(tmp.path(), &budget).unwrap_err().to_string();
+    assert!(e.contains("--face-size 256"), "{e}");
+    let loaded = load_path(tmp.path(), &LoadOptions { face_size: Some(256), ..budget.clone() }).unwrap();
+    let cube = loaded.cube;
+    assert_eq!(cube.size(), 256);
+    assert!(
+        loaded.notes.iter().any(|n| n.contains("faces of 512x512 resampled to 256x256")),
+        "{:?}",
+        loaded.notes
+    );
+    for (i, face) in Face::ALL.iter().enumerate() {
+        let want = srgb8_to_linear([40 * i as u8, 200 - 30 * i as u8, 100]);
+        assert!((cube.texel(*face, 100, 100) - want).abs().max_element() < 1e-3, "{face:?}");
+        // The checker became linear grey 0.5, not the code average.
+        assert!((cube.texel(*face, 0, 0) - Vec3::splat(0.5)).abs().max_element() < 0.01);
+    }
+    // A horizontal cross of the same faces reduces the same way.
+    let full = load_path(tmp.path(), &opts()).unwrap().cube;
+    let cross = tmp.path().join("cross.png");
+    full.to_layout_image(Layout::HorizontalCross).unwrap().save(&cross).unwrap();
+    let from_cross = load_path(&cross, &LoadOptions { face_size: Some(256), ..opts() }).unwrap().cube;
+    assert_eq!(from_cross.texels(), cube.texels());
+    // And so does a vertical cross, whose −Z face is stored turned.
+    let vcross = tmp.path().join("vcross.png");
+    full.to_layout_image(Layout::VerticalCross).unwrap().save(&vcross).unwrap();
+    let from_vcross = load_path(&vcross, &LoadOptions { face_size: Some(256), ..opts() }).unwrap().cube;
+    assert_eq!(from_vcross.texels(), cube.texels());
+}
+
+/// A row of the hardening issue's table: an EXR panorama with one NaN and one +inf
+/// texel rendered a metal sphere at roughness 0.3 black (NaN spread through mips,
+/// prefilter and SH). They are replaced at load, counted in a note, and the picture is
+/// the one the clean panorama gives.
+#[test]
+fn non_finite_texels_are_replaced_and_counted() {
+    use envmap_core::{F0, Needs, OrbitCamera, PreparedEnvironment, Scene, cpu};
+    let tmp = tempfile::tempdir().unwrap();
+    let clean = image::Rgba32FImage::from_fn(128, 64, |x, y| {
+        image::Rgba([0.2 + x as f32 / 128.0, 0.5, 0.1 + y as f32 / 64.0, 1.0])
+    });
+    let mut bad = clean.clone();
+    bad.put_pixel(10, 10, image::Rgba([f32::NAN, 0.5, 0.5, 1.0]));
+    bad.put_pixel(70, 40, image::Rgba([f32::INFINITY, 0.5, 0.5, 1.0]));
+    let (clean_path, bad_path) = (tmp.path().join("clean.exr"), tmp.path().join("bad.exr"));
+    image::DynamicImage::ImageRgba32F(clean).save(&clean_path).unwrap();
+    image::DynamicImage::ImageRgba32F(bad).save(&bad_path).unwrap();
+    let loaded = load_path(&bad_path, &opts()).unwrap();
+    assert!(loaded.notes.iter().any(|n| n.contains("2 non-finite texels replaced")), "{:?}", loaded.notes);
+    let CubeMap { .. } = loaded.cube;
+    let render = |cube: CubeMap| {
+        let mut scene = Scene::default();
+        scene.material.f0 = F0::METAL;
+        scene.material.roughness = 0.3;
+        scene.diffuse_ibl = true;
+        let env = PreparedEnvironment::with(cube, Needs::cpu_render(&scene));
+        let settings = cpu::RenderSettings { width: 48, height: 32, samples: 1 };
+        cpu::render(&scene, &OrbitCamera::default(), &env, &settings, None).unwrap()
+    };
+    let (got, want) = (render(loaded.cube), render(load_path(&clean_path, &opts()).unwrap().cube));
+    let centre = got.get_pixel(24, 16).0;
+    assert!(centre[..3].iter().any(|&c| c > 20), "the sphere is black: {centre:?}");
+    // Two texels of 8192 changed: the pictures differ by little, and only near them.
+    let diff: u64 = got.pixels().zip(want.pixels()).map(|(a, b)| a.0[0].abs_diff(b.0[0]) as u64).sum();
+    assert!(diff < 48 * 32 * 4, "mean difference over 4 codes: {diff}");
+}
+
+/// A review finding: a FIFO named `posx.png` hung the loader (and a folder of them is
+/// what a hostile archive could unpack). Only regular files are opened.
+#[cfg(unix)]
+#[test]
+fn a_pipe_named_like_a_face_is_refused_at_once() {
+    let tmp = tempfile::tempdir().unwrap();
+    for f in &FACES[1..] {
+        save_png(&tmp.path().join(format!("{f}.png")), 4, 4, [1, 2, 3]);
+    }
+    let made = std::process::Command::new("mkfifo").arg(tmp.path().join("posx.png")).status();
+    if !made.is_ok_and(|s| s.success()) {
+        envmap_testkit::skip("mkfifo is not available");
+        return;
+    }
+    let (tx, rx) = std::sync::mpsc::channel();
+    let dir = tmp.path().to_path_buf();
+    std::thread::spawn(move || {
+        let _ = tx.send(load_path(&dir, &opts()).map(|_| ()).map_err(|e| e.to_string()));
+    });
+    let r = rx.recv_timeout(std::time::Duration::from_secs(10)).expect("the loader hung on a FIFO");
+    let e = r.unwrap_err();
+    assert!(e.contains("posx.png") && e.contains("not a regular file"), "{e}");
 }

@@ -194,7 +194,7 @@ fn hostile_uris_and_numbers_are_refused() {
     }
     // Numbers: a buffer far larger than the cap is refused before anything is read.
     let e = load("huge.gltf", triangle("tri.bin", 1 << 40, 3)).unwrap_err().to_string();
-    assert!(e.contains("over the limit"), "{e}");
+    assert!(e.contains("over the memory budget"), "{e}");
     // Declared longer than the file.
     let e = load("short.gltf", triangle("tri.bin", 4800, 3)).unwrap_err().to_string();
     assert!(e.contains("declares 4800 bytes but holds 48"), "{e}");
@@ -252,4 +252,182 @@ fn a_primitive_without_a_whole_triangle_is_skipped() {
         );
     let e = load_model(&write(tmp.path(), "only.gltf", &only), &ModelLimits::default()).unwrap_err();
     assert!(e.to_string().contains("only.gltf"), "{e}");
+}
+
+/// Review findings of the hardening issue, each now held by a test: a texture image is
+/// decoded once however many textures name it (300 textures on one 2048x2048 PNG took
+/// gigabytes); a failed decode is not retried per primitive.
+#[test]
+fn an_image_named_by_many_textures_is_decoded_once() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("tri.bin"), triangle_bytes(2)).unwrap();
+    image::RgbaImage::from_pixel(2048, 2048, image::Rgba([200, 100, 50, 255]))
+        .save(tmp.path().join("solid.png"))
+        .unwrap();
+    std::fs::write(tmp.path().join("junk.png"), b"\x89PNG\r\n\x1a\nnot really").unwrap();
+    // 300 primitives, each with its own material and texture, all on one image; then
+    // 50 on an image that cannot be decoded.
+    let model = |image: &str, n: usize| {
+        let prims: Vec<String> = (0..n)
+            .map(|i| {
+                format!(r#"{{"attributes":{{"POSITION":0,"TEXCOORD_0":0}},"indices":1,"material":{i}}}"#)
+            })
+            .collect();
+        let materials: Vec<String> = (0..n)
+            .map(|i| format!(r#"{{"pbrMetallicRoughness":{{"baseColorTexture":{{"index":{i}}}}}}}"#))
+            .collect();
+        let textures: Vec<String> = (0..n).map(|_| r#"{"source":0}"#.to_string()).collect();
+        triangle("tri.bin", 48, 3)
+            .replace(r#"[{"attributes":{"POSITION":0},"indices":1}]"#, &format!("[{}]", prims.join(",")))
+            .replace(
+                r#""buffers""#,
+                &format!(
+                    r#""materials":[{}],"textures":[{}],"images":[{{"uri":"{image}"}}],"buffers""#,
+                    materials.join(","),
+                    textures.join(",")
+                ),
+            )
+            // The positions double as UVs: three floats a vertex read as two.
+            .replace(
+                r#"{"bufferView":1,"componentType":5125,"count":3,"type":"SCALAR"}]"#,
+                r#"{"bufferView":1,"componentType":5125,"count":3,"type":"SCALAR"},{"bufferView":0,"componentType":5126,"count":3,"type":"VEC2"}]"#,
+            )
+            .replace(r#""TEXCOORD_0":0"#, r#""TEXCOORD_0":2"#)
+    };
+    let start = std::time::Instant::now();
+    let m = load_model(&write(tmp.path(), "many.gltf", &model("solid.png", 300)), &limits()).unwrap();
+    assert_eq!(m.primitives.len(), 300);
+    assert_eq!(m.textures.len(), 1, "one image, one sampler: one texture");
+    assert!(m.primitives.iter().all(|p| p.material.texture == Some(0)));
+    assert!(start.elapsed() < Duration::from_secs(20), "took {:?}", start.elapsed());
+    let m = load_model(&write(tmp.path(), "junk.gltf", &model("junk.png", 50)), &limits()).unwrap();
+    let failed: Vec<_> = m.warnings.iter().filter(|w| w.contains("drawn without it")).collect();
+    assert_eq!(failed.len(), 50, "one warning a texture: {:?}", m.warnings.first());
+    assert!(m.textures.is_empty());
+}
+
+/// Review findings: only buffer 0 may use a GLB's binary chunk (every buffer without a
+/// URI used to copy all of it); a URI buffer reads its declared length and no more.
+#[test]
+fn buffers_read_only_what_they_declare() {
+    let tmp = tempfile::tempdir().unwrap();
+    // A sparse file of 64 GiB whose first 48 bytes are the triangle.
+    let big = tmp.path().join("big.bin");
+    std::fs::write(&big, triangle_bytes(2)).unwrap();
+    std::fs::OpenOptions::new().write(true).open(&big).unwrap().set_len(64 << 30).unwrap();
+    let start = std::time::Instant::now();
+    let m = load_model(&write(tmp.path(), "big.gltf", &triangle("big.bin", 48, 3)), &limits()).unwrap();
+    assert_eq!(m.triangle_count(), 1);
+    assert!(start.elapsed() < Duration::from_secs(5), "read more than it needed: {:?}", start.elapsed());
+
+    // A GLB whose second buffer claims the binary chunk.
+    let json = triangle("x", 48, 3)
+        .replace(
+            r#""buffers":[{"uri":"x","byteLength":48}]"#,
+            r#""buffers":[{"byteLength":48},{"byteLength":48}]"#,
+        )
+        .replace(r#"{"buffer":0,"byteOffset":36"#, r#"{"buffer":1,"byteOffset":36"#);
+    let glb = glb(&json, &triangle_bytes(2));
+    let e = load_model_bytes("two.glb", &glb, &limits()).unwrap_err().to_string();
+    assert!(e.contains("only buffer 0 may refer to the GLB binary chunk"), "{e}");
+    // With one buffer it loads, borrowing the chunk.
+    let json = triangle("x", 48, 3).replace(r#""uri":"x","#, "");
+    assert_eq!(load_model_bytes("one.glb", &glb_of(&json), &limits()).unwrap().triangle_count(), 1);
+}
+
+fn glb_of(json: &str) -> Vec<u8> {
+    glb(json, &triangle_bytes(2))
+}
+
+/// A GLB container of `json` and `bin`, padded as the spec says.
+fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
+    let mut j = json.as_bytes().to_vec();
+    while !j.len().is_multiple_of(4) {
+        j.push(b' ');
+    }
+    let mut b = bin.to_vec();
+    while !b.len().is_multiple_of(4) {
+        b.push(0);
+    }
+    let mut out = Vec::new();
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&((12 + 8 + j.len() + 8 + b.len()) as u32).to_le_bytes());
+    out.extend_from_slice(&(j.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&j);
+    out.extend_from_slice(&(b.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"BIN\0");
+    out.extend_from_slice(&b);
+    out
+}
+
+/// Review findings: a NORMAL (or TEXCOORD) accessor's count is compared with the vertex
+/// count before it is read; NaN positions (which glam's min/max skip, so they passed the
+/// bounds check) drop the triangles that use them, with a warning.
+#[test]
+fn attribute_counts_and_non_finite_positions() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("tri.bin"), triangle_bytes(2)).unwrap();
+    let normals = triangle("tri.bin", 48, 3)
+        .replace(r#""POSITION":0}"#, r#""POSITION":0,"NORMAL":2}"#)
+        .replace(
+            r#"{"bufferView":1,"componentType":5125,"count":3,"type":"SCALAR"}]"#,
+            r#"{"bufferView":1,"componentType":5125,"count":3,"type":"SCALAR"},{"bufferView":0,"componentType":5126,"count":1000000,"type":"VEC3"}]"#,
+        );
+    let e = load_model(&write(tmp.path(), "normals.gltf", &normals), &limits()).unwrap_err().to_string();
+    assert!(e.contains("has 1000000 normals for 3 positions"), "{e}");
+
+    // Two triangles over four vertices, one vertex NaN: the triangle using it goes.
+    let mut b = Vec::new();
+    for v in [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, f32::NAN, 1.0, 0.0] {
+        b.extend_from_slice(&v.to_le_bytes());
+    }
+    for i in [0u32, 1, 2, 1, 3, 2] {
+        b.extend_from_slice(&i.to_le_bytes());
+    }
+    std::fs::write(tmp.path().join("nan.bin"), &b).unwrap();
+    let nan = triangle("nan.bin", 72, 4)
+        .replace(r#""byteOffset":0,"byteLength":36"#, r#""byteOffset":0,"byteLength":48"#)
+        .replace(r#""byteOffset":36,"byteLength":12"#, r#""byteOffset":48,"byteLength":24"#)
+        .replace(r#""componentType":5125,"count":3"#, r#""componentType":5125,"count":6"#);
+    let m = load_model(&write(tmp.path(), "nan.gltf", &nan), &limits()).unwrap();
+    assert_eq!(m.triangle_count(), 1);
+    assert!(
+        m.warnings.iter().any(|w| w.contains("1 triangle with non-finite vertex positions dropped")),
+        "{:?}",
+        m.warnings
+    );
+    assert!(m.bounds.0.is_finite() && m.bounds.1.is_finite());
+    assert!(m.primitives.iter().flat_map(|p| &p.positions).all(|p| p.iter().all(|c| c.is_finite())));
+    // Every position NaN: nothing left to draw, an error.
+    let all =
+        b.iter().enumerate().map(|(i, &x)| if i < 48 && i % 4 == 3 { 0xff } else { x }).collect::<Vec<_>>();
+    std::fs::write(tmp.path().join("allnan.bin"), all).unwrap();
+    let e = load_model(&write(tmp.path(), "allnan.gltf", &nan.replace("nan.bin", "allnan.bin")), &limits())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("allnan.gltf"), "{e}");
+}
+
+/// Review findings: a model that is a symbolic link to `/dev/zero` read forever; a FIFO
+/// used as a buffer hung. Only regular files are opened, checked on the open handle.
+#[cfg(unix)]
+#[test]
+fn devices_and_pipes_are_refused_at_once() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::os::unix::fs::symlink("/dev/zero", tmp.path().join("zero.glb")).unwrap();
+    let start = std::time::Instant::now();
+    let e = load_model(&tmp.path().join("zero.glb"), &limits()).unwrap_err().to_string();
+    assert!(e.contains("zero.glb") && e.contains("not a regular file"), "{e}");
+    let fifo = tmp.path().join("pipe.bin");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status().map(|s| s.success());
+    if made.is_ok_and(|ok| ok) {
+        let r = load_guarded(&write(tmp.path(), "pipe.gltf", &triangle("pipe.bin", 48, 3)));
+        let e = r.expect("no hang, no panic").unwrap_err();
+        assert!(e.contains("pipe.bin") && e.contains("not a regular file"), "{e}");
+    } else {
+        envmap_testkit::skip("mkfifo is not available: the FIFO part did not run");
+    }
+    assert!(start.elapsed() < Duration::from_secs(10));
 }

@@ -127,3 +127,36 @@ pub fn watch_device(
         }
     }));
 }
+
+/// Run `work`, catching the out-of-memory and validation errors it causes on the GPU as
+/// an `Err`, so that a failed upload leaves what was there before in place instead of an
+/// invalid texture. On native backends the scopes report at once; in the browser they
+/// report later, so there an error is caught by the uncaptured-error handler instead.
+pub fn catching<T>(
+    device: &wgpu::Device,
+    what: &str,
+    work: impl FnOnce() -> Result<T, RenderError>,
+) -> Result<T, RenderError> {
+    let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let invalid = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let result = work();
+    let (invalid, oom) = (pop_now(invalid), pop_now(oom));
+    let result = result?;
+    match oom.or(invalid) {
+        Some(e @ wgpu::Error::OutOfMemory { .. }) => {
+            Err(RenderError::Gpu(format!("{what}: out of GPU memory ({e}); what was shown before stays")))
+        }
+        Some(e) => Err(RenderError::Gpu(format!("{what}: {}", e.to_string().lines().next().unwrap_or("")))),
+        None => Ok(result),
+    }
+}
+
+/// The error an error scope caught, if it is known without waiting.
+fn pop_now(scope: wgpu::ErrorScopeGuard) -> Option<wgpu::Error> {
+    let mut future = std::pin::pin!(scope.pop());
+    let mut cx = std::task::Context::from_waker(std::task::Waker::noop());
+    match future.as_mut().poll(&mut cx) {
+        std::task::Poll::Ready(e) => e,
+        std::task::Poll::Pending => None,
+    }
+}

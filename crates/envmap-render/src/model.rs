@@ -139,13 +139,33 @@ pub struct MeshArrays<'a> {
     pub indices: &'a [u32],
 }
 
+/// Refuse a mesh whose vertex or index buffer is larger than the device allows (256 MiB
+/// at WebGL2's limits: about 8.4 million vertices), before anything is created.
+pub fn check_mesh_fits(device: &wgpu::Device, label: &str, mesh: &MeshArrays<'_>) -> Result<(), RenderError> {
+    let max = device.limits().max_buffer_size;
+    let vertex_bytes = mesh.positions.len() as u64 * std::mem::size_of::<[f32; 8]>() as u64;
+    let index_bytes = mesh.indices.len() as u64 * 4;
+    for (what, bytes) in [("vertex", vertex_bytes), ("index", index_bytes)] {
+        if bytes > max {
+            return Err(RenderError::Gpu(format!(
+                "{label}: a {what} buffer of {} exceeds this GPU's largest buffer, {}; \
+                 split the mesh or simplify it",
+                envmap_core::load::format_bytes(bytes),
+                envmap_core::load::format_bytes(max)
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Upload one triangle mesh as a draw with `material`.
 pub fn upload_draw(
     device: &wgpu::Device,
     label: &str,
     mesh: MeshArrays<'_>,
     material: wgpu::BindGroup,
-) -> GpuDraw {
+) -> Result<GpuDraw, RenderError> {
+    check_mesh_fits(device, label, &mesh)?;
     let MeshArrays { positions, normals, uvs, indices } = mesh;
     let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some(label),
@@ -157,7 +177,7 @@ pub fn upload_draw(
         contents: bytemuck::cast_slice(indices),
         usage: wgpu::BufferUsages::INDEX,
     });
-    GpuDraw { vertices, indices: index_buffer, index_count: indices.len() as u32, material }
+    Ok(GpuDraw { vertices, indices: index_buffer, index_count: indices.len() as u32, material })
 }
 
 /// The white material the built-in shapes use (their colour comes from the scene).
@@ -180,12 +200,27 @@ pub fn upload_model(
     layout: &wgpu::BindGroupLayout,
     model: &Model,
 ) -> Result<Vec<GpuDraw>, RenderError> {
+    // Every mesh is checked before anything is uploaded.
+    for p in &model.primitives {
+        let mesh =
+            MeshArrays { positions: &p.positions, normals: &p.normals, uvs: &p.uvs, indices: &p.indices };
+        check_mesh_fits(device, &model.label, &mesh)?;
+    }
+    // Textures that share an image (under other samplers) share its upload.
+    let mut uploaded: Vec<(&std::sync::Arc<image::RgbaImage>, wgpu::TextureView)> = Vec::new();
     let textures: Vec<(wgpu::TextureView, wgpu::Sampler)> = model
         .textures
         .iter()
         .enumerate()
         .map(|(i, ModelTexture { image, wrap })| {
-            let view = upload_texture(device, queue, &format!("{} texture {i}", model.label), image)?;
+            let view = match uploaded.iter().find(|(im, _)| std::sync::Arc::ptr_eq(im, image)) {
+                Some((_, v)) => v.clone(),
+                None => {
+                    let v = upload_texture(device, queue, &format!("{} texture {i}", model.label), image)?;
+                    uploaded.push((image, v.clone()));
+                    v
+                }
+            };
             let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
                 label: Some("model texture"),
                 address_mode_u: address(wrap[0]),
@@ -217,7 +252,7 @@ pub fn upload_model(
         let material = material_group(device, layout, &u, view, sampler);
         let mesh =
             MeshArrays { positions: &p.positions, normals: &p.normals, uvs: &p.uvs, indices: &p.indices };
-        draws.push(upload_draw(device, &model.label, mesh, material));
+        draws.push(upload_draw(device, &model.label, mesh, material)?);
     }
     Ok(draws)
 }

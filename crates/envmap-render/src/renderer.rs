@@ -293,7 +293,9 @@ impl Renderer {
         model: Option<&Model>,
     ) -> Result<(), RenderError> {
         self.model = match model {
-            Some(m) => Some(upload_model(device, queue, &self.material_layout, m)?),
+            Some(m) => Some(crate::gpu::catching(device, &m.label, || {
+                upload_model(device, queue, &self.material_layout, m)
+            })?),
             None => None,
         };
         Ok(())
@@ -362,7 +364,9 @@ impl Renderer {
         let mut gpu = match self.cache.iter().position(|e| e.key == env.key()) {
             // Shown before: its textures and prefilter are still here.
             Some(i) => self.cache.remove(i),
-            None => GpuEnvironment::upload(&self.adapter, device, queue, &mut self.mips, env)?,
+            None => crate::gpu::catching(device, env.label(), || {
+                GpuEnvironment::upload(&self.adapter, device, queue, &mut self.mips, env)
+            })?,
         };
         gpu.take_parts(device, queue, env);
         if let Some(old) = self.env.take() {
@@ -502,7 +506,7 @@ impl Renderer {
                         uvs: &mesh.uvs,
                         indices: &mesh.indices,
                     };
-                    let draw = upload_draw(device, b.shape().name(), arrays, self.default_material.clone());
+                    let draw = upload_draw(device, b.shape().name(), arrays, self.default_material.clone())?;
                     self.builtins.push((b, draw));
                 }
                 Some(_) => {}

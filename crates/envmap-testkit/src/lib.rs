@@ -2,6 +2,7 @@
 //!
 //! - [`data`]: where the test data is (`tests/data`, in the repository, or wherever
 //!   `ENVMAP_TEST_DATA` points), and whether this is CI.
+//! - [`files`]: hostile files made to order (PNG headers promising absent pixels).
 //! - [`skip`]: skipping a test *visibly*. libtest captures `eprintln!`, so a skip noted
 //!   that way reads as a green `ok`; [`skip::skip`] writes past the capture, to the
 //!   terminal, and to a list that `scripts/test.sh` prints at the end. Under CI a skip is
@@ -11,6 +12,7 @@
 //! - [`thresholds`]: every ꟻLIP limit the suites use, named once, with why it is what it is.
 
 pub mod data;
+pub mod files;
 pub mod skip;
 pub mod snapshot;
 pub mod thresholds;

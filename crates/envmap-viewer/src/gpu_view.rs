@@ -29,6 +29,8 @@ pub struct ViewerGpu {
     pub adapter: String,
     /// Errors from the callbacks and from wgpu, newest last, shown in the status line.
     pub errors: Arc<Mutex<Vec<String>>>,
+    /// Why the device was lost, once it has been.
+    pub lost: Arc<Mutex<Option<String>>>,
 }
 
 impl ViewerGpu {
@@ -47,15 +49,9 @@ impl ViewerGpu {
         )?;
         let blitter = Blitter::new(device, target_format)?;
         let errors = Arc::new(Mutex::new(Vec::new()));
-        {
-            // A GPU error must reach the status line, not abort the viewer.
-            let errors = errors.clone();
-            device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
-                if let Ok(mut v) = errors.lock() {
-                    v.push(e.to_string().lines().next().unwrap_or("GPU error").to_string());
-                }
-            }));
-        }
+        let lost = Arc::new(Mutex::new(None));
+        // A GPU error or a lost device must reach the status line, not abort the viewer.
+        envmap_render::gpu::watch_device(device, &lost, &errors);
         let shot_picture = renderer.new_picture(device);
         Ok(ViewerGpu {
             renderer,
@@ -65,6 +61,7 @@ impl ViewerGpu {
             offscreen: Offscreen::default(),
             adapter: envmap_render::gpu::describe_adapter(&adapter.get_info()),
             errors,
+            lost,
         })
     }
 

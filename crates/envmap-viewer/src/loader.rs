@@ -8,10 +8,25 @@
 //! key, and the derived parts the scene needs from the CPU), so the UI thread only
 //! uploads it. A part needed later (diffuse light switched on) is prepared the same way,
 //! from a cheap clone of the environment on screen ([`Source::Prepare`]).
+//!
+//! Each load holds a [`Cancel`] flag that it raises when it is dropped: the app keeps one
+//! load per kind (environment, model), so a newer request replaces the older one, whose
+//! worker stops at its next checkpoint. A worker that panics reports the panic as an
+//! error; what is on screen stays.
 
+use envmap_core::load::Cancel;
 use envmap_core::model::{Model, ModelLimits};
 use envmap_core::{LoadOptions, Needs, PreparedEnvironment};
 use std::sync::mpsc::{Receiver, TryRecvError, channel};
+
+/// How loads may use memory: the viewer's settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Budget {
+    /// Most bytes of decoded data a load may hold.
+    pub memory: u64,
+    /// Face size to resample environments to, if any.
+    pub face_size: Option<u32>,
+}
 
 /// What to load.
 #[derive(Clone, Debug)]
@@ -27,12 +42,14 @@ pub enum Source {
     ModelBytes(String, Vec<u8>),
     /// More parts of an environment already shown.
     Prepare(Box<PreparedEnvironment>),
+    /// A request that failed before it could load (a browser file over the budget).
+    Failed(String),
 }
 
 /// What a load produced.
 pub enum Loaded {
-    /// An environment, prepared.
-    Env(Box<PreparedEnvironment>),
+    /// An environment, prepared, and notes on what loading changed.
+    Env(Box<PreparedEnvironment>, Vec<String>),
     /// A model.
     Model(Box<Model>),
 }
@@ -44,6 +61,7 @@ impl Source {
             Source::Spec(s) | Source::ModelPath(s) | Source::ModelBytes(s, _) => s.clone(),
             Source::Files(f) => f.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>().join(", "),
             Source::Prepare(env) => env.label().to_string(),
+            Source::Failed(e) => e.clone(),
         }
     }
 
@@ -58,21 +76,31 @@ impl Source {
         lower.ends_with(".gltf") || lower.ends_with(".glb")
     }
 
-    fn load(self, needs: Needs) -> Result<Loaded, String> {
-        let opts = LoadOptions::default();
-        let limits = ModelLimits::default();
-        let prepared = |c| Loaded::Env(Box::new(PreparedEnvironment::with(c, needs)));
+    fn load(self, needs: Needs, budget: Budget, cancel: &Cancel) -> Result<Loaded, String> {
+        let opts = LoadOptions {
+            face_size: budget.face_size,
+            memory_budget: budget.memory,
+            cancel: Some(cancel.clone()),
+            ..LoadOptions::default()
+        };
+        let limits = ModelLimits {
+            memory_budget: budget.memory,
+            cancel: Some(cancel.clone()),
+            ..ModelLimits::default()
+        };
+        let prepared = |l: envmap_core::LoadedEnv| {
+            Loaded::Env(Box::new(PreparedEnvironment::with(l.cube, needs)), l.notes)
+        };
         match self {
-            Source::Spec(s) => {
-                envmap_core::load_environment(&s, &opts).map(prepared).map_err(|e| e.to_string())
-            }
+            Source::Spec(s) => envmap_core::load::load(&s, &opts).map(prepared).map_err(|e| e.to_string()),
             Source::Files(f) => {
                 envmap_core::load::load_files(&f, &opts).map(prepared).map_err(|e| e.to_string())
             }
             Source::Prepare(mut env) => {
                 env.prepare(needs);
-                Ok(Loaded::Env(env))
+                Ok(Loaded::Env(env, Vec::new()))
             }
+            Source::Failed(e) => Err(e),
             Source::ModelPath(p) => envmap_core::model::load_model(std::path::Path::new(&p), &limits)
                 .map(|m| Loaded::Model(Box::new(m)))
                 .map_err(|e| e.to_string()),
@@ -95,9 +123,33 @@ pub struct Loading {
     /// `ui.input(|i| i.time)` when it started, for the elapsed time shown.
     pub started: f64,
     rx: Receiver<LoadResult>,
+    cancel: Cancel,
     /// In the browser: the work, run on the frame after the indicator first shows.
     #[cfg(target_arch = "wasm32")]
-    deferred: Option<(Source, Needs, std::sync::mpsc::Sender<LoadResult>, u8)>,
+    deferred: Option<(Source, Needs, Budget, std::sync::mpsc::Sender<LoadResult>, u8)>,
+}
+
+impl Drop for Loading {
+    /// A load nobody waits for any more stops at its next checkpoint.
+    fn drop(&mut self) {
+        self.cancel.cancel();
+    }
+}
+
+/// Run a load, turning a panic into an error message.
+fn run(source: Source, needs: Needs, budget: Budget, cancel: &Cancel) -> LoadResult {
+    let spec = source.label();
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| source.load(needs, budget, cancel))) {
+        Ok(r) => r,
+        Err(payload) => {
+            let why = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_default();
+            Err(format!("{spec}: the loader failed (a bug in envmap: {why}); what was on screen stays"))
+        }
+    }
 }
 
 /// Where a load stands.
@@ -111,28 +163,32 @@ pub enum Poll {
 impl Loading {
     /// Start loading `source`, an environment prepared with `needs`; `ctx` is asked to
     /// repaint when it is done.
-    pub fn start(source: Source, needs: Needs, now: f64, ctx: &egui::Context) -> Loading {
+    pub fn start(source: Source, needs: Needs, budget: Budget, now: f64, ctx: &egui::Context) -> Loading {
         let (spec, model) = (source.label(), source.is_model());
         let (tx, rx) = channel();
+        let cancel = Cancel::new();
         #[cfg(not(target_arch = "wasm32"))]
         {
             let ctx = ctx.clone();
             let worker = std::thread::Builder::new().name("envmap-load".into()).spawn({
-                let tx = tx.clone();
+                let (tx, cancel) = (tx.clone(), cancel.clone());
                 move || {
-                    let _ = tx.send(source.load(needs));
-                    ctx.request_repaint();
+                    let result = run(source, needs, budget, &cancel);
+                    if !cancel.is_cancelled() {
+                        let _ = tx.send(result);
+                        ctx.request_repaint();
+                    }
                 }
             });
             if let Err(e) = worker {
                 let _ = tx.send(Err(format!("{spec}: cannot start a loader thread: {e}")));
             }
-            Loading { spec, model, started: now, rx }
+            Loading { spec, model, started: now, rx, cancel }
         }
         #[cfg(target_arch = "wasm32")]
         {
             ctx.request_repaint();
-            Loading { spec, model, started: now, rx, deferred: Some((source, needs, tx, 0)) }
+            Loading { spec, model, started: now, rx, cancel, deferred: Some((source, needs, budget, tx, 0)) }
         }
     }
 
@@ -140,7 +196,7 @@ impl Loading {
     /// indicator has been on screen).
     pub fn poll(&mut self) -> Poll {
         #[cfg(target_arch = "wasm32")]
-        if let Some((_, _, _, frames)) = &mut self.deferred
+        if let Some((_, _, _, _, frames)) = &mut self.deferred
             && *frames < 2
         {
             // Two frames: one to lay the indicator out, one to present it.
@@ -148,8 +204,8 @@ impl Loading {
             return Poll::Pending;
         }
         #[cfg(target_arch = "wasm32")]
-        if let Some((source, needs, tx, _)) = self.deferred.take() {
-            let _ = tx.send(source.load(needs));
+        if let Some((source, needs, budget, tx, _)) = self.deferred.take() {
+            let _ = tx.send(run(source, needs, budget, &self.cancel));
         }
         match self.rx.try_recv() {
             Ok(r) => Poll::Done(r),

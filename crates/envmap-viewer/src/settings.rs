@@ -84,6 +84,10 @@ pub struct Settings {
     pub env_rotation_deg: f32,
     /// Ambient light from the environment's irradiance.
     pub diffuse_ibl: bool,
+    /// Most bytes of decoded data a load may hold (`--memory-budget`).
+    pub memory_budget: u64,
+    /// Face size environments are resampled to while they load (`--face-size`).
+    pub face_size: Option<u32>,
 }
 
 impl Default for Settings {
@@ -103,6 +107,8 @@ impl Default for Settings {
             tonemap: ToneMapper::None,
             env_rotation_deg: 0.0,
             diffuse_ibl: false,
+            memory_budget: envmap_core::load::DEFAULT_MEMORY_BUDGET,
+            face_size: None,
         }
     }
 }
@@ -155,7 +161,18 @@ impl Settings {
             self.env_rotation_deg = d.env_rotation_deg;
         }
         self.render_size = [self.render_size[0].clamp(16, 16384), self.render_size[1].clamp(16, 16384)];
+        self.memory_budget =
+            self.memory_budget.clamp(Self::MEMORY_BUDGET_RANGE.0, Self::MEMORY_BUDGET_RANGE.1);
+        self.face_size = self.face_size.filter(|s| (1..=16384).contains(s));
         self
+    }
+
+    /// The memory budgets the settings accept: 64 MiB to 64 GiB.
+    pub const MEMORY_BUDGET_RANGE: (u64, u64) = (64 << 20, 64 << 30);
+
+    /// How loads may use memory.
+    pub fn budget(&self) -> crate::loader::Budget {
+        crate::loader::Budget { memory: self.memory_budget, face_size: self.face_size }
     }
 }
 

@@ -1,7 +1,14 @@
-//! Decoding images (PNG, JPEG, Radiance HDR, OpenEXR) under the image crate's limits, into
+//! Decoding images (PNG, JPEG, Radiance HDR, OpenEXR) under the memory budget, into
 //! 8-bit sRGB codes or linear floats.
+//!
+//! Decoding is two steps so that nothing big is allocated before it is known to fit: a
+//! [`Header`] reads the dimensions and pixel format (a few bytes of the file), the caller
+//! checks the sizes and the budget, and only then [`Header::decode`] reads the pixels.
+//! Files are opened by [`open_regular`], which refuses anything but a regular file.
 
 use super::*;
+use image::{ColorType, ImageDecoder};
+use std::io::{BufReader, Cursor};
 
 /// A decoded image: 8-bit sRGB, or linear float.
 #[derive(Debug, Clone)]
@@ -38,52 +45,227 @@ impl Decoded {
     }
 }
 
-/// Decode one image file under the limits in `opts`.
+/// An image whose header has been read: its size and kind are known, its pixels are not
+/// decoded yet. It keeps no decoder open (so headers can be read for six faces, checked,
+/// and then decoded on several threads): [`Header::decode`] opens the source again and
+/// refuses it if it has changed meanwhile.
+#[derive(Debug, Clone)]
+pub struct Header<'a> {
+    source: Source<'a>,
+    path: PathBuf,
+    width: u32,
+    height: u32,
+    hdr: bool,
+    decoder_bytes: u64,
+}
+
+#[derive(Debug, Clone)]
+enum Source<'a> {
+    File,
+    Bytes(&'a [u8]),
+}
+
+impl<'a> Header<'a> {
+    /// `(width, height)`.
+    pub fn dimensions(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+
+    /// Whether it decodes to linear floats (Radiance HDR, OpenEXR).
+    pub fn is_hdr(&self) -> bool {
+        self.hdr
+    }
+
+    /// The file it came from.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Bytes a decode takes at its peak: the decoder's own buffer plus ours (RGBA8 or
+    /// RGBA32F), which both exist while one is converted into the other.
+    pub fn decode_bytes(&self) -> u64 {
+        let ours = self.width as u64 * self.height as u64 * if self.hdr { 16 } else { 4 };
+        self.decoder_bytes.saturating_add(ours)
+    }
+
+    /// Decode the pixels; non-finite floats are replaced, and counted in the second value.
+    pub fn decode(&self, opts: &LoadOptions) -> Result<(Decoded, u64), EnvError> {
+        if self.decode_bytes() > opts.memory_budget {
+            return Err(over_budget(&self.path, self.decode_bytes(), opts, None));
+        }
+        let decoder = match self.source {
+            Source::File => DecoderOf::File(open_decoder(&self.path, opts)?),
+            Source::Bytes(b) => DecoderOf::Bytes(bytes_decoder(b, &self.path, opts)?),
+        };
+        let img = match decoder {
+            DecoderOf::File(d) => self.read_pixels(d, opts)?,
+            DecoderOf::Bytes(d) => self.read_pixels(d, opts)?,
+        };
+        Ok(match img {
+            DynamicImage::ImageRgb32F(_) | DynamicImage::ImageRgba32F(_) => {
+                let mut img = img.into_rgba32f();
+                let replaced = replace_non_finite(&mut img);
+                (Decoded::Hdr(img), replaced)
+            }
+            DynamicImage::ImageRgba8(i) => (Decoded::Ldr(i), 0),
+            other => (Decoded::Ldr(other.into_rgba8()), 0),
+        })
+    }
+
+    fn read_pixels(&self, decoder: impl ImageDecoder, opts: &LoadOptions) -> Result<DynamicImage, EnvError> {
+        let hdr = matches!(decoder.color_type(), ColorType::Rgb32F | ColorType::Rgba32F);
+        if decoder.dimensions() != (self.width, self.height) || hdr != self.hdr {
+            return Err(EnvError::Decode {
+                path: self.path.clone(),
+                message: "the file changed while it was being read".into(),
+            });
+        }
+        DynamicImage::from_decoder(decoder).map_err(|e| image_error(&self.path, e, opts))
+    }
+}
+
+enum DecoderOf<F, B> {
+    File(F),
+    Bytes(B),
+}
+
+/// Open a file for reading if it is a regular file: a FIFO would block, and a device
+/// such as `/dev/zero` never ends. The check is made on the opened handle (`fstat`), so
+/// the file checked is the file read.
+pub fn open_regular(path: &Path) -> Result<std::fs::File, std::io::Error> {
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        // Opening a FIFO for reading blocks until a writer comes; non-blocking returns at
+        // once. The flag changes nothing for a regular file.
+        options.custom_flags(libc::O_NONBLOCK);
+    }
+    let file = options.open(path)?;
+    let meta = file.metadata()?;
+    if !meta.is_file() {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            if meta.is_dir() {
+                "is a folder, not a file"
+            } else {
+                "is not a regular file (a device or a pipe)"
+            },
+        ));
+    }
+    Ok(file)
+}
+
+/// Read an image file's header.
+pub fn read_header(path: &Path, opts: &LoadOptions) -> Result<Header<'static>, EnvError> {
+    let decoder = open_decoder(path, opts)?;
+    Ok(header_of(&decoder, Source::File, path))
+}
+
+/// Read the header of an image held in memory (a dropped or picked file in the browser);
+/// `name` stands for its path in messages and picks nothing else: the format is sniffed.
+pub fn read_header_bytes<'a>(
+    name: &str,
+    bytes: &'a [u8],
+    opts: &LoadOptions,
+) -> Result<Header<'a>, EnvError> {
+    let path = Path::new(name);
+    let decoder = bytes_decoder(bytes, path, opts)?;
+    Ok(header_of(&decoder, Source::Bytes(bytes), path))
+}
+
+/// Decode one image file under the limits in `opts` (non-finite texels replaced).
 pub fn decode_image(path: &Path, opts: &LoadOptions) -> Result<Decoded, EnvError> {
-    let io = |source| EnvError::Io { path: path.to_path_buf(), source };
-    let reader = ImageReader::open(path).map_err(io)?;
-    decode_reader(reader, path, opts)
+    Ok(read_header(path, opts)?.decode(opts)?.0)
 }
 
-/// Decode an image held in memory (a dropped or picked file in the browser); `name`
-/// stands for its path in messages and picks nothing else: the format is sniffed.
+/// Decode an image held in memory (see [`read_header_bytes`]).
 pub fn decode_image_bytes(name: &str, bytes: &[u8], opts: &LoadOptions) -> Result<Decoded, EnvError> {
-    decode_reader(ImageReader::new(std::io::Cursor::new(bytes)), Path::new(name), opts)
+    Ok(read_header_bytes(name, bytes, opts)?.decode(opts)?.0)
 }
 
-pub(super) fn decode_reader<R: std::io::BufRead + std::io::Seek>(
+fn header_of<'a>(decoder: &impl ImageDecoder, source: Source<'a>, path: &Path) -> Header<'a> {
+    let (width, height) = decoder.dimensions();
+    let hdr = matches!(decoder.color_type(), ColorType::Rgb32F | ColorType::Rgba32F);
+    Header { source, path: path.to_path_buf(), width, height, hdr, decoder_bytes: decoder.total_bytes() }
+}
+
+fn open_decoder(path: &Path, opts: &LoadOptions) -> Result<impl ImageDecoder + use<>, EnvError> {
+    let file = open_regular(path).map_err(|e| match e.kind() {
+        std::io::ErrorKind::NotFound => EnvError::NotFound(path.to_path_buf()),
+        _ => EnvError::Io { path: path.to_path_buf(), source: e },
+    })?;
+    decoder_of(ImageReader::new(BufReader::new(file)), path, opts)
+}
+
+fn bytes_decoder<'a>(
+    bytes: &'a [u8],
+    path: &Path,
+    opts: &LoadOptions,
+) -> Result<impl ImageDecoder + use<'a>, EnvError> {
+    decoder_of(ImageReader::new(Cursor::new(bytes)), path, opts)
+}
+
+fn decoder_of<'a, R: std::io::BufRead + std::io::Seek + 'a>(
     reader: ImageReader<R>,
     path: &Path,
     opts: &LoadOptions,
-) -> Result<Decoded, EnvError> {
+) -> Result<impl ImageDecoder + use<'a, R>, EnvError> {
     let io = |source| EnvError::Io { path: path.to_path_buf(), source };
     let mut reader = reader.with_guessed_format().map_err(io)?;
     let mut limits = Limits::default();
     limits.max_image_width = Some(opts.max_dimension);
     limits.max_image_height = Some(opts.max_dimension);
-    limits.max_alloc = Some(opts.max_alloc);
+    limits.max_alloc = Some(opts.memory_budget);
     reader.limits(limits);
-    let img = reader.decode().map_err(|e| match e {
+    reader.into_decoder().map_err(|e| image_error(path, e, opts))
+}
+
+fn image_error(path: &Path, e: ImageError, opts: &LoadOptions) -> EnvError {
+    match e {
         ImageError::Limits(l) => EnvError::TooLarge {
             path: path.to_path_buf(),
             message: format!(
-                "{} (limits: {}x{} pixels, {} MiB)",
+                "{} (limits: {}x{} pixels, memory budget {})",
                 one_line(&l.to_string()),
                 opts.max_dimension,
                 opts.max_dimension,
-                opts.max_alloc >> 20
+                format_bytes(opts.memory_budget)
             ),
         },
-        ImageError::IoError(source) => io(source),
+        ImageError::IoError(source) => EnvError::Io { path: path.to_path_buf(), source },
         other => EnvError::Decode { path: path.to_path_buf(), message: one_line(&other.to_string()) },
-    })?;
-    Ok(match img {
-        DynamicImage::ImageRgb32F(_) | DynamicImage::ImageRgba32F(_) => Decoded::Hdr(img.into_rgba32f()),
-        other => Decoded::Ldr(other.into_rgba8()),
-    })
+    }
 }
 
-/// Decoder messages can span lines; ours are one line each.
+/// Replace NaN and ±∞ by 0, so that no filter, prefilter or SH sum downstream is
+/// poisoned; returns how many texels. (A corrupt texel goes dark rather than lighting the
+/// scene with the largest value a GPU can hold.)
+pub(super) fn replace_non_finite(img: &mut image::Rgba32FImage) -> u64 {
+    let mut replaced = 0;
+    for px in img.pixels_mut() {
+        let mut bad = false;
+        for c in px.0.iter_mut() {
+            if !c.is_finite() {
+                bad = true;
+                *c = 0.0;
+            }
+        }
+        replaced += bad as u64;
+    }
+    replaced
+}
+
+/// Decoder messages can span lines and repeat their cause ("failed to fill whole buffer:
+/// failed to fill whole buffer"); ours are one line, each part once.
 pub(super) fn one_line(message: &str) -> String {
-    message.split_whitespace().collect::<Vec<_>>().join(" ")
+    let line = message.split_whitespace().collect::<Vec<_>>().join(" ");
+    let mut parts: Vec<&str> = Vec::new();
+    for part in line.split(": ") {
+        if parts.last() != Some(&part) {
+            parts.push(part);
+        }
+    }
+    parts.join(": ")
 }

@@ -125,6 +125,21 @@ pub enum EnvError {
         /// The file (or the set of files).
         path: PathBuf,
     },
+    /// Decoding this would take more memory than the budget allows.
+    #[error("{path}: needs {need} of memory decoded, over the memory budget of {budget}; {hint}")]
+    OverBudget {
+        /// The file or folder.
+        path: PathBuf,
+        /// What it needs, for people.
+        need: String,
+        /// The budget, for people.
+        budget: String,
+        /// How to go on.
+        hint: String,
+    },
+    /// A newer request replaced this load.
+    #[error("cancelled by a newer request")]
+    Cancelled,
     /// No file was given.
     #[error("no files: choose one image (a cross, a strip or a 2:1 panorama) or six faces named posx…negz")]
     NoFiles,

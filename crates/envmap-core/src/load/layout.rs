@@ -3,6 +3,9 @@
 //! ([`CubeMap::to_layout_image`]).
 
 use super::*;
+use faces::{Plan, notes};
+use rayon::prelude::*;
+use resample::{Cell, fill_face};
 
 /// How a single image holds the six faces.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -113,18 +116,23 @@ impl std::fmt::Display for Layout {
 }
 
 /// Load one image holding all six faces, or a panorama.
-pub fn load_single_image(path: &Path, opts: &LoadOptions) -> Result<CubeMap, EnvError> {
-    cube_from_image(decode_image(path, opts)?, path, opts)
+pub fn load_single_image(path: &Path, opts: &LoadOptions) -> Result<LoadedEnv, EnvError> {
+    cube_from_header(read_header(path, opts)?, opts)
 }
 
-/// Split a decoded single image by its layout (detected, or forced in `opts`).
-pub(super) fn cube_from_image(img: Decoded, path: &Path, opts: &LoadOptions) -> Result<CubeMap, EnvError> {
-    let (w, h) = img.dimensions();
+/// Split a single image by its layout (detected, or forced in `opts`): the layout, the
+/// face size and the budget are checked from the header, before the pixels are decoded.
+pub(super) fn cube_from_header(header: Header<'_>, opts: &LoadOptions) -> Result<LoadedEnv, EnvError> {
+    let path = header.path().to_path_buf();
+    let (w, h) = header.dimensions();
+    if w == 0 || h == 0 {
+        return Err(EnvError::Empty { path });
+    }
     let layout = match opts.layout {
         Some(l) => {
             if l.face_size(w, h).is_none() {
                 return Err(EnvError::LayoutMismatch {
-                    path: path.to_path_buf(),
+                    path,
                     width: w,
                     height: h,
                     layout: l,
@@ -134,23 +142,31 @@ pub(super) fn cube_from_image(img: Decoded, path: &Path, opts: &LoadOptions) -> 
             l
         }
         None => Layout::detect(w, h).ok_or_else(|| EnvError::BadAspect {
-            path: path.to_path_buf(),
+            path: path.clone(),
             width: w,
             height: h,
         })?,
     };
     let label = path.display().to_string();
+    let hdr = header.is_hdr();
+    let source = layout.face_size(w, h).expect("layout fits");
+    let size = opts.face_size.unwrap_or(source);
+    check_face_size(&label, size, opts)?;
+    let plan = Plan::new(&path, size, hdr, header.decode_bytes(), opts)?;
+    checkpoint(opts)?;
+    let (img, replaced) = header.decode(opts)?;
+    checkpoint(opts)?;
     let Some(cells) = layout.cells() else {
-        let size = opts.face_size.unwrap_or_else(|| (w / 4).max(1));
-        check_face_size(&label, size, opts, matches!(img, Decoded::Hdr(_)))?;
-        return Ok(equirect_to_cube(&img, size, label));
+        let cube = equirect_to_cube(&img, size, label.clone());
+        return Ok(LoadedEnv { notes: notes(&label, None, replaced), cube });
     };
-    let size = layout.face_size(w, h).expect("layout fits");
-    assemble(size, label, |layer, x, y| {
+    let mut texels = plan.storage();
+    texels.faces(size).into_par_iter().enumerate().for_each(|(layer, mut slot)| {
         let (cx, cy, turned) = cells[layer];
-        let (x, y) = if turned { (size - 1 - x, size - 1 - y) } else { (x, y) };
-        (&img, cx * size + x, cy * size + y)
-    })
+        let cell = Cell { x: cx * source, y: cy * source, size: source, turned };
+        fill_face(slot.take(), &img, cell, size);
+    });
+    texels.into_loaded(size, label, source, replaced)
 }
 
 impl CubeMap {

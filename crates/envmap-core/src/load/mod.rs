@@ -11,33 +11,45 @@
 //!   equirectangular panorama (2:1).
 //!
 //! 8-bit images are sRGB and stay as their codes (see [`crate::cubemap`]); `.hdr` and
-//! `.exr` are linear floats. Every decode goes through the image crate's [`Limits`], so a
-//! crafted header cannot make it allocate without bound.
+//! `.exr` are linear floats, with non-finite values replaced (and counted in a note).
+//!
+//! **Memory.** Headers are read first; sizes, layout and the memory budget
+//! ([`LoadOptions::memory_budget`]) are checked before any pixel is decoded, and the
+//! image crate's [`Limits`] hold each decoder to the same budget, so a crafted header
+//! cannot make a loader allocate without bound. `--face-size` reduces faces and crosses
+//! while they decode. A [`Cancel`] flag stops a load at its next checkpoint.
 
-//! The rooms: `error` (what can go wrong, naming the file), `decode` (images under
-//! the image crate's limits), `faces` (six-face folders and six files in memory),
+//! The rooms: `error` (what can go wrong, naming the file), `budget` (the memory
+//! budget, sizes, cancelling), `decode` (headers, then pixels), `faces` (six-face
+//! folders and six files in memory), `resample` (one face, copied or area-averaged),
 //! `layout` (crosses and strips, in and out), `equirect` (panoramas).
 
+mod budget;
 mod decode;
 mod equirect;
 mod error;
 mod faces;
 mod layout;
+mod resample;
 
-pub use decode::{Decoded, decode_image, decode_image_bytes};
+pub use budget::{Cancel, DEFAULT_MEMORY_BUDGET, format_bytes, parse_bytes};
+pub use decode::{
+    Decoded, Header, decode_image, decode_image_bytes, open_regular, read_header, read_header_bytes,
+};
 pub use equirect::{equirect_to_cube, equirect_uv};
 pub use error::EnvError;
 pub use faces::{find_faces, load_face_folder, load_files};
 pub use layout::{Layout, load_single_image};
 
+use budget::{checkpoint, over_budget};
+
 use crate::builtin;
 use crate::color::{linear_to_srgb8, srgb8_lut};
 use crate::cube::Face;
 use crate::cubemap::CubeMap;
-use faces::assemble;
 use glam::{Vec2, Vec3};
 use image::{DynamicImage, ImageError, ImageReader, Limits};
-use layout::cube_from_image;
+use layout::cube_from_header;
 use std::path::{Path, PathBuf};
 
 /// Knobs for loading.
@@ -50,35 +62,62 @@ pub struct LoadOptions {
     pub layout: Option<Layout>,
     /// Largest accepted image width or height, and largest face size.
     pub max_dimension: u32,
-    /// Largest number of bytes a decoder may allocate for one image.
-    pub max_alloc: u64,
+    /// Most bytes of decoded data a load may hold at once: the cube's texels plus the
+    /// images being decoded ([`DEFAULT_MEMORY_BUDGET`] unless set).
+    pub memory_budget: u64,
+    /// Raised by a newer request to stop this load at its next checkpoint.
+    pub cancel: Option<Cancel>,
 }
 
 impl Default for LoadOptions {
     fn default() -> Self {
-        LoadOptions { face_size: None, layout: None, max_dimension: 16384, max_alloc: 1 << 30 }
+        LoadOptions {
+            face_size: None,
+            layout: None,
+            max_dimension: 16384,
+            memory_budget: DEFAULT_MEMORY_BUDGET,
+            cancel: None,
+        }
     }
 }
 
-/// Load what an `--env` argument names: `builtin:NAME`, a folder of faces, or an image.
+/// A loaded environment and what loading changed on the way, one line each (faces
+/// resampled, non-finite texels replaced), for the log.
+#[derive(Clone, Debug)]
+pub struct LoadedEnv {
+    /// The cube map.
+    pub cube: CubeMap,
+    /// Notes for the user.
+    pub notes: Vec<String>,
+}
+
+/// Load what an `--env` argument names (see [`load`]), without the notes.
 pub fn load_environment(spec: &str, opts: &LoadOptions) -> Result<CubeMap, EnvError> {
+    load(spec, opts).map(|l| l.cube)
+}
+
+/// Load what an `--env` argument names: `builtin:NAME`, a folder of faces, or an image.
+pub fn load(spec: &str, opts: &LoadOptions) -> Result<LoadedEnv, EnvError> {
     if let Some(name) = spec.strip_prefix("builtin:") {
         let check = |default: u32| -> Result<u32, EnvError> {
             let size = opts.face_size.unwrap_or(default);
-            check_face_size(spec, size, opts, false)?;
+            check_face_size(spec, size, opts)?;
+            // Built-ins are generated in floats before they are stored.
+            faces::Plan::new(Path::new(spec), size, true, 0, opts)?;
             Ok(size)
         };
-        return match name {
-            "sky" => Ok(builtin::sky(check(512)?)),
-            "debug" => Ok(builtin::debug(check(256)?)),
-            other => Err(EnvError::UnknownBuiltin(other.to_string())),
+        let cube = match name {
+            "sky" => builtin::sky(check(512)?),
+            "debug" => builtin::debug(check(256)?),
+            other => return Err(EnvError::UnknownBuiltin(other.to_string())),
         };
+        return Ok(LoadedEnv { cube, notes: Vec::new() });
     }
     load_path(Path::new(spec), opts)
 }
 
 /// Load a folder of six faces or a single image.
-pub fn load_path(path: &Path, opts: &LoadOptions) -> Result<CubeMap, EnvError> {
+pub fn load_path(path: &Path, opts: &LoadOptions) -> Result<LoadedEnv, EnvError> {
     match std::fs::metadata(path) {
         Ok(m) if m.is_dir() => load_face_folder(path, opts),
         Ok(_) => load_single_image(path, opts),
@@ -87,13 +126,10 @@ pub fn load_path(path: &Path, opts: &LoadOptions) -> Result<CubeMap, EnvError> {
     }
 }
 
-fn check_face_size(what: &str, size: u32, opts: &LoadOptions, hdr: bool) -> Result<(), EnvError> {
-    // Six faces of RGBA: 4 bytes a texel for LDR, 16 for HDR.
-    let bytes_per_texel: u64 = if hdr { 16 } else { 4 };
-    let by_alloc = ((opts.max_alloc / (6 * bytes_per_texel)) as f64).sqrt() as u32;
-    let max = opts.max_dimension.min(by_alloc);
-    if size == 0 || size > max {
-        return Err(EnvError::BadFaceSize { what: what.to_string(), size, max });
+/// A face size in range; whether the cube fits the budget is [`faces::Plan`]'s to say.
+fn check_face_size(what: &str, size: u32, opts: &LoadOptions) -> Result<(), EnvError> {
+    if size == 0 || size > opts.max_dimension {
+        return Err(EnvError::BadFaceSize { what: what.to_string(), size, max: opts.max_dimension });
     }
     Ok(())
 }
@@ -111,6 +147,9 @@ mod tests {
         assert!(e.to_string().contains("builtin:sky"));
         let big = LoadOptions { face_size: Some(100_000), ..LoadOptions::default() };
         assert!(matches!(load_environment("builtin:sky", &big), Err(EnvError::BadFaceSize { .. })));
+        let tight = LoadOptions { face_size: Some(4096), memory_budget: 64 << 20, ..LoadOptions::default() };
+        let e = load_environment("builtin:sky", &tight).unwrap_err().to_string();
+        assert!(e.contains("over the memory budget of 64 MiB") && e.contains("--face-size 512"), "{e}");
         let e = load_environment("/definitely/not/here.png", &opts).unwrap_err();
         assert_eq!(e.to_string(), "/definitely/not/here.png: no such file or folder");
     }

@@ -8,9 +8,9 @@ use super::*;
 /// out of bounds. Returns the element size and a closure giving element `i`'s bytes.
 pub(super) fn accessor_bytes<'b>(
     path: &Path,
-    buffers: &'b [Option<Vec<u8>>],
+    buffers: &'b [Option<Cow<'b, [u8]>>],
     accessor: &gltf::Accessor,
-) -> Result<(usize, usize, Vec<&'b [u8]>), ModelError> {
+) -> Result<(usize, usize, impl ExactSizeIterator<Item = &'b [u8]> + use<'b>), ModelError> {
     let what = || format!("accessor {}", accessor.index());
     if accessor.sparse().is_some() {
         return Err(err(path, format!("{}: sparse accessors are not supported", what())));
@@ -46,8 +46,22 @@ pub(super) fn accessor_bytes<'b>(
             ));
         }
     }
-    let items = (0..count).map(|i| &view_bytes[accessor.offset() + i * stride..][..elem]).collect();
+    // Element by element, never a list of them all: that would cost 16 bytes an element.
+    let offset = accessor.offset();
+    let items = (0..count).map(move |i| &view_bytes[offset + i * stride..][..elem]);
     Ok((elem, count, items))
+}
+
+/// Refuse `accessor` unless it has one element for each of `n` vertices: checked before
+/// anything of it is read.
+fn check_count(path: &Path, accessor: &gltf::Accessor, n: usize, what: &str) -> Result<(), ModelError> {
+    if accessor.count() != n {
+        return Err(err(
+            path,
+            format!("accessor {} has {} {what} for {n} positions", accessor.index(), accessor.count()),
+        ));
+    }
+    Ok(())
 }
 
 pub(super) fn component(bytes: &[u8], data_type: DataType, normalized: bool) -> f32 {
@@ -76,7 +90,7 @@ pub(super) fn component(bytes: &[u8], data_type: DataType, normalized: bool) -> 
 /// Read a float vector accessor of `n` components (as allowed types for it).
 pub(super) fn read_floats<const N: usize>(
     path: &Path,
-    buffers: &[Option<Vec<u8>>],
+    buffers: &[Option<Cow<[u8]>>],
     accessor: &gltf::Accessor,
     allowed: &[DataType],
 ) -> Result<Vec<[f32; N]>, ModelError> {
@@ -100,24 +114,41 @@ pub(super) fn read_floats<const N: usize>(
     let size = accessor.data_type().size();
     let norm = accessor.normalized();
     Ok(items
-        .into_iter()
         .map(|b| std::array::from_fn(|k| component(&b[k * size..], accessor.data_type(), norm)))
         .collect())
 }
 
+/// A primitive as read, and how many of its triangles were dropped for non-finite
+/// positions.
+pub(super) struct Read {
+    pub primitive: ModelPrimitive,
+    pub dropped: usize,
+}
+
+/// What one vertex and one index take once read: position, normal and UV; a `u32`.
+const VERTEX_BYTES: u64 = 12 + 12 + 8;
+const INDEX_BYTES: u64 = 4;
+
 pub(super) fn read_primitive(
     path: &Path,
-    buffers: &[Option<Vec<u8>>],
+    buffers: &[Option<Cow<[u8]>>],
     prim: &gltf::Primitive,
     world: Mat4,
     limits: &ModelLimits,
     counts: &mut (usize, usize),
-) -> Result<Option<ModelPrimitive>, ModelError> {
+    spent: &mut Spent<'_>,
+) -> Result<Option<Read>, ModelError> {
     let Some(pos_acc) = prim.get(&gltf::Semantic::Positions) else { return Ok(None) };
     // Check the size before reading anything.
     counts.0 += pos_acc.count();
     if counts.0 > limits.max_vertices {
         return Err(err(path, format!("more than {} vertices", limits.max_vertices)));
+    }
+    let index_count = prim.indices().map_or(pos_acc.count(), |a| a.count());
+    let need = pos_acc.count() as u64 * VERTEX_BYTES + index_count as u64 * INDEX_BYTES;
+    spent.reserve(path, need, &format!("primitive {}", prim.index()))?;
+    if let Some(acc) = prim.get(&gltf::Semantic::Normals) {
+        check_count(path, &acc, pos_acc.count(), "normals")?;
     }
     let positions = read_floats::<3>(path, buffers, &pos_acc, &[DataType::F32])?;
     let n = positions.len();
@@ -158,23 +189,30 @@ pub(super) fn read_primitive(
     if counts.1 > limits.max_triangles {
         return Err(err(path, format!("more than {} triangles", limits.max_triangles)));
     }
-    let normals = match prim.get(&gltf::Semantic::Normals) {
-        Some(acc) => {
-            let v = read_floats::<3>(path, buffers, &acc, &[DataType::F32])?;
-            if v.len() != n {
-                return Err(err(
-                    path,
-                    format!("accessor {} has {} normals for {n} positions", acc.index(), v.len()),
-                ));
+    // Triangles touching a non-finite position are dropped: they have no place to be.
+    let finite: Vec<bool> = positions.iter().map(|p| p.iter().all(|c| c.is_finite())).collect();
+    let before = indices.len() / 3;
+    if finite.iter().any(|f| !f) {
+        let mut kept = Vec::with_capacity(indices.len());
+        for t in indices.chunks_exact(3) {
+            if t.iter().all(|&i| finite[i as usize]) {
+                kept.extend_from_slice(t);
             }
-            v
         }
+        indices = kept;
+    }
+    let dropped = before - indices.len() / 3;
+    let normals = match prim.get(&gltf::Semantic::Normals) {
+        Some(acc) => read_floats::<3>(path, buffers, &acc, &[DataType::F32])?,
         None => smooth_normals(&positions, &indices),
     };
     // Bake the node's transform; normals by the inverse transpose.
     let normal_matrix = Mat3::from_mat4(world).inverse().transpose();
-    let positions: Vec<[f32; 3]> =
-        positions.iter().map(|p| world.transform_point3(Vec3::from_array(*p)).to_array()).collect();
+    let positions: Vec<[f32; 3]> = positions
+        .iter()
+        .zip(&finite)
+        .map(|(p, ok)| if *ok { world.transform_point3(Vec3::from_array(*p)).to_array() } else { [0.0; 3] })
+        .collect();
     let normals = normals
         .iter()
         .map(|v| (normal_matrix * Vec3::from_array(*v)).normalize_or(Vec3::Y).to_array())
@@ -185,26 +223,28 @@ pub(super) fn read_primitive(
             t.swap(1, 2);
         }
     }
-    Ok(Some(ModelPrimitive {
+    let primitive = ModelPrimitive {
         positions,
         normals,
         uvs: vec![[0.0; 2]; n],
         indices,
         material: ModelMaterial::default(),
-    }))
+    };
+    Ok(Some(Read { primitive, dropped }))
 }
 
 pub(super) fn read_uvs(
     path: &Path,
-    buffers: &[Option<Vec<u8>>],
+    buffers: &[Option<Cow<[u8]>>],
     prim: &gltf::Primitive,
     set: u32,
     n: usize,
 ) -> Result<Vec<[f32; 2]>, ModelError> {
     let Some(acc) = prim.get(&gltf::Semantic::TexCoords(set)) else { return Ok(vec![[0.0; 2]; n]) };
-    let uvs = read_floats::<2>(path, buffers, &acc, &[DataType::F32, DataType::U8, DataType::U16])?;
-    if uvs.len() != n {
-        return Err(err(path, format!("accessor {} has {} UVs for {n} positions", acc.index(), uvs.len())));
+    check_count(path, &acc, n, "UVs")?;
+    let mut uvs = read_floats::<2>(path, buffers, &acc, &[DataType::F32, DataType::U8, DataType::U16])?;
+    for uv in &mut uvs {
+        *uv = uv.map(|c| if c.is_finite() { c } else { 0.0 });
     }
     Ok(uvs)
 }

@@ -40,14 +40,16 @@ pub use uri::safe_relative;
 
 use accessors::{read_primitive, read_uvs};
 use glb::split_glb;
-use textures::read_texture;
-use uri::{Files, read_uri};
+use textures::{read_texture, wrap_of};
+use uri::{Files, Take, read_uri};
 
-use crate::load::{Decoded, LoadOptions, decode_image_bytes};
+use crate::load::{Cancel, Decoded, LoadOptions, format_bytes, open_regular, read_header_bytes};
 use glam::{Mat3, Mat4, Vec3};
 use gltf::accessor::{DataType, Dimensions};
+use std::borrow::Cow;
 use std::collections::{HashMap, HashSet};
 use std::path::{Component, Path, PathBuf};
+use std::sync::Arc;
 
 /// Why a model could not be loaded. Every message names the file.
 #[derive(Debug, thiserror::Error)]
@@ -66,26 +68,65 @@ fn err(path: &Path, message: impl Into<String>) -> ModelError {
 /// Caps that keep a hostile file from exhausting memory.
 #[derive(Clone, Debug)]
 pub struct ModelLimits {
-    /// Largest model file, and largest buffer, in bytes.
-    pub max_bytes: u64,
+    /// Most bytes the load may hold at once: the file, its buffers, the vertex data made
+    /// from them and the decoded textures, all counted before they are allocated.
+    pub memory_budget: u64,
     /// Most vertices over all primitives.
     pub max_vertices: usize,
     /// Most triangles over all primitives.
     pub max_triangles: usize,
     /// Deepest node hierarchy.
     pub max_depth: usize,
-    /// Limits for decoding textures.
-    pub images: LoadOptions,
+    /// Largest texture width or height.
+    pub max_texture_dimension: u32,
+    /// Raised by a newer request to stop this load at its next checkpoint.
+    pub cancel: Option<Cancel>,
 }
 
 impl Default for ModelLimits {
     fn default() -> Self {
         ModelLimits {
-            max_bytes: 512 << 20,
+            memory_budget: crate::load::DEFAULT_MEMORY_BUDGET,
             max_vertices: 20_000_000,
             max_triangles: 20_000_000,
             max_depth: 128,
-            images: LoadOptions { max_dimension: 8192, max_alloc: 256 << 20, ..LoadOptions::default() },
+            max_texture_dimension: 8192,
+            cancel: None,
+        }
+    }
+}
+
+/// What a load has taken of its memory budget so far.
+pub(super) struct Spent<'l> {
+    limits: &'l ModelLimits,
+    bytes: u64,
+}
+
+impl Spent<'_> {
+    /// Count `bytes` more for `what`, or say that they do not fit.
+    pub fn reserve(&mut self, path: &Path, bytes: u64, what: &str) -> Result<(), ModelError> {
+        let total = self.bytes.saturating_add(bytes);
+        if total > self.limits.memory_budget {
+            return Err(err(
+                path,
+                format!(
+                    "{what} needs {}, which with the {} already loaded is over the memory budget of {}; \
+                     raise it with --memory-budget",
+                    format_bytes(bytes),
+                    format_bytes(self.bytes),
+                    format_bytes(self.limits.memory_budget)
+                ),
+            ));
+        }
+        self.bytes = total;
+        Ok(())
+    }
+
+    /// A checkpoint: an error once a newer request has cancelled the load.
+    pub fn checkpoint(&self, path: &Path) -> Result<(), ModelError> {
+        match &self.limits.cancel {
+            Some(c) if c.is_cancelled() => Err(err(path, "cancelled by a newer request")),
+            _ => Ok(()),
         }
     }
 }
@@ -129,8 +170,8 @@ pub enum Wrap {
 /// A decoded base colour texture (8-bit sRGB) and its wrap modes.
 #[derive(Clone, Debug)]
 pub struct ModelTexture {
-    /// The image.
-    pub image: image::RgbaImage,
+    /// The image, shared by the textures that name it.
+    pub image: Arc<image::RgbaImage>,
     /// Wrap in u and v.
     pub wrap: [Wrap; 2],
 }
@@ -198,14 +239,8 @@ impl Model {
 
 /// Load a `.gltf` or `.glb` file.
 pub fn load_model(path: &Path, limits: &ModelLimits) -> Result<Model, ModelError> {
-    let meta = std::fs::metadata(path).map_err(|e| err(path, e.to_string()))?;
-    if meta.len() > limits.max_bytes {
-        return Err(err(
-            path,
-            format!("file is {} bytes, over the limit of {}", meta.len(), limits.max_bytes),
-        ));
-    }
-    let bytes = std::fs::read(path).map_err(|e| err(path, e.to_string()))?;
+    let file = open_regular(path).map_err(|e| err(path, e.to_string()))?;
+    let bytes = read_capped(path, file, limits.memory_budget, "the file")?;
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
@@ -217,13 +252,39 @@ pub fn load_model(path: &Path, limits: &ModelLimits) -> Result<Model, ModelError
 /// data can be used: a `.glb`, or a `.gltf` whose buffers and images are `data:` URIs.
 pub fn load_model_bytes(name: &str, bytes: &[u8], limits: &ModelLimits) -> Result<Model, ModelError> {
     let path = Path::new(name);
-    if bytes.len() as u64 > limits.max_bytes {
+    if bytes.len() as u64 > limits.memory_budget {
         return Err(err(
             path,
-            format!("file is {} bytes, over the limit of {}", bytes.len(), limits.max_bytes),
+            format!(
+                "the file is {}, over the memory budget of {}",
+                format_bytes(bytes.len() as u64),
+                format_bytes(limits.memory_budget)
+            ),
         ));
     }
     load(path, bytes, Files::None, limits)
+}
+
+/// Read a regular file opened by [`open_regular`], all of it if it fits in `max` bytes:
+/// the size comes from the open handle, and the read stops at that size whatever the
+/// file does meanwhile.
+pub(super) fn read_capped(
+    path: &Path,
+    file: std::fs::File,
+    max: u64,
+    what: &str,
+) -> Result<Vec<u8>, ModelError> {
+    use std::io::Read;
+    let len = file.metadata().map_err(|e| err(path, e.to_string()))?.len();
+    if len > max {
+        return Err(err(
+            path,
+            format!("{what} is {}, over the memory budget of {}", format_bytes(len), format_bytes(max)),
+        ));
+    }
+    let mut bytes = Vec::with_capacity(len as usize);
+    file.take(len).read_to_end(&mut bytes).map_err(|e| err(path, e.to_string()))?;
+    Ok(bytes)
 }
 
 fn one_line(s: &str) -> String {
@@ -331,24 +392,30 @@ fn load(path: &Path, bytes: &[u8], files: Files<'_>, limits: &ModelLimits) -> Re
             needed.insert(view.buffer().index());
         }
     }
-    // Each checked against its declared length and the caps before it is read.
-    let mut total = 0u64;
-    let mut buffers: Vec<Option<Vec<u8>>> = vec![None; gltf.buffers().len()];
+    // Each checked against its declared length and the budget before it is read. The
+    // GLB's binary chunk is borrowed, never copied; only buffer 0 may use it (spec 4.4.3.3).
+    let mut spent = Spent { limits, bytes: bytes.len() as u64 };
+    let mut buffers: Vec<Option<Cow<[u8]>>> = vec![None; gltf.buffers().len()];
     for buffer in gltf.buffers().filter(|b| needed.contains(&b.index())) {
+        spent.checkpoint(path)?;
         let want = buffer.length() as u64;
-        total += want;
-        if want > limits.max_bytes || total > limits.max_bytes {
-            return Err(err(
-                path,
-                format!("buffer {} declares {want} bytes, over the limit", buffer.index()),
-            ));
-        }
         let data = match buffer.source() {
-            gltf::buffer::Source::Bin => {
-                let blob = blob.ok_or_else(|| err(path, "a buffer refers to a missing GLB binary chunk"))?;
-                blob.to_vec()
+            gltf::buffer::Source::Bin if buffer.index() != 0 => {
+                return Err(err(
+                    path,
+                    format!(
+                        "buffer {} has no URI; only buffer 0 may refer to the GLB binary chunk",
+                        buffer.index()
+                    ),
+                ));
             }
-            gltf::buffer::Source::Uri(uri) => read_uri(path, &files, uri, limits.max_bytes)?,
+            gltf::buffer::Source::Bin => {
+                Cow::Borrowed(blob.ok_or_else(|| err(path, "buffer 0 refers to a missing GLB binary chunk"))?)
+            }
+            gltf::buffer::Source::Uri(uri) => {
+                spent.reserve(path, want, &format!("buffer {}", buffer.index()))?;
+                Cow::Owned(read_uri(path, &files, uri, Take::Prefix(want))?)
+            }
         };
         if (data.len() as u64) < want {
             return Err(err(
@@ -359,56 +426,69 @@ fn load(path: &Path, bytes: &[u8], files: Files<'_>, limits: &ModelLimits) -> Re
         buffers[buffer.index()] = Some(data);
     }
 
-    // Pass 2: read them.
+    // Pass 2: read them. Textures are decoded once per image, failures included.
     let mut textures: Vec<ModelTexture> = Vec::new();
-    let mut texture_slots: HashMap<usize, usize> = HashMap::new();
+    let mut images: HashMap<usize, Result<usize, String>> = HashMap::new();
     let mut primitives = Vec::new();
     let mut counts = (0usize, 0usize);
     for (world, prim) in &draws {
+        spent.checkpoint(path)?;
         let mesh = prim.index();
-        let Some(mut p) = read_primitive(path, &buffers, prim, *world, limits, &mut counts)? else {
+        let Some(p) = read_primitive(path, &buffers, prim, *world, limits, &mut counts, &mut spent)? else {
             warnings.push(format!("primitive {mesh} has no positions; skipped"));
             continue;
         };
-        if p.indices.is_empty() {
-            // Fewer than three indices: nothing to draw (and an empty index buffer, which
-            // a GPU cannot bind).
+        if p.dropped > 0 {
+            warnings.push(format!(
+                "primitive {mesh}: {} triangle{} with non-finite vertex positions dropped",
+                p.dropped,
+                if p.dropped == 1 { "" } else { "s" }
+            ));
+        }
+        if p.primitive.indices.is_empty() {
+            // No whole triangle: nothing to draw (and an empty index buffer, which a GPU
+            // cannot bind).
             warnings.push(format!("primitive {mesh} has no whole triangle; skipped"));
             continue;
         }
+        let mut p = p.primitive;
         let pbr = prim.material().pbr_metallic_roughness();
-        p.material.base_color = pbr.base_color_factor();
-        p.material.metallic = pbr.metallic_factor();
+        p.material.base_color = sanitize_factor(pbr.base_color_factor());
+        p.material.metallic = finite_or(pbr.metallic_factor(), 1.0).clamp(0.0, 1.0);
         if let Some(info) = pbr.base_color_texture() {
             let tex = info.texture();
-            let slot = match texture_slots.get(&tex.index()) {
-                Some(s) => Some(*s),
-                None => match read_texture(path, &buffers, &files, &tex, limits) {
-                    Ok(t) => {
+            let image = tex.source().index();
+            let slot = match images.get(&image) {
+                Some(r) => r.clone(),
+                None => {
+                    let r = read_texture(path, &buffers, &files, &tex, limits, &mut spent).map(|t| {
                         textures.push(t);
-                        texture_slots.insert(tex.index(), textures.len() - 1);
-                        Some(textures.len() - 1)
-                    }
-                    Err(e) => {
-                        warnings.push(format!(
-                            "base colour texture {}: {}; drawn without it",
-                            tex.index(),
-                            e.message
-                        ));
-                        None
-                    }
-                },
+                        textures.len() - 1
+                    });
+                    let r = r.map_err(|e| e.message);
+                    images.insert(image, r.clone());
+                    r
+                }
             };
-            if slot.is_some() {
-                p.uvs = read_uvs(path, &buffers, prim, info.tex_coord(), p.positions.len())?;
+            match slot {
+                Ok(slot) => {
+                    // Every texture of one image shares its pixels; its sampler is its own.
+                    let slot = with_sampler(&mut textures, slot, &tex);
+                    p.uvs = read_uvs(path, &buffers, prim, info.tex_coord(), p.positions.len())?;
+                    p.material.texture = Some(slot);
+                }
+                Err(message) => warnings.push(format!(
+                    "base colour texture {} (image {image}): {message}; drawn without it",
+                    tex.index()
+                )),
             }
-            p.material.texture = slot;
         }
         primitives.push(p);
     }
     if primitives.is_empty() {
         return Err(err(path, "the scene has no triangles with positions to draw"));
     }
+    // Positions are finite here (read_primitive drops what is not), so the bounds are.
     let mut lo = Vec3::splat(f32::INFINITY);
     let mut hi = Vec3::splat(f32::NEG_INFINITY);
     for p in &primitives {
@@ -421,6 +501,32 @@ fn load(path: &Path, bytes: &[u8], files: Files<'_>, limits: &ModelLimits) -> Re
         return Err(err(path, "vertex positions are not finite"));
     }
     Ok(Model { label: path.display().to_string(), primitives, textures, bounds: (lo, hi), warnings })
+}
+
+/// A base colour factor with NaN and infinities replaced (by white's 1).
+fn sanitize_factor(f: [f32; 4]) -> [f32; 4] {
+    f.map(|c| finite_or(c, 1.0).clamp(0.0, 1.0))
+}
+
+fn finite_or(x: f32, or: f32) -> f32 {
+    if x.is_finite() { x } else { or }
+}
+
+/// The texture slot for `tex`: `slot` itself if its wrap modes are `tex`'s, else a slot
+/// that shares its pixels (an `Arc`) under `tex`'s wrap modes.
+fn with_sampler(textures: &mut Vec<ModelTexture>, slot: usize, tex: &gltf::Texture) -> usize {
+    let wrap = wrap_of(tex);
+    if textures[slot].wrap == wrap {
+        return slot;
+    }
+    if let Some(i) =
+        textures.iter().position(|t| t.wrap == wrap && Arc::ptr_eq(&t.image, &textures[slot].image))
+    {
+        return i;
+    }
+    let shared = ModelTexture { image: textures[slot].image.clone(), wrap };
+    textures.push(shared);
+    textures.len() - 1
 }
 
 #[cfg(test)]

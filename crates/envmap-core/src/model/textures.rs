@@ -1,17 +1,18 @@
-//! Base colour textures: the image a material names, decoded under the loader's limits,
-//! with its sampler's wrap modes.
+//! Base colour textures: the image a material names, its header read and its size
+//! counted against the memory budget before it is decoded, and its sampler's wrap modes.
 
 use super::*;
 
 pub(super) fn read_texture(
     path: &Path,
-    buffers: &[Option<Vec<u8>>],
+    buffers: &[Option<Cow<[u8]>>],
     files: &Files<'_>,
     tex: &gltf::Texture,
     limits: &ModelLimits,
+    spent: &mut Spent<'_>,
 ) -> Result<ModelTexture, ModelError> {
     let image = tex.source();
-    let (bytes, name): (std::borrow::Cow<[u8]>, String) = match image.source() {
+    let (bytes, name): (Cow<[u8]>, String) = match image.source() {
         gltf::image::Source::View { view, .. } => {
             let buffer = buffers
                 .get(view.buffer().index())
@@ -22,25 +23,40 @@ pub(super) fn read_texture(
                 err(path, format!("image {} runs past the end of its buffer", image.index()))
             })?;
             (
-                std::borrow::Cow::Borrowed(&buffer[view.offset()..end]),
+                Cow::Borrowed(&buffer[view.offset()..end]),
                 format!("{} (image {})", path.display(), image.index()),
             )
         }
         gltf::image::Source::Uri { uri, .. } => {
-            let bytes = read_uri(path, files, uri, limits.max_bytes)?;
-            (std::borrow::Cow::Owned(bytes), uri.to_string())
+            let bytes = read_uri(path, files, uri, Take::Whole(limits.memory_budget))?;
+            (Cow::Owned(bytes), uri.to_string())
         }
     };
-    let decoded = decode_image_bytes(&name, &bytes, &limits.images).map_err(|e| err(path, e.to_string()))?;
+    let opts = LoadOptions {
+        max_dimension: limits.max_texture_dimension,
+        memory_budget: limits.memory_budget,
+        ..LoadOptions::default()
+    };
+    let header = read_header_bytes(&name, &bytes, &opts).map_err(|e| err(path, e.to_string()))?;
+    // The decode's peak, and what stays (RGBA8) once it is done.
+    let (w, h) = header.dimensions();
+    spent.reserve(path, header.decode_bytes(), &format!("image {}", image.index()))?;
+    let (decoded, _) = header.decode(&opts).map_err(|e| err(path, e.to_string()))?;
+    spent.bytes = spent.bytes.saturating_sub(header.decode_bytes()) + w as u64 * h as u64 * 4;
     let image = match decoded {
         Decoded::Ldr(i) => i,
         Decoded::Hdr(i) => image::DynamicImage::ImageRgba32F(i).into_rgba8(),
     };
+    Ok(ModelTexture { image: Arc::new(image), wrap: wrap_of(tex) })
+}
+
+/// A texture's wrap modes in u and v.
+pub(super) fn wrap_of(tex: &gltf::Texture) -> [Wrap; 2] {
     let wrap = |w: gltf::texture::WrappingMode| match w {
         gltf::texture::WrappingMode::Repeat => Wrap::Repeat,
         gltf::texture::WrappingMode::MirroredRepeat => Wrap::MirroredRepeat,
         gltf::texture::WrappingMode::ClampToEdge => Wrap::ClampToEdge,
     };
     let sampler = tex.sampler();
-    Ok(ModelTexture { image, wrap: [wrap(sampler.wrap_s()), wrap(sampler.wrap_t())] })
+    [wrap(sampler.wrap_s()), wrap(sampler.wrap_t())]
 }

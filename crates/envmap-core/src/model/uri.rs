@@ -13,8 +13,36 @@ pub(super) enum Files<'a> {
     None,
 }
 
+/// How much of what a URI names to read.
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Take {
+    /// The first `n` bytes (a buffer of that declared length; more is never read).
+    Prefix(u64),
+    /// All of it, if it is at most this many bytes (an image).
+    Whole(u64),
+}
+
 /// Resolve a URI: `data:` in memory, or a relative file inside the model's folder.
-pub(super) fn read_uri(path: &Path, files: &Files<'_>, uri: &str, max: u64) -> Result<Vec<u8>, ModelError> {
+pub(super) fn read_uri(path: &Path, files: &Files<'_>, uri: &str, take: Take) -> Result<Vec<u8>, ModelError> {
+    // Base64 decodes to up to 2 bytes more than a buffer's length (padding to 3).
+    let max = match take {
+        Take::Prefix(n) => n.saturating_add(3),
+        Take::Whole(max) => max,
+    };
+    let mut data = read_uri_data(path, files, uri, take, max)?;
+    if let Take::Prefix(n) = take {
+        data.truncate(n.min(usize::MAX as u64) as usize);
+    }
+    Ok(data)
+}
+
+fn read_uri_data(
+    path: &Path,
+    files: &Files<'_>,
+    uri: &str,
+    take: Take,
+    max: u64,
+) -> Result<Vec<u8>, ModelError> {
     if let Some(rest) = uri.strip_prefix("data:") {
         let (media, payload) = rest.split_once(',').ok_or_else(|| err(path, "malformed data: URI"))?;
         if !media.ends_with(";base64") {
@@ -41,20 +69,43 @@ pub(super) fn read_uri(path: &Path, files: &Files<'_>, uri: &str, max: u64) -> R
         ));
     };
     let file = dir.join(&rel);
-    // A symbolic link must not lead out of the folder either.
-    let (real_dir, real_file) = (dir.canonicalize(), file.canonicalize());
-    match (real_dir, real_file) {
-        (Ok(d), Ok(f)) if f.starts_with(&d) => {}
-        (_, Err(e)) => {
-            return Err(err(&file, format!("cannot open (referenced by {}): {e}", path.display())));
+    let cannot =
+        |e: std::io::Error| err(&file, format!("cannot open (referenced by {}): {e}", path.display()));
+    let real_dir = dir.canonicalize().map_err(|e| err(dir, e.to_string()))?;
+    let handle = open_inside(&file, &real_dir).map_err(cannot)?;
+    let Some(handle) = handle else {
+        return Err(err(path, format!("URI {uri:?} refused: it leads outside the model's folder")));
+    };
+    match take {
+        Take::Whole(max) => read_capped(&file, handle, max, "the file"),
+        Take::Prefix(n) => {
+            use std::io::Read;
+            let mut bytes = Vec::with_capacity(n.min(handle.metadata().map_or(0, |m| m.len())) as usize);
+            handle.take(n).read_to_end(&mut bytes).map_err(|e| err(&file, e.to_string()))?;
+            Ok(bytes)
         }
-        _ => return Err(err(path, format!("URI {uri:?} refused: it leads outside the model's folder"))),
     }
-    let meta = std::fs::metadata(&file).map_err(|e| err(&file, e.to_string()))?;
-    if meta.len() > max {
-        return Err(err(&file, format!("{} bytes, over the limit of {max}", meta.len())));
+}
+
+/// Open `file` if it is a regular file inside `real_dir` (a canonical path), following
+/// symbolic links; `None` if it is outside. The check is made on the opened handle
+/// where the platform names it (Linux: `/proc/self/fd`), so a link swapped between the
+/// check and the read cannot lead elsewhere.
+fn open_inside(file: &Path, real_dir: &Path) -> std::io::Result<Option<std::fs::File>> {
+    #[cfg(target_os = "linux")]
+    {
+        use std::os::fd::AsRawFd;
+        let handle = open_regular(file)?;
+        if let Ok(real) = std::fs::read_link(format!("/proc/self/fd/{}", handle.as_raw_fd())) {
+            return Ok(real.starts_with(real_dir).then_some(handle));
+        }
     }
-    std::fs::read(&file).map_err(|e| err(&file, e.to_string()))
+    // Elsewhere: resolve first, then open the resolved path.
+    let real = file.canonicalize()?;
+    if !real.starts_with(real_dir) {
+        return Ok(None);
+    }
+    open_regular(&real).map(Some)
 }
 
 /// A URI's path if it is relative and stays inside the folder; why not otherwise.

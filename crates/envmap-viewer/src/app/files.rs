@@ -2,9 +2,66 @@
 //! drops give paths, loaded on a worker thread. In the browser there are no paths: async
 //! pickers and drops hand over contents, which arrive later through the app's incoming
 //! channel ([`ViewerApp::poll_loading`] takes them).
+//!
+//! In the browser each pick or drop is numbered when it starts: a read that finishes
+//! after a newer request of its kind was made is dropped, so the last file chosen wins,
+//! not the last read to finish. Sizes are checked against the memory budget before a
+//! file is read.
 
 use super::ViewerApp;
 use crate::loader::Source;
+
+/// A numbered request from an async pick or drop.
+pub(crate) struct Incoming {
+    /// Its number ([`ViewerApp::request`]).
+    pub seq: u64,
+    /// Whether it is a model's (else an environment's).
+    pub model: bool,
+    /// What to load.
+    pub source: Source,
+}
+
+impl ViewerApp {
+    /// Number a new request of one kind (`model` or environment), superseding earlier
+    /// ones of that kind.
+    pub(super) fn request(&mut self, model: bool) -> u64 {
+        self.next_request += 1;
+        self.newest_request[model as usize] = self.next_request;
+        self.next_request
+    }
+
+    /// Whether `incoming` is still the newest request of its kind.
+    pub(super) fn is_newest(&self, incoming: &Incoming) -> bool {
+        self.newest_request[incoming.model as usize] == incoming.seq
+    }
+}
+
+/// A browser file's contents, on their way.
+#[cfg(target_arch = "wasm32")]
+type Read<'a> = std::pin::Pin<Box<dyn std::future::Future<Output = Result<Vec<u8>, String>> + 'a>>;
+
+/// Read browser files whose sizes fit `budget` (a size is known before reading), or
+/// say which one does not.
+#[cfg(target_arch = "wasm32")]
+async fn read_within(
+    files: Vec<(String, u64, Read<'_>)>,
+    budget: u64,
+) -> Result<Vec<(String, Vec<u8>)>, String> {
+    let total: u64 = files.iter().map(|(_, size, _)| size).sum();
+    if total > budget {
+        return Err(format!(
+            "{}: {} in all, over the memory budget of {}; raise it under Environment > Memory",
+            files.iter().map(|(n, _, _)| n.as_str()).collect::<Vec<_>>().join(", "),
+            envmap_core::load::format_bytes(total),
+            envmap_core::load::format_bytes(budget)
+        ));
+    }
+    let mut out = Vec::new();
+    for (name, _, read) in files {
+        out.push((name.clone(), read.await.map_err(|e| format!("{name}: cannot read the file: {e}"))?));
+    }
+    Ok(out)
+}
 
 impl ViewerApp {
     /// The buttons that open an environment: a file or a folder on the desktop, one or six
@@ -13,19 +70,30 @@ impl ViewerApp {
         #[cfg(target_arch = "wasm32")]
         if ui.button("Open files…").on_hover_text("One cross, strip or 2:1 panorama, or six faces").clicked()
         {
-            let tx = self.incoming_tx.clone();
-            let ctx = ui.ctx().clone();
+            let (tx, ctx, seq, budget) = (
+                self.incoming_tx.clone(),
+                ui.ctx().clone(),
+                self.request(false),
+                self.settings.memory_budget,
+            );
             wasm_bindgen_futures::spawn_local(async move {
                 let picked = rfd::AsyncFileDialog::new()
                     .add_filter("images", &["png", "jpg", "jpeg", "hdr", "exr"])
                     .pick_files()
                     .await;
                 if let Some(handles) = picked {
-                    let mut files = Vec::new();
-                    for h in handles {
-                        files.push((h.file_name(), h.read().await));
-                    }
-                    let _ = tx.send(Source::Files(files));
+                    let reads = handles
+                        .iter()
+                        .map(|h| {
+                            let read: Read = Box::pin(async move { Ok(h.read().await) });
+                            (h.file_name(), h.inner().size() as u64, read)
+                        })
+                        .collect();
+                    let source = match read_within(reads, budget).await {
+                        Ok(files) => Source::Files(files),
+                        Err(e) => Source::Failed(e),
+                    };
+                    let _ = tx.send(Incoming { seq, model: false, source });
                     ctx.request_repaint();
                 }
             });
@@ -59,13 +127,23 @@ impl ViewerApp {
         }
         #[cfg(target_arch = "wasm32")]
         if ui.button("Open model…").on_hover_text("A .glb, or a .gltf with embedded data").clicked() {
-            let tx = self.incoming_tx.clone();
-            let ctx = ui.ctx().clone();
+            let (tx, ctx, seq, budget) =
+                (self.incoming_tx.clone(), ui.ctx().clone(), self.request(true), self.settings.memory_budget);
             wasm_bindgen_futures::spawn_local(async move {
                 if let Some(h) =
                     rfd::AsyncFileDialog::new().add_filter("glTF", &["gltf", "glb"]).pick_file().await
                 {
-                    let _ = tx.send(Source::ModelBytes(h.file_name(), h.read().await));
+                    let read: Read = Box::pin(async { Ok(h.read().await) });
+                    let source =
+                        match read_within(vec![(h.file_name(), h.inner().size() as u64, read)], budget).await
+                        {
+                            Ok(mut files) => {
+                                let (name, bytes) = files.remove(0);
+                                Source::ModelBytes(name, bytes)
+                            }
+                            Err(e) => Source::Failed(e),
+                        };
+                    let _ = tx.send(Incoming { seq, model: true, source });
                     ctx.request_repaint();
                 }
             });
@@ -90,24 +168,32 @@ impl ViewerApp {
         }
         #[cfg(target_arch = "wasm32")]
         if !dropped.is_empty() {
-            // The browser hands over contents, not paths: read them all, then load.
-            let tx = self.incoming_tx.clone();
-            let ctx = ui.ctx().clone();
+            // The browser hands over contents, not paths: check the sizes, read them all,
+            // then load (unless a newer drop of the same kind came meanwhile).
+            let model = dropped.len() == 1 && Source::is_model_name(&dropped[0].path().display().to_string());
+            let (tx, ctx, seq, budget) = (
+                self.incoming_tx.clone(),
+                ui.ctx().clone(),
+                self.request(model),
+                self.settings.memory_budget,
+            );
             wasm_bindgen_futures::spawn_local(async move {
-                let mut files = Vec::new();
-                for f in &dropped {
-                    let name = f.path().display().to_string();
-                    if let Ok(bytes) = f.bytes_async().await {
-                        files.push((name, bytes));
+                let reads = dropped
+                    .iter()
+                    .map(|f| {
+                        let size = f.web_file().map_or(0, |w| w.size() as u64);
+                        (f.path().display().to_string(), size, f.bytes_async())
+                    })
+                    .collect();
+                let source = match read_within(reads, budget).await {
+                    Ok(mut files) if model => {
+                        let (name, bytes) = files.remove(0);
+                        Source::ModelBytes(name, bytes)
                     }
-                }
-                let source = match files.as_slice() {
-                    [(name, bytes)] if Source::is_model_name(name) => {
-                        Source::ModelBytes(name.clone(), bytes.clone())
-                    }
-                    _ => Source::Files(files),
+                    Ok(files) => Source::Files(files),
+                    Err(e) => Source::Failed(e),
                 };
-                let _ = tx.send(source);
+                let _ = tx.send(Incoming { seq, model, source });
                 ctx.request_repaint();
             });
             let _ = now;

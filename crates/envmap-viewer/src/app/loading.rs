@@ -14,7 +14,7 @@ impl ViewerApp {
         if let Some((_, _, env)) = self.recent.iter().find(|(s, t, _)| *s == spec && *t == stamp) {
             // Shown a moment ago and unchanged on disk: no need to decode it again.
             self.env_text = spec.clone();
-            self.loading = None;
+            self.loading_env = None;
             self.ready = Some((spec, env.clone()));
             ctx.request_repaint();
             return;
@@ -30,7 +30,12 @@ impl ViewerApp {
     /// Queue a model load to start on the next frame (a second load may be running).
     pub(super) fn queue_model(&mut self, path: String, model_f0: bool) {
         self.settings.material.f0_from_model = model_f0;
-        let _ = self.incoming_tx.send(Source::ModelPath(path));
+        let seq = self.request(true);
+        let _ = self.incoming_tx.send(super::files::Incoming {
+            seq,
+            model: true,
+            source: Source::ModelPath(path),
+        });
         self.ctx.request_repaint();
     }
 
@@ -40,13 +45,21 @@ impl ViewerApp {
         self.load(&ctx, spec, now);
     }
 
-    /// Start loading `source` in the background; the current environment stays meanwhile.
+    /// Start loading `source` in the background; what is on screen stays meanwhile. A load
+    /// of the same kind still running is cancelled: the last request wins.
     pub fn load_source(&mut self, ctx: &egui::Context, source: Source, now: f64) {
+        let budget = self.settings.budget();
+        if source.is_model() {
+            self.loading_model = Some(Loading::start(source, Needs::NOTHING, budget, now, ctx));
+            return;
+        }
         self.env_text = source.label();
+        // A recent environment queued for install is superseded too.
+        self.ready = None;
         // The harmonics are prepared with the load when the scene shows diffuse light; what
         // depends on the format (the fallback chains) follows once the file is decoded.
         let needs = Needs { sh9: self.cpu_needs(false).sh9, ..Needs::NOTHING };
-        self.loading = Some(Loading::start(source, needs, now, ctx));
+        self.loading_env = Some(Loading::start(source, needs, budget, now, ctx));
     }
 
     pub(super) fn install_model(
@@ -139,7 +152,7 @@ impl ViewerApp {
                     self.preparing = None;
                     match result {
                         // Only for the environment still on screen.
-                        Ok(Loaded::Env(env))
+                        Ok(Loaded::Env(env, _))
                             if self.prepared.as_ref().is_some_and(|p| p.key() == env.key()) =>
                         {
                             let spec = self.settings.env.clone();
@@ -155,7 +168,7 @@ impl ViewerApp {
         let needs = self.cpu_needs(env.cube().is_hdr());
         if !env.has(needs) {
             let source = Source::Prepare(Box::new(env.clone()));
-            self.preparing = Some(Loading::start(source, needs, now, ctx));
+            self.preparing = Some(Loading::start(source, needs, self.settings.budget(), now, ctx));
         }
     }
 
@@ -178,28 +191,40 @@ impl ViewerApp {
         if let Some((spec, env)) = self.ready.take() {
             self.install(rs, &env, &spec);
         }
-        if let Ok(source) = self.incoming.try_recv() {
-            self.load_source(ctx, source, now);
+        while let Ok(incoming) = self.incoming.try_recv() {
+            // A pick or drop superseded by a newer one of its kind is dropped unread.
+            if self.is_newest(&incoming) {
+                if let Source::Failed(e) = incoming.source {
+                    self.last_error = Some(e);
+                    continue;
+                }
+                self.load_source(ctx, incoming.source, now);
+            }
         }
         self.prepare_missing(rs, ctx, now);
-        let Some(loading) = &mut self.loading else { return };
-        match loading.poll() {
-            Poll::Pending => {}
-            Poll::Done(result) => {
-                let spec = loading.spec.clone();
-                self.loading = None;
-                match result {
-                    Ok(Loaded::Env(env)) => {
-                        self.remember(&spec, &env);
-                        self.install(rs, &env, &spec);
-                    }
-                    Ok(Loaded::Model(model)) => self.install_model(rs, &model),
-                    Err(e) => {
-                        // What was on screen stays.
-                        self.last_error = Some(e);
-                        self.env_text = self.settings.env.clone();
-                    }
+        if let Some(Poll::Done(result)) = self.loading_env.as_mut().map(Loading::poll) {
+            let spec = self.loading_env.take().map(|l| l.spec.clone()).unwrap_or_default();
+            match result {
+                Ok(Loaded::Env(env, notes)) => {
+                    self.remember(&spec, &env);
+                    self.install(rs, &env, &spec);
+                    self.env_notes = notes;
                 }
+                Ok(Loaded::Model(_)) => {}
+                Err(e) => {
+                    // What was on screen stays.
+                    self.last_error = Some(e);
+                    self.env_text = self.settings.env.clone();
+                }
+            }
+        }
+        if let Some(Poll::Done(result)) = self.loading_model.as_mut().map(Loading::poll) {
+            self.loading_model = None;
+            match result {
+                Ok(Loaded::Model(model)) => self.install_model(rs, &model),
+                Ok(Loaded::Env(..)) => {}
+                // The model on screen stays.
+                Err(e) => self.last_error = Some(e),
             }
         }
     }

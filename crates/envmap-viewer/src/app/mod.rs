@@ -15,7 +15,7 @@ mod windows;
 pub use windows::SHORTCUTS;
 
 use crate::gpu_view::ViewerGpu;
-use crate::loader::{Loading, Source};
+use crate::loader::Loading;
 use crate::settings::{ObjectChoice, Settings};
 use envmap_core::{OrbitCamera, PreparedEnvironment, SceneChoices};
 use std::path::PathBuf;
@@ -42,6 +42,10 @@ pub struct ViewerOptions {
     pub fresh: bool,
     /// Where screenshots go (default: the current folder).
     pub screenshot_dir: Option<PathBuf>,
+    /// Memory budget for loads, instead of the remembered one.
+    pub memory_budget: Option<u64>,
+    /// Face size to resample environments to while they load, instead of the remembered one.
+    pub face_size: Option<u32>,
 }
 
 /// What the status line says about the environment on screen.
@@ -58,7 +62,11 @@ pub struct EnvInfo {
 /// The envmap viewer.
 pub struct ViewerApp {
     settings: Settings,
-    loading: Option<Loading>,
+    // One load per kind: a newer request replaces (and so cancels) the older.
+    loading_env: Option<Loading>,
+    loading_model: Option<Loading>,
+    // What loading the environment on screen changed (resampled, texels replaced).
+    env_notes: Vec<String>,
     env: Option<EnvInfo>,
     last_error: Option<String>,
     status: Option<String>,
@@ -86,8 +94,11 @@ pub struct ViewerApp {
     take_screenshot: bool,
     // Files picked or dropped in the browser arrive here from async tasks.
     #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
-    incoming_tx: std::sync::mpsc::Sender<Source>,
-    incoming: std::sync::mpsc::Receiver<Source>,
+    incoming_tx: std::sync::mpsc::Sender<files::Incoming>,
+    incoming: std::sync::mpsc::Receiver<files::Incoming>,
+    // Numbering of those requests, and the newest one of each kind (environment, model).
+    next_request: u64,
+    newest_request: [u64; 2],
     // The environment on screen, as prepared so far (a cheap, shared clone): parts a
     // changed scene needs are prepared from it off the UI thread.
     prepared: Option<PreparedEnvironment>,
@@ -112,6 +123,12 @@ impl ViewerApp {
         if let Some(env) = &options.env {
             settings.env = env.clone();
         }
+        if let Some(budget) = options.memory_budget {
+            settings.memory_budget = budget;
+        }
+        if options.face_size.is_some() {
+            settings.face_size = options.face_size;
+        }
         let mut scene = settings.scene();
         options.scene.apply(&mut scene);
         settings.set_scene(&scene);
@@ -121,6 +138,8 @@ impl ViewerApp {
         let mut app = ViewerApp {
             incoming_tx,
             incoming,
+            next_request: 0,
+            newest_request: [0; 2],
             prepared: None,
             preparing: None,
             backend: cc
@@ -133,7 +152,9 @@ impl ViewerApp {
             model_warnings: Vec::new(),
             env_text: settings.env.clone(),
             settings,
-            loading: None,
+            loading_env: None,
+            loading_model: None,
+            env_notes: Vec::new(),
             env: None,
             last_error: None,
             status: None,
@@ -217,7 +238,7 @@ impl ViewerApp {
 
     /// Whether an environment is being loaded.
     pub fn is_loading(&self) -> bool {
-        self.loading.is_some()
+        self.loading_env.is_some() || self.loading_model.is_some()
     }
 
     /// Whether a part of the environment on screen is being prepared off the UI thread.
@@ -316,6 +337,16 @@ impl eframe::App for ViewerApp {
             errors.clear();
             self.last_error = Some(e);
         }
+        if let Some(rs) = frame.wgpu_render_state()
+            && let Some(gpu) = rs.renderer.read().callback_resources.get::<ViewerGpu>()
+            && let Some(why) = gpu.lost.lock().ok().and_then(|l| l.clone())
+        {
+            // Nothing can be drawn on a lost device; say so instead of failing silently.
+            self.gpu_ready = false;
+            self.last_error = Some(format!(
+                "the GPU device was lost ({why}); your settings are kept: restart the viewer to go on"
+            ));
+        }
 
         egui::Panel::bottom("status").show(ui, |ui| self.status_line(ui, frame));
         let mut open = self.settings.side_panel;
@@ -356,7 +387,7 @@ impl eframe::App for ViewerApp {
                 self.screenshot(frame, size, "envmap");
             }
         }
-        if self.loading.is_some() || self.preparing.is_some() {
+        if self.is_loading() || self.preparing.is_some() {
             ctx.request_repaint_after(std::time::Duration::from_millis(50));
         }
         if self.cycle.is_some() {

@@ -23,11 +23,14 @@ impl ViewerApp {
             }
         });
         ui.label(egui::RichText::new("Or drop a file or folder onto the window.").weak());
-        if let Some(l) = &self.loading {
+        for l in [&self.loading_env, &self.loading_model].into_iter().flatten() {
             ui.horizontal(|ui| {
                 ui.spinner();
                 ui.label(format!("loading {} ({:.1} s)", l.spec, now - l.started));
             });
+        }
+        for n in &self.env_notes {
+            ui.colored_label(ui.visuals().warn_fg_color, n);
         }
         if let Some(e) = &self.last_error {
             ui.colored_label(ui.visuals().error_fg_color, e);

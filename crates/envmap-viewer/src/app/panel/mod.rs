@@ -5,6 +5,7 @@ mod display;
 mod environment;
 mod fresnel;
 mod material;
+mod memory;
 mod object;
 #[cfg(not(target_arch = "wasm32"))]
 mod output;
@@ -41,6 +42,8 @@ impl ViewerApp {
             self.camera_section(ui);
             #[cfg(not(target_arch = "wasm32"))]
             self.output_section(ui);
+            ui.separator();
+            self.memory_section(ui);
         });
     }
 }
