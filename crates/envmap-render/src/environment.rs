@@ -225,15 +225,13 @@ impl GpuEnvironment {
         });
         match chain {
             None => {
-                let (bytes, texel_size) = level_bytes(cube.texels());
-                write_level(queue, &texture, 0, size, texel_size, &bytes);
+                write_level(queue, &texture, 0, size, cube.texels());
                 mips.generate(device, queue, &texture, size);
             }
             Some(chain) => {
                 // The core's chain is made the way mipmap.wgsl makes it.
                 for level in 0..mip_levels {
-                    let (bytes, texel_size) = level_bytes(chain.texels(level));
-                    write_level(queue, &texture, level, mip_size(size, level), texel_size, &bytes);
+                    write_level(queue, &texture, level, mip_size(size, level), chain.texels(level));
                 }
             }
         }
@@ -269,8 +267,7 @@ impl GpuEnvironment {
         if let (None, false, Some(levels)) = (&self.prefiltered, self.mips_on_gpu, env.prefiltered()) {
             let p = self.create_prefiltered(device, false);
             for (i, level) in levels.iter().enumerate() {
-                let (bytes, texel) = level_bytes(level.texels());
-                write_level(queue, &p.texture, i as u32, level.size(), texel, &bytes);
+                write_level(queue, &p.texture, i as u32, level.size(), level.texels());
             }
             if let Ok(mut t) = p.timing.lock() {
                 *t = env.prefilter_ms();
@@ -331,11 +328,38 @@ impl GpuEnvironment {
     }
 }
 
-/// Texels as upload bytes, and bytes a texel.
-fn level_bytes(texels: &CubeTexels) -> (Vec<u8>, u32) {
-    match texels {
-        CubeTexels::Srgb8(d) => (d.clone(), 4),
-        CubeTexels::LinearF32(d) => (f32_to_f16_bytes(d), 8),
+/// Upload one level's texels, face by face: 8-bit texels are borrowed as they are, floats
+/// become halves one face at a time, and a large level is flushed after each face, so
+/// that the staging copies wgpu makes never hold more than one face at once. (A 4096²
+/// cube is 384 MiB; a copy of it, and a staging buffer of it, used to add 768 MiB to the
+/// peak.)
+fn write_level(queue: &wgpu::Queue, texture: &wgpu::Texture, level: u32, size: u32, texels: &CubeTexels) {
+    let face = size as usize * size as usize * 4;
+    let texel: u32 = match texels {
+        CubeTexels::Srgb8(_) => 4,
+        CubeTexels::LinearF32(_) => 8,
+    };
+    const FLUSH_ABOVE: usize = 16 << 20;
+    for layer in 0..6 {
+        let bytes: std::borrow::Cow<[u8]> = match texels {
+            CubeTexels::Srgb8(d) => std::borrow::Cow::Borrowed(&d[layer * face..(layer + 1) * face]),
+            CubeTexels::LinearF32(d) => std::borrow::Cow::Owned(f32_to_f16_bytes(&d[layer * face..(layer + 1) * face])),
+        };
+        queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture,
+                mip_level: level,
+                origin: wgpu::Origin3d { x: 0, y: 0, z: layer as u32 },
+                aspect: wgpu::TextureAspect::All,
+            },
+            &bytes,
+            wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(size * texel), rows_per_image: Some(size) },
+            wgpu::Extent3d { width: size, height: size, depth_or_array_layers: 1 },
+        );
+        if bytes.len() > FLUSH_ABOVE {
+            // Submitting nothing still hands the pending writes over, freeing their staging.
+            queue.submit(std::iter::empty());
+        }
     }
 }
 
@@ -345,27 +369,3 @@ fn f32_to_f16_bytes(d: &[f32]) -> Vec<u8> {
     bytemuck::cast_slice(&h).to_vec()
 }
 
-fn write_level(
-    queue: &wgpu::Queue,
-    texture: &wgpu::Texture,
-    level: u32,
-    size: u32,
-    texel: u32,
-    bytes: &[u8],
-) {
-    queue.write_texture(
-        wgpu::TexelCopyTextureInfo {
-            texture,
-            mip_level: level,
-            origin: wgpu::Origin3d::ZERO,
-            aspect: wgpu::TextureAspect::All,
-        },
-        bytes,
-        wgpu::TexelCopyBufferLayout {
-            offset: 0,
-            bytes_per_row: Some(size * texel),
-            rows_per_image: Some(size),
-        },
-        wgpu::Extent3d { width: size, height: size, depth_or_array_layers: 6 },
-    );
-}
