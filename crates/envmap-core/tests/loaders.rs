@@ -459,3 +459,20 @@ fn a_pipe_named_like_a_face_is_refused_at_once() {
     let e = r.unwrap_err();
     assert!(e.contains("posx.png") && e.contains("not a regular file"), "{e}");
 }
+
+/// A load whose request was superseded stops at its next checkpoint (before decoding a
+/// face, after each), so quick successive drops do not run several decodes at once.
+#[test]
+fn a_cancelled_load_stops() {
+    let Some(dir) = testdata::data("cubemaps/Creek") else { return };
+    let cancel = envmap_core::load::Cancel::new();
+    let opts = LoadOptions { cancel: Some(cancel.clone()), ..opts() };
+    assert!(load_path(&dir, &opts).is_ok(), "not cancelled: it loads");
+    cancel.cancel();
+    assert!(matches!(load_path(&dir, &opts), Err(EnvError::Cancelled)));
+    let limits = envmap_core::model::ModelLimits { cancel: Some(cancel), ..Default::default() };
+    if let Some(gltf) = testdata::data("gltf") {
+        let e = envmap_core::model::load_model(&gltf.join("Fox/Fox.glb"), &limits).unwrap_err();
+        assert!(e.to_string().contains("cancelled"), "{e}");
+    }
+}

@@ -343,7 +343,9 @@ fn write_level(queue: &wgpu::Queue, texture: &wgpu::Texture, level: u32, size: u
     for layer in 0..6 {
         let bytes: std::borrow::Cow<[u8]> = match texels {
             CubeTexels::Srgb8(d) => std::borrow::Cow::Borrowed(&d[layer * face..(layer + 1) * face]),
-            CubeTexels::LinearF32(d) => std::borrow::Cow::Owned(f32_to_f16_bytes(&d[layer * face..(layer + 1) * face])),
+            CubeTexels::LinearF32(d) => {
+                std::borrow::Cow::Owned(f32_to_f16_bytes(&d[layer * face..(layer + 1) * face]))
+            }
         };
         queue.write_texture(
             wgpu::TexelCopyTextureInfo {
@@ -353,7 +355,11 @@ fn write_level(queue: &wgpu::Queue, texture: &wgpu::Texture, level: u32, size: u
                 aspect: wgpu::TextureAspect::All,
             },
             &bytes,
-            wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(size * texel), rows_per_image: Some(size) },
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(size * texel),
+                rows_per_image: Some(size),
+            },
             wgpu::Extent3d { width: size, height: size, depth_or_array_layers: 1 },
         );
         if bytes.len() > FLUSH_ABOVE {
@@ -368,4 +374,3 @@ fn f32_to_f16_bytes(d: &[f32]) -> Vec<u8> {
     let h: Vec<half::f16> = d.iter().map(|&v| half::f16::from_f32(v.clamp(-65504.0, 65504.0))).collect();
     bytemuck::cast_slice(&h).to_vec()
 }
-

@@ -385,6 +385,34 @@ fn errors_are_reported_not_panicked() {
     assert!(e.contains("300x100") && e.contains("256x256"), "{e}");
     assert!(small.render(&Scene::default(), &OrbitCamera::default(), (64, 64)).is_ok());
 
+    // A review finding of the hardening issue: a mesh whose vertex buffer is larger than
+    // the device allows (256 MiB at WebGL2's limits, over 8.4 M vertices) panicked in
+    // create_buffer_init. With a 64 KiB limit, 4096 vertices (128 KiB) show the error.
+    let adapter = gpu.gpu.adapter.clone();
+    let tight = pollster::block_on(async {
+        let limits =
+            wgpu::Limits { max_buffer_size: 64 << 10, ..envmap_render::gpu::required_limits(&adapter) };
+        Gpu::from_adapter_with_limits(adapter, limits).await
+    })
+    .unwrap();
+    let mut tight = Headless::with_gpu(tight, 1).unwrap();
+    let n = 4096;
+    let big = envmap_core::model::Model {
+        label: "big.glb".into(),
+        primitives: vec![envmap_core::model::ModelPrimitive {
+            positions: (0..n).map(|i| [i as f32, 0.0, (i % 3) as f32]).collect(),
+            normals: vec![[0.0, 1.0, 0.0]; n],
+            uvs: vec![[0.0; 2]; n],
+            indices: (0..n as u32).collect::<Vec<_>>()[..n / 3 * 3].to_vec(),
+            material: Default::default(),
+        }],
+        textures: Vec::new(),
+        bounds: (glam::Vec3::ZERO, glam::Vec3::new(n as f32, 0.0, 2.0)),
+        warnings: Vec::new(),
+    };
+    let e = tight.set_model(Some(&big)).unwrap_err().to_string();
+    assert!(e.contains("big.glb") && e.contains("vertex buffer of 128 KiB") && e.contains("64 KiB"), "{e}");
+
     // A bad parameter is an error before any GPU work.
     let mut s = Scene::default();
     s.material.shininess = f32::NAN;

@@ -348,3 +348,41 @@ fn diffuse_light_is_prepared_off_the_ui_thread_then_shown() {
     assert!(dist(lit, constant) > 3.0, "irradiance {lit:?} looks like the constant ambient {constant:?}");
     assert_eq!(h.state().last_error(), None);
 }
+
+/// Rows of the hardening issue's review: an environment load and a model load shared one
+/// slot, so `envmap --env x --object m.glb` never showed `x`; and a superseded load was
+/// never cancelled. One slot per kind now, and the last request of a kind wins.
+#[test]
+fn environment_and_model_load_side_by_side_and_the_last_request_wins() {
+    let (Some(gltf), Some(envs)) = (testdata::data("gltf"), testdata::data("cubemaps")) else { return };
+    let fox = gltf.join("Fox/Fox.glb").display().to_string();
+    let creek = envs.join("Creek").display().to_string();
+    let opts = ViewerOptions { env: Some(creek.clone()), model: Some(fox), ..Default::default() };
+    let Some(mut h) = viewer(opts) else { return };
+    h.run_steps(2);
+    settle(&mut h);
+    assert_eq!(h.state().environment().unwrap().label, creek, "the environment asked for shows");
+    assert!(h.state().model_info().unwrap().contains("576 triangles"), "{:?}", h.state().model_info());
+
+    // Three environments asked for in a row: the last one shows, the others are dropped.
+    let ctx = h.ctx.clone();
+    let church = envs.join("SaintLazarusChurch").display().to_string();
+    for spec in [church.clone(), "builtin:sky".to_string(), "builtin:debug".to_string()] {
+        h.state_mut().load(&ctx, spec, 0.0);
+    }
+    settle(&mut h);
+    assert_eq!(h.state().environment().unwrap().label, "builtin:debug");
+    assert!(h.state().last_error().is_none(), "{:?}", h.state().last_error());
+
+    // An environment over the memory budget is refused with a way on; the one shown stays.
+    h.state_mut().settings_mut().memory_budget = 256 << 20;
+    let tmp = tempfile::tempdir().unwrap();
+    for f in ["posx", "negx", "posy", "negy", "posz", "negz"] {
+        envmap_testkit::files::png_header_only(&tmp.path().join(format!("{f}.png")), 4096, 4096);
+    }
+    h.state_mut().load(&ctx, tmp.path().display().to_string(), 0.0);
+    settle(&mut h);
+    let e = h.state().last_error().unwrap_or_default().to_string();
+    assert!(e.contains("over the memory budget of 256 MiB") && e.contains("--face-size 2048"), "{e}");
+    assert_eq!(h.state().environment().unwrap().label, "builtin:debug");
+}
