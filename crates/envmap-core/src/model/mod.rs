@@ -309,6 +309,24 @@ fn parse_document(path: &Path, json: &[u8]) -> Result<gltf::Document, ModelError
             }
         }
     }
+    // The gltf crate's Image::source unwraps these (found by fuzzing: an image with a
+    // bufferView and no mimeType panicked). The spec requires them (5.17).
+    for (i, image) in root.images.iter().enumerate() {
+        match (&image.buffer_view, &image.uri) {
+            (Some(view), _) if view.value() >= root.buffer_views.len() => {
+                return Err(bad(format!(
+                    "image {i} names bufferView {} of {}",
+                    view.value(),
+                    root.buffer_views.len()
+                )));
+            }
+            (Some(_), _) if image.mime_type.is_none() => {
+                return Err(bad(format!("image {i} has a bufferView but no mimeType")));
+            }
+            (None, None) => return Err(bad(format!("image {i} has neither a uri nor a bufferView"))),
+            _ => {}
+        }
+    }
     gltf::Document::from_json(root).map_err(|e| bad(e.to_string()))
 }
 

@@ -1,0 +1,4 @@
+//! Six faces as an environment (see envmap_fuzz::env_faces).
+#![no_main]
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| envmap_fuzz::env_faces(data));

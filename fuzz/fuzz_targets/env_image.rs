@@ -1,0 +1,4 @@
+//! One image as an environment (see envmap_fuzz::env_image).
+#![no_main]
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| envmap_fuzz::env_image(data));

@@ -1,0 +1,115 @@
+//! Build the seed corpora: `seeds DATA_DIR CORPUS_DIR` writes `CORPUS_DIR/<target>/`.
+//!
+//! Seeds are small on purpose (a fuzzer runs thousands of inputs a second on them): the
+//! debug cube made tiny in every layout and format, six-face sets in the `env_faces`
+//! framing, and the small real files of the test data (malformed images from decoder
+//! suites, glTF validator inputs, sample models).
+
+use envmap_core::Layout;
+use image::{DynamicImage, ImageFormat};
+use std::path::{Path, PathBuf};
+
+fn encode(img: &DynamicImage, format: ImageFormat) -> Option<Vec<u8>> {
+    let img = match format {
+        ImageFormat::Jpeg => DynamicImage::ImageRgb8(img.to_rgb8()),
+        ImageFormat::Hdr => DynamicImage::ImageRgb32F(img.to_rgb32f()),
+        ImageFormat::OpenExr => DynamicImage::ImageRgba32F(img.to_rgba32f()),
+        _ => img.clone(),
+    };
+    let mut out = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut out), format).ok()?;
+    Some(out)
+}
+
+fn files_under(dir: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    for e in entries.flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            files_under(&p, out);
+        } else {
+            out.push(p);
+        }
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let (Some(data), Some(corpus)) = (args.get(1), args.get(2)) else {
+        eprintln!("usage: seeds DATA_DIR CORPUS_DIR");
+        std::process::exit(2);
+    };
+    let corpus = Path::new(corpus);
+    let write = |target: &str, name: &str, bytes: &[u8]| {
+        let dir = corpus.join(target);
+        std::fs::create_dir_all(&dir).expect("corpus folder");
+        std::fs::write(dir.join(name), bytes).expect("seed");
+    };
+    let formats = [
+        (ImageFormat::Png, "png"),
+        (ImageFormat::Jpeg, "jpg"),
+        (ImageFormat::Hdr, "hdr"),
+        (ImageFormat::OpenExr, "exr"),
+    ];
+    let mut count = 0;
+    for size in [2, 4, 8] {
+        let cube = envmap_core::builtin::debug(size);
+        for layout in Layout::ALL {
+            let img = match layout.cells() {
+                Some(_) => cube.to_layout_image(layout).expect("a layout with cells"),
+                // A panorama of the debug cube's +Z face, stretched to 2:1.
+                None => DynamicImage::ImageRgba8(image::imageops::resize(
+                    &cube.face_image(envmap_core::Face::PosZ),
+                    4 * size,
+                    2 * size,
+                    image::imageops::FilterType::Nearest,
+                )),
+            };
+            for (format, ext) in formats {
+                if let Some(bytes) = encode(&img, format) {
+                    write("env_image", &format!("debug{size}-{layout:?}.{ext}"), &bytes);
+                    count += 1;
+                }
+            }
+        }
+        for (format, ext) in formats {
+            let faces: Vec<Vec<u8>> = envmap_core::Face::ALL
+                .iter()
+                .filter_map(|f| encode(&DynamicImage::ImageRgba8(cube.face_image(*f)), format))
+                .collect();
+            if faces.len() == 6 && faces[..5].iter().all(|f| f.len() <= u16::MAX as usize) {
+                let mut framed = Vec::new();
+                for f in &faces {
+                    framed.extend_from_slice(&(f.len() as u16).to_le_bytes());
+                }
+                for f in &faces {
+                    framed.extend_from_slice(f);
+                }
+                write("env_faces", &format!("debug{size}.{ext}.faces"), &framed);
+                count += 1;
+            }
+        }
+    }
+    // Small real files.
+    let mut real = Vec::new();
+    files_under(Path::new(data), &mut real);
+    for p in real {
+        let Ok(meta) = std::fs::metadata(&p) else { continue };
+        if meta.len() > 256 << 10 {
+            continue;
+        }
+        let ext = p.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+        let target = match ext.as_str() {
+            "png" | "jpg" | "jpeg" | "hdr" | "exr" => "env_image",
+            "gltf" => "gltf_json",
+            "glb" => "glb",
+            _ => continue,
+        };
+        let Ok(bytes) = std::fs::read(&p) else { continue };
+        let rel = p.strip_prefix(data).unwrap_or(&p);
+        let name = rel.to_string_lossy().replace(['/', '\\', ' ', '#'], "_");
+        write(target, &name, &bytes);
+        count += 1;
+    }
+    eprintln!("{count} seeds in {}", corpus.display());
+}
