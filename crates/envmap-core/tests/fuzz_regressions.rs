@@ -15,7 +15,8 @@ use std::time::Duration;
 #[test]
 fn fuzz_findings_stay_fixed() {
     let Some(dir) = testdata::data("fuzz-regressions") else { return };
-    let targets: [(&str, fn(&[u8])); 4] = [
+    type Target = fn(&[u8]);
+    let targets: [(&str, Target); 4] = [
         ("env_image", replay::env_image),
         ("env_faces", replay::env_faces),
         ("gltf_json", replay::gltf_json),
