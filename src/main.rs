@@ -81,6 +81,10 @@ fn main() {
 /// its own handling: a load that panics is reported and what was on screen stays.)
 fn exit_on_panic() {
     std::panic::set_hook(Box::new(|info| {
+        if envmap_core::load::in_decoder() {
+            // An image decoder's panic: the loader turns it into an error naming the file.
+            return;
+        }
         let payload = info.payload();
         let message = payload
             .downcast_ref::<&str>()

@@ -1,4 +1,7 @@
 //! A .glb held in memory (see envmap_fuzz::glb).
 #![no_main]
 
+#[global_allocator]
+static HEAP: envmap_fuzz::Budgeted = envmap_fuzz::Budgeted;
+
 libfuzzer_sys::fuzz_target!(|data: &[u8]| envmap_fuzz::glb(data));

@@ -6,7 +6,7 @@
 #![allow(clippy::unwrap_used)]
 
 #[path = "../../../fuzz/src/lib.rs"]
-#[allow(dead_code)]
+#[allow(dead_code, unexpected_cfgs)]
 mod replay;
 
 use envmap_testkit::data as testdata;

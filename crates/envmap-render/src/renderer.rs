@@ -521,7 +521,9 @@ impl Renderer {
             Self::pipeline_for(&mut self.object_pipelines, Variant::object(scene), |v| {
                 self.source.object(device, v)
             });
-        let bg = scene.background;
+        // The background is exposed and tone-mapped like every other radiance, as the CPU
+        // reference does (a property test found the two disagreeing at -17 EV).
+        let bg = envmap_core::tonemap::expose_and_map(scene.background, scene.exposure, scene.tonemap);
         picture.clear = if encode {
             let e = envmap_core::color::linear_to_srgb;
             wgpu::Color { r: e(bg.x) as f64, g: e(bg.y) as f64, b: e(bg.z) as f64, a: 1.0 }

@@ -93,14 +93,16 @@ impl<'a> Header<'a> {
         if self.decode_bytes() > opts.memory_budget {
             return Err(over_budget(&self.path, self.decode_bytes(), opts, None));
         }
-        let decoder = match self.source {
-            Source::File => DecoderOf::File(open_decoder(&self.path, opts)?),
-            Source::Bytes(b) => DecoderOf::Bytes(bytes_decoder(b, &self.path, opts)?),
-        };
-        let img = match decoder {
-            DecoderOf::File(d) => self.read_pixels(d, opts)?,
-            DecoderOf::Bytes(d) => self.read_pixels(d, opts)?,
-        };
+        let img = guarded(&self.path, || {
+            let decoder = match self.source {
+                Source::File => DecoderOf::File(open_decoder(&self.path, opts)?),
+                Source::Bytes(b) => DecoderOf::Bytes(bytes_decoder(b, &self.path, opts)?),
+            };
+            match decoder {
+                DecoderOf::File(d) => self.read_pixels(d, opts),
+                DecoderOf::Bytes(d) => self.read_pixels(d, opts),
+            }
+        })?;
         Ok(match img {
             DynamicImage::ImageRgb32F(_) | DynamicImage::ImageRgba32F(_) => {
                 let mut img = img.into_rgba32f();
@@ -159,8 +161,7 @@ pub fn open_regular(path: &Path) -> Result<std::fs::File, std::io::Error> {
 
 /// Read an image file's header.
 pub fn read_header(path: &Path, opts: &LoadOptions) -> Result<Header<'static>, EnvError> {
-    let decoder = open_decoder(path, opts)?;
-    Ok(header_of(&decoder, Source::File, path))
+    guarded(path, || Ok(header_of(&open_decoder(path, opts)?, Source::File, path)))
 }
 
 /// Read the header of an image held in memory (a dropped or picked file in the browser);
@@ -171,8 +172,40 @@ pub fn read_header_bytes<'a>(
     opts: &LoadOptions,
 ) -> Result<Header<'a>, EnvError> {
     let path = Path::new(name);
-    let decoder = bytes_decoder(bytes, path, opts)?;
-    Ok(header_of(&decoder, Source::Bytes(bytes), path))
+    guarded(path, || Ok(header_of(&bytes_decoder(bytes, path, opts)?, Source::Bytes(bytes), path)))
+}
+
+thread_local! {
+    static DECODING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Whether this thread is inside a decoder, whose panics [`guarded`] turns into errors:
+/// a process-wide panic hook that ends the process (the CLI's) lets these through.
+pub fn in_decoder() -> bool {
+    DECODING.with(|d| d.get())
+}
+
+/// Run a decoder, turning a panic inside it (fuzzing found one in zune-jpeg's AVX2 IDCT)
+/// into an error naming the file. (In the browser a panic aborts; there is no unwinding
+/// to catch.)
+fn guarded<T>(path: &Path, work: impl FnOnce() -> Result<T, EnvError>) -> Result<T, EnvError> {
+    let outer = DECODING.with(|d| d.replace(true));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(work));
+    DECODING.with(|d| d.set(outer));
+    result.unwrap_or_else(|payload| {
+        let why = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_default();
+        Err(EnvError::Decode {
+            path: path.to_path_buf(),
+            message: format!(
+                "the decoder failed on this file ({}); it is damaged or unusual",
+                one_line(&why)
+            ),
+        })
+    })
 }
 
 /// Decode one image file under the limits in `opts` (non-finite texels replaced).

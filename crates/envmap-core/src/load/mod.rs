@@ -34,7 +34,8 @@ mod resample;
 
 pub use budget::{Cancel, DEFAULT_MEMORY_BUDGET, format_bytes, parse_bytes};
 pub use decode::{
-    Decoded, Header, decode_image, decode_image_bytes, open_regular, read_header, read_header_bytes,
+    Decoded, Header, decode_image, decode_image_bytes, in_decoder, open_regular, read_header,
+    read_header_bytes,
 };
 pub use equirect::{equirect_to_cube, equirect_uv};
 pub use error::EnvError;
