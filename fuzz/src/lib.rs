@@ -113,9 +113,25 @@ pub fn check_message(message: &str, name: &str) {
     assert!(message.contains(name) || message.starts_with("no files"), "does not name {name}: {message}");
 }
 
+/// Let through the panics the loaders catch themselves (inside an image decoder, which
+/// `envmap_core::load` turns into an error): libfuzzer-sys's hook aborts on any panic,
+/// caught or not, so it is called only for the others.
+fn pass_caught_panics() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let abort = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !envmap_core::load::in_decoder() {
+                abort(info);
+            }
+        }));
+    });
+}
+
 /// `env_image`: one image as an environment; the format is sniffed (PNG, JPEG, Radiance
 /// HDR, OpenEXR), the layout detected from the aspect ratio (crosses, strips, panoramas).
 pub fn env_image(data: &[u8]) {
+    pass_caught_panics();
     let files = [("fuzz.img".to_string(), data.to_vec())];
     match envmap_core::load::load_files(&files, &load_options()) {
         Ok(loaded) => check_cube(&loaded.cube),
@@ -126,6 +142,7 @@ pub fn env_image(data: &[u8]) {
 /// `env_faces`: six faces; the input's first 12 bytes are six little-endian u16 lengths,
 /// the rest is cut into the six files (the last takes what is left).
 pub fn env_faces(data: &[u8]) {
+    pass_caught_panics();
     let Some((head, mut rest)) = data.split_at_checked(12) else { return };
     let names = ["posx.png", "negx.png", "posy.png", "negy.png", "posz.png", "negz.png"];
     let mut files = Vec::new();
@@ -152,6 +169,7 @@ pub fn glb(data: &[u8]) {
 }
 
 fn model(name: &str, data: &[u8]) {
+    pass_caught_panics();
     match envmap_core::model::load_model_bytes(name, data, &model_limits()) {
         Ok(m) => check_model(&m),
         Err(e) => check_message(&e.to_string(), name),
