@@ -457,37 +457,21 @@ fn faces_over_the_memory_budget_exit_1_with_a_way_on() {
     }
     let out = tmp.path().join("o.png");
     let env = tmp.path().display().to_string();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["render", "--env", &env, "--backend", "cpu", "--size", "8x8", "--out"];
+        args.push(out.to_str().unwrap());
+        args.extend_from_slice(extra);
+        envmap(&args)
+    };
     let start = std::time::Instant::now();
-    let o = envmap(&[
-        "render",
-        "--env",
-        &env,
-        "--backend",
-        "cpu",
-        "--size",
-        "8x8",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = run(&[]);
     assert!(start.elapsed() < std::time::Duration::from_secs(10), "{:?}", start.elapsed());
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     let err = stderr(&o);
     let last = err.lines().last().unwrap_or_default();
     assert!(last.contains("over the memory budget of 1 GiB") && last.contains("--face-size 4096"), "{err}");
     // A larger budget moves the refusal on to the decoder, which finds no pixels.
-    let o = envmap(&[
-        "render",
-        "--env",
-        &env,
-        "--backend",
-        "cpu",
-        "--size",
-        "8x8",
-        "--memory-budget",
-        "3GiB",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = run(&["--memory-budget", "3GiB"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(!stderr(&o).contains("memory budget"), "{}", stderr(&o));
     let o = envmap(&["render", "--env", &env, "--memory-budget", "lots", "--out", out.to_str().unwrap()]);
