@@ -476,3 +476,25 @@ fn a_cancelled_load_stops() {
         assert!(e.to_string().contains("cancelled"), "{e}");
     }
 }
+
+/// A row of the hardening issue's table: six solid 4096x4096 PNG faces (0.2 MB) took
+/// 12.7 s and 1.4 GB to render a 320x200 picture. They load within the default budget
+/// (the cube is 384 MiB), exactly; and with `--face-size 512` into a cube of 512².
+/// (Their time is a benchmark's to say: 1.5 s to a PNG on the 2-core VM, README.)
+#[test]
+fn six_4096_faces_load_within_the_budget() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (i, f) in FACES.iter().enumerate() {
+        save_png(&tmp.path().join(format!("{f}.png")), 4096, 4096, [30 * i as u8, 100, 200]);
+    }
+    let cube = load_path(tmp.path(), &opts()).unwrap().cube;
+    assert_eq!(cube.size(), 4096);
+    for (i, face) in Face::ALL.iter().enumerate() {
+        let want = srgb8_to_linear([30 * i as u8, 100, 200]);
+        assert!((cube.texel(*face, 4095, 17) - want).abs().max_element() < 1e-6);
+    }
+    drop(cube);
+    let small = load_path(tmp.path(), &LoadOptions { face_size: Some(512), ..opts() }).unwrap().cube;
+    assert_eq!(small.size(), 512);
+    assert!((small.texel(Face::NegZ, 3, 300) - srgb8_to_linear([150, 100, 200])).abs().max_element() < 1e-3);
+}
