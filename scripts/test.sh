@@ -50,10 +50,14 @@ log "node packages for the browser test"
 
 log "cargo fmt --check"
 cargo fmt --all --check
+(cd fuzz && cargo fmt --check)
 
 log "cargo clippy"
 cargo clippy --workspace --all-targets --locked -- -D warnings
 cargo clippy --target wasm32-unknown-unknown -p envmap-viewer --locked -- -D warnings
+# The fuzz targets live outside the workspace (scripts/fuzz.sh runs them): keep them
+# compiling and clean here; their findings are replayed by the core's tests.
+cargo clippy --manifest-path fuzz/Cargo.toml --all-targets --locked -- -D warnings
 
 log "cargo test"
 # Tests that skip (no GPU adapter, no test data) list themselves here; see envmap-testkit.

@@ -1,6 +1,7 @@
 //! Six faces as an environment (see envmap_fuzz::env_faces).
 #![no_main]
 
+#[cfg(fuzzing)]
 #[global_allocator]
 static HEAP: envmap_fuzz::Budgeted = envmap_fuzz::Budgeted;
 

@@ -1,6 +1,7 @@
 //! One image as an environment (see envmap_fuzz::env_image).
 #![no_main]
 
+#[cfg(fuzzing)]
 #[global_allocator]
 static HEAP: envmap_fuzz::Budgeted = envmap_fuzz::Budgeted;
 

@@ -1,6 +1,7 @@
 //! A .glb held in memory (see envmap_fuzz::glb).
 #![no_main]
 
+#[cfg(fuzzing)]
 #[global_allocator]
 static HEAP: envmap_fuzz::Budgeted = envmap_fuzz::Budgeted;
 
