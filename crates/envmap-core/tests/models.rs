@@ -431,3 +431,37 @@ fn devices_and_pipes_are_refused_at_once() {
     }
     assert!(start.elapsed() < Duration::from_secs(10));
 }
+
+/// The memory budget covers a model too: its buffers, the vertex data made from them and
+/// its decoded textures are counted before they are allocated.
+#[test]
+fn a_model_over_the_budget_is_refused_naming_what_does_not_fit() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("tri.bin"), triangle_bytes(2)).unwrap();
+    image::RgbaImage::from_pixel(1024, 1024, image::Rgba([1, 2, 3, 255]))
+        .save(tmp.path().join("big.png"))
+        .unwrap();
+    let textured = triangle("tri.bin", 48, 3)
+        .replace(r#""indices":1}"#, r#""indices":1,"material":0}"#)
+        .replace(
+            r#""buffers""#,
+            r#""materials":[{"pbrMetallicRoughness":{"baseColorTexture":{"index":0}}}],"textures":[{"source":0}],"images":[{"uri":"big.png"}],"buffers""#,
+        );
+    let path = write(tmp.path(), "textured.gltf", &textured);
+    // 1 MiB: the buffer and the triangle fit, a 1024² texture (4 MiB decoded) does not;
+    // the model is drawn without it, and the warning says why.
+    let tight = ModelLimits { memory_budget: 1 << 20, ..limits() };
+    let m = load_model(&path, &tight).unwrap();
+    assert!(m.textures.is_empty());
+    assert!(
+        m.warnings
+            .iter()
+            .any(|w| w.contains("image 0 needs") && w.contains("over the memory budget of 1 MiB")),
+        "{:?}",
+        m.warnings
+    );
+    assert_eq!(load_model(&path, &limits()).unwrap().textures.len(), 1);
+    // A buffer declared larger than the budget is refused before it is read.
+    let e = load_model(&write(tmp.path(), "b.gltf", &triangle("tri.bin", 2 << 20, 3)), &tight).unwrap_err();
+    assert!(e.to_string().contains("buffer 0 needs 2 MiB"), "{e}");
+}

@@ -385,4 +385,21 @@ fn environment_and_model_load_side_by_side_and_the_last_request_wins() {
     let e = h.state().last_error().unwrap_or_default().to_string();
     assert!(e.contains("over the memory budget of 256 MiB") && e.contains("--face-size 2048"), "{e}");
     assert_eq!(h.state().environment().unwrap().label, "builtin:debug");
+
+    // A file on which the JPEG decoder panics (found by fuzzing): an error, and the
+    // environment on screen stays.
+    if let Some(crash) = testdata::data("fuzz-regressions/env_image/zune-jpeg-avx2-idct-panic.jpg") {
+        let files =
+            envmap_viewer::loader::Source::Files(vec![("crash.jpg".into(), std::fs::read(crash).unwrap())]);
+        h.state_mut().load_source(&ctx, files, 0.0);
+        settle(&mut h);
+        // (Where the decoder takes another path than AVX2, the file may decode.)
+        match h.state().last_error() {
+            Some(e) => {
+                assert!(e.starts_with("crash.jpg: cannot decode image"), "{e}");
+                assert_eq!(h.state().environment().unwrap().label, "builtin:debug");
+            }
+            None => assert_eq!(h.state().environment().unwrap().label, "crash.jpg"),
+        }
+    }
 }
