@@ -403,3 +403,35 @@ fn environment_and_model_load_side_by_side_and_the_last_request_wins() {
         }
     }
 }
+
+/// A review finding of the hardening issue: device loss was not handled. Losing the
+/// device (here: destroying it) shows why in the panel, and the view stops drawing
+/// instead of failing on every frame.
+#[test]
+fn a_lost_device_is_reported() {
+    if let Err(e) = envmap_render::Gpu::headless() {
+        envmap_testkit::skip(&e.to_string());
+        return;
+    }
+    let rs =
+        egui_kittest::wgpu::create_render_state(egui_kittest::wgpu::default_wgpu_setup(), Default::default());
+    let device = rs.device.clone();
+    let options = ViewerOptions { fresh: true, ..Default::default() };
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(800.0, 500.0))
+        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(rs))
+        .build_eframe(move |cc| ViewerApp::new(cc, options));
+    h.run_steps(3);
+    assert!(h.state().last_error().is_none(), "{:?}", h.state().last_error());
+    device.destroy();
+    // The loss is reported once the GPU has finished what was submitted before it.
+    for _ in 0..100 {
+        h.step();
+        if h.state().last_error().is_some() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let e = h.state().last_error().unwrap_or_default().to_string();
+    assert!(e.contains("GPU device was lost") && e.contains("restart the viewer"), "{e}");
+}

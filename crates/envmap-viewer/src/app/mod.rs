@@ -337,6 +337,11 @@ impl eframe::App for ViewerApp {
             errors.clear();
             self.last_error = Some(e);
         }
+        if let Some(rs) = frame.wgpu_render_state() {
+            // Without waiting: runs wgpu's callbacks (the device-lost one, the prefilter's
+            // timing) even on a frame that submits nothing.
+            let _ = rs.device.poll(wgpu::PollType::Poll);
+        }
         if let Some(rs) = frame.wgpu_render_state()
             && let Some(gpu) = rs.renderer.read().callback_resources.get::<ViewerGpu>()
             && let Some(why) = gpu.lost.lock().ok().and_then(|l| l.clone())
