@@ -498,3 +498,16 @@ fn six_4096_faces_load_within_the_budget() {
     assert_eq!(small.size(), 512);
     assert!((small.texel(Face::NegZ, 3, 300) - srgb8_to_linear([150, 100, 200])).abs().max_element() < 1e-3);
 }
+
+/// Found by fuzzing: a 548-byte OpenEXR file whose header declares blocks of 366 MB,
+/// which the exr crate allocated before reading them (1 GB for another). Refused from
+/// the header, before the decoder runs.
+#[test]
+fn an_exr_with_huge_blocks_is_refused_from_its_header() {
+    let Some(f) = testdata::data("fuzz-regressions/env_image/exr-block-366mb.exr") else { return };
+    let bytes = std::fs::read(f).unwrap();
+    let small = LoadOptions { memory_budget: 64 << 20, ..opts() };
+    let e = envmap_core::load::load_files(&[("x.exr".into(), bytes)], &small).unwrap_err();
+    assert!(matches!(e, EnvError::TooLarge { .. }), "{e}");
+    assert!(e.to_string().contains("x.exr: image too large: its blocks may hold"), "{e}");
+}

@@ -247,12 +247,51 @@ fn decoder_of<'a, R: std::io::BufRead + std::io::Seek + 'a>(
 ) -> Result<impl ImageDecoder + use<'a, R>, EnvError> {
     let io = |source| EnvError::Io { path: path.to_path_buf(), source };
     let mut reader = reader.with_guessed_format().map_err(io)?;
+    if reader.format() == Some(image::ImageFormat::OpenExr) {
+        let mut inner = reader.into_inner();
+        let start = inner.stream_position().map_err(io)?;
+        check_exr_blocks(&mut inner, path, opts)?;
+        inner.seek(std::io::SeekFrom::Start(start)).map_err(io)?;
+        reader = ImageReader::with_format(inner, image::ImageFormat::OpenExr);
+    }
     let mut limits = Limits::default();
     limits.max_image_width = Some(opts.max_dimension);
     limits.max_image_height = Some(opts.max_dimension);
     limits.max_alloc = Some(opts.memory_budget);
     reader.limits(limits);
     reader.into_decoder().map_err(|e| image_error(path, e, opts))
+}
+
+/// Refuse an OpenEXR file whose blocks could be larger than a quarter of the budget. The
+/// exr crate allocates a block's buffer from the header's largest block size before it
+/// reads the block, whatever the file holds: fuzzing found a 3 KB file that made it take
+/// 1 GB. A real environment's blocks are small (4096 wide, 32 lines, 4 floats: 2 MiB).
+fn check_exr_blocks(read: &mut impl std::io::Read, path: &Path, opts: &LoadOptions) -> Result<(), EnvError> {
+    let meta = exr::meta::MetaData::read_from_buffered(read, false).map_err(|e| EnvError::Decode {
+        path: path.to_path_buf(),
+        message: one_line(&format!("OpenEXR header: {e}")),
+    })?;
+    let limit = opts.memory_budget / 4;
+    for header in &meta.headers {
+        if header.deep {
+            return Err(EnvError::Decode {
+                path: path.to_path_buf(),
+                message: "deep OpenEXR data is not an image envmap can use".into(),
+            });
+        }
+        let block = header.max_block_byte_size() as u64;
+        if block > limit {
+            return Err(EnvError::TooLarge {
+                path: path.to_path_buf(),
+                message: format!(
+                    "its blocks may hold {} each, over a quarter of the memory budget of {}",
+                    format_bytes(block),
+                    format_bytes(opts.memory_budget)
+                ),
+            });
+        }
+    }
+    Ok(())
 }
 
 fn image_error(path: &Path, e: ImageError, opts: &LoadOptions) -> EnvError {
