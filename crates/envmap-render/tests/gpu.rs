@@ -413,6 +413,28 @@ fn errors_are_reported_not_panicked() {
     let e = tight.set_model(Some(&big)).unwrap_err().to_string();
     assert!(e.contains("big.glb") && e.contains("vertex buffer of 128 KiB") && e.contains("64 KiB"), "{e}");
 
+    // A review finding: an error wgpu reported during set_environment (out of memory on a
+    // real device) left an invalid texture in place of a good one. Uploads run in error
+    // scopes: an error there is an Err, and what was shown stays. (Out of memory cannot be
+    // forced on lavapipe; a validation error takes the same path.)
+    let e = envmap_render::gpu::catching(&gpu.gpu.device, "bad.hdr", || {
+        let _ = gpu.gpu.device.create_texture(&wgpu::TextureDescriptor {
+            label: None,
+            size: wgpu::Extent3d { width: 0, height: 0, depth_or_array_layers: 6 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8UnormSrgb,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        Ok(())
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("bad.hdr"), "{e}");
+    assert!(gpu.gpu.check().is_ok(), "the scoped error did not reach the uncaptured handler");
+
     // A bad parameter is an error before any GPU work.
     let mut s = Scene::default();
     s.material.shininess = f32::NAN;
