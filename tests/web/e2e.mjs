@@ -130,6 +130,34 @@ async function run(mode) {
     s = await settle(page, (s) => s.env === "builtin:debug");
     await page.screenshot({ path: path.join(artifacts, `${mode}-debug.png`) });
     check(s.error === null, `builtin:debug loads (${s.error ?? "no error"})`);
+
+    // Dropped files (review findings of the hardening issue): sizes are checked against
+    // the memory budget before anything is read, and the last drop wins, not the last
+    // read to finish.
+    const drop = (files) => page.evaluate((files) => {
+      const dt = new DataTransfer();
+      for (const [name, size, bytes] of files) {
+        dt.items.add(new File([bytes ? new Uint8Array(bytes) : new Uint8Array(size)], name));
+      }
+      document.querySelector("canvas").dispatchEvent(new DragEvent("drop", { dataTransfer: dt, bubbles: true, cancelable: true }));
+    }, files);
+    await page.evaluate(() => window.envmap.setMemoryBudget(64 * 1024 * 1024));
+    await drop([["huge.hdr", 80 * 1024 * 1024, null]]);
+    s = await settle(page, (s) => s.error !== null);
+    check(/huge\.hdr: 80 MiB in all, over the memory budget of 64 MiB/.test(s.error ?? ""), `a file over the budget is refused before it is read (${s.error})`);
+    check(s.env === "builtin:debug", `and the environment on screen stays (${s.env})`);
+    // A 48x36 horizontal cross, then (dropped first, read last) 40 MB of junk.
+    const cross = new PNG({ width: 48, height: 36 });
+    cross.data.fill(200);
+    const crossBytes = Array.from(PNG.sync.write(cross));
+    await drop([["slow.png", 40 * 1024 * 1024, null]]);
+    // A frame between the drops, or the two arrive together as one set of files.
+    await settle(page, () => true, 2);
+    await drop([["cross.png", 0, crossBytes]]);
+    s = await settle(page, (s) => s.env === "cross.png");
+    await sleep(3000);
+    s = await settle(page, (s) => s.env === "cross.png", 8);
+    check(s.env === "cross.png" && s.error === null, `the last drop wins (${s.env}, ${s.error ?? "no error"})`);
   } finally {
     check(errors.length === 0, `no console errors${errors.length ? ": " + errors.join(" | ") : ""}`);
     await browser.close();

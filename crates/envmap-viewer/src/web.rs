@@ -115,6 +115,15 @@ impl WebHandle {
         Ok(())
     }
 
+    /// Set the memory budget for loads, in bytes (clamped to what the settings accept).
+    #[wasm_bindgen(js_name = setMemoryBudget)]
+    pub fn set_memory_budget(&self, bytes: f64) -> Result<(), JsValue> {
+        let mut app = self.app()?;
+        let (lo, hi) = crate::Settings::MEMORY_BUDGET_RANGE;
+        app.settings_mut().memory_budget = (bytes.max(0.0) as u64).clamp(lo, hi);
+        Ok(())
+    }
+
     /// Load `builtin:sky` or `builtin:debug`.
     #[wasm_bindgen(js_name = loadEnvironment)]
     pub fn load_environment(&self, spec: String) -> Result<(), JsValue> {

@@ -50,7 +50,7 @@ async fn read_within(
     let total: u64 = files.iter().map(|(_, size, _)| size).sum();
     if total > budget {
         return Err(format!(
-            "{}: {} in all, over the memory budget of {}; raise it under Environment > Memory",
+            "{}: {} in all, over the memory budget of {}; raise it in the panel's Memory section",
             files.iter().map(|(n, _, _)| n.as_str()).collect::<Vec<_>>().join(", "),
             envmap_core::load::format_bytes(total),
             envmap_core::load::format_bytes(budget)
