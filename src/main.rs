@@ -85,12 +85,8 @@ fn exit_on_panic() {
             // An image decoder's panic: the loader turns it into an error naming the file.
             return;
         }
-        let payload = info.payload();
-        let message = payload
-            .downcast_ref::<&str>()
-            .map(|s| s.to_string())
-            .or_else(|| payload.downcast_ref::<String>().cloned())
-            .unwrap_or_else(|| "(no message)".into());
+        let message =
+            envmap_core::load::panic_message(info.payload()).unwrap_or_else(|| "(no message)".into());
         let at = info.location().map_or_else(String::new, |l| format!(" at {}:{}", l.file(), l.line()));
         let thread = std::thread::current().name().unwrap_or("unnamed").to_string();
         eprintln!(

@@ -142,11 +142,7 @@ fn run(source: Source, needs: Needs, budget: Budget, cancel: &Cancel) -> LoadRes
     match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| source.load(needs, budget, cancel))) {
         Ok(r) => r,
         Err(payload) => {
-            let why = payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_default();
+            let why = envmap_core::load::panic_message(payload.as_ref()).unwrap_or_default();
             Err(format!("{spec}: the loader failed (a bug in envmap: {why}); what was on screen stays"))
         }
     }

@@ -185,6 +185,14 @@ pub fn in_decoder() -> bool {
     DECODING.with(|d| d.get())
 }
 
+/// The message a panic carries (`panic!` gives a `&str` or a `String`), if any.
+pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> Option<String> {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+}
+
 /// Run a decoder, turning a panic inside it (fuzzing found one in zune-jpeg's AVX2 IDCT)
 /// into an error naming the file. (In the browser a panic aborts; there is no unwinding
 /// to catch.)
@@ -193,11 +201,7 @@ fn guarded<T>(path: &Path, work: impl FnOnce() -> Result<T, EnvError>) -> Result
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(work));
     DECODING.with(|d| d.set(outer));
     result.unwrap_or_else(|payload| {
-        let why = payload
-            .downcast_ref::<&str>()
-            .map(|s| s.to_string())
-            .or_else(|| payload.downcast_ref::<String>().cloned())
-            .unwrap_or_default();
+        let why = panic_message(payload.as_ref()).unwrap_or_default();
         Err(EnvError::Decode {
             path: path.to_path_buf(),
             message: format!(

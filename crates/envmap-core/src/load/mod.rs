@@ -34,7 +34,7 @@ mod resample;
 
 pub use budget::{Cancel, DEFAULT_MEMORY_BUDGET, format_bytes, parse_bytes};
 pub use decode::{
-    Decoded, Header, decode_image, decode_image_bytes, in_decoder, open_regular, read_header,
+    Decoded, Header, decode_image, decode_image_bytes, in_decoder, open_regular, panic_message, read_header,
     read_header_bytes,
 };
 pub use equirect::{equirect_to_cube, equirect_uv};
