@@ -3,8 +3,18 @@
 # Used as-is by CI (.ci/run) and by developers: `bash scripts/test.sh`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# A clean CI build gains nothing from incremental state, which takes gigabytes.
+if [ -n "${CI:-}" ]; then
+  export CARGO_INCREMENTAL=0
+fi
 
-log() { printf '\n==> %s\n' "$*"; }
+log() {
+  printf '\n==> %s\n' "$*"
+  # Disk is the scarcest thing on a CI machine (a run once died of it): say where it goes.
+  printf '    (disk free: %s; target/: %s)\n' \
+    "$(df -h --output=avail . 2>/dev/null | tail -1 | tr -d ' ')" \
+    "$(du -sh target 2>/dev/null | cut -f1 || echo none)"
+}
 
 # Debian packages, installed only when missing.
 apt_need() {
@@ -73,8 +83,10 @@ fi
 
 log "viewer smoke test: a real window under Xvfb"
 # Keep the smoke run's remembered settings away from the user's own.
+# The binary `cargo test` built (a `cargo run` here would build wgpu and egui a second
+# time: the tests' dev-dependencies turn on wgpu's counters, which changes their features).
 XDG_DATA_HOME="$(mktemp -d)" timeout 300 xvfb-run -a -s "-screen 0 1280x800x24" \
-  cargo run --locked --quiet -- --fresh --quit-after-frames 30
+  "${CARGO_TARGET_DIR:-target}/debug/envmap" --fresh --quit-after-frames 30
 echo "viewer rendered 30 frames and exited cleanly"
 
 log "browser build"
