@@ -1,5 +1,5 @@
 // Reflective object: L_o = F * L_m + (1 - F) * L_d.
-// Modules: cube, tonemap, colour, material.
+// Modules: cube, tonemap, colour, material, refract; REFRACT_BOUNCES from Rust.
 //
 // Per fragment: N (interpolated, flipped on back faces), V (surface to eye),
 // R = 2(N.V)N - V, L_m = the cube map along R, L_d = Phong with one directional light,
@@ -10,6 +10,9 @@
 // Same maths, in the same order, as envmap_core::material, ::ibl and ::cpu.
 // A glTF model brings its own base colour (factor times texture) and, optionally, F0
 // from its metallic factor, through the material bind group (group 1).
+// A transmissive material (TRANSMISSION) splits the unreflected light between Phong and
+// the paths through the object (envmap_core::refract):
+// L_o = F * L_m + (1 - F) * (t * L_t + (1 - t) * L_d), with F from the IOR.
 
 struct ObjectUniforms {
     view_proj: mat4x4<f32>,
@@ -40,6 +43,24 @@ struct ObjectUniforms {
     // Last level of the prefiltered chain (levels - 1).
     max_lod: f32,
     _pad0: u32,
+    // World to the shape's unit space, for its exact inner hits.
+    world_to_local: mat4x4<f32>,
+    // xyz: each channel's index of refraction (all the same without dispersion).
+    iors: vec4<f32>,
+    // xyz: each channel's absorption per world unit.
+    sigma: vec4<f32>,
+    // The transmission weight t.
+    transmission: f32,
+    // World units of material: a thin wall, or the path through a mesh.
+    thickness: f32,
+    // 0: a mesh (the thickness approximation), 1: the unit sphere, 2: the cube.
+    shape: u32,
+    thin_walled: u32,
+    exact_fresnel: u32,
+    // 1: trace each channel with its own index.
+    dispersive: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 // Pipeline constants: the renderer builds one pipeline per combination in use. A branch
@@ -52,6 +73,8 @@ override GLOSSY: bool = false;
 override DIFFUSE_IBL: bool = false;
 // envmap_core::tonemap::ToneMapper::index.
 override TONEMAP: u32 = 0u;
+// Light through the object.
+override TRANSMISSION: bool = false;
 
 // One glTF material (or white, for the built-in shapes).
 struct MaterialUniforms {
@@ -59,9 +82,26 @@ struct MaterialUniforms {
     base_color: vec4<f32>,
     // 0.04 + 0.96 * metallic.
     f0: f32,
-    _pad0: f32,
-    _pad1: f32,
-    _pad2: f32,
+    // The glTF material's own transmission (KHR_materials_*); 0: none, use the scene's.
+    transmission: f32,
+    thickness: f32,
+    thin_walled: u32,
+    iors: vec4<f32>,
+    sigma: vec4<f32>,
+    dispersive: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
+// One transmissive material: the scene's, or a glTF primitive's own.
+struct Clear {
+    iors: vec3<f32>,
+    sigma: vec3<f32>,
+    weight: f32,
+    thickness: f32,
+    thin_walled: bool,
+    dispersive: bool,
 }
 
 @group(0) @binding(0) var<uniform> u: ObjectUniforms;
@@ -149,6 +189,82 @@ fn irradiance_over_pi(n: vec3<f32>) -> vec3<f32> {
     return max(e, vec3<f32>(0.0));
 }
 
+// The environment along world direction d: the mirror lookup, or with GLOSSY the
+// roughness's level of the chain (below level 1, the mirror lookup blended into level 1:
+// envmap_core::ibl::sample_specular). Implicit derivatives: call in uniform control flow.
+fn env_lookup(d: vec3<f32>) -> vec3<f32> {
+    let c = world_to_cube(env_dir(d, u.env_rot.xy));
+    let sharp = textureSample(env_tex, env_sampler, c).rgb;
+    if GLOSSY {
+        let lod = u.roughness * u.max_lod;
+        let glossy = textureSampleLevel(prefiltered_tex, env_sampler, c, max(lod, 1.0)).rgb;
+        return mix(sharp, glossy, min(lod, 1.0));
+    }
+    return sharp;
+}
+
+// Where the ray from world point p along world unit d leaves the built-in shape:
+// xyz the outward world normal, w the distance (-1: a miss).
+fn inner_hit(p: vec3<f32>, d: vec3<f32>) -> vec4<f32> {
+    let lo = (u.world_to_local * vec4<f32>(p, 1.0)).xyz;
+    let ld = (u.world_to_local * vec4<f32>(d, 0.0)).xyz;
+    let h = unit_exit(u.shape, lo, ld);
+    return vec4<f32>(normalize((u.normal_matrix * vec4<f32>(h.xyz, 0.0)).xyz), h.w);
+}
+
+// What the light entering at p (normal n facing the viewer, v towards the eye) brings
+// out along channel ch's path: xyz L_t (all three channels, of which a dispersive
+// caller keeps ch), w F at the entry, as envmap_core::refract::trace and the CPU
+// reference sum it. Every lookup is made, weighted 0 where unused, so that all stay in
+// uniform control flow.
+fn transmitted(k: Clear, ch: u32, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>, r: vec3<f32>) -> vec4<f32> {
+    let ior = k.iors[ch];
+    let sigma = k.sigma[ch];
+    let exact = u.exact_fresnel != 0u;
+    let cos_v = clamp(dot(n, v), 0.0, 1.0);
+    let f_in = interface_fresnel(exact, cos_v, 1.0, ior);
+    var l_t = vec3<f32>(0.0);
+    if k.thin_walled {
+        // Parallel faces: the series of bounces between them, out the back along -v and
+        // out the front along R.
+        let sin2_t = (1.0 - cos_v * cos_v) / (ior * ior);
+        let cos_t = sqrt(max(1.0 - sin2_t, 1e-4));
+        let a = exp(-sigma * k.thickness / cos_t);
+        let series = 1.0 / max(1.0 - f_in * f_in * a * a, 1e-6);
+        l_t = (1.0 - f_in) * a * series * env_lookup(-v) + (1.0 - f_in) * f_in * a * a * series * env_lookup(r);
+    } else {
+        let t1 = refract_dir(-v, n, 1.0 / ior);
+        let into = select(-v, t1.xyz, t1.w > 0.5);
+        if u.shape == 0u {
+            l_t = exp(-sigma * k.thickness) * env_lookup(into);
+        } else {
+            var pos = p;
+            var dir = into;
+            var thr = 1.0;
+            var inside = true;
+            for (var b = 0u; b < REFRACT_BOUNCES; b += 1u) {
+                let h = inner_hit(pos, dir);
+                // A miss (only by rounding) ends the path, as the CPU's does.
+                inside = inside && h.w > 0.0;
+                let dist = select(0.0, h.w, inside);
+                let reach = thr * exp(-sigma * dist);
+                let n_out = h.xyz;
+                let f = interface_fresnel(exact, dot(dir, n_out), ior, 1.0);
+                let inner = dir - 2.0 * dot(dir, n_out) * n_out;
+                let out = refract_dir(dir, -n_out, ior);
+                let w = select(0.0, reach * (1.0 - f), inside);
+                l_t += w * env_lookup(select(inner, out.xyz, out.w > 0.5));
+                thr = select(thr, reach * f, inside);
+                pos = select(pos, pos + dist * dir, inside);
+                dir = select(dir, inner, inside);
+            }
+            // What is still inside, looked up along where it is going.
+            l_t += thr * env_lookup(dir);
+        }
+    }
+    return vec4<f32>(l_t, f_in);
+}
+
 @fragment
 fn fs_object(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
     let n_geom = normalize(in.normal);
@@ -183,7 +299,40 @@ fn fs_object(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) 
     }
     let l_d = phong(n, v, base, ambient);
     var c = l_d;
-    if u.env_mapping != 0u {
+    // The primitive's own transmission, or the scene's (both uniform per draw, so the
+    // branch below keeps the lookups in uniform control flow).
+    let own = u.material_from_model != 0u && material.transmission > 0.0;
+    var clear = Clear(u.iors.xyz, u.sigma.xyz, u.transmission, u.thickness, u.thin_walled != 0u, u.dispersive != 0u);
+    if own {
+        clear = Clear(
+            material.iors.xyz,
+            material.sigma.xyz,
+            material.transmission,
+            material.thickness,
+            material.thin_walled != 0u,
+            material.dispersive != 0u,
+        );
+    }
+    if TRANSMISSION && clear.weight > 0.0 {
+        // Each channel's path with dispersion; without, the green index's for all. F
+        // comes from the index, with the split sum's roughness change (envmap_core::cpu).
+        let nv = clamp(n_dot_v, 0.0, 1.0);
+        for (var i = 0u; i < select(1u, 3u, clear.dispersive); i += 1u) {
+            let ch = select(1u, i, clear.dispersive);
+            let tr = transmitted(clear, ch, in.world_pos, n, v, r);
+            var fc = tr.w;
+            if GLOSSY {
+                let f0c = f0_from_ior(1.0, clear.iors[ch]);
+                fc = clamp(fc + split_sum(f0c, u.roughness, nv) - split_sum(f0c, 0.0, nv), 0.0, 1.0);
+            }
+            let mixed = fc * l_m + (1.0 - fc) * (clear.weight * tr.xyz + (1.0 - clear.weight) * l_d);
+            if clear.dispersive {
+                c[i] = mixed[i];
+            } else {
+                c = mixed;
+            }
+        }
+    } else if u.env_mapping != 0u {
         c = f * l_m + (1.0 - f) * l_d;
     }
     c = expose_and_map(c, u.exposure, TONEMAP);

@@ -58,6 +58,57 @@ pub struct LookArgs {
     pub env_rotation: Option<f32>,
 }
 
+/// The material preset and refraction: the same flags for the viewer, `render` and
+/// `bench`.
+#[derive(Args, Debug, Clone, Default)]
+pub struct MaterialArgs {
+    /// Material preset: opaque plastic or metal, or clear glass (n 1.5), water (1.33) or
+    /// diamond (2.42, with dispersion). Other flags adjust it.
+    #[arg(long, value_parser = parse_preset, value_name = "plastic|metal|glass|water|diamond")]
+    pub material: Option<envmap_core::MaterialPreset>,
+    /// Index of refraction in [1, 4], or water, glass or diamond. F0 follows from it, and
+    /// the object becomes transmissive unless --transmission says otherwise.
+    #[arg(long, value_parser = parse_ior, value_name = "N|water|glass|diamond")]
+    pub ior: Option<f32>,
+    /// Fraction of the unreflected light that passes into the object, in [0, 1]
+    /// (0: opaque, Phong-shaded).
+    #[arg(long, value_parser = parse_unit, value_name = "T")]
+    pub transmission: Option<f32>,
+    /// A thin shell (a bubble, a window) instead of a solid.
+    #[arg(long)]
+    pub thin: bool,
+    /// World units of material: a thin shell's wall, or the path through a glTF model.
+    #[arg(long, value_parser = parse_thickness, value_name = "D")]
+    pub thickness: Option<f32>,
+    /// Absorption: the linear colour R,G,B (each in (0, 1]) white light turns after
+    /// DIST world units inside.
+    #[arg(long, value_parser = parse_attenuation, value_name = "R,G,B@DIST")]
+    pub attenuation: Option<(Vec3, f32)>,
+    /// Chromatic dispersion as glTF defines it, 20 / the Abbe number (0: none; diamond's
+    /// is 0.36; a few give a clear rainbow fringe).
+    #[arg(long, value_parser = parse_dispersion, value_name = "D")]
+    pub dispersion: Option<f32>,
+    /// Fresnel from the exact dielectric equations instead of Schlick's approximation.
+    #[arg(long)]
+    pub exact_fresnel: bool,
+}
+
+impl MaterialArgs {
+    /// These flags as choices.
+    pub fn choices(&self) -> envmap_core::RefractionChoices {
+        envmap_core::RefractionChoices {
+            preset: self.material,
+            ior: self.ior,
+            transmission: self.transmission,
+            thin_walled: self.thin.then_some(true),
+            thickness: self.thickness,
+            attenuation: self.attenuation,
+            dispersion: self.dispersion,
+            exact_fresnel: self.exact_fresnel.then_some(true),
+        }
+    }
+}
+
 /// How `envmap` with no subcommand opens the viewer.
 #[derive(Args, Debug, Clone, Default)]
 pub struct ViewerArgs {
@@ -72,6 +123,8 @@ pub struct ViewerArgs {
     pub f0: Option<F0>,
     #[command(flatten)]
     pub look: LookArgs,
+    #[command(flatten)]
+    pub material: MaterialArgs,
     #[command(flatten)]
     pub load: LoadArgs,
     /// Close the window after this many frames (for smoke tests).
@@ -120,6 +173,7 @@ impl ViewerArgs {
                     .filter(|o| !matches!(o, ObjectArg::Model(_)))
                     .map(ObjectArg::shape),
                 f0: self.f0,
+                refraction: self.material.choices(),
                 ..self.look.choices()
             },
             model: match &self.object {
@@ -195,6 +249,8 @@ pub struct SceneArgs {
     pub light_dir: Option<Vec3>,
     #[command(flatten)]
     pub look: LookArgs,
+    #[command(flatten)]
+    pub material: MaterialArgs,
     /// Light the ambient term with the environment's irradiance (spherical harmonics).
     #[arg(long)]
     pub diffuse_ibl: bool,
@@ -268,6 +324,7 @@ impl SceneArgs {
             light_dir: self.light_dir,
             skybox: Some(!self.no_skybox),
             diffuse_ibl: Some(self.diffuse_ibl),
+            refraction: self.material.choices(),
             ..self.look.choices()
         };
         choices.scene()
@@ -334,6 +391,40 @@ fn in_range(s: &str, lo: f32, hi: f32) -> Result<f32, String> {
 
 fn parse_unit(s: &str) -> Result<f32, String> {
     in_range(s, 0.0, 1.0)
+}
+
+fn parse_preset(s: &str) -> Result<envmap_core::MaterialPreset, String> {
+    envmap_core::MaterialPreset::parse(s)
+        .ok_or_else(|| format!("{s:?} is not a material; use plastic, metal, glass, water or diamond"))
+}
+
+fn parse_ior(s: &str) -> Result<f32, String> {
+    match envmap_core::MaterialPreset::parse(s).and_then(|p| p.ior()) {
+        Some(n) => Ok(n),
+        None => in_range(s, 1.0, 4.0),
+    }
+}
+
+fn parse_thickness(s: &str) -> Result<f32, String> {
+    in_range(s, 0.0, 1000.0)
+}
+
+fn parse_dispersion(s: &str) -> Result<f32, String> {
+    in_range(s, 0.0, 100.0)
+}
+
+fn parse_attenuation(s: &str) -> Result<(Vec3, f32), String> {
+    let (c, d) =
+        s.split_once('@').ok_or_else(|| format!("{s:?}: expected R,G,B@DIST, such as 0.9,0.5,0.2@1"))?;
+    let c = parse_vec3(c)?;
+    if !(c.min_element() > 0.0 && c.max_element() <= 1.0) {
+        return Err(format!("{s:?}: each colour channel must be in (0, 1]"));
+    }
+    let d = parse_f32(d)?;
+    if !(d.is_finite() && d > 0.0 && d <= 1e6) {
+        return Err(format!("{s:?}: the distance must be a number in (0, 1e6]"));
+    }
+    Ok((c, d))
 }
 
 fn parse_exposure(s: &str) -> Result<f32, String> {

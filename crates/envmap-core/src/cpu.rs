@@ -27,9 +27,12 @@
 use crate::camera::{OrbitCamera, RayGen};
 use crate::color::linear_to_srgb8;
 use crate::cubemap::CubeMap;
-use crate::ibl::{Needs, PreparedEnvironment, irradiance_over_pi, sample_specular, specular_fresnel};
+use crate::ibl::{
+    Needs, PreparedEnvironment, glossy_fresnel, irradiance_over_pi, sample_specular, specular_fresnel,
+};
 use crate::material::{ParamError, SurfacePoint, blend, fresnel, phong_with_ambient};
 use crate::mips::MipChain;
+use crate::refract::{PATH_LOOKUPS, Path, Volume, f0_from_ior, trace};
 use crate::scene::{PreparedObject, Scene, Shape};
 use crate::tonemap::expose_and_map;
 use glam::{Vec2, Vec3};
@@ -115,14 +118,14 @@ pub fn shade_sample(
     Ok(shade(scene, scene.object.and_then(|o| o.prepare()).as_ref(), parts, rays, pos))
 }
 
-/// The mirror direction seen along primary ray `dir` from `eye`, if it hits `object`.
-fn reflection(object: &PreparedObject, eye: Vec3, dir: Vec3) -> Option<(Vec3, SurfacePoint)> {
-    let (_, n) = object.intersect(eye, dir)?;
+/// Where primary ray `dir` from `eye` meets `object`: the point, and the surface there
+/// (N facing the viewer).
+fn hit(object: &PreparedObject, eye: Vec3, dir: Vec3) -> Option<(Vec3, SurfacePoint)> {
+    let (t, n) = object.intersect(eye, dir)?;
     let v = -dir;
     // Seen from inside, the surface faces the other way (the GPU uses front_facing).
     let n = if n.dot(v) < 0.0 { -n } else { n };
-    let p = SurfacePoint { n, v };
-    Some((p.reflection(), p))
+    Some((eye + t * dir, SurfacePoint { n, v }))
 }
 
 fn shade(
@@ -150,19 +153,27 @@ fn shade_linear(
     let dir_at = |p: Vec2| rays.dir(rays.ndc(p));
     let dir = dir_at(pos);
     if let Some(obj) = object
-        && let Some((r, p)) = reflection(obj, rays.eye, dir)
+        && let Some((at, p)) = hit(obj, rays.eye, dir)
     {
-        // The neighbours' mirror directions, as a GPU's derivatives see them: within one
-        // smooth patch of surface. A forward difference where the neighbour is on the
-        // same patch, else a backward one (past a silhouette or a crease), else the
-        // neighbour's view mirrored in this normal (a GPU extrapolates the triangle).
-        let neighbour = |step: Vec2| -> Vec3 {
-            let r_of = |q: Vec2| {
-                reflection(obj, rays.eye, dir_at(q)).filter(|(_, pq)| pq.n.dot(p.n) > 0.9).map(|(r, _)| r)
-            };
-            r_of(pos + step)
-                .or_else(|| r_of(pos - step).map(|b| 2.0 * r - b))
-                .unwrap_or_else(|| crate::material::reflect(p.n, -dir_at(pos + step)))
+        let r = p.reflection();
+        // What a neighbouring sample (one pixel over along `step`) sees of the same
+        // smooth patch of surface, as a GPU's derivatives do: the hit there, or, past a
+        // silhouette or a crease, the hit on the other side (`backward` is true).
+        let neighbour_hit = |step: Vec2| -> Option<((Vec3, SurfacePoint), bool)> {
+            let on_patch = |q: Vec2| hit(obj, rays.eye, dir_at(q)).filter(|(_, pq)| pq.n.dot(p.n) > 0.9);
+            on_patch(pos + step).map(|h| (h, false)).or_else(|| on_patch(pos - step).map(|h| (h, true)))
+        };
+        let hx = neighbour_hit(Vec2::X);
+        let hy = neighbour_hit(Vec2::Y);
+        // A neighbour's direction from its own (forward) or mirrored (backward) one;
+        // with neither, `fallback`.
+        let step_dir = |h: &Option<((Vec3, SurfacePoint), bool)>,
+                        own: Vec3,
+                        of: &dyn Fn(&(Vec3, SurfacePoint)) -> Vec3,
+                        fallback: Vec3| match h {
+            Some((nh, false)) => of(nh),
+            Some((nh, true)) => 2.0 * own - of(nh),
+            None => fallback,
         };
         let m = &scene.material;
         let ambient = if let (true, Some(k)) = (scene.diffuse_ibl, &env.irradiance) {
@@ -171,16 +182,62 @@ fn shade_linear(
             Vec3::splat(m.ambient)
         };
         let l_d = phong_with_ambient(m, &scene.light, &p, ambient);
-        let lod = cube.lod(e(r), e(neighbour(Vec2::X)), e(neighbour(Vec2::Y)));
-        let (l_m, f) = if m.roughness > 0.0 {
-            (
-                sample_specular(env.mips, env.prefiltered, e(r), m.roughness, lod),
-                specular_fresnel(m.f0.get(), m.roughness, p.n_dot_v()),
-            )
-        } else {
-            (env.mips.sample_lod(e(r), lod), fresnel(m, &p))
+        // Past a silhouette a GPU extrapolates the triangle: the neighbour's view
+        // mirrored in this normal.
+        let rx =
+            step_dir(&hx, r, &|h| h.1.reflection(), crate::material::reflect(p.n, -dir_at(pos + Vec2::X)));
+        let ry =
+            step_dir(&hy, r, &|h| h.1.reflection(), crate::material::reflect(p.n, -dir_at(pos + Vec2::Y)));
+        let glossy = m.roughness > 0.0;
+        let lookup = |d: Vec3, lod: f32| {
+            if glossy {
+                sample_specular(env.mips, env.prefiltered, e(d), m.roughness, lod)
+            } else {
+                env.mips.sample_lod(e(d), lod)
+            }
         };
-        return blend(m, f, l_m, l_d);
+        let l_m = lookup(r, cube.lod(e(r), e(rx), e(ry)));
+        let t = &m.transmission;
+        if !(m.env_mapping && t.is_on()) {
+            let f =
+                if glossy { specular_fresnel(m.f0.get(), m.roughness, p.n_dot_v()) } else { fresnel(m, &p) };
+            return blend(m, f, l_m, l_d);
+        }
+        // Refraction: each channel's path (one, without dispersion), every lookup at the
+        // level of detail its neighbours' paths give.
+        let iors = t.channel_iors();
+        let sigma = t.sigma().to_array();
+        let volume = Volume::Exact(obj);
+        let path_of =
+            |h: &(Vec3, SurfacePoint), c: usize| trace(t, volume, h.0, h.1.n, h.1.v, iors[c], sigma[c]).0;
+        // Channel c's path: (F at the entry, L_t in all three channels).
+        let channel = |c: usize| -> (f32, Vec3) {
+            let (path, f_in) = trace(t, volume, at, p.n, p.v, iors[c], sigma[c]);
+            let (px, py) = (hx.map(|(h, b)| (path_of(&h, c), b)), hy.map(|(h, b)| (path_of(&h, c), b)));
+            let mut l_t = Vec3::ZERO;
+            for k in 0..PATH_LOOKUPS {
+                let w = path.weights[k];
+                if w == 0.0 {
+                    continue;
+                }
+                let d = path.dirs[k];
+                let nb = |q: &Option<(Path, bool)>| match q {
+                    Some((qp, false)) => qp.dirs[k],
+                    Some((qp, true)) => 2.0 * d - qp.dirs[k],
+                    None => d,
+                };
+                l_t += w * lookup(d, cube.lod(e(d), e(nb(&px)), e(nb(&py))));
+            }
+            let f0 = f0_from_ior(1.0, iors[c]);
+            (glossy_fresnel(f_in, f0, m.roughness, p.n_dot_v()), l_t)
+        };
+        let per = if t.dispersion > 0.0 { [channel(0), channel(1), channel(2)] } else { [channel(1); 3] };
+        let mut out = Vec3::ZERO;
+        for c in 0..3 {
+            let (f, l_t) = per[c];
+            out[c] = f * l_m[c] + (1.0 - f) * (t.weight * l_t[c] + (1.0 - t.weight) * l_d[c]);
+        }
+        return out;
     }
     if scene.skybox {
         let lod = cube.lod(e(dir), e(dir_at(pos + Vec2::X)), e(dir_at(pos + Vec2::Y)));

@@ -38,6 +38,7 @@ pub mod mips;
 pub mod model;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod output;
+pub mod refract;
 pub mod scene;
 pub mod tonemap;
 
@@ -47,4 +48,5 @@ pub use cubemap::CubeMap;
 pub use ibl::{Needs, PreparedEnvironment};
 pub use load::{EnvError, Layout, LoadOptions, LoadedEnv, load_environment};
 pub use material::{DirectionalLight, F0, F0Preset, Material, ParamError};
-pub use scene::{Builtin, Mesh, Scene, SceneChoices, SceneObject, Shape, Transform};
+pub use refract::{MaterialPreset, Transmission};
+pub use scene::{Builtin, Mesh, RefractionChoices, Scene, SceneChoices, SceneObject, Shape, Transform};

@@ -225,6 +225,9 @@ pub struct Material {
     /// For a glTF model: take F0 from each primitive's metallic factor instead of
     /// [`Material::f0`], and the base colour from its material (see [`crate::model`]).
     pub f0_from_model: bool,
+    /// Light through the object ([`crate::refract`]); opaque by default. When on, `F`
+    /// comes from its index of refraction instead of [`Material::f0`].
+    pub transmission: crate::refract::Transmission,
 }
 
 impl Default for Material {
@@ -238,6 +241,7 @@ impl Default for Material {
             f0: F0::default(),
             env_mapping: true,
             f0_from_model: false,
+            transmission: crate::refract::Transmission::default(),
         }
     }
 }
@@ -255,7 +259,7 @@ impl Material {
         check_range("ambient", "a number in [0, 1]", self.ambient, 0.0, 1.0)?;
         check_range("roughness", "a number in [0, 1]", self.roughness, 0.0, 1.0)?;
         F0::new(self.f0.get())?;
-        Ok(())
+        self.transmission.validate()
     }
 }
 
@@ -325,9 +329,19 @@ pub fn phong_with_ambient(
     ambient + diffuse + light.color * spec
 }
 
-/// The Fresnel weight `F` for this material at this point.
+/// The Fresnel weight `F` for this material at this point: Schlick with F0, or for a
+/// transmissive material, from its index of refraction (the green channel's, with
+/// dispersion: [`crate::refract::Transmission::channel_iors`]).
 pub fn fresnel(material: &Material, p: &SurfacePoint) -> f32 {
-    schlick(material.f0.get(), p.n_dot_v())
+    let t = &material.transmission;
+    if t.is_on() { t.fresnel(p.n_dot_v(), 1.0, t.ior) } else { schlick(material.f0.get(), p.n_dot_v()) }
+}
+
+/// The F0 the Fresnel term uses: [`Material::f0`], or from the index of refraction of a
+/// transmissive material.
+pub fn effective_f0(material: &Material) -> f32 {
+    let t = &material.transmission;
+    if t.is_on() { crate::refract::f0_from_ior(1.0, t.ior) } else { material.f0.get() }
 }
 
 /// Blend the mirror term `l_m` with local shading `l_d`: `F·L_m + (1 − F)·L_d`, or just

@@ -120,6 +120,39 @@ impl Builtin {
         }
     }
 
+    /// Where the ray `o + t·d` leaves this shape (unit space): the far hit, if `t > t_min`,
+    /// and the outward normal there. For rays inside, such as light refracted in: the far
+    /// root always, so that a start on the surface rounded to a hair outside cannot hit
+    /// the surface it starts on.
+    pub fn exit(self, o: Vec3, d: Vec3, t_min: f32) -> Option<(f32, Vec3)> {
+        let t = match self {
+            Builtin::Sphere => {
+                let (a, hb, c) = (d.dot(d), o.dot(d), o.dot(o) - 1.0);
+                let disc = hb * hb - a * c;
+                if disc < 0.0 || a == 0.0 {
+                    return None;
+                }
+                (-hb + disc.sqrt()) / a
+            }
+            Builtin::Cube => {
+                let inv = d.recip();
+                let ta = (Vec3::NEG_ONE - o) * inv;
+                let tb = (Vec3::ONE - o) * inv;
+                let t_near = ta.min(tb).max_element();
+                let t_far = ta.max(tb).min_element();
+                if t_near.is_nan() || t_far.is_nan() || t_near > t_far {
+                    return None;
+                }
+                t_far
+            }
+        };
+        if t <= t_min {
+            return None;
+        }
+        let p = o + t * d;
+        Some((t, if self == Builtin::Sphere { p } else { cube_normal(p) }))
+    }
+
     /// A triangle mesh of this shape in unit space, counter-clockwise seen from outside.
     pub fn mesh(self) -> Mesh {
         match self {
@@ -222,6 +255,16 @@ pub struct PreparedObject {
 }
 
 impl PreparedObject {
+    /// Where a ray inside leaves the object ([`Builtin::exit`]), in world space: the
+    /// distance and the outward unit normal.
+    #[inline]
+    pub fn exit(&self, o: Vec3, d: Vec3) -> Option<(f32, Vec3)> {
+        let lo = self.world_to_local.transform_point3(o);
+        let ld = self.world_to_local.transform_vector3(d);
+        let (t, n_local) = self.shape.exit(lo, ld, 1e-4)?;
+        Some((t, (self.normal_matrix * n_local).normalize()))
+    }
+
     /// See [`SceneObject::intersect`].
     #[inline]
     pub fn intersect(&self, o: Vec3, d: Vec3) -> Option<(f32, Vec3)> {
@@ -378,6 +421,59 @@ pub struct SceneChoices {
     pub env_rotation_deg: Option<f32>,
     /// Diffuse light from the environment's irradiance.
     pub diffuse_ibl: Option<bool>,
+    /// Light through the object.
+    pub refraction: RefractionChoices,
+}
+
+/// What a user chose of a material's preset and its refraction, each optional.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RefractionChoices {
+    /// A material preset (plastic, metal, glass, water, diamond), laid down first.
+    pub preset: Option<crate::refract::MaterialPreset>,
+    /// Index of refraction; F0 follows from it, and unless a transmission weight is
+    /// chosen too, the object becomes fully transmissive.
+    pub ior: Option<f32>,
+    /// Transmission weight.
+    pub transmission: Option<f32>,
+    /// A thin shell instead of a solid.
+    pub thin_walled: Option<bool>,
+    /// Wall thickness, or the path length through a mesh.
+    pub thickness: Option<f32>,
+    /// Beer–Lambert absorption: the colour light turns after the distance.
+    pub attenuation: Option<(Vec3, f32)>,
+    /// 20 / the Abbe number.
+    pub dispersion: Option<f32>,
+    /// The exact Fresnel equations instead of Schlick's approximation.
+    pub exact_fresnel: Option<bool>,
+}
+
+impl RefractionChoices {
+    /// Lay the choices over `m`.
+    pub fn apply(&self, m: &mut Material) {
+        if let Some(p) = self.preset {
+            p.apply(m);
+        }
+        let t = &mut m.transmission;
+        if let Some(n) = self.ior {
+            t.ior = n;
+            if self.transmission.is_none() {
+                t.weight = 1.0;
+            }
+            if let Ok(f0) = crate::material::F0::new(crate::refract::f0_from_ior(1.0, n)) {
+                m.f0 = f0;
+            }
+        }
+        let t = &mut m.transmission;
+        t.weight = self.transmission.unwrap_or(t.weight);
+        t.thin_walled = self.thin_walled.unwrap_or(t.thin_walled);
+        t.thickness = self.thickness.unwrap_or(t.thickness);
+        if let Some((c, d)) = self.attenuation {
+            t.attenuation_color = c;
+            t.attenuation_distance = Some(d);
+        }
+        t.dispersion = self.dispersion.unwrap_or(t.dispersion);
+        t.exact_fresnel = self.exact_fresnel.unwrap_or(t.exact_fresnel);
+    }
 }
 
 impl SceneChoices {
@@ -387,6 +483,7 @@ impl SceneChoices {
             scene.object = object.map(SceneObject::new);
         }
         let m = &mut scene.material;
+        self.refraction.apply(m);
         if let Some(f0) = self.f0 {
             m.f0 = f0;
         }
@@ -424,6 +521,12 @@ impl Scene {
     /// environment mapping on.
     pub fn glossy(&self) -> bool {
         self.object.is_some() && self.material.env_mapping && self.material.roughness > 0.0
+    }
+
+    /// Whether light passes through the object ([`crate::refract`]): a transmissive
+    /// material, with environment mapping on.
+    pub fn transmissive(&self) -> bool {
+        self.object.is_some() && self.material.env_mapping && self.material.transmission.is_on()
     }
 
     /// Whether the object's ambient light comes from the environment's spherical

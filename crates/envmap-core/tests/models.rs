@@ -465,3 +465,46 @@ fn a_model_over_the_budget_is_refused_naming_what_does_not_fit() {
     let e = load_model(&write(tmp.path(), "b.gltf", &triangle("tri.bin", 2 << 20, 3)), &tight).unwrap_err();
     assert!(e.to_string().contains("buffer 0 needs 2 MiB"), "{e}");
 }
+
+/// The transmission extensions (the Khronos sample models for them are not in the test
+/// data, so a generated triangle carries them): each value read, defaults where absent,
+/// out-of-range values clamped, and a material without a transmission factor opaque.
+#[test]
+fn khr_transmission_ior_volume_and_dispersion_are_read() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("tri.bin"), triangle_bytes(2)).unwrap();
+    let with = |material: &str| {
+        let text = triangle("tri.bin", 48, 3)
+            .replace(r#""indices":1}]"#, r#""indices":1,"material":0}]"#)
+            .replacen("{", &format!(r#"{{"materials":[{material}],"#), 1);
+        let m = load_model(&write(tmp.path(), "t.gltf", &text), &ModelLimits::default()).unwrap();
+        m.primitives[0].material.transmission
+    };
+    let full = with(
+        r#"{"extensions":{
+            "KHR_materials_transmission":{"transmissionFactor":0.8},
+            "KHR_materials_ior":{"ior":1.33},
+            "KHR_materials_volume":{"thicknessFactor":0.25,"attenuationColor":[0.5,0.6,0.7],"attenuationDistance":2.0},
+            "KHR_materials_dispersion":{"dispersion":0.4}}}"#,
+    )
+    .expect("transmissive");
+    assert_eq!((full.weight, full.ior, full.thickness, full.dispersion), (0.8, 1.33, 0.25, 0.4));
+    assert!(!full.thin_walled);
+    assert_eq!(full.attenuation_color, glam::Vec3::new(0.5, 0.6, 0.7));
+    assert_eq!(full.attenuation_distance, Some(2.0));
+    assert!(full.validate().is_ok());
+    // Transmission alone: thin-walled (no volume), glass's index, no absorption.
+    let thin = with(r#"{"extensions":{"KHR_materials_transmission":{"transmissionFactor":1}}}"#).unwrap();
+    assert!(thin.thin_walled && thin.ior == 1.5 && thin.attenuation_distance.is_none());
+    // Out of range: clamped into what envmap draws.
+    let wild = with(
+        r#"{"extensions":{"KHR_materials_transmission":{"transmissionFactor":7},"KHR_materials_ior":{"ior":0},
+            "KHR_materials_volume":{"thicknessFactor":-3,"attenuationDistance":-1}}}"#,
+    )
+    .unwrap();
+    assert_eq!((wild.weight, wild.ior, wild.thickness), (1.0, 1.5, 0.0));
+    assert!(wild.validate().is_ok());
+    // No factor, or a zero one: opaque.
+    assert!(with(r#"{"extensions":{"KHR_materials_ior":{"ior":2.0}}}"#).is_none());
+    assert!(with(r#"{"extensions":{"KHR_materials_transmission":{"transmissionFactor":0}}}"#).is_none());
+}

@@ -189,7 +189,7 @@ pub fn default_material(
     let white = image::RgbaImage::from_pixel(1, 1, image::Rgba([255; 4]));
     let view = upload_texture(device, queue, "white", &white)?;
     let sampler = device.create_sampler(&wgpu::SamplerDescriptor::default());
-    let u = MaterialUniforms { base_color: [1.0; 4], f0: 0.04, _pad: [0.0; 3] };
+    let u = MaterialUniforms::new([1.0; 4], 0.04, None);
     Ok(material_group(device, layout, &u, &view, &sampler))
 }
 
@@ -240,11 +240,11 @@ pub fn upload_model(
     // The loader skips primitives without a whole triangle; a Model built by other code
     // must not reach a GPU with an empty index buffer either.
     for p in model.primitives.iter().filter(|p| !p.indices.is_empty()) {
-        let u = MaterialUniforms {
-            base_color: p.material.base_color,
-            f0: p.material.suggested_f0(),
-            _pad: [0.0; 3],
-        };
+        let u = MaterialUniforms::new(
+            p.material.base_color,
+            p.material.suggested_f0(),
+            p.material.transmission.as_ref(),
+        );
         let (view, sampler) = match p.material.texture.and_then(|t| textures.get(t)) {
             Some((v, s)) => (v, s),
             None => (&white_view, &white_sampler),

@@ -70,18 +70,25 @@ struct Variant {
     diffuse_ibl: bool,
     /// `TONEMAP`.
     tonemap: u32,
+    /// `TRANSMISSION` (object only).
+    transmission: bool,
 }
 
 impl Variant {
     fn sky(scene: &Scene) -> Variant {
-        Variant { glossy: false, diffuse_ibl: false, tonemap: scene.tonemap.index() }
+        Variant { glossy: false, diffuse_ibl: false, tonemap: scene.tonemap.index(), transmission: false }
     }
 
-    fn object(scene: &Scene) -> Variant {
+    /// `model_transmissive`: the model on show has a primitive with its own transmission.
+    fn object(scene: &Scene, model_transmissive: bool) -> Variant {
+        let model_clear = model_transmissive
+            && scene.material.env_mapping
+            && scene.object.is_some_and(|o| o.shape == envmap_core::Shape::Model);
         Variant {
             glossy: scene.glossy(),
             diffuse_ibl: scene.diffuse_from_sh(),
             tonemap: scene.tonemap.index(),
+            transmission: scene.transmissive() || model_clear,
         }
     }
 
@@ -90,6 +97,7 @@ impl Variant {
         if object {
             c.push(("GLOSSY", self.glossy as u32 as f64));
             c.push(("DIFFUSE_IBL", self.diffuse_ibl as u32 as f64));
+            c.push(("TRANSMISSION", self.transmission as u32 as f64));
         }
         c
     }
@@ -199,6 +207,8 @@ pub struct Renderer {
     material_layout: wgpu::BindGroupLayout,
     default_material: wgpu::BindGroup,
     model: Option<Vec<GpuDraw>>,
+    // Whether a primitive of the model brings its own transmission.
+    model_transmissive: bool,
 }
 
 impl Renderer {
@@ -251,7 +261,7 @@ impl Renderer {
         // The default look (mirror, constant ambient, no tone mapping) is ready at once.
         let plain = Variant::sky(&Scene::default());
         let sky_pipelines = vec![(plain, source.sky(device, plain))];
-        let plain = Variant::object(&Scene::default());
+        let plain = Variant::object(&Scene::default(), false);
         let object_pipelines = vec![(plain, source.object(device, plain))];
         // Trilinear and clamped: the seamless cube filter handles the edges.
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
@@ -281,6 +291,7 @@ impl Renderer {
             default_material: default_material(device, queue, &material_layout)?,
             material_layout,
             model: None,
+            model_transmissive: false,
         })
     }
 
@@ -298,6 +309,8 @@ impl Renderer {
             })?),
             None => None,
         };
+        self.model_transmissive =
+            model.is_some_and(|m| m.primitives.iter().any(|p| p.material.transmission.is_some()));
         Ok(())
     }
 
@@ -517,10 +530,11 @@ impl Renderer {
         picture.draw_sky = scene.skybox;
         picture.sky_pipeline =
             Self::pipeline_for(&mut self.sky_pipelines, Variant::sky(scene), |v| self.source.sky(device, v));
-        picture.object_pipeline =
-            Self::pipeline_for(&mut self.object_pipelines, Variant::object(scene), |v| {
-                self.source.object(device, v)
-            });
+        picture.object_pipeline = Self::pipeline_for(
+            &mut self.object_pipelines,
+            Variant::object(scene, self.model_transmissive),
+            |v| self.source.object(device, v),
+        );
         // The background is exposed and tone-mapped like every other radiance, as the CPU
         // reference does (a property test found the two disagreeing at -17 EV).
         let bg = envmap_core::tonemap::expose_and_map(scene.background, scene.exposure, scene.tonemap);

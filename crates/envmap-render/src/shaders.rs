@@ -41,8 +41,12 @@ pub const GGX: Module = module(wgsl!("ggx.wgsl"));
 /// Schlick's Fresnel (`envmap_core::material`).
 pub const MATERIAL: Module = module(wgsl!("material.wgsl"));
 
+/// Snell's law, dielectric Fresnel and the inner hits of the built-in shapes
+/// (`envmap_core::refract`).
+pub const REFRACT: Module = module(wgsl!("refract.wgsl"));
+
 /// Every module.
-pub const MODULES: [Module; 6] = [COLOUR, CUBE, TONEMAP, FULLSCREEN, GGX, MATERIAL];
+pub const MODULES: [Module; 7] = [COLOUR, CUBE, TONEMAP, FULLSCREEN, GGX, MATERIAL, REFRACT];
 
 /// Where the constants written from Rust appear in locations.
 pub const CONSTANTS_PATH: &str = "<constants from envmap-render>";
@@ -106,8 +110,12 @@ impl Shader {
 
 /// The skybox: a full-screen triangle at the far plane.
 pub const SKYBOX: Shader = Shader::new(wgsl!("skybox.wgsl"), &[CUBE, TONEMAP, COLOUR, FULLSCREEN]);
-/// The reflective object: Phong, Schlick, the mirror term, and the rough paths.
-pub const REFLECT: Shader = Shader::new(wgsl!("reflect.wgsl"), &[CUBE, TONEMAP, COLOUR, MATERIAL]);
+/// The reflective object: Phong, Schlick, the mirror term, the rough paths and
+/// refraction.
+pub const REFLECT: Shader = Shader {
+    constants: &[("REFRACT_BOUNCES", envmap_core::refract::BOUNCES as u32)],
+    ..Shader::new(wgsl!("reflect.wgsl"), &[CUBE, TONEMAP, COLOUR, MATERIAL, REFRACT])
+};
 /// Cube-map mip generation by render passes.
 pub const MIPMAP: Shader = Shader::new(wgsl!("mipmap.wgsl"), &[CUBE, FULLSCREEN]);
 /// GGX prefiltering by render passes.

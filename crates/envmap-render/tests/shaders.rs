@@ -131,9 +131,9 @@ fn the_renderer_sets_only_constants_the_shaders_declare() {
         v
     };
     assert_eq!(names(&sky), ["TONEMAP"]);
-    assert_eq!(names(&object), ["DIFFUSE_IBL", "GLOSSY", "TONEMAP"]);
-    // Sixteen object variants, all of which translate (checked above).
-    assert_eq!(override_combinations(&object).len(), 16);
+    assert_eq!(names(&object), ["DIFFUSE_IBL", "GLOSSY", "TONEMAP", "TRANSMISSION"]);
+    // Thirty-two object variants, all of which translate (checked above).
+    assert_eq!(override_combinations(&object).len(), 32);
 }
 
 #[test]
@@ -182,7 +182,8 @@ fn every_shader_file_is_compiled_into_the_renderer() {
     let cube_lines = shaders::CUBE.source.lines().count() as u32;
     assert_eq!(shaders::REFLECT.locate(3), ("shaders/cube.wgsl", 3));
     assert_eq!(shaders::REFLECT.locate(cube_lines + 2), ("shaders/tonemap.wgsl", 2));
-    let before: u32 = shaders::REFLECT.modules.iter().map(|m| m.source.lines().count() as u32).sum();
+    let before: u32 = shaders::REFLECT.modules.iter().map(|m| m.source.lines().count() as u32).sum::<u32>()
+        + shaders::REFLECT.constants.len() as u32;
     assert_eq!(shaders::REFLECT.locate(before + 5), ("shaders/reflect.wgsl", 5));
     let full = shaders::REFLECT.full_source();
     assert_eq!(full.lines().nth(before as usize + 4), shaders::REFLECT.source.lines().nth(4));
@@ -268,6 +269,15 @@ fn uniform_structs_match_their_rust_twins() {
             ("roughness", offset_of!(ObjectUniforms, roughness)),
             ("exposure", offset_of!(ObjectUniforms, exposure)),
             ("max_lod", offset_of!(ObjectUniforms, max_lod)),
+            ("world_to_local", offset_of!(ObjectUniforms, world_to_local)),
+            ("iors", offset_of!(ObjectUniforms, iors)),
+            ("sigma", offset_of!(ObjectUniforms, sigma)),
+            ("transmission", offset_of!(ObjectUniforms, transmission)),
+            ("thickness", offset_of!(ObjectUniforms, thickness)),
+            ("shape", offset_of!(ObjectUniforms, shape)),
+            ("thin_walled", offset_of!(ObjectUniforms, thin_walled)),
+            ("exact_fresnel", offset_of!(ObjectUniforms, exact_fresnel)),
+            ("dispersive", offset_of!(ObjectUniforms, dispersive)),
         ],
     );
     check(
@@ -285,7 +295,16 @@ fn uniform_structs_match_their_rust_twins() {
         "shaders/reflect.wgsl",
         "MaterialUniforms",
         size_of::<MaterialUniforms>(),
-        &[("base_color", offset_of!(MaterialUniforms, base_color)), ("f0", offset_of!(MaterialUniforms, f0))],
+        &[
+            ("base_color", offset_of!(MaterialUniforms, base_color)),
+            ("f0", offset_of!(MaterialUniforms, f0)),
+            ("transmission", offset_of!(MaterialUniforms, transmission)),
+            ("thickness", offset_of!(MaterialUniforms, thickness)),
+            ("thin_walled", offset_of!(MaterialUniforms, thin_walled)),
+            ("iors", offset_of!(MaterialUniforms, iors)),
+            ("sigma", offset_of!(MaterialUniforms, sigma)),
+            ("dispersive", offset_of!(MaterialUniforms, dispersive)),
+        ],
     );
     check(
         "shaders/mipmap.wgsl",

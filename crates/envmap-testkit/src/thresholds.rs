@@ -39,6 +39,18 @@ pub const GL_AGREEMENT: Tolerance = Tolerance { mean: 0.04, p99: 0.4 };
 /// outside, as the test checks.
 pub const ROUGH_AGREEMENT: Tolerance = Tolerance { mean: 0.06, p99: 0.2 };
 
+/// The CPU reference against the GPU for transmissive objects (glass, water, diamond,
+/// thin shells, absorption, dispersion).
+///
+/// Beyond what [`AGREEMENT`] lists, light refracted through a solid jumps where an inner
+/// ray crosses an edge of the cube or turns to total internal reflection: the picture
+/// has sharp lines there, a GPU picks each lookup's level of detail from its 2 × 2 quad
+/// and the CPU from neighbouring rays, so the two blur those lines differently. Measured
+/// on lavapipe over the refraction scenes: worst mean 0.023 (rough glass), worst 99th
+/// percentile 0.294 (the glass cube in the debug cube, all of it on those lines). Glass
+/// rendered where water was expected scores far outside, as the test checks.
+pub const REFRACT_AGREEMENT: Tolerance = Tolerance { mean: 0.04, p99: 0.35 };
+
 /// A skybox face seen straight on against its image file: each pixel centre is a texel
 /// centre, so only MSAA at the 90° view's rim and rounding differ. A mirrored face scores
 /// ~0.3.

@@ -312,6 +312,9 @@ fn roughness_exposure_and_tone_mapper_controls_drive_the_picture() {
     assert_eq!(h.state().settings().scene().tonemap, envmap_core::tonemap::ToneMapper::AcesFitted);
     let aces = view_centre(&mut h);
     assert!(dist(aces, dark) > 2.0, "ACES {aces:?} vs none {dark:?}");
+    // Below the fold of the side panel since the refraction section came in.
+    h.get_by_label("Diffuse light from the environment").scroll_to_me();
+    h.run_steps(3);
     h.get_by_label("Diffuse light from the environment").click();
     h.run_steps(2);
     assert!(h.state().settings().scene().diffuse_ibl);
@@ -434,4 +437,31 @@ fn a_lost_device_is_reported() {
     }
     let e = h.state().last_error().unwrap_or_default().to_string();
     assert!(e.contains("GPU device was lost") && e.contains("restart the viewer"), "{e}");
+}
+
+#[test]
+fn material_presets_make_the_sphere_clear_and_opaque_again() {
+    let Some(mut h) = viewer(ViewerOptions::default()) else { return };
+    h.state_mut().settings_mut().camera =
+        OrbitCamera { yaw_deg: 0.0, pitch_deg: 10.0, ..OrbitCamera::default() };
+    h.run_steps(2);
+    let red = view_centre(&mut h);
+    assert!(red[0] > red[2] + 50, "the default sphere is red: {red:?}");
+    h.get_by_label("Glass").scroll_to_me();
+    h.get_by_label("Glass").click();
+    h.run_steps(2);
+    let t = h.state().settings().material.transmission;
+    assert!(t.is_on() && t.ior == 1.5, "{t:?}");
+    assert!((h.state().settings().material.f0.get() - 0.04).abs() < 1e-6, "F0 follows the index");
+    // Through the ball the world behind shows, turned over: not the red base colour.
+    let glass = view_centre(&mut h);
+    assert!(dist(glass, red) > 80.0, "glass {glass:?} still looks like the red plastic {red:?}");
+    h.get_by_label("Water 1.33").click();
+    h.run_steps(2);
+    assert_eq!(h.state().settings().material.transmission.ior, 1.33);
+    h.get_by_label("Plastic").click();
+    h.run_steps(2);
+    assert!(!h.state().settings().material.transmission.is_on());
+    let back = view_centre(&mut h);
+    assert!(back[0] > back[2] + 50, "plastic is opaque and red again: {back:?}");
 }

@@ -92,12 +92,17 @@ fn split_sum(f0: f32, roughness: f32, n_dot_v: f32) -> f32 {
 /// The Fresnel weight `F` of the blend for a surface of `roughness`: Schlick's term plus
 /// the split-sum term's change from roughness 0, so exactly Schlick at roughness 0.
 pub fn specular_fresnel(f0: f32, roughness: f32, n_dot_v: f32) -> f32 {
-    let s = crate::material::schlick(f0, n_dot_v);
+    glossy_fresnel(crate::material::schlick(f0, n_dot_v), f0, roughness, n_dot_v)
+}
+
+/// A mirror's Fresnel reflectance `f` (Schlick's, or the exact equations' for a
+/// transmissive material) plus the split sum's change from roughness 0 to `roughness`.
+pub fn glossy_fresnel(f: f32, f0: f32, roughness: f32, n_dot_v: f32) -> f32 {
     if roughness <= 0.0 {
-        return s;
+        return f;
     }
     let nv = n_dot_v.clamp(0.0, 1.0);
-    (s + split_sum(f0, roughness, nv) - split_sum(f0, 0.0, nv)).clamp(0.0, 1.0)
+    (f + split_sum(f0, roughness, nv) - split_sum(f0, 0.0, nv)).clamp(0.0, 1.0)
 }
 
 #[cfg(test)]

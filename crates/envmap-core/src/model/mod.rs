@@ -140,12 +140,16 @@ pub struct ModelMaterial {
     pub texture: Option<usize>,
     /// Metallic factor in [0, 1].
     pub metallic: f32,
+    /// Light through the material, from `KHR_materials_transmission` (with
+    /// `KHR_materials_ior`, `KHR_materials_volume` and `KHR_materials_dispersion`);
+    /// `None`: opaque.
+    pub transmission: Option<crate::refract::Transmission>,
 }
 
 impl Default for ModelMaterial {
     fn default() -> Self {
         // glTF's default material: white, fully metallic (spec 3.9.2).
-        ModelMaterial { base_color: [1.0; 4], texture: None, metallic: 1.0 }
+        ModelMaterial { base_color: [1.0; 4], texture: None, metallic: 1.0, transmission: None }
     }
 }
 
@@ -473,6 +477,7 @@ fn load(path: &Path, bytes: &[u8], files: Files<'_>, limits: &ModelLimits) -> Re
         let pbr = prim.material().pbr_metallic_roughness();
         p.material.base_color = sanitize_factor(pbr.base_color_factor());
         p.material.metallic = finite_or(pbr.metallic_factor(), 1.0).clamp(0.0, 1.0);
+        p.material.transmission = transmission_of(&prim.material());
         if let Some(info) = pbr.base_color_texture() {
             let tex = info.texture();
             let image = tex.source().index();
@@ -524,6 +529,48 @@ fn load(path: &Path, bytes: &[u8], files: Files<'_>, limits: &ModelLimits) -> Re
 /// A base colour factor with NaN and infinities replaced (by white's 1).
 fn sanitize_factor(f: [f32; 4]) -> [f32; 4] {
     f.map(|c| finite_or(c, 1.0).clamp(0.0, 1.0))
+}
+
+/// A material's transmission from the `KHR_materials_*` extensions, each value as the
+/// extension defines its default and range (out-of-range values are clamped into it):
+/// `transmissionFactor` (0), `ior` (1.5; below 1, including the spec's special 0, falls
+/// back to 1.5), `thicknessFactor` (0: thin-walled),
+/// `attenuationColor` (white), `attenuationDistance` (infinite), `dispersion` (0).
+/// Without a transmission factor above 0 the material is opaque.
+fn transmission_of(m: &gltf::Material) -> Option<crate::refract::Transmission> {
+    let number = |ext: &str, key: &str| -> Option<f32> {
+        let v = m.extension_value(ext)?.get(key)?.as_f64()? as f32;
+        v.is_finite().then_some(v)
+    };
+    let weight = number("KHR_materials_transmission", "transmissionFactor").unwrap_or(0.0).clamp(0.0, 1.0);
+    if weight <= 0.0 {
+        return None;
+    }
+    let range = crate::refract::IOR_RANGE;
+    let ior = number("KHR_materials_ior", "ior").filter(|n| *n >= 1.0).unwrap_or(1.5).min(*range.end());
+    let thickness = number("KHR_materials_volume", "thicknessFactor").unwrap_or(0.0).clamp(0.0, 1000.0);
+    let color = m
+        .extension_value("KHR_materials_volume")
+        .and_then(|v| v.get("attenuationColor")?.as_array().cloned())
+        .filter(|a| a.len() == 3)
+        .map(|a| {
+            Vec3::from_array(std::array::from_fn(|i| a[i].as_f64().unwrap_or(1.0) as f32))
+                .clamp(Vec3::splat(1e-3), Vec3::ONE)
+        })
+        .unwrap_or(Vec3::ONE);
+    let distance =
+        number("KHR_materials_volume", "attenuationDistance").filter(|d| *d > 0.0).map(|d| d.min(1e6));
+    Some(crate::refract::Transmission {
+        weight,
+        ior,
+        // The volume extension's thickness 0 is its way of saying thin-walled.
+        thin_walled: thickness == 0.0,
+        thickness,
+        attenuation_color: color,
+        attenuation_distance: distance.filter(|_| color != Vec3::ONE),
+        dispersion: number("KHR_materials_dispersion", "dispersion").unwrap_or(0.0).clamp(0.0, 100.0),
+        ..crate::refract::Transmission::default()
+    })
 }
 
 fn finite_or(x: f32, or: f32) -> f32 {

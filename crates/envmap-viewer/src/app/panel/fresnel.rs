@@ -9,26 +9,32 @@ impl ViewerApp {
         ui.heading("Fresnel");
         let m = &mut self.settings.material;
         let model = self.settings.object == ObjectChoice::Model;
-        ui.horizontal(|ui| {
-            for p in F0Preset::ALL {
-                let text = format!("{} {}", p.name(), p.f0());
-                let on = m.f0 == p.f0() && !(model && m.f0_from_model);
-                if ui.selectable_label(on, text).clicked() {
-                    m.f0 = p.f0();
-                    m.f0_from_model = false;
+        let clear = m.transmission.is_on();
+        if clear {
+            ui.label("Transmissive: F comes from the IOR (Refraction, below).");
+        }
+        ui.add_enabled_ui(!clear, |ui| {
+            ui.horizontal(|ui| {
+                for p in F0Preset::ALL {
+                    let text = format!("{} {}", p.name(), p.f0());
+                    let on = m.f0 == p.f0() && !(model && m.f0_from_model);
+                    if ui.selectable_label(on, text).clicked() {
+                        m.f0 = p.f0();
+                        m.f0_from_model = false;
+                    }
                 }
+            });
+            let mut f0 = m.f0.get();
+            if ui.add(egui::Slider::new(&mut f0, 0.0..=1.0).fixed_decimals(2).text("F0")).changed()
+                && let Ok(v) = F0::new(f0)
+            {
+                m.f0 = v;
+                m.f0_from_model = false;
+            }
+            if model {
+                ui.checkbox(&mut m.f0_from_model, "F0 from the model (0.04 + 0.96 × metallic)");
             }
         });
-        let mut f0 = m.f0.get();
-        if ui.add(egui::Slider::new(&mut f0, 0.0..=1.0).fixed_decimals(2).text("F0")).changed()
-            && let Ok(v) = F0::new(f0)
-        {
-            m.f0 = v;
-            m.f0_from_model = false;
-        }
-        if model {
-            ui.checkbox(&mut m.f0_from_model, "F0 from the model (0.04 + 0.96 × metallic)");
-        }
         ui.checkbox(&mut m.env_mapping, "Environment mapping");
         ui.checkbox(&mut self.settings.skybox, "Skybox");
         ui.checkbox(&mut self.settings.compare, "Compare F0 0.04 / 0.1 / 1.0 / no envmap");

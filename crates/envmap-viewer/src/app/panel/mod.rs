@@ -9,6 +9,7 @@ mod memory;
 mod object;
 #[cfg(not(target_arch = "wasm32"))]
 mod output;
+mod refraction;
 
 use super::ViewerApp;
 
@@ -34,6 +35,8 @@ impl ViewerApp {
             self.object_section(ui, now);
             ui.separator();
             self.fresnel_section(ui);
+            ui.separator();
+            self.refraction_section(ui);
             ui.separator();
             self.material_section(ui);
             ui.separator();

@@ -1,0 +1,538 @@
+//! Refraction: Snell's law, the dielectric Fresnel equations, and the paths light takes
+//! through a transmissive object.
+//!
+//! A transmissive material splits what it does not reflect: a fraction `t` (the
+//! transmission weight, glTF's `transmissionFactor`) enters the object, the rest is shaded
+//! by Phong as before, so that
+//!
+//! ```text
+//! L_o = F · L_m + (1 − F) · (t · L_t + (1 − t) · L_d)
+//! ```
+//!
+//! with `F` from the index of refraction (Schlick with `F0 = ((n − 1)/(n + 1))²`, or the
+//! exact equations). `L_t` is what the light that entered brings back out, traced here
+//! as a short list of environment lookups (a direction and a weight each, [`Path`]):
+//!
+//! - **solid sphere or cube**: exact. The ray refracts in, meets the far side (the
+//!   analytic second interface), and there splits: `1 − F` leaves, refracted, and `F`
+//!   reflects inside and goes on (all of it under total internal reflection). After
+//!   [`BOUNCES`] inner hits what is left is looked up along its last direction, so no
+//!   energy is lost: in a white environment a clear object is white.
+//! - **solid mesh** (a glTF model): the thickness approximation of
+//!   `KHR_materials_volume`: the ray refracts in and is looked up along that direction
+//!   after crossing [`Transmission::thickness`] of absorbing material; the second
+//!   refraction is not traced.
+//! - **thin-walled** (a bubble, a window): a slab with parallel faces. Light leaves along
+//!   the view ray undeviated, and the light bounced between the faces leaves along the
+//!   mirror direction; the geometric series of those bounces is summed exactly.
+//!
+//! Absorption is Beer–Lambert: after a distance `d` inside, light is scaled by
+//! `attenuation_colour^(d / attenuation_distance)`. Dispersion gives each colour channel
+//! its own index ([`Transmission::channel_iors`]) and traces each channel's path.
+//!
+//! The WGSL twin is `shaders/refract.wgsl`; the CPU reference ([`crate::cpu`]) samples the
+//! paths with the same level of detail a GPU picks.
+
+use crate::material::{ParamError, check_range, reflect};
+use crate::scene::PreparedObject;
+use glam::Vec3;
+use serde::{Deserialize, Serialize};
+
+/// Inner hits traced in a solid sphere or cube before the rest is looked up along its
+/// last direction. Each hit lets `1 − F` out; with glass (F ≈ 0.04 head-on) two hits
+/// leave under 0.2 % inside, but a cube traps light by total internal reflection, which
+/// is what the later hits are for.
+pub const BOUNCES: usize = 6;
+
+/// Environment lookups a path makes: one a bounce, and the rest.
+pub const PATH_LOOKUPS: usize = BOUNCES + 1;
+
+/// Refractive indices accepted: from air (the object vanishes) to beyond any gem
+/// (diamond is 2.42, rutile 2.9).
+pub const IOR_RANGE: std::ops::RangeInclusive<f32> = 1.0..=4.0;
+
+/// How light passes through the object. The default is opaque (weight 0).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Transmission {
+    /// The fraction of the light that is not reflected which enters the object instead
+    /// of being shaded by Phong (glTF `transmissionFactor`); 0 is opaque.
+    pub weight: f32,
+    /// Index of refraction (glTF `KHR_materials_ior`), in [`IOR_RANGE`].
+    pub ior: f32,
+    /// Fresnel from the exact dielectric equations instead of Schlick's approximation.
+    pub exact_fresnel: bool,
+    /// A thin shell (a bubble, a window) instead of a solid.
+    pub thin_walled: bool,
+    /// In object units: the wall of a thin-walled object, and the path length through a
+    /// solid mesh (glTF `thicknessFactor`). The sphere and the cube need none.
+    pub thickness: f32,
+    /// The colour white light turns after [`Transmission::attenuation_distance`] inside
+    /// (linear RGB, each in (0, 1]).
+    pub attenuation_color: Vec3,
+    /// The distance, in world units, at which light inside has the attenuation colour;
+    /// `None`: no absorption.
+    pub attenuation_distance: Option<f32>,
+    /// `KHR_materials_dispersion`'s dispersion, 20 / the Abbe number; 0 is none.
+    pub dispersion: f32,
+}
+
+impl Default for Transmission {
+    fn default() -> Self {
+        Transmission {
+            weight: 0.0,
+            ior: 1.5,
+            exact_fresnel: false,
+            thin_walled: false,
+            thickness: 0.1,
+            attenuation_color: Vec3::ONE,
+            attenuation_distance: None,
+            dispersion: 0.0,
+        }
+    }
+}
+
+impl Transmission {
+    /// Whether any light enters the object.
+    pub fn is_on(&self) -> bool {
+        self.weight > 0.0
+    }
+
+    /// Check every field: finite, within range.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check_range("transmission", "a number in [0, 1]", self.weight, 0.0, 1.0)?;
+        check_range("IOR", "a number in [1, 4]", self.ior, *IOR_RANGE.start(), *IOR_RANGE.end())?;
+        check_range("thickness", "a number in [0, 1000]", self.thickness, 0.0, 1000.0)?;
+        let c = self.attenuation_color;
+        if !(c.is_finite() && c.min_element() > 0.0 && c.max_element() <= 1.0) {
+            return Err(ParamError::new("attenuation colour", "three numbers in (0, 1]", c));
+        }
+        if let Some(d) = self.attenuation_distance {
+            check_range("attenuation distance", "a number in (0, 1e6]", d, f32::MIN_POSITIVE, 1e6)?;
+        }
+        check_range("dispersion", "a number in [0, 100]", self.dispersion, 0.0, 100.0)?;
+        Ok(())
+    }
+
+    /// The index of each colour channel (red, green, blue). With dispersion `D`, the
+    /// Abbe number is `V = 20 / D`, so `n_F − n_C = (n − 1) / V`: red (the C line) gets
+    /// `n − h`, blue (F) `n + h`, with `h = (n − 1) · D / 40` (as the glTF sample viewer
+    /// reads `KHR_materials_dispersion`).
+    pub fn channel_iors(&self) -> [f32; 3] {
+        let h = (self.ior - 1.0) * self.dispersion / 40.0;
+        // Red can't go below air.
+        [(self.ior - h).max(1.0), self.ior, self.ior + h]
+    }
+
+    /// Absorption per world unit of each channel, `σ = −ln(colour) / distance` (zero
+    /// without absorption).
+    pub fn sigma(&self) -> Vec3 {
+        match self.attenuation_distance {
+            Some(d) => {
+                -Vec3::new(
+                    self.attenuation_color.x.ln(),
+                    self.attenuation_color.y.ln(),
+                    self.attenuation_color.z.ln(),
+                ) / d
+            }
+            None => Vec3::ZERO,
+        }
+    }
+
+    /// Fresnel reflectance where a ray meets an interface at `cos_i` (the cosine of the
+    /// angle of incidence) going from index `n1` to `n2`: exact or Schlick, as chosen.
+    pub fn fresnel(&self, cos_i: f32, n1: f32, n2: f32) -> f32 {
+        if self.exact_fresnel { fresnel_exact(cos_i, n1, n2) } else { fresnel_schlick(cos_i, n1, n2) }
+    }
+}
+
+/// Reflectance at normal incidence of an interface between indices `n1` and `n2`:
+/// `((n1 − n2) / (n1 + n2))²` (0.04 for air and glass).
+pub fn f0_from_ior(n1: f32, n2: f32) -> f32 {
+    let r = (n1 - n2) / (n1 + n2);
+    r * r
+}
+
+/// Snell's law: the refracted direction of unit direction `d` (travelling towards the
+/// surface) through unit normal `n` (facing against `d`), with `eta = n1 / n2`; `None`
+/// under total internal reflection.
+pub fn refract(d: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
+    let cos_i = -n.dot(d);
+    let sin2_t = eta * eta * (1.0 - cos_i * cos_i).max(0.0);
+    if sin2_t >= 1.0 {
+        return None;
+    }
+    let cos_t = (1.0 - sin2_t).sqrt();
+    Some(eta * d + (eta * cos_i - cos_t) * n)
+}
+
+/// The exact Fresnel reflectance of unpolarised light, from `n1` to `n2` at incidence
+/// cosine `cos_i`: the mean of the s and p reflectances, 1 under total internal reflection.
+pub fn fresnel_exact(cos_i: f32, n1: f32, n2: f32) -> f32 {
+    let cos_i = cos_i.clamp(0.0, 1.0);
+    let eta = n1 / n2;
+    let sin2_t = eta * eta * (1.0 - cos_i * cos_i);
+    if sin2_t >= 1.0 {
+        return 1.0;
+    }
+    let cos_t = (1.0 - sin2_t).sqrt();
+    let rs = (n1 * cos_i - n2 * cos_t) / (n1 * cos_i + n2 * cos_t);
+    let rp = (n1 * cos_t - n2 * cos_i) / (n1 * cos_t + n2 * cos_i);
+    0.5 * (rs * rs + rp * rp)
+}
+
+/// Schlick's approximation for an interface from `n1` to `n2`, taking the cosine on the
+/// less dense side (the transmitted one when leaving glass), without which it is wrong
+/// inside: 1 under total internal reflection.
+pub fn fresnel_schlick(cos_i: f32, n1: f32, n2: f32) -> f32 {
+    let cos_i = cos_i.clamp(0.0, 1.0);
+    let c = if n1 > n2 {
+        let eta = n1 / n2;
+        let sin2_t = eta * eta * (1.0 - cos_i * cos_i);
+        if sin2_t >= 1.0 {
+            return 1.0;
+        }
+        (1.0 - sin2_t).sqrt()
+    } else {
+        cos_i
+    };
+    crate::material::schlick(f0_from_ior(n1, n2), c)
+}
+
+/// What the light that entered the object brings back out, for one colour channel: the
+/// environment along each direction, times its weight, summed. Unused entries weigh 0.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Path {
+    /// Unit directions to look the environment up along.
+    pub dirs: [Vec3; PATH_LOOKUPS],
+    /// Their weights: what fraction of the light that entered leaves along each.
+    pub weights: [f32; PATH_LOOKUPS],
+}
+
+impl Path {
+    fn new(fallback: Vec3) -> Self {
+        Path { dirs: [fallback; PATH_LOOKUPS], weights: [0.0; PATH_LOOKUPS] }
+    }
+
+    /// The sum of the weights: 1 without absorption, by construction.
+    pub fn total(&self) -> f32 {
+        self.weights.iter().sum()
+    }
+}
+
+/// The geometry a path runs through: the exact sphere or cube, or (a mesh) none, for
+/// the thickness approximation with this world-space path length.
+#[derive(Clone, Copy, Debug)]
+pub enum Volume<'a> {
+    /// A built-in shape, traced exactly.
+    Exact(&'a PreparedObject),
+    /// A mesh: this many world units of material along the refracted ray.
+    Thickness(f32),
+}
+
+/// The path of light entering at world point `p` with unit normal `n` (facing the
+/// viewer), seen along unit `v` (surface to eye), for one colour channel: index `ior`
+/// and absorption `sigma` per world unit. Returns the path and the Fresnel reflectance
+/// at the entry.
+pub fn trace(
+    t: &Transmission,
+    volume: Volume<'_>,
+    p: Vec3,
+    n: Vec3,
+    v: Vec3,
+    ior: f32,
+    sigma: f32,
+) -> (Path, f32) {
+    let cos_v = n.dot(v).clamp(0.0, 1.0);
+    let f_in = t.fresnel(cos_v, 1.0, ior);
+    let mut path = Path::new(-v);
+    if t.thin_walled {
+        // Parallel faces: every crossing has the same angle, so the same F and the same
+        // absorption a. Out the back: (1−F)·a·(1 + F²a² + ...); out the front, along R:
+        // (1−F)·F·a²·(1 + F²a² + ...).
+        let sin2_t = (1.0 - cos_v * cos_v) / (ior * ior);
+        let cos_t = (1.0 - sin2_t).max(1e-4).sqrt();
+        let a = (-sigma * t.thickness / cos_t).exp();
+        let f = f_in;
+        let k = 1.0 / (1.0 - f * f * a * a).max(1e-6);
+        path.dirs[0] = -v;
+        path.weights[0] = (1.0 - f) * a * k;
+        path.dirs[1] = reflect(n, v);
+        path.weights[1] = (1.0 - f) * f * a * a * k;
+        return (path, f_in);
+    }
+    // Entering a denser medium never reflects totally.
+    let t1 = refract(-v, n, 1.0 / ior).unwrap_or(-v);
+    match volume {
+        Volume::Thickness(d) => {
+            path.dirs[0] = t1;
+            path.weights[0] = (-sigma * d).exp();
+        }
+        Volume::Exact(object) => {
+            let (mut pos, mut dir, mut thr) = (p, t1, 1.0f32);
+            let mut k = 0;
+            while k < BOUNCES {
+                let Some((dist, n_out)) = object.exit(pos, dir) else { break };
+                thr *= (-sigma * dist).exp();
+                pos += dist * dir;
+                // n_out points out, along the ray.
+                let cos_i = dir.dot(n_out).clamp(0.0, 1.0);
+                let f = t.fresnel(cos_i, ior, 1.0);
+                let inner = reflect(n_out, -dir);
+                // Under total internal reflection nothing leaves: weight 0 (F is 1).
+                path.dirs[k] = refract(dir, -n_out, ior).unwrap_or(inner);
+                path.weights[k] = thr * (1.0 - f);
+                thr *= f;
+                dir = inner;
+                k += 1;
+            }
+            // What is still inside, looked up along where it is going.
+            path.dirs[BOUNCES] = dir;
+            path.weights[BOUNCES] = thr;
+        }
+    }
+    (path, f_in)
+}
+
+/// The material presets: an opaque plastic and metal, and three clear dielectrics.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum MaterialPreset {
+    /// Opaque, F0 0.04.
+    Plastic,
+    /// Opaque mirror, F0 1.
+    Metal,
+    /// Clear glass, n = 1.5.
+    Glass,
+    /// Water, n = 1.33.
+    Water,
+    /// Diamond, n = 2.42, with its dispersion (Abbe number 55).
+    Diamond,
+}
+
+impl MaterialPreset {
+    /// All presets, in menu order.
+    pub const ALL: [MaterialPreset; 5] = [
+        MaterialPreset::Plastic,
+        MaterialPreset::Metal,
+        MaterialPreset::Glass,
+        MaterialPreset::Water,
+        MaterialPreset::Diamond,
+    ];
+
+    /// A human-readable name.
+    pub fn name(self) -> &'static str {
+        match self {
+            MaterialPreset::Plastic => "Plastic",
+            MaterialPreset::Metal => "Metal",
+            MaterialPreset::Glass => "Glass",
+            MaterialPreset::Water => "Water",
+            MaterialPreset::Diamond => "Diamond",
+        }
+    }
+
+    /// Parse a name, in any case.
+    pub fn parse(text: &str) -> Option<MaterialPreset> {
+        Self::ALL.into_iter().find(|p| p.name().eq_ignore_ascii_case(text.trim()))
+    }
+
+    /// The index of refraction of the clear presets.
+    pub fn ior(self) -> Option<f32> {
+        match self {
+            MaterialPreset::Glass => Some(1.5),
+            MaterialPreset::Water => Some(1.33),
+            MaterialPreset::Diamond => Some(2.42),
+            MaterialPreset::Plastic | MaterialPreset::Metal => None,
+        }
+    }
+
+    /// Lay this preset over `m`: F0, transmission and IOR; colour, roughness and the
+    /// rest stay.
+    pub fn apply(self, m: &mut crate::material::Material) {
+        use crate::material::F0;
+        match self {
+            MaterialPreset::Plastic => {
+                m.f0 = F0::DIELECTRIC;
+                m.transmission.weight = 0.0;
+            }
+            MaterialPreset::Metal => {
+                m.f0 = F0::METAL;
+                m.transmission.weight = 0.0;
+            }
+            clear => {
+                let n = clear.ior().unwrap_or(1.5);
+                m.transmission.weight = 1.0;
+                m.transmission.ior = n;
+                m.transmission.thin_walled = false;
+                // Diamond's Abbe number is 55 (dispersion 0.36); glass ~ 60, water ~ 56.
+                m.transmission.dispersion = if clear == MaterialPreset::Diamond { 20.0 / 55.0 } else { 0.0 };
+                m.f0 = F0::new(f0_from_ior(1.0, n)).unwrap_or(F0::DIELECTRIC);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{SceneObject, Shape};
+
+    fn close(a: f32, b: f32, eps: f32) -> bool {
+        (a - b).abs() <= eps
+    }
+
+    #[test]
+    fn snell_and_total_internal_reflection() {
+        // Head-on passes straight through.
+        let t = refract(Vec3::NEG_Z, Vec3::Z, 1.0 / 1.5).unwrap();
+        assert!((t - Vec3::NEG_Z).length() < 1e-6);
+        // 45° into glass: sin t = sin 45° / 1.5.
+        let d = Vec3::new(1.0, 0.0, -1.0).normalize();
+        let t = refract(d, Vec3::Z, 1.0 / 1.5).unwrap();
+        assert!(close(t.length(), 1.0, 1e-6));
+        assert!(close(t.x, (45f32.to_radians().sin()) / 1.5, 1e-6), "{t}");
+        // n1 sin i = n2 sin t, both ways.
+        let back = refract(t, Vec3::Z, 1.5).unwrap();
+        assert!((back - d).length() < 1e-5);
+        // Beyond the critical angle (41.8° for glass) inside: none.
+        let crit = (1.0f32 / 1.5).asin();
+        let inside = |a: f32| Vec3::new(a.sin(), 0.0, -a.cos());
+        assert!(refract(inside(crit - 0.01), Vec3::Z, 1.5).is_some());
+        assert!(refract(inside(crit + 0.01), Vec3::Z, 1.5).is_none());
+    }
+
+    #[test]
+    fn fresnel_known_values() {
+        // Glass head-on: 0.04 both ways, both formulas.
+        for (a, b) in [(1.0, 1.5), (1.5, 1.0)] {
+            assert!(close(fresnel_exact(1.0, a, b), 0.04, 1e-6));
+            assert!(close(fresnel_schlick(1.0, a, b), 0.04, 1e-6));
+        }
+        // Grazing reflects everything; beyond the critical angle too.
+        assert!(close(fresnel_exact(0.0, 1.0, 1.5), 1.0, 1e-6));
+        assert_eq!(fresnel_exact(0.5, 1.5, 1.0), 1.0, "60° inside glass is past 41.8°");
+        assert_eq!(fresnel_schlick(0.5, 1.5, 1.0), 1.0);
+        // Brewster's angle: p vanishes, so F = rs²/2.
+        let b = 1.5f32.atan();
+        let (ci, ct) = (b.cos(), (b.sin() / 1.5).asin().cos());
+        let rs = (ci - 1.5 * ct) / (ci + 1.5 * ct);
+        assert!(close(fresnel_exact(ci, 1.0, 1.5), 0.5 * rs * rs, 1e-6));
+        // Exact and Schlick agree within 0.05 everywhere outside for glass (worst near
+        // grazing), and
+        // reciprocity holds: entering at i equals leaving at the refracted angle.
+        for i in 0..=90 {
+            let a = (i as f32).to_radians();
+            let fe = fresnel_exact(a.cos(), 1.0, 1.5);
+            let fs = fresnel_schlick(a.cos(), 1.0, 1.5);
+            assert!((fe - fs).abs() < 0.05, "{i}°: exact {fe} Schlick {fs}");
+            let t = (a.sin() / 1.5).asin();
+            assert!(close(fe, fresnel_exact(t.cos(), 1.5, 1.0), 1e-5), "{i}°");
+        }
+        assert!(close(f0_from_ior(1.0, 2.42), 0.1724, 1e-4));
+    }
+
+    #[test]
+    fn dispersion_spreads_by_the_abbe_number() {
+        let t = Transmission { ior: 1.5, dispersion: 20.0 / 50.0, ..Transmission::default() };
+        let [r, g, b] = t.channel_iors();
+        assert_eq!(g, 1.5);
+        // V = (n_d − 1) / (n_F − n_C) = 50.
+        assert!(close((g - 1.0) / (b - r), 50.0, 1e-3));
+        assert_eq!(Transmission::default().channel_iors(), [1.5; 3]);
+    }
+
+    fn glass(thin: bool) -> Transmission {
+        Transmission { weight: 1.0, thin_walled: thin, ..Transmission::default() }
+    }
+
+    #[test]
+    fn paths_conserve_energy_without_absorption() {
+        let sphere = SceneObject::new(Shape::Sphere).prepare().unwrap();
+        let cube = SceneObject::new(Shape::Cube).prepare().unwrap();
+        let eye = Vec3::new(0.3, 0.4, 5.0);
+        for exact in [false, true] {
+            for (name, obj) in [("sphere", &sphere), ("cube", &cube)] {
+                for i in 0..50 {
+                    let target = Vec3::new((i as f32 * 0.37).sin() * 0.6, (i as f32 * 0.53).cos() * 0.6, 0.0);
+                    let d = (target - eye).normalize();
+                    let Some((dist, n)) = obj.intersect(eye, d) else { continue };
+                    let t = Transmission { exact_fresnel: exact, ..glass(false) };
+                    let (path, _) = trace(&t, Volume::Exact(obj), eye + dist * d, n, -d, 1.5, 0.0);
+                    assert!(close(path.total(), 1.0, 1e-5), "{name} {i}: {}", path.total());
+                    assert!(path.dirs.iter().all(|d| close(d.length(), 1.0, 1e-4)));
+                }
+            }
+        }
+        for cos in [1.0f32, 0.7, 0.2] {
+            let v = Vec3::new((1.0 - cos * cos).sqrt(), 0.0, cos);
+            let (path, _) = trace(&glass(true), Volume::Thickness(0.0), Vec3::ZERO, Vec3::Z, v, 1.5, 0.0);
+            assert!(close(path.total(), 1.0, 1e-5), "thin at cos {cos}");
+        }
+    }
+
+    #[test]
+    fn a_ball_lens_turns_the_view_around() {
+        // Through the centre, straight on: no bending.
+        let sphere = SceneObject::new(Shape::Sphere).prepare().unwrap();
+        let (path, f) = trace(&glass(false), Volume::Exact(&sphere), Vec3::Z, Vec3::Z, Vec3::Z, 1.5, 0.0);
+        assert!((path.dirs[0] - Vec3::NEG_Z).length() < 1e-5);
+        assert!(close(path.weights[0], 0.96, 1e-5) && close(f, 0.04, 1e-6));
+        // Off centre, above: a glass ball focuses behind itself, so a ray entering high
+        // leaves heading down (the picture through it is upside down).
+        let h = 0.5f32;
+        let p = Vec3::new(0.0, h, (1.0 - h * h).sqrt());
+        let (path, _) = trace(&glass(false), Volume::Exact(&sphere), p, p, Vec3::Z, 1.5, 0.0);
+        assert!(path.dirs[0].y < -0.1 && path.dirs[0].z < 0.0, "{}", path.dirs[0]);
+        // At n = 1 nothing bends or reflects: the view ray goes straight on. (Schlick's
+        // approximation keeps a rim at grazing angles even there; the exact equations
+        // give 0.)
+        let exact = Transmission { exact_fresnel: true, ..glass(false) };
+        let (path, f) = trace(&exact, Volume::Exact(&sphere), p, p, Vec3::Z, 1.0, 0.0);
+        assert!((path.dirs[0] - Vec3::NEG_Z).length() < 1e-5 && path.weights[0] > 0.99999 && f == 0.0);
+    }
+
+    #[test]
+    fn a_cube_reflects_totally_beyond_the_critical_angle() {
+        // Into the top face at a steep angle: the ray meets a side face at more than
+        // 41.8° and nothing leaves there.
+        let cube = SceneObject { shape: Shape::Cube, transform: Default::default() }.prepare().unwrap();
+        let d = Vec3::new(0.0, -1.0, -1.0).normalize();
+        let p = Vec3::new(0.0, 1.0, -0.5);
+        let (path, _) = trace(&glass(false), Volume::Exact(&cube), p, Vec3::Y, -d, 1.5, 0.0);
+        // Refracted: sin t = sin 45° / 1.5 = 0.471, so the ray meets the −Z face at 62°.
+        assert_eq!(path.weights[0], 0.0, "total internal reflection at the first inner hit");
+        assert!(close(path.total(), 1.0, 1e-5));
+    }
+
+    #[test]
+    fn absorption_follows_beer_lambert() {
+        let t = Transmission {
+            attenuation_color: Vec3::new(0.5, 0.25, 1.0),
+            attenuation_distance: Some(2.0),
+            ..glass(false)
+        };
+        let s = t.sigma();
+        assert!(close((-s.x * 2.0).exp(), 0.5, 1e-6) && close((-s.y * 2.0).exp(), 0.25, 1e-6) && s.z == 0.0);
+        // Through the unit sphere's centre: 2 units of glass.
+        let sphere = SceneObject::new(Shape::Sphere).prepare().unwrap();
+        let (path, _) = trace(&t, Volume::Exact(&sphere), Vec3::Z, Vec3::Z, Vec3::Z, 1.5, s.x);
+        assert!(close(path.weights[0], 0.96 * 0.5, 1e-5), "{}", path.weights[0]);
+        assert!(t.validate().is_ok());
+        assert!(Transmission { ior: 0.5, ..t }.validate().is_err());
+        assert!(Transmission { weight: f32::NAN, ..t }.validate().is_err());
+        assert!(Transmission { attenuation_color: Vec3::ZERO, ..t }.validate().is_err());
+        assert!(Transmission { attenuation_distance: Some(0.0), ..t }.validate().is_err());
+    }
+
+    #[test]
+    fn presets() {
+        let mut m = crate::material::Material::default();
+        MaterialPreset::Glass.apply(&mut m);
+        assert!(m.transmission.is_on() && m.transmission.ior == 1.5);
+        assert!(close(m.f0.get(), 0.04, 1e-6));
+        MaterialPreset::Metal.apply(&mut m);
+        assert!(!m.transmission.is_on() && m.f0.get() == 1.0);
+        for p in MaterialPreset::ALL {
+            assert_eq!(MaterialPreset::parse(&p.name().to_uppercase()), Some(p));
+        }
+    }
+}
