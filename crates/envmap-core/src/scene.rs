@@ -71,9 +71,9 @@ impl Builtin {
         }
     }
 
-    /// The nearest hit `t > t_min` of the ray `o + t·d` with this shape (unit space), and
-    /// the outward unit-space normal there (not normalised for the sphere's scale).
-    pub fn intersect(self, o: Vec3, d: Vec3, t_min: f32) -> Option<(f32, Vec3)> {
+    /// Where the line `o + t·d` enters and leaves this shape (unit space): `(t_near,
+    /// t_far)`, or `None` where it misses.
+    fn span(self, o: Vec3, d: Vec3) -> Option<(f32, f32)> {
         match self {
             Builtin::Sphere => {
                 // |o + t d|² = 1, solved with the numerically stable half-b form.
@@ -85,16 +85,7 @@ impl Builtin {
                     return None;
                 }
                 let sq = disc.sqrt();
-                let t0 = (-hb - sq) / a;
-                let t1 = (-hb + sq) / a;
-                let t = if t0 > t_min {
-                    t0
-                } else if t1 > t_min {
-                    t1
-                } else {
-                    return None;
-                };
-                Some((t, o + t * d))
+                Some(((-hb - sq) / a, (-hb + sq) / a))
             }
             Builtin::Cube => {
                 // Slab test against [-1, 1]³.
@@ -107,17 +98,31 @@ impl Builtin {
                 if t_near.is_nan() || t_far.is_nan() || t_near > t_far {
                     return None;
                 }
-                let t = if t_near > t_min {
-                    t_near
-                } else if t_far > t_min {
-                    t_far
-                } else {
-                    return None;
-                };
-                let p = o + t * d;
-                Some((t, cube_normal(p)))
+                Some((t_near, t_far))
             }
         }
+    }
+
+    /// The outward normal at `p` on the surface (not normalised for the sphere's scale).
+    fn normal_at(self, p: Vec3) -> Vec3 {
+        match self {
+            Builtin::Sphere => p,
+            Builtin::Cube => cube_normal(p),
+        }
+    }
+
+    /// The nearest hit `t > t_min` of the ray `o + t·d` with this shape (unit space), and
+    /// the outward unit-space normal there (not normalised for the sphere's scale).
+    pub fn intersect(self, o: Vec3, d: Vec3, t_min: f32) -> Option<(f32, Vec3)> {
+        let (t0, t1) = self.span(o, d)?;
+        let t = if t0 > t_min {
+            t0
+        } else if t1 > t_min {
+            t1
+        } else {
+            return None;
+        };
+        Some((t, self.normal_at(o + t * d)))
     }
 
     /// Where the ray `o + t·d` leaves this shape (unit space): the far hit, if `t > t_min`,
@@ -125,32 +130,8 @@ impl Builtin {
     /// root always, so that a start on the surface rounded to a hair outside cannot hit
     /// the surface it starts on.
     pub fn exit(self, o: Vec3, d: Vec3, t_min: f32) -> Option<(f32, Vec3)> {
-        let t = match self {
-            Builtin::Sphere => {
-                let (a, hb, c) = (d.dot(d), o.dot(d), o.dot(o) - 1.0);
-                let disc = hb * hb - a * c;
-                if disc < 0.0 || a == 0.0 {
-                    return None;
-                }
-                (-hb + disc.sqrt()) / a
-            }
-            Builtin::Cube => {
-                let inv = d.recip();
-                let ta = (Vec3::NEG_ONE - o) * inv;
-                let tb = (Vec3::ONE - o) * inv;
-                let t_near = ta.min(tb).max_element();
-                let t_far = ta.max(tb).min_element();
-                if t_near.is_nan() || t_far.is_nan() || t_near > t_far {
-                    return None;
-                }
-                t_far
-            }
-        };
-        if t <= t_min {
-            return None;
-        }
-        let p = o + t * d;
-        Some((t, if self == Builtin::Sphere { p } else { cube_normal(p) }))
+        let (_, t) = self.span(o, d)?;
+        (t > t_min).then(|| (t, self.normal_at(o + t * d)))
     }
 
     /// A triangle mesh of this shape in unit space, counter-clockwise seen from outside.

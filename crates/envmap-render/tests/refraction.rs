@@ -234,3 +234,37 @@ fn a_gltf_material_brings_its_own_transmission() {
         panic!("{e}");
     }
 }
+
+#[test]
+fn a_cube_reflects_totally_inside_beyond_the_critical_angle() {
+    // Seen from 40° round to the right, the left part of the cube's front face refracts
+    // the view towards its left side face, which it meets at about 55° from the normal:
+    // beyond glass's critical angle (41.8°), so the side mirrors it back to the right and
+    // out through the back face, and the pixel shows the world to the right (+X). At
+    // n = 1.1 the critical angle is 65°, the light leaves through the side, and the pixel
+    // shows the world to the left. Red codes x here, so right is red, left is not.
+    let Some(mut gpu) = headless() else { return };
+    let cube_env = coordinate_cube();
+    gpu.set_cube(&cube_env).unwrap();
+    let cam = OrbitCamera { yaw_deg: 40.0, pitch_deg: 0.0, ..OrbitCamera::default() };
+    let cube = SceneObject { shape: Shape::Cube, transform: Default::default() };
+    let at = {
+        let aspect = SIZE.0 as f32 / SIZE.1 as f32;
+        let ndc = cam.view_proj(aspect).project_point3(Vec3::new(-0.6, 0.0, 1.0));
+        (((ndc.x + 1.0) * 0.5 * SIZE.0 as f32) as u32, ((1.0 - ndc.y) * 0.5 * SIZE.1 as f32) as u32)
+    };
+    let mut red = |ior: f32| -> [f32; 2] {
+        let mut s = clear(Shape::Cube, Transmission { ior, ..Transmission::default() }, 0.0);
+        s.object = Some(cube);
+        let g = gpu.render(&s, &cam, SIZE).unwrap();
+        let c = cpu_image(&s, &cam, &cube_env, &settings(), None).unwrap();
+        [&g, &c].map(|img| envmap_core::color::srgb8_lut()[img.get_pixel(at.0, at.1)[0] as usize])
+    };
+    let [tir_gpu, tir_cpu] = red(1.5);
+    let [out_gpu, out_cpu] = red(1.1);
+    for (who, tir, out) in [("gpu", tir_gpu, out_gpu), ("cpu", tir_cpu, out_cpu)] {
+        eprintln!("{who} at {at:?}: red {tir:.3} at n 1.5, {out:.3} at n 1.1");
+        assert!(tir > 0.7, "{who}: n 1.5 at {at:?} should see the world to the right: red {tir:.3}");
+        assert!(out < 0.3, "{who}: n 1.1 at {at:?} should see the world to the left: red {out:.3}");
+    }
+}
