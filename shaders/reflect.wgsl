@@ -219,7 +219,8 @@ fn inner_hit(p: vec3<f32>, d: vec3<f32>) -> vec4<f32> {
 // uniform control flow.
 fn transmitted(k: Clear, ch: u32, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>, r: vec3<f32>) -> vec4<f32> {
     let ior = k.iors[ch];
-    let sigma = k.sigma[ch];
+    // Absorption tints each channel, whichever index's path this is.
+    let sigma = k.sigma;
     let exact = u.exact_fresnel != 0u;
     let cos_v = clamp(dot(n, v), 0.0, 1.0);
     let f_in = interface_fresnel(exact, cos_v, 1.0, ior);
@@ -230,7 +231,7 @@ fn transmitted(k: Clear, ch: u32, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>, r: v
         let sin2_t = (1.0 - cos_v * cos_v) / (ior * ior);
         let cos_t = sqrt(max(1.0 - sin2_t, 1e-4));
         let a = exp(-sigma * k.thickness / cos_t);
-        let series = 1.0 / max(1.0 - f_in * f_in * a * a, 1e-6);
+        let series = 1.0 / max(vec3<f32>(1.0) - f_in * f_in * a * a, vec3<f32>(1e-6));
         l_t = (1.0 - f_in) * a * series * env_lookup(-v) + (1.0 - f_in) * f_in * a * a * series * env_lookup(r);
     } else {
         let t1 = refract_dir(-v, n, 1.0 / ior);
@@ -240,7 +241,7 @@ fn transmitted(k: Clear, ch: u32, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>, r: v
         } else {
             var pos = p;
             var dir = into;
-            var thr = 1.0;
+            var thr = vec3<f32>(1.0);
             var inside = true;
             for (var b = 0u; b < REFRACT_BOUNCES; b += 1u) {
                 let h = inner_hit(pos, dir);
@@ -252,7 +253,7 @@ fn transmitted(k: Clear, ch: u32, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>, r: v
                 let f = interface_fresnel(exact, dot(dir, n_out), ior, 1.0);
                 let inner = dir - 2.0 * dot(dir, n_out) * n_out;
                 let out = refract_dir(dir, -n_out, ior);
-                let w = select(0.0, reach * (1.0 - f), inside);
+                let w = select(vec3<f32>(0.0), reach * (1.0 - f), inside);
                 l_t += w * env_lookup(select(inner, out.xyz, out.w > 0.5));
                 thr = select(thr, reach * f, inside);
                 pos = select(pos, pos + dist * dir, inside);

@@ -206,18 +206,18 @@ fn shade_linear(
         // Refraction: each channel's path (one, without dispersion), every lookup at the
         // level of detail its neighbours' paths give.
         let iors = t.channel_iors();
-        let sigma = t.sigma().to_array();
+        let sigma = t.sigma();
         let volume = Volume::Exact(obj);
         let path_of =
-            |h: &(Vec3, SurfacePoint), c: usize| trace(t, volume, h.0, h.1.n, h.1.v, iors[c], sigma[c]).0;
+            |h: &(Vec3, SurfacePoint), c: usize| trace(t, volume, h.0, h.1.n, h.1.v, iors[c], sigma).0;
         // Channel c's path: (F at the entry, L_t in all three channels).
         let channel = |c: usize| -> (f32, Vec3) {
-            let (path, f_in) = trace(t, volume, at, p.n, p.v, iors[c], sigma[c]);
+            let (path, f_in) = trace(t, volume, at, p.n, p.v, iors[c], sigma);
             let (px, py) = (hx.map(|(h, b)| (path_of(&h, c), b)), hy.map(|(h, b)| (path_of(&h, c), b)));
             let mut l_t = Vec3::ZERO;
             for k in 0..PATH_LOOKUPS {
                 let w = path.weights[k];
-                if w == 0.0 {
+                if w == Vec3::ZERO {
                     continue;
                 }
                 let d = path.dirs[k];

@@ -199,23 +199,25 @@ pub fn fresnel_schlick(cos_i: f32, n1: f32, n2: f32) -> f32 {
     crate::material::schlick(f0_from_ior(n1, n2), c)
 }
 
-/// What the light that entered the object brings back out, for one colour channel: the
-/// environment along each direction, times its weight, summed. Unused entries weigh 0.
+/// What the light that entered the object brings back out along one index's path: the
+/// environment along each direction, times its weight (per colour channel, which
+/// absorption tints), summed. Unused entries weigh 0.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Path {
     /// Unit directions to look the environment up along.
     pub dirs: [Vec3; PATH_LOOKUPS],
-    /// Their weights: what fraction of the light that entered leaves along each.
-    pub weights: [f32; PATH_LOOKUPS],
+    /// Their weights: what fraction of the light that entered leaves along each, per
+    /// channel.
+    pub weights: [Vec3; PATH_LOOKUPS],
 }
 
 impl Path {
     fn new(fallback: Vec3) -> Self {
-        Path { dirs: [fallback; PATH_LOOKUPS], weights: [0.0; PATH_LOOKUPS] }
+        Path { dirs: [fallback; PATH_LOOKUPS], weights: [Vec3::ZERO; PATH_LOOKUPS] }
     }
 
-    /// The sum of the weights: 1 without absorption, by construction.
-    pub fn total(&self) -> f32 {
+    /// The sum of the weights: 1 in every channel without absorption, by construction.
+    pub fn total(&self) -> Vec3 {
         self.weights.iter().sum()
     }
 }
@@ -231,9 +233,9 @@ pub enum Volume<'a> {
 }
 
 /// The path of light entering at world point `p` with unit normal `n` (facing the
-/// viewer), seen along unit `v` (surface to eye), for one colour channel: index `ior`
-/// and absorption `sigma` per world unit. Returns the path and the Fresnel reflectance
-/// at the entry.
+/// viewer), seen along unit `v` (surface to eye), for index `ior` (one channel's, with
+/// dispersion) and absorption `sigma` per world unit (each channel's). Returns the path
+/// and the Fresnel reflectance at the entry.
 pub fn trace(
     t: &Transmission,
     volume: Volume<'_>,
@@ -241,7 +243,7 @@ pub fn trace(
     n: Vec3,
     v: Vec3,
     ior: f32,
-    sigma: f32,
+    sigma: Vec3,
 ) -> (Path, f32) {
     let cos_v = n.dot(v).clamp(0.0, 1.0);
     let f_in = t.fresnel(cos_v, 1.0, ior);
@@ -254,7 +256,7 @@ pub fn trace(
         let cos_t = (1.0 - sin2_t).max(1e-4).sqrt();
         let a = (-sigma * t.thickness / cos_t).exp();
         let f = f_in;
-        let k = 1.0 / (1.0 - f * f * a * a).max(1e-6);
+        let k = (Vec3::ONE - f * f * a * a).max(Vec3::splat(1e-6)).recip();
         path.dirs[0] = -v;
         path.weights[0] = (1.0 - f) * a * k;
         path.dirs[1] = reflect(n, v);
@@ -269,7 +271,7 @@ pub fn trace(
             path.weights[0] = (-sigma * d).exp();
         }
         Volume::Exact(object) => {
-            let (mut pos, mut dir, mut thr) = (p, t1, 1.0f32);
+            let (mut pos, mut dir, mut thr) = (p, t1, Vec3::ONE);
             let mut k = 0;
             while k < BOUNCES {
                 let Some((dist, n_out)) = object.exit(pos, dir) else { break };
@@ -456,16 +458,21 @@ mod tests {
                     let d = (target - eye).normalize();
                     let Some((dist, n)) = obj.intersect(eye, d) else { continue };
                     let t = Transmission { exact_fresnel: exact, ..glass(false) };
-                    let (path, _) = trace(&t, Volume::Exact(obj), eye + dist * d, n, -d, 1.5, 0.0);
-                    assert!(close(path.total(), 1.0, 1e-5), "{name} {i}: {}", path.total());
+                    let (path, _) = trace(&t, Volume::Exact(obj), eye + dist * d, n, -d, 1.5, Vec3::ZERO);
+                    assert!(
+                        (path.total() - Vec3::ONE).abs().max_element() < 1e-5,
+                        "{name} {i}: {}",
+                        path.total()
+                    );
                     assert!(path.dirs.iter().all(|d| close(d.length(), 1.0, 1e-4)));
                 }
             }
         }
         for cos in [1.0f32, 0.7, 0.2] {
             let v = Vec3::new((1.0 - cos * cos).sqrt(), 0.0, cos);
-            let (path, _) = trace(&glass(true), Volume::Thickness(0.0), Vec3::ZERO, Vec3::Z, v, 1.5, 0.0);
-            assert!(close(path.total(), 1.0, 1e-5), "thin at cos {cos}");
+            let (path, _) =
+                trace(&glass(true), Volume::Thickness(0.0), Vec3::ZERO, Vec3::Z, v, 1.5, Vec3::ZERO);
+            assert!((path.total() - Vec3::ONE).abs().max_element() < 1e-5, "thin at cos {cos}");
         }
     }
 
@@ -473,21 +480,26 @@ mod tests {
     fn a_ball_lens_turns_the_view_around() {
         // Through the centre, straight on: no bending.
         let sphere = SceneObject::new(Shape::Sphere).prepare().unwrap();
-        let (path, f) = trace(&glass(false), Volume::Exact(&sphere), Vec3::Z, Vec3::Z, Vec3::Z, 1.5, 0.0);
+        let (path, f) =
+            trace(&glass(false), Volume::Exact(&sphere), Vec3::Z, Vec3::Z, Vec3::Z, 1.5, Vec3::ZERO);
         assert!((path.dirs[0] - Vec3::NEG_Z).length() < 1e-5);
-        assert!(close(path.weights[0], 0.96, 1e-5) && close(f, 0.04, 1e-6));
+        assert!(close(path.weights[0].x, 0.96, 1e-5) && close(f, 0.04, 1e-6));
         // Off centre, above: a glass ball focuses behind itself, so a ray entering high
         // leaves heading down (the picture through it is upside down).
         let h = 0.5f32;
         let p = Vec3::new(0.0, h, (1.0 - h * h).sqrt());
-        let (path, _) = trace(&glass(false), Volume::Exact(&sphere), p, p, Vec3::Z, 1.5, 0.0);
+        let (path, _) = trace(&glass(false), Volume::Exact(&sphere), p, p, Vec3::Z, 1.5, Vec3::ZERO);
         assert!(path.dirs[0].y < -0.1 && path.dirs[0].z < 0.0, "{}", path.dirs[0]);
         // At n = 1 nothing bends or reflects: the view ray goes straight on. (Schlick's
         // approximation keeps a rim at grazing angles even there; the exact equations
         // give 0.)
         let exact = Transmission { exact_fresnel: true, ..glass(false) };
-        let (path, f) = trace(&exact, Volume::Exact(&sphere), p, p, Vec3::Z, 1.0, 0.0);
-        assert!((path.dirs[0] - Vec3::NEG_Z).length() < 1e-5 && path.weights[0] > 0.99999 && f == 0.0);
+        let (path, f) = trace(&exact, Volume::Exact(&sphere), p, p, Vec3::Z, 1.0, Vec3::ZERO);
+        assert!(
+            (path.dirs[0] - Vec3::NEG_Z).length() < 1e-5
+                && path.weights[0].min_element() > 0.99999
+                && f == 0.0
+        );
     }
 
     #[test]
@@ -497,10 +509,10 @@ mod tests {
         let cube = SceneObject { shape: Shape::Cube, transform: Default::default() }.prepare().unwrap();
         let d = Vec3::new(0.0, -1.0, -1.0).normalize();
         let p = Vec3::new(0.0, 1.0, -0.5);
-        let (path, _) = trace(&glass(false), Volume::Exact(&cube), p, Vec3::Y, -d, 1.5, 0.0);
+        let (path, _) = trace(&glass(false), Volume::Exact(&cube), p, Vec3::Y, -d, 1.5, Vec3::ZERO);
         // Refracted: sin t = sin 45° / 1.5 = 0.471, so the ray meets the −Z face at 62°.
-        assert_eq!(path.weights[0], 0.0, "total internal reflection at the first inner hit");
-        assert!(close(path.total(), 1.0, 1e-5));
+        assert_eq!(path.weights[0], Vec3::ZERO, "total internal reflection at the first inner hit");
+        assert!((path.total() - Vec3::ONE).abs().max_element() < 1e-5);
     }
 
     #[test]
@@ -514,8 +526,10 @@ mod tests {
         assert!(close((-s.x * 2.0).exp(), 0.5, 1e-6) && close((-s.y * 2.0).exp(), 0.25, 1e-6) && s.z == 0.0);
         // Through the unit sphere's centre: 2 units of glass.
         let sphere = SceneObject::new(Shape::Sphere).prepare().unwrap();
-        let (path, _) = trace(&t, Volume::Exact(&sphere), Vec3::Z, Vec3::Z, Vec3::Z, 1.5, s.x);
-        assert!(close(path.weights[0], 0.96 * 0.5, 1e-5), "{}", path.weights[0]);
+        let (path, _) = trace(&t, Volume::Exact(&sphere), Vec3::Z, Vec3::Z, Vec3::Z, 1.5, s);
+        // Each channel its own: red halves, green quarters, blue passes.
+        let want = 0.96 * Vec3::new(0.5, 0.25, 1.0);
+        assert!((path.weights[0] - want).abs().max_element() < 1e-5, "{}", path.weights[0]);
         assert!(t.validate().is_ok());
         assert!(Transmission { ior: 0.5, ..t }.validate().is_err());
         assert!(Transmission { weight: f32::NAN, ..t }.validate().is_err());

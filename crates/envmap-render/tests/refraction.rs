@@ -268,3 +268,36 @@ fn a_cube_reflects_totally_inside_beyond_the_critical_angle() {
         assert!(out < 0.3, "{who}: n 1.1 at {at:?} should see the world to the left: red {out:.3}");
     }
 }
+
+#[test]
+fn absorption_tints_each_channel_by_beer_lambert() {
+    // In a white world, straight through the unit ball's centre (2 units of glass) with
+    // the attenuation colour c = (0.5, 0.7, 0.9) at distance 2, so each crossing of the
+    // ball scales by c. Head-on F is 0.04 at every hit: 4 % reflects white, and of what
+    // enters, 0.96·c leaves at the back, 0.96·0.04·c² after one more crossing, and so on.
+    let Some(mut gpu) = headless() else { return };
+    let cube = CubeMap::from_fn_linear(16, "white", false, |_| Vec3::ONE);
+    gpu.set_cube(&cube).unwrap();
+    let cam = OrbitCamera { pitch_deg: 0.0, ..OrbitCamera::default() };
+    let colour = Vec3::new(0.5, 0.7, 0.9);
+    let t = Transmission {
+        attenuation_color: colour,
+        attenuation_distance: Some(2.0),
+        ..Transmission::default()
+    };
+    let scene = clear(Shape::Sphere, t, 0.0);
+    let f = 0.04f32;
+    let series: Vec3 = (1..=envmap_core::refract::BOUNCES as i32)
+        .map(|k| (1.0 - f) * f.powi(k - 1) * colour.powf(k as f32))
+        .sum();
+    let want = f + (1.0 - f) * series;
+    let (x, y) = (SIZE.0 / 2, SIZE.1 / 2);
+    for (who, img) in [
+        ("gpu", gpu.render(&scene, &cam, SIZE).unwrap()),
+        ("cpu", cpu_image(&scene, &cam, &cube, &settings(), None).unwrap()),
+    ] {
+        let p = img.get_pixel(x, y);
+        let got = Vec3::from_array([0, 1, 2].map(|k| envmap_core::color::srgb8_lut()[p[k] as usize]));
+        assert!((got - want).abs().max_element() < 0.01, "{who}: centre {got}, Beer-Lambert says {want}");
+    }
+}
