@@ -247,6 +247,15 @@ impl Default for Material {
 }
 
 impl Material {
+    /// Set the index of refraction, and F0 to the reflectance it gives head-on from air,
+    /// `((n − 1)/(n + 1))²`, so that the two agree when transmission is switched off.
+    pub fn set_ior(&mut self, n: f32) {
+        self.transmission.ior = n;
+        if let Ok(f0) = F0::new(crate::refract::f0_from_ior(1.0, n)) {
+            self.f0 = f0;
+        }
+    }
+
     /// Check every field: finite, colours in `[0, 1]`, shininess in `[1, 10000]`,
     /// weights in `[0, 1]`.
     pub fn validate(&self) -> Result<(), ParamError> {
@@ -329,19 +338,10 @@ pub fn phong_with_ambient(
     ambient + diffuse + light.color * spec
 }
 
-/// The Fresnel weight `F` for this material at this point: Schlick with F0, or for a
-/// transmissive material, from its index of refraction (the green channel's, with
-/// dispersion: [`crate::refract::Transmission::channel_iors`]).
+/// The Fresnel weight `F` of an opaque material at this point (a transmissive one takes
+/// `F` from its index: [`crate::refract::Transmission::fresnel`]).
 pub fn fresnel(material: &Material, p: &SurfacePoint) -> f32 {
-    let t = &material.transmission;
-    if t.is_on() { t.fresnel(p.n_dot_v(), 1.0, t.ior) } else { schlick(material.f0.get(), p.n_dot_v()) }
-}
-
-/// The F0 the Fresnel term uses: [`Material::f0`], or from the index of refraction of a
-/// transmissive material.
-pub fn effective_f0(material: &Material) -> f32 {
-    let t = &material.transmission;
-    if t.is_on() { crate::refract::f0_from_ior(1.0, t.ior) } else { material.f0.get() }
+    schlick(material.f0.get(), p.n_dot_v())
 }
 
 /// Blend the mirror term `l_m` with local shading `l_d`: `F·L_m + (1 − F)·L_d`, or just

@@ -64,8 +64,9 @@ pub struct Transmission {
     pub exact_fresnel: bool,
     /// A thin shell (a bubble, a window) instead of a solid.
     pub thin_walled: bool,
-    /// In object units: the wall of a thin-walled object, and the path length through a
-    /// solid mesh (glTF `thicknessFactor`). The sphere and the cube need none.
+    /// In world units: the wall of a thin-walled object, and the path length through a
+    /// solid mesh (glTF `thicknessFactor`, read as is: a model is drawn at its own scale).
+    /// The solid sphere and cube need none.
     pub thickness: f32,
     /// The colour white light turns after [`Transmission::attenuation_distance`] inside
     /// (linear RGB, each in (0, 1]).
@@ -361,13 +362,11 @@ impl MaterialPreset {
                 m.transmission.weight = 0.0;
             }
             clear => {
-                let n = clear.ior().unwrap_or(1.5);
+                m.set_ior(clear.ior().unwrap_or(1.5));
                 m.transmission.weight = 1.0;
-                m.transmission.ior = n;
                 m.transmission.thin_walled = false;
                 // Diamond's Abbe number is 55 (dispersion 0.36); glass ~ 60, water ~ 56.
                 m.transmission.dispersion = if clear == MaterialPreset::Diamond { 20.0 / 55.0 } else { 0.0 };
-                m.f0 = F0::new(f0_from_ior(1.0, n)).unwrap_or(F0::DIELECTRIC);
             }
         }
     }

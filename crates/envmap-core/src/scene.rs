@@ -434,14 +434,10 @@ impl RefractionChoices {
         if let Some(p) = self.preset {
             p.apply(m);
         }
-        let t = &mut m.transmission;
         if let Some(n) = self.ior {
-            t.ior = n;
+            m.set_ior(n);
             if self.transmission.is_none() {
-                t.weight = 1.0;
-            }
-            if let Ok(f0) = crate::material::F0::new(crate::refract::f0_from_ior(1.0, n)) {
-                m.f0 = f0;
+                m.transmission.weight = 1.0;
             }
         }
         let t = &mut m.transmission;

@@ -2,7 +2,7 @@
 //! transmission controls (IOR, thin or solid, absorption, dispersion).
 
 use crate::app::ViewerApp;
-use envmap_core::{F0, Material, MaterialPreset};
+use envmap_core::{Material, MaterialPreset};
 
 /// Whether `m` is what preset `p` makes of it.
 fn is_preset(m: &Material, p: MaterialPreset) -> bool {
@@ -28,20 +28,19 @@ impl ViewerApp {
         )
         .on_hover_text("Fraction of the unreflected light that passes into the object (0: opaque)");
         ui.add_enabled_ui(m.transmission.is_on(), |ui| {
-            let t = &mut m.transmission;
-            let before = t.ior;
-            ui.add(egui::Slider::new(&mut t.ior, 1.0..=3.0).fixed_decimals(3).text("IOR"))
+            let mut ior = m.transmission.ior;
+            ui.add(egui::Slider::new(&mut ior, 1.0..=3.0).fixed_decimals(3).text("IOR"))
                 .on_hover_text("Index of refraction; F0 = ((n - 1) / (n + 1))²");
             ui.horizontal(|ui| {
                 for p in [MaterialPreset::Water, MaterialPreset::Glass, MaterialPreset::Diamond] {
                     let n = p.ior().unwrap_or(1.5);
-                    if ui.selectable_label(t.ior == n, format!("{} {n}", p.name())).clicked() {
-                        t.ior = n;
+                    if ui.selectable_label(ior == n, format!("{} {n}", p.name())).clicked() {
+                        ior = n;
                     }
                 }
             });
-            if t.ior != before {
-                m.f0 = F0::new(envmap_core::refract::f0_from_ior(1.0, m.transmission.ior)).unwrap_or(m.f0);
+            if ior != m.transmission.ior {
+                m.set_ior(ior);
             }
             let t = &mut m.transmission;
             ui.checkbox(&mut t.exact_fresnel, "Exact Fresnel equations (not Schlick)");
