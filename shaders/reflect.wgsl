@@ -45,20 +45,11 @@ struct ObjectUniforms {
     _pad0: u32,
     // World to the shape's unit space, for its exact inner hits.
     world_to_local: mat4x4<f32>,
-    // xyz: each channel's index of refraction (all the same without dispersion).
-    iors: vec4<f32>,
-    // xyz: each channel's absorption per world unit.
-    sigma: vec4<f32>,
-    // The transmission weight t.
-    transmission: f32,
-    // World units of material: a thin wall, or the path through a mesh.
-    thickness: f32,
+    // The scene's transmission.
+    clear: ClearUniforms,
     // 0: a mesh (the thickness approximation), 1: the unit sphere, 2: the cube.
     shape: u32,
-    thin_walled: u32,
     exact_fresnel: u32,
-    // 1: trace each channel with its own index.
-    dispersive: u32,
     _pad1: u32,
     _pad2: u32,
 }
@@ -77,31 +68,33 @@ override TONEMAP: u32 = 0u;
 override TRANSMISSION: bool = false;
 
 // One glTF material (or white, for the built-in shapes).
+// One transmissive material: the scene's (ObjectUniforms) or a glTF primitive's own
+// (MaterialUniforms).
+struct ClearUniforms {
+    // xyz: each channel's index of refraction (all the same without dispersion).
+    iors: vec4<f32>,
+    // xyz: each channel's absorption per world unit.
+    sigma: vec4<f32>,
+    // The transmission weight t; 0: opaque.
+    weight: f32,
+    // World units of material: a thin wall, or the path through a mesh.
+    thickness: f32,
+    thin_walled: u32,
+    // 1: trace each channel with its own index.
+    dispersive: u32,
+}
+
 struct MaterialUniforms {
     // Linear RGBA base colour factor.
     base_color: vec4<f32>,
     // 0.04 + 0.96 * metallic.
     f0: f32,
-    // The glTF material's own transmission (KHR_materials_*); 0: none, use the scene's.
-    transmission: f32,
-    thickness: f32,
-    thin_walled: u32,
-    iors: vec4<f32>,
-    sigma: vec4<f32>,
-    dispersive: u32,
-    _pad0: u32,
-    _pad1: u32,
-    _pad2: u32,
-}
-
-// One transmissive material: the scene's, or a glTF primitive's own.
-struct Clear {
-    iors: vec3<f32>,
-    sigma: vec3<f32>,
-    weight: f32,
-    thickness: f32,
-    thin_walled: bool,
-    dispersive: bool,
+    _pad0: f32,
+    _pad1: f32,
+    _pad2: f32,
+    // The glTF material's own transmission (KHR_materials_*); weight 0: none, use the
+    // scene's.
+    clear: ClearUniforms,
 }
 
 @group(0) @binding(0) var<uniform> u: ObjectUniforms;
@@ -217,15 +210,15 @@ fn inner_hit(p: vec3<f32>, d: vec3<f32>) -> vec4<f32> {
 // caller keeps ch), w F at the entry, as envmap_core::refract::trace and the CPU
 // reference sum it. Every lookup is made, weighted 0 where unused, so that all stay in
 // uniform control flow.
-fn transmitted(k: Clear, ch: u32, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>, r: vec3<f32>) -> vec4<f32> {
+fn transmitted(k: ClearUniforms, ch: u32, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>, r: vec3<f32>) -> vec4<f32> {
     let ior = k.iors[ch];
     // Absorption tints each channel, whichever index's path this is.
-    let sigma = k.sigma;
+    let sigma = k.sigma.xyz;
     let exact = u.exact_fresnel != 0u;
     let cos_v = clamp(dot(n, v), 0.0, 1.0);
     let f_in = interface_fresnel(exact, cos_v, 1.0, ior);
     var l_t = vec3<f32>(0.0);
-    if k.thin_walled {
+    if k.thin_walled != 0u {
         // Parallel faces: the series of bounces between them, out the back along -v and
         // out the front along R.
         let sin2_t = (1.0 - cos_v * cos_v) / (ior * ior);
@@ -302,24 +295,17 @@ fn fs_object(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) 
     var c = l_d;
     // The primitive's own transmission, or the scene's (both uniform per draw, so the
     // branch below keeps the lookups in uniform control flow).
-    let own = u.material_from_model != 0u && material.transmission > 0.0;
-    var clear = Clear(u.iors.xyz, u.sigma.xyz, u.transmission, u.thickness, u.thin_walled != 0u, u.dispersive != 0u);
-    if own {
-        clear = Clear(
-            material.iors.xyz,
-            material.sigma.xyz,
-            material.transmission,
-            material.thickness,
-            material.thin_walled != 0u,
-            material.dispersive != 0u,
-        );
+    var clear = u.clear;
+    if u.material_from_model != 0u && material.clear.weight > 0.0 {
+        clear = material.clear;
     }
     if TRANSMISSION && clear.weight > 0.0 {
         // Each channel's path with dispersion; without, the green index's for all. F
         // comes from the index, with the split sum's roughness change (envmap_core::cpu).
         let nv = clamp(n_dot_v, 0.0, 1.0);
-        for (var i = 0u; i < select(1u, 3u, clear.dispersive); i += 1u) {
-            let ch = select(1u, i, clear.dispersive);
+        let dispersive = clear.dispersive != 0u;
+        for (var i = 0u; i < select(1u, 3u, dispersive); i += 1u) {
+            let ch = select(1u, i, dispersive);
             let tr = transmitted(clear, ch, in.world_pos, n, v, r);
             var fc = tr.w;
             if GLOSSY {
@@ -327,7 +313,7 @@ fn fs_object(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) 
                 fc = clamp(fc + split_sum(f0c, u.roughness, nv) - split_sum(f0c, 0.0, nv), 0.0, 1.0);
             }
             let mixed = fc * l_m + (1.0 - fc) * (clear.weight * tr.xyz + (1.0 - clear.weight) * l_d);
-            if clear.dispersive {
+            if dispersive {
                 c[i] = mixed[i];
             } else {
                 c = mixed;

@@ -74,24 +74,48 @@ pub struct ObjectUniforms {
     pub _pad: u32,
     /// World to the built-in shape's unit space.
     pub world_to_local: [[f32; 4]; 4],
+    /// The scene's transmission.
+    pub clear: ClearUniforms,
+    /// 0: a mesh, 1: the unit sphere, 2: the cube.
+    pub shape: u32,
+    /// 1: the exact Fresnel equations.
+    pub exact_fresnel: u32,
+    /// Padding to 16 bytes.
+    pub _pad1: [u32; 2],
+}
+
+/// `ClearUniforms` in `shaders/reflect.wgsl`: one transmissive material, the scene's (in
+/// [`ObjectUniforms`]) or a glTF primitive's own (in [`MaterialUniforms`]).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct ClearUniforms {
     /// Each channel's index of refraction (w unused).
     pub iors: [f32; 4],
     /// Each channel's absorption per world unit (w unused).
     pub sigma: [f32; 4],
-    /// Transmission weight.
-    pub transmission: f32,
+    /// Transmission weight; 0: opaque.
+    pub weight: f32,
     /// World units of material: a thin wall, or the path through a mesh.
     pub thickness: f32,
-    /// 0: a mesh, 1: the unit sphere, 2: the cube.
-    pub shape: u32,
     /// 1: thin-walled.
     pub thin_walled: u32,
-    /// 1: the exact Fresnel equations.
-    pub exact_fresnel: u32,
     /// 1: each channel its own index.
     pub dispersive: u32,
-    /// Padding to 16 bytes.
-    pub _pad1: [u32; 2],
+}
+
+impl ClearUniforms {
+    /// The uniforms of `t`.
+    pub fn new(t: &envmap_core::Transmission) -> Self {
+        let [r, g, b] = t.channel_iors();
+        ClearUniforms {
+            iors: [r, g, b, 0.0],
+            sigma: vec4(t.sigma()),
+            weight: t.weight,
+            thickness: t.thickness,
+            thin_walled: t.thin_walled as u32,
+            dispersive: (t.dispersion > 0.0) as u32,
+        }
+    }
 }
 
 /// `MaterialUniforms` in `shaders/reflect.wgsl`.
@@ -102,38 +126,18 @@ pub struct MaterialUniforms {
     pub base_color: [f32; 4],
     /// The F0 the metallic factor suggests.
     pub f0: f32,
-    /// The material's own transmission weight (`KHR_materials_transmission`); 0: none.
-    pub transmission: f32,
-    /// World units of material: a thin wall, or the path through the mesh.
-    pub thickness: f32,
-    /// 1: thin-walled.
-    pub thin_walled: u32,
-    /// Each channel's index of refraction (w unused).
-    pub iors: [f32; 4],
-    /// Each channel's absorption per world unit (w unused).
-    pub sigma: [f32; 4],
-    /// 1: each channel its own index.
-    pub dispersive: u32,
     /// Padding to 16 bytes.
-    pub _pad: [u32; 3],
+    pub _pad: [f32; 3],
+    /// The material's own transmission (`KHR_materials_*`); weight 0: none, the scene's
+    /// applies.
+    pub clear: ClearUniforms,
 }
 
 impl MaterialUniforms {
     /// A material of `base_color`, the F0 `f0` and, when transmissive, `transmission`.
     pub fn new(base_color: [f32; 4], f0: f32, transmission: Option<&envmap_core::Transmission>) -> Self {
-        let t = transmission.copied().unwrap_or_default();
-        let [r, g, b] = t.channel_iors();
-        MaterialUniforms {
-            base_color,
-            f0,
-            transmission: if transmission.is_some() { t.weight } else { 0.0 },
-            thickness: t.thickness,
-            thin_walled: t.thin_walled as u32,
-            iors: [r, g, b, 0.0],
-            sigma: vec4(t.sigma()),
-            dispersive: (t.dispersion > 0.0) as u32,
-            _pad: [0; 3],
-        }
+        let clear = transmission.map_or_else(ClearUniforms::zeroed, ClearUniforms::new);
+        MaterialUniforms { base_color, f0, _pad: [0.0; 3], clear }
     }
 }
 
@@ -174,6 +178,7 @@ pub struct BlitUniforms {
 }
 
 const _: () = assert!(std::mem::size_of::<BlitUniforms>() == 16);
+const _: () = assert!(std::mem::size_of::<ClearUniforms>() == 48);
 const _: () = assert!(std::mem::size_of::<MaterialUniforms>() == 80);
 const _: () = assert!(std::mem::size_of::<SkyUniforms>() == 112);
 const _: () = assert!(std::mem::size_of::<ObjectUniforms>() == 592);
@@ -248,21 +253,13 @@ impl ObjectUniforms {
             max_lod: env.prefilter_levels.saturating_sub(1) as f32,
             _pad: 0,
             world_to_local: object.transform.matrix().inverse().to_cols_array_2d(),
-            iors: {
-                let [r, g, b] = t.channel_iors();
-                [r, g, b, 0.0]
-            },
-            sigma: vec4(t.sigma()),
-            transmission: t.weight,
-            thickness: t.thickness,
+            clear: ClearUniforms::new(t),
             shape: match object.shape {
                 Shape::Sphere => 1,
                 Shape::Cube => 2,
                 Shape::Model => 0,
             },
-            thin_walled: t.thin_walled as u32,
             exact_fresnel: t.exact_fresnel as u32,
-            dispersive: (t.dispersion > 0.0) as u32,
             _pad1: [0; 2],
         })
     }

@@ -10,7 +10,8 @@ use envmap_testkit::data as testdata;
 
 use envmap_render::shaders;
 use envmap_render::uniforms::{
-    BlitUniforms, MaterialUniforms, MipUniforms, ObjectUniforms, PrefilterUniforms, SkyUniforms,
+    BlitUniforms, ClearUniforms, MaterialUniforms, MipUniforms, ObjectUniforms, PrefilterUniforms,
+    SkyUniforms,
 };
 use naga::valid::{Capabilities, ValidationFlags, Validator};
 use std::collections::BTreeMap;
@@ -270,14 +271,22 @@ fn uniform_structs_match_their_rust_twins() {
             ("exposure", offset_of!(ObjectUniforms, exposure)),
             ("max_lod", offset_of!(ObjectUniforms, max_lod)),
             ("world_to_local", offset_of!(ObjectUniforms, world_to_local)),
-            ("iors", offset_of!(ObjectUniforms, iors)),
-            ("sigma", offset_of!(ObjectUniforms, sigma)),
-            ("transmission", offset_of!(ObjectUniforms, transmission)),
-            ("thickness", offset_of!(ObjectUniforms, thickness)),
+            ("clear", offset_of!(ObjectUniforms, clear)),
             ("shape", offset_of!(ObjectUniforms, shape)),
-            ("thin_walled", offset_of!(ObjectUniforms, thin_walled)),
             ("exact_fresnel", offset_of!(ObjectUniforms, exact_fresnel)),
-            ("dispersive", offset_of!(ObjectUniforms, dispersive)),
+        ],
+    );
+    check(
+        "shaders/reflect.wgsl",
+        "ClearUniforms",
+        size_of::<ClearUniforms>(),
+        &[
+            ("iors", offset_of!(ClearUniforms, iors)),
+            ("sigma", offset_of!(ClearUniforms, sigma)),
+            ("weight", offset_of!(ClearUniforms, weight)),
+            ("thickness", offset_of!(ClearUniforms, thickness)),
+            ("thin_walled", offset_of!(ClearUniforms, thin_walled)),
+            ("dispersive", offset_of!(ClearUniforms, dispersive)),
         ],
     );
     check(
@@ -298,12 +307,7 @@ fn uniform_structs_match_their_rust_twins() {
         &[
             ("base_color", offset_of!(MaterialUniforms, base_color)),
             ("f0", offset_of!(MaterialUniforms, f0)),
-            ("transmission", offset_of!(MaterialUniforms, transmission)),
-            ("thickness", offset_of!(MaterialUniforms, thickness)),
-            ("thin_walled", offset_of!(MaterialUniforms, thin_walled)),
-            ("iors", offset_of!(MaterialUniforms, iors)),
-            ("sigma", offset_of!(MaterialUniforms, sigma)),
-            ("dispersive", offset_of!(MaterialUniforms, dispersive)),
+            ("clear", offset_of!(MaterialUniforms, clear)),
         ],
     );
     check(
