@@ -5,7 +5,7 @@
 #   scripts/fuzz.sh [SECONDS] [TARGET...]     each target for SECONDS (default 60)
 #   FUZZ_JOBS=2 scripts/fuzz.sh 1800          two targets at a time
 #
-# Targets: env_image (one image: PNG, JPEG, HDR, EXR; crosses, strips, panoramas),
+# Targets: env_image (one image: PNG, JPEG, HDR, EXR, KTX2; crosses, strips, panoramas),
 # env_faces (six faces), gltf_json (.gltf with embedded data), glb (.glb). Seeds come
 # from the test data (ENVMAP_TEST_DATA, else tests/data) and tiny generated layouts;
 # the corpus grows in target/fuzz-corpus/TARGET between runs. A crash, a hang (over

@@ -1,12 +1,14 @@
 //! The `envmap` command: the viewer, headless rendering to PNG, and benchmarks.
 //!
 //! `envmap` opens the viewer; `envmap render ...` writes a PNG headless; `envmap bench
-//! ...` measures frame times.
+//! ...` measures frame times; `envmap convert` changes an environment's layout and
+//! `envmap bake` writes the prefiltered maps engines load.
 //! Exit codes: 0 on success, 2 on a usage error, 1 on any other error, always with a
 //! one-line message on stderr.
 
 mod args;
 mod bench;
+mod convert;
 mod progress;
 
 use anyhow::{Context, Result};
@@ -63,6 +65,12 @@ enum Command {
         #[arg(long)]
         prefilter: bool,
     },
+    /// Convert an environment between layouts: six faces, crosses, strips, a 2:1
+    /// panorama, KTX2.
+    Convert(convert::ConvertArgs),
+    /// Bake an environment for engines' image-based lighting: a GGX-prefiltered
+    /// specular KTX2, a diffuse irradiance KTX2 and the SH9 coefficients as JSON.
+    Bake(convert::BakeArgs),
 }
 
 fn main() {
@@ -112,6 +120,8 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Bench { scene, frames, warmup, readback, prefilter }) => {
             bench::run(&scene, frames, warmup, readback, prefilter)
         }
+        Some(Command::Convert(args)) => convert::convert(&args),
+        Some(Command::Bake(args)) => convert::bake(&args),
     }
 }
 

@@ -1,11 +1,12 @@
 //! Build the seed corpora: `seeds DATA_DIR CORPUS_DIR` writes `CORPUS_DIR/<target>/`.
 //!
 //! Seeds are small on purpose (a fuzzer runs thousands of inputs a second on them): the
-//! debug cube made tiny in every layout and format, six-face sets in the `env_faces`
+//! debug cube made tiny in every layout and format (KTX2 included), six-face sets in the `env_faces`
 //! framing, and the small real files of the test data (malformed images from decoder
 //! suites, glTF validator inputs, sample models).
 
 use envmap_core::Layout;
+use envmap_core::ktx::{KtxFormat, KtxWrite};
 use image::{DynamicImage, ImageFormat};
 use std::path::{Path, PathBuf};
 
@@ -70,6 +71,19 @@ fn main() {
                     write("env_image", &format!("debug{size}-{layout:?}.{ext}"), &bytes);
                     count += 1;
                 }
+            }
+        }
+        // KTX2 cube maps (the same loader entry sniffs them by their magic), in every
+        // format envmap writes, with and without Zstandard, with their mip chains.
+        let chain = envmap_core::mips::MipChain::build(cube.clone());
+        let hdr_chain = envmap_core::mips::MipChain::build(cube.to_linear_f32());
+        for format in [KtxFormat::Rgba8Srgb, KtxFormat::Rgba16f, KtxFormat::Rgb9e5] {
+            for zstd in [false, true] {
+                let levels = if format.is_hdr() { hdr_chain.levels() } else { chain.levels() };
+                let opts = KtxWrite { format, zstd, metadata: Vec::new() };
+                let bytes = envmap_core::ktx::encode_cube(levels, &opts).expect("a valid chain");
+                write("env_image", &format!("debug{size}-{}-{zstd}.ktx2", format.name()), &bytes);
+                count += 1;
             }
         }
         for (format, ext) in formats {

@@ -234,6 +234,28 @@ impl CubeMap {
         CubeMap { size, texels, label: label.into() }
     }
 
+    /// The same texels as linear floats (a copy; an HDR map is cloned as it is).
+    pub fn to_linear_f32(&self) -> CubeMap {
+        match &self.texels {
+            CubeTexels::LinearF32(_) => self.clone(),
+            CubeTexels::Srgb8(data) => {
+                let lut = srgb8_lut();
+                let floats = data
+                    .chunks_exact(4)
+                    .flat_map(|p| {
+                        [lut[p[0] as usize], lut[p[1] as usize], lut[p[2] as usize], p[3] as f32 / 255.0]
+                    })
+                    .collect();
+                CubeMap { size: self.size, texels: CubeTexels::LinearF32(floats), label: self.label.clone() }
+            }
+        }
+    }
+
+    /// Rename the cube map (its label names it in messages and the viewer).
+    pub fn set_label(&mut self, label: impl Into<String>) {
+        self.label = label.into();
+    }
+
     /// Face edge length in texels.
     pub fn size(&self) -> u32 {
         self.size

@@ -25,6 +25,7 @@
 //! Conventions: a right-handed world with +Y up; the default camera looks down −Z;
 //! colours are linear RGB unless a name says sRGB.
 
+pub mod bake;
 pub mod builtin;
 pub mod camera;
 pub mod color;
@@ -32,6 +33,7 @@ pub mod cpu;
 pub mod cube;
 pub mod cubemap;
 pub mod ibl;
+pub mod ktx;
 pub mod load;
 pub mod material;
 pub mod mips;

@@ -1,6 +1,7 @@
-//! Writing PNG files without ever clobbering or half-writing a user's file.
+//! Writing files (PNGs, converted and baked environments) without ever clobbering or
+//! half-writing a user's file.
 //!
-//! The PNG is encoded into a temporary file in the destination folder, then moved into
+//! The file is written into a temporary file in the destination folder, then moved into
 //! place in one step: without `force` the move refuses to replace an existing file (even
 //! one created meanwhile); with it, the old file is replaced atomically. Numbered names
 //! (`envmap-0001.png`, …) take the first free number, again without a race.
@@ -36,7 +37,7 @@ pub enum OutputError {
         source: std::io::Error,
     },
     /// Encoding failed.
-    #[error("{path}: cannot encode PNG: {message}")]
+    #[error("{path}: cannot encode: {message}")]
     Encode {
         /// The file.
         path: PathBuf,
@@ -57,24 +58,26 @@ pub fn check_png_path(path: &Path, force: bool) -> Result<(), OutputError> {
     if !path.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")) {
         return Err(OutputError::NotPng(path.to_path_buf()));
     }
-    if path.is_dir() {
-        return Err(OutputError::IsFolder(path.to_path_buf()));
-    }
-    if path.exists() && !force {
-        return Err(OutputError::Exists(path.to_path_buf()));
-    }
-    let dir = parent_dir(path);
-    if !dir.is_dir() {
-        return Err(OutputError::NoFolder { path: path.to_path_buf(), dir: dir.to_path_buf() });
-    }
-    Ok(())
+    check_new_file(path, force)
 }
 
 /// Encode `img` as PNG at `path`, atomically; replace an existing file only with `force`.
 pub fn write_png(img: &image::RgbaImage, path: &Path, force: bool) -> Result<(), OutputError> {
+    write_atomic(path, force, |w| img.write_to(w, image::ImageFormat::Png).map_err(|e| e.to_string()))
+}
+
+/// Write a file at `path` atomically with what `fill` writes (its error becomes
+/// [`OutputError::Encode`]); replace an existing file only with `force`.
+pub fn write_atomic(
+    path: &Path,
+    force: bool,
+    fill: impl FnOnce(&mut std::io::BufWriter<&mut std::fs::File>) -> Result<(), String>,
+) -> Result<(), OutputError> {
     let io = |source| OutputError::Io { path: path.to_path_buf(), source };
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let mut builder = tempfile::Builder::new();
-    builder.prefix(".envmap-").suffix(".png.tmp");
+    let prefix = format!(".{name}-");
+    builder.prefix(&prefix).suffix(".tmp");
     // Like any other tool's output: read-write for all, less the user's umask (tempfile's
     // default, 0600, would hide a render from everyone else).
     #[cfg(unix)]
@@ -85,8 +88,7 @@ pub fn write_png(img: &image::RgbaImage, path: &Path, force: bool) -> Result<(),
     let mut tmp = builder.tempfile_in(parent_dir(path)).map_err(io)?;
     {
         let mut w = std::io::BufWriter::new(tmp.as_file_mut());
-        img.write_to(&mut w, image::ImageFormat::Png)
-            .map_err(|e| OutputError::Encode { path: path.to_path_buf(), message: e.to_string() })?;
+        fill(&mut w).map_err(|message| OutputError::Encode { path: path.to_path_buf(), message })?;
         std::io::Write::flush(&mut w).map_err(io)?;
     }
     let result = if force { tmp.persist(path) } else { tmp.persist_noclobber(path) };
@@ -97,6 +99,21 @@ pub fn write_png(img: &image::RgbaImage, path: &Path, force: bool) -> Result<(),
             io(e.error)
         }
     })?;
+    Ok(())
+}
+
+/// Fail early, before any work, if `path` cannot become a new file (any extension).
+pub fn check_new_file(path: &Path, force: bool) -> Result<(), OutputError> {
+    if path.is_dir() {
+        return Err(OutputError::IsFolder(path.to_path_buf()));
+    }
+    if path.exists() && !force {
+        return Err(OutputError::Exists(path.to_path_buf()));
+    }
+    let dir = parent_dir(path);
+    if !dir.is_dir() {
+        return Err(OutputError::NoFolder { path: path.to_path_buf(), dir: dir.to_path_buf() });
+    }
     Ok(())
 }
 

@@ -29,6 +29,11 @@ pub(super) fn over_budget(what: &Path, need: u64, opts: &LoadOptions, fits: Opti
     }
 }
 
+/// [`over_budget`] with no smaller face size to suggest, for loaders outside this module.
+pub(crate) fn over_budget_error(what: &Path, need: u64, opts: &LoadOptions) -> EnvError {
+    over_budget(what, need, opts, None)
+}
+
 /// A budget that holds `need`: the next whole GiB (or MiB below 1 GiB).
 fn round_up_budget(need: u64) -> u64 {
     let unit = if need >= 1 << 30 { 1 << 30 } else { 1 << 20 };

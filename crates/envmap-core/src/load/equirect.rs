@@ -38,6 +38,58 @@ pub fn equirect_uv(d: Vec3) -> Vec2 {
     Vec2::new(u, v)
 }
 
+/// The unit world direction that panorama coordinates `uv` look along: the inverse of
+/// [`equirect_uv`].
+pub fn equirect_dir(uv: Vec2) -> Vec3 {
+    let phi = (uv.x - 0.5) * std::f32::consts::TAU;
+    let theta = uv.y * std::f32::consts::PI;
+    Vec3::new(theta.sin() * phi.sin(), theta.cos(), -theta.sin() * phi.cos())
+}
+
+impl CubeMap {
+    /// This cube map as a `width × width/2` panorama in envmap's mapping (see
+    /// [`equirect_to_cube`]), each pixel the average of `k × k` seamless bilinear lookups
+    /// over its area, `k` growing where a pixel spans several texels (near the poles it
+    /// spans many fewer than one, so no more are needed). LDR maps give 8-bit sRGB, HDR
+    /// maps linear floats.
+    pub fn to_equirect(&self, width: u32) -> DynamicImage {
+        use rayon::prelude::*;
+        let (w, h) = (width.max(2), (width / 2).max(1));
+        // One panorama pixel spans 2π / w radians; a texel at a face centre 2 / size.
+        let k = ((std::f32::consts::PI * self.size() as f32 / w as f32).ceil() as u32).clamp(1, 8);
+        let pixel = |i: usize| {
+            let (x, y) = ((i % w as usize) as f32, (i / w as usize) as f32);
+            let mut sum = Vec3::ZERO;
+            for sy in 0..k {
+                for sx in 0..k {
+                    let uv = Vec2::new(
+                        (x + (sx as f32 + 0.5) / k as f32) / w as f32,
+                        (y + (sy as f32 + 0.5) / k as f32) / h as f32,
+                    );
+                    sum += self.sample(equirect_dir(uv));
+                }
+            }
+            sum / (k * k) as f32
+        };
+        let n = (w * h) as usize;
+        if self.is_hdr() {
+            let mut data = vec![0.0f32; n * 4];
+            data.par_chunks_mut(4).enumerate().for_each(|(i, px)| {
+                let c = pixel(i);
+                px.copy_from_slice(&[c.x, c.y, c.z, 1.0]);
+            });
+            DynamicImage::ImageRgba32F(image::Rgba32FImage::from_raw(w, h, data).expect("sized"))
+        } else {
+            let mut data = vec![0u8; n * 4];
+            data.par_chunks_mut(4).enumerate().for_each(|(i, px)| {
+                let [r, g, b] = linear_to_srgb8(pixel(i));
+                px.copy_from_slice(&[r, g, b, 255]);
+            });
+            DynamicImage::ImageRgba8(image::RgbaImage::from_raw(w, h, data).expect("sized"))
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -50,5 +102,15 @@ mod tests {
         assert!(equirect_uv(Vec3::X).x > 0.5);
         assert!(equirect_uv(Vec3::Y).y < 1e-6);
         assert!((equirect_uv(Vec3::NEG_Y).y - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn panorama_direction_inverts_the_mapping() {
+        for (u, v) in [(0.5, 0.5), (0.1, 0.3), (0.9, 0.8), (0.25, 0.5), (0.7, 0.05)] {
+            let uv = Vec2::new(u, v);
+            let d = equirect_dir(uv);
+            assert!((d.length() - 1.0).abs() < 1e-5);
+            assert!((equirect_uv(d) - uv).length() < 1e-5, "{uv} -> {d} -> {}", equirect_uv(d));
+        }
     }
 }

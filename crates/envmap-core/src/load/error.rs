@@ -137,6 +137,14 @@ pub enum EnvError {
         /// How to go on.
         hint: String,
     },
+    /// A KTX2 file that is malformed or holds what envmap cannot read.
+    #[error("{path}: {message}")]
+    Ktx2 {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// A newer request replaced this load.
     #[error("cancelled by a newer request")]
     Cancelled,

@@ -8,7 +8,9 @@
 //!   [`crate::cube`]), each `.png`, `.jpg`/`.jpeg`, `.hdr` or `.exr`;
 //! - one **image** whose aspect ratio picks its [`Layout`]: a horizontal cross (4:3), a
 //!   vertical cross (3:4), a strip (6:1 or 1:6, faces in layer order), or an
-//!   equirectangular panorama (2:1).
+//!   equirectangular panorama (2:1);
+//! - a **KTX2** cube map (`.ktx2`, [`crate::ktx`]): level 0, or the stored level
+//!   `--face-size` names.
 //!
 //! 8-bit images are sRGB and stay as their codes (see [`crate::cubemap`]); `.hdr` and
 //! `.exr` are linear floats, with non-finite values replaced (and counted in a note).
@@ -37,11 +39,12 @@ pub use decode::{
     Decoded, Header, decode_image, decode_image_bytes, in_decoder, open_regular, panic_message, read_header,
     read_header_bytes,
 };
-pub use equirect::{equirect_to_cube, equirect_uv};
+pub use equirect::{equirect_dir, equirect_to_cube, equirect_uv};
 pub use error::EnvError;
 pub use faces::{find_faces, load_face_folder, load_files};
 pub use layout::{Layout, load_single_image};
 
+pub(crate) use budget::over_budget_error;
 use budget::{checkpoint, over_budget};
 
 use crate::builtin;
@@ -121,6 +124,10 @@ pub fn load(spec: &str, opts: &LoadOptions) -> Result<LoadedEnv, EnvError> {
 pub fn load_path(path: &Path, opts: &LoadOptions) -> Result<LoadedEnv, EnvError> {
     match std::fs::metadata(path) {
         Ok(m) if m.is_dir() => load_face_folder(path, opts),
+        #[cfg(not(target_arch = "wasm32"))]
+        Ok(_) if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("ktx2")) => {
+            crate::ktx::load_file(path, opts)
+        }
         Ok(_) => load_single_image(path, opts),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Err(EnvError::NotFound(path.to_path_buf())),
         Err(source) => Err(EnvError::Io { path: path.to_path_buf(), source }),

@@ -1,0 +1,174 @@
+//! `envmap convert` and `envmap bake`, run as a user would: layouts converted there and
+//! back give the same texels, baked files load, and nothing is overwritten unasked.
+
+// A test fails by panicking; unwrap is its assertion.
+#![allow(clippy::unwrap_used)]
+
+use envmap_core::CubeMap;
+use envmap_core::cube::Face;
+use envmap_core::load::{LoadOptions, load_path};
+use envmap_testkit::data as testdata;
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn envmap(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_envmap")).args(args).output().expect("run envmap")
+}
+
+fn ok(args: &[&str]) {
+    let o = envmap(args);
+    assert!(o.status.success(), "envmap {}: {}", args.join(" "), String::from_utf8_lossy(&o.stderr));
+}
+
+fn fails(args: &[&str], code: i32, want: &str) -> String {
+    let o = envmap(args);
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(code), "envmap {}: {err}", args.join(" "));
+    assert!(err.contains(want), "envmap {}: {err}", args.join(" "));
+    err
+}
+
+fn load(path: &Path) -> CubeMap {
+    load_path(path, &LoadOptions::default()).unwrap().cube
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn ldr_layouts_round_trip_texel_for_texel() {
+    let Some(creek) = testdata::data("cubemaps/Creek") else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let t = |name: &str| tmp.path().join(name);
+    ok(&["convert", s(&creek), "--face-size", "64", "--out", s(&t("a.ktx2"))]);
+    let a = load(&t("a.ktx2"));
+    assert_eq!((a.size(), a.is_hdr()), (64, false));
+    // Through every layout and back into KTX2.
+    let steps: [(&str, &str, &[&str]); 6] = [
+        ("a.ktx2", "h.png", &["--layout", "hcross"]),
+        ("h.png", "v.png", &["--layout", "vcross"]),
+        ("v.png", "hs.png", &["--layout", "hstrip"]),
+        ("hs.png", "vs.png", &["--layout", "vstrip"]),
+        ("vs.png", "faces", &[]),
+        ("faces", "b.ktx2", &["--zstd", "--mips"]),
+    ];
+    for (from, to, extra) in steps {
+        let (src, out) = (t(from), t(to));
+        let mut args = vec!["convert", s(&src)];
+        args.extend_from_slice(&["--out", s(&out)]);
+        args.extend_from_slice(extra);
+        ok(&args);
+        let back = load(&out);
+        assert_eq!(back.texels(), a.texels(), "{from} -> {to} changed texels");
+    }
+    // The cross has its faces where a cross has them: +Z in the middle of the middle row.
+    let h = image::open(t("h.png")).unwrap().into_rgba8();
+    assert_eq!((h.width(), h.height()), (256, 192));
+    assert_eq!(
+        &h.get_pixel(64 + 10, 64 + 20).0,
+        &a.face_srgb8(Face::PosZ).unwrap()[(20 * 64 + 10) * 4..][..4]
+    );
+    // The mip chain went in: seven levels, 64 down to 1.
+    let bytes = std::fs::read(t("b.ktx2")).unwrap();
+    let reader = ktx2::Reader::new(bytes.as_slice()).unwrap();
+    assert_eq!(reader.header().level_count, 7);
+    assert!(reader.header().supercompression_scheme.is_some());
+}
+
+#[test]
+fn hdr_layouts_round_trip_and_panoramas_resample() {
+    let Some(venice) = testdata::data("hdri/venice_sunset_1k.hdr") else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let t = |name: &str| tmp.path().join(name);
+    ok(&["convert", s(&venice), "--face-size", "64", "--out", s(&t("v.ktx2"))]);
+    let v = load(&t("v.ktx2"));
+    assert!(v.is_hdr());
+    // Half floats to EXR's full floats and back are exact.
+    ok(&["convert", s(&t("v.ktx2")), "--out", s(&t("v.exr")), "--layout", "vcross"]);
+    ok(&["convert", s(&t("v.exr")), "--out", s(&t("exr-faces"))]);
+    ok(&["convert", s(&t("exr-faces")), "--out", s(&t("v2.ktx2"))]);
+    assert_eq!(load(&t("v2.ktx2")).texels(), v.texels());
+    // Radiance .hdr keeps 8 bits of mantissa a texel.
+    ok(&["convert", s(&t("v.ktx2")), "--out", s(&t("hdr-faces")), "--face-ext", "hdr"]);
+    let r = load(&t("hdr-faces"));
+    for face in Face::ALL {
+        for (x, y) in [(0, 0), (31, 7), (63, 63)] {
+            let (a, b) = (r.texel(face, x, y), v.texel(face, x, y));
+            assert!(
+                (a - b).abs().max_element() <= b.max_element() / 64.0 + 1e-6,
+                "{face} ({x},{y}): {a} vs {b}"
+            );
+        }
+    }
+    // rgb9e5 loses a little more, within its 9 bits.
+    ok(&["convert", s(&t("v.ktx2")), "--out", s(&t("v9.ktx2")), "--format", "rgb9e5", "--zstd"]);
+    let nine = load(&t("v9.ktx2"));
+    let (a, b) = (nine.texel(Face::PosY, 10, 10), v.texel(Face::PosY, 10, 10));
+    assert!((a - b).abs().max_element() <= b.max_element() / 256.0, "{a} {b}");
+    // Cube -> panorama -> cube: the same light up to resampling.
+    ok(&["convert", s(&t("v.ktx2")), "--out", s(&t("pano.exr")), "--layout", "panorama"]);
+    let pano = image::open(t("pano.exr")).unwrap();
+    assert_eq!((pano.width(), pano.height()), (256, 128));
+    ok(&["convert", s(&t("pano.exr")), "--out", s(&t("back.ktx2"))]);
+    let back = load(&t("back.ktx2"));
+    assert_eq!(back.size(), 64);
+    let (mut err, mut total) = (0.0, 0.0);
+    for face in Face::ALL {
+        for y in 0..64 {
+            for x in 0..64 {
+                err += (back.texel(face, x, y) - v.texel(face, x, y)).abs().element_sum();
+                total += v.texel(face, x, y).element_sum();
+            }
+        }
+    }
+    assert!(err / total < 0.05, "panorama round trip differs by {:.1} %", 100.0 * err / total);
+    // And the mean light (solid-angle weighted) is kept to within a percent.
+    let (m0, m1) = (v.mean_radiance(), back.mean_radiance());
+    assert!((m0 - m1).abs().max_element() < 0.01 * m0.max_element(), "{m0} {m1}");
+}
+
+#[test]
+fn bake_writes_what_engines_load() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("baked");
+    ok(&["bake", "builtin:sky", "--face-size", "64", "--out", s(&dir), "--format", "rgb9e5", "--zstd"]);
+    let spec = std::fs::read(dir.join("specular.ktx2")).unwrap();
+    let reader = ktx2::Reader::new(spec.as_slice()).unwrap();
+    let h = reader.header();
+    assert_eq!((h.pixel_width, h.face_count, h.level_count), (64, 6, 6));
+    assert_eq!(h.format, Some(ktx2::Format::E5B9G9R9_UFLOAT_PACK32));
+    let roughness = reader.key_value_data().find(|(k, _)| *k == "envmap.roughness").unwrap().1;
+    assert!(String::from_utf8_lossy(roughness).contains("i / 5"));
+    let diffuse = load(&dir.join("diffuse.ktx2"));
+    assert_eq!(diffuse.size(), 32);
+    // The sky is above: irradiance from +Y beats that from -Y.
+    assert!(diffuse.texel(Face::PosY, 16, 16).length() > diffuse.texel(Face::NegY, 16, 16).length());
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("sh9.json")).unwrap()).unwrap();
+    assert_eq!(json["irradiance_over_pi"].as_array().unwrap().len(), 9);
+    // Again without --force: refused, and the files are untouched.
+    let before = std::fs::read(dir.join("sh9.json")).unwrap();
+    fails(&["bake", "builtin:debug", "--out", s(&dir)], 1, "already exists; use --force");
+    assert_eq!(std::fs::read(dir.join("sh9.json")).unwrap(), before);
+    ok(&["bake", "builtin:debug", "--face-size", "16", "--out", s(&dir), "--force"]);
+    assert_ne!(std::fs::read(dir.join("sh9.json")).unwrap(), before);
+}
+
+#[test]
+fn bad_conversions_fail_clearly_and_write_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let t = |name: &str| tmp.path().join(name);
+    let Some(venice) = testdata::data("hdri/venice_sunset_1k.hdr") else { return };
+    fails(&["convert", s(&venice), "--out", s(&t("v.png"))], 1, "HDR environment does not fit 8-bit PNG");
+    fails(&["convert", s(&venice), "--out", s(&t("v.jpg"))], 1, "cannot write .jpg");
+    fails(&["convert", s(&t("nope.hdr")), "--out", s(&t("x.ktx2"))], 1, "nope.hdr: no such file");
+    fails(&["convert", "builtin:sky", "--out", s(&t("x.ktx2")), "--format", "bogus"], 2, "invalid value");
+    fails(&["convert", s(&venice), "--out", s(&t("x.ktx2")), "--format", "rgba8-srgb"], 1, "HDR cube map");
+    fails(&["bake", "builtin:sky", "--out", s(&t("b")), "--format", "rgba8-srgb"], 1, "HDR maps");
+    // No file was left behind by any of them, temporaries included.
+    assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 0);
+    std::fs::write(t("mine.ktx2"), b"mine").unwrap();
+    fails(&["convert", "builtin:sky", "--out", s(&t("mine.ktx2"))], 1, "already exists");
+    assert_eq!(std::fs::read(t("mine.ktx2")).unwrap(), b"mine");
+}
