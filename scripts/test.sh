@@ -102,4 +102,7 @@ echo "size budget: $gz of $budget bytes gzipped"
 log "browser end-to-end test: headless Chromium, WebGPU and WebGL2"
 node tests/web/e2e.mjs dist
 
+log "KTX2 files read by ktx-parse and three.js's KTX2Loader; the three.js convention against three.js"
+node tests/web/threejs-ktx2.mjs "${CARGO_TARGET_DIR:-target}/debug/envmap"
+
 log "all checks passed"

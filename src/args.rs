@@ -56,6 +56,11 @@ pub struct LookArgs {
     /// Rotation of the environment about +Y, in degrees.
     #[arg(long, value_parser = parse_finite, allow_negative_numbers = true, value_name = "DEG")]
     pub env_rotation: Option<f32>,
+    /// Whose cube-map convention lookups follow: envmap (also Bevy's, Unity's and
+    /// Babylon.js's) or threejs (three.js mirrors x where envmap mirrors z, so its
+    /// pictures are turned by 180° about +Y).
+    #[arg(long, value_parser = parse_convention, value_name = "envmap|threejs")]
+    pub convention: Option<envmap_core::Convention>,
 }
 
 /// The material preset and refraction: the same flags for the viewer, `render` and
@@ -155,6 +160,7 @@ impl LookArgs {
             exposure: self.exposure,
             tonemap: self.tonemap,
             env_rotation_deg: self.env_rotation,
+            convention: self.convention,
             ..SceneChoices::default()
         }
     }
@@ -356,6 +362,11 @@ impl SceneArgs {
     pub fn load_options(&self) -> LoadOptions {
         self.load.load_options()
     }
+}
+
+pub fn parse_convention(s: &str) -> Result<envmap_core::Convention, String> {
+    envmap_core::Convention::parse(s)
+        .ok_or_else(|| format!("unknown convention {s:?}; expected envmap or threejs"))
 }
 
 pub fn parse_object(s: &str) -> Result<ObjectArg, String> {

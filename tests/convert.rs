@@ -166,6 +166,7 @@ fn bad_conversions_fail_clearly_and_write_nothing() {
     fails(&["convert", "builtin:sky", "--out", s(&t("x.ktx2")), "--format", "bogus"], 2, "invalid value");
     fails(&["convert", s(&venice), "--out", s(&t("x.ktx2")), "--format", "rgba8-srgb"], 1, "HDR cube map");
     fails(&["bake", "builtin:sky", "--out", s(&t("b")), "--format", "rgba8-srgb"], 1, "HDR maps");
+    fails(&["render", "--out", s(&t("c.png")), "--convention", "unreal"], 2, "expected envmap or threejs");
     // No file was left behind by any of them, temporaries included.
     assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 0);
     std::fs::write(t("mine.ktx2"), b"mine").unwrap();

@@ -30,9 +30,67 @@
 //! ([`world_to_cube`]). That single reflection is what makes a face set authored for
 //! OpenGL-style viewers look unmirrored, with continuous seams, in our skybox. With it the
 //! default camera, looking down world −Z, sees the +Z face (`posz`, "front").
+//!
+//! **Other tools' conventions** ([`Convention`]). The mirror is a choice each tool makes.
+//! Bevy mirrors z as envmap does. Unity and Babylon.js are left-handed with +Z forward;
+//! their direction `(x, y, z)` is envmap's `(x, y, −z)`, and they look it up unmirrored,
+//! which is the same texel: the same face set looks the same in all four. three.js
+//! mirrors **x** instead (`flipEnvMap`): `(−x, y, z)`. The two mirrors differ by a half
+//! turn about +Y, so a cube map moved between envmap and three.js looks turned by 180°;
+//! [`Convention::ThreeJs`] turns envmap's lookups to match.
 
 use glam::{Vec2, Vec3};
 use serde::{Deserialize, Serialize};
+
+/// Whose world-to-cube mapping lookups follow (see the module docs).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Convention {
+    /// envmap's own, and Bevy's, Unity's and Babylon.js's: cube `(x, y, −z)` for world
+    /// `(x, y, z)`; the default camera sees the +Z face.
+    #[default]
+    Envmap,
+    /// three.js's: cube `(−x, y, z)`; the default camera sees the −Z face.
+    ThreeJs,
+}
+
+impl Convention {
+    /// Every convention.
+    pub const ALL: [Convention; 2] = [Convention::Envmap, Convention::ThreeJs];
+
+    /// The turn about +Y, in degrees, that takes envmap's lookup to this one's: mirroring x
+    /// is mirroring z after a half turn.
+    pub fn turn_deg(self) -> f32 {
+        match self {
+            Convention::Envmap => 0.0,
+            Convention::ThreeJs => 180.0,
+        }
+    }
+
+    /// The name used on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Convention::Envmap => "envmap",
+            Convention::ThreeJs => "threejs",
+        }
+    }
+
+    /// Parse a command-line name (`three.js` and `three` are accepted too).
+    pub fn parse(s: &str) -> Option<Convention> {
+        match s.to_ascii_lowercase().as_str() {
+            "envmap" | "bevy" | "unity" | "babylon" => Some(Convention::Envmap),
+            "threejs" | "three.js" | "three" => Some(Convention::ThreeJs),
+            _ => None,
+        }
+    }
+
+    /// The cube-space direction this convention looks up for unit world direction `d`.
+    pub fn world_to_cube(self, d: Vec3) -> Vec3 {
+        match self {
+            Convention::Envmap => world_to_cube(d),
+            Convention::ThreeJs => Vec3::new(-d.x, d.y, d.z),
+        }
+    }
+}
 
 /// One of the six faces of a cube map, in GPU layer order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]

@@ -45,7 +45,7 @@ pub mod scene;
 pub mod tonemap;
 
 pub use camera::OrbitCamera;
-pub use cube::Face;
+pub use cube::{Convention, Face};
 pub use cubemap::CubeMap;
 pub use ibl::{Needs, PreparedEnvironment};
 pub use load::{EnvError, Layout, LoadOptions, LoadedEnv, load_environment};

@@ -352,6 +352,8 @@ pub struct Scene {
     pub tonemap: crate::tonemap::ToneMapper,
     /// Rotation of the environment about +Y, in degrees (counter-clockwise from above).
     pub env_rotation_deg: f32,
+    /// Whose world-to-cube mapping the lookups follow (envmap's, or three.js's).
+    pub convention: crate::cube::Convention,
     /// Light the ambient part of `L_d` with the environment's irradiance.
     pub diffuse_ibl: bool,
 }
@@ -367,6 +369,7 @@ impl Default for Scene {
             exposure: 0.0,
             tonemap: crate::tonemap::ToneMapper::None,
             env_rotation_deg: 0.0,
+            convention: crate::cube::Convention::Envmap,
             diffuse_ibl: false,
         }
     }
@@ -400,6 +403,8 @@ pub struct SceneChoices {
     pub tonemap: Option<crate::tonemap::ToneMapper>,
     /// Rotation of the environment about +Y, in degrees.
     pub env_rotation_deg: Option<f32>,
+    /// The cube-map convention.
+    pub convention: Option<crate::cube::Convention>,
     /// Diffuse light from the environment's irradiance.
     pub diffuse_ibl: Option<bool>,
     /// Light through the object.
@@ -479,6 +484,7 @@ impl SceneChoices {
         scene.exposure = self.exposure.unwrap_or(scene.exposure);
         scene.tonemap = self.tonemap.unwrap_or(scene.tonemap);
         scene.env_rotation_deg = self.env_rotation_deg.unwrap_or(scene.env_rotation_deg);
+        scene.convention = self.convention.unwrap_or(scene.convention);
         scene.diffuse_ibl = self.diffuse_ibl.unwrap_or(scene.diffuse_ibl);
     }
 
@@ -551,9 +557,10 @@ impl Scene {
         Ok(())
     }
 
-    /// `(cos φ, sin φ)` of the environment's rotation φ.
+    /// `(cos φ, sin φ)` of the environment's rotation φ, the convention's turn included
+    /// (so both renderers follow the convention through this one angle).
     pub fn env_rotation(&self) -> (f32, f32) {
-        let a = self.env_rotation_deg.to_radians();
+        let a = (self.env_rotation_deg + self.convention.turn_deg()).to_radians();
         (a.cos(), a.sin())
     }
 
@@ -568,6 +575,32 @@ impl Scene {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_threejs_convention_is_a_half_turn_of_the_lookup() {
+        use crate::cube::{Convention, world_to_cube};
+        let scene = Scene { convention: Convention::ThreeJs, ..Scene::default() };
+        for d in [
+            Vec3::X,
+            Vec3::NEG_Z,
+            Vec3::new(0.3, -0.5, 0.8).normalize(),
+            Vec3::new(-0.7, 0.1, -0.2).normalize(),
+        ] {
+            let got = world_to_cube(scene.env_dir(d));
+            let want = Convention::ThreeJs.world_to_cube(d);
+            assert!((got - want).length() < 1e-6, "{d}: {got} vs {want}");
+            assert!((Convention::Envmap.world_to_cube(d) - world_to_cube(d)).length() == 0.0);
+        }
+        // The default camera looks down −Z: envmap sees +Z, three.js −Z.
+        assert_eq!(
+            crate::cube::dir_to_face_uv(Convention::ThreeJs.world_to_cube(Vec3::NEG_Z)).0,
+            crate::Face::NegZ
+        );
+        assert_eq!(
+            crate::cube::dir_to_face_uv(Convention::Envmap.world_to_cube(Vec3::NEG_Z)).0,
+            crate::Face::PosZ
+        );
+    }
 
     #[test]
     fn choices_lay_over_a_scene_and_leave_the_rest() {

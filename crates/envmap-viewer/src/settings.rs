@@ -82,6 +82,8 @@ pub struct Settings {
     pub tonemap: ToneMapper,
     /// Rotation of the environment about +Y, in degrees.
     pub env_rotation_deg: f32,
+    /// Whose cube-map convention lookups follow.
+    pub convention: envmap_core::Convention,
     /// Ambient light from the environment's irradiance.
     pub diffuse_ibl: bool,
     /// Most bytes of decoded data a load may hold (`--memory-budget`).
@@ -106,6 +108,7 @@ impl Default for Settings {
             exposure: 0.0,
             tonemap: ToneMapper::None,
             env_rotation_deg: 0.0,
+            convention: envmap_core::Convention::Envmap,
             diffuse_ibl: false,
             memory_budget: envmap_core::load::DEFAULT_MEMORY_BUDGET,
             face_size: None,
@@ -124,13 +127,14 @@ impl Settings {
             exposure: self.exposure,
             tonemap: self.tonemap,
             env_rotation_deg: self.env_rotation_deg,
+            convention: self.convention,
             diffuse_ibl: self.diffuse_ibl,
             ..Scene::default()
         }
     }
 
     /// Take over what `scene` describes (object, material, light, skybox, exposure, tone
-    /// mapper, rotation, diffuse light): the inverse of [`Settings::scene`].
+    /// mapper, rotation, convention, diffuse light): the inverse of [`Settings::scene`].
     pub fn set_scene(&mut self, scene: &Scene) {
         self.object = ObjectChoice::from_shape(scene.object.map(|o| o.shape));
         self.material = scene.material;
@@ -139,6 +143,7 @@ impl Settings {
         self.exposure = scene.exposure;
         self.tonemap = scene.tonemap;
         self.env_rotation_deg = scene.env_rotation_deg;
+        self.convention = scene.convention;
         self.diffuse_ibl = scene.diffuse_ibl;
     }
 

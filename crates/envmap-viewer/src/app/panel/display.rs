@@ -1,7 +1,9 @@
-//! Lighting and display: diffuse light, rotation, exposure and the tone mapper.
+//! Lighting and display: diffuse light, rotation, the cube-map convention, exposure and
+//! the tone mapper.
 
 use crate::app::ViewerApp;
 use crate::settings::Settings;
+use envmap_core::Convention;
 use envmap_core::tonemap::ToneMapper;
 
 impl ViewerApp {
@@ -11,6 +13,18 @@ impl ViewerApp {
         ui.checkbox(&mut s.diffuse_ibl, "Diffuse light from the environment")
             .on_hover_text("The ambient term from the environment's irradiance (spherical harmonics)");
         ui.add(egui::Slider::new(&mut s.env_rotation_deg, -180.0..=180.0).text("Environment rotation °"));
+        egui::ComboBox::from_label("Cube-map convention")
+            .selected_text(convention_label(s.convention))
+            .show_ui(ui, |ui| {
+                for c in Convention::ALL {
+                    ui.selectable_value(&mut s.convention, c, convention_label(c));
+                }
+            })
+            .response
+            .on_hover_text(
+                "Whose world-to-cube mapping lookups follow: three.js mirrors x where envmap (and Bevy, \
+                 Unity, Babylon.js) mirror z, so its pictures are turned by 180° about +Y",
+            );
         ui.add(egui::Slider::new(&mut s.exposure, -8.0..=8.0).fixed_decimals(1).text("Exposure (EV)"));
         egui::ComboBox::from_label("Tone mapper").selected_text(tonemap_label(s.tonemap)).show_ui(ui, |ui| {
             for t in ToneMapper::ALL {
@@ -19,9 +33,17 @@ impl ViewerApp {
         });
         if ui.button("Reset display").clicked() {
             let d = Settings::default();
-            (s.diffuse_ibl, s.env_rotation_deg, s.exposure, s.tonemap) =
-                (d.diffuse_ibl, d.env_rotation_deg, d.exposure, d.tonemap);
+            (s.diffuse_ibl, s.env_rotation_deg, s.convention, s.exposure, s.tonemap) =
+                (d.diffuse_ibl, d.env_rotation_deg, d.convention, d.exposure, d.tonemap);
         }
+    }
+}
+
+/// The convention's name in the UI.
+fn convention_label(c: Convention) -> &'static str {
+    match c {
+        Convention::Envmap => "envmap (Bevy, Unity, Babylon.js)",
+        Convention::ThreeJs => "three.js",
     }
 }
 
