@@ -508,7 +508,7 @@ fn parse_light_dir(s: &str) -> Result<Vec3, String> {
     DirectionalLight::new(d, Vec3::ONE).map(|l| l.direction).map_err(|e| e.to_string())
 }
 
-fn parse_size(s: &str) -> Result<(u32, u32), String> {
+pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let bad = || format!("{s:?} is not a size like 1280x720");
     let (w, h) = s.trim().split_once(['x', 'X']).ok_or_else(bad)?;
     let w: u32 = w.trim().parse().map_err(|_| bad())?;

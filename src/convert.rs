@@ -161,7 +161,8 @@ fn target(out: &Path) -> Result<Target> {
     })
 }
 
-fn load(spec: &str, args: &LoadArgs) -> Result<CubeMap> {
+/// Load an environment with a progress indication, saying what was loaded.
+pub fn load(spec: &str, args: &LoadArgs) -> Result<CubeMap> {
     let start = Instant::now();
     let counter = AtomicUsize::new(0);
     let opts = args.load_options();

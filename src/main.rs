@@ -9,6 +9,7 @@
 mod args;
 mod bench;
 mod convert;
+mod figures;
 mod progress;
 
 use anyhow::{Context, Result};
@@ -71,6 +72,8 @@ enum Command {
     /// Bake an environment for engines' image-based lighting: a GGX-prefiltered
     /// specular KTX2, a diffuse irradiance KTX2 and the SH9 coefficients as JSON.
     Bake(convert::BakeArgs),
+    /// Regenerate the figures of the method's write-up, timed, with a contact sheet.
+    Figures(figures::FiguresArgs),
 }
 
 fn main() {
@@ -122,6 +125,7 @@ fn run(cli: Cli) -> Result<()> {
         }
         Some(Command::Convert(args)) => convert::convert(&args),
         Some(Command::Bake(args)) => convert::bake(&args),
+        Some(Command::Figures(args)) => figures::run(&args),
     }
 }
 

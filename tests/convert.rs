@@ -1,5 +1,6 @@
-//! `envmap convert` and `envmap bake`, run as a user would: layouts converted there and
-//! back give the same texels, baked files load, and nothing is overwritten unasked.
+//! `envmap convert`, `envmap bake` and `envmap figures`, run as a user would: layouts
+//! converted there and back give the same texels, baked files load, the figures show
+//! what their captions say, and nothing is overwritten unasked.
 
 // A test fails by panicking; unwrap is its assertion.
 #![allow(clippy::unwrap_used)]
@@ -172,4 +173,32 @@ fn bad_conversions_fail_clearly_and_write_nothing() {
     std::fs::write(t("mine.ktx2"), b"mine").unwrap();
     fails(&["convert", "builtin:sky", "--out", s(&t("mine.ktx2"))], 1, "already exists");
     assert_eq!(std::fs::read(t("mine.ktx2")).unwrap(), b"mine");
+}
+
+#[test]
+fn figures_show_what_their_captions_say() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("figs");
+    let args = ["figures", "--out", s(&dir), "--size", "160x120", "--frames", "1", "--backend", "cpu"];
+    ok(&args);
+    let fig = |name: &str| image::open(dir.join(name)).unwrap().into_rgb8();
+    let centre = |name: &str| fig(name).get_pixel(80, 60).0.map(i32::from);
+    // The skybox alone: no red object in the middle.
+    let sky = centre("1-skybox.png");
+    assert!(sky[0] < sky[2] + 30, "{sky:?}");
+    // The F0 sweep: the red base colour fades as F0 grows and the environment takes over.
+    let redness = |c: [i32; 3]| c[0] - (c[1] + c[2]) / 2;
+    let (a, b, c) = (centre("4-f0-0.04.png"), centre("5-f0-0.1.png"), centre("6-f0-1.png"));
+    assert!(redness(a) > redness(b) && redness(b) > redness(c) + 40, "{a:?} {b:?} {c:?}");
+    // Environment mapping on changes the cube; off, it is Phong alone.
+    assert_ne!(fig("7-cube-phong.png"), fig("8-cube-envmap.png"));
+    // The sheet holds eight tiles in two rows, with captions: dark text on its light ground.
+    let sheet = fig("contact-sheet.png");
+    assert_eq!(sheet.width(), 4 * 320 + 5 * 12);
+    let band = sheet.height() - 74..sheet.height() - 12;
+    let dark = band.clone().flat_map(|y| (0..sheet.width()).map(move |x| (x, y)));
+    let dark = dark.filter(|&(x, y)| sheet.get_pixel(x, y).0[0] < 120).count();
+    assert!(dark > 500, "no caption text under the last row ({dark} dark pixels in rows {band:?})");
+    // Again without --force: refused.
+    fails(&args, 1, "already exists; use --force");
 }
