@@ -121,6 +121,20 @@ async function run(mode) {
     );
     check(dist3(metal, behind) < 30, `metal's centre is that colour within 30 (off by ${dist3(metal, behind).toFixed(1)})`);
 
+    // A click on the sphere inspects its ray: N, V, R, the face and F, as the method says.
+    await page.mouse.click(centre[0] - 0.15 * vh, centre[1] - 0.1 * vh);
+    s = await settle(page, (s) => s.probe !== null);
+    const p = s.probe;
+    const dot = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    const rByHand = p.n.map((x, k) => 2 * dot(p.n, p.v) * x - p.v[k]);
+    check(
+      p && dist3(rByHand, p.r) < 1e-4 && Math.abs(p.f - 1) < 1e-6 && /^[+-][XYZ]$/.test(p.face),
+      `a click on the sphere inspects its ray: face ${p?.face}, cos θ ${p?.cosTheta?.toFixed(3)}, F ${p?.f}`,
+    );
+    await page.screenshot({ path: path.join(artifacts, `${mode}-inspect.png`) });
+    await page.keyboard.press("Escape");
+    s = await settle(page, (s) => s.probe === null);
+
     // The other controls drive the same state.
     await page.evaluate(() => window.envmap.setEnvMapping(false));
     s = await settle(page, (s) => s.envMapping === false);

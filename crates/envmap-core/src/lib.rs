@@ -19,7 +19,10 @@
 //!   ([`ibl::PreparedEnvironment`]), glossy reflections from a GGX-prefiltered chain, the
 //!   split-sum Fresnel, and diffuse irradiance from spherical harmonics; [`tonemap`]: exposure and tone
 //!   mapping.
-//! - [`cpu`]: the multi-threaded CPU reference renderer, the oracle for the GPU tests.
+//! - [`cpu`]: the multi-threaded CPU reference renderer, the oracle for the GPU tests;
+//!   [`inspect`]: what the method computes along one pixel's ray, for the viewer's readout.
+//! - [`ktx`], [`bake`]: KTX2 cube maps in and out, and the maps engines load for
+//!   image-based lighting.
 //! - [`output`]: writing PNGs atomically, never over a user's file.
 //!
 //! Conventions: a right-handed world with +Y up; the default camera looks down −Z;
@@ -33,6 +36,7 @@ pub mod cpu;
 pub mod cube;
 pub mod cubemap;
 pub mod ibl;
+pub mod inspect;
 pub mod ktx;
 pub mod load;
 pub mod material;

@@ -508,3 +508,26 @@ fn khr_transmission_ior_volume_and_dispersion_are_read() {
     assert!(with(r#"{"extensions":{"KHR_materials_ior":{"ior":2.0}}}"#).is_none());
     assert!(with(r#"{"extensions":{"KHR_materials_transmission":{"transmissionFactor":0}}}"#).is_none());
 }
+
+#[test]
+fn rays_meet_a_model_where_its_surface_is() {
+    let Some(dir) = testdata::data("gltf") else { return };
+    let b = load_model(&dir.join("Box/Box.glb"), &limits()).unwrap();
+    // The Khronos Box is the unit cube about the origin: a ray down −Z from z = 5 meets
+    // its +Z face at distance 4.5, facing the ray.
+    let (lo, hi) = b.bounds;
+    assert!((hi - lo - glam::Vec3::ONE).length() < 1e-4, "{lo} {hi}");
+    let o = glam::Vec3::new(0.1, 0.2, 5.0);
+    let (t, n) = b.intersect(o, glam::Vec3::NEG_Z).unwrap();
+    assert!((t - (5.0 - hi.z)).abs() < 1e-4, "{t}");
+    assert!((n - glam::Vec3::Z).length() < 1e-4, "{n}");
+    // Beside it, nothing.
+    assert!(b.intersect(glam::Vec3::new(3.0, 0.0, 5.0), glam::Vec3::NEG_Z).is_none());
+    // The fox from its side: hit before its centre, on a normal facing back along the ray.
+    let fox = load_model(&dir.join("Fox/Fox.glb"), &limits()).unwrap();
+    let c = fox.center();
+    let o = c + glam::Vec3::X * 4.0 * fox.radius();
+    let (t, n) = fox.intersect(o, glam::Vec3::NEG_X).unwrap();
+    assert!(t < 4.0 * fox.radius(), "{t}");
+    assert!(n.dot(glam::Vec3::X).abs() > 0.0 && n.is_normalized(), "{n}");
+}

@@ -5,7 +5,9 @@
 //! always, with `forceWebgl2`). The other methods drive the same app state as the UI:
 //!
 //! - `state()`: a JSON string `{frames, f0, envMapping, env, loading, error, backend,
-//!   view: [x, y, w, h] (CSS pixels), skyBehindCamera: [r, g, b]}`;
+//!   view: [x, y, w, h] (CSS pixels), skyBehindCamera: [r, g, b], probe}`, where `probe`
+//!   is the ray a click on the object inspects (`{face, uv, cosTheta, f, n, v, r, lo}`)
+//!   or null;
 //! - `setF0(value)`, `setEnvMapping(on)`, `setCamera(yaw, pitch, distance)`,
 //!   `loadEnvironment("builtin:debug")`, and `redraw()` (egui draws only on change).
 
@@ -74,6 +76,17 @@ impl WebHandle {
             "backend": app.backend(),
             "view": view,
             "skyBehindCamera": app.sky_behind_camera(),
+            // The inspected ray (a click on the object), if any.
+            "probe": app.probe().map(|p| serde_json::json!({
+                "face": p.face.label(),
+                "uv": [p.uv.x, p.uv.y],
+                "cosTheta": p.cos_theta,
+                "f": p.f,
+                "n": p.n.to_array(),
+                "v": p.v.to_array(),
+                "r": p.r.to_array(),
+                "lo": p.l_o.to_array(),
+            })),
         });
         Ok(json.to_string())
     }

@@ -465,3 +465,79 @@ fn material_presets_make_the_sphere_clear_and_opaque_again() {
     let back = view_centre(&mut h);
     assert!(back[0] > back[2] + 50, "plastic is opaque and red again: {back:?}");
 }
+
+/// Click the primary button at `pos` (points) in the harness.
+fn click_at(h: &mut Harness<'static, ViewerApp>, pos: egui::Pos2) {
+    let button = |pressed| egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed,
+        modifiers: egui::Modifiers::NONE,
+    };
+    h.input_mut().events.push(egui::Event::PointerMoved(pos));
+    h.step();
+    h.input_mut().events.push(button(true));
+    h.step();
+    h.input_mut().events.push(button(false));
+    h.run_steps(3);
+}
+
+#[test]
+fn a_click_on_the_object_inspects_its_ray() {
+    let Some(mut h) = viewer(ViewerOptions {
+        scene: SceneChoices { f0: Some(F0::MODERATE), ..Default::default() },
+        ..Default::default()
+    }) else {
+        return;
+    };
+    settle(&mut h);
+    let rect = h.state().view_rect().unwrap();
+    // Beside the object: nothing is picked, and the status line says why.
+    click_at(&mut h, rect.left_top() + egui::vec2(10.0, 10.0));
+    assert!(h.state().probe().is_none());
+    h.get_by_label_contains("misses the object");
+    // On the sphere, up and left of its centre (the readout opens on the right).
+    let at = rect.center() + egui::vec2(-90.0, -40.0);
+    click_at(&mut h, at);
+    let p = *h.state().probe().expect("a ray on the sphere is inspected");
+    assert!((p.point.length() - 1.0).abs() < 1e-3, "on the unit sphere: {}", p.point);
+    assert!((p.r - (2.0 * p.n.dot(p.v) * p.n - p.v)).length() < 1e-4);
+    let schlick = 0.1 + 0.9 * (1.0 - p.cos_theta).powi(5);
+    assert!((p.f - schlick).abs() < 1e-4);
+    // The readout names the face R hits and shows F.
+    h.get_by_label("Inspect a ray");
+    h.get_by_label_contains(&format!("{}, the largest |component| of R", p.face));
+    h.get_by_label_contains(&format!("{:.4} (Schlick, F0 = 0.1)", p.f));
+    // The arrows are drawn: R's magenta near the clicked point.
+    let img = h.render().unwrap();
+    let ppp = img.width() as f32 / 1000.0;
+    let near = |x: f32, y: f32| {
+        let mut found = 0;
+        for dy in -60..=60 {
+            for dx in -60..=60 {
+                let (px, py) = ((x * ppp) as i32 + dx, (y * ppp) as i32 + dy);
+                if px < 0 || py < 0 || px >= img.width() as i32 || py >= img.height() as i32 {
+                    continue;
+                }
+                let c = img.get_pixel(px as u32, py as u32).0;
+                if c[0] > 200 && c[1] < 110 && c[2] > 150 {
+                    found += 1;
+                }
+            }
+        }
+        found
+    };
+    // Kept for a person to look at, like a snapshot test's actual image.
+    let dir = envmap_testkit::snapshot::failure_dir();
+    std::fs::create_dir_all(&dir).unwrap();
+    img.save(dir.join("viewer-inspect.png")).unwrap();
+    assert!(near(at.x, at.y) > 30, "no R arrow drawn near the click");
+    // The numbers follow the material.
+    h.state_mut().settings_mut().material.f0 = F0::METAL;
+    h.run_steps(3);
+    assert!((h.state().probe().unwrap().f - 1.0).abs() < 1e-6);
+    // Esc closes it.
+    h.key_press(egui::Key::Escape);
+    h.run_steps(2);
+    assert!(h.state().probe().is_none());
+}

@@ -231,6 +231,47 @@ impl Model {
         ((self.bounds.1 - self.bounds.0).length() * 0.5).max(1e-6)
     }
 
+    /// The nearest triangle a ray meets (Möller–Trumbore over every triangle, in the
+    /// model's own space): the distance along `d` and the unit normal there,
+    /// interpolated from the vertex normals as the GPU does. For one ray on a click (the
+    /// viewer's inspector), not for rendering: it tests every triangle.
+    pub fn intersect(&self, o: Vec3, d: Vec3) -> Option<(f32, Vec3)> {
+        let mut best: Option<(f32, Vec3)> = None;
+        for prim in &self.primitives {
+            for tri in prim.indices.chunks_exact(3) {
+                let idx = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
+                let Some(p) = idx
+                    .map(|i| prim.positions.get(i).map(|v| Vec3::from_array(*v)))
+                    .into_iter()
+                    .collect::<Option<Vec<_>>>()
+                else {
+                    continue;
+                };
+                let (e1, e2) = (p[1] - p[0], p[2] - p[0]);
+                let q = d.cross(e2);
+                let det = e1.dot(q);
+                if det.abs() < 1e-12 {
+                    continue;
+                }
+                let s = o - p[0];
+                let u = s.dot(q) / det;
+                let r = s.cross(e1);
+                let v = d.dot(r) / det;
+                let t = e2.dot(r) / det;
+                if u < 0.0 || v < 0.0 || u + v > 1.0 || t <= 1e-6 || best.is_some_and(|(b, _)| t >= b) {
+                    continue;
+                }
+                let face_n = e1.cross(e2).normalize_or_zero();
+                let n = match idx.map(|i| prim.normals.get(i).map(|v| Vec3::from_array(*v))) {
+                    [Some(a), Some(b), Some(c)] => ((1.0 - u - v) * a + u * b + v * c).normalize_or(face_n),
+                    _ => face_n,
+                };
+                best = Some((t, n));
+            }
+        }
+        best
+    }
+
     /// The F0 the materials suggest: the suggestion of the material covering the most
     /// triangles.
     pub fn suggested_f0(&self) -> f32 {

@@ -65,12 +65,12 @@ impl ViewerApp {
     pub(super) fn install_model(
         &mut self,
         rs: Option<&egui_wgpu::RenderState>,
-        model: &envmap_core::model::Model,
+        model: envmap_core::model::Model,
     ) {
         let Some(rs) = rs else { return };
         let mut renderer = rs.renderer.write();
         let Some(gpu) = renderer.callback_resources.get_mut::<ViewerGpu>() else { return };
-        match gpu.set_model(&rs.device, &rs.queue, model) {
+        match gpu.set_model(&rs.device, &rs.queue, &model) {
             Ok(()) => {
                 let label = format!(
                     "{} ({} vertices, {} triangles)",
@@ -84,6 +84,7 @@ impl ViewerApp {
                 self.settings.object = ObjectChoice::Model;
                 self.settings.camera = self.framed(self.settings.camera);
                 self.last_error = None;
+                self.pick_model = Some(std::sync::Arc::new(model));
             }
             Err(e) => self.last_error = Some(e.to_string()),
         }
@@ -221,7 +222,7 @@ impl ViewerApp {
         if let Some(Poll::Done(result)) = self.loading_model.as_mut().map(Loading::poll) {
             self.loading_model = None;
             match result {
-                Ok(Loaded::Model(model)) => self.install_model(rs, &model),
+                Ok(Loaded::Model(model)) => self.install_model(rs, *model),
                 Ok(Loaded::Env(..)) => {}
                 // The model on screen stays.
                 Err(e) => self.last_error = Some(e),

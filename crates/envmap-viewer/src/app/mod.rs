@@ -1,11 +1,12 @@
 //! The viewer's app: its state and `eframe::App`. The rest of the UI is in rooms of its
 //! own: `panel` (one file a section of the side panel), `view3d` (the 3D view and
-//! camera input), `input` (shortcuts and drops), `files` (native dialogs against the
+//! camera input), `inspect` (a clicked ray and its readout), `input` (shortcuts and drops), `files` (native dialogs against the
 //! browser's async files), `loading` (background loads and preparation), `status`
 //! and `windows` (help, screenshots, Render).
 
 mod files;
 mod input;
+mod inspect;
 mod loading;
 mod panel;
 mod status;
@@ -110,7 +111,11 @@ pub struct ViewerApp {
     ctx: egui::Context,
     // The loaded model's label, centre and radius, for framing the camera.
     model: Option<(String, glam::Vec3, f32)>,
+    // The loaded model's geometry, kept on the CPU to pick a ray on a click.
+    pick_model: Option<std::sync::Arc<envmap_core::model::Model>>,
     model_warnings: Vec<String>,
+    // The ray a click picked, and what the method computes along it.
+    inspected: Option<inspect::Inspected>,
 }
 
 impl ViewerApp {
@@ -149,7 +154,9 @@ impl ViewerApp {
             adapter: cc.wgpu_render_state.as_ref().map(|rs| rs.adapter.clone()),
             ctx: cc.egui_ctx.clone(),
             model: None,
+            pick_model: None,
             model_warnings: Vec::new(),
+            inspected: None,
             env_text: settings.env.clone(),
             settings,
             loading_env: None,

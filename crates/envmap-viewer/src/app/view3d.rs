@@ -1,5 +1,5 @@
 //! The 3D view: one pane, or the compare mode's four, each drawn by the renderer through a
-//! paint callback; and the camera's mouse and touch input.
+//! paint callback; the camera's mouse and touch input; and the inspected ray's arrows.
 
 use super::ViewerApp;
 use crate::gpu_view::{ViewCallback, ViewerGpu};
@@ -69,6 +69,16 @@ impl ViewerApp {
             let size = (size.0.min(max), size.1.min(max));
             let cb = ViewCallback { slot: i, scene, camera: self.settings.camera, size };
             ui.painter().add(egui_wgpu::Callback::new_paint_callback(pane, cb));
+            if cols == 1 {
+                // A click (not a drag) on the object inspects its ray; in compare mode the
+                // four panes show four materials, and a click picks nothing.
+                if response.clicked()
+                    && let Some(pos) = response.interact_pointer_pos()
+                {
+                    self.inspect_click(pane, pos, ppp);
+                }
+                self.draw_probe_arrows(ui.painter(), pane);
+            }
             if !label.is_empty() {
                 let at = egui::Rect::from_min_size(
                     pane.min + egui::vec2(8.0, 8.0),

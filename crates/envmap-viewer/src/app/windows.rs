@@ -5,8 +5,9 @@ use super::ViewerApp;
 use crate::gpu_view::ViewerGpu;
 
 /// The keyboard and mouse shortcuts, shown in the help window.
-pub const SHORTCUTS: [(&str, &str); 10] = [
+pub const SHORTCUTS: [(&str, &str); 11] = [
     ("Left drag", "orbit"),
+    ("Click the object", "inspect that ray: N, V, R, the face, F and L_o (Esc closes)"),
     ("Right or middle drag", "pan"),
     ("Scroll, pinch", "zoom"),
     ("Double-click, R", "reset the camera"),
@@ -42,6 +43,7 @@ impl ViewerApp {
     }
 
     pub(super) fn windows(&mut self, ctx: &egui::Context, frame: &eframe::Frame) {
+        self.probe_window(ctx);
         egui::Window::new("Help")
             .open(&mut self.show_help)
             .resizable(false)
