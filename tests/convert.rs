@@ -123,10 +123,12 @@ fn hdr_layouts_round_trip_and_panoramas_resample() {
             }
         }
     }
-    assert!(err / total < 0.05, "panorama round trip differs by {:.1} %", 100.0 * err / total);
-    // And the mean light (solid-angle weighted) is kept to within a percent.
+    eprintln!("panorama round trip: {:.2} % of the radiance", 100.0 * err / total);
+    assert!(err / total < 0.025, "panorama round trip differs by {:.1} %", 100.0 * err / total);
+    // And the mean light (solid-angle weighted) is kept to within a thousandth.
     let (m0, m1) = (v.mean_radiance(), back.mean_radiance());
-    assert!((m0 - m1).abs().max_element() < 0.01 * m0.max_element(), "{m0} {m1}");
+    eprintln!("mean light: {m0} before, {m1} after");
+    assert!((m0 - m1).abs().max_element() < 0.001 * m0.max_element(), "{m0} {m1}");
 }
 
 #[test]

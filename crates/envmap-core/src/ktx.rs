@@ -372,13 +372,14 @@ pub fn inspect(path: &Path, bytes: &[u8]) -> Result<KtxInfo, EnvError> {
 }
 
 /// Decode the levels `range` of a KTX2 cube map (checked by [`inspect`]) into cube maps,
-/// after checking that what they decode to fits the memory budget.
+/// after checking that what they decode to fits the memory budget; with the number of
+/// non-finite values replaced by black.
 pub fn decode_levels(
     path: &Path,
     bytes: &[u8],
     range: std::ops::Range<u32>,
     opts: &LoadOptions,
-) -> Result<(KtxInfo, Vec<CubeMap>), EnvError> {
+) -> Result<(KtxInfo, Vec<CubeMap>, u64), EnvError> {
     let info = inspect(path, bytes)?;
     let range = range.start.min(info.levels)..range.end.min(info.levels);
     let need: u64 = range
@@ -396,6 +397,7 @@ pub fn decode_levels(
     let reader = ktx2::Reader::new(bytes).map_err(|e| bad(path, format!("not a valid KTX2 file: {e}")))?;
     let label = path.display().to_string();
     let mut out = Vec::new();
+    let mut replaced = 0;
     for (i, level) in reader.levels().enumerate() {
         let i = i as u32;
         if !range.contains(&i) {
@@ -418,9 +420,11 @@ pub fn decode_levels(
         } else {
             level.data
         };
-        out.push(decode_texels(data, n, info.format, format!("{label} level {i}")));
+        let (cube, bad) = decode_texels(data, n, info.format, format!("{label} level {i}"));
+        replaced += bad;
+        out.push(cube);
     }
-    Ok((info, out))
+    Ok((info, out, replaced))
 }
 
 /// Whether `bytes` start like a KTX2 file.
@@ -447,14 +451,20 @@ pub fn load_bytes(path: &Path, bytes: &[u8], opts: &LoadOptions) -> Result<crate
             max: opts.max_dimension,
         });
     }
-    let (_, mut cubes) = decode_levels(path, bytes, level..level + 1, opts)?;
+    let (_, mut cubes, replaced) = decode_levels(path, bytes, level..level + 1, opts)?;
     let mut cube = cubes.pop().expect("one level decoded");
     cube.set_label(path.display().to_string());
-    let notes = if level > 0 {
-        vec![format!("{}: using stored mip level {level} ({size}x{size})", path.display())]
-    } else {
-        Vec::new()
-    };
+    let mut notes = Vec::new();
+    if level > 0 {
+        notes.push(format!("{}: using stored mip level {level} ({size}x{size})", path.display()));
+    }
+    if replaced > 0 {
+        let s = if replaced == 1 { "" } else { "s" };
+        notes.push(format!(
+            "{}: {replaced} non-finite texel value{s} replaced by black (NaN or infinite)",
+            path.display()
+        ));
+    }
     Ok(crate::load::LoadedEnv { cube, notes })
 }
 
@@ -475,20 +485,32 @@ pub fn load_file(path: &Path, opts: &LoadOptions) -> Result<crate::load::LoadedE
     load_bytes(path, &bytes, opts)
 }
 
-fn decode_texels(data: &[u8], size: u32, format: KtxFormat, label: String) -> CubeMap {
+/// A cube map from one level's texels, with the number of non-finite values (NaN, ±∞,
+/// which half and full floats can hold) replaced by black, as every loader does.
+fn decode_texels(data: &[u8], size: u32, format: KtxFormat, label: String) -> (CubeMap, u64) {
     let word = |c: &[u8]| u32::from_le_bytes([c[0], c[1], c[2], c[3]]);
+    let mut replaced = 0u64;
+    let mut finite = |v: f32| {
+        if v.is_finite() {
+            v
+        } else {
+            replaced += 1;
+            0.0
+        }
+    };
     let cube = match format {
         KtxFormat::Rgba8Srgb => CubeMap::from_srgb8(size, data.to_vec(), label),
         KtxFormat::Rgba16f => CubeMap::from_linear_f32(
             size,
-            data.chunks_exact(2).map(|c| f16::from_le_bytes([c[0], c[1]]).to_f32()).collect(),
+            data.chunks_exact(2).map(|c| finite(f16::from_le_bytes([c[0], c[1]]).to_f32())).collect(),
             label,
         ),
         KtxFormat::Rgba32f => CubeMap::from_linear_f32(
             size,
-            data.chunks_exact(4).map(|c| f32::from_bits(word(c))).collect(),
+            data.chunks_exact(4).map(|c| finite(f32::from_bits(word(c)))).collect(),
             label,
         ),
+        // Nine-bit mantissas and a five-bit exponent: always finite.
         KtxFormat::Rgb9e5 => CubeMap::from_linear_f32(
             size,
             data.chunks_exact(4)
@@ -500,7 +522,7 @@ fn decode_texels(data: &[u8], size: u32, format: KtxFormat, label: String) -> Cu
             label,
         ),
     };
-    cube.expect("level sizes were checked by inspect")
+    (cube.expect("level sizes were checked by inspect"), replaced)
 }
 
 #[cfg(test)]

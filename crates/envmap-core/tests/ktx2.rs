@@ -213,6 +213,16 @@ fn bad_files_are_refused_with_a_reason() {
     b[level0..level0 + 8].copy_from_slice(&(6u64 * 16384 * 16384 * 8).to_le_bytes());
     let e = load_bytes(&b, &opts).unwrap_err().to_string();
     assert!(e.contains("over the memory budget of 1 GiB"), "{e}");
+    // Half floats can hold NaN and infinity: they become black, counted in a note.
+    let mut data = vec![0.5f32; 6 * 4 * 4 * 4];
+    data[0] = f32::NAN;
+    data[5] = f32::INFINITY;
+    let nan = CubeMap::from_linear_f32(4, data, "nan").unwrap();
+    let b = ktx::encode_cube(&[nan], &write(KtxFormat::Rgba16f, false)).unwrap();
+    let loaded = ktx::load_bytes(Path::new("nan.ktx2"), &b, &opts).unwrap();
+    assert_eq!(loaded.cube.texel(Face::PosX, 0, 0), Vec3::new(0.0, 0.5, 0.5));
+    assert_eq!(loaded.cube.texel(Face::PosX, 1, 0), Vec3::new(0.5, 0.0, 0.5));
+    assert!(loaded.notes[0].contains("2 non-finite texel values replaced by black"), "{:?}", loaded.notes);
     // Garbage in place of the Zstandard frame.
     let mut b = small.clone();
     let start = b.len() - 20;
