@@ -106,6 +106,11 @@ pub struct ConvertArgs {
     /// above, as the GPU makes it), not just level 0.
     #[arg(long)]
     pub mips: bool,
+    /// Move the texels so that this tool's renderer shows what envmap shows: threejs
+    /// turns the faces by 180° about +Y (three.js mirrors x where envmap mirrors z);
+    /// envmap (the default, also Bevy, Unity, Babylon.js) keeps them.
+    #[arg(long = "for", value_parser = crate::args::parse_convention, value_name = "envmap|threejs")]
+    pub for_tool: Option<envmap_core::Convention>,
     /// Overwrite output files that exist.
     #[arg(long)]
     pub force: bool,
@@ -128,6 +133,9 @@ pub struct BakeArgs {
     /// Zstandard-supercompress both cube maps.
     #[arg(long)]
     pub zstd: bool,
+    /// Bake for this tool's cube-map convention (as `convert --for`).
+    #[arg(long = "for", value_parser = crate::args::parse_convention, value_name = "envmap|threejs")]
+    pub for_tool: Option<envmap_core::Convention>,
     /// Overwrite output files that exist.
     #[arg(long)]
     pub force: bool,
@@ -251,7 +259,7 @@ pub fn convert(args: &ConvertArgs) -> Result<()> {
         }
         _ => check_new_file(out, args.force)?,
     }
-    let cube = load(&args.input, &args.load)?;
+    let cube = args.for_tool.unwrap_or_default().reorient(load(&args.input, &args.load)?);
     let start = Instant::now();
     let wrote = match target {
         Target::Ktx2 => {
@@ -265,7 +273,12 @@ pub fn convert(args: &ConvertArgs) -> Result<()> {
             } else {
                 vec![cube.clone()]
             };
-            let opts = KtxWrite { format, zstd: args.zstd, metadata: vec![convention_metadata()] };
+            let note = envmap_core::bake::convention_note(args.for_tool.unwrap_or_default());
+            let opts = KtxWrite {
+                format,
+                zstd: args.zstd,
+                metadata: vec![("envmap.convention".into(), note.into())],
+            };
             let bytes = ktx::encode_cube(&levels, &opts).with_context(|| out.display().to_string())?;
             write_atomic(out, args.force, |w| {
                 std::io::Write::write_all(w, &bytes).map_err(|e| e.to_string())
@@ -334,10 +347,6 @@ fn face_srgb(cube: &CubeMap, face: Face) -> image::RgbaImage {
     image::RgbaImage::from_raw(n, n, data).expect("face size")
 }
 
-fn convention_metadata() -> (String, String) {
-    ("envmap.convention".into(), envmap_core::bake::CONVENTION_NOTE.into())
-}
-
 /// Run `envmap bake`.
 pub fn bake(args: &BakeArgs) -> Result<()> {
     let dir = &args.out;
@@ -353,12 +362,16 @@ pub fn bake(args: &BakeArgs) -> Result<()> {
     if args.format == FormatArg::Rgba8Srgb {
         bail!("bake writes HDR maps: choose --format rgba16f or rgb9e5");
     }
+    let convention = args.for_tool.unwrap_or_default();
     let cube = load(&args.input, &args.load)?;
     let source = cube.label().to_string();
     let counter = AtomicUsize::new(0);
     let start = Instant::now();
-    let baked =
+    let mut baked =
         crate::progress::with_progress("prefiltering", None, &counter, || envmap_core::bake::bake(cube));
+    // The harmonics are of world directions, which both conventions share; only the
+    // cube files' texels move.
+    baked.reorient(convention);
     let took = start.elapsed().as_secs_f64() * 1e3;
     std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot make the folder", dir.display()))?;
     let write_ktx = |path: &Path, levels: &[CubeMap], metadata| -> Result<usize> {

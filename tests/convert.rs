@@ -204,3 +204,37 @@ fn figures_show_what_their_captions_say() {
     // Again without --force: refused.
     fails(&args, 1, "already exists; use --force");
 }
+
+#[test]
+fn files_made_for_threejs_show_there_what_envmap_shows() {
+    let tmp = tempfile::tempdir().unwrap();
+    let t = |name: &str| tmp.path().join(name);
+    ok(&["convert", "builtin:debug", "--face-size", "32", "--out", s(&t("envmap.ktx2"))]);
+    ok(&["convert", "builtin:debug", "--face-size", "32", "--for", "threejs", "--out", s(&t("three.ktx2"))]);
+    let render = |env: &Path, convention: &str, out: &str| {
+        let out = t(out);
+        let size = ["--size", "96x64", "--backend", "cpu", "--f0", "metal"];
+        let mut args = vec!["render", "--env", s(env), "--convention", convention, "--out", s(&out)];
+        args.extend_from_slice(&size);
+        ok(&args);
+        image::open(out).unwrap().into_rgb8()
+    };
+    // three.js's lookup of the file made for it is envmap's lookup of the original.
+    let mine = render(&t("envmap.ktx2"), "envmap", "mine.png");
+    let theirs = render(&t("three.ktx2"), "threejs", "theirs.png");
+    let worst =
+        mine.pixels().zip(theirs.pixels()).map(|(a, b)| (0..3).map(|k| a[k].abs_diff(b[k])).max().unwrap());
+    assert!(worst.max().unwrap() <= 1, "the two pictures differ");
+    // Without the turn they do not.
+    let wrong = render(&t("envmap.ktx2"), "threejs", "wrong.png");
+    assert_ne!(mine, wrong);
+    // Bake for three.js: the cube files turn, the harmonics (world directions) stay.
+    ok(&["bake", "builtin:debug", "--face-size", "16", "--out", s(&t("b1"))]);
+    ok(&["bake", "builtin:debug", "--face-size", "16", "--for", "threejs", "--out", s(&t("b2"))]);
+    let sh = |d: &str| std::fs::read_to_string(t(d).join("sh9.json")).unwrap();
+    let (sh1, sh2): (serde_json::Value, serde_json::Value) =
+        (serde_json::from_str(&sh("b1")).unwrap(), serde_json::from_str(&sh("b2")).unwrap());
+    assert_eq!(sh1["radiance"], sh2["radiance"]);
+    let (d1, d2) = (load(&t("b1").join("diffuse.ktx2")), load(&t("b2").join("diffuse.ktx2")));
+    assert_eq!(d1.turned_half_about_y().texels(), d2.texels());
+}

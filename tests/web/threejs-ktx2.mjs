@@ -8,7 +8,8 @@
 //    included), and three.js draws a mirror sphere in the skybox of the loaded cube from
 //    envmap's default camera. envmap renders the same scene with `--convention threejs`;
 //    the two pictures must agree, and envmap's own convention must not (it is the same
-//    cube turned by 180 degrees about +Y).
+//    cube turned by 180 degrees about +Y). A file converted `--for threejs` must show in
+//    three.js what envmap shows of the original.
 //
 // KTX2Loader r187 hands an uncompressed cube map back as a 2D DataTexture with the six
 // faces one after another in each level's data; the page cuts that data into the six
@@ -45,10 +46,12 @@ const envmap = (...args) => execFileSync(envmapBin, args, { stdio: ["ignore", "i
 const W = 640, H = 360;
 const files = {
   debug: path.join(work, "debug.ktx2"), // builtin:debug, 8-bit sRGB, full mip chain, zstd
+  debugForThree: path.join(work, "debug-three.ktx2"), // the same, its faces turned for three.js
   sky: path.join(work, "sky.ktx2"), // builtin:sky as half floats, mip chain
   baked: path.join(work, "baked"), // envmap bake builtin:sky
 };
 envmap("convert", "builtin:debug", "--face-size", "128", "--mips", "--zstd", "--out", files.debug);
+envmap("convert", "builtin:debug", "--face-size", "128", "--mips", "--for", "threejs", "--out", files.debugForThree);
 envmap("convert", "builtin:sky", "--face-size", "128", "--mips", "--format", "rgba16f", "--out", files.sky);
 envmap("bake", "builtin:sky", "--face-size", "128", "--zstd", "--out", files.baked);
 envmap("bake", "builtin:sky", "--face-size", "128", "--format", "rgb9e5", "--out", files.baked + "-9e5");
@@ -180,6 +183,8 @@ try {
   await tab.waitForFunction(() => window.ready, null, { timeout: 60000 });
   const cases = [
     { name: "debug", url: "files/debug.ktx2", env: files.debug },
+    // Made with --for threejs: three.js now shows what envmap shows of the original.
+    { name: "debug-for-threejs", url: "files/debug-three.ktx2", env: files.debug, swap: true },
     { name: "sky-rgba16f", url: "files/sky.ktx2", env: files.sky },
     // The baked chain's levels are roughness steps, not a mip chain: level 0 is the mirror.
     { name: "baked-specular", url: "files/baked/specular.ktx2", env: path.join(files.baked, "specular.ktx2"), levels: 1 },
@@ -194,18 +199,19 @@ try {
       envmap("render", "--env", c.env, "--f0", "metal", "--size", `${W}x${H}`, "--convention", convention, "--out", out, "--force");
       return PNG.sync.read(fs.readFileSync(out));
     };
-    const same = difference(three, render("threejs"));
-    const turned = difference(three, render("envmap"));
+    const same = difference(three, render(c.swap ? "envmap" : "threejs"));
+    const turned = difference(three, render(c.swap ? "threejs" : "envmap"));
     check(info.isCube, `${c.name}: KTX2Loader loaded it (${JSON.stringify(info)})`);
+    const how = c.swap ? "envmap's own convention, on the original file," : "envmap --convention threejs";
     check(
       same.mean < 3 && same.p99 < 40,
-      `${c.name}: envmap --convention threejs draws three.js's picture (mean ${same.mean.toFixed(2)}, p99 ${same.p99} of 255)`,
+      `${c.name}: ${how} draws three.js's picture (mean ${same.mean.toFixed(2)}, p99 ${same.p99} of 255)`,
     );
     // builtin:sky is nearly the same turned by a half turn (its ground lines cross at the
     // origin); only the sun and the stripes move, so the margin there is smaller.
     check(
       turned.mean > 3 * same.mean,
-      `${c.name}: and envmap's own convention does not (mean ${turned.mean.toFixed(2)}: the cube turned by 180 degrees)`,
+      `${c.name}: and the other convention does not (mean ${turned.mean.toFixed(2)}: the cube turned by 180 degrees)`,
     );
   }
 } finally {

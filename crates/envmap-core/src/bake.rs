@@ -21,7 +21,9 @@
 //!
 //! Both cube files store cube-space faces in layer order: a renderer that mirrors z
 //! before its cube lookup, as envmap and Bevy do, sees the environment as envmap shows it.
+//! [`Baked::reorient`] moves the texels for three.js, which mirrors x instead.
 
+use crate::cube::Convention;
 use crate::cubemap::CubeMap;
 use crate::ibl::{Needs, PreparedEnvironment, irradiance_over_pi};
 use glam::Vec3;
@@ -42,6 +44,8 @@ pub struct Baked {
     pub irradiance: [Vec3; 9],
     /// How long the prefilter took, in milliseconds.
     pub prefilter_ms: f64,
+    /// Whose convention the cube files' faces follow.
+    pub convention: Convention,
 }
 
 /// Bake `env` (see the module docs); runs on all cores. An 8-bit environment is
@@ -61,10 +65,27 @@ pub fn bake(env: CubeMap) -> Baked {
         let next = diffuse.last().map(CubeMap::downsample).expect("non-empty");
         diffuse.push(next);
     }
-    Baked { specular, diffuse, sh9, irradiance, prefilter_ms: env.prefilter_ms().unwrap_or(0.0) }
+    Baked {
+        specular,
+        diffuse,
+        sh9,
+        irradiance,
+        prefilter_ms: env.prefilter_ms().unwrap_or(0.0),
+        convention: Convention::Envmap,
+    }
 }
 
 impl Baked {
+    /// Move the cube files' texels for `convention` ([`Convention::reorient`]); the
+    /// harmonics, in world directions, stay.
+    pub fn reorient(&mut self, convention: Convention) {
+        self.convention = convention;
+        for level in self.specular.iter_mut().chain(self.diffuse.iter_mut()) {
+            *level = convention
+                .reorient(std::mem::replace(level, CubeMap::from_fn_linear(1, "", true, |_| Vec3::ZERO)));
+        }
+    }
+
     /// The coefficients as JSON, with what they mean.
     pub fn sh9_json(&self, source: &str) -> String {
         let rgb = |c: &[Vec3; 9]| c.iter().map(|v| [v.x, v.y, v.z]).collect::<Vec<_>>();
@@ -92,7 +113,7 @@ impl Baked {
                     levels.max(2) - 1
                 ),
             ),
-            ("envmap.convention".into(), CONVENTION_NOTE.into()),
+            ("envmap.convention".into(), convention_note(self.convention).into()),
         ]
     }
 
@@ -100,14 +121,22 @@ impl Baked {
     pub fn diffuse_metadata(&self) -> Vec<(String, String)> {
         vec![
             ("envmap.content".into(), "diffuse irradiance over pi, from SH bands 0 to 2".into()),
-            ("envmap.convention".into(), CONVENTION_NOTE.into()),
+            ("envmap.convention".into(), convention_note(self.convention).into()),
         ]
     }
 }
 
-/// How a world direction finds its texel in these files.
-pub const CONVENTION_NOTE: &str =
-    "faces +X -X +Y -Y +Z -Z in cube space; world direction (x, y, z) is looked up at (x, y, -z)";
+/// How a world direction finds its texel in files made for `convention`.
+pub fn convention_note(convention: Convention) -> &'static str {
+    match convention {
+        Convention::Envmap => {
+            "faces +X -X +Y -Y +Z -Z; world direction (x, y, z) is looked up at (x, y, -z) (envmap, Bevy, Unity, Babylon.js)"
+        }
+        Convention::ThreeJs => {
+            "faces +X -X +Y -Y +Z -Z, turned for three.js: world direction (x, y, z) is looked up at (-x, y, z)"
+        }
+    }
+}
 
 #[cfg(test)]
 mod tests {

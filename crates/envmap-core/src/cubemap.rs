@@ -251,6 +251,31 @@ impl CubeMap {
         }
     }
 
+    /// The same texels turned by a half turn about +Y in cube space: the texel along
+    /// `(x, y, z)` is the one this map has along `(−x, y, −z)`. Texel centres land on texel
+    /// centres, so this moves texels and changes none. It takes a face set from envmap's
+    /// convention to three.js's ([`crate::cube::Convention`]).
+    pub fn turned_half_about_y(&self) -> CubeMap {
+        let n = self.size as usize;
+        let source = |i: usize| {
+            let face = Face::ALL[i / (n * n)];
+            let (y, x) = ((i / n) % n, i % n);
+            let uv = Vec2::new((x as f32 + 0.5) / n as f32, (y as f32 + 0.5) / n as f32);
+            let c = face_uv_to_dir(face, uv);
+            let (f, sx, sy) = self.nearest_texel(Vec3::new(-c.x, c.y, -c.z));
+            (f.layer() * n + sy as usize) * n + sx as usize
+        };
+        let texels = match &self.texels {
+            CubeTexels::Srgb8(d) => {
+                CubeTexels::Srgb8((0..6 * n * n).flat_map(|i| d[source(i) * 4..][..4].to_vec()).collect())
+            }
+            CubeTexels::LinearF32(d) => {
+                CubeTexels::LinearF32((0..6 * n * n).flat_map(|i| d[source(i) * 4..][..4].to_vec()).collect())
+            }
+        };
+        CubeMap { size: self.size, texels, label: self.label.clone() }
+    }
+
     /// Rename the cube map (its label names it in messages and the viewer).
     pub fn set_label(&mut self, label: impl Into<String>) {
         self.label = label.into();
@@ -386,6 +411,20 @@ impl CubeMap {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_half_turn_moves_texels_and_twice_is_none() {
+        let cube = crate::builtin::debug(8);
+        let turned = cube.turned_half_about_y();
+        assert_ne!(turned, cube);
+        assert_eq!(turned.turned_half_about_y(), cube);
+        // What +Z showed now faces −Z, +X's faces −X; up stays up.
+        for d in [Vec3::NEG_Z, Vec3::X, Vec3::Y, Vec3::new(0.3, -0.8, 0.4)] {
+            let d = (d + Vec3::new(0.1, 0.2, 0.05)).normalize();
+            let from = Vec3::new(-d.x, d.y, -d.z);
+            assert!((turned.sample_cube(d) - cube.sample_cube(from)).length() < 1e-5, "{d}");
+        }
+    }
     use crate::cube::cube_to_world;
 
     fn gradient_cube(size: u32) -> CubeMap {
