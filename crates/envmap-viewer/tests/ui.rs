@@ -304,7 +304,7 @@ fn roughness_exposure_and_tone_mapper_controls_drive_the_picture() {
     assert!((ratio - 0.25).abs() < 0.03, "−2 EV gave {ratio} of the radiance");
 
     // The tone mapper menu and the diffuse-IBL toggle reach the scene.
-    h.get_by_role(egui::accesskit::Role::ComboBox).click_accesskit();
+    h.get_by_role_and_label(egui::accesskit::Role::ComboBox, "Tone mapper").click_accesskit();
     h.run_steps(3);
     h.get_by_label_contains("ACES").click();
     h.run_steps(2);
@@ -318,6 +318,15 @@ fn roughness_exposure_and_tone_mapper_controls_drive_the_picture() {
     h.get_by_label("Diffuse light from the environment").click();
     h.run_steps(2);
     assert!(h.state().settings().scene().diffuse_ibl);
+    // The cube-map convention: three.js's turns the environment by a half turn.
+    let before = view_centre(&mut h);
+    h.get_by_role_and_label(egui::accesskit::Role::ComboBox, "Cube-map convention").click_accesskit();
+    h.run_steps(3);
+    h.get_by_label("three.js").click();
+    h.run_steps(3);
+    assert_eq!(h.state().settings().scene().convention, envmap_core::Convention::ThreeJs);
+    let turned = view_centre(&mut h);
+    assert!(dist(turned, before) > 2.0, "three.js {turned:?} vs envmap {before:?}");
 }
 
 /// Diffuse light needs the environment's spherical harmonics, which only the CPU makes:
