@@ -106,6 +106,14 @@ pub struct ConvertArgs {
     /// above, as the GPU makes it), not just level 0.
     #[arg(long)]
     pub mips: bool,
+    #[command(flatten)]
+    pub out_args: OutArgs,
+}
+
+/// What `convert` and `bake` share: whose convention the files follow, overwriting, and
+/// how the input loads.
+#[derive(Args, Debug, Clone)]
+pub struct OutArgs {
     /// Move the texels so that this tool's renderer shows what envmap shows: threejs
     /// turns the faces by 180° about +Y (three.js mirrors x where envmap mirrors z);
     /// envmap (the default, also Bevy, Unity, Babylon.js) keeps them.
@@ -133,14 +141,8 @@ pub struct BakeArgs {
     /// Zstandard-supercompress both cube maps.
     #[arg(long)]
     pub zstd: bool,
-    /// Bake for this tool's cube-map convention (as `convert --for`).
-    #[arg(long = "for", value_parser = crate::args::parse_convention, value_name = "envmap|threejs")]
-    pub for_tool: Option<envmap_core::Convention>,
-    /// Overwrite output files that exist.
-    #[arg(long)]
-    pub force: bool,
     #[command(flatten)]
-    pub load: LoadArgs,
+    pub out_args: OutArgs,
 }
 
 /// What an output path asks for.
@@ -167,30 +169,6 @@ fn target(out: &Path) -> Result<Target> {
         }
         _ => Target::Folder,
     })
-}
-
-/// Load an environment with a progress indication, saying what was loaded.
-pub fn load(spec: &str, args: &LoadArgs) -> Result<CubeMap> {
-    let start = Instant::now();
-    let counter = AtomicUsize::new(0);
-    let opts = args.load_options();
-    let loaded = crate::progress::with_progress(&format!("loading {spec}"), None, &counter, || {
-        envmap_core::load::load(spec, &opts)
-    })
-    .context("cannot load the environment")?;
-    for note in &loaded.notes {
-        eprintln!("note: {note}");
-    }
-    let cube = loaded.cube;
-    eprintln!(
-        "environment {}: 6 faces of {}x{} ({}) in {:.0} ms",
-        cube.label(),
-        cube.size(),
-        cube.size(),
-        if cube.is_hdr() { "HDR" } else { "LDR, sRGB 8-bit" },
-        start.elapsed().as_secs_f64() * 1e3
-    );
-    Ok(cube)
 }
 
 /// Encode `img` as `format` into a writer, in the pixel type that format takes.
@@ -257,9 +235,13 @@ pub fn convert(args: &ConvertArgs) -> Result<()> {
                 bail!("{}: exists and is not a folder", out.display());
             }
         }
-        _ => check_new_file(out, args.force)?,
+        _ => check_new_file(out, args.out_args.force)?,
     }
-    let cube = args.for_tool.unwrap_or_default().reorient(load(&args.input, &args.load)?);
+    let cube = args
+        .out_args
+        .for_tool
+        .unwrap_or_default()
+        .reorient(crate::load_spec(&args.input, &args.out_args.load.load_options())?);
     let start = Instant::now();
     let wrote = match target {
         Target::Ktx2 => {
@@ -273,14 +255,14 @@ pub fn convert(args: &ConvertArgs) -> Result<()> {
             } else {
                 vec![cube.clone()]
             };
-            let note = envmap_core::bake::convention_note(args.for_tool.unwrap_or_default());
+            let note = envmap_core::bake::convention_note(args.out_args.for_tool.unwrap_or_default());
             let opts = KtxWrite {
                 format,
                 zstd: args.zstd,
                 metadata: vec![("envmap.convention".into(), note.into())],
             };
             let bytes = ktx::encode_cube(&levels, &opts).with_context(|| out.display().to_string())?;
-            write_atomic(out, args.force, |w| {
+            write_atomic(out, args.out_args.force, |w| {
                 std::io::Write::write_all(w, &bytes).map_err(|e| e.to_string())
             })?;
             format!(
@@ -302,13 +284,13 @@ pub fn convert(args: &ConvertArgs) -> Result<()> {
                 Layout::Equirect => cube.to_equirect(args.width.unwrap_or(cube.size() * 4)),
                 _ => cube.to_layout_image(layout).expect("a layout of cells"),
             };
-            write_atomic(out, args.force, |w| encode_image(&img, format, w))?;
+            write_atomic(out, args.out_args.force, |w| encode_image(&img, format, w))?;
             format!("{} ({layout}, {}x{})", out.display(), img.width(), img.height())
         }
         Target::Folder => {
             let paths = face_paths(cube.is_hdr());
             for p in &paths {
-                check_new_file(p, args.force).or_else(|e| match e {
+                check_new_file(p, args.out_args.force).or_else(|e| match e {
                     // The folder is made below.
                     envmap_core::output::OutputError::NoFolder { .. } => Ok(()),
                     e => Err(e),
@@ -331,7 +313,7 @@ pub fn convert(args: &ConvertArgs) -> Result<()> {
                     };
                     (face_linear(&cube, face), f)
                 };
-                write_atomic(path, args.force, |w| encode_image(&img, format, w))?;
+                write_atomic(path, args.out_args.force, |w| encode_image(&img, format, w))?;
             }
             format!("{} (six faces {}..{})", out.display(), FACE_NAMES[0], FACE_NAMES[5])
         }
@@ -355,15 +337,15 @@ pub fn bake(args: &BakeArgs) -> Result<()> {
     }
     let files = ["specular.ktx2", "diffuse.ktx2", "sh9.json"].map(|n| dir.join(n));
     for f in &files {
-        if f.exists() && !args.force {
+        if f.exists() && !args.out_args.force {
             bail!("{}: already exists; use --force to overwrite it", f.display());
         }
     }
     if args.format == FormatArg::Rgba8Srgb {
         bail!("bake writes HDR maps: choose --format rgba16f or rgb9e5");
     }
-    let convention = args.for_tool.unwrap_or_default();
-    let cube = load(&args.input, &args.load)?;
+    let convention = args.out_args.for_tool.unwrap_or_default();
+    let cube = crate::load_spec(&args.input, &args.out_args.load.load_options())?;
     let source = cube.label().to_string();
     let counter = AtomicUsize::new(0);
     let start = Instant::now();
@@ -377,13 +359,15 @@ pub fn bake(args: &BakeArgs) -> Result<()> {
     let write_ktx = |path: &Path, levels: &[CubeMap], metadata| -> Result<usize> {
         let opts = KtxWrite { format: args.format.ktx(), zstd: args.zstd, metadata };
         let bytes = ktx::encode_cube(levels, &opts).with_context(|| path.display().to_string())?;
-        write_atomic(path, args.force, |w| std::io::Write::write_all(w, &bytes).map_err(|e| e.to_string()))?;
+        write_atomic(path, args.out_args.force, |w| {
+            std::io::Write::write_all(w, &bytes).map_err(|e| e.to_string())
+        })?;
         Ok(bytes.len())
     };
     let spec = write_ktx(&files[0], &baked.specular, baked.specular_metadata())?;
     let diff = write_ktx(&files[1], &baked.diffuse, baked.diffuse_metadata())?;
     let json = baked.sh9_json(&source);
-    write_atomic(&files[2], args.force, |w| {
+    write_atomic(&files[2], args.out_args.force, |w| {
         std::io::Write::write_all(w, json.as_bytes()).map_err(|e| e.to_string())
     })?;
     let s0 = baked.specular[0].size();

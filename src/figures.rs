@@ -129,7 +129,7 @@ pub fn run(args: &FiguresArgs) -> Result<()> {
     }
     let settings = cpu::RenderSettings { width: args.size.0, height: args.size.1, samples: 4 };
     settings.validate().map_err(|e| anyhow::anyhow!("--size: {e}"))?;
-    let env = crate::convert::load(&args.env, &args.load)?;
+    let env = crate::load_spec(&args.env, &args.load.load_options())?;
     let mut renderer = Renderer::open(args.backend, &settings, env, &figures[0].scene)?;
     let mut shots = Vec::new();
     for f in &figures {

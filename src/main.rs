@@ -131,11 +131,16 @@ fn run(cli: Cli) -> Result<()> {
 
 /// Load the environment the options name, with a progress indication.
 pub fn load_env(args: &SceneArgs) -> Result<CubeMap> {
+    load_spec(&args.env, &args.load_options())
+}
+
+/// Load what an `--env` argument names, with a progress indication, saying what loaded
+/// (and the loader's notes) on stderr.
+pub fn load_spec(spec: &str, opts: &envmap_core::LoadOptions) -> Result<CubeMap> {
     let counter = AtomicUsize::new(0);
-    let opts = args.load_options();
     let start = Instant::now();
-    let loaded = progress::with_progress(&format!("loading {}", args.env), None, &counter, || {
-        envmap_core::load::load(&args.env, &opts)
+    let loaded = progress::with_progress(&format!("loading {spec}"), None, &counter, || {
+        envmap_core::load::load(spec, opts)
     })
     .with_context(|| "cannot load the environment".to_string())?;
     for note in &loaded.notes {
