@@ -117,7 +117,7 @@ impl MaterialArgs {
 /// How `envmap` with no subcommand opens the viewer.
 #[derive(Args, Debug, Clone, Default)]
 pub struct ViewerArgs {
-    /// Open this environment (builtin:sky, builtin:debug, a folder or an image).
+    /// Open this environment (builtin:sky, builtin:debug, a folder, an image or a .ktx2).
     #[arg(long, value_name = "ENV")]
     pub env: Option<String>,
     /// Show this object.
@@ -231,8 +231,8 @@ impl LoadArgs {
 /// The scene, camera and image options common to `render` and `bench`.
 #[derive(Args, Debug, Clone)]
 pub struct SceneArgs {
-    /// Environment: builtin:sky, builtin:debug, a folder of six faces, or one image
-    /// (cross, strip or 2:1 panorama).
+    /// Environment: builtin:sky, builtin:debug, a folder of six faces, one image (cross,
+    /// strip or 2:1 panorama), or a .ktx2 cube map.
     #[arg(long, default_value = "builtin:sky", value_name = "ENV")]
     pub env: String,
     #[command(flatten)]

@@ -78,7 +78,7 @@ impl ViewerApp {
             );
             wasm_bindgen_futures::spawn_local(async move {
                 let picked = rfd::AsyncFileDialog::new()
-                    .add_filter("images", &["png", "jpg", "jpeg", "hdr", "exr"])
+                    .add_filter("environments", &["png", "jpg", "jpeg", "hdr", "exr", "ktx2"])
                     .pick_files()
                     .await;
                 if let Some(handles) = picked {
@@ -100,9 +100,9 @@ impl ViewerApp {
         }
         #[cfg(not(target_arch = "wasm32"))]
         {
-            if ui.button("Open file…").on_hover_text("A cross, strip or 2:1 panorama image").clicked()
+            if ui.button("Open file…").on_hover_text("A cross, strip or 2:1 panorama image, or a KTX2 cube map").clicked()
                 && let Some(path) = rfd::FileDialog::new()
-                    .add_filter("images", &["png", "jpg", "jpeg", "hdr", "exr"])
+                    .add_filter("environments", &["png", "jpg", "jpeg", "hdr", "exr", "ktx2"])
                     .pick_file()
             {
                 self.load(ui.ctx(), path.display().to_string(), now);
