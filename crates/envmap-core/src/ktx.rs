@@ -300,11 +300,41 @@ fn bad(path: &Path, message: impl Into<String>) -> EnvError {
     EnvError::Ktx2 { path: path.to_path_buf(), message: message.into() }
 }
 
+/// The `ktx2` crate's parser, after a check of what it would panic on: a basic data
+/// format descriptor whose texel block dimension byte is 255 (it adds one to it in a
+/// `u8`; found by fuzzing). In the browser a panic cannot be caught, so the check comes
+/// first; natively the parse also runs guarded, like the image decoders.
+fn reader<'a>(path: &Path, bytes: &'a [u8]) -> Result<ktx2::Reader<&'a [u8]>, EnvError> {
+    let u32_at = |at: usize| bytes.get(at..at + 4).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]));
+    if let (Some(offset), Some(length)) = (u32_at(48), u32_at(52)) {
+        let (start, end) = (offset as usize + 4, offset as usize + length as usize);
+        let mut at = start;
+        while at + 8 <= end {
+            let (Some(word), Some(sizes)) = (u32_at(at), u32_at(at + 4)) else { break };
+            let block = (sizes >> 16) as usize;
+            let dims = bytes.get(at + 12..at + 16);
+            if word == 0 && block >= 16 && dims.is_some_and(|d| d.contains(&255)) {
+                return Err(bad(
+                    path,
+                    "not a valid KTX2 file: a texel block dimension of 256 in its data format descriptor",
+                ));
+            }
+            if block == 0 {
+                break;
+            }
+            at += block;
+        }
+    }
+    crate::load::guarded(path, || {
+        ktx2::Reader::new(bytes).map_err(|e| bad(path, format!("not a valid KTX2 file: {e}")))
+    })
+}
+
 /// Check a KTX2 file's header and level index: a cube map (six square faces, no array,
 /// no depth) in a format envmap reads, with levels whose sizes halve and whose byte
 /// lengths match. Reads no texel.
 pub fn inspect(path: &Path, bytes: &[u8]) -> Result<KtxInfo, EnvError> {
-    let reader = ktx2::Reader::new(bytes).map_err(|e| bad(path, format!("not a valid KTX2 file: {e}")))?;
+    let reader = reader(path, bytes)?;
     let h = reader.header();
     let format = h.format.and_then(KtxFormat::from_vk).ok_or_else(|| {
         bad(
@@ -394,7 +424,7 @@ pub fn decode_levels(
     if need > opts.memory_budget {
         return Err(crate::load::over_budget_error(path, need, opts));
     }
-    let reader = ktx2::Reader::new(bytes).map_err(|e| bad(path, format!("not a valid KTX2 file: {e}")))?;
+    let reader = reader(path, bytes)?;
     let label = path.display().to_string();
     let mut out = Vec::new();
     let mut replaced = 0;

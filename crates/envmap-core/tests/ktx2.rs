@@ -199,6 +199,12 @@ fn bad_files_are_refused_with_a_reason() {
     poke(&mut b, 20, 16); // pixelWidth, so that level 0 is too short
     poke(&mut b, 24, 16);
     refused(&b, "mip level 0 holds");
+    // A texel block dimension of 255 (the ktx2 crate would panic adding one to it): refused
+    // before the crate parses it, which matters in the browser, where a panic aborts.
+    let mut b = good.clone();
+    let dims = ktx2::Header::LENGTH + ktx2::LevelIndex::LENGTH + 4 + 8 + 4;
+    b[dims] = 255;
+    refused(&b, "a texel block dimension of 256");
     let mut b = good.clone();
     poke(&mut b, 40, 9); // levelCount beyond the index and the chain
     refused(&b, "");

@@ -196,7 +196,7 @@ pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> Option<String> {
 /// Run a decoder, turning a panic inside it (fuzzing found one in zune-jpeg's AVX2 IDCT)
 /// into an error naming the file. (In the browser a panic aborts; there is no unwinding
 /// to catch.)
-fn guarded<T>(path: &Path, work: impl FnOnce() -> Result<T, EnvError>) -> Result<T, EnvError> {
+pub(crate) fn guarded<T>(path: &Path, work: impl FnOnce() -> Result<T, EnvError>) -> Result<T, EnvError> {
     let outer = DECODING.with(|d| d.replace(true));
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(work));
     DECODING.with(|d| d.set(outer));

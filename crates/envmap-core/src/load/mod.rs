@@ -46,6 +46,7 @@ pub use layout::{Layout, load_single_image};
 
 pub(crate) use budget::over_budget_error;
 use budget::{checkpoint, over_budget};
+pub(crate) use decode::guarded;
 
 use crate::builtin;
 use crate::color::{linear_to_srgb8, srgb8_lut};

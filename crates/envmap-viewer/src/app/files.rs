@@ -100,7 +100,10 @@ impl ViewerApp {
         }
         #[cfg(not(target_arch = "wasm32"))]
         {
-            if ui.button("Open file…").on_hover_text("A cross, strip or 2:1 panorama image, or a KTX2 cube map").clicked()
+            if ui
+                .button("Open file…")
+                .on_hover_text("A cross, strip or 2:1 panorama image, or a KTX2 cube map")
+                .clicked()
                 && let Some(path) = rfd::FileDialog::new()
                     .add_filter("environments", &["png", "jpg", "jpeg", "hdr", "exr", "ktx2"])
                     .pick_file()
