@@ -186,8 +186,9 @@ try {
     // Made with --for threejs: three.js now shows what envmap shows of the original.
     { name: "debug-for-threejs", url: "files/debug-three.ktx2", env: files.debug, swap: true },
     { name: "sky-rgba16f", url: "files/sky.ktx2", env: files.sky },
-    // The baked chain's levels are roughness steps, not a mip chain: level 0 is the mirror.
-    { name: "baked-specular", url: "files/baked/specular.ktx2", env: path.join(files.baked, "specular.ktx2"), levels: 1 },
+    // The baked chain's levels are roughness steps, not a mip chain: level 0 is the mirror,
+    // compared with envmap's picture of the environment it was baked from.
+    { name: "baked-specular", url: "files/baked/specular.ktx2", env: "builtin:sky", levels: 1 },
   ];
   for (const c of cases) {
     const info = await tab.evaluate(([url, levels]) => window.draw(url, levels), [c.url, c.levels]);
@@ -196,7 +197,7 @@ try {
     const three = PNG.sync.read(fs.readFileSync(shot));
     const render = (convention) => {
       const out = path.join(artifacts, `envmap-${c.name}-${convention}.png`);
-      envmap("render", "--env", c.env, "--f0", "metal", "--size", `${W}x${H}`, "--convention", convention, "--out", out, "--force");
+      envmap("render", "--env", c.env, "--face-size", "128", "--f0", "metal", "--size", `${W}x${H}`, "--convention", convention, "--out", out, "--force");
       return PNG.sync.read(fs.readFileSync(out));
     };
     const same = difference(three, render(c.swap ? "envmap" : "threejs"));
