@@ -156,6 +156,13 @@ pub struct RayGen {
     pub eye: Vec3,
     /// Image size in pixels.
     pub size: Vec2,
+    /// Unit view direction, and the near and far clip distances along it: a GPU clips
+    /// what lies outside them, so the reference does too ([`RayGen::clip_range`]).
+    pub forward: Vec3,
+    /// Near clip distance.
+    pub near: f32,
+    /// Far clip distance.
+    pub far: f32,
 }
 
 impl RayGen {
@@ -166,7 +173,18 @@ impl RayGen {
             inv_view_proj: camera.view_proj(aspect).inverse(),
             eye: camera.eye(),
             size: Vec2::new(width as f32, height as f32),
+            forward: camera.basis().0,
+            near: camera.near,
+            far: camera.far,
         }
+    }
+
+    /// The distances along the unit ray `dir` from the eye between which a GPU draws: the
+    /// clip planes lie at view depths `near` and `far`, and a ray's depth grows as
+    /// `t · (dir · forward)`.
+    pub fn clip_range(&self, dir: Vec3) -> (f32, f32) {
+        let along = dir.dot(self.forward).max(1e-12);
+        (self.near / along, self.far / along)
     }
 
     /// NDC of a framebuffer position (pixel `(px, py)`'s centre is `(px + 0.5, py + 0.5)`).
@@ -185,6 +203,26 @@ impl RayGen {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn the_clip_range_is_the_gpus_near_and_far_planes_along_a_ray() {
+        let camera = OrbitCamera { near: 0.8, far: 50.0, distance: 1.5, ..OrbitCamera::default() };
+        let rays = RayGen::new(&camera, 64, 64);
+        let (forward, _) = camera.basis();
+        assert_eq!(rays.clip_range(forward), (0.8, 50.0));
+        // 60° off the view axis the planes are twice as far along the ray.
+        let right = forward.cross(camera.basis().1);
+        let slanted = (forward * 0.5 + right * 0.75f32.sqrt()).normalize();
+        let (n, f) = rays.clip_range(slanted);
+        assert!((n - 1.6).abs() < 1e-4 && (f - 100.0).abs() < 1e-2, "{n} {f}");
+        // A unit sphere 1.5 ahead, its front at 0.5 cut off by the near plane at 0.8:
+        // the ray meets its inside, at the back, as a GPU shows it.
+        let sphere = crate::SceneObject::new(crate::Shape::Sphere).prepare().unwrap();
+        let (t, _) = sphere.intersect_within(rays.eye, forward, 0.8, 50.0).unwrap();
+        assert!((t - 2.5).abs() < 1e-4, "{t}");
+        assert!(sphere.intersect_within(rays.eye, forward, 0.8, 2.0).is_none(), "beyond the far plane");
+    }
+
     use super::*;
 
     #[test]

@@ -118,10 +118,12 @@ pub fn shade_sample(
     Ok(shade(scene, scene.object.and_then(|o| o.prepare()).as_ref(), parts, rays, pos))
 }
 
-/// Where primary ray `dir` from `eye` meets `object`: the point, and the surface there
-/// (N facing the viewer).
-fn hit(object: &PreparedObject, eye: Vec3, dir: Vec3) -> Option<(Vec3, SurfacePoint)> {
-    let (t, n) = object.intersect(eye, dir)?;
+/// Where primary ray `dir` from the eye meets `object` between the clip planes: the
+/// point, and the surface there (N facing the viewer).
+fn hit(object: &PreparedObject, rays: &RayGen, dir: Vec3) -> Option<(Vec3, SurfacePoint)> {
+    let eye = rays.eye;
+    let (near, far) = rays.clip_range(dir);
+    let (t, n) = object.intersect_within(eye, dir, near, far)?;
     let v = -dir;
     // Seen from inside, the surface faces the other way (the GPU uses front_facing).
     let n = if n.dot(v) < 0.0 { -n } else { n };
@@ -153,14 +155,14 @@ fn shade_linear(
     let dir_at = |p: Vec2| rays.dir(rays.ndc(p));
     let dir = dir_at(pos);
     if let Some(obj) = object
-        && let Some((at, p)) = hit(obj, rays.eye, dir)
+        && let Some((at, p)) = hit(obj, rays, dir)
     {
         let r = p.reflection();
         // What a neighbouring sample (one pixel over along `step`) sees of the same
         // smooth patch of surface, as a GPU's derivatives do: the hit there, or, past a
         // silhouette or a crease, the hit on the other side (`backward` is true).
         let neighbour_hit = |step: Vec2| -> Option<((Vec3, SurfacePoint), bool)> {
-            let on_patch = |q: Vec2| hit(obj, rays.eye, dir_at(q)).filter(|(_, pq)| pq.n.dot(p.n) > 0.9);
+            let on_patch = |q: Vec2| hit(obj, rays, dir_at(q)).filter(|(_, pq)| pq.n.dot(p.n) > 0.9);
             on_patch(pos + step).map(|h| (h, false)).or_else(|| on_patch(pos - step).map(|h| (h, true)))
         };
         let hx = neighbour_hit(Vec2::X);

@@ -249,11 +249,19 @@ impl PreparedObject {
     /// See [`SceneObject::intersect`].
     #[inline]
     pub fn intersect(&self, o: Vec3, d: Vec3) -> Option<(f32, Vec3)> {
+        self.intersect_within(o, d, 1e-4, f32::INFINITY)
+    }
+
+    /// The nearest hit with `t_min < t <= t_max`, as [`PreparedObject::intersect`]: for a
+    /// primary ray, the clip range (where the near plane cuts the surface off, the
+    /// surface behind it shows, as on a GPU).
+    #[inline]
+    pub fn intersect_within(&self, o: Vec3, d: Vec3, t_min: f32, t_max: f32) -> Option<(f32, Vec3)> {
         // The parameter t is the same in both spaces, since d is transformed linearly.
         let lo = self.world_to_local.transform_point3(o);
         let ld = self.world_to_local.transform_vector3(d);
-        let (t, n_local) = self.shape.intersect(lo, ld, 1e-4)?;
-        Some((t, (self.normal_matrix * n_local).normalize()))
+        let (t, n_local) = self.shape.intersect(lo, ld, t_min.max(1e-4))?;
+        (t <= t_max).then(|| (t, (self.normal_matrix * n_local).normalize()))
     }
 }
 
