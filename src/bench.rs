@@ -53,12 +53,22 @@ fn measure(frames: u32, warmup: u32, mut frame: impl FnMut() -> Result<()>) -> R
     Ok(Stats::of(&times))
 }
 
-/// Run the benchmark and print the result.
-pub fn run(args: &SceneArgs, frames: u32, warmup: u32, readback: bool, prefilter: bool) -> Result<()> {
+/// What to measure, from the command line.
+pub struct How {
+    /// Frames (or prefilter runs) measured.
+    pub frames: u32,
+    /// Unmeasured runs first.
+    pub warmup: u32,
+    /// Copy each frame back (GPU).
+    pub readback: bool,
+    /// Layered frames, as the viewer draws them ([`envmap_render::Renderer::set_layers`]).
+    pub layers: bool,
+}
+
+/// Run the frame benchmark and print the result.
+pub fn run(args: &SceneArgs, how: &How) -> Result<()> {
+    let &How { frames, warmup, readback, layers } = how;
     let env = crate::load_env(args)?;
-    if prefilter {
-        return run_prefilter(args, &env, frames, warmup);
-    }
     let model = args.load_model()?;
     let (scene, camera, settings) = (args.scene(), args.camera(model.as_ref()), args.settings());
     let size = (settings.width, settings.height);
@@ -75,13 +85,28 @@ pub fn run(args: &SceneArgs, frames: u32, warmup: u32, readback: bool, prefilter
             let mut gpu = crate::open_gpu(&settings)?;
             crate::upload_env(&mut gpu, env, &scene)?;
             gpu.set_model(model.as_ref())?;
+            gpu.renderer.set_layers(layers);
             let samples = gpu.renderer.config().sample_count;
+            let timed = gpu.time_passes();
+            let mut passes: Vec<(&'static str, Vec<f64>)> = Vec::new();
+            let mut frame = 0;
             let s = measure(frames, warmup, || {
                 gpu.render_frame(&scene, &camera, size, readback)?;
+                frame += 1;
+                if frame > warmup {
+                    for p in gpu.pass_times() {
+                        match passes.iter_mut().find(|(l, _)| *l == p.label) {
+                            Some((_, v)) => v.push(p.ms),
+                            None => passes.push((p.label, vec![p.ms])),
+                        }
+                    }
+                }
                 Ok(())
             })?;
             let rb = if readback { "readback included" } else { "readback not included" };
-            (format!("gpu on {}, {samples}x MSAA, submit and wait, {rb}", gpu.gpu.describe()), s)
+            let what = format!("gpu on {}, {samples}x MSAA, submit and wait, {rb}", gpu.gpu.describe());
+            print_passes(timed, &passes, gpu.frame_kind(), size);
+            (what, s)
         }
     };
     println!(
@@ -99,8 +124,49 @@ pub fn run(args: &SceneArgs, frames: u32, warmup: u32, readback: bool, prefilter
     Ok(())
 }
 
-/// Time the GGX prefilter of `env` (every level of the chain) on the chosen backend.
-fn run_prefilter(args: &SceneArgs, env: &envmap_core::CubeMap, frames: u32, warmup: u32) -> Result<()> {
+/// The median GPU time of each pass, from timestamp queries, and how the frame was drawn.
+fn print_passes(
+    timed: bool,
+    passes: &[(&'static str, Vec<f64>)],
+    kind: envmap_render::FrameKind,
+    size: (u32, u32),
+) {
+    let how = match kind {
+        envmap_render::FrameKind::Single => "one pass".to_string(),
+        envmap_render::FrameKind::SkyOnly => "one pass at one sample (no object on screen)".to_string(),
+        envmap_render::FrameKind::Layered { rect } => format!(
+            "layered: the object's {}x{} rectangle multisampled, the {}x{} sky at one sample",
+            rect[2], rect[3], size.0, size.1
+        ),
+    };
+    println!("frame drawn as {how}");
+    print_pass_medians(timed, passes);
+}
+
+/// The median of each labelled set of GPU times, and their sum.
+fn print_pass_medians(timed: bool, passes: &[(&'static str, Vec<f64>)]) {
+    if !timed {
+        println!("GPU time per pass: this adapter has no timestamp queries");
+        return;
+    }
+    println!("GPU time per pass (timestamp queries, median over the measured runs):");
+    let mut sum = 0.0;
+    for (label, times) in passes {
+        let mut t = times.clone();
+        t.sort_by(f64::total_cmp);
+        let n = t.len();
+        let median = (t[(n - 1) / 2] + t[n / 2]) / 2.0;
+        sum += median;
+        println!("  {label:<36} {median:>8.2} ms");
+    }
+    println!("  {:<36} {sum:>8.2} ms", "sum of the medians");
+}
+
+/// Time the GGX prefilter of the environment (every level of the chain) on the chosen
+/// backend, and print the result.
+pub fn run_prefilter(args: &SceneArgs, how: &How) -> Result<()> {
+    let (frames, warmup) = (how.frames, how.warmup);
+    let env = &crate::load_env(args)?;
     let levels = envmap_core::ibl::prefilter_levels(env.size());
     let base = envmap_core::ibl::prefilter_base(env.size());
     let (what, stats) = match args.backend {
@@ -115,18 +181,42 @@ fn run_prefilter(args: &SceneArgs, env: &envmap_core::CubeMap, frames: u32, warm
         Backend::Gpu => {
             let mut gpu = crate::open_gpu(&args.settings())?;
             crate::upload_env(&mut gpu, env.clone(), &args.scene())?;
+            let (device, queue) = (&gpu.gpu.device, &gpu.gpu.queue);
+            let mut timer = envmap_render::PassTimer::new(device, queue, levels + 1);
             let mut times = Vec::new();
+            let mut passes: Vec<(&'static str, Vec<f64>)> = Vec::new();
+            let mut record = |timer: &envmap_render::PassTimer| -> Result<()> {
+                for p in timer.read(device)? {
+                    match passes.iter_mut().find(|(l, _)| *l == p.label) {
+                        Some((_, v)) => v.push(p.ms),
+                        None => passes.push((p.label, vec![p.ms])),
+                    }
+                }
+                Ok(())
+            };
             for i in 0..warmup.saturating_add(frames) {
-                let Some(ms) = gpu.renderer.prefilter_again(&gpu.gpu.device, &gpu.gpu.queue) else {
+                if let Some(t) = timer.as_mut() {
+                    t.begin_frame();
+                }
+                let Some(ms) = gpu.renderer.prefilter_again(device, queue, timer.as_mut()) else {
                     anyhow::bail!(
                         "this GPU cannot render to the environment's format; the CPU prefilters it"
                     );
                 };
                 if i >= warmup {
                     times.push(Duration::from_secs_f64(ms / 1e3));
+                    if let Some(t) = timer.as_mut() {
+                        record(t)?;
+                        // The chain the prefilter reads, made again the way an upload makes it.
+                        t.begin_frame();
+                        if gpu.renderer.mips_again(device, queue, t) {
+                            record(t)?;
+                        }
+                    }
                 }
             }
             gpu.gpu.check()?;
+            print_pass_medians(timer.is_some(), &passes);
             (format!("gpu on {}, render passes, submit and wait", gpu.gpu.describe()), Stats::of(&times))
         }
     };

@@ -65,6 +65,10 @@ enum Command {
         /// Measure the GGX prefilter of the environment (all levels) instead of frames.
         #[arg(long)]
         prefilter: bool,
+        /// Draw as the viewer does: with --msaa 4, a small object's rectangle multisampled
+        /// and the sky at one sample (headless pictures are one exact pass).
+        #[arg(long)]
+        layers: bool,
     },
     /// Convert an environment between layouts: six faces, crosses, strips, a 2:1
     /// panorama, KTX2.
@@ -120,8 +124,9 @@ fn run(cli: Cli) -> Result<()> {
     match cli.command {
         None => envmap_viewer::run_native(cli.viewer.options()).map_err(|e| anyhow::anyhow!("viewer: {e}")),
         Some(Command::Render { scene, out, force }) => render(&scene, &out, force),
-        Some(Command::Bench { scene, frames, warmup, readback, prefilter }) => {
-            bench::run(&scene, frames, warmup, readback, prefilter)
+        Some(Command::Bench { scene, frames, warmup, readback, prefilter, layers }) => {
+            let how = bench::How { frames, warmup, readback, layers };
+            if prefilter { bench::run_prefilter(&scene, &how) } else { bench::run(&scene, &how) }
         }
         Some(Command::Convert(args)) => convert::convert(&args),
         Some(Command::Bake(args)) => convert::bake(&args),

@@ -136,8 +136,16 @@ impl MipGenerator {
         Ok(MipGenerator { layout, pipelines, sampler })
     }
 
-    /// Render levels 1.. of `texture` from level 0, in one command buffer.
-    fn generate(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, texture: &wgpu::Texture, size: u32) {
+    /// Render levels 1.. of `texture` from level 0, in one command buffer; with a
+    /// `timer`, the whole chain is timed as one span on the encoder.
+    pub(crate) fn generate(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        texture: &wgpu::Texture,
+        size: u32,
+        mut timer: Option<&mut crate::PassTimer>,
+    ) {
         let levels = mip_count(size);
         if levels < 2 {
             return;
@@ -152,6 +160,7 @@ impl MipGenerator {
         let pipeline = self.pipelines.get(device, texture.format());
         let mut encoder =
             device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("mipmap") });
+        let first = timer.as_deref_mut().and_then(|t| t.start(&mut encoder, "mip chain, every level"));
         for level in 1..levels {
             let src = texture.create_view(&wgpu::TextureViewDescriptor {
                 label: Some("mipmap source"),
@@ -176,6 +185,10 @@ impl MipGenerator {
                 let offset = ((level as u64 - 1) * 6 + face as u64) * stride;
                 draw_face(&mut encoder, "mipmap", texture, level, face, pipeline, &bind_group, offset);
             }
+        }
+        if let (Some(t), Some(first)) = (timer, first) {
+            t.end(&mut encoder, first);
+            t.resolve(&mut encoder);
         }
         queue.submit([encoder.finish()]);
     }
@@ -226,7 +239,7 @@ impl GpuEnvironment {
         match chain {
             None => {
                 write_level(queue, &texture, 0, size, cube.texels());
-                mips.generate(device, queue, &texture, size);
+                mips.generate(device, queue, &texture, size, None);
             }
             Some(chain) => {
                 // The core's chain is made the way mipmap.wgsl makes it.
@@ -296,7 +309,7 @@ impl GpuEnvironment {
         }
         let p = self.create_prefiltered(device, true);
         let start = web_time::Instant::now();
-        prefilterer.run(device, queue, &self.view, &p.texture, self.size, p.texture.width(), p.levels);
+        prefilterer.run(device, queue, &self.view, &p.texture, self.size, p.texture.width(), p.levels, None);
         let timing = p.timing.clone();
         queue.on_submitted_work_done(move || {
             if let Ok(mut t) = timing.lock() {

@@ -43,7 +43,11 @@ impl Gpu {
             };
             let instance = wgpu::Instance::new(desc);
             if let Ok(adapter) = wgpu::util::initialize_adapter_from_env_or_default(&instance, None).await {
-                return Self::from_adapter(adapter).await;
+                // Timestamps where the adapter has them, for `envmap bench`'s time per pass:
+                // enabling them costs nothing until a pass asks for one.
+                let features = crate::timing::FEATURES & adapter.features();
+                let limits = required_limits(&adapter);
+                return Self::open(adapter, limits, features).await;
             }
         }
         Err(RenderError::NoAdapter)
@@ -61,10 +65,18 @@ impl Gpu {
         adapter: wgpu::Adapter,
         limits: wgpu::Limits,
     ) -> Result<Gpu, RenderError> {
+        Self::open(adapter, limits, wgpu::Features::empty()).await
+    }
+
+    async fn open(
+        adapter: wgpu::Adapter,
+        limits: wgpu::Limits,
+        features: wgpu::Features,
+    ) -> Result<Gpu, RenderError> {
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {
                 label: Some("envmap"),
-                required_features: wgpu::Features::empty(),
+                required_features: features,
                 required_limits: limits,
                 ..Default::default()
             })

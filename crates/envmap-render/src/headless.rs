@@ -4,6 +4,7 @@
 use crate::RenderError;
 use crate::gpu::Gpu;
 use crate::renderer::{Picture, Renderer, RendererConfig};
+use crate::timing::{PassTime, PassTimer};
 use envmap_core::ibl::PreparedEnvironment;
 use envmap_core::{CubeMap, OrbitCamera, Scene};
 
@@ -71,6 +72,24 @@ impl Offscreen {
         size: (u32, u32),
         readback: bool,
     ) -> Result<Option<image::RgbaImage>, RenderError> {
+        self.render_timed(renderer, picture, device, queue, scene, camera, size, readback, None)
+    }
+
+    /// [`Offscreen::render`], with each pass (and the readback copy) timed by `timer`,
+    /// whose times are ready to read when this returns.
+    #[allow(clippy::too_many_arguments)]
+    pub fn render_timed(
+        &mut self,
+        renderer: &mut Renderer,
+        picture: &mut Picture,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+        camera: &OrbitCamera,
+        size: (u32, u32),
+        readback: bool,
+        mut timer: Option<&mut PassTimer>,
+    ) -> Result<Option<image::RgbaImage>, RenderError> {
         if renderer.config().target_format != OFFSCREEN_FORMAT {
             return Err(RenderError::Gpu(format!(
                 "offscreen rendering needs a renderer for {OFFSCREEN_FORMAT:?}, not {:?}",
@@ -81,20 +100,32 @@ impl Offscreen {
         let t = self.target(device, size);
         let mut encoder =
             device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
-        renderer.encode(picture, &mut encoder, &t.view)?;
+        if let Some(timer) = timer.as_deref_mut() {
+            timer.begin_frame();
+        }
+        renderer.encode_timed(picture, &mut encoder, &t.view, timer.as_deref_mut())?;
         if readback {
-            encoder.copy_texture_to_buffer(
-                t.texture.as_image_copy(),
-                wgpu::TexelCopyBufferInfo {
-                    buffer: &t.readback,
-                    layout: wgpu::TexelCopyBufferLayout {
-                        offset: 0,
-                        bytes_per_row: Some(t.padded_row),
-                        rows_per_image: Some(size.1),
+            let copy = |encoder: &mut wgpu::CommandEncoder| {
+                encoder.copy_texture_to_buffer(
+                    t.texture.as_image_copy(),
+                    wgpu::TexelCopyBufferInfo {
+                        buffer: &t.readback,
+                        layout: wgpu::TexelCopyBufferLayout {
+                            offset: 0,
+                            bytes_per_row: Some(t.padded_row),
+                            rows_per_image: Some(size.1),
+                        },
                     },
-                },
-                wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
-            );
+                    wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
+                )
+            };
+            match timer.as_deref_mut() {
+                Some(timer) => timer.around(&mut encoder, "readback copy", copy),
+                None => copy(&mut encoder),
+            }
+        }
+        if let Some(timer) = timer.as_deref() {
+            timer.resolve(&mut encoder);
         }
         queue.submit([encoder.finish()]);
         if !readback {
@@ -132,6 +163,8 @@ pub struct Headless {
     pub renderer: Renderer,
     picture: Picture,
     offscreen: Offscreen,
+    timer: Option<PassTimer>,
+    pass_times: Vec<PassTime>,
 }
 
 impl Headless {
@@ -151,7 +184,14 @@ impl Headless {
         )?;
         gpu.check()?;
         let picture = renderer.new_picture(&gpu.device);
-        Ok(Headless { gpu, renderer, picture, offscreen: Offscreen::default() })
+        Ok(Headless {
+            gpu,
+            renderer,
+            picture,
+            offscreen: Offscreen::default(),
+            timer: None,
+            pass_times: Vec::new(),
+        })
     }
 
     /// Show the environment (upload it, or take its new parts if it is the current one).
@@ -172,6 +212,25 @@ impl Headless {
         self.gpu.check()
     }
 
+    /// Time every pass of the frames that follow ([`Headless::pass_times`]); false where
+    /// the device has no timestamp queries.
+    pub fn time_passes(&mut self) -> bool {
+        if self.timer.is_none() {
+            self.timer = PassTimer::new(&self.gpu.device, &self.gpu.queue, 8);
+        }
+        self.timer.is_some()
+    }
+
+    /// The GPU time of each pass of the last frame, when [`Headless::time_passes`] is on.
+    pub fn pass_times(&self) -> &[PassTime] {
+        &self.pass_times
+    }
+
+    /// How the last frame was drawn.
+    pub fn frame_kind(&self) -> crate::FrameKind {
+        self.picture.kind()
+    }
+
     /// Render one frame and wait for the GPU to finish it; with `readback`, also copy it
     /// back and return the image.
     pub fn render_frame(
@@ -181,7 +240,7 @@ impl Headless {
         size: (u32, u32),
         readback: bool,
     ) -> Result<Option<image::RgbaImage>, RenderError> {
-        let r = self.offscreen.render(
+        let r = self.offscreen.render_timed(
             &mut self.renderer,
             &mut self.picture,
             &self.gpu.device,
@@ -190,9 +249,15 @@ impl Headless {
             camera,
             size,
             readback,
+            self.timer.as_mut(),
         );
         // A lost device or a validation error shows up here, after the frame.
         self.gpu.check()?;
+        if let Some(timer) = &self.timer
+            && r.is_ok()
+        {
+            self.pass_times = timer.read(&self.gpu.device)?;
+        }
         r
     }
 

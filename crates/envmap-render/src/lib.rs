@@ -4,8 +4,10 @@
 //! `shaders/skybox.wgsl` fills every pixel the object leaves free with the environment
 //! along that pixel's ray. Both implement, line for line, the maths of
 //! [`envmap_core::material`] and [`envmap_core::cpu`], and the tests compare them against
-//! that CPU reference. The environment is a cube texture with a mip chain rendered on the
-//! GPU ([`environment`]).
+//! that CPU reference. With multisampling, a small object is drawn in a layer of its own
+//! and laid over the sky by `shaders/composite.wgsl` ([`renderer`] says why). The
+//! environment is a cube texture with a mip chain rendered on the GPU ([`environment`]).
+//! Where the device has timestamp queries, [`timing`] measures each pass.
 //!
 //! [`Renderer`] draws into any `wgpu::TextureView`, so the window, the browser and
 //! headless snapshots ([`headless`]) share one code path. Nothing here needs more than
@@ -20,12 +22,14 @@ pub mod passes;
 pub mod prefilter;
 pub mod renderer;
 pub mod shaders;
+pub mod timing;
 pub mod uniforms;
 
 pub use blit::Blitter;
 pub use gpu::Gpu;
 pub use headless::Headless;
-pub use renderer::{Picture, Renderer, RendererConfig};
+pub use renderer::{FrameKind, Picture, Renderer, RendererConfig};
+pub use timing::{PassTime, PassTimer};
 
 /// What can go wrong on the GPU path. Every message is one line.
 #[derive(Debug, thiserror::Error)]

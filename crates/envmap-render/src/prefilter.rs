@@ -9,6 +9,18 @@ use crate::uniforms::PrefilterUniforms;
 use crate::{RenderError, shaders};
 use envmap_core::ibl::{level_roughness, prefilter_samples};
 
+/// Labels of the timed levels (timer labels are static).
+const LEVEL_LABELS: [&str; 8] = [
+    "prefilter level 0 (6 faces)",
+    "prefilter level 1 (6 faces)",
+    "prefilter level 2 (6 faces)",
+    "prefilter level 3 (6 faces)",
+    "prefilter level 4 (6 faces)",
+    "prefilter level 5 (6 faces)",
+    "prefilter level 6 (6 faces)",
+    "prefilter level 7 (6 faces)",
+];
+
 /// The pipelines (one per texture format) and the fixed resources of prefiltering.
 pub struct Prefilterer {
     layout: wgpu::BindGroupLayout,
@@ -52,7 +64,7 @@ impl Prefilterer {
 
     /// Fill every level of `target` (a cube texture of `levels` mips, face size `base`)
     /// from `source` (a cube view with its whole mip chain, faces of `src_size`), and
-    /// submit the work.
+    /// submit the work; with a `timer`, each level is timed.
     #[allow(clippy::too_many_arguments)]
     pub fn run(
         &mut self,
@@ -63,6 +75,7 @@ impl Prefilterer {
         src_size: u32,
         base: u32,
         levels: u32,
+        mut timer: Option<&mut crate::PassTimer>,
     ) {
         let blocks: Vec<PrefilterUniforms> = (0..levels)
             .flat_map(|level| {
@@ -89,10 +102,18 @@ impl Prefilterer {
         let mut encoder =
             device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("prefilter") });
         for level in 0..levels {
+            let label = LEVEL_LABELS.get(level as usize).copied().unwrap_or("prefilter, a further level");
+            let first = timer.as_deref_mut().and_then(|t| t.start(&mut encoder, label));
             for face in 0..6u32 {
                 let offset = (level as u64 * 6 + face as u64) * stride;
                 draw_face(&mut encoder, "prefilter", target, level, face, pipeline, &bind_group, offset);
             }
+            if let (Some(t), Some(first)) = (timer.as_deref_mut(), first) {
+                t.end(&mut encoder, first);
+            }
+        }
+        if let Some(t) = timer {
+            t.resolve(&mut encoder);
         }
         queue.submit([encoder.finish()]);
     }

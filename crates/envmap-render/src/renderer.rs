@@ -6,20 +6,42 @@
 //! uniforms and its multisampled colour and depth targets, so one renderer can draw
 //! several pictures in a frame (the viewer's side-by-side comparison).
 //! [`Renderer::prepare`] writes a picture's uniforms and sizes its targets;
-//! [`Renderer::encode`] records one render pass that draws the object, then the sky
-//! behind it, and resolves into the caller's `wgpu::TextureView`. The window, the browser
-//! and headless snapshots all call these two, so one code path serves them all.
+//! [`Renderer::encode`] records the passes that draw the object, then the sky behind it,
+//! into the caller's `wgpu::TextureView`. The window, the browser and headless snapshots
+//! all call these two, so one code path serves them all.
+//!
+//! With multisampling, the viewer draws a frame whose object covers a small part of the
+//! picture in layers ([`FrameKind::Layered`], [`Renderer::set_layers`]): the sky needs
+//! no multisampling (one smooth full-screen triangle), so it is drawn at one sample a
+//! pixel, and only the object's screen rectangle is multisampled, resolved, and laid over
+//! it with premultiplied alpha. On a CPU rasterizer such as lavapipe every sample costs:
+//! the default 1280x720 frame at 4x takes a quarter less (median 52 ms against 71 ms).
+//! It is the picture one multisampled pass gives (the sky's fragment runs once a pixel
+//! there too) except along edges: the layer's projection rounds vertices differently by
+//! a fraction of a subpixel, so a sample lying on an edge can fall to the other side
+//! (measured: 0.2 to 0.6 % of the pixels, nearly all by 1 of 255; but along the vertical
+//! edges of a small glass cube, whose faces refract very different colours, columns of
+//! pixels by 10 to 66, 3.5 % of its 256x160 picture). Headless pictures, which the
+//! goldens check, stay one exact pass. A frame with no object is
+//! drawn at one sample; an object that fills the picture, or whose bounds reach behind
+//! the camera, in one multisampled pass.
+//!
+//! The sky is drawn first, with no depth test, and the object over it: measured on
+//! lavapipe at 4x, testing the sky's depth per sample cost more than the shading it saved
+//! under the object (median 66 ms against 71 ms; at 1x the two orders are even).
 
 use crate::environment::{GpuEnvironment, MipGenerator};
 use crate::model::{
     GpuDraw, MeshArrays, VERTEX_STRIDE, default_material, material_layout, upload_draw, upload_model,
 };
 use crate::passes::{sampler_entry, texture_entry, uniform_entry};
+use crate::timing::PassTimer;
 use crate::uniforms::{EnvUniformInfo, ObjectUniforms, SkyUniforms};
 use crate::{RenderError, shaders};
 use envmap_core::ibl::{Needs, PreparedEnvironment};
 use envmap_core::model::Model;
 use envmap_core::{Builtin, OrbitCamera, Scene, Shape};
+use glam::{Mat4, Vec3};
 
 /// Depth format: supported everywhere, WebGL2 included.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth24Plus;
@@ -45,6 +67,36 @@ struct Targets {
     depth: wgpu::TextureView,
 }
 
+/// The object's multisampled rectangle of a layered frame: its targets, the texture it
+/// resolves into, and the bind group that lays that over the sky.
+struct Layer {
+    targets: Targets,
+    // Kept alive for the bind group; the object's pass resolves into it.
+    resolved: wgpu::TextureView,
+    composite: wgpu::BindGroup,
+}
+
+/// How a frame is drawn (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FrameKind {
+    /// One pass at the configured sample count: the object, then the sky behind it.
+    Single,
+    /// Multisampling configured, but nothing to antialias: one pass at one sample.
+    SkyOnly,
+    /// The object's rectangle multisampled and laid over a sky drawn at one sample.
+    Layered {
+        /// The rectangle in pixels: left, top, width, height.
+        rect: [u32; 4],
+    },
+}
+
+/// A layered frame pays off while the object's rectangle stays below this share of the
+/// picture (a full-frame layer costs the single pass plus the composite).
+const LAYER_MAX_SHARE: f32 = 0.6;
+/// Layer sizes are rounded up to this many pixels, so that an object moving or turning
+/// does not make new textures every frame.
+const LAYER_STEP: u32 = 64;
+
 /// One picture's state: uniforms, bind groups and render targets.
 pub struct Picture {
     sky_uniforms: wgpu::Buffer,
@@ -59,6 +111,15 @@ pub struct Picture {
     // The pipelines this frame uses, indices into the renderer's.
     sky_pipeline: usize,
     object_pipeline: usize,
+    kind: FrameKind,
+    layer: Option<Layer>,
+}
+
+impl Picture {
+    /// How the last prepared frame is drawn.
+    pub fn kind(&self) -> FrameKind {
+        self.kind
+    }
 }
 
 /// What a pipeline is specialised for: the shaders' pipeline constants.
@@ -114,7 +175,9 @@ struct PipelineSource {
 }
 
 impl PipelineSource {
-    fn sky(&self, device: &wgpu::Device, variant: Variant) -> wgpu::RenderPipeline {
+    /// The sky drawn after the object in one pass (`layered` false), or alone at one
+    /// sample, before the object's layer is laid over it (`layered` true).
+    fn sky(&self, device: &wgpu::Device, variant: Variant, layered: bool) -> wgpu::RenderPipeline {
         let constants = variant.constants(false);
         let options = wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() };
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -127,15 +190,19 @@ impl PipelineSource {
                 buffers: &[],
             },
             primitive: wgpu::PrimitiveState::default(),
-            // Drawn after the object at depth 1: only where nothing is in front.
-            depth_stencil: Some(wgpu::DepthStencilState {
+            // Drawn first, under everything: a depth test costs more than the shading it
+            // saves under the object (measured on lavapipe, see the module docs).
+            depth_stencil: (!layered).then_some(wgpu::DepthStencilState {
                 format: DEPTH_FORMAT,
                 depth_write_enabled: Some(false),
-                depth_compare: Some(wgpu::CompareFunction::LessEqual),
+                depth_compare: Some(wgpu::CompareFunction::Always),
                 stencil: Default::default(),
                 bias: Default::default(),
             }),
-            multisample: wgpu::MultisampleState { count: self.sample_count, ..Default::default() },
+            multisample: wgpu::MultisampleState {
+                count: if layered { 1 } else { self.sample_count },
+                ..Default::default()
+            },
             fragment: Some(wgpu::FragmentState {
                 module: &self.sky_module,
                 entry_point: Some("fs_sky"),
@@ -186,6 +253,53 @@ impl PipelineSource {
     }
 }
 
+/// What lays a layered frame's object over its sky.
+struct Compositor {
+    layout: wgpu::BindGroupLayout,
+    pipeline: wgpu::RenderPipeline,
+}
+
+impl Compositor {
+    fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Result<Self, RenderError> {
+        let module = shaders::create_module(device, shaders::COMPOSITE)?;
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("composite"),
+            entries: &[texture_entry(0, wgpu::TextureViewDimension::D2)],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("composite"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("composite"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_composite"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_composite"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format,
+                    blend: Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        Ok(Compositor { layout, pipeline })
+    }
+}
+
 /// Draws a scene with a camera and an environment into a texture view.
 pub struct Renderer {
     config: RendererConfig,
@@ -194,7 +308,13 @@ pub struct Renderer {
     source: PipelineSource,
     // Specialised pipelines, made on first use (compiling one takes tens of ms on lavapipe).
     sky_pipelines: Vec<(Variant, wgpu::RenderPipeline)>,
+    // The sky at one sample, for layered and sky-only frames.
+    layered_sky_pipelines: Vec<(Variant, wgpu::RenderPipeline)>,
     object_pipelines: Vec<(Variant, wgpu::RenderPipeline)>,
+    // With multisampling only.
+    compositor: Option<Compositor>,
+    // Layered and sky-only frames allowed (off: every frame is one pass).
+    layers: bool,
     sampler: wgpu::Sampler,
     mips: MipGenerator,
     prefilterer: crate::prefilter::Prefilterer,
@@ -207,6 +327,8 @@ pub struct Renderer {
     material_layout: wgpu::BindGroupLayout,
     default_material: wgpu::BindGroup,
     model: Option<Vec<GpuDraw>>,
+    // The model's bounds in its own space, for the layered frame's rectangle.
+    model_bounds: Option<(Vec3, Vec3)>,
     // Whether a primitive of the model brings its own transmission.
     model_transmissive: bool,
 }
@@ -260,7 +382,11 @@ impl Renderer {
         };
         // The default look (mirror, constant ambient, no tone mapping) is ready at once.
         let plain = Variant::sky(&Scene::default());
-        let sky_pipelines = vec![(plain, source.sky(device, plain))];
+        let sky_pipelines = vec![(plain, source.sky(device, plain, false))];
+        let layered_sky_pipelines =
+            if sample_count > 1 { vec![(plain, source.sky(device, plain, true))] } else { Vec::new() };
+        let compositor =
+            if sample_count > 1 { Some(Compositor::new(device, config.target_format)?) } else { None };
         let plain = Variant::object(&Scene::default(), false);
         let object_pipelines = vec![(plain, source.object(device, plain))];
         // Trilinear and clamped: the seamless cube filter handles the edges.
@@ -280,7 +406,10 @@ impl Renderer {
             bind_layout,
             source,
             sky_pipelines,
+            layered_sky_pipelines,
             object_pipelines,
+            compositor,
+            layers: false,
             sampler,
             mips: MipGenerator::new(device)?,
             prefilterer: crate::prefilter::Prefilterer::new(device)?,
@@ -291,6 +420,7 @@ impl Renderer {
             default_material: default_material(device, queue, &material_layout)?,
             material_layout,
             model: None,
+            model_bounds: None,
             model_transmissive: false,
         })
     }
@@ -309,9 +439,16 @@ impl Renderer {
             })?),
             None => None,
         };
+        self.model_bounds = model.map(|m| m.bounds);
         self.model_transmissive =
             model.is_some_and(|m| m.primitives.iter().any(|p| p.material.transmission.is_some()));
         Ok(())
+    }
+
+    /// Allow layered and sky-only frames (the viewer does), or draw every frame in one
+    /// pass at the configured sample count (the default: the goldens and `envmap render`).
+    pub fn set_layers(&mut self, on: bool) {
+        self.layers = on;
     }
 
     /// Whether a model is uploaded.
@@ -339,6 +476,8 @@ impl Renderer {
             clear: wgpu::Color::BLACK,
             sky_pipeline: 0,
             object_pipeline: 0,
+            kind: FrameKind::Single,
+            layer: None,
         }
     }
 
@@ -399,9 +538,15 @@ impl Renderer {
     }
 
     /// Run the GGX prefilter of the current environment again, wait for it, and return its
-    /// wall time in milliseconds (for `envmap bench --prefilter`); `None` without an
-    /// environment or where the GPU cannot render to its format (the CPU prefiltered it).
-    pub fn prefilter_again(&mut self, device: &wgpu::Device, queue: &wgpu::Queue) -> Option<f64> {
+    /// wall time in milliseconds (for `envmap bench --prefilter`), each level timed by
+    /// `timer` when given; `None` without an environment or where the GPU cannot render
+    /// to its format (the CPU prefiltered it).
+    pub fn prefilter_again(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        timer: Option<&mut PassTimer>,
+    ) -> Option<f64> {
         let env = self.env.as_mut().filter(|e| e.can_prefilter_on_gpu())?;
         if env.prefiltered.is_none() {
             env.prefilter_on_gpu(device, queue, &mut self.prefilterer);
@@ -410,10 +555,30 @@ impl Renderer {
         }
         let p = env.prefiltered.as_ref()?;
         let start = web_time::Instant::now();
-        self.prefilterer.run(device, queue, &env.view, &p.texture, env.size, p.texture.width(), p.levels);
+        self.prefilterer.run(
+            device,
+            queue,
+            &env.view,
+            &p.texture,
+            env.size,
+            p.texture.width(),
+            p.levels,
+            timer,
+        );
         // A benchmark may wait: this is the one place that does.
         let _ = device.poll(wgpu::PollType::wait_indefinitely());
         Some(start.elapsed().as_secs_f64() * 1e3)
+    }
+
+    /// Build the current environment's mip chain again on the GPU, timed by `timer`, and
+    /// wait for it; false where its mips came from the CPU (the format is not renderable).
+    pub fn mips_again(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, timer: &mut PassTimer) -> bool {
+        let Some(env) = self.env.as_ref().filter(|e| e.mips_on_gpu) else {
+            return false;
+        };
+        self.mips.generate(device, queue, &env.texture, env.size, Some(timer));
+        let _ = device.poll(wgpu::PollType::wait_indefinitely());
+        true
     }
 
     /// The index of `variant` in `pipelines`, made with `make` when it is new.
@@ -505,7 +670,9 @@ impl Renderer {
             irradiance: env.irradiance.unwrap_or_default(),
             prefilter_levels: env.prefiltered.as_ref().map_or(1, |p| p.levels),
         };
-        if let (Some(u), Some(object)) =
+        let multisampled = self.config.sample_count > 1 && self.layers;
+        picture.kind = if multisampled { FrameKind::SkyOnly } else { FrameKind::Single };
+        if let (Some(mut u), Some(object)) =
             (ObjectUniforms::new(scene, camera, aspect, encode, &info), scene.object)
         {
             match object.shape.builtin() {
@@ -524,12 +691,44 @@ impl Renderer {
                 }
                 Some(_) => {}
             }
+            let cover = if multisampled {
+                // Built-in shapes lie in [-1, 1]³ of their own space.
+                let bounds = match object.shape.builtin() {
+                    Some(_) => Some((Vec3::NEG_ONE, Vec3::ONE)),
+                    None => self.model_bounds,
+                };
+                let clip_from_local = camera.view_proj(aspect) * object.transform.matrix();
+                bounds.map_or(Cover::Unbounded, |b| screen_cover(clip_from_local, b, size))
+            } else {
+                Cover::Unbounded
+            };
+            match cover {
+                Cover::Offscreen => {}
+                Cover::Unbounded => {
+                    picture.kind = FrameKind::Single;
+                    picture.shape = Some(object.shape);
+                }
+                Cover::Rect(r) => {
+                    let rect = layer_rect(r, size);
+                    let share = (rect[2] * rect[3]) as f32 / (size.0 * size.1) as f32;
+                    if share > LAYER_MAX_SHARE {
+                        picture.kind = FrameKind::Single;
+                    } else {
+                        picture.kind = FrameKind::Layered { rect };
+                        u.view_proj = (onto_rect(rect, size) * camera.view_proj(aspect)).to_cols_array_2d();
+                    }
+                    picture.shape = Some(object.shape);
+                }
+            }
             queue.write_buffer(&picture.object_uniforms, 0, bytemuck::bytes_of(&u));
-            picture.shape = Some(object.shape);
         }
         picture.draw_sky = scene.skybox;
-        picture.sky_pipeline =
-            Self::pipeline_for(&mut self.sky_pipelines, Variant::sky(scene), |v| self.source.sky(device, v));
+        let sky = Variant::sky(scene);
+        picture.sky_pipeline = if picture.kind == FrameKind::Single {
+            Self::pipeline_for(&mut self.sky_pipelines, sky, |v| self.source.sky(device, v, false))
+        } else {
+            Self::pipeline_for(&mut self.layered_sky_pipelines, sky, |v| self.source.sky(device, v, true))
+        };
         picture.object_pipeline = Self::pipeline_for(
             &mut self.object_pipelines,
             Variant::object(scene, self.model_transmissive),
@@ -544,13 +743,25 @@ impl Renderer {
         } else {
             wgpu::Color { r: bg.x as f64, g: bg.y as f64, b: bg.z as f64, a: 1.0 }
         };
-        if picture.targets.as_ref().is_none_or(|t| t.size != size) {
-            picture.targets = Some(self.create_targets(device, size));
+        let samples = self.config.sample_count;
+        match picture.kind {
+            FrameKind::Single => {
+                if picture.targets.as_ref().is_none_or(|t| t.size != size) {
+                    picture.targets = Some(self.create_targets(device, size, samples));
+                }
+            }
+            FrameKind::SkyOnly => {}
+            FrameKind::Layered { rect } => {
+                let layer_size = (rect[2], rect[3]);
+                if picture.layer.as_ref().is_none_or(|l| l.targets.size != layer_size) {
+                    picture.layer = Some(self.create_layer(device, layer_size)?);
+                }
+            }
         }
         Ok(())
     }
 
-    fn create_targets(&self, device: &wgpu::Device, size: (u32, u32)) -> Targets {
+    fn create_targets(&self, device: &wgpu::Device, size: (u32, u32), samples: u32) -> Targets {
         let extent = wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 };
         let texture = |label, format| {
             device
@@ -558,7 +769,7 @@ impl Renderer {
                     label: Some(label),
                     size: extent,
                     mip_level_count: 1,
-                    sample_count: self.config.sample_count,
+                    sample_count: samples,
                     dimension: wgpu::TextureDimension::D2,
                     format,
                     usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
@@ -568,8 +779,63 @@ impl Renderer {
         };
         Targets {
             size,
-            msaa: (self.config.sample_count > 1).then(|| texture("msaa colour", self.config.target_format)),
+            msaa: (samples > 1).then(|| texture("msaa colour", self.config.target_format)),
             depth: texture("depth", DEPTH_FORMAT),
+        }
+    }
+
+    fn create_layer(&self, device: &wgpu::Device, size: (u32, u32)) -> Result<Layer, RenderError> {
+        let compositor = self.compositor.as_ref().ok_or(RenderError::NotPrepared)?;
+        let resolved = device
+            .create_texture(&wgpu::TextureDescriptor {
+                label: Some("object layer"),
+                size: wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: self.config.target_format,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            })
+            .create_view(&Default::default());
+        let composite = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("composite"),
+            layout: &compositor.layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(&resolved),
+            }],
+        });
+        let targets = self.create_targets(device, size, self.config.sample_count);
+        Ok(Layer { targets, resolved, composite })
+    }
+
+    /// The draws of the object the picture shows (none, a built-in shape, or the model's
+    /// primitives: one draw loop for every object).
+    fn draws(&self, picture: &Picture) -> &[GpuDraw] {
+        match picture.shape.map(Shape::builtin) {
+            None => &[],
+            Some(None) => self.model.as_deref().unwrap_or(&[]),
+            Some(Some(b)) => self
+                .builtins
+                .iter()
+                .find(|(have, _)| *have == b)
+                .map_or(&[], |(_, d)| std::slice::from_ref(d)),
+        }
+    }
+
+    fn draw_object(&self, pass: &mut wgpu::RenderPass<'_>, picture: &Picture, group: &wgpu::BindGroup) {
+        let draws = self.draws(picture);
+        if draws.is_empty() {
+            return;
+        }
+        pass.set_pipeline(&self.object_pipelines[picture.object_pipeline].1);
+        pass.set_bind_group(0, group, &[]);
+        for d in draws {
+            pass.set_bind_group(1, &d.material, &[]);
+            pass.set_vertex_buffer(0, d.vertices.slice(..));
+            pass.set_index_buffer(d.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..d.index_count, 0, 0..1);
         }
     }
 
@@ -581,66 +847,248 @@ impl Renderer {
         encoder: &mut wgpu::CommandEncoder,
         target: &wgpu::TextureView,
     ) -> Result<(), RenderError> {
-        let (Some(targets), Some((_, sky_group, object_group))) = (&picture.targets, &picture.bind_groups)
-        else {
+        self.encode_timed(picture, encoder, target, None)
+    }
+
+    /// [`Renderer::encode`], with each pass timed by `timer` (where it has slots left).
+    pub fn encode_timed(
+        &self,
+        picture: &Picture,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        mut timer: Option<&mut PassTimer>,
+    ) -> Result<(), RenderError> {
+        let Some((_, sky_group, object_group)) = &picture.bind_groups else {
             return Err(RenderError::NotPrepared);
         };
-        let (color, resolve_target) = match &targets.msaa {
-            Some(msaa) => (msaa, Some(target)),
-            None => (target, None),
+        let sky = |pass: &mut wgpu::RenderPass<'_>, pipelines: &[(Variant, wgpu::RenderPipeline)]| {
+            if picture.draw_sky {
+                pass.set_pipeline(&pipelines[picture.sky_pipeline].1);
+                pass.set_bind_group(0, sky_group, &[]);
+                pass.draw(0..3, 0..1);
+            }
         };
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("envmap"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: color,
-                depth_slice: None,
-                resolve_target,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(picture.clear),
-                    // The multisampled image is only needed until it is resolved.
-                    store: if resolve_target.is_some() {
-                        wgpu::StoreOp::Discard
-                    } else {
-                        wgpu::StoreOp::Store
-                    },
-                },
-            })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &targets.depth,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
-                    store: wgpu::StoreOp::Discard,
-                }),
-                stencil_ops: None,
-            }),
-            ..Default::default()
-        });
-        // One draw loop for every object: a built-in shape is one draw, a model one a
-        // primitive.
-        let draws: &[GpuDraw] = match picture.shape.map(Shape::builtin) {
-            None => &[],
-            Some(None) => self.model.as_deref().unwrap_or(&[]),
-            Some(Some(b)) => self
-                .builtins
-                .iter()
-                .find(|(have, _)| *have == b)
-                .map_or(&[], |(_, d)| std::slice::from_ref(d)),
-        };
-        if !draws.is_empty() {
-            pass.set_pipeline(&self.object_pipelines[picture.object_pipeline].1);
-            pass.set_bind_group(0, object_group, &[]);
-        }
-        for d in draws {
-            pass.set_bind_group(1, &d.material, &[]);
-            pass.set_vertex_buffer(0, d.vertices.slice(..));
-            pass.set_index_buffer(d.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..d.index_count, 0, 0..1);
-        }
-        if picture.draw_sky {
-            pass.set_pipeline(&self.sky_pipelines[picture.sky_pipeline].1);
-            pass.set_bind_group(0, sky_group, &[]);
-            pass.draw(0..3, 0..1);
+        match picture.kind {
+            FrameKind::Single => {
+                let targets = picture.targets.as_ref().ok_or(RenderError::NotPrepared)?;
+                let timestamps =
+                    timer.as_deref_mut().and_then(|t| t.pass("object, sky and resolve, one pass"));
+                let mut pass = begin(encoder, targets, target, picture.clear, timestamps);
+                sky(&mut pass, &self.sky_pipelines);
+                self.draw_object(&mut pass, picture, object_group);
+            }
+            FrameKind::SkyOnly => {
+                let timestamps = timer.as_deref_mut().and_then(|t| t.pass("sky, one sample"));
+                let mut pass = begin_plain(encoder, target, picture.clear, timestamps);
+                sky(&mut pass, &self.layered_sky_pipelines);
+            }
+            FrameKind::Layered { rect } => {
+                let (Some(layer), Some(compositor)) = (&picture.layer, &self.compositor) else {
+                    return Err(RenderError::NotPrepared);
+                };
+                {
+                    let timestamps = timer.as_deref_mut().and_then(|t| t.pass("object layer and resolve"));
+                    let mut pass =
+                        begin(encoder, &layer.targets, &layer.resolved, wgpu::Color::TRANSPARENT, timestamps);
+                    self.draw_object(&mut pass, picture, object_group);
+                }
+                let timestamps = timer.and_then(|t| t.pass("sky, one sample, and composite"));
+                let mut pass = begin_plain(encoder, target, picture.clear, timestamps);
+                sky(&mut pass, &self.layered_sky_pipelines);
+                let [x, y, w, h] = rect.map(|v| v as f32);
+                pass.set_viewport(x, y, w, h, 0.0, 1.0);
+                pass.set_pipeline(&compositor.pipeline);
+                pass.set_bind_group(0, &layer.composite, &[]);
+                pass.draw(0..3, 0..1);
+            }
         }
         Ok(())
+    }
+}
+
+/// A pass into `targets` (multisampled where they are), resolved into `target`.
+fn begin<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
+    targets: &Targets,
+    target: &wgpu::TextureView,
+    clear: wgpu::Color,
+    timestamp_writes: Option<wgpu::RenderPassTimestampWrites<'_>>,
+) -> wgpu::RenderPass<'e> {
+    let (color, resolve_target) = match &targets.msaa {
+        Some(msaa) => (msaa, Some(target)),
+        None => (target, None),
+    };
+    encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("envmap"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: color,
+            depth_slice: None,
+            resolve_target,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(clear),
+                // The multisampled image is only needed until it is resolved.
+                store: if resolve_target.is_some() { wgpu::StoreOp::Discard } else { wgpu::StoreOp::Store },
+            },
+        })],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: &targets.depth,
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Clear(1.0),
+                store: wgpu::StoreOp::Discard,
+            }),
+            stencil_ops: None,
+        }),
+        timestamp_writes,
+        ..Default::default()
+    })
+}
+
+/// A pass straight into `target`, one sample a pixel and no depth.
+fn begin_plain<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
+    target: &wgpu::TextureView,
+    clear: wgpu::Color,
+    timestamp_writes: Option<wgpu::RenderPassTimestampWrites<'_>>,
+) -> wgpu::RenderPass<'e> {
+    encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("envmap, one sample"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: target,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations { load: wgpu::LoadOp::Clear(clear), store: wgpu::StoreOp::Store },
+        })],
+        timestamp_writes,
+        ..Default::default()
+    })
+}
+
+/// Where an object lies on screen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Cover {
+    /// Its bounds reach behind the eye: no rectangle bounds it.
+    Unbounded,
+    /// Wholly outside the picture.
+    Offscreen,
+    /// Within these pixels: left, top, right, bottom (exclusive), clamped to the picture.
+    Rect([u32; 4]),
+}
+
+/// The pixels an object with local `bounds` can cover, through `clip_from_local`. The
+/// object lies in the convex hull of its bounding box's corners, and while every corner
+/// is in front of the eye, the projection of that hull is the hull of the projected
+/// corners, so their pixel bounds (grown by a pixel for the samples at the edges) hold it.
+fn screen_cover(clip_from_local: Mat4, bounds: (Vec3, Vec3), size: (u32, u32)) -> Cover {
+    let (lo, hi) = bounds;
+    let (w, h) = (size.0 as f32, size.1 as f32);
+    let (mut min, mut max) = (glam::Vec2::splat(f32::INFINITY), glam::Vec2::splat(f32::NEG_INFINITY));
+    for i in 0..8 {
+        let corner = Vec3::new(
+            if i & 1 == 0 { lo.x } else { hi.x },
+            if i & 2 == 0 { lo.y } else { hi.y },
+            if i & 4 == 0 { lo.z } else { hi.z },
+        );
+        let c = clip_from_local * corner.extend(1.0);
+        if !(c.w > 1e-6 && c.is_finite()) {
+            return Cover::Unbounded;
+        }
+        // NDC to pixels, y down.
+        let p = glam::Vec2::new((c.x / c.w + 1.0) * 0.5 * w, (1.0 - c.y / c.w) * 0.5 * h);
+        min = min.min(p);
+        max = max.max(p);
+    }
+    if max.x <= 0.0 || max.y <= 0.0 || min.x >= w || min.y >= h {
+        return Cover::Offscreen;
+    }
+    let clamp = |v: f32, limit: f32| v.clamp(0.0, limit) as u32;
+    Cover::Rect([
+        clamp(min.x.floor() - 1.0, w),
+        clamp(min.y.floor() - 1.0, h),
+        clamp(max.x.ceil() + 1.0, w),
+        clamp(max.y.ceil() + 1.0, h),
+    ])
+}
+
+/// The layer for pixels `[left, top, right, bottom)`: its size rounded up to
+/// [`LAYER_STEP`] (at most the picture's), moved inside the picture. Left, top, width,
+/// height.
+fn layer_rect(r: [u32; 4], size: (u32, u32)) -> [u32; 4] {
+    let round = |len: u32, limit: u32| len.max(1).div_ceil(LAYER_STEP).saturating_mul(LAYER_STEP).min(limit);
+    let (w, h) = (round(r[2] - r[0], size.0), round(r[3] - r[1], size.1));
+    [r[0].min(size.0 - w), r[1].min(size.1 - h), w, h]
+}
+
+/// The clip-space map that takes the picture's pixels `rect` (left, top, width, height)
+/// onto a target of the rectangle's size: pixel (left + i, top + j) of the picture is
+/// pixel (i, j) of the layer, so the samples fall where they fall in the whole picture.
+fn onto_rect(rect: [u32; 4], size: (u32, u32)) -> Mat4 {
+    let [x0, y0, w, h] = rect.map(|v| v as f32);
+    let (fw, fh) = (size.0 as f32, size.1 as f32);
+    let (sx, sy) = (fw / w, fh / h);
+    // ndc' = s·ndc + t, in clip space x' = s·x + t·w.
+    let tx = sx - 1.0 - 2.0 * x0 / w;
+    let ty = 1.0 - sy + 2.0 * y0 / h;
+    Mat4::from_translation(Vec3::new(tx, ty, 0.0)) * Mat4::from_scale(Vec3::new(sx, sy, 1.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_layer_map_puts_each_pixel_centre_on_its_layer_pixel() {
+        let size = (1280, 720);
+        let rect = [300, 100, 448, 512];
+        let m = onto_rect(rect, size);
+        for (px, py) in [(300.5f32, 100.5f32), (747.5, 611.5), (512.25, 400.75)] {
+            let ndc = glam::Vec4::new(px / 1280.0 * 2.0 - 1.0, 1.0 - py / 720.0 * 2.0, 0.3, 1.0);
+            // Any w: the map is applied in clip space.
+            let c = m * (ndc * 2.5);
+            let (lx, ly) = ((c.x / c.w + 1.0) * 0.5 * 448.0, (1.0 - c.y / c.w) * 0.5 * 512.0);
+            assert!(
+                (lx - (px - 300.0)).abs() < 1e-3 && (ly - (py - 100.0)).abs() < 1e-3,
+                "{px},{py}: {lx},{ly}"
+            );
+            assert!((c.z / c.w - 0.3).abs() < 1e-6, "depth is kept");
+        }
+    }
+
+    #[test]
+    fn the_cover_holds_the_unit_sphere_and_knows_when_it_cannot() {
+        let camera = OrbitCamera::default();
+        let size = (640, 480);
+        let clip = camera.view_proj(640.0 / 480.0);
+        let Cover::Rect(r) = screen_cover(clip, (Vec3::NEG_ONE, Vec3::ONE), size) else {
+            panic!("the default sphere is on screen")
+        };
+        // Every point of the sphere projects inside the rectangle.
+        for i in 0..200 {
+            let (t, p) = (i as f32 * 0.37, i as f32 * 0.11);
+            let v = Vec3::new(t.sin() * p.cos(), t.cos(), t.sin() * p.sin());
+            let c = clip * v.extend(1.0);
+            let (x, y) = ((c.x / c.w + 1.0) * 320.0, (1.0 - c.y / c.w) * 240.0);
+            assert!(
+                x > r[0] as f32 && x < r[2] as f32 && y > r[1] as f32 && y < r[3] as f32,
+                "{v} at {x},{y}"
+            );
+        }
+        assert!((r[2] - r[0]) < 640 && (r[3] - r[1]) < 480, "the default sphere leaves sky around it: {r:?}");
+        // The eye inside the bounds, and an object behind the eye.
+        let inside = Mat4::from_translation(camera.eye());
+        assert_eq!(screen_cover(clip * inside, (Vec3::NEG_ONE, Vec3::ONE), size), Cover::Unbounded);
+        let behind = Mat4::from_translation(camera.eye() * 3.0);
+        assert_eq!(screen_cover(clip * behind, (Vec3::NEG_ONE, Vec3::ONE), size), Cover::Unbounded);
+        // Far to the right of the view, in front of the eye.
+        let yaw = camera.yaw_deg.to_radians();
+        let aside = Mat4::from_translation(Vec3::new(yaw.cos(), 0.0, -yaw.sin()) * 50.0);
+        assert_eq!(screen_cover(clip * aside, (Vec3::NEG_ONE, Vec3::ONE), size), Cover::Offscreen);
+    }
+
+    #[test]
+    fn layers_are_rounded_and_kept_inside_the_picture() {
+        assert_eq!(layer_rect([10, 20, 110, 90], (1280, 720)), [10, 20, 128, 128]);
+        assert_eq!(layer_rect([1250, 700, 1280, 720], (1280, 720)), [1216, 656, 64, 64]);
+        assert_eq!(layer_rect([0, 0, 1280, 720], (1280, 720)), [0, 0, 1280, 720]);
+        assert_eq!(layer_rect([5, 5, 6, 6], (40, 30)), [0, 0, 40, 30]);
     }
 }

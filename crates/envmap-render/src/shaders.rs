@@ -126,8 +126,11 @@ pub const PREFILTER: Shader = Shader {
 /// Copying a rendered frame into another render pass.
 pub const BLIT: Shader = Shader::new(wgsl!("blit.wgsl"), &[COLOUR, FULLSCREEN]);
 
+/// Laying the object's multisampled rectangle over the sky.
+pub const COMPOSITE: Shader = Shader::new(wgsl!("composite.wgsl"), &[FULLSCREEN]);
+
 /// Every shader the renderer compiles.
-pub const ALL: [Shader; 5] = [SKYBOX, REFLECT, MIPMAP, PREFILTER, BLIT];
+pub const ALL: [Shader; 6] = [SKYBOX, REFLECT, MIPMAP, PREFILTER, BLIT, COMPOSITE];
 
 /// Create a shader module, turning a compile error into [`RenderError::Shader`] with its
 /// WGSL location. (On the web, errors go to the device's uncaptured-error handler.)

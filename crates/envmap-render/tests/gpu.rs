@@ -510,3 +510,84 @@ fn gltf_materials_feed_the_shading() {
     let e = fresh.render(&model_scene(F0::METAL, false), &OrbitCamera::default(), (8, 8)).unwrap_err();
     assert!(matches!(e, RenderError::NoModel), "{e}");
 }
+
+/// Pixels that differ between two pictures, those that differ by more than 4 of 255, and
+/// the largest channel difference.
+fn differing(a: &image::RgbaImage, b: &image::RgbaImage) -> (usize, usize, u8) {
+    let (mut n, mut far, mut max) = (0, 0, 0);
+    for (p, q) in a.pixels().zip(b.pixels()) {
+        let d = (0..3).map(|k| p[k].abs_diff(q[k])).max().unwrap();
+        n += (d > 0) as usize;
+        far += (d > 4) as usize;
+        max = max.max(d);
+    }
+    (n, far, max)
+}
+
+#[test]
+fn layered_frames_show_what_one_multisampled_pass_shows() {
+    use envmap_render::FrameKind;
+    let Some(mut gpu) = headless() else { return };
+    let size = (320, 200);
+    let mut cases = vec![
+        ("sphere", "builtin:debug", scene(Some(Shape::Sphere), F0::METAL, true), OrbitCamera::default()),
+        ("cube", "builtin:sky", scene(Some(Shape::Cube), F0::MODERATE, true), camera(30.0, 20.0, 45.0)),
+        (
+            "sphere, no sky",
+            "builtin:sky",
+            Scene { skybox: false, ..scene(Some(Shape::Sphere), F0::METAL, true) },
+            camera(-40.0, 10.0, 70.0),
+        ),
+    ];
+    if let Some(dir) = testdata::data("gltf") {
+        let fox = envmap_core::model::load_model(&dir.join("Fox/Fox.glb"), &Default::default()).unwrap();
+        gpu.set_model(Some(&fox)).unwrap();
+        let cam = camera(90.0, 10.0, 50.0).framing(fox.center(), fox.radius());
+        cases.push(("fox", "builtin:sky", model_scene(F0::DIELECTRIC, false), cam));
+    }
+    for (name, spec, scene, cam) in cases {
+        gpu.set_cube(&env(spec)).unwrap();
+        gpu.renderer.set_layers(true);
+        let layered = gpu.render(&scene, &cam, size).unwrap();
+        let FrameKind::Layered { rect } = gpu.frame_kind() else {
+            panic!(
+                "{name}: the object leaves sky around it, so the frame is layered, not {:?}",
+                gpu.frame_kind()
+            )
+        };
+        assert!(
+            rect[2] * rect[3] < size.0 * size.1,
+            "{name}: the layer {rect:?} is smaller than the picture"
+        );
+        gpu.renderer.set_layers(false);
+        let single = gpu.render(&scene, &cam, size).unwrap();
+        assert_eq!(gpu.frame_kind(), FrameKind::Single);
+        // Only silhouette pixels may differ: by the rounding of the premultiplied 8-bit
+        // layer, and where a sample lies on an edge, which the layer's projection may
+        // round to the other side (measured: the fox at 320x200, 404 pixels, 0.6 %, of
+        // which 18 by more than 4 of 255 and one by 19; the 1280x720 sphere, 0.2 %, by 3).
+        let (n, far, max) = differing(&layered, &single);
+        let pixels = (size.0 * size.1) as f64;
+        let share = n as f64 / pixels;
+        assert!(
+            share < 0.01 && (far as f64) < 0.0005 * pixels,
+            "{name}: {n} pixels differ ({:.2} %), {far} by more than 4 of 255, by up to {max}",
+            share * 100.0
+        );
+    }
+    // No object: the sky alone, at one sample, is the multisampled sky (it is smooth).
+    gpu.renderer.set_layers(true);
+    gpu.set_cube(&env("builtin:debug")).unwrap();
+    let sky = scene(None, F0::METAL, true);
+    let cam = camera(20.0, 10.0, 90.0);
+    let alone = gpu.render(&sky, &cam, size).unwrap();
+    assert_eq!(gpu.frame_kind(), FrameKind::SkyOnly);
+    gpu.renderer.set_layers(false);
+    let (n, _, max) = differing(&alone, &gpu.render(&sky, &cam, size).unwrap());
+    assert!(n == 0 || max <= 1, "sky alone: {n} pixels differ by up to {max}");
+    // Close up, the object fills the picture: one pass.
+    gpu.renderer.set_layers(true);
+    let close = OrbitCamera { distance: 1.3, ..OrbitCamera::default() };
+    gpu.render(&scene(Some(Shape::Sphere), F0::METAL, true), &close, size).unwrap();
+    assert_eq!(gpu.frame_kind(), FrameKind::Single, "a sphere filling the picture is one pass");
+}

@@ -41,12 +41,15 @@ impl ViewerGpu {
         queue: &wgpu::Queue,
         target_format: wgpu::TextureFormat,
     ) -> Result<Self, RenderError> {
-        let renderer = Renderer::new(
+        let mut renderer = Renderer::new(
             adapter,
             device,
             queue,
             RendererConfig { target_format: OFFSCREEN_FORMAT, sample_count: 4 },
         )?;
+        // Interactive frames are layered: a fifth faster on lavapipe, the same picture but
+        // for samples lying on edges (envmap_render::renderer).
+        renderer.set_layers(true);
         let blitter = Blitter::new(device, target_format)?;
         let errors = Arc::new(Mutex::new(Vec::new()));
         let lost = Arc::new(Mutex::new(None));
