@@ -445,7 +445,7 @@ impl Renderer {
         Ok(())
     }
 
-    /// Allow layered and sky-only frames (the viewer does), or draw every frame in one
+    /// Allow layered frames (the viewer does), or draw every frame with an object in one
     /// pass at the configured sample count (the default: the goldens and `envmap render`).
     pub fn set_layers(&mut self, on: bool) {
         self.layers = on;
@@ -670,7 +670,9 @@ impl Renderer {
             irradiance: env.irradiance.unwrap_or_default(),
             prefilter_levels: env.prefiltered.as_ref().map_or(1, |p| p.levels),
         };
-        let multisampled = self.config.sample_count > 1 && self.layers;
+        let multisampled = self.config.sample_count > 1;
+        // The sky alone is the same picture at one sample (its fragment runs once a pixel
+        // either way), so every frame without an object is drawn so.
         picture.kind = if multisampled { FrameKind::SkyOnly } else { FrameKind::Single };
         if let (Some(mut u), Some(object)) =
             (ObjectUniforms::new(scene, camera, aspect, encode, &info), scene.object)
@@ -691,7 +693,7 @@ impl Renderer {
                 }
                 Some(_) => {}
             }
-            let cover = if multisampled {
+            let cover = if multisampled && self.layers {
                 // Built-in shapes lie in [-1, 1]³ of their own space.
                 let bounds = match object.shape.builtin() {
                     Some(_) => Some((Vec3::NEG_ONE, Vec3::ONE)),
@@ -872,7 +874,7 @@ impl Renderer {
             FrameKind::Single => {
                 let targets = picture.targets.as_ref().ok_or(RenderError::NotPrepared)?;
                 let timestamps =
-                    timer.as_deref_mut().and_then(|t| t.pass("object, sky and resolve, one pass"));
+                    timer.as_deref_mut().and_then(|t| t.pass("sky, object and resolve, one pass"));
                 let mut pass = begin(encoder, targets, target, picture.clear, timestamps);
                 sky(&mut pass, &self.sky_pipelines);
                 self.draw_object(&mut pass, picture, object_group);

@@ -575,16 +575,26 @@ fn layered_frames_show_what_one_multisampled_pass_shows() {
             share * 100.0
         );
     }
-    // No object: the sky alone, at one sample, is the multisampled sky (it is smooth).
-    gpu.renderer.set_layers(true);
+    // No object: the sky alone, at one sample (in every mode), is the multisampled sky:
+    // its fragment runs once a pixel either way.
     gpu.set_cube(&env("builtin:debug")).unwrap();
     let sky = scene(None, F0::METAL, true);
     let cam = camera(20.0, 10.0, 90.0);
     let alone = gpu.render(&sky, &cam, size).unwrap();
     assert_eq!(gpu.frame_kind(), FrameKind::SkyOnly);
-    gpu.renderer.set_layers(false);
-    let (n, _, max) = differing(&alone, &gpu.render(&sky, &cam, size).unwrap());
+    let mut multisampled_sky = Headless::new(4).unwrap();
+    multisampled_sky.set_cube(&env("builtin:debug")).unwrap();
+    // A sky behind an object entirely off screen is the same sky, drawn in one multisampled
+    // pass: the object placed far behind the eye.
+    let mut hidden = Scene { object: Some(SceneObject::new(Shape::Sphere)), ..sky.clone() };
+    if let Some(o) = hidden.object.as_mut() {
+        o.transform.translation = cam.eye() * 4.0;
+    }
+    let behind = multisampled_sky.render(&hidden, &cam, size).unwrap();
+    assert_eq!(multisampled_sky.frame_kind(), FrameKind::Single);
+    let (n, _, max) = differing(&alone, &behind);
     assert!(n == 0 || max <= 1, "sky alone: {n} pixels differ by up to {max}");
+    gpu.renderer.set_layers(true);
     // Close up, the object fills the picture: one pass.
     gpu.renderer.set_layers(true);
     let close = OrbitCamera { distance: 1.3, ..OrbitCamera::default() };
