@@ -586,7 +586,7 @@ fn layered_frames_show_what_one_multisampled_pass_shows() {
     multisampled_sky.set_cube(&env("builtin:debug")).unwrap();
     // A sky behind an object entirely off screen is the same sky, drawn in one multisampled
     // pass: the object placed far behind the eye.
-    let mut hidden = Scene { object: Some(SceneObject::new(Shape::Sphere)), ..sky.clone() };
+    let mut hidden = Scene { object: Some(SceneObject::new(Shape::Sphere)), ..sky };
     if let Some(o) = hidden.object.as_mut() {
         o.transform.translation = cam.eye() * 4.0;
     }
