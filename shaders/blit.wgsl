@@ -17,23 +17,13 @@ struct BlitUniforms {
 @group(0) @binding(1) var src_tex: texture_2d<f32>;
 @group(0) @binding(2) var src_sampler: sampler;
 
-struct BlitOut {
-    @builtin(position) position: vec4<f32>,
-    @location(0) uv: vec2<f32>,
-}
-
 @vertex
-fn vs_blit(@builtin(vertex_index) index: u32) -> BlitOut {
-    let corner = fullscreen_uv(index);
-    var out: BlitOut;
-    out.position = vec4<f32>(corner * 2.0 - 1.0, 0.0, 1.0);
-    // Texture rows run down, NDC y up.
-    out.uv = vec2<f32>(corner.x, 1.0 - corner.y);
-    return out;
+fn vs_blit(@builtin(vertex_index) index: u32) -> FullscreenTexOut {
+    return fullscreen_tex_vertex(index);
 }
 
 @fragment
-fn fs_blit(in: BlitOut) -> @location(0) vec4<f32> {
+fn fs_blit(in: FullscreenTexOut) -> @location(0) vec4<f32> {
     var c = textureSample(src_tex, src_sampler, in.uv).rgb;
     if u.encode_srgb != 0u {
         c = linear_to_srgb(c);

@@ -10,23 +10,13 @@
 
 @group(0) @binding(0) var layer: texture_2d<f32>;
 
-struct CompositeOut {
-    @builtin(position) position: vec4<f32>,
-    @location(0) uv: vec2<f32>,
-}
-
 @vertex
-fn vs_composite(@builtin(vertex_index) index: u32) -> CompositeOut {
-    let corner = fullscreen_uv(index);
-    var out: CompositeOut;
-    out.position = vec4<f32>(corner * 2.0 - 1.0, 0.0, 1.0);
-    // Texture rows run down, NDC y up.
-    out.uv = vec2<f32>(corner.x, 1.0 - corner.y);
-    return out;
+fn vs_composite(@builtin(vertex_index) index: u32) -> FullscreenTexOut {
+    return fullscreen_tex_vertex(index);
 }
 
 @fragment
-fn fs_composite(in: CompositeOut) -> @location(0) vec4<f32> {
+fn fs_composite(in: FullscreenTexOut) -> @location(0) vec4<f32> {
     // uv lands on texel centres, so the floor is the texel (the viewport is the layer's
     // size in pixels).
     let size = vec2<f32>(textureDimensions(layer));

@@ -38,7 +38,7 @@ impl Blitter {
             &pipeline_layout,
             &module,
             ("vs_blit", "fs_blit"),
-            format,
+            format.into(),
         );
         // The source has exactly the viewport's size: nearest is an exact copy.
         let sampler =

@@ -132,23 +132,14 @@ impl Offscreen {
             device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| RenderError::Gpu(e.to_string()))?;
             return Ok(None);
         }
-        let slice = t.readback.slice(..);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| RenderError::Gpu(e.to_string()))?;
-        rx.recv()
-            .map_err(|_| RenderError::Readback("the map callback never ran".into()))?
-            .map_err(|e| RenderError::Readback(e.to_string()))?;
-        let mut pixels = Vec::with_capacity(size.0 as usize * size.1 as usize * 4);
-        {
-            let data = slice.get_mapped_range().map_err(|e| RenderError::Readback(e.to_string()))?;
+        let bytes = t.padded_row as u64 * size.1 as u64;
+        let pixels = crate::gpu::read_back(device, &t.readback, bytes, "the frame", |data| {
+            let mut pixels = Vec::with_capacity(size.0 as usize * size.1 as usize * 4);
             for row in data.chunks_exact(t.padded_row as usize) {
                 pixels.extend_from_slice(&row[..size.0 as usize * 4]);
             }
-        }
-        t.readback.unmap();
+            pixels
+        })?;
         let img = image::RgbaImage::from_raw(size.0, size.1, pixels)
             .ok_or_else(|| RenderError::Readback("wrong number of bytes read back".into()))?;
         Ok(Some(img))

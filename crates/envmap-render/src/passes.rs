@@ -82,7 +82,7 @@ impl FacePipelines {
             None => {
                 let entry = (self.vertex, self.fragment);
                 let pipeline =
-                    fullscreen_pipeline(device, self.label, &self.layout, &self.module, entry, format);
+                    fullscreen_pipeline(device, self.label, &self.layout, &self.module, entry, format.into());
                 self.pipelines.push((format, pipeline));
                 self.pipelines.len() - 1
             }
@@ -92,15 +92,16 @@ impl FacePipelines {
 }
 
 /// A pipeline drawing the full-screen triangle (`shaders/fullscreen.wgsl`) with `module`'s
-/// `(vertex, fragment)` entry points into a `format` target: no vertex buffers, no depth,
-/// no multisampling. The mip, prefilter and blit passes are all made by it.
+/// `(vertex, fragment)` entry points into `target` (a format, `.into()`, or one that
+/// blends): no vertex buffers, no depth, no multisampling. The mip, prefilter, blit and
+/// composite passes are all made by it.
 pub fn fullscreen_pipeline(
     device: &wgpu::Device,
     label: &str,
     layout: &wgpu::PipelineLayout,
     module: &wgpu::ShaderModule,
     (vertex, fragment): (&str, &str),
-    format: wgpu::TextureFormat,
+    target: wgpu::ColorTargetState,
 ) -> wgpu::RenderPipeline {
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(label),
@@ -118,7 +119,7 @@ pub fn fullscreen_pipeline(
             module,
             entry_point: Some(fragment),
             compilation_options: Default::default(),
-            targets: &[Some(format.into())],
+            targets: &[Some(target)],
         }),
         multiview_mask: None,
         cache: None,

@@ -135,20 +135,13 @@ impl PassTimer {
         if used == 0 {
             return Ok(Vec::new());
         }
-        let slice = self.readback.slice(..used * wgpu::QUERY_SIZE as u64);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| RenderError::Gpu(e.to_string()))?;
-        rx.recv()
-            .map_err(|_| RenderError::Readback("the timestamp map callback never ran".into()))?
-            .map_err(|e| RenderError::Readback(e.to_string()))?;
-        let ticks: Vec<u64> = {
-            let data = slice.get_mapped_range().map_err(|e| RenderError::Readback(e.to_string()))?;
-            data.chunks_exact(8).map(|b| u64::from_le_bytes(b.try_into().expect("8 bytes"))).collect()
-        };
-        self.readback.unmap();
+        let ticks: Vec<u64> = crate::gpu::read_back(
+            device,
+            &self.readback,
+            used * wgpu::QUERY_SIZE as u64,
+            "the timestamps",
+            |data| data.chunks_exact(8).map(|b| u64::from_le_bytes(b.try_into().expect("8 bytes"))).collect(),
+        )?;
         Ok(self
             .labels
             .iter()
