@@ -88,18 +88,13 @@ pub fn run(args: &SceneArgs, how: &How) -> Result<()> {
             gpu.renderer.set_layers(layers);
             let samples = gpu.renderer.config().sample_count;
             let timed = gpu.time_passes();
-            let mut passes: Vec<(&'static str, Vec<f64>)> = Vec::new();
+            let mut passes = PassLog::default();
             let mut frame = 0;
             let s = measure(frames, warmup, || {
                 gpu.render_frame(&scene, &camera, size, readback)?;
                 frame += 1;
                 if frame > warmup {
-                    for p in gpu.pass_times() {
-                        match passes.iter_mut().find(|(l, _)| *l == p.label) {
-                            Some((_, v)) => v.push(p.ms),
-                            None => passes.push((p.label, vec![p.ms])),
-                        }
-                    }
+                    passes.add(gpu.pass_times());
                 }
                 Ok(())
             })?;
@@ -124,13 +119,24 @@ pub fn run(args: &SceneArgs, how: &How) -> Result<()> {
     Ok(())
 }
 
+/// The GPU times of the measured runs, each pass's apart, in the order first seen.
+#[derive(Default)]
+struct PassLog(Vec<(&'static str, Vec<Duration>)>);
+
+impl PassLog {
+    fn add(&mut self, times: &[envmap_render::PassTime]) {
+        for p in times {
+            let t = Duration::from_secs_f64(p.ms / 1e3);
+            match self.0.iter_mut().find(|(l, _)| *l == p.label) {
+                Some((_, v)) => v.push(t),
+                None => self.0.push((p.label, vec![t])),
+            }
+        }
+    }
+}
+
 /// The median GPU time of each pass, from timestamp queries, and how the frame was drawn.
-fn print_passes(
-    timed: bool,
-    passes: &[(&'static str, Vec<f64>)],
-    kind: envmap_render::FrameKind,
-    size: (u32, u32),
-) {
+fn print_passes(timed: bool, passes: &PassLog, kind: envmap_render::FrameKind, size: (u32, u32)) {
     let how = match kind {
         envmap_render::FrameKind::Single => "one pass".to_string(),
         envmap_render::FrameKind::SkyOnly => "one pass at one sample (no object on screen)".to_string(),
@@ -143,19 +149,16 @@ fn print_passes(
     print_pass_medians(timed, passes);
 }
 
-/// The median of each labelled set of GPU times, and their sum.
-fn print_pass_medians(timed: bool, passes: &[(&'static str, Vec<f64>)]) {
+/// The median of each pass's GPU times, and their sum.
+fn print_pass_medians(timed: bool, passes: &PassLog) {
     if !timed {
         println!("GPU time per pass: this adapter has no timestamp queries");
         return;
     }
     println!("GPU time per pass (timestamp queries, median over the measured runs):");
     let mut sum = 0.0;
-    for (label, times) in passes {
-        let mut t = times.clone();
-        t.sort_by(f64::total_cmp);
-        let n = t.len();
-        let median = (t[(n - 1) / 2] + t[n / 2]) / 2.0;
+    for (label, times) in &passes.0 {
+        let median = ms(Stats::of(times).median);
         sum += median;
         println!("  {label:<36} {median:>8.2} ms");
     }
@@ -184,14 +187,9 @@ pub fn run_prefilter(args: &SceneArgs, how: &How) -> Result<()> {
             let (device, queue) = (&gpu.gpu.device, &gpu.gpu.queue);
             let mut timer = envmap_render::PassTimer::new(device, queue, levels + 1);
             let mut times = Vec::new();
-            let mut passes: Vec<(&'static str, Vec<f64>)> = Vec::new();
+            let mut passes = PassLog::default();
             let mut record = |timer: &envmap_render::PassTimer| -> Result<()> {
-                for p in timer.read(device)? {
-                    match passes.iter_mut().find(|(l, _)| *l == p.label) {
-                        Some((_, v)) => v.push(p.ms),
-                        None => passes.push((p.label, vec![p.ms])),
-                    }
-                }
+                passes.add(&timer.read(device)?);
                 Ok(())
             };
             for i in 0..warmup.saturating_add(frames) {

@@ -60,25 +60,10 @@ impl Offscreen {
 
     /// Render one frame of `view` (whose renderer must target [`OFFSCREEN_FORMAT`]) and
     /// wait for the GPU to finish it; with `readback`, also copy it back and return it.
+    /// With a `timer`, each pass (and the readback copy) is timed, ready to read when
+    /// this returns.
     #[allow(clippy::too_many_arguments)]
     pub fn render(
-        &mut self,
-        renderer: &mut Renderer,
-        picture: &mut Picture,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        scene: &Scene,
-        camera: &OrbitCamera,
-        size: (u32, u32),
-        readback: bool,
-    ) -> Result<Option<image::RgbaImage>, RenderError> {
-        self.render_timed(renderer, picture, device, queue, scene, camera, size, readback, None)
-    }
-
-    /// [`Offscreen::render`], with each pass (and the readback copy) timed by `timer`,
-    /// whose times are ready to read when this returns.
-    #[allow(clippy::too_many_arguments)]
-    pub fn render_timed(
         &mut self,
         renderer: &mut Renderer,
         picture: &mut Picture,
@@ -231,7 +216,7 @@ impl Headless {
         size: (u32, u32),
         readback: bool,
     ) -> Result<Option<image::RgbaImage>, RenderError> {
-        let r = self.offscreen.render_timed(
+        let r = self.offscreen.render(
             &mut self.renderer,
             &mut self.picture,
             &self.gpu.device,

@@ -6,7 +6,7 @@
 //! uniforms and its multisampled colour and depth targets, so one renderer can draw
 //! several pictures in a frame (the viewer's side-by-side comparison).
 //! [`Renderer::prepare`] writes a picture's uniforms and sizes its targets;
-//! [`Renderer::encode`] records the passes that draw the object, then the sky behind it,
+//! [`Renderer::encode`] records the passes that draw the sky, then the object over it,
 //! into the caller's `wgpu::TextureView`. The window, the browser and headless snapshots
 //! all call these two, so one code path serves them all.
 //!
@@ -22,9 +22,9 @@
 //! (measured: 0.2 to 0.6 % of the pixels, nearly all by 1 of 255; but along the vertical
 //! edges of a small glass cube, whose faces refract very different colours, columns of
 //! pixels by 10 to 66, 3.5 % of its 256x160 picture). Headless pictures, which the
-//! goldens check, stay one exact pass. A frame with no object is
-//! drawn at one sample; an object that fills the picture, or whose bounds reach behind
-//! the camera, in one multisampled pass.
+//! goldens check, stay one exact pass. An object that fills the picture, or whose
+//! bounds reach behind the eye, is drawn in one multisampled pass too. A frame with no
+//! object is always drawn at one sample: the sky alone is the same picture so.
 //!
 //! The sky is drawn first, with no depth test, and the object over it: measured on
 //! lavapipe at 4x, testing the sky's depth per sample cost more than the shading it saved
@@ -79,7 +79,7 @@ struct Layer {
 /// How a frame is drawn (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FrameKind {
-    /// One pass at the configured sample count: the object, then the sky behind it.
+    /// One pass at the configured sample count: the sky, then the object over it.
     Single,
     /// Multisampling configured, but nothing to antialias: one pass at one sample.
     SkyOnly,
@@ -175,8 +175,9 @@ struct PipelineSource {
 }
 
 impl PipelineSource {
-    /// The sky drawn after the object in one pass (`layered` false), or alone at one
-    /// sample, before the object's layer is laid over it (`layered` true).
+    /// The sky in the object's multisampled pass, drawn before it (`layered` false), or
+    /// at one sample with no depth, for sky-only frames and under a layered frame's
+    /// object (`layered` true).
     fn sky(&self, device: &wgpu::Device, variant: Variant, layered: bool) -> wgpu::RenderPipeline {
         let constants = variant.constants(false);
         let options = wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() };
@@ -301,7 +302,7 @@ pub struct Renderer {
     object_pipelines: Vec<(Variant, wgpu::RenderPipeline)>,
     // With multisampling only.
     compositor: Option<Compositor>,
-    // Layered and sky-only frames allowed (off: every frame is one pass).
+    // Layered frames allowed (off: every frame with an object is one pass).
     layers: bool,
     sampler: wgpu::Sampler,
     mips: MipGenerator,
@@ -659,6 +660,7 @@ impl Renderer {
             prefilter_levels: env.prefiltered.as_ref().map_or(1, |p| p.levels),
         };
         let multisampled = self.config.sample_count > 1;
+        let view_proj = camera.view_proj(aspect);
         // The sky alone is the same picture at one sample (its fragment runs once a pixel
         // either way), so every frame without an object is drawn so.
         picture.kind = if multisampled { FrameKind::SkyOnly } else { FrameKind::Single };
@@ -687,7 +689,7 @@ impl Renderer {
                     Some(_) => Some((Vec3::NEG_ONE, Vec3::ONE)),
                     None => self.model_bounds,
                 };
-                let clip_from_local = camera.view_proj(aspect) * object.transform.matrix();
+                let clip_from_local = view_proj * object.transform.matrix();
                 bounds.map_or(Cover::Unbounded, |b| screen_cover(clip_from_local, b, size))
             } else {
                 Cover::Unbounded
@@ -705,7 +707,7 @@ impl Renderer {
                         picture.kind = FrameKind::Single;
                     } else {
                         picture.kind = FrameKind::Layered { rect };
-                        u.view_proj = (onto_rect(rect, size) * camera.view_proj(aspect)).to_cols_array_2d();
+                        u.view_proj = (onto_rect(rect, size) * view_proj).to_cols_array_2d();
                     }
                     picture.shape = Some(object.shape);
                 }

@@ -114,7 +114,17 @@ impl ViewerGpu {
         size: (u32, u32),
     ) -> Result<image::RgbaImage, RenderError> {
         self.offscreen
-            .render(&mut self.renderer, &mut self.shot_picture, device, queue, scene, camera, size, true)?
+            .render(
+                &mut self.renderer,
+                &mut self.shot_picture,
+                device,
+                queue,
+                scene,
+                camera,
+                size,
+                true,
+                None,
+            )?
             .ok_or_else(|| RenderError::Readback("no image".into()))
     }
 
