@@ -5,7 +5,7 @@
 
 use crate::args::{Backend, SceneArgs};
 use anyhow::Result;
-use envmap_core::cpu;
+use envmap_core::{Scene, cpu};
 use std::time::{Duration, Instant};
 
 /// Summary statistics of a set of frame times.
@@ -63,11 +63,15 @@ pub struct How {
     pub readback: bool,
     /// Layered frames, as the viewer draws them ([`envmap_render::Renderer::set_layers`]).
     pub layers: bool,
+    /// Time the first frame after each toggle ([`toggles`]).
+    pub toggles: bool,
+    /// Warm the variants up before the toggles.
+    pub warm_up: bool,
 }
 
 /// Run the frame benchmark and print the result.
 pub fn run(args: &SceneArgs, how: &How) -> Result<()> {
-    let &How { frames, warmup, readback, layers } = how;
+    let &How { frames, warmup, readback, layers, toggles: time_toggles, warm_up } = how;
     let env = crate::load_env(args)?;
     let model = args.load_model()?;
     let (scene, camera, settings) = (args.scene(), args.camera(model.as_ref()), args.settings());
@@ -83,7 +87,10 @@ pub fn run(args: &SceneArgs, how: &How) -> Result<()> {
         }
         Backend::Gpu => {
             let mut gpu = crate::open_gpu(&settings)?;
-            crate::upload_env(&mut gpu, env, &scene)?;
+            // The toggles turn diffuse IBL on: its spherical harmonics are prepared with the
+            // environment, as in the viewer.
+            let needs = Scene { diffuse_ibl: time_toggles || scene.diffuse_ibl, ..scene };
+            crate::upload_env(&mut gpu, env, &needs)?;
             gpu.set_model(model.as_ref())?;
             gpu.renderer.set_layers(layers);
             let samples = gpu.renderer.config().sample_count;
@@ -101,6 +108,9 @@ pub fn run(args: &SceneArgs, how: &How) -> Result<()> {
             let rb = if readback { "readback included" } else { "readback not included" };
             let what = format!("gpu on {}, {samples}x MSAA, submit and wait, {rb}", gpu.gpu.describe());
             print_passes(timed, &passes, gpu.frame_kind(), size);
+            if time_toggles {
+                toggles(&mut gpu, &scene, &camera, size, readback, warm_up)?;
+            }
             (what, s)
         }
     };
@@ -116,6 +126,65 @@ pub fn run(args: &SceneArgs, how: &How) -> Result<()> {
         ms(stats.mean),
         1.0 / stats.median.as_secs_f64()
     );
+    Ok(())
+}
+
+/// The scenes one toggle of the viewer away from `scene`, named.
+fn toggled(scene: &Scene) -> Vec<(String, Scene)> {
+    use envmap_core::tonemap::ToneMapper;
+    let mut out = Vec::new();
+    for t in ToneMapper::ALL.into_iter().filter(|t| *t != scene.tonemap) {
+        out.push((format!("tone mapper {t:?}"), Scene { tonemap: t, ..*scene }));
+    }
+    out.push((
+        format!("diffuse IBL {}", !scene.diffuse_ibl),
+        Scene { diffuse_ibl: !scene.diffuse_ibl, ..*scene },
+    ));
+    let mut s = *scene;
+    s.material.roughness = if scene.material.roughness > 0.0 { 0.0 } else { 0.3 };
+    out.push((format!("roughness {}", s.material.roughness), s));
+    let mut s = *scene;
+    s.material.transmission.weight = if scene.material.transmission.is_on() { 0.0 } else { 1.0 };
+    out.push((format!("transmission {}", s.material.transmission.weight), s));
+    out
+}
+
+/// Time the first frame after each toggle of [`toggled`], from `scene`, against the median
+/// of the five frames after it; with `warm`, warm the pipeline variants up first.
+fn toggles(
+    gpu: &mut envmap_render::Headless,
+    scene: &Scene,
+    camera: &envmap_core::OrbitCamera,
+    size: (u32, u32),
+    readback: bool,
+    warm: bool,
+) -> Result<()> {
+    // The chain a rough surface reads is made once it first shows (a cost of its own, not
+    // a pipeline's): make it now, so that the toggle to roughness times the pipeline only.
+    gpu.renderer.prefilter_again(&gpu.gpu.device, &gpu.gpu.queue, None);
+    if warm {
+        let start = Instant::now();
+        let made = gpu.warm_up(scene)?;
+        println!("warm-up: {made} pipeline variants made and drawn in {:.1} ms", ms(start.elapsed()));
+    }
+    println!("first frame after each toggle, against the median of the 5 after it:");
+    for (name, toggled) in toggled(scene) {
+        let start = Instant::now();
+        gpu.render_frame(&toggled, camera, size, readback)?;
+        let first = start.elapsed();
+        let after = measure(5, 0, || {
+            gpu.render_frame(&toggled, camera, size, readback)?;
+            Ok(())
+        })?;
+        println!(
+            "  {name:<28} first {:7.1} ms, then {:6.1} ms ({:.2}x)",
+            ms(first),
+            ms(after.median),
+            first.as_secs_f64() / after.median.as_secs_f64()
+        );
+        // Back to the scene before the next toggle, as a user would go.
+        gpu.render_frame(scene, camera, size, readback)?;
+    }
     Ok(())
 }
 

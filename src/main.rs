@@ -69,6 +69,15 @@ enum Command {
         /// and the sky at one sample (headless pictures are one exact pass).
         #[arg(long)]
         layers: bool,
+        /// Then time the first frame after each toggle the viewer offers (tone mapper,
+        /// diffuse IBL, roughness, transmission) against the frames after it: the hitch of
+        /// a pipeline variant's first use (GPU backend).
+        #[arg(long)]
+        toggles: bool,
+        /// Warm up the pipeline variants one toggle away before the toggles, as the viewer
+        /// does at start.
+        #[arg(long, requires = "toggles")]
+        warm_up: bool,
     },
     /// Convert an environment between layouts: six faces, crosses, strips, a 2:1
     /// panorama, KTX2.
@@ -124,8 +133,8 @@ fn run(cli: Cli) -> Result<()> {
     match cli.command {
         None => envmap_viewer::run_native(cli.viewer.options()).map_err(|e| anyhow::anyhow!("viewer: {e}")),
         Some(Command::Render { scene, out, force }) => render(&scene, &out, force),
-        Some(Command::Bench { scene, frames, warmup, readback, prefilter, layers }) => {
-            let how = bench::How { frames, warmup, readback, layers };
+        Some(Command::Bench { scene, frames, warmup, readback, prefilter, layers, toggles, warm_up }) => {
+            let how = bench::How { frames, warmup, readback, layers, toggles, warm_up };
             if prefilter { bench::run_prefilter(&scene, &how) } else { bench::run(&scene, &how) }
         }
         Some(Command::Convert(args)) => convert::convert(&args),

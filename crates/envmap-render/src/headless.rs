@@ -237,6 +237,25 @@ impl Headless {
         r
     }
 
+    /// Make and draw every pipeline variant one change away from `scene`
+    /// ([`Renderer::warm_up`]), and wait for the GPU; returns how many were new.
+    pub fn warm_up(&mut self, scene: &Scene) -> Result<usize, RenderError> {
+        let device = &self.gpu.device;
+        let before = self.renderer.pipeline_count();
+        let mut picture = self.renderer.new_picture(device);
+        loop {
+            let mut encoder = device.create_command_encoder(&Default::default());
+            let more = self.renderer.warm_up(&mut picture, device, &self.gpu.queue, &mut encoder, scene)?;
+            self.gpu.queue.submit([encoder.finish()]);
+            if !more {
+                break;
+            }
+        }
+        device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| RenderError::Gpu(e.to_string()))?;
+        self.gpu.check()?;
+        Ok(self.renderer.pipeline_count() - before)
+    }
+
     /// Render one frame and read it back.
     pub fn render(
         &mut self,

@@ -164,6 +164,29 @@ impl Variant {
     }
 }
 
+/// A pipeline to warm up: the sky (in the multisampled pass, or at one sample for layered
+/// frames) or the object.
+#[derive(Clone, Copy)]
+enum Warm {
+    Sky(bool, Variant),
+    Object(Variant),
+}
+
+/// The variants one change away from `scene`'s (its own among them): sky and object
+/// under every tone mapper, and the object with glossy, diffuse IBL and transmission each
+/// turned the other way.
+fn neighbours(scene: &Scene, model_transmissive: bool) -> (Vec<Variant>, Vec<Variant>) {
+    let tonemaps = |v: Variant| {
+        envmap_core::tonemap::ToneMapper::ALL.into_iter().map(move |t| Variant { tonemap: t.index(), ..v })
+    };
+    let object = Variant::object(scene, model_transmissive);
+    let mut objects: Vec<Variant> = tonemaps(object).collect();
+    objects.push(Variant { glossy: !object.glossy, ..object });
+    objects.push(Variant { diffuse_ibl: !object.diffuse_ibl, ..object });
+    objects.push(Variant { transmission: !object.transmission, ..object });
+    (tonemaps(Variant::sky(scene)).collect(), objects)
+}
+
 /// The modules and layouts pipelines are made from, kept to make new variants.
 struct PipelineSource {
     sky_module: wgpu::ShaderModule,
@@ -581,6 +604,98 @@ impl Renderer {
         }
         pipelines.push((variant, make(variant)));
         pipelines.len() - 1
+    }
+
+    /// Pipelines made so far, of every kind (for tests of [`Renderer::warm_up`]).
+    pub fn pipeline_count(&self) -> usize {
+        self.sky_pipelines.len() + self.layered_sky_pipelines.len() + self.object_pipelines.len()
+    }
+
+    /// Make, and draw once into a tiny target, the next pipeline variant that `scene` is one
+    /// change away from (another tone mapper; glossy, diffuse IBL or transmission turned
+    /// the other way). Returns whether more remain; call it once a frame until it says
+    /// none do, so that the first toggle costs no more than any other frame.
+    ///
+    /// Making the pipeline is not enough: lavapipe, like other drivers, compiles part of a
+    /// shader for the draw state at the first draw, so the variant is drawn with the
+    /// target format, sample count and depth state of the real frames. `picture` is the
+    /// caller's own, kept for warming only.
+    pub fn warm_up(
+        &mut self,
+        picture: &mut Picture,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        scene: &Scene,
+    ) -> Result<bool, RenderError> {
+        let (skies, objects) = neighbours(scene, self.model_transmissive);
+        let layered = self.config.sample_count > 1;
+        let is_new = |job: &Warm| match *job {
+            Warm::Sky(false, v) => !self.sky_pipelines.iter().any(|(have, _)| *have == v),
+            Warm::Sky(true, v) => !self.layered_sky_pipelines.iter().any(|(have, _)| *have == v),
+            Warm::Object(v) => !self.object_pipelines.iter().any(|(have, _)| *have == v),
+        };
+        let mut jobs = skies
+            .iter()
+            .map(|&v| Warm::Sky(false, v))
+            .chain(skies.iter().filter(|_| layered).map(|&v| Warm::Sky(true, v)))
+            .chain(objects.iter().map(|&v| Warm::Object(v)))
+            .filter(is_new)
+            .collect::<Vec<_>>()
+            .into_iter();
+        let Some(job) = jobs.next() else { return Ok(false) };
+        // A frame that needs nothing not yet prepared (no chain, no SH), with the sphere on
+        // screen, so that the object's pass exists; at 16 px it is one pass, never layered.
+        let mut base = *scene;
+        base.material.roughness = 0.0;
+        base.diffuse_ibl = false;
+        base.skybox = true;
+        if base.object.is_none() {
+            base.object = Scene::default().object;
+        }
+        let size = (16, 16);
+        self.prepare(picture, device, queue, &base, &OrbitCamera::default(), size)?;
+        let target = device
+            .create_texture(&wgpu::TextureDescriptor {
+                label: Some("pipeline warm-up"),
+                size: wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: self.config.target_format,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                view_formats: &[],
+            })
+            .create_view(&Default::default());
+        let (Some((_, sky_group, object_group)), Some(targets)) = (&picture.bind_groups, &picture.targets)
+        else {
+            return Err(RenderError::NotPrepared);
+        };
+        match job {
+            Warm::Sky(false, v) => {
+                let i = Self::pipeline_for(&mut self.sky_pipelines, v, |v| self.source.sky(device, v, false));
+                let mut pass = begin(encoder, targets, &target, picture.clear, None);
+                pass.set_pipeline(&self.sky_pipelines[i].1);
+                pass.set_bind_group(0, sky_group, &[]);
+                pass.draw(0..3, 0..1);
+            }
+            Warm::Sky(true, v) => {
+                let i = Self::pipeline_for(&mut self.layered_sky_pipelines, v, |v| {
+                    self.source.sky(device, v, true)
+                });
+                let mut pass = begin_plain(encoder, &target, picture.clear, None);
+                pass.set_pipeline(&self.layered_sky_pipelines[i].1);
+                pass.set_bind_group(0, sky_group, &[]);
+                pass.draw(0..3, 0..1);
+            }
+            Warm::Object(v) => {
+                picture.object_pipeline =
+                    Self::pipeline_for(&mut self.object_pipelines, v, |v| self.source.object(device, v));
+                let mut pass = begin(encoder, targets, &target, picture.clear, None);
+                self.draw_object(&mut pass, picture, object_group);
+            }
+        }
+        Ok(jobs.next().is_some())
     }
 
     /// Get `view` ready to draw `scene` from `camera` into a target of `size`: uniforms,

@@ -13,6 +13,7 @@ use envmap_testkit::thresholds::*;
 use support::{SetCube, cpu_image, env, headless};
 
 use envmap_core::cpu::RenderSettings;
+use envmap_core::tonemap::ToneMapper;
 use envmap_core::{
     CubeMap, F0, Face, LoadOptions, Material, OrbitCamera, Scene, SceneObject, Shape, load_environment,
 };
@@ -600,4 +601,51 @@ fn layered_frames_show_what_one_multisampled_pass_shows() {
     let close = OrbitCamera { distance: 1.3, ..OrbitCamera::default() };
     gpu.render(&scene(Some(Shape::Sphere), F0::METAL, true), &close, size).unwrap();
     assert_eq!(gpu.frame_kind(), FrameKind::Single, "a sphere filling the picture is one pass");
+}
+
+#[test]
+fn warming_up_makes_each_variant_one_toggle_away_and_changes_no_picture() {
+    let Some(mut gpu) = headless() else { return };
+    let size = (160, 100);
+    gpu.set_cube(&env("builtin:sky")).unwrap();
+    gpu.renderer.set_layers(true);
+    let base = scene(Some(Shape::Sphere), F0::MODERATE, true);
+    let cam = OrbitCamera::default();
+    let before = gpu.render(&base, &cam, size).unwrap();
+    let made = gpu.warm_up(&base).unwrap();
+    // Sky: 4 tone mappers in each of the two passes it is drawn in; object: 4 tone
+    // mappers, and glossy, diffuse IBL and transmission each turned on. The start has
+    // made the plain one of each kind.
+    assert_eq!(made, 3 + 3 + 6, "variants made by the warm-up");
+    assert_eq!(gpu.warm_up(&base).unwrap(), 0, "a second warm-up has nothing left to make");
+    let count = gpu.renderer.pipeline_count();
+    let toggles = [
+        Scene { tonemap: ToneMapper::AcesFitted, ..base },
+        Scene { tonemap: ToneMapper::Reinhard, skybox: false, ..base },
+        Scene { object: None, tonemap: ToneMapper::PbrNeutral, ..base },
+        {
+            let mut s = base;
+            s.material.roughness = 0.4;
+            s
+        },
+        {
+            let mut s = base;
+            s.material.transmission.weight = 1.0;
+            s
+        },
+    ];
+    for (i, s) in toggles.iter().enumerate() {
+        for layers in [true, false] {
+            gpu.renderer.set_layers(layers);
+            gpu.render(s, &cam, size).unwrap();
+            assert_eq!(
+                gpu.renderer.pipeline_count(),
+                count,
+                "toggle {i} (layers {layers}) made a new pipeline"
+            );
+        }
+    }
+    gpu.renderer.set_layers(true);
+    let after = gpu.render(&base, &cam, size).unwrap();
+    assert!(before.as_raw() == after.as_raw(), "warming up changed the picture");
 }
