@@ -172,6 +172,23 @@ async function run(mode) {
     await sleep(3000);
     s = await settle(page, (s) => s.env === "cross.png", 8);
     check(s.env === "cross.png" && s.error === null, `the last drop wins (${s.env}, ${s.error ?? "no error"})`);
+
+    // The benchmark page (scripts/web-bench.sh runs it at length): a few frames, each
+    // read back, on the default scene with the panel hidden; the read-back pixel is the
+    // middle of the view, which the default camera fills with the red sphere.
+    const bench = await browser.newPage({ viewport: { width: 400, height: 300 } });
+    bench.on("console", (m) => { if (m.type() === "error") errors.push(m.text()); });
+    bench.on("pageerror", (e) => errors.push(String(e)));
+    await bench.goto(base + `?bench=4&warmup=1&raf=1&size=320x240${mode === "webgl2" ? "&backend=webgl2" : ""}`);
+    await bench.waitForFunction(() => window.envmapBench || window.envmapError, null, { timeout: 120000 });
+    const r = await bench.evaluate(() => window.envmapBench ?? { error: window.envmapError });
+    check(
+      !r.error && r.frames === 4 && r.median_ms > 0 && r.p95_ms >= r.median_ms && r.raf_frames > 0,
+      `the benchmark times 4 read-back frames (${r.error ?? `median ${r.median_ms?.toFixed(1)} ms, p95 ${r.p95_ms?.toFixed(1)} ms, rAF ${r.raf_ms?.toFixed(1)} ms`})`,
+    );
+    check(r.pixel && r.pixel[0] > r.pixel[2] + 30 && r.pixel[3] === 255, `its read-back pixel is the sphere's ${JSON.stringify(r.pixel)}`);
+    check(JSON.stringify(r.canvas) === "[320,240]", `at the asked canvas size (${JSON.stringify(r.canvas)})`);
+    await bench.screenshot({ path: path.join(artifacts, `${mode}-bench.png`) });
   } finally {
     check(errors.length === 0, `no console errors${errors.length ? ": " + errors.join(" | ") : ""}`);
     await browser.close();

@@ -5,6 +5,7 @@
 //! recorded into egui's own command encoder; in `paint`, that texture is blitted into
 //! egui's render pass. No second device, and no pixel goes through the CPU.
 
+use crate::app::FrameSync;
 use envmap_core::{Needs, OrbitCamera, PreparedEnvironment, Scene};
 use envmap_render::headless::{OFFSCREEN_FORMAT, Offscreen};
 use envmap_render::{Blitter, Picture, RenderError, Renderer, RendererConfig};
@@ -14,6 +15,8 @@ struct Slot {
     picture: Picture,
     size: (u32, u32),
     texture: Option<(wgpu::TextureView, wgpu::BindGroup)>,
+    // The texture behind that view, for the benchmark's one-pixel readback.
+    raw: Option<wgpu::Texture>,
     // Rendered this frame; a slot that failed to render is not blitted.
     ready: bool,
 }
@@ -24,7 +27,22 @@ pub struct ViewerGpu {
     blitter: Blitter,
     slots: Vec<Slot>,
     shot_picture: Picture,
+    // Kept for warming up pipeline variants (Renderer::warm_up), one a frame.
+    warm_picture: Picture,
+    /// Whether variants remain to be warmed up: the app draws another frame while they do.
+    pub warming: bool,
+    /// Frames of the main view prepared so far: the app asks for a warming frame only
+    /// while frames are being painted (a test harness may run the UI without painting).
+    pub painted: u64,
     offscreen: Offscreen,
+    // The benchmark's readback: one pixel of the main view, and whether it is in use.
+    #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
+    sync_buffer: wgpu::Buffer,
+    #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
+    sync_busy: Arc<std::sync::atomic::AtomicBool>,
+    // WebGL2 (and GL) resolve buffer maps only when polled.
+    #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
+    gl: bool,
     /// "name (backend, type)" of the adapter.
     pub adapter: String,
     /// Errors from the callbacks and from wgpu, newest last, shown in the status line.
@@ -56,7 +74,20 @@ impl ViewerGpu {
         // A GPU error or a lost device must reach the status line, not abort the viewer.
         envmap_render::gpu::watch_device(device, &lost, &errors);
         let shot_picture = renderer.new_picture(device);
+        let sync_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("benchmark readback"),
+            size: 256,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        let warm_picture = renderer.new_picture(device);
         Ok(ViewerGpu {
+            warm_picture,
+            warming: true,
+            painted: 0,
+            sync_buffer,
+            sync_busy: Arc::default(),
+            gl: adapter.get_info().backend == wgpu::Backend::Gl,
             renderer,
             blitter,
             slots: Vec::new(),
@@ -145,7 +176,7 @@ impl ViewerGpu {
     ) -> Result<(), RenderError> {
         while self.slots.len() <= cb.slot {
             let picture = self.renderer.new_picture(device);
-            self.slots.push(Slot { picture, size: (0, 0), texture: None, ready: false });
+            self.slots.push(Slot { picture, size: (0, 0), texture: None, raw: None, ready: false });
         }
         let slot = &mut self.slots[cb.slot];
         slot.ready = false;
@@ -157,20 +188,170 @@ impl ViewerGpu {
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
                 format: OFFSCREEN_FORMAT,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+                // COPY_SRC: the benchmark reads a pixel back.
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::TEXTURE_BINDING
+                    | wgpu::TextureUsages::COPY_SRC,
                 view_formats: &[],
             });
             let view = texture.create_view(&Default::default());
             let bind = self.blitter.bind(device, &view);
             slot.texture = Some((view, bind));
+            slot.raw = Some(texture);
             slot.size = cb.size;
         }
+        self.renderer.set_layers(cb.layers);
         self.renderer.prepare(&mut slot.picture, device, queue, &cb.scene, &cb.camera, cb.size)?;
         let (target, _) = slot.texture.as_ref().expect("created above");
         self.renderer.encode(&slot.picture, encoder, target)?;
         slot.ready = true;
+        if let (Some(sync), Some(texture)) = (&cb.sync, &slot.raw) {
+            let texture = texture.clone();
+            self.read_back(device, encoder, &texture, cb.size, sync.clone());
+        }
+        // After the frame, so that it never waits for this. A scene that cannot be warmed
+        // (a model still loading) is simply not: its variants are made when first drawn.
+        if cb.slot == 0 {
+            self.painted += 1;
+        }
+        if cb.slot == 0 && cb.warm && self.warming {
+            self.warming = self
+                .renderer
+                .warm_up(&mut self.warm_picture, device, queue, encoder, &cb.scene)
+                .unwrap_or(false);
+        }
         Ok(())
     }
+
+    /// Copy the view's middle pixel into the readback buffer, and wait for it once egui has
+    /// submitted this frame: the task spawned here runs after the animation-frame callback
+    /// that is painting now, so after its submit.
+    #[cfg(target_arch = "wasm32")]
+    fn read_back(
+        &self,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        texture: &wgpu::Texture,
+        size: (u32, u32),
+        sync: Arc<FrameSync>,
+    ) {
+        use std::sync::atomic::Ordering;
+        if self.sync_busy.swap(true, Ordering::AcqRel) {
+            sync.failed("the last frame's pixel is still being read back".into());
+            return;
+        }
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d { x: size.0 / 2, y: size.1 / 2, z: 0 },
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &self.sync_buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(256),
+                    rows_per_image: Some(1),
+                },
+            },
+            wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },
+        );
+        wasm_bindgen_futures::spawn_local(wait_for_pixel(
+            self.sync_buffer.clone(),
+            device.clone(),
+            self.sync_busy.clone(),
+            self.gl,
+            sync,
+        ));
+    }
+
+    /// The benchmark runs in the browser; natively, `envmap bench` measures.
+    #[cfg(not(target_arch = "wasm32"))]
+    fn read_back(
+        &self,
+        _device: &wgpu::Device,
+        _encoder: &mut wgpu::CommandEncoder,
+        _texture: &wgpu::Texture,
+        _size: (u32, u32),
+        sync: Arc<FrameSync>,
+    ) {
+        sync.failed("the viewer's benchmark runs in the browser; natively, run `envmap bench`".into());
+    }
+}
+
+/// Map the readback buffer and hand its pixel to `sync`. WebGPU resolves the map by itself;
+/// WebGL2 only when wgpu is polled, and its fence moves only between tasks, so there the
+/// wait polls once a task.
+#[cfg(target_arch = "wasm32")]
+async fn wait_for_pixel(
+    buffer: wgpu::Buffer,
+    device: wgpu::Device,
+    busy: Arc<std::sync::atomic::AtomicBool>,
+    gl: bool,
+    sync: Arc<FrameSync>,
+) {
+    use std::sync::Mutex;
+    use std::task::{Poll, Waker};
+    // The map's outcome, and the task to wake when it arrives.
+    type Shared = Mutex<(Option<Result<(), wgpu::BufferAsyncError>>, Option<Waker>)>;
+    let shared: Arc<Shared> = Arc::default();
+    let done = shared.clone();
+    buffer.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+        if let Ok(mut s) = done.lock() {
+            s.0 = Some(r);
+            if let Some(w) = s.1.take() {
+                w.wake();
+            }
+        }
+    });
+    let outcome = loop {
+        let _ = device.poll(wgpu::PollType::Poll);
+        if gl {
+            if let Some(r) = shared.lock().ok().and_then(|mut s| s.0.take()) {
+                break Some(r);
+            }
+            let _ = wasm_bindgen_futures::JsFuture::from(next_task()).await;
+        } else {
+            // WebGPU calls back by itself, when its promise resolves.
+            break std::future::poll_fn(|cx| match shared.lock() {
+                Ok(mut s) => match s.0.take() {
+                    Some(r) => Poll::Ready(Some(r)),
+                    None => {
+                        s.1 = Some(cx.waker().clone());
+                        Poll::Pending
+                    }
+                },
+                Err(_) => Poll::Ready(None),
+            })
+            .await;
+        }
+    };
+    match outcome {
+        Some(Ok(())) => {
+            let pixel = match buffer.slice(..).get_mapped_range() {
+                Ok(bytes) => [bytes[0], bytes[1], bytes[2], bytes[3]],
+                Err(_) => [0; 4],
+            };
+            buffer.unmap();
+            busy.store(false, std::sync::atomic::Ordering::Release);
+            sync.arrived(pixel);
+        }
+        _ => {
+            busy.store(false, std::sync::atomic::Ordering::Release);
+            sync.failed("reading back the benchmark's pixel failed".into());
+        }
+    }
+}
+
+/// A promise that resolves in a later task (a zero-delay timeout).
+#[cfg(target_arch = "wasm32")]
+fn next_task() -> js_sys::Promise {
+    js_sys::Promise::new(&mut |res, _| {
+        if let Some(w) = web_sys::window() {
+            let _ = w.set_timeout_with_callback(&res);
+        }
+    })
 }
 
 /// One 3D view in this frame: which slot, what to draw, at what pixel size.
@@ -183,6 +364,12 @@ pub struct ViewCallback {
     pub camera: OrbitCamera,
     /// Size in physical pixels, each at least 1.
     pub size: (u32, u32),
+    /// Layered frames (the renderer's `set_layers`).
+    pub layers: bool,
+    /// The benchmark's readback, when this frame is one of its frames.
+    pub sync: Option<Arc<FrameSync>>,
+    /// Warm up a pipeline variant after this frame (not during a benchmark).
+    pub warm: bool,
 }
 
 impl egui_wgpu::CallbackTrait for ViewCallback {

@@ -1,15 +1,20 @@
 //! The browser entry point, and a small JavaScript API for pages and tests.
 //!
-//! `index.html` creates a [`WebHandle`], calls `start(canvas, forceWebgl2)`, and keeps it
+//! `index.html` creates a [`WebHandle`], calls `start(canvas, forceWebgl2, fresh)`, and keeps it
 //! as `window.envmap`. WebGPU is used where the browser offers it, WebGL2 otherwise (or
 //! always, with `forceWebgl2`). The other methods drive the same app state as the UI:
 //!
-//! - `state()`: a JSON string `{frames, f0, envMapping, env, loading, error, backend,
+//! - `state()`: a JSON string `{frames, f0, envMapping, env, loading, warming, error, backend,
 //!   view: [x, y, w, h] (CSS pixels), skyBehindCamera: [r, g, b], probe}`, where `probe`
 //!   is the ray a click on the object inspects (`{face, uv, cosTheta, f, n, v, r, lo}`)
 //!   or null;
 //! - `setF0(value)`, `setEnvMapping(on)`, `setCamera(yaw, pitch, distance)`,
-//!   `loadEnvironment("builtin:debug")`, and `redraw()` (egui draws only on change).
+//!   `loadEnvironment("builtin:debug")`, and `redraw()` (egui draws only on change);
+//! - `setSidePanel(shown)`, `setSkybox(on)`, `setObject("sphere" | "cube" | "none")`,
+//!   `setContinuous(on)` (redraw every frame), `setLayers(on)`;
+//! - `startBench(frames, warmup)` and `benchResult()`: the benchmark (see `app::bench`),
+//!   its result as JSON `{frames, median_ms, p95_ms, min_ms, max_ms, pixel, error}`, or
+//!   null while it runs.
 
 use crate::ViewerApp;
 use wasm_bindgen::prelude::*;
@@ -30,8 +35,14 @@ impl WebHandle {
         WebHandle { runner: eframe::WebRunner::new() }
     }
 
-    /// Start the viewer on `canvas`; with `force_webgl2`, never use WebGPU.
-    pub async fn start(&self, canvas: web_sys::HtmlCanvasElement, force_webgl2: bool) -> Result<(), JsValue> {
+    /// Start the viewer on `canvas`; with `force_webgl2`, never use WebGPU; with `fresh`,
+    /// ignore the settings remembered from the last visit (the benchmark's default scene).
+    pub async fn start(
+        &self,
+        canvas: web_sys::HtmlCanvasElement,
+        force_webgl2: bool,
+        fresh: bool,
+    ) -> Result<(), JsValue> {
         let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
         setup.instance_descriptor.backends = if force_webgl2 {
             wgpu::Backends::GL
@@ -51,7 +62,13 @@ impl WebHandle {
             ..Default::default()
         };
         self.runner
-            .start(canvas, options, Box::new(|cc| Ok(Box::new(ViewerApp::new(cc, Default::default())))))
+            .start(
+                canvas,
+                options,
+                Box::new(move |cc| {
+                    Ok(Box::new(ViewerApp::new(cc, crate::ViewerOptions { fresh, ..Default::default() })))
+                }),
+            )
             .await
     }
 
@@ -72,6 +89,7 @@ impl WebHandle {
             "envMapping": s.material.env_mapping,
             "env": app.environment().map(|e| e.label.clone()),
             "loading": app.is_loading(),
+            "warming": app.is_warming(),
             "error": app.last_error(),
             "backend": app.backend(),
             "view": view,
@@ -142,6 +160,67 @@ impl WebHandle {
     pub fn load_environment(&self, spec: String) -> Result<(), JsValue> {
         self.app()?.request_load(spec);
         Ok(())
+    }
+
+    /// Show or hide the side panel.
+    #[wasm_bindgen(js_name = setSidePanel)]
+    pub fn set_side_panel(&self, shown: bool) -> Result<(), JsValue> {
+        let mut app = self.app()?;
+        app.settings_mut().side_panel = shown;
+        app.request_repaint();
+        Ok(())
+    }
+
+    /// The skybox on or off.
+    #[wasm_bindgen(js_name = setSkybox)]
+    pub fn set_skybox(&self, on: bool) -> Result<(), JsValue> {
+        let mut app = self.app()?;
+        app.settings_mut().skybox = on;
+        app.request_repaint();
+        Ok(())
+    }
+
+    /// The object: "sphere", "cube" or "none".
+    #[wasm_bindgen(js_name = setObject)]
+    pub fn set_object(&self, name: String) -> Result<(), JsValue> {
+        let choice = match name.as_str() {
+            "sphere" => crate::ObjectChoice::Sphere,
+            "cube" => crate::ObjectChoice::Cube,
+            "none" => crate::ObjectChoice::None,
+            other => return Err(JsValue::from_str(&format!("no object {other:?}: sphere, cube or none"))),
+        };
+        let mut app = self.app()?;
+        app.settings_mut().object = choice;
+        app.request_repaint();
+        Ok(())
+    }
+
+    /// Redraw every frame (on), or only on change (off, the default).
+    #[wasm_bindgen(js_name = setContinuous)]
+    pub fn set_continuous(&self, on: bool) -> Result<(), JsValue> {
+        self.app()?.set_continuous(on);
+        Ok(())
+    }
+
+    /// Layered frames on (the default) or off (every frame one multisampled pass).
+    #[wasm_bindgen(js_name = setLayers)]
+    pub fn set_layers(&self, on: bool) -> Result<(), JsValue> {
+        self.app()?.set_layers(on);
+        Ok(())
+    }
+
+    /// Time `frames` frames after `warmup` untimed ones; see `benchResult`.
+    #[wasm_bindgen(js_name = startBench)]
+    pub fn start_bench(&self, frames: u32, warmup: u32) -> Result<(), JsValue> {
+        self.app()?.start_bench(frames as usize, warmup as usize);
+        Ok(())
+    }
+
+    /// The benchmark's result as JSON, or null while it runs (or before it started).
+    #[wasm_bindgen(js_name = benchResult)]
+    pub fn bench_result(&self) -> Result<Option<String>, JsValue> {
+        let app = self.app()?;
+        Ok(app.bench_result().map(|r| serde_json::to_string(r).unwrap_or_default()))
     }
 
     /// Stop the viewer and release the canvas.

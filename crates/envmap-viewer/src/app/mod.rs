@@ -4,6 +4,7 @@
 //! browser's async files), `loading` (background loads and preparation), `status`
 //! and `windows` (help, screenshots, Render).
 
+mod bench;
 mod files;
 mod input;
 mod inspect;
@@ -13,6 +14,7 @@ mod status;
 mod view3d;
 mod windows;
 
+pub use bench::{BenchResult, FrameSync};
 pub use windows::SHORTCUTS;
 
 use crate::gpu_view::ViewerGpu;
@@ -116,6 +118,18 @@ pub struct ViewerApp {
     model_warnings: Vec<String>,
     // The ray a click picked, and what the method computes along it.
     inspected: Option<inspect::Inspected>,
+    // The browser benchmark's run, and this frame's readback when it is one of its frames.
+    bench: Option<bench::Bench>,
+    frame_sync: Option<std::sync::Arc<bench::FrameSync>>,
+    // Redraw every frame (the browser's frame-rate measurement).
+    continuous: bool,
+    // Layered frames (the object's rectangle multisampled on its own); off to measure
+    // what they save.
+    layers: bool,
+    // Pipeline variants remain to be warmed up (ViewerGpu::warming), and the frames the
+    // GPU side had prepared at the last UI pass.
+    warming: bool,
+    painted: u64,
 }
 
 impl ViewerApp {
@@ -157,6 +171,12 @@ impl ViewerApp {
             pick_model: None,
             model_warnings: Vec::new(),
             inspected: None,
+            bench: None,
+            frame_sync: None,
+            continuous: false,
+            layers: true,
+            warming: true,
+            painted: 0,
             env_text: settings.env.clone(),
             settings,
             loading_env: None,
@@ -268,6 +288,35 @@ impl ViewerApp {
         self.model.as_ref().map(|(l, _, _)| l.as_str())
     }
 
+    /// Start the benchmark: `frames` frames timed after `warmup` untimed ones (see `bench`).
+    pub fn start_bench(&mut self, frames: usize, warmup: usize) {
+        self.bench = Some(bench::Bench::new(frames, warmup));
+        self.ctx.request_repaint();
+    }
+
+    /// The benchmark's result, once a run has finished.
+    pub fn bench_result(&self) -> Option<&BenchResult> {
+        self.bench.as_ref()?.result()
+    }
+
+    /// Redraw every frame, or only on change (the default).
+    pub fn set_continuous(&mut self, on: bool) {
+        self.continuous = on;
+        self.ctx.request_repaint();
+    }
+
+    /// Draw the object's rectangle as a layer of its own (the default), or every frame in
+    /// one multisampled pass.
+    pub fn set_layers(&mut self, on: bool) {
+        self.layers = on;
+        self.ctx.request_repaint();
+    }
+
+    /// Whether pipeline variants one change away from the scene are still being made.
+    pub fn is_warming(&self) -> bool {
+        self.warming
+    }
+
     /// The camera framing the current object, at the current angles.
     fn framed(&self, camera: OrbitCamera) -> OrbitCamera {
         match (&self.model, self.settings.object) {
@@ -325,6 +374,8 @@ impl eframe::App for ViewerApp {
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         self.frames += 1;
         self.log_frame();
+        let ctx = ui.ctx().clone();
+        self.frame_sync = self.bench.as_mut().and_then(|b| b.frame(&ctx));
         self.cycle_environments(ui.ctx());
         let dt = ui.input(|i| i.unstable_dt);
         if dt > 0.0 && dt < 1.0 {
@@ -348,6 +399,13 @@ impl eframe::App for ViewerApp {
             // Without waiting: runs wgpu's callbacks (the device-lost one, the prefilter's
             // timing) even on a frame that submits nothing.
             let _ = rs.device.poll(wgpu::PollType::Poll);
+        }
+        if let Some(rs) = frame.wgpu_render_state()
+            && let Some(gpu) = rs.renderer.read().callback_resources.get::<ViewerGpu>()
+        {
+            // Another frame warms the next variant, if the last one was painted at all.
+            self.warming = gpu.warming && gpu.painted != self.painted;
+            self.painted = gpu.painted;
         }
         if let Some(rs) = frame.wgpu_render_state()
             && let Some(gpu) = rs.renderer.read().callback_resources.get::<ViewerGpu>()
@@ -386,7 +444,6 @@ impl eframe::App for ViewerApp {
                 }
             }
         });
-        let ctx = ui.ctx().clone();
         self.windows(&ctx, frame);
 
         #[cfg(not(target_arch = "wasm32"))]
@@ -399,10 +456,14 @@ impl eframe::App for ViewerApp {
                 self.screenshot(frame, size, "envmap");
             }
         }
+        if let Some(sync) = self.frame_sync.take() {
+            sync.failed("a frame of the benchmark drew no 3D view to read back".into());
+        }
         if self.is_loading() || self.preparing.is_some() {
             ctx.request_repaint_after(std::time::Duration::from_millis(50));
         }
-        if self.cycle.is_some() {
+        // While pipeline variants remain to be warmed up, one more frame warms the next.
+        if self.cycle.is_some() || self.continuous || (self.warming && self.gpu_ready) {
             ctx.request_repaint();
         }
         if let Some(n) = self.quit_after {

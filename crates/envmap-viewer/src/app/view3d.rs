@@ -67,7 +67,19 @@ impl ViewerApp {
                 continue;
             }
             let size = (size.0.min(max), size.1.min(max));
-            let cb = ViewCallback { slot: i, scene, camera: self.settings.camera, size };
+            // The benchmark's readback comes from the main view.
+            let sync = if i == 0 { self.frame_sync.take() } else { None };
+            // Warming up pipeline variants waits while a benchmark runs.
+            let warm = self.bench.as_ref().is_none_or(|b| b.result().is_some());
+            let cb = ViewCallback {
+                slot: i,
+                scene,
+                camera: self.settings.camera,
+                size,
+                layers: self.layers,
+                sync,
+                warm,
+            };
             ui.painter().add(egui_wgpu::Callback::new_paint_callback(pane, cb));
             if cols == 1 {
                 // A click (not a drag) on the object inspects its ray; in compare mode the
