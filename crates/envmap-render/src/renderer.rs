@@ -655,17 +655,8 @@ impl Renderer {
         }
         let size = (16, 16);
         self.prepare(picture, device, queue, &base, &OrbitCamera::default(), size)?;
-        let target = device
-            .create_texture(&wgpu::TextureDescriptor {
-                label: Some("pipeline warm-up"),
-                size: wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: self.config.target_format,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-                view_formats: &[],
-            })
+        let target = self
+            .single_sample(device, "pipeline warm-up", size, wgpu::TextureUsages::RENDER_ATTACHMENT)
             .create_view(&Default::default());
         let (Some((_, sky_group, object_group)), Some(targets)) = (&picture.bind_groups, &picture.targets)
         else {
@@ -804,8 +795,17 @@ impl Renderer {
                     Some(_) => Some((Vec3::NEG_ONE, Vec3::ONE)),
                     None => self.model_bounds,
                 };
-                let clip_from_local = view_proj * object.transform.matrix();
-                bounds.map_or(Cover::Unbounded, |b| screen_cover(clip_from_local, b, size))
+                let local_to_world = object.transform.matrix();
+                if object.shape == Shape::Sphere {
+                    // The sphere's own silhouette is much tighter than its box's (a layer
+                    // of about half the pixels for the default view).
+                    let centre = local_to_world.transform_point3(Vec3::ZERO);
+                    let m = glam::Mat3::from_mat4(local_to_world);
+                    let radius = m.x_axis.length().max(m.y_axis.length()).max(m.z_axis.length());
+                    sphere_cover(camera.view(), camera.projection(aspect), centre, radius, size)
+                } else {
+                    bounds.map_or(Cover::Unbounded, |b| screen_cover(view_proj * local_to_world, b, size))
+                }
             } else {
                 Cover::Unbounded
             };
@@ -891,19 +891,35 @@ impl Renderer {
         }
     }
 
+    /// A one-sample texture of the target format.
+    fn single_sample(
+        &self,
+        device: &wgpu::Device,
+        label: &str,
+        size: (u32, u32),
+        usage: wgpu::TextureUsages,
+    ) -> wgpu::Texture {
+        device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: self.config.target_format,
+            usage,
+            view_formats: &[],
+        })
+    }
+
     fn create_layer(&self, device: &wgpu::Device, size: (u32, u32)) -> Result<Layer, RenderError> {
         let compositor = self.compositor.as_ref().ok_or(RenderError::NotPrepared)?;
-        let resolved = device
-            .create_texture(&wgpu::TextureDescriptor {
-                label: Some("object layer"),
-                size: wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: self.config.target_format,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            })
+        let resolved = self
+            .single_sample(
+                device,
+                "object layer",
+                size,
+                wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            )
             .create_view(&Default::default());
         let composite = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("composite"),
@@ -1116,13 +1132,64 @@ fn screen_cover(clip_from_local: Mat4, bounds: (Vec3, Vec3), size: (u32, u32)) -
     ])
 }
 
+/// The pixels a sphere (world `centre` and `radius`) can cover. Its projection's extent
+/// along each screen axis comes from the two planes through the eye, containing the other
+/// screen axis, that touch it: in that axis's plane, the lines from the eye tangent to the
+/// circle of the sphere's radius. The built-in sphere's mesh lies inside its sphere.
+fn sphere_cover(view: Mat4, proj: Mat4, centre: Vec3, radius: f32, size: (u32, u32)) -> Cover {
+    let c = view.transform_point3(centre);
+    // Distance in front of the eye (view space looks down -z).
+    let d = -c.z;
+    let mut ndc = [[0.0f32; 2]; 2];
+    for (k, (along, scale)) in [(c.x, proj.x_axis.x), (c.y, proj.y_axis.y)].into_iter().enumerate() {
+        let l = along.hypot(d);
+        // The eye inside the circle, or a tangent at or behind the eye plane.
+        if !(l > radius * 1.000_1 && l.is_finite()) {
+            return Cover::Unbounded;
+        }
+        let (mid, half) = (along.atan2(d), (radius / l).asin());
+        let (a, b) = (mid - half, mid + half);
+        let limit = std::f32::consts::FRAC_PI_2 - 1e-3;
+        if a <= -limit || b >= limit {
+            return Cover::Unbounded;
+        }
+        ndc[k] = [scale * a.tan(), scale * b.tan()];
+    }
+    let (w, h) = (size.0 as f32, size.1 as f32);
+    // NDC to pixels, y down.
+    let (x0, x1) = ((ndc[0][0] + 1.0) * 0.5 * w, (ndc[0][1] + 1.0) * 0.5 * w);
+    let (y0, y1) = ((1.0 - ndc[1][1]) * 0.5 * h, (1.0 - ndc[1][0]) * 0.5 * h);
+    if x1 <= 0.0 || y1 <= 0.0 || x0 >= w || y0 >= h {
+        return Cover::Offscreen;
+    }
+    // Grown by a pixel, as screen_cover's, for the samples at the edges.
+    let clamp = |v: f32, limit: f32| v.clamp(0.0, limit) as u32;
+    Cover::Rect([
+        clamp(x0.floor() - 1.0, w),
+        clamp(y0.floor() - 1.0, h),
+        clamp(x1.ceil() + 1.0, w),
+        clamp(y1.ceil() + 1.0, h),
+    ])
+}
+
 /// The layer for pixels `[left, top, right, bottom)`: its size rounded up to
-/// [`LAYER_STEP`] (at most the picture's), moved inside the picture. Left, top, width,
-/// height.
+/// [`LAYER_STEP`] (at most the picture's), moved inside the picture, at an even left and
+/// top, so that its 2x2 quads are the picture's (they give the derivatives, so the mip
+/// levels, of every lookup). Left, top, width, height.
 fn layer_rect(r: [u32; 4], size: (u32, u32)) -> [u32; 4] {
     let round = |len: u32, limit: u32| len.max(1).div_ceil(LAYER_STEP).saturating_mul(LAYER_STEP).min(limit);
-    let (w, h) = (round(r[2] - r[0], size.0), round(r[3] - r[1], size.1));
-    [r[0].min(size.0 - w), r[1].min(size.1 - h), w, h]
+    let fit = |start: u32, end: u32, limit: u32| {
+        let start = start & !1;
+        let len = round(end - start, limit);
+        if start + len <= limit {
+            return (start, len);
+        }
+        // Against the far edge: one pixel longer where the edge would leave an odd start.
+        let len = len + (limit - len) % 2;
+        (limit - len, len)
+    };
+    let ((x, w), (y, h)) = (fit(r[0], r[2], size.0), fit(r[1], r[3], size.1));
+    [x, y, w, h]
 }
 
 /// The clip-space map that takes the picture's pixels `rect` (left, top, width, height)
@@ -1161,6 +1228,63 @@ mod tests {
     }
 
     #[test]
+    fn the_sphere_cover_is_tight_holds_every_point_and_knows_when_it_cannot() {
+        let size = (640, 480);
+        let aspect = 640.0 / 480.0;
+        for (yaw, pitch, distance) in [(25.0, 18.0, 3.4), (-70.0, 60.0, 1.6), (140.0, -30.0, 9.0)] {
+            let camera = OrbitCamera { yaw_deg: yaw, pitch_deg: pitch, distance, ..Default::default() };
+            let (view, proj) = (camera.view(), camera.projection(aspect));
+            // A sphere off the target, so that it is seen off the axis.
+            let centre = Vec3::new(0.3, -0.2, 0.1);
+            let Cover::Rect(r) = sphere_cover(view, proj, centre, 1.0, size) else {
+                panic!("the sphere is on screen from {camera:?}")
+            };
+            let clip = proj * view;
+            let (mut lo, mut hi) = (glam::Vec2::splat(f32::INFINITY), glam::Vec2::splat(f32::NEG_INFINITY));
+            for i in 0..4000 {
+                let (t, p) = (i as f32 * 0.0371, i as f32 * 0.611);
+                let v = centre + Vec3::new(t.sin() * p.cos(), t.cos(), t.sin() * p.sin());
+                let c = clip * v.extend(1.0);
+                let q = glam::Vec2::new((c.x / c.w + 1.0) * 320.0, (1.0 - c.y / c.w) * 240.0);
+                // What lies in the picture lies in the rectangle (which the picture clips).
+                let q = q.clamp(glam::Vec2::ZERO, glam::Vec2::new(640.0, 480.0));
+                assert!(
+                    q.x >= r[0] as f32 && q.x <= r[2] as f32 && q.y >= r[1] as f32 && q.y <= r[3] as f32,
+                    "{v} at {q} outside {r:?}"
+                );
+                (lo, hi) = (lo.min(q), hi.max(q));
+            }
+            // Tight: within 3 pixels of the points' own extent (the rectangle is grown by
+            // one, and the points sample the sphere finely but not exactly to its rim).
+            for (have, want) in
+                [(r[0] as f32, lo.x), (r[1] as f32, lo.y), (r[2] as f32, hi.x), (r[3] as f32, hi.y)]
+            {
+                assert!((have - want).abs() <= 3.0, "{r:?} against the points' {lo} {hi}");
+            }
+            // Never looser than the box around it.
+            let Cover::Rect(b) =
+                screen_cover(clip * Mat4::from_translation(centre), (Vec3::NEG_ONE, Vec3::ONE), size)
+            else {
+                panic!("the box is on screen")
+            };
+            assert!((r[2] - r[0]) * (r[3] - r[1]) <= (b[2] - b[0]) * (b[3] - b[1]), "{r:?} against {b:?}");
+        }
+        let camera = OrbitCamera::default();
+        let (view, proj) = (camera.view(), camera.projection(aspect));
+        // The eye inside the sphere, the sphere straddling the eye's plane, and behind it.
+        assert_eq!(sphere_cover(view, proj, camera.eye(), 0.5, size), Cover::Unbounded);
+        let (forward, _) = camera.basis();
+        let right = forward.cross(Vec3::Y).normalize();
+        assert_eq!(sphere_cover(view, proj, camera.eye() + right * 1.5, 2.0, size), Cover::Unbounded);
+        assert_eq!(sphere_cover(view, proj, camera.eye() - forward * 5.0, 1.0, size), Cover::Unbounded);
+        // Far to the side, in front of the eye.
+        assert_eq!(
+            sphere_cover(view, proj, camera.eye() + forward * 5.0 + right * 60.0, 1.0, size),
+            Cover::Offscreen
+        );
+    }
+
+    #[test]
     fn the_cover_holds_the_unit_sphere_and_knows_when_it_cannot() {
         let camera = OrbitCamera::default();
         let size = (640, 480);
@@ -1194,8 +1318,24 @@ mod tests {
     #[test]
     fn layers_are_rounded_and_kept_inside_the_picture() {
         assert_eq!(layer_rect([10, 20, 110, 90], (1280, 720)), [10, 20, 128, 128]);
+        // Odd starts move down to even ones, still holding the rectangle.
+        assert_eq!(layer_rect([11, 21, 139, 85], (1280, 720)), [10, 20, 192, 128]);
         assert_eq!(layer_rect([1250, 700, 1280, 720], (1280, 720)), [1216, 656, 64, 64]);
+        // Against an odd far edge: one pixel longer, from an even start.
+        assert_eq!(layer_rect([1230, 600, 1279, 719], (1279, 719)), [1214, 590, 65, 129]);
         assert_eq!(layer_rect([0, 0, 1280, 720], (1280, 720)), [0, 0, 1280, 720]);
         assert_eq!(layer_rect([5, 5, 6, 6], (40, 30)), [0, 0, 40, 30]);
+        // Every rectangle lies in the picture, holds the pixels and starts even.
+        for (i, size) in [(1279u32, 719u32), (320, 200), (65, 63)].into_iter().enumerate() {
+            for k in 0..500u32 {
+                let a = (k * 37 + i as u32 * 11) % size.0;
+                let b = (k * 53 + 7) % size.1;
+                let r = [a, b, (a + 1 + k * 13 % size.0).min(size.0), (b + 1 + k * 29 % size.1).min(size.1)];
+                let [x, y, w, h] = layer_rect(r, size);
+                assert!(x % 2 == 0 && y % 2 == 0, "{r:?} -> {x},{y}");
+                assert!(x <= r[0] && y <= r[1] && x + w >= r[2] && y + h >= r[3], "{r:?} -> {x},{y},{w},{h}");
+                assert!(x + w <= size.0 && y + h <= size.1, "{r:?} -> {x},{y},{w},{h} in {size:?}");
+            }
+        }
     }
 }
