@@ -1120,6 +1120,13 @@ fn screen_cover(clip_from_local: Mat4, bounds: (Vec3, Vec3), size: (u32, u32)) -
         min = min.min(p);
         max = max.max(p);
     }
+    pixel_cover(min, max, size)
+}
+
+/// The cover of pixel bounds `min`..`max` (y down): offscreen, or the bounds grown by a
+/// pixel for the samples at the edges and clamped to the picture.
+fn pixel_cover(min: glam::Vec2, max: glam::Vec2, size: (u32, u32)) -> Cover {
+    let (w, h) = (size.0 as f32, size.1 as f32);
     if max.x <= 0.0 || max.y <= 0.0 || min.x >= w || min.y >= h {
         return Cover::Offscreen;
     }
@@ -1159,17 +1166,7 @@ fn sphere_cover(view: Mat4, proj: Mat4, centre: Vec3, radius: f32, size: (u32, u
     // NDC to pixels, y down.
     let (x0, x1) = ((ndc[0][0] + 1.0) * 0.5 * w, (ndc[0][1] + 1.0) * 0.5 * w);
     let (y0, y1) = ((1.0 - ndc[1][1]) * 0.5 * h, (1.0 - ndc[1][0]) * 0.5 * h);
-    if x1 <= 0.0 || y1 <= 0.0 || x0 >= w || y0 >= h {
-        return Cover::Offscreen;
-    }
-    // Grown by a pixel, as screen_cover's, for the samples at the edges.
-    let clamp = |v: f32, limit: f32| v.clamp(0.0, limit) as u32;
-    Cover::Rect([
-        clamp(x0.floor() - 1.0, w),
-        clamp(y0.floor() - 1.0, h),
-        clamp(x1.ceil() + 1.0, w),
-        clamp(y1.ceil() + 1.0, h),
-    ])
+    pixel_cover(glam::Vec2::new(x0, y0), glam::Vec2::new(x1, y1), size)
 }
 
 /// The layer for pixels `[left, top, right, bottom)`: its size rounded up to
