@@ -28,3 +28,21 @@ fn face_uv_to_dir(face: u32, uv: vec2<f32>) -> vec3<f32> {
 fn env_dir(d: vec3<f32>, rot: vec2<f32>) -> vec3<f32> {
     return vec3<f32>(rot.x * d.x - rot.y * d.z, d.y, rot.y * d.x + rot.x * d.z);
 }
+
+// A local probe (envmap_core::probe::LocalProbe): the capture point (w = 1: box-projected
+// lookups, 0: distant) and the proxy box.
+struct Probe {
+    position: vec4<f32>,
+    box_min: vec4<f32>,
+    box_max: vec4<f32>,
+}
+
+// The direction to look the cube map up in for a ray from world point p along d: d when
+// the probe is distant or its box lies behind p, else from the capture point to where the
+// ray leaves the box (Lagarde and Zanuttini 2012; envmap_core::probe::LocalProbe::lookup_dir).
+fn probe_dir(k: Probe, p: vec3<f32>, d: vec3<f32>) -> vec3<f32> {
+    let inv = 1.0 / d;
+    let t = max((k.box_max.xyz - p) * inv, (k.box_min.xyz - p) * inv);
+    let t_far = min(min(t.x, t.y), t.z);
+    return select(d, p + t_far * d - k.position.xyz, k.position.w != 0.0 && t_far > 0.0);
+}

@@ -4,6 +4,8 @@
 // Per fragment: N (interpolated, flipped on back faces), V (surface to eye),
 // R = 2(N.V)N - V, L_m = the cube map along R, L_d = Phong with one directional light,
 // F = Schlick with the material's F0. With environment mapping off, L_o = L_d.
+// With a local probe, L_m is read box-projected from the shaded point (probe_dir);
+// diffuse IBL and the refracted paths still read the environment as distant.
 // Rough surfaces read the GGX-prefiltered chain at roughness * max_lod (below level 1,
 // the mirror lookup blended into level 1) with the
 // split-sum Fresnel; diffuse IBL takes the ambient light from spherical harmonics.
@@ -52,6 +54,8 @@ struct ObjectUniforms {
     exact_fresnel: u32,
     _pad1: u32,
     _pad2: u32,
+    // Reflections look up box-projected from the shaded point when it is local.
+    probe: Probe,
 }
 
 // Pipeline constants: the renderer builds one pipeline per combination in use. A branch
@@ -265,6 +269,8 @@ fn fs_object(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) 
     let n = select(-n_geom, n_geom, front);
     let v = normalize(u.eye.xyz - in.world_pos);
     let r = 2.0 * dot(n, v) * n - v;
+    // What the reflection reads: R itself, or box-projected from this point.
+    let r_env = probe_dir(u.probe, in.world_pos, r);
     let n_dot_v = max(dot(n, v), 0.0);
     let rot = u.env_rot.xy;
     let texel = textureSample(base_tex, base_sampler, in.uv).rgb;
@@ -277,14 +283,14 @@ fn fs_object(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) 
     if GLOSSY {
         // The roughness's level of the chain; below level 1, the mirror lookup (filtered
         // by derivatives) blended into level 1 (envmap_core::ibl::sample_specular).
-        let c = world_to_cube(env_dir(r, rot));
+        let c = world_to_cube(env_dir(r_env, rot));
         let lod = u.roughness * u.max_lod;
         let sharp = textureSample(env_tex, env_sampler, c).rgb;
         let glossy = textureSampleLevel(prefiltered_tex, env_sampler, c, max(lod, 1.0)).rgb;
         l_m = mix(sharp, glossy, min(lod, 1.0));
         f = specular_fresnel(f0, u.roughness, n_dot_v);
     } else {
-        l_m = textureSample(env_tex, env_sampler, world_to_cube(env_dir(r, rot))).rgb;
+        l_m = textureSample(env_tex, env_sampler, world_to_cube(env_dir(r_env, rot))).rgb;
         f = schlick(f0, n_dot_v);
     }
     var ambient = vec3<f32>(u.ambient);

@@ -20,6 +20,8 @@ struct SkyUniforms {
     encode_srgb: u32,
     _pad0: u32,
     _pad1: u32,
+    // With a local probe, the sky is the room around the eye, box-projected.
+    probe: Probe,
 }
 
 // envmap_core::tonemap::ToneMapper::index, a pipeline constant (see reflect.wgsl).
@@ -47,7 +49,8 @@ fn vs_sky(@builtin(vertex_index) index: u32) -> SkyOut {
 @fragment
 fn fs_sky(in: SkyOut) -> @location(0) vec4<f32> {
     let dir = normalize(in.far.xyz / in.far.w - u.eye.xyz);
-    let hdr = textureSample(env_tex, env_sampler, world_to_cube(env_dir(dir, u.env_rot.xy))).rgb;
+    let look = probe_dir(u.probe, u.eye.xyz, dir);
+    let hdr = textureSample(env_tex, env_sampler, world_to_cube(env_dir(look, u.env_rot.xy))).rgb;
     var c = expose_and_map(hdr, u.exposure, TONEMAP);
     if u.encode_srgb != 0u {
         c = linear_to_srgb(c);

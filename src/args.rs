@@ -61,6 +61,30 @@ pub struct LookArgs {
     /// pictures are turned by 180° about +Y).
     #[arg(long, value_parser = parse_convention, value_name = "envmap|threejs")]
     pub convention: Option<envmap_core::Convention>,
+    /// How reflections and the skybox read the cube map: as a distant environment, or
+    /// box-projected from a local probe (--probe-position, --probe-box) captured inside a
+    /// room. Default: local for builtin:room (its own box), else distant.
+    #[arg(long, value_parser = parse_reflections, value_name = "distant|local")]
+    pub reflections: Option<bool>,
+    /// Where the cube map was captured, X,Y,Z, inside --probe-box (default: builtin:room's
+    /// centre, 0,1.5,0).
+    #[arg(long, value_parser = parse_vec3, allow_negative_numbers = true, value_name = "X,Y,Z")]
+    pub probe_position: Option<Vec3>,
+    /// The local probe's proxy box, MINX,MINY,MINZ,MAXX,MAXY,MAXZ (default: builtin:room's,
+    /// -5,-1,-5,5,4,5).
+    #[arg(long, value_parser = parse_box, allow_negative_numbers = true, value_name = "X0,Y0,Z0,X1,Y1,Z1")]
+    pub probe_box: Option<(Vec3, Vec3)>,
+}
+
+impl LookArgs {
+    /// The probe choices, with `env`'s default: builtin:room turns box projection on.
+    pub fn probe_choices(&self, env: Option<&str>) -> envmap_core::ProbeChoices {
+        let room = env.is_some_and(|e| e.trim() == "builtin:room");
+        let local = self
+            .reflections
+            .or((room || self.probe_position.is_some() || self.probe_box.is_some()).then_some(true));
+        envmap_core::ProbeChoices { local, position: self.probe_position, bounds: self.probe_box }
+    }
 }
 
 /// The material preset and refraction: the same flags for the viewer, `render` and
@@ -117,7 +141,7 @@ impl MaterialArgs {
 /// How `envmap` with no subcommand opens the viewer.
 #[derive(Args, Debug, Clone, Default)]
 pub struct ViewerArgs {
-    /// Open this environment (builtin:sky, builtin:debug, a folder, an image or a .ktx2).
+    /// Open this environment (builtin:sky, builtin:debug, builtin:room, a folder, an image or a .ktx2).
     #[arg(long, value_name = "ENV")]
     pub env: Option<String>,
     /// Show this object.
@@ -161,6 +185,7 @@ impl LookArgs {
             tonemap: self.tonemap,
             env_rotation_deg: self.env_rotation,
             convention: self.convention,
+            probe: self.probe_choices(None),
             ..SceneChoices::default()
         }
     }
@@ -180,6 +205,7 @@ impl ViewerArgs {
                     .map(ObjectArg::shape),
                 f0: self.f0,
                 refraction: self.material.choices(),
+                probe: self.look.probe_choices(self.env.as_deref()),
                 ..self.look.choices()
             },
             model: match &self.object {
@@ -231,7 +257,7 @@ impl LoadArgs {
 /// The scene, camera and image options common to `render` and `bench`.
 #[derive(Args, Debug, Clone)]
 pub struct SceneArgs {
-    /// Environment: builtin:sky, builtin:debug, a folder of six faces, one image (cross,
+    /// Environment: builtin:sky, builtin:debug, builtin:room, a folder of six faces, one image (cross,
     /// strip or 2:1 panorama), or a .ktx2 cube map.
     #[arg(long, default_value = "builtin:sky", value_name = "ENV")]
     pub env: String,
@@ -257,6 +283,9 @@ pub struct SceneArgs {
     pub look: LookArgs,
     #[command(flatten)]
     pub material: MaterialArgs,
+    /// Where the object stands, X,Y,Z (default: the origin).
+    #[arg(long, value_parser = parse_vec3, allow_negative_numbers = true, value_name = "X,Y,Z")]
+    pub position: Option<Vec3>,
     /// Light the ambient term with the environment's irradiance (spherical harmonics).
     #[arg(long)]
     pub diffuse_ibl: bool,
@@ -287,6 +316,23 @@ pub struct SceneArgs {
     /// Renderer.
     #[arg(long, value_enum, default_value = "gpu")]
     pub backend: Backend,
+    /// What the CPU backend computes: the environment-mapped picture (envmap, the GPU's
+    /// oracle), or the ray-traced ground truth it approximates (raytrace: the surroundings
+    /// as geometry, so far builtin:room; a mirror or opaque object).
+    #[arg(long, value_enum, default_value = "envmap")]
+    pub reference: Reference,
+    /// Ray-traced samples a pixel side with --reference raytrace (N × N a pixel).
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=16), value_name = "N")]
+    pub rays: u32,
+}
+
+/// What the CPU backend renders.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Reference {
+    /// Environment mapping, as the GPU does.
+    Envmap,
+    /// The ray-traced ground truth.
+    Raytrace,
 }
 
 impl SceneArgs {
@@ -331,6 +377,8 @@ impl SceneArgs {
             skybox: Some(!self.no_skybox),
             diffuse_ibl: Some(self.diffuse_ibl),
             refraction: self.material.choices(),
+            probe: self.look.probe_choices(Some(&self.env)),
+            position: self.position,
             ..self.look.choices()
         };
         choices.scene()
@@ -483,6 +531,27 @@ fn parse_vec3(s: &str) -> Result<Vec3, String> {
         *slot = parse_f32(p)?;
     }
     Ok(Vec3::from_array(v))
+}
+
+fn parse_reflections(s: &str) -> Result<bool, String> {
+    match s.trim().to_ascii_lowercase().as_str() {
+        "distant" => Ok(false),
+        "local" | "box" => Ok(true),
+        _ => Err(format!("{s:?} is not a kind of reflection; use distant or local")),
+    }
+}
+
+fn parse_box(s: &str) -> Result<(Vec3, Vec3), String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    if parts.len() != 6 {
+        return Err(format!("{s:?} is not six comma-separated numbers (MINX,MINY,MINZ,MAXX,MAXY,MAXZ)"));
+    }
+    let v: Vec<f32> = parts.iter().map(|p| parse_f32(p)).collect::<Result<_, _>>()?;
+    let (min, max) = (Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5]));
+    if !min.cmplt(max).all() {
+        return Err(format!("{s:?}: each minimum must be below its maximum"));
+    }
+    Ok((min, max))
 }
 
 fn parse_color(s: &str) -> Result<Vec3, String> {

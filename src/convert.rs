@@ -80,7 +80,7 @@ pub enum FaceExt {
 #[derive(Args, Debug, Clone)]
 pub struct ConvertArgs {
     /// The environment to convert: a folder of six faces, one image (cross, strip or
-    /// 2:1 panorama), a .ktx2 cube map, or builtin:sky / builtin:debug.
+    /// 2:1 panorama), a .ktx2 cube map, or builtin:sky / builtin:debug / builtin:room.
     #[arg(value_name = "IN")]
     pub input: String,
     /// What to write: a .ktx2 file, a .png/.exr/.hdr image in --layout, or a folder

@@ -143,6 +143,36 @@ fn run(cli: Cli) -> Result<()> {
     }
 }
 
+/// `render --backend cpu --reference raytrace`: the ray-traced ground truth.
+fn render_traced(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result<()> {
+    use envmap_core::trace;
+    if args.backend != Backend::Cpu {
+        anyhow::bail!("--reference raytrace runs on the CPU: add --backend cpu");
+    }
+    let world = trace::Surroundings::of_environment(&args.env).ok_or_else(|| {
+        anyhow::anyhow!(
+            "the ray tracer needs the surroundings as geometry, which only builtin:room has so far (got --env {})",
+            args.env
+        )
+    })?;
+    let (scene, camera) = (args.scene(), args.camera(None));
+    let settings =
+        trace::TraceSettings { width: args.size.0, height: args.size.1, samples_per_side: args.rays };
+    let start = Instant::now();
+    let img = trace::render(&scene, &camera, world, &settings)?;
+    let took = start.elapsed();
+    envmap_core::output::write_png(&img, out, force)?;
+    eprintln!(
+        "wrote {} ({}x{}, ray traced, {} rays a pixel, in {:.0} ms)",
+        out.display(),
+        settings.width,
+        settings.height,
+        args.rays * args.rays,
+        took.as_secs_f64() * 1e3
+    );
+    Ok(())
+}
+
 /// Load the environment the options name, with a progress indication.
 pub fn load_env(args: &SceneArgs) -> Result<CubeMap> {
     load_spec(&args.env, &args.load_options())
@@ -202,6 +232,9 @@ pub fn report_prefilter(gpu: &envmap_render::Headless) {
 fn render(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result<()> {
     envmap_core::output::check_png_path(out, force)?;
     let settings = args.settings();
+    if args.reference == args::Reference::Raytrace {
+        return render_traced(args, out, force);
+    }
     // The GPU device and its pipelines start on a thread of their own while the
     // environment and the model load: on lavapipe each takes about 100 ms of a core.
     let (loaded, gpu) = std::thread::scope(|s| {

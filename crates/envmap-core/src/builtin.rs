@@ -8,8 +8,15 @@
 //!   arrow under the name (towards +u) and a dark square in the face's top-left corner
 //!   (u = 0, v = 0), so a mirrored or rotated face is obvious at a glance. Colours:
 //!   +X red, −X cyan, +Y green, −Y magenta, +Z blue, −Z yellow.
+//! - `builtin:room`: a box room ([`ROOM`]) captured from its centre: a tiled floor, a
+//!   ceiling with a light panel, four walls of distinct colours each labelled with the
+//!   axis it faces (`+X` on the wall at +X, readable from inside), vertical panel lines
+//!   a unit apart, a dark skirting board, and a window in the −Z wall that looks out on
+//!   the sky. The room is also geometry ([`room_radiance`]): with a local probe of its
+//!   own box ([`crate::probe::LocalProbe::room`]) the lookups are exact, and the ray
+//!   tracer ([`crate::trace`]) sees the same walls.
 //!
-//! Both are LDR (8-bit sRGB), like most cube maps users bring.
+//! All are LDR (8-bit sRGB), like most cube maps users bring.
 
 use crate::cube::Face;
 use crate::cubemap::CubeMap;
@@ -64,6 +71,139 @@ pub fn sky_radiance(d: Vec3, texel_angle: f32) -> Vec3 {
         let h = (1.0 - down).powf(12.0);
         c.lerp(haze, h)
     }
+}
+
+/// The built-in room: an axis-aligned box and the point its cube map is captured from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RoomGeometry {
+    /// Lower corner (the floor is at `min.y`).
+    pub min: Vec3,
+    /// Upper corner (the ceiling is at `max.y`).
+    pub max: Vec3,
+    /// Where the cube map is captured: the box's centre.
+    pub capture: Vec3,
+}
+
+/// The room: 10 × 5 × 10 units, its floor one unit below the origin, so that the default
+/// unit sphere rests on the floor 1.5 units below the capture point and the default
+/// camera stands inside.
+pub const ROOM: RoomGeometry = RoomGeometry {
+    min: Vec3::new(-5.0, -1.0, -5.0),
+    max: Vec3::new(5.0, 4.0, 5.0),
+    capture: Vec3::new(0.0, 1.5, 0.0),
+};
+
+/// Sub-texel samples a side when the room's cube map is captured: its tiles and letters
+/// are hard-edged, so each texel averages 3 × 3 of them.
+const ROOM_SUPERSAMPLING: u32 = 3;
+
+/// The room's cube map, captured from [`RoomGeometry::capture`], with faces of
+/// `size × size`.
+pub fn room(size: u32) -> CubeMap {
+    CubeMap::from_fn_linear_supersampled(size, ROOM_SUPERSAMPLING, "builtin:room", false, |d| {
+        let probe = crate::probe::LocalProbe::room();
+        let t = probe.exit(ROOM.capture, d).unwrap_or(0.0);
+        room_radiance(ROOM.capture + t * d, d)
+    })
+}
+
+/// Linear radiance leaving the room's surface at point `p` (on the box) towards a viewer
+/// looking along `d` (only the window, which shows the sky behind it, depends on `d`).
+pub fn room_radiance(p: Vec3, d: Vec3) -> Vec3 {
+    let (lo, hi) = (ROOM.min, ROOM.max);
+    // The face p lies on: the coordinate nearest its bound.
+    let gaps = [
+        (p.x - lo.x).abs(),
+        (hi.x - p.x).abs(),
+        (p.y - lo.y).abs(),
+        (hi.y - p.y).abs(),
+        (p.z - lo.z).abs(),
+        (hi.z - p.z).abs(),
+    ];
+    let face = (0..6).min_by(|&a, &b| gaps[a].total_cmp(&gaps[b])).unwrap_or(0);
+    match face {
+        2 => floor(p.x, p.z),
+        3 => ceiling(p.x, p.z),
+        _ => {
+            // (a, height): a runs left to right as seen from inside, facing the wall.
+            let (a, label, base) = match face {
+                0 => (-p.z, "-X", Vec3::new(0.16, 0.42, 0.22)),
+                1 => (p.z, "+X", Vec3::new(0.55, 0.13, 0.10)),
+                4 => (p.x, "-Z", Vec3::new(0.70, 0.52, 0.16)),
+                _ => (-p.x, "+Z", Vec3::new(0.12, 0.22, 0.55)),
+            };
+            if face == 4
+                && let Some(c) = window(a, p.y, d)
+            {
+                return c;
+            }
+            wall(a, p.y - lo.y, label, base)
+        }
+    }
+}
+
+/// Floor tiles a unit square, in two colours, with grout between.
+fn floor(x: f32, z: f32) -> Vec3 {
+    let grout = |t: f32| (t - t.round()).abs() < 0.025;
+    if grout(x) || grout(z) {
+        return Vec3::new(0.08, 0.08, 0.08);
+    }
+    if (x.floor() as i32 + z.floor() as i32).rem_euclid(2) == 0 {
+        Vec3::new(0.72, 0.66, 0.55)
+    } else {
+        Vec3::new(0.36, 0.16, 0.09)
+    }
+}
+
+/// Off-white, with a light panel over the room's middle and beams two units apart.
+fn ceiling(x: f32, z: f32) -> Vec3 {
+    if x.abs() < 1.5 && z.abs() < 1.5 {
+        return Vec3::new(1.0, 0.98, 0.92);
+    }
+    let beam = |t: f32| (t * 0.5 - (t * 0.5).round()).abs() < 0.04;
+    if beam(x) || beam(z) { Vec3::new(0.45, 0.42, 0.38) } else { Vec3::new(0.78, 0.78, 0.76) }
+}
+
+/// A wall at horizontal position `a` and `h` above the floor: its colour, panel lines a
+/// unit apart, a skirting board, and its label centred at eye height.
+fn wall(a: f32, h: f32, label: &str, base: Vec3) -> Vec3 {
+    let ink = Vec3::new(0.03, 0.03, 0.04);
+    if h < 0.3 {
+        return Vec3::new(0.10, 0.07, 0.05);
+    }
+    // Label: 5 × 7 glyphs, cells of 0.22 units, centred at a = 0 and 2.5 units up.
+    let glyphs: [&[&str; 7]; 2] = {
+        let mut chars = label.chars().filter_map(glyph);
+        let first = chars.next().unwrap_or(&ARROW_RIGHT);
+        [first, chars.next().unwrap_or(first)]
+    };
+    let cell = 0.22;
+    let (x0, y0) = (-cell * 11.0 / 2.0, -(2.5 + cell * 3.5));
+    if bitmap_hit(&glyphs, a, -h, x0, y0, cell) == Some(1.0) {
+        return ink;
+    }
+    if (a - a.round()).abs() < 0.02 {
+        return base * 0.6;
+    }
+    base
+}
+
+/// The window in the −Z wall, `a` across and `y` up: the sky seen along `d` through the
+/// panes, inside a white frame with a cross of mullions; `None` outside it.
+fn window(a: f32, y: f32, d: Vec3) -> Option<Vec3> {
+    let (a0, a1, y0, y1) = (1.5, 4.0, 0.2, 3.0);
+    if !(a0..=a1).contains(&a) || !(y0..=y1).contains(&y) {
+        return None;
+    }
+    let frame = 0.08;
+    let (am, ym) = ((a0 + a1) / 2.0, (y0 + y1) / 2.0);
+    let edge = a - a0 < frame || a1 - a < frame || y - y0 < frame || y1 - y < frame;
+    let mullion = (a - am).abs() < frame / 2.0 || (y - ym).abs() < frame / 2.0;
+    if edge || mullion {
+        return Some(Vec3::new(0.92, 0.92, 0.9));
+    }
+    // The sky's grid filter needs some footprint: a small one, for a sharp view.
+    Some(sky_radiance(d.normalize(), 0.002))
 }
 
 fn smoothstep(e0: f32, e1: f32, x: f32) -> f32 {

@@ -12,6 +12,8 @@
 //!
 //! Rough surfaces read the GGX-prefiltered chain with the split-sum Fresnel, and diffuse
 //! image-based lighting takes the ambient term from spherical harmonics ([`crate::ibl`]).
+//! With a local probe ([`crate::probe`]), reflections and the skybox look up box-projected
+//! directions; diffuse light and refraction still read the environment as distant.
 //!
 //! Every lookup is trilinear from the mip chain at the level of detail a GPU would pick:
 //! the lookup directions of the neighbouring pixels (one right, one down) give the
@@ -157,7 +159,6 @@ fn shade_linear(
     if let Some(obj) = object
         && let Some((at, p)) = hit(obj, rays, dir)
     {
-        let r = p.reflection();
         // What a neighbouring sample (one pixel over along `step`) sees of the same
         // smooth patch of surface, as a GPU's derivatives do: the hit there, or, past a
         // silhouette or a crease, the hit on the other side (`backward` is true).
@@ -186,10 +187,14 @@ fn shade_linear(
         let l_d = phong_with_ambient(m, &scene.light, &p, ambient);
         // Past a silhouette a GPU extrapolates the triangle: the neighbour's view
         // mirrored in this normal.
-        let rx =
-            step_dir(&hx, r, &|h| h.1.reflection(), crate::material::reflect(p.n, -dir_at(pos + Vec2::X)));
-        let ry =
-            step_dir(&hy, r, &|h| h.1.reflection(), crate::material::reflect(p.n, -dir_at(pos + Vec2::Y)));
+        // Reflections read the cube map box-projected from where they start when the
+        // probe is local (`probe_dir` in the shaders), the neighbours' from theirs.
+        let local = |h: &(Vec3, SurfacePoint)| scene.probe.lookup_dir(h.0, h.1.reflection());
+        let r_env = local(&(at, p));
+        let beside =
+            |step: Vec2| scene.probe.lookup_dir(at, crate::material::reflect(p.n, -dir_at(pos + step)));
+        let rx = step_dir(&hx, r_env, &local, beside(Vec2::X));
+        let ry = step_dir(&hy, r_env, &local, beside(Vec2::Y));
         let glossy = m.roughness > 0.0;
         let lookup = |d: Vec3, lod: f32| {
             if glossy {
@@ -198,7 +203,7 @@ fn shade_linear(
                 env.mips.sample_lod(e(d), lod)
             }
         };
-        let l_m = lookup(r, cube.lod(e(r), e(rx), e(ry)));
+        let l_m = lookup(r_env, cube.lod(e(r_env), e(rx), e(ry)));
         let t = &m.transmission;
         if !(m.env_mapping && t.is_on()) {
             let f =
@@ -242,8 +247,10 @@ fn shade_linear(
         return out;
     }
     if scene.skybox {
-        let lod = cube.lod(e(dir), e(dir_at(pos + Vec2::X)), e(dir_at(pos + Vec2::Y)));
-        env.mips.sample_lod(e(dir), lod)
+        // With a local probe the sky is the room around the eye, box-projected too.
+        let sky = |d: Vec3| e(scene.probe.lookup_dir(rays.eye, d));
+        let lod = cube.lod(sky(dir), sky(dir_at(pos + Vec2::X)), sky(dir_at(pos + Vec2::Y)));
+        env.mips.sample_lod(sky(dir), lod)
     } else {
         scene.background
     }

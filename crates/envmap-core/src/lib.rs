@@ -21,6 +21,8 @@
 //!   mapping.
 //! - [`cpu`]: the multi-threaded CPU reference renderer, the oracle for the GPU tests;
 //!   [`inspect`]: what the method computes along one pixel's ray, for the viewer's readout.
+//! - [`probe`]: local probes, box-projected (parallax-corrected) lookups of a cube map
+//!   captured inside a room; [`trace`]: the ray-traced ground truth they approximate.
 //! - [`ktx`], [`bake`]: KTX2 cube maps in and out, and the maps engines load for
 //!   image-based lighting.
 //! - [`output`]: writing PNGs atomically, never over a user's file.
@@ -44,9 +46,11 @@ pub mod mips;
 pub mod model;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod output;
+pub mod probe;
 pub mod refract;
 pub mod scene;
 pub mod tonemap;
+pub mod trace;
 
 pub use camera::OrbitCamera;
 pub use cube::{Convention, Face};
@@ -54,5 +58,8 @@ pub use cubemap::CubeMap;
 pub use ibl::{Needs, PreparedEnvironment};
 pub use load::{EnvError, Layout, LoadOptions, LoadedEnv, load_environment};
 pub use material::{DirectionalLight, F0, F0Preset, Material, ParamError};
+pub use probe::LocalProbe;
 pub use refract::{MaterialPreset, Transmission};
-pub use scene::{Builtin, Mesh, RefractionChoices, Scene, SceneChoices, SceneObject, Shape, Transform};
+pub use scene::{
+    Builtin, Mesh, ProbeChoices, RefractionChoices, Scene, SceneChoices, SceneObject, Shape, Transform,
+};

@@ -364,6 +364,9 @@ pub struct Scene {
     pub convention: crate::cube::Convention,
     /// Light the ambient part of `L_d` with the environment's irradiance.
     pub diffuse_ibl: bool,
+    /// Where the environment was captured and the box around it: when on, reflections
+    /// and the skybox look the cube map up box-projected ([`crate::probe`]).
+    pub probe: crate::probe::LocalProbe,
 }
 
 impl Default for Scene {
@@ -379,6 +382,7 @@ impl Default for Scene {
             env_rotation_deg: 0.0,
             convention: crate::cube::Convention::Envmap,
             diffuse_ibl: false,
+            probe: crate::probe::LocalProbe::default(),
         }
     }
 }
@@ -417,6 +421,32 @@ pub struct SceneChoices {
     pub diffuse_ibl: Option<bool>,
     /// Light through the object.
     pub refraction: RefractionChoices,
+    /// The local probe.
+    pub probe: ProbeChoices,
+    /// Where the object stands.
+    pub position: Option<Vec3>,
+}
+
+/// What a user chose of the local probe, each optional.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ProbeChoices {
+    /// Box-projected (true) or distant (false) lookups.
+    pub local: Option<bool>,
+    /// The capture point.
+    pub position: Option<Vec3>,
+    /// The proxy box: lower and upper corners.
+    pub bounds: Option<(Vec3, Vec3)>,
+}
+
+impl ProbeChoices {
+    /// Lay the choices over `p`.
+    pub fn apply(&self, p: &mut crate::probe::LocalProbe) {
+        p.local = self.local.unwrap_or(p.local);
+        p.position = self.position.unwrap_or(p.position);
+        if let Some((min, max)) = self.bounds {
+            (p.min, p.max) = (min, max);
+        }
+    }
 }
 
 /// What a user chose of a material's preset and its refraction, each optional.
@@ -472,6 +502,9 @@ impl SceneChoices {
         if let Some(object) = self.object {
             scene.object = object.map(SceneObject::new);
         }
+        if let (Some(p), Some(o)) = (self.position, scene.object.as_mut()) {
+            o.transform.translation = p;
+        }
         let m = &mut scene.material;
         self.refraction.apply(m);
         if let Some(f0) = self.f0 {
@@ -494,6 +527,7 @@ impl SceneChoices {
         scene.env_rotation_deg = self.env_rotation_deg.unwrap_or(scene.env_rotation_deg);
         scene.convention = self.convention.unwrap_or(scene.convention);
         scene.diffuse_ibl = self.diffuse_ibl.unwrap_or(scene.diffuse_ibl);
+        self.probe.apply(&mut scene.probe);
     }
 
     /// The default scene with these choices.
@@ -562,6 +596,7 @@ impl Scene {
             -1e6,
             1e6,
         )?;
+        self.probe.validate()?;
         Ok(())
     }
 

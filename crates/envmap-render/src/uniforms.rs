@@ -24,6 +24,31 @@ pub struct SkyUniforms {
     pub encode_srgb: u32,
     /// Padding to 16 bytes.
     pub _pad: [u32; 2],
+    /// The local probe.
+    pub probe: ProbeUniforms,
+}
+
+/// `Probe` in `shaders/cube.wgsl`: where the cube map was captured and its proxy box.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct ProbeUniforms {
+    /// Capture point; w = 1: box-projected lookups, 0: distant.
+    pub position: [f32; 4],
+    /// The box's lower corner (w unused).
+    pub box_min: [f32; 4],
+    /// The box's upper corner (w unused).
+    pub box_max: [f32; 4],
+}
+
+impl ProbeUniforms {
+    /// The uniforms of `probe`.
+    pub fn new(probe: &envmap_core::LocalProbe) -> Self {
+        ProbeUniforms {
+            position: probe.position.extend(if probe.local { 1.0 } else { 0.0 }).to_array(),
+            box_min: vec4(probe.min),
+            box_max: vec4(probe.max),
+        }
+    }
 }
 
 /// `ObjectUniforms` in `shaders/reflect.wgsl`.
@@ -82,6 +107,8 @@ pub struct ObjectUniforms {
     pub exact_fresnel: u32,
     /// Padding to 16 bytes.
     pub _pad1: [u32; 2],
+    /// The local probe.
+    pub probe: ProbeUniforms,
 }
 
 /// `ClearUniforms` in `shaders/reflect.wgsl`: one transmissive material, the scene's (in
@@ -180,8 +207,9 @@ pub struct BlitUniforms {
 const _: () = assert!(std::mem::size_of::<BlitUniforms>() == 16);
 const _: () = assert!(std::mem::size_of::<ClearUniforms>() == 48);
 const _: () = assert!(std::mem::size_of::<MaterialUniforms>() == 80);
-const _: () = assert!(std::mem::size_of::<SkyUniforms>() == 112);
-const _: () = assert!(std::mem::size_of::<ObjectUniforms>() == 592);
+const _: () = assert!(std::mem::size_of::<ProbeUniforms>() == 48);
+const _: () = assert!(std::mem::size_of::<SkyUniforms>() == 160);
+const _: () = assert!(std::mem::size_of::<ObjectUniforms>() == 640);
 const _: () = assert!(std::mem::size_of::<MipUniforms>() == 16);
 const _: () = assert!(std::mem::size_of::<PrefilterUniforms>() == 16);
 
@@ -204,6 +232,7 @@ impl SkyUniforms {
             exposure: scene.exposure,
             encode_srgb: encode_srgb as u32,
             _pad: [0; 2],
+            probe: ProbeUniforms::new(&scene.probe),
         }
     }
 }
@@ -261,6 +290,7 @@ impl ObjectUniforms {
             },
             exact_fresnel: t.exact_fresnel as u32,
             _pad1: [0; 2],
+            probe: ProbeUniforms::new(&scene.probe),
         })
     }
 }

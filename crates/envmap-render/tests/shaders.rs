@@ -11,7 +11,7 @@ use envmap_testkit::data as testdata;
 use envmap_render::shaders;
 use envmap_render::uniforms::{
     BlitUniforms, ClearUniforms, MaterialUniforms, MipUniforms, ObjectUniforms, PrefilterUniforms,
-    SkyUniforms,
+    ProbeUniforms, SkyUniforms,
 };
 use naga::valid::{Capabilities, ValidationFlags, Validator};
 use std::collections::BTreeMap;
@@ -243,6 +243,7 @@ fn uniform_structs_match_their_rust_twins() {
             ("env_rot", offset_of!(SkyUniforms, env_rot)),
             ("exposure", offset_of!(SkyUniforms, exposure)),
             ("encode_srgb", offset_of!(SkyUniforms, encode_srgb)),
+            ("probe", offset_of!(SkyUniforms, probe)),
         ],
     );
     check(
@@ -274,6 +275,17 @@ fn uniform_structs_match_their_rust_twins() {
             ("clear", offset_of!(ObjectUniforms, clear)),
             ("shape", offset_of!(ObjectUniforms, shape)),
             ("exact_fresnel", offset_of!(ObjectUniforms, exact_fresnel)),
+            ("probe", offset_of!(ObjectUniforms, probe)),
+        ],
+    );
+    check(
+        "shaders/reflect.wgsl",
+        "Probe",
+        size_of::<ProbeUniforms>(),
+        &[
+            ("position", offset_of!(ProbeUniforms, position)),
+            ("box_min", offset_of!(ProbeUniforms, box_min)),
+            ("box_max", offset_of!(ProbeUniforms, box_max)),
         ],
     );
     check(

@@ -28,12 +28,22 @@ pub struct Flip {
     pub p99: f32,
     /// The error map, coloured with the magma scale.
     pub map: image::RgbImage,
+    /// The error of each pixel, row-major from the top.
+    pub values: Vec<f32>,
 }
 
 impl Flip {
     /// Whether this comparison is within `tol`.
     pub fn within(&self, tol: Tolerance) -> bool {
         self.mean <= tol.mean && self.p99 <= tol.p99
+    }
+
+    /// The mean error over the pixels `mask` picks (row-major, as `values`); `None` when
+    /// it picks none.
+    pub fn mean_over(&self, mask: &[bool]) -> Option<f32> {
+        assert_eq!(mask.len(), self.values.len(), "mask and image differ in size");
+        let picked: Vec<f32> = self.values.iter().zip(mask).filter(|(_, m)| **m).map(|(v, _)| *v).collect();
+        (!picked.is_empty()).then(|| picked.iter().sum::<f32>() / picked.len() as f32)
     }
 }
 
@@ -54,6 +64,7 @@ pub fn flip(reference: &image::RgbaImage, test: &image::RgbaImage) -> Flip {
         mean: pool.mean(),
         p99: pool.get_percentile(0.99, true),
         map: image::RgbImage::from_raw(w, h, map.to_vec()).expect("error map size"),
+        values: err.to_vec(),
     }
 }
 
@@ -94,7 +105,7 @@ pub fn check(name: &str, actual: &image::RgbaImage, tol: Tolerance) -> Result<Fl
         if updating() {
             write_golden();
             eprintln!("snapshot {name}: wrote new golden {}", golden.display());
-            return Ok(Flip { mean: 0.0, p99: 0.0, map: image::RgbImage::new(1, 1) });
+            return Ok(Flip { mean: 0.0, p99: 0.0, map: image::RgbImage::new(1, 1), values: Vec::new() });
         }
         let a = keep_failure(name, actual, None);
         return Err(format!(
@@ -106,7 +117,7 @@ pub fn check(name: &str, actual: &image::RgbaImage, tol: Tolerance) -> Result<Fl
     if expected.dimensions() != actual.dimensions() {
         if updating() {
             write_golden();
-            return Ok(Flip { mean: 0.0, p99: 0.0, map: image::RgbImage::new(1, 1) });
+            return Ok(Flip { mean: 0.0, p99: 0.0, map: image::RgbImage::new(1, 1), values: Vec::new() });
         }
         keep_failure(name, actual, None);
         return Err(format!(

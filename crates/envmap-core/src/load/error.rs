@@ -152,7 +152,7 @@ pub enum EnvError {
     #[error("no files: choose one image (a cross, a strip or a 2:1 panorama) or six faces named posx…negz")]
     NoFiles,
     /// `builtin:NAME` with an unknown name.
-    #[error("unknown built-in environment {0:?}; available: builtin:sky, builtin:debug")]
+    #[error("unknown built-in environment {0:?}; available: builtin:sky, builtin:debug, builtin:room")]
     UnknownBuiltin(String),
     /// The path names neither a file nor a folder.
     #[error("{0}: no such file or folder")]

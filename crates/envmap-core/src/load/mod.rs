@@ -2,7 +2,7 @@
 //!
 //! What `--env` accepts:
 //!
-//! - `builtin:sky` or `builtin:debug` ([`crate::builtin`]), generated in code;
+//! - `builtin:sky`, `builtin:debug` or `builtin:room` ([`crate::builtin`]), generated in code;
 //! - a **folder** of six faces named `posx negx posy negy posz negz`, or
 //!   `px nx py ny pz nz`, or `right left top bottom front back` (front is +Z, see
 //!   [`crate::cube`]), each `.png`, `.jpg`/`.jpeg`, `.hdr` or `.exr`;
@@ -61,7 +61,7 @@ use std::path::{Path, PathBuf};
 #[derive(Clone, Debug)]
 pub struct LoadOptions {
     /// Face size of a converted panorama or a built-in; `None` picks the default
-    /// (panorama width / 4; 512 for `builtin:sky`, 256 for `builtin:debug`).
+    /// (panorama width / 4; 512 for `builtin:sky` and `builtin:room`, 256 for `builtin:debug`).
     pub face_size: Option<u32>,
     /// Force a layout for a single image instead of detecting it from the aspect ratio.
     pub layout: Option<Layout>,
@@ -114,6 +114,7 @@ pub fn load(spec: &str, opts: &LoadOptions) -> Result<LoadedEnv, EnvError> {
         let cube = match name {
             "sky" => builtin::sky(check(512)?),
             "debug" => builtin::debug(check(256)?),
+            "room" => builtin::room(check(512)?),
             other => return Err(EnvError::UnknownBuiltin(other.to_string())),
         };
         return Ok(LoadedEnv { cube, notes: Vec::new() });

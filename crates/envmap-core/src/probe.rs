@@ -1,0 +1,164 @@
+//! Local reflection probes: parallax-corrected ("box-projected") cube-map lookups.
+//!
+//! A distant environment map assumes that what it shows is infinitely far away, so a
+//! reflection depends on the reflected direction alone. A cube map captured inside a
+//! room breaks that: a mirror away from the capture point should see the wall where its
+//! reflection ray actually meets it. A [`LocalProbe`] records where the cube map was
+//! captured and an axis-aligned proxy box for the surroundings; a lookup from point `p`
+//! along `d` intersects the ray with the box and reads the cube map in the direction
+//! from the capture point to that hit (Lagarde and Zanuttini, "Local image-based
+//! lighting with parallax-corrected cubemaps", SIGGRAPH 2012). Where the proxy box is the
+//! room's real shape, as for `builtin:room` ([`crate::builtin::ROOM`]), the lookup is
+//! exact up to the cube map's resolution.
+//!
+//! Both renderers call the same maths: [`LocalProbe::lookup_dir`] here,
+//! `probe_dir` in `shaders/cube.wgsl`.
+
+use crate::material::ParamError;
+use glam::Vec3;
+use serde::{Deserialize, Serialize};
+
+/// Where a cube map was captured and the box that stands in for its surroundings.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct LocalProbe {
+    /// Look up box-projected (true) or as a distant environment (false).
+    pub local: bool,
+    /// The capture point, inside the box.
+    pub position: Vec3,
+    /// The proxy box's lower corner.
+    pub min: Vec3,
+    /// The proxy box's upper corner.
+    pub max: Vec3,
+}
+
+impl Default for LocalProbe {
+    /// Off, with the built-in room's box and capture point, so that turning it on with
+    /// `builtin:room` needs nothing more.
+    fn default() -> Self {
+        let room = crate::builtin::ROOM;
+        LocalProbe { local: false, position: room.capture, min: room.min, max: room.max }
+    }
+}
+
+impl LocalProbe {
+    /// A local probe captured at `position` in the box `min..max`.
+    pub fn new(position: Vec3, min: Vec3, max: Vec3) -> Self {
+        LocalProbe { local: true, position, min, max }
+    }
+
+    /// The built-in room's probe, on.
+    pub fn room() -> Self {
+        LocalProbe { local: true, ..LocalProbe::default() }
+    }
+
+    /// Check that every coordinate is finite, the box has volume and the capture point
+    /// lies inside it (a cube map captured outside its box cannot be re-projected).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let all = [self.position, self.min, self.max];
+        if all.iter().any(|v| !v.is_finite()) {
+            return Err(ParamError::new(
+                "probe",
+                "finite coordinates",
+                format!("position {} box {}..{}", self.position, self.min, self.max),
+            ));
+        }
+        if !self.min.cmplt(self.max).all() {
+            return Err(ParamError::new(
+                "probe box",
+                "a lower corner below the upper one on every axis",
+                format!("{} .. {}", self.min, self.max),
+            ));
+        }
+        if !(self.position.cmpge(self.min).all() && self.position.cmple(self.max).all()) {
+            return Err(ParamError::new(
+                "probe position",
+                "a point inside the probe box",
+                format!("{} (box {} .. {})", self.position, self.min, self.max),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Where the ray from `p` along `d` leaves the box: the distance along `d` (in units
+    /// of `d`), or `None` when the box lies wholly behind `p`. From inside the box this is
+    /// the wall the ray meets; from outside, the far wall (what a cut-away view shows).
+    pub fn exit(&self, p: Vec3, d: Vec3) -> Option<f32> {
+        let inv = d.recip();
+        let t = ((self.max - p) * inv).max((self.min - p) * inv);
+        let t_far = t.min_element();
+        (t_far > 0.0).then_some(t_far)
+    }
+
+    /// The direction to look the cube map up in for a ray from world point `p` along `d`:
+    /// `d` itself when the probe is off (distant) or the box lies behind `p`, else from
+    /// the capture point to where the ray meets the box (not normalised; lookups project
+    /// onto a face anyway).
+    #[inline]
+    pub fn lookup_dir(&self, p: Vec3, d: Vec3) -> Vec3 {
+        if !self.local {
+            return d;
+        }
+        match self.exit(p, d) {
+            Some(t) => p + t * d - self.position,
+            None => d,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn from_the_capture_point_nothing_changes() {
+        let probe = LocalProbe::room();
+        for d in [Vec3::X, Vec3::NEG_Y, Vec3::new(0.3, -0.4, 0.8).normalize()] {
+            let got = probe.lookup_dir(probe.position, d).normalize();
+            assert!((got - d).length() < 1e-5, "{d}: {got}");
+        }
+        let off = LocalProbe::default();
+        assert_eq!(off.lookup_dir(Vec3::new(1.0, 0.0, 2.0), Vec3::X), Vec3::X);
+    }
+
+    #[test]
+    fn the_lookup_points_at_the_wall_the_ray_meets() {
+        let probe = LocalProbe::new(Vec3::ZERO, Vec3::splat(-2.0), Vec3::splat(2.0));
+        // From (1, 0, 0) straight along +X the wall is at x = 2, seen from the centre
+        // along +X too; along +Z the wall is at z = 2 from (1, 0, 2): 27° off +Z.
+        let d = probe.lookup_dir(Vec3::X, Vec3::X);
+        assert!((d - Vec3::new(2.0, 0.0, 0.0)).length() < 1e-6, "{d}");
+        let d = probe.lookup_dir(Vec3::X, Vec3::Z);
+        assert!((d - Vec3::new(1.0, 0.0, 2.0)).length() < 1e-6, "{d}");
+        // A ray along an axis with zero components elsewhere (inf slabs) still works.
+        let d = probe.lookup_dir(Vec3::new(0.5, 0.5, 0.0), Vec3::NEG_Y);
+        assert!((d - Vec3::new(0.5, -2.0, 0.0)).length() < 1e-6, "{d}");
+        // Any hit lies on the box's surface, and the ray goes forward to it.
+        for k in 0..200 {
+            let a = k as f32 * 0.731;
+            let p = Vec3::new(a.sin(), (a * 1.3).cos(), (a * 0.7).sin()) * 1.5;
+            let d = Vec3::new((a * 2.1).cos(), (a * 0.9).sin(), (a * 1.7).cos()).normalize();
+            let t = probe.exit(p, d).expect("inside, every ray leaves");
+            let hit = p + t * d;
+            assert!(t > 0.0);
+            assert!((hit.abs().max_element() - 2.0).abs() < 1e-4, "{hit}");
+        }
+        // From outside, a box behind the point is no hit: the direction is kept.
+        let p = Vec3::new(5.0, 0.0, 0.0);
+        assert_eq!(probe.exit(p, Vec3::X), None);
+        assert_eq!(probe.lookup_dir(p, Vec3::X), Vec3::X);
+        // Towards the box from outside: its far wall.
+        assert!((probe.exit(p, Vec3::NEG_X).unwrap() - 7.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn bad_probes_are_refused_by_name() {
+        let e = LocalProbe::new(Vec3::new(0.0, 9.0, 0.0), Vec3::NEG_ONE, Vec3::ONE).validate().unwrap_err();
+        assert!(e.to_string().contains("probe position"), "{e}");
+        let e = LocalProbe::new(Vec3::ZERO, Vec3::ONE, Vec3::NEG_ONE).validate().unwrap_err();
+        assert!(e.to_string().contains("probe box"), "{e}");
+        let e = LocalProbe::new(Vec3::NAN, Vec3::NEG_ONE, Vec3::ONE).validate().unwrap_err();
+        assert!(e.to_string().contains("finite"), "{e}");
+        LocalProbe::room().validate().unwrap();
+    }
+}

@@ -1,0 +1,238 @@
+//! Ray-traced ground truth: what every environment-map approximation tries to reach.
+//!
+//! Environment mapping reads the surroundings from a picture; this renderer traces them
+//! instead. The object is the scene's analytic shape (as in [`crate::cpu`]); the
+//! surroundings are geometry with their own radiance, so far the built-in room
+//! ([`crate::builtin::room_radiance`]): a primary ray that misses the object meets a wall,
+//! and a mirror reflection is traced from the point it leaves the surface to the wall it
+//! meets there. Shading is the same as the environment-mapped renderers' (Phong, Schlick,
+//! `L_o = F·L_m + (1 − F)·L_d`, exposure and tone mapping per sample), so a difference
+//! between this picture and theirs is the lookup's error alone.
+//!
+//! Each pixel averages `n × n` stratified samples in linear light (no mip filtering: the
+//! supersampling filters). Traced so far: one object, mirror reflections (roughness 0),
+//! opaque materials, the constant ambient term; glossy paths, refraction, several objects
+//! and bounces between them are still to come, and are refused with a clear error.
+
+use crate::camera::{OrbitCamera, RayGen};
+use crate::material::{ParamError, SurfacePoint, blend, fresnel, phong_with_ambient};
+use crate::probe::LocalProbe;
+use crate::scene::{Scene, Shape};
+use crate::tonemap::expose_and_map;
+use glam::{Vec2, Vec3};
+use rayon::prelude::*;
+
+/// What surrounds the object, as geometry.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Surroundings {
+    /// `builtin:room`: its box and walls.
+    Room,
+}
+
+impl Surroundings {
+    /// The surroundings an environment spec stands for, if it has geometry.
+    pub fn of_environment(spec: &str) -> Option<Surroundings> {
+        (spec.trim() == "builtin:room").then_some(Surroundings::Room)
+    }
+
+    /// Linear radiance arriving at `p` from along `d` (towards `p` from `p + t·d`).
+    pub fn radiance(self, p: Vec3, d: Vec3) -> Vec3 {
+        match self {
+            Surroundings::Room => {
+                let room = LocalProbe::room();
+                match room.exit(p, d) {
+                    Some(t) => crate::builtin::room_radiance(p + t * d, d),
+                    None => Vec3::ZERO,
+                }
+            }
+        }
+    }
+}
+
+/// Image size and samples for the tracer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TraceSettings {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Samples a pixel side: `n × n` stratified samples a pixel.
+    pub samples_per_side: u32,
+}
+
+/// Check that the tracer handles `scene`: a built-in shape (or none), a mirror, opaque,
+/// no diffuse light from the environment.
+pub fn check_scene(scene: &Scene) -> Result<(), ParamError> {
+    scene.validate()?;
+    if scene.object.is_some_and(|o| o.shape == Shape::Model) {
+        return Err(ParamError::new("object", "a sphere or a cube for the ray tracer", "a glTF model"));
+    }
+    let m = &scene.material;
+    if m.env_mapping && m.roughness > 0.0 {
+        return Err(ParamError::new(
+            "roughness",
+            "0 for the ray tracer (it traces mirror reflections; glossy paths are not traced yet)",
+            m.roughness,
+        ));
+    }
+    if m.env_mapping && m.transmission.is_on() {
+        return Err(ParamError::new(
+            "transmission",
+            "0 for the ray tracer (refraction is not traced yet)",
+            m.transmission.weight,
+        ));
+    }
+    if scene.diffuse_ibl {
+        return Err(ParamError::new(
+            "diffuse IBL",
+            "off for the ray tracer (it lights the ambient term with the constant)",
+            "on",
+        ));
+    }
+    Ok(())
+}
+
+/// Linear radiance of one sample at framebuffer position `pos`, before exposure.
+fn trace_sample(scene: &Scene, world: Surroundings, rays: &RayGen, pos: Vec2) -> Vec3 {
+    let dir = rays.dir(rays.ndc(pos));
+    let (near, far) = rays.clip_range(dir);
+    let object = scene.object.and_then(|o| o.prepare());
+    if let Some(obj) = object
+        && let Some((t, n)) = obj.intersect_within(rays.eye, dir, near, far)
+    {
+        let v = -dir;
+        let n = if n.dot(v) < 0.0 { -n } else { n };
+        let p = SurfacePoint { n, v };
+        let at = rays.eye + t * dir;
+        let m = &scene.material;
+        let l_d = phong_with_ambient(m, &scene.light, &p, Vec3::splat(m.ambient));
+        // A convex object never sees itself: the reflected ray goes straight to the walls.
+        let l_m = world.radiance(at, p.reflection());
+        return blend(m, fresnel(m, &p), l_m, l_d);
+    }
+    if scene.skybox { world.radiance(rays.eye, dir) } else { scene.background }
+}
+
+/// Trace `scene` from `camera` to linear RGB, row-major from the top.
+pub fn render_linear(
+    scene: &Scene,
+    camera: &OrbitCamera,
+    world: Surroundings,
+    settings: &TraceSettings,
+) -> Result<Vec<Vec3>, ParamError> {
+    crate::cpu::RenderSettings { width: settings.width, height: settings.height, samples: 1 }.validate()?;
+    if !(1..=16).contains(&settings.samples_per_side) {
+        return Err(ParamError::new("samples a side", "between 1 and 16", settings.samples_per_side));
+    }
+    check_scene(scene)?;
+    camera.validate()?;
+    let (w, n) = (settings.width as usize, settings.samples_per_side);
+    let rays = RayGen::new(camera, settings.width, settings.height);
+    let mut out = vec![Vec3::ZERO; w * settings.height as usize];
+    out.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
+        for (x, px) in row.iter_mut().enumerate() {
+            let mut sum = Vec3::ZERO;
+            for sy in 0..n {
+                for sx in 0..n {
+                    let sub = Vec2::new((sx as f32 + 0.5) / n as f32, (sy as f32 + 0.5) / n as f32);
+                    let c = trace_sample(scene, world, &rays, Vec2::new(x as f32, y as f32) + sub);
+                    sum += expose_and_map(c, scene.exposure, scene.tonemap);
+                }
+            }
+            *px = sum / (n * n) as f32;
+        }
+    });
+    Ok(out)
+}
+
+/// Trace to an 8-bit sRGB RGBA image.
+pub fn render(
+    scene: &Scene,
+    camera: &OrbitCamera,
+    world: Surroundings,
+    settings: &TraceSettings,
+) -> Result<image::RgbaImage, ParamError> {
+    let linear = render_linear(scene, camera, world, settings)?;
+    let mut img = image::RgbaImage::new(settings.width, settings.height);
+    for (px, c) in img.pixels_mut().zip(linear) {
+        let [r, g, b] = crate::color::linear_to_srgb8(c);
+        *px = image::Rgba([r, g, b, 255]);
+    }
+    Ok(img)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn from_the_capture_point_the_room_is_its_cube_map() {
+        // The room's cube map is the traced room seen from its centre: away from edges
+        // (tiles, letters, lines, which a texel averages) texel for texel, up to 8 bits.
+        let cube = crate::builtin::room(256);
+        let room = Surroundings::Room;
+        let c = crate::builtin::ROOM.capture;
+        let n = 2000;
+        let errors: Vec<f32> = (0..n)
+            .map(|k| {
+                // A spiral over the sphere of directions.
+                let y = 1.0 - 2.0 * (k as f32 + 0.5) / n as f32;
+                let phi = k as f32 * 2.399_963;
+                let r = (1.0 - y * y).sqrt();
+                let d = Vec3::new(r * phi.cos(), y, r * phi.sin());
+                (cube.sample(d) - room.radiance(c, d)).abs().max_element()
+            })
+            .collect();
+        let close = errors.iter().filter(|&&e| e < 0.02).count();
+        let mean = errors.iter().sum::<f32>() / n as f32;
+        // About one direction in eight lands within a texel of an edge (grout, panel
+        // lines and letters are 0.04-0.05 units wide, a texel up to 0.04).
+        assert!(mean < 0.03, "mean {mean}");
+        assert!(close as f32 > 0.82 * n as f32, "{close} of {n}");
+    }
+
+    #[test]
+    fn the_walls_are_where_the_room_says() {
+        let room = Surroundings::Room;
+        let c = crate::builtin::ROOM.capture;
+        // Straight down from the centre: the floor; up: the light panel.
+        let floor = room.radiance(c, Vec3::NEG_Y);
+        assert!(floor.max_element() < 0.8, "{floor}");
+        assert!(room.radiance(c, Vec3::Y).min_element() > 0.9);
+        // The +X wall is red, the -X wall green, +Z blue, -Z ochre (off the labels,
+        // which sit at the capture height, and off the panel lines).
+        let wall = |d: Vec3| room.radiance(c, d.normalize());
+        let px = wall(Vec3::new(1.0, -0.3, 0.35));
+        assert!(px.x > 2.0 * px.y && px.x > 2.0 * px.z, "+X {px}");
+        let nx = wall(Vec3::new(-1.0, -0.3, 0.35));
+        assert!(nx.y > 1.5 * nx.x, "-X {nx}");
+        let pz = wall(Vec3::new(0.35, -0.3, 1.0));
+        assert!(pz.z > 2.0 * pz.x, "+Z {pz}");
+        // Through the window (-Z wall, x in 1.5..4, y in 0.2..3) the sky shows.
+        let through = Vec3::new(2.2, 0.5, -5.0) - c;
+        let sky = room.radiance(c, through.normalize());
+        let expect = crate::builtin::sky_radiance(through.normalize(), 0.002);
+        assert!((sky - expect).length() < 1e-5, "{sky} vs {expect}");
+        // The +X wall's label reads left to right from inside (+Z is to the right there):
+        // the X's crossing is ink, the gap between the glyphs is not.
+        let on_x = room.radiance(Vec3::new(0.0, 1.5, 0.66), Vec3::X);
+        assert!(on_x.max_element() < 0.1, "the X's crossing: {on_x}");
+        let gap = room.radiance(Vec3::new(0.0, 1.5, 0.0), Vec3::X);
+        assert!(gap.x > 0.3, "between the glyphs: {gap}");
+    }
+
+    #[test]
+    fn refuses_what_it_does_not_trace() {
+        let cam = OrbitCamera::default();
+        let s = TraceSettings { width: 8, height: 8, samples_per_side: 2 };
+        let mut glossy = Scene::default();
+        glossy.material.roughness = 0.3;
+        let e = render_linear(&glossy, &cam, Surroundings::Room, &s).unwrap_err();
+        assert!(e.to_string().contains("roughness"), "{e}");
+        let ibl = Scene { diffuse_ibl: true, ..Scene::default() };
+        assert!(render_linear(&ibl, &cam, Surroundings::Room, &s).is_err());
+        let bad = TraceSettings { samples_per_side: 0, ..s };
+        assert!(render_linear(&Scene::default(), &cam, Surroundings::Room, &bad).is_err());
+        assert_eq!(Surroundings::of_environment("builtin:sky"), None);
+    }
+}
