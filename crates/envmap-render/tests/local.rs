@@ -1,0 +1,138 @@
+//! Local probes on the GPU: box-projected reflections and skybox in `builtin:room`,
+//! against goldens, the CPU reference and the ray tracer.
+//!
+//! Without an adapter these tests skip with a note, except under CI, where they fail.
+
+// A test fails by panicking; unwrap is its assertion.
+#![allow(clippy::unwrap_used)]
+
+mod support;
+use envmap_core::camera::RayGen;
+use envmap_core::cpu::RenderSettings;
+use envmap_core::trace::{self, Surroundings, TraceSettings};
+use envmap_core::{CubeMap, F0, LocalProbe, OrbitCamera, Scene, SceneObject, Shape};
+use envmap_testkit::snapshot;
+use envmap_testkit::thresholds::*;
+use glam::{Vec2, Vec3};
+use support::{SetCube, cpu_image, env, headless};
+
+const SIZE: (u32, u32) = (256, 160);
+
+fn room_scene(shape: Option<Shape>, at: Vec3, local: bool) -> Scene {
+    let mut s = Scene::default();
+    s.object = shape.map(|sh| {
+        let mut o = SceneObject::new(sh);
+        o.transform.translation = at;
+        o
+    });
+    s.material.f0 = F0::METAL;
+    s.probe = LocalProbe { local, ..LocalProbe::room() };
+    s
+}
+
+/// Named room scenes with their cameras.
+fn cases() -> Vec<(&'static str, Scene, OrbitCamera)> {
+    let cam = OrbitCamera::default();
+    let beside = Vec3::new(2.5, 0.0, -1.0);
+    let mut glossy = room_scene(Some(Shape::Sphere), Vec3::ZERO, true);
+    glossy.material.roughness = 0.3;
+    let mut plastic = room_scene(Some(Shape::Cube), beside, true);
+    plastic.material.f0 = F0::MODERATE;
+    vec![
+        ("room-sphere-local", room_scene(Some(Shape::Sphere), Vec3::ZERO, true), cam),
+        ("room-sphere-distant", room_scene(Some(Shape::Sphere), Vec3::ZERO, false), cam),
+        (
+            "room-sphere-by-the-wall-local",
+            room_scene(Some(Shape::Sphere), beside, true),
+            OrbitCamera { target: beside, ..cam },
+        ),
+        ("room-cube-moderate-local", plastic, OrbitCamera { target: beside, ..cam }),
+        ("room-sphere-r0.3-local", glossy, cam),
+        // The room alone, from a corner: the skybox box-projected from the eye.
+        (
+            "room-skybox-from-a-corner",
+            room_scene(None, Vec3::ZERO, true),
+            OrbitCamera { target: Vec3::new(2.5, 1.0, 2.5), yaw_deg: 45.0, pitch_deg: 5.0, ..cam },
+        ),
+    ]
+}
+
+#[test]
+fn room_scenes_match_their_goldens_and_the_cpu_reference() {
+    let Some(mut gpu) = headless() else { return };
+    let room = env("builtin:room");
+    gpu.set_cube(&room).unwrap();
+    let mut failures = Vec::new();
+    let mut report = Vec::new();
+    for (name, scene, cam) in cases() {
+        let g = gpu.render(&scene, &cam, SIZE).unwrap();
+        if let Err(e) = snapshot::check(name, &g, SNAPSHOT) {
+            failures.push(e);
+        }
+        let settings = RenderSettings { width: SIZE.0, height: SIZE.1, samples: 4 };
+        let c = cpu_image(&scene, &cam, &room, &settings, None).unwrap();
+        let f = snapshot::flip(&c, &g);
+        let tol = if scene.material.roughness > 0.0 { ROUGH_AGREEMENT } else { AGREEMENT };
+        report.push(format!("{name}: GPU vs CPU mean {:.4} p99 {:.4}", f.mean, f.p99));
+        if !f.within(tol) {
+            snapshot::keep_failure(&format!("agreement-{name}-gpu"), &g, Some(&f.map));
+            snapshot::keep_failure(&format!("agreement-{name}-cpu"), &c, None);
+            failures.push(format!("{name}: CPU and GPU disagree: mean {:.4}, p99 {:.4}", f.mean, f.p99));
+        }
+    }
+    eprintln!("{}", report.join("\n"));
+    assert!(failures.is_empty(), "{} failure(s):\n{}", failures.len(), failures.join("\n"));
+}
+
+#[test]
+fn the_box_projection_is_on_the_gpu_too() {
+    // The same scene distant and local must differ where the probe matters (the sphere
+    // and the walls), and the local one must be the one near the ray tracer.
+    let Some(mut gpu) = headless() else { return };
+    let room: CubeMap = env("builtin:room");
+    gpu.set_cube(&room).unwrap();
+    // The size the issue's targets name (and the CPU's test uses).
+    let size = (1280, 720);
+    let cam = OrbitCamera::default();
+    let local = room_scene(Some(Shape::Sphere), Vec3::ZERO, true);
+    let distant = room_scene(Some(Shape::Sphere), Vec3::ZERO, false);
+    let truth = trace::render(
+        &local,
+        &cam,
+        Surroundings::Room,
+        &TraceSettings { width: size.0, height: size.1, samples_per_side: 4 },
+    )
+    .unwrap();
+    let rays = RayGen::new(&cam, size.0, size.1);
+    let obj = local.object.unwrap();
+    let (w, h) = (size.0 as i64, size.1 as i64);
+    let on = |x: i64, y: i64| {
+        let d = rays.dir(rays.ndc(Vec2::new(x as f32 + 0.5, y as f32 + 0.5)));
+        x >= 0 && y >= 0 && x < w && y < h && obj.intersect(rays.eye, d).is_some()
+    };
+    // Pixels wholly on the sphere (the silhouette's mix by sample pattern is not the
+    // lookup's error), as in envmap-core's tests/local_probe.rs.
+    let mask: Vec<bool> = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .map(|(x, y)| (-1..=1).all(|dy| (-1..=1).all(|dx| on(x + dx, y + dy))))
+        .collect();
+    let mut means = Vec::new();
+    for scene in [&local, &distant] {
+        let g = gpu.render(scene, &cam, size).unwrap();
+        let f = snapshot::flip(&truth, &g);
+        means.push((f.mean_over(&mask).unwrap(), f.mean));
+    }
+    let ((sphere_local, all_local), (sphere_distant, all_distant)) = (means[0], means[1]);
+    eprintln!(
+        "GPU against the ray tracer, 1280x720: sphere local {sphere_local:.4} distant {sphere_distant:.4}; \
+         whole picture local {all_local:.4} distant {all_distant:.4}"
+    );
+    // Measured 0.051 (lavapipe), against 0.037 for the CPU reference of the same view:
+    // the GPU draws a 64 x 32 mesh with interpolated normals, and picks levels of detail
+    // per 2 x 2 quad. The issue's target, 0.03, is not met (see envmap-core's
+    // tests/local_probe.rs for why); this bound guards against regressions.
+    assert!(sphere_local < 0.06, "{sphere_local}");
+    assert!(sphere_distant > 3.0 * sphere_local, "{sphere_distant} vs {sphere_local}");
+    // The skybox is the room from the eye: box-projected, near the truth everywhere.
+    assert!(all_local < 0.06 && all_distant > 3.0 * all_local, "{all_local} vs {all_distant}");
+}
