@@ -42,7 +42,9 @@ pub struct Probe {
     pub v: Vec3,
     /// Unit reflection vector `R = 2(N·V)N − V`, in world space.
     pub r: Vec3,
-    /// R in cube space (the environment's rotation and the convention applied).
+    /// The direction the cube map is read along, in cube space (the environment's
+    /// rotation and the convention applied): R, or with a local probe the box-projected
+    /// direction from the capture point to where R from the point meets the box.
     pub r_cube: Vec3,
     /// The face R selects.
     pub face: Face,
@@ -99,7 +101,8 @@ pub fn probe_ray(
     let n = if n.dot(v) < 0.0 { -n } else { n };
     let p = SurfacePoint { n, v };
     let r = p.reflection().normalize();
-    let r_cube = world_to_cube(scene.env_dir(r));
+    let point = eye + t * dir;
+    let r_cube = world_to_cube(scene.env_dir(scene.probe.lookup_dir(point, r).normalize()));
     let (face, uv) = dir_to_face_uv(r_cube);
     let s = cube.size();
     let texel = (((uv.x * s as f32) as u32).min(s - 1), ((uv.y * s as f32) as u32).min(s - 1));
@@ -118,7 +121,7 @@ pub fn probe_ray(
     let l_o = blend(m, f, l_m, l_d);
     Some(Probe {
         pixel,
-        point: eye + t * dir,
+        point,
         eye,
         dir,
         n,

@@ -86,6 +86,8 @@ pub struct Settings {
     pub convention: envmap_core::Convention,
     /// Ambient light from the environment's irradiance.
     pub diffuse_ibl: bool,
+    /// The local probe: box-projected lookups, its capture point and box.
+    pub probe: envmap_core::LocalProbe,
     /// Most bytes of decoded data a load may hold (`--memory-budget`).
     pub memory_budget: u64,
     /// Face size environments are resampled to while they load (`--face-size`).
@@ -110,6 +112,7 @@ impl Default for Settings {
             env_rotation_deg: 0.0,
             convention: envmap_core::Convention::Envmap,
             diffuse_ibl: false,
+            probe: envmap_core::LocalProbe::default(),
             memory_budget: envmap_core::load::DEFAULT_MEMORY_BUDGET,
             face_size: None,
         }
@@ -129,12 +132,13 @@ impl Settings {
             env_rotation_deg: self.env_rotation_deg,
             convention: self.convention,
             diffuse_ibl: self.diffuse_ibl,
+            probe: self.probe,
             ..Scene::default()
         }
     }
 
     /// Take over what `scene` describes (object, material, light, skybox, exposure, tone
-    /// mapper, rotation, convention, diffuse light): the inverse of [`Settings::scene`].
+    /// mapper, rotation, convention, diffuse light, probe): the inverse of [`Settings::scene`].
     pub fn set_scene(&mut self, scene: &Scene) {
         self.object = ObjectChoice::from_shape(scene.object.map(|o| o.shape));
         self.material = scene.material;
@@ -145,6 +149,7 @@ impl Settings {
         self.env_rotation_deg = scene.env_rotation_deg;
         self.convention = scene.convention;
         self.diffuse_ibl = scene.diffuse_ibl;
+        self.probe = scene.probe;
     }
 
     /// Repair values a stored file (or a bug) could have made invalid.
@@ -161,6 +166,9 @@ impl Settings {
         }
         if !Scene::EXPOSURE_RANGE.contains(&self.exposure) {
             self.exposure = d.exposure;
+        }
+        if self.probe.validate().is_err() {
+            self.probe = d.probe;
         }
         if !self.env_rotation_deg.is_finite() {
             self.env_rotation_deg = d.env_rotation_deg;

@@ -155,7 +155,7 @@ impl WebHandle {
         Ok(())
     }
 
-    /// Load `builtin:sky` or `builtin:debug`.
+    /// Load `builtin:sky`, `builtin:debug` or `builtin:room`.
     #[wasm_bindgen(js_name = loadEnvironment)]
     pub fn load_environment(&self, spec: String) -> Result<(), JsValue> {
         self.app()?.request_load(spec);

@@ -550,3 +550,39 @@ fn a_click_on_the_object_inspects_its_ray() {
     h.run_steps(2);
     assert!(h.state().probe().is_none());
 }
+
+#[test]
+fn the_room_turns_box_projection_on_and_the_toggle_changes_the_reflection() {
+    let Some(mut h) = viewer(ViewerOptions::default()) else { return };
+    h.get_by_label("Metal 1").click();
+    h.run_steps(2);
+    assert!(!h.state().settings().probe.local, "distant by default");
+    h.get_by_label("Room").click();
+    h.run_steps(1);
+    settle(&mut h);
+    assert_eq!(h.state().environment().unwrap().label, "builtin:room");
+    assert_eq!(h.state().settings().probe, envmap_core::LocalProbe::room(), "the room brings its probe");
+    h.get_by_label("Captured at");
+    let local = h.render().unwrap();
+    // The walls move: the sphere shows them where its rays meet them, and the sky is the
+    // room around the eye, not around the capture point.
+    h.get_by_label("Distant").click();
+    h.run_steps(2);
+    assert!(!h.state().settings().probe.local);
+    let distant = h.render().unwrap();
+    let changed = |a: &image::RgbaImage, b: &image::RgbaImage| {
+        a.pixels().zip(b.pixels()).filter(|(p, q)| (0..3).any(|k| p[k].abs_diff(q[k]) > 24)).count() as f32
+            / (a.width() * a.height()) as f32
+    };
+    assert!(changed(&local, &distant) > 0.2, "{}", changed(&local, &distant));
+    h.get_by_label("Box-projected").click();
+    h.run_steps(2);
+    assert!(h.state().settings().probe.local);
+    assert!(changed(&h.render().unwrap(), &local) < 0.001, "back to the same picture");
+    // Leaving the room turns the probe off.
+    h.get_by_label("Sky").click();
+    h.run_steps(1);
+    settle(&mut h);
+    assert_eq!(h.state().environment().unwrap().label, "builtin:sky");
+    assert!(!h.state().settings().probe.local);
+}

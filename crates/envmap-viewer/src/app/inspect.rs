@@ -133,8 +133,13 @@ impl ViewerApp {
                     let f0 = m.f0.get();
                     let how = if m.roughness > 0.0 { "split-sum, rough" } else { "Schlick" };
                     row("F", format!("{:.4} ({how}, F0 = {f0})", p.f));
-                    row("R in cube space", v3(p.r_cube));
-                    row("Face", format!("{}, the largest |component| of R", p.face));
+                    if self.settings.probe.local {
+                        row("Lookup (box-projected)", v3(p.r_cube));
+                        row("Face", format!("{}, the largest |component| of the lookup", p.face));
+                    } else {
+                        row("R in cube space", v3(p.r_cube));
+                        row("Face", format!("{}, the largest |component| of R", p.face));
+                    }
                     row(
                         "(u, v)",
                         format!("({:.4}, {:.4}); texel ({}, {}) of {}²", p.uv.x, p.uv.y, p.texel.0, p.texel.1, cube.size()),

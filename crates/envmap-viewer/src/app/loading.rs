@@ -103,6 +103,11 @@ impl ViewerApp {
             Ok(()) => {
                 self.prepared = Some(env.clone());
                 let cube = env.cube();
+                // The environment shown until now (none at start, when the settings'
+                // probe stays as remembered or chosen).
+                if let Some(from) = &self.env {
+                    self.settings.probe = super::panel::probe_for(self.settings.probe, &from.label, spec);
+                }
                 self.env = Some(EnvInfo { label: spec.to_string(), size: cube.size(), hdr: cube.is_hdr() });
                 self.settings.env = spec.to_string();
                 self.env_text = spec.to_string();

@@ -1,12 +1,15 @@
-//! The environment: built-ins, files, the path field, loading and errors.
+//! The environment: built-ins, files, the path field, loading and errors; and how the
+//! cube map is looked up (distant, or box-projected from a local probe).
 
 use crate::app::ViewerApp;
+use envmap_core::LocalProbe;
+use glam::Vec3;
 
 impl ViewerApp {
     pub(super) fn environment_section(&mut self, ui: &mut egui::Ui, now: f64) {
         ui.heading("Environment");
         ui.horizontal(|ui| {
-            for (label, spec) in [("Sky", "builtin:sky"), ("Debug", "builtin:debug")] {
+            for (label, spec) in [("Sky", "builtin:sky"), ("Debug", "builtin:debug"), ("Room", "builtin:room")] {
                 let on = self.settings.env == spec;
                 if ui.selectable_label(on, label).clicked() && !on {
                     self.load(ui.ctx(), spec.into(), now);
@@ -35,5 +38,78 @@ impl ViewerApp {
         if let Some(e) = &self.last_error {
             ui.colored_label(ui.visuals().error_fg_color, e);
         }
+        self.reflections_ui(ui);
+    }
+
+    /// Distant or box-projected lookups, and the probe's capture point and box.
+    fn reflections_ui(&mut self, ui: &mut egui::Ui) {
+        let p = &mut self.settings.probe;
+        ui.horizontal(|ui| {
+            ui.label("Reflections");
+            ui.selectable_value(&mut p.local, false, "Distant")
+                .on_hover_text("The cube map as infinitely far surroundings: the lookup depends on direction alone");
+            ui.selectable_value(&mut p.local, true, "Box-projected").on_hover_text(
+                "A local probe: each lookup meets the proxy box first and reads the cube map towards that \
+                 point from where it was captured (parallax-corrected; exact for builtin:room)",
+            );
+        });
+        if !p.local {
+            return;
+        }
+        let edit = |ui: &mut egui::Ui, label: &str, v: &mut Vec3| {
+            ui.horizontal(|ui| {
+                ui.label(label);
+                for c in [&mut v.x, &mut v.y, &mut v.z] {
+                    ui.add(egui::DragValue::new(c).speed(0.05).range(-1000.0..=1000.0).max_decimals(2));
+                }
+            });
+        };
+        edit(ui, "Captured at", &mut p.position);
+        edit(ui, "Box from", &mut p.min);
+        edit(ui, "Box to", &mut p.max);
+        *p = keep_valid(*p);
+        if ui.button("The room's probe").on_hover_text("builtin:room's box, captured at its centre").clicked() {
+            *p = LocalProbe::room();
+        }
+    }
+}
+
+/// `p` with each box corner at least a hair below the other and the capture point inside
+/// the box, whatever was dragged.
+fn keep_valid(mut p: LocalProbe) -> LocalProbe {
+    p.max = p.max.max(p.min + Vec3::splat(0.01));
+    p.position = p.position.clamp(p.min, p.max);
+    p
+}
+
+/// Entering `builtin:room` turns box projection on with its own box; leaving it for
+/// another environment turns it off (a probe only fits the cube map it came with).
+pub(crate) fn probe_for(probe: LocalProbe, from: &str, to: &str) -> LocalProbe {
+    let room = |s: &str| s == "builtin:room";
+    match (room(from), room(to)) {
+        (false, true) => LocalProbe::room(),
+        (true, false) => LocalProbe { local: false, ..probe },
+        _ => probe,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_room_brings_its_probe_and_takes_it_away() {
+        let off = LocalProbe::default();
+        assert_eq!(probe_for(off, "builtin:sky", "builtin:room"), LocalProbe::room());
+        let moved = LocalProbe { position: Vec3::new(1.0, 1.0, 1.0), ..LocalProbe::room() };
+        assert!(!probe_for(moved, "builtin:room", "builtin:sky").local);
+        assert_eq!(probe_for(moved, "builtin:room", "builtin:room"), moved, "a reload keeps the edits");
+        assert_eq!(probe_for(off, "builtin:sky", "a.hdr"), off);
+    }
+
+    #[test]
+    fn dragged_probes_stay_valid() {
+        let bad = LocalProbe::new(Vec3::splat(9.0), Vec3::ONE, Vec3::NEG_ONE);
+        keep_valid(bad).validate().unwrap();
     }
 }

@@ -12,6 +12,7 @@ mod output;
 mod refraction;
 
 use super::ViewerApp;
+pub(crate) use environment::probe_for;
 
 impl ViewerApp {
     /// The side panel's contents.
