@@ -29,8 +29,8 @@ fn env_dir(d: vec3<f32>, rot: vec2<f32>) -> vec3<f32> {
     return vec3<f32>(rot.x * d.x - rot.y * d.z, d.y, rot.y * d.x + rot.x * d.z);
 }
 
-// A local probe (envmap_core::probe::LocalProbe): the capture point (w = 1: box-projected
-// lookups, 0: distant) and the proxy box.
+// A local probe (envmap_core::probe::LocalProbe): the capture point (w unused) and the
+// proxy box.
 struct Probe {
     position: vec4<f32>,
     box_min: vec4<f32>,
@@ -40,9 +40,14 @@ struct Probe {
 // The direction to look the cube map up in for a ray from world point p along d: d when
 // the probe is distant or its box lies behind p, else from the capture point to where the
 // ray leaves the box (Lagarde and Zanuttini 2012; envmap_core::probe::LocalProbe::lookup_dir).
-fn probe_dir(k: Probe, p: vec3<f32>, d: vec3<f32>) -> vec3<f32> {
+// Callers pass their LOCAL_PROBE pipeline constant as `local`, so that a distant lookup
+// costs nothing (a select on the uniform cost lavapipe ~3 ms of a 23 ms frame at 1280x720).
+fn probe_dir(k: Probe, local: bool, p: vec3<f32>, d: vec3<f32>) -> vec3<f32> {
+    if !local {
+        return d;
+    }
     let inv = 1.0 / d;
     let t = max((k.box_max.xyz - p) * inv, (k.box_min.xyz - p) * inv);
     let t_far = min(min(t.x, t.y), t.z);
-    return select(d, p + t_far * d - k.position.xyz, k.position.w != 0.0 && t_far > 0.0);
+    return select(d, p + t_far * d - k.position.xyz, t_far > 0.0);
 }

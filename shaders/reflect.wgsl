@@ -70,6 +70,8 @@ override DIFFUSE_IBL: bool = false;
 override TONEMAP: u32 = 0u;
 // Light through the object.
 override TRANSMISSION: bool = false;
+// Box-projected lookups from the local probe (cube.wgsl's probe_dir).
+override LOCAL_PROBE: bool = false;
 
 // One glTF material (or white, for the built-in shapes).
 // One transmissive material: the scene's (ObjectUniforms) or a glTF primitive's own
@@ -270,7 +272,7 @@ fn fs_object(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) 
     let v = normalize(u.eye.xyz - in.world_pos);
     let r = 2.0 * dot(n, v) * n - v;
     // What the reflection reads: R itself, or box-projected from this point.
-    let r_env = probe_dir(u.probe, in.world_pos, r);
+    let r_env = probe_dir(u.probe, LOCAL_PROBE, in.world_pos, r);
     let n_dot_v = max(dot(n, v), 0.0);
     let rot = u.env_rot.xy;
     let texel = textureSample(base_tex, base_sampler, in.uv).rgb;

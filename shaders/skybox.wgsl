@@ -26,6 +26,8 @@ struct SkyUniforms {
 
 // envmap_core::tonemap::ToneMapper::index, a pipeline constant (see reflect.wgsl).
 override TONEMAP: u32 = 0u;
+// Box-projected lookups from the local probe (cube.wgsl's probe_dir).
+override LOCAL_PROBE: bool = false;
 
 @group(0) @binding(0) var<uniform> u: SkyUniforms;
 @group(0) @binding(1) var env_tex: texture_cube<f32>;
@@ -49,7 +51,7 @@ fn vs_sky(@builtin(vertex_index) index: u32) -> SkyOut {
 @fragment
 fn fs_sky(in: SkyOut) -> @location(0) vec4<f32> {
     let dir = normalize(in.far.xyz / in.far.w - u.eye.xyz);
-    let look = probe_dir(u.probe, u.eye.xyz, dir);
+    let look = probe_dir(u.probe, LOCAL_PROBE, u.eye.xyz, dir);
     let hdr = textureSample(env_tex, env_sampler, world_to_cube(env_dir(look, u.env_rot.xy))).rgb;
     var c = expose_and_map(hdr, u.exposure, TONEMAP);
     if u.encode_srgb != 0u {

@@ -133,11 +133,19 @@ struct Variant {
     tonemap: u32,
     /// `TRANSMISSION` (object only).
     transmission: bool,
+    /// `LOCAL_PROBE`: box-projected lookups.
+    local: bool,
 }
 
 impl Variant {
     fn sky(scene: &Scene) -> Variant {
-        Variant { glossy: false, diffuse_ibl: false, tonemap: scene.tonemap.index(), transmission: false }
+        Variant {
+            glossy: false,
+            diffuse_ibl: false,
+            tonemap: scene.tonemap.index(),
+            transmission: false,
+            local: scene.probe.local,
+        }
     }
 
     /// `model_transmissive`: the model on show has a primitive with its own transmission.
@@ -150,11 +158,12 @@ impl Variant {
             diffuse_ibl: scene.diffuse_from_sh(),
             tonemap: scene.tonemap.index(),
             transmission: scene.transmissive() || model_clear,
+            local: scene.probe.local,
         }
     }
 
     fn constants(self, object: bool) -> Vec<(&'static str, f64)> {
-        let mut c = vec![("TONEMAP", self.tonemap as f64)];
+        let mut c = vec![("TONEMAP", self.tonemap as f64), ("LOCAL_PROBE", self.local as u32 as f64)];
         if object {
             c.push(("GLOSSY", self.glossy as u32 as f64));
             c.push(("DIFFUSE_IBL", self.diffuse_ibl as u32 as f64));
@@ -173,8 +182,8 @@ enum Warm {
 }
 
 /// The variants one change away from `scene`'s (its own among them): sky and object
-/// under every tone mapper, and the object with glossy, diffuse IBL and transmission each
-/// turned the other way.
+/// under every tone mapper and with the local probe turned the other way, and the object
+/// with glossy, diffuse IBL and transmission each turned the other way.
 fn neighbours(scene: &Scene, model_transmissive: bool) -> (Vec<Variant>, Vec<Variant>) {
     let tonemaps = |v: Variant| {
         envmap_core::tonemap::ToneMapper::ALL.into_iter().map(move |t| Variant { tonemap: t.index(), ..v })
@@ -184,7 +193,11 @@ fn neighbours(scene: &Scene, model_transmissive: bool) -> (Vec<Variant>, Vec<Var
     objects.push(Variant { glossy: !object.glossy, ..object });
     objects.push(Variant { diffuse_ibl: !object.diffuse_ibl, ..object });
     objects.push(Variant { transmission: !object.transmission, ..object });
-    (tonemaps(Variant::sky(scene)).collect(), objects)
+    objects.push(Variant { local: !object.local, ..object });
+    let sky = Variant::sky(scene);
+    let mut skies: Vec<Variant> = tonemaps(sky).collect();
+    skies.push(Variant { local: !sky.local, ..sky });
+    (skies, objects)
 }
 
 /// The modules and layouts pipelines are made from, kept to make new variants.

@@ -32,7 +32,8 @@ pub struct SkyUniforms {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
 pub struct ProbeUniforms {
-    /// Capture point; w = 1: box-projected lookups, 0: distant.
+    /// Capture point (w unused: the pipeline constant `LOCAL_PROBE` says whether lookups
+    /// are box-projected).
     pub position: [f32; 4],
     /// The box's lower corner (w unused).
     pub box_min: [f32; 4],
@@ -43,11 +44,7 @@ pub struct ProbeUniforms {
 impl ProbeUniforms {
     /// The uniforms of `probe`.
     pub fn new(probe: &envmap_core::LocalProbe) -> Self {
-        ProbeUniforms {
-            position: probe.position.extend(if probe.local { 1.0 } else { 0.0 }).to_array(),
-            box_min: vec4(probe.min),
-            box_max: vec4(probe.max),
-        }
+        ProbeUniforms { position: vec4(probe.position), box_min: vec4(probe.min), box_max: vec4(probe.max) }
     }
 }
 

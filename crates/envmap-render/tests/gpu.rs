@@ -613,10 +613,10 @@ fn warming_up_makes_each_variant_one_toggle_away_and_changes_no_picture() {
     let cam = OrbitCamera::default();
     let before = gpu.render(&base, &cam, size).unwrap();
     let made = gpu.warm_up(&base).unwrap();
-    // Sky: 4 tone mappers in each of the two passes it is drawn in; object: 4 tone
-    // mappers, and glossy, diffuse IBL and transmission each turned on. The start has
-    // made the plain one of each kind.
-    assert_eq!(made, 3 + 3 + 6, "variants made by the warm-up");
+    // Sky: 4 tone mappers and the local probe on, in each of the two passes it is drawn
+    // in; object: 4 tone mappers, and glossy, diffuse IBL, transmission and the local
+    // probe each turned on. The start has made the plain one of each kind.
+    assert_eq!(made, 4 + 4 + 7, "variants made by the warm-up");
     assert_eq!(gpu.warm_up(&base).unwrap(), 0, "a second warm-up has nothing left to make");
     let count = gpu.renderer.pipeline_count();
     let toggles = [
@@ -633,6 +633,7 @@ fn warming_up_makes_each_variant_one_toggle_away_and_changes_no_picture() {
             s.material.transmission.weight = 1.0;
             s
         },
+        Scene { probe: envmap_core::LocalProbe::room(), ..base },
     ];
     for (i, s) in toggles.iter().enumerate() {
         for layers in [true, false] {

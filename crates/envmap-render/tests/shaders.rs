@@ -131,10 +131,10 @@ fn the_renderer_sets_only_constants_the_shaders_declare() {
         v.sort();
         v
     };
-    assert_eq!(names(&sky), ["TONEMAP"]);
-    assert_eq!(names(&object), ["DIFFUSE_IBL", "GLOSSY", "TONEMAP", "TRANSMISSION"]);
-    // Thirty-two object variants, all of which translate (checked above).
-    assert_eq!(override_combinations(&object).len(), 32);
+    assert_eq!(names(&sky), ["LOCAL_PROBE", "TONEMAP"]);
+    assert_eq!(names(&object), ["DIFFUSE_IBL", "GLOSSY", "LOCAL_PROBE", "TONEMAP", "TRANSMISSION"]);
+    // Sixty-four object variants, all of which translate (checked above).
+    assert_eq!(override_combinations(&object).len(), 64);
 }
 
 #[test]

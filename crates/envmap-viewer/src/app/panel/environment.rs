@@ -9,7 +9,9 @@ impl ViewerApp {
     pub(super) fn environment_section(&mut self, ui: &mut egui::Ui, now: f64) {
         ui.heading("Environment");
         ui.horizontal(|ui| {
-            for (label, spec) in [("Sky", "builtin:sky"), ("Debug", "builtin:debug"), ("Room", "builtin:room")] {
+            for (label, spec) in
+                [("Sky", "builtin:sky"), ("Debug", "builtin:debug"), ("Room", "builtin:room")]
+            {
                 let on = self.settings.env == spec;
                 if ui.selectable_label(on, label).clicked() && !on {
                     self.load(ui.ctx(), spec.into(), now);
@@ -46,8 +48,9 @@ impl ViewerApp {
         let p = &mut self.settings.probe;
         ui.horizontal(|ui| {
             ui.label("Reflections");
-            ui.selectable_value(&mut p.local, false, "Distant")
-                .on_hover_text("The cube map as infinitely far surroundings: the lookup depends on direction alone");
+            ui.selectable_value(&mut p.local, false, "Distant").on_hover_text(
+                "The cube map as infinitely far surroundings: the lookup depends on direction alone",
+            );
             ui.selectable_value(&mut p.local, true, "Box-projected").on_hover_text(
                 "A local probe: each lookup meets the proxy box first and reads the cube map towards that \
                  point from where it was captured (parallax-corrected; exact for builtin:room)",
@@ -68,7 +71,8 @@ impl ViewerApp {
         edit(ui, "Box from", &mut p.min);
         edit(ui, "Box to", &mut p.max);
         *p = keep_valid(*p);
-        if ui.button("The room's probe").on_hover_text("builtin:room's box, captured at its centre").clicked() {
+        if ui.button("The room's probe").on_hover_text("builtin:room's box, captured at its centre").clicked()
+        {
             *p = LocalProbe::room();
         }
     }
