@@ -513,3 +513,54 @@ fn a_panic_on_a_thread_exits_1_with_the_message() {
     assert!(err.contains("internal error on thread gpu-open") && err.contains("ENVMAP_TEST_PANIC"), "{err}");
     assert!(!out.exists());
 }
+
+#[test]
+fn the_room_renders_box_projected_and_ray_traced_and_bad_probes_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let size = ["--size", "96x54", "--backend", "cpu", "--f0", "metal"];
+    let run = |name: &str, extra: &[&str]| {
+        let mut a = size.to_vec();
+        a.extend_from_slice(extra);
+        render(tmp.path(), name, &a)
+    };
+    let picture = |name: &str, extra: &[&str]| {
+        let (o, out) = run(name, extra);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        image::open(out).unwrap().into_rgb8()
+    };
+    let diff = |a: &image::RgbImage, b: &image::RgbImage| {
+        a.as_raw().iter().zip(b.as_raw()).map(|(x, y)| x.abs_diff(*y) as f64).sum::<f64>()
+            / a.as_raw().len() as f64
+    };
+    // builtin:room is box-projected unless told otherwise, and that is what the ray
+    // tracer sees: far nearer the truth than the distant lookup.
+    let local = picture("local.png", &["--env", "builtin:room"]);
+    let distant = picture("distant.png", &["--env", "builtin:room", "--reflections", "distant"]);
+    let traced = picture("traced.png", &["--env", "builtin:room", "--reference", "raytrace", "--rays", "3"]);
+    let (near, far) = (diff(&local, &traced), diff(&distant, &traced));
+    assert!(near * 3.0 < far, "box-projected {near:.2} vs distant {far:.2} codes from the truth");
+    // Moving the object moves its reflection.
+    let moved = picture("moved.png", &["--env", "builtin:room", "--position", "1,0,0"]);
+    assert!(diff(&moved, &local) > 5.0);
+
+    // The ray tracer says what it cannot do.
+    let (o, _) = run("sky.png", &["--reference", "raytrace"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("only builtin:room"), "{}", stderr(&o));
+    let (o, _) = run("rough.png", &["--env", "builtin:room", "--reference", "raytrace", "--roughness", "0.3"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("roughness"), "{}", stderr(&o));
+    let (o, _) = render(tmp.path(), "gpu.png", &["--env", "builtin:room", "--reference", "raytrace"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("--backend cpu"), "{}", stderr(&o));
+    // Boxes inside out are usage errors; a capture point outside its box is refused.
+    let (o, _) = run("box.png", &["--probe-box", "1,1,1,0,0,0"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--probe-box"), "{}", stderr(&o));
+    let (o, _) = run("outside.png", &["--env", "builtin:room", "--probe-position", "0,9,0"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("probe position"), "{}", stderr(&o));
+    let (o, _) = run("kind.png", &["--reflections", "sideways"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!tmp.path().join("outside.png").exists(), "nothing written on an error");
+}
