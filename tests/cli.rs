@@ -547,7 +547,8 @@ fn the_room_renders_box_projected_and_ray_traced_and_bad_probes_are_refused() {
     let (o, _) = run("sky.png", &["--reference", "raytrace"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("only builtin:room"), "{}", stderr(&o));
-    let (o, _) = run("rough.png", &["--env", "builtin:room", "--reference", "raytrace", "--roughness", "0.3"]);
+    let (o, _) =
+        run("rough.png", &["--env", "builtin:room", "--reference", "raytrace", "--roughness", "0.3"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("roughness"), "{}", stderr(&o));
     let (o, _) = render(tmp.path(), "gpu.png", &["--env", "builtin:room", "--reference", "raytrace"]);

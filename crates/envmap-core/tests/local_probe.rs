@@ -54,12 +54,10 @@ fn cases() -> Vec<(&'static str, Scene, OrbitCamera)> {
         ("near the +X wall", Vec3::new(2.5, 0.0, -1.0)),
         ("up towards -Z", Vec3::new(-1.0, 1.5, -2.5)),
     ] {
-        let mut s = Scene::default();
         let mut obj = envmap_core::SceneObject::new(Shape::Sphere);
         obj.transform.translation = at;
-        s.object = Some(obj);
+        let mut s = Scene { object: Some(obj), probe: LocalProbe::room(), ..Scene::default() };
         s.material.f0 = F0::METAL;
-        s.probe = LocalProbe::room();
         let cam = OrbitCamera { target: at, ..OrbitCamera::default() };
         v.push((name, s, cam));
     }
@@ -110,8 +108,10 @@ fn box_projection_reaches_the_ray_traced_room_and_the_distant_lookup_does_not() 
 #[test]
 fn a_probe_that_cannot_be_reprojected_is_an_error_not_a_picture() {
     let room = envmap_core::load_environment("builtin:room", &LoadOptions::default()).unwrap();
-    let mut s = Scene::default();
-    s.probe = LocalProbe::new(Vec3::new(0.0, 9.0, 0.0), Vec3::splat(-1.0), Vec3::splat(1.0));
+    let s = Scene {
+        probe: LocalProbe::new(Vec3::new(0.0, 9.0, 0.0), Vec3::splat(-1.0), Vec3::splat(1.0)),
+        ..Scene::default()
+    };
     let env = PreparedEnvironment::with(room, Needs::cpu_render(&s));
     let settings = RenderSettings { width: 8, height: 8, samples: 1 };
     let e = cpu::render(&s, &OrbitCamera::default(), &env, &settings, None).unwrap_err();

@@ -19,14 +19,13 @@ use support::{SetCube, cpu_image, env, headless};
 const SIZE: (u32, u32) = (256, 160);
 
 fn room_scene(shape: Option<Shape>, at: Vec3, local: bool) -> Scene {
-    let mut s = Scene::default();
-    s.object = shape.map(|sh| {
+    let object = shape.map(|sh| {
         let mut o = SceneObject::new(sh);
         o.transform.translation = at;
         o
     });
+    let mut s = Scene { object, probe: LocalProbe { local, ..LocalProbe::room() }, ..Scene::default() };
     s.material.f0 = F0::METAL;
-    s.probe = LocalProbe { local, ..LocalProbe::room() };
     s
 }
 
