@@ -140,10 +140,17 @@ async function run(mode) {
     s = await settle(page, (s) => s.envMapping === false);
     const off = await pixelAt(page, path.join(artifacts, `${mode}-no-envmap.png`), ...centre);
     check(off[0] > off[2] + 50, `environment mapping off brings the red back ${JSON.stringify(off)}`);
-    await page.evaluate(() => { window.envmap.setEnvMapping(true); window.envmap.loadEnvironment("builtin:debug"); });
+    // The room brings its local probe (box-projected reflections and sky); leaving it
+    // for another environment turns the probe off.
+    await page.evaluate(() => { window.envmap.setEnvMapping(true); window.envmap.loadEnvironment("builtin:room"); });
+    s = await settle(page, (s) => s.env === "builtin:room");
+    await page.screenshot({ path: path.join(artifacts, `${mode}-room.png`) });
+    check(s.error === null && s.localProbe === true, `builtin:room loads box-projected (${s.error ?? "no error"}, local ${s.localProbe})`);
+    await page.evaluate(() => window.envmap.loadEnvironment("builtin:debug"));
     s = await settle(page, (s) => s.env === "builtin:debug");
     await page.screenshot({ path: path.join(artifacts, `${mode}-debug.png`) });
     check(s.error === null, `builtin:debug loads (${s.error ?? "no error"})`);
+    check(s.localProbe === false, `and reads the cube map as distant again`);
 
     // Dropped files (review findings of the hardening issue): sizes are checked against
     // the memory budget before anything is read, and the last drop wins, not the last

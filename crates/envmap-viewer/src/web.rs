@@ -4,7 +4,7 @@
 //! as `window.envmap`. WebGPU is used where the browser offers it, WebGL2 otherwise (or
 //! always, with `forceWebgl2`). The other methods drive the same app state as the UI:
 //!
-//! - `state()`: a JSON string `{frames, f0, envMapping, env, loading, warming, error, backend,
+//! - `state()`: a JSON string `{frames, f0, envMapping, localProbe, env, loading, warming, error, backend,
 //!   view: [x, y, w, h] (CSS pixels), skyBehindCamera: [r, g, b], probe}`, where `probe`
 //!   is the ray a click on the object inspects (`{face, uv, cosTheta, f, n, v, r, lo}`)
 //!   or null;
@@ -87,6 +87,8 @@ impl WebHandle {
             "frames": app.frames(),
             "f0": s.material.f0.get(),
             "envMapping": s.material.env_mapping,
+            // Reflections and the skybox box-projected from the local probe.
+            "localProbe": s.probe.local,
             "env": app.environment().map(|e| e.label.clone()),
             "loading": app.is_loading(),
             "warming": app.is_warming(),
