@@ -208,26 +208,26 @@ impl Renderer {
 }
 
 /// Text drawn with one font at one size.
-struct Pen {
+pub(crate) struct Pen {
     font: ab_glyph::FontRef<'static>,
 }
 
 impl Pen {
-    fn new() -> Result<Pen> {
+    pub(crate) fn new() -> Result<Pen> {
         let font = ab_glyph::FontRef::try_from_slice(epaint_default_fonts::UBUNTU_LIGHT)
             .map_err(|e| anyhow::anyhow!("the caption font: {e}"))?;
         Ok(Pen { font })
     }
 
     /// Width of `text` at `px` pixels.
-    fn width(&self, text: &str, px: f32) -> f32 {
+    pub(crate) fn width(&self, text: &str, px: f32) -> f32 {
         use ab_glyph::{Font, ScaleFont};
         let f = self.font.as_scaled(px);
         text.chars().map(|c| f.h_advance(f.glyph_id(c))).sum()
     }
 
     /// Draw `text` with its baseline at `(x, y)`, blending `color` by glyph coverage.
-    fn draw(&self, img: &mut RgbaImage, x: f32, y: f32, text: &str, px: f32, color: [u8; 3]) {
+    pub(crate) fn draw(&self, img: &mut RgbaImage, x: f32, y: f32, text: &str, px: f32, color: [u8; 3]) {
         use ab_glyph::{Font, ScaleFont};
         let f = self.font.as_scaled(px);
         let mut pen_x = x;
@@ -257,7 +257,7 @@ impl Pen {
     }
 
     /// Break `text` into lines no wider than `width` at `px`.
-    fn wrap(&self, text: &str, px: f32, width: f32) -> Vec<String> {
+    pub(crate) fn wrap(&self, text: &str, px: f32, width: f32) -> Vec<String> {
         let mut lines = Vec::new();
         let mut line = String::new();
         for word in text.split_whitespace() {

@@ -2,12 +2,14 @@
 //!
 //! `envmap` opens the viewer; `envmap render ...` writes a PNG headless; `envmap bench
 //! ...` measures frame times; `envmap convert` changes an environment's layout and
-//! `envmap bake` writes the prefiltered maps engines load.
+//! `envmap bake` writes the prefiltered maps engines load; `envmap compare` sets
+//! environment mapping beside the ray-traced truth, with its error.
 //! Exit codes: 0 on success, 2 on a usage error, 1 on any other error, always with a
 //! one-line message on stderr.
 
 mod args;
 mod bench;
+mod compare;
 mod convert;
 mod figures;
 mod progress;
@@ -87,6 +89,19 @@ enum Command {
     Bake(convert::BakeArgs),
     /// Regenerate the figures of the method's write-up, timed, with a contact sheet.
     Figures(figures::FiguresArgs),
+    /// Environment mapping against the ray-traced truth: the distant and box-projected
+    /// lookups beside the traced picture, each with its FLIP error picture and mean error
+    /// (the truth needs the surroundings as geometry: builtin:room so far).
+    Compare {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Output PNG file: the sheet of pictures.
+        #[arg(long, value_name = "FILE.png")]
+        out: PathBuf,
+        /// Overwrite the output file if it exists.
+        #[arg(long)]
+        force: bool,
+    },
 }
 
 fn main() {
@@ -140,6 +155,7 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Convert(args)) => convert::convert(&args),
         Some(Command::Bake(args)) => convert::bake(&args),
         Some(Command::Figures(args)) => figures::run(&args),
+        Some(Command::Compare { scene, out, force }) => compare::run(&scene, &out, force),
     }
 }
 

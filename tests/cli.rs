@@ -565,3 +565,31 @@ fn the_room_renders_box_projected_and_ray_traced_and_bad_probes_are_refused() {
     assert_eq!(o.status.code(), Some(2));
     assert!(!tmp.path().join("outside.png").exists(), "nothing written on an error");
 }
+
+#[test]
+fn compare_sets_the_lookups_beside_the_ray_traced_truth_with_their_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("cmp.png");
+    let args =
+        ["--env", "builtin:room", "--f0", "metal", "--size", "120x68", "--backend", "cpu", "--rays", "2"];
+    let mut a = vec!["compare", "--out", out.to_str().unwrap()];
+    a.extend_from_slice(&args);
+    let o = envmap(&a);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    let mean = |name: &str| -> f32 {
+        let line = text.lines().find(|l| l.starts_with(name)).unwrap_or_else(|| panic!("{name}: {text}"));
+        line.split("mean FLIP ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap()
+    };
+    let (distant, boxed) = (mean("distant:"), mean("box-projected:"));
+    assert!(distant > 3.0 * boxed && boxed < 0.2, "distant {distant}, box-projected {boxed}");
+    // Three pictures across, two rows, captions and a title.
+    let sheet = image::open(&out).unwrap();
+    assert!(sheet.width() > 3 * 120 && sheet.height() > 2 * 68, "{:?}", (sheet.width(), sheet.height()));
+    // Never over a file without --force; no truth without geometry.
+    let again = envmap(&a);
+    assert_eq!(again.status.code(), Some(1));
+    let sky = envmap(&["compare", "--out", tmp.path().join("sky.png").to_str().unwrap(), "--backend", "cpu"]);
+    assert_eq!(sky.status.code(), Some(1));
+    assert!(stderr(&sky).contains("only builtin:room"), "{}", stderr(&sky));
+}

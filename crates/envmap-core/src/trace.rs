@@ -145,6 +145,29 @@ pub fn render_linear(
     Ok(out)
 }
 
+/// The pixels of a `width × height` picture that lie wholly on the object: their centre's
+/// primary ray and their eight neighbours' meet it. (A silhouette pixel mixes in the
+/// background by each renderer's own sample pattern, which is not what a comparison of
+/// lookups measures.) Row-major from the top; all false without an object.
+pub fn object_pixels(scene: &Scene, camera: &OrbitCamera, width: u32, height: u32) -> Vec<bool> {
+    let rays = RayGen::new(camera, width.max(1), height.max(1));
+    let (w, h) = (width as i64, height as i64);
+    let object = scene.object.and_then(|o| o.prepare());
+    let on: Vec<bool> = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .map(|(x, y)| {
+            let d = rays.dir(rays.ndc(Vec2::new(x as f32 + 0.5, y as f32 + 0.5)));
+            let (near, far) = rays.clip_range(d);
+            object.is_some_and(|o| o.intersect_within(rays.eye, d, near, far).is_some())
+        })
+        .collect();
+    let at = |x: i64, y: i64| x >= 0 && y >= 0 && x < w && y < h && on[(y * w + x) as usize];
+    (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .map(|(x, y)| (-1..=1).all(|dy| (-1..=1).all(|dx| at(x + dx, y + dy))))
+        .collect()
+}
+
 /// Trace to an 8-bit sRGB RGBA image.
 pub fn render(
     scene: &Scene,
@@ -234,5 +257,20 @@ mod tests {
         let bad = TraceSettings { samples_per_side: 0, ..s };
         assert!(render_linear(&Scene::default(), &cam, Surroundings::Room, &bad).is_err());
         assert_eq!(Surroundings::of_environment("builtin:sky"), None);
+    }
+
+    #[test]
+    fn object_pixels_are_the_inside_of_the_silhouette() {
+        let cam = OrbitCamera { yaw_deg: 0.0, pitch_deg: 0.0, ..OrbitCamera::default() };
+        let mask = object_pixels(&Scene::default(), &cam, 64, 64);
+        // The unit sphere seen head-on from 3.4 with a 50° field: a disc about the centre.
+        assert!(mask[32 * 64 + 32]);
+        assert!(!mask[0] && !mask[32 * 64]);
+        let n = mask.iter().filter(|m| **m).count() as f32;
+        let radius = (1.0f32 / 3.4).asin().tan() / 25f32.to_radians().tan() * 32.0;
+        let disc = std::f32::consts::PI * radius * radius;
+        assert!(n < disc && n > 0.8 * disc, "{n} of a disc of {disc}");
+        let none = Scene { object: None, ..Scene::default() };
+        assert!(!object_pixels(&none, &cam, 8, 8).iter().any(|m| *m));
     }
 }

@@ -8,36 +8,14 @@
 // A test fails by panicking; unwrap is its assertion.
 #![allow(clippy::unwrap_used)]
 
-use envmap_core::camera::RayGen;
 use envmap_core::cpu::{self, RenderSettings};
 use envmap_core::trace::{self, Surroundings, TraceSettings};
 use envmap_core::{F0, LoadOptions, LocalProbe, Needs, OrbitCamera, PreparedEnvironment, Scene, Shape};
 use envmap_testkit::snapshot;
-use glam::{Vec2, Vec3};
+use glam::Vec3;
 
 // The size the targets name: what a viewer's window shows.
 const SIZE: (u32, u32) = (1280, 720);
-
-/// The pixels wholly on the object: their centre and their eight neighbours' see it.
-/// (The silhouette's pixels mix in the background by the renderers' own sample patterns,
-/// 4 against 16, which is not what the lookup is measured for.)
-fn object_mask(scene: &Scene, cam: &OrbitCamera) -> Vec<bool> {
-    let rays = RayGen::new(cam, SIZE.0, SIZE.1);
-    let obj = scene.object.unwrap();
-    let (w, h) = (SIZE.0 as i64, SIZE.1 as i64);
-    let on: Vec<bool> = (0..h)
-        .flat_map(|y| (0..w).map(move |x| (x, y)))
-        .map(|(x, y)| {
-            let d = rays.dir(rays.ndc(Vec2::new(x as f32 + 0.5, y as f32 + 0.5)));
-            obj.intersect(rays.eye, d).is_some()
-        })
-        .collect();
-    let at = |x: i64, y: i64| x >= 0 && y >= 0 && x < w && y < h && on[(y * w + x) as usize];
-    (0..h)
-        .flat_map(|y| (0..w).map(move |x| (x, y)))
-        .map(|(x, y)| (-1..=1).all(|dy| (-1..=1).all(|dx| at(x + dx, y + dy))))
-        .collect()
-}
 
 /// The environment-mapped CPU picture of `scene` in the room (4x MSAA, as the GPU).
 fn mapped(scene: &Scene, cam: &OrbitCamera, room: &envmap_core::CubeMap) -> image::RgbaImage {
@@ -85,7 +63,7 @@ fn box_projection_reaches_the_ray_traced_room_and_the_distant_lookup_does_not() 
         )
         .unwrap();
         let distant = Scene { probe: LocalProbe { local: false, ..local.probe }, ..local };
-        let mask = object_mask(&local, &cam);
+        let mask = trace::object_pixels(&local, &cam, SIZE.0, SIZE.1);
         let boxed = snapshot::flip(&truth, &mapped(&local, &cam, &room));
         let far = snapshot::flip(&truth, &mapped(&distant, &cam, &room));
         let (b, f) = (boxed.mean_over(&mask).unwrap(), far.mean_over(&mask).unwrap());

@@ -7,13 +7,12 @@
 #![allow(clippy::unwrap_used)]
 
 mod support;
-use envmap_core::camera::RayGen;
 use envmap_core::cpu::RenderSettings;
 use envmap_core::trace::{self, Surroundings, TraceSettings};
 use envmap_core::{CubeMap, F0, LocalProbe, OrbitCamera, Scene, SceneObject, Shape};
 use envmap_testkit::snapshot;
 use envmap_testkit::thresholds::*;
-use glam::{Vec2, Vec3};
+use glam::Vec3;
 use support::{SetCube, cpu_image, env, headless};
 
 const SIZE: (u32, u32) = (256, 160);
@@ -102,19 +101,7 @@ fn the_box_projection_is_on_the_gpu_too() {
         &TraceSettings { width: size.0, height: size.1, samples_per_side: 4 },
     )
     .unwrap();
-    let rays = RayGen::new(&cam, size.0, size.1);
-    let obj = local.object.unwrap();
-    let (w, h) = (size.0 as i64, size.1 as i64);
-    let on = |x: i64, y: i64| {
-        let d = rays.dir(rays.ndc(Vec2::new(x as f32 + 0.5, y as f32 + 0.5)));
-        x >= 0 && y >= 0 && x < w && y < h && obj.intersect(rays.eye, d).is_some()
-    };
-    // Pixels wholly on the sphere (the silhouette's mix by sample pattern is not the
-    // lookup's error), as in envmap-core's tests/local_probe.rs.
-    let mask: Vec<bool> = (0..h)
-        .flat_map(|y| (0..w).map(move |x| (x, y)))
-        .map(|(x, y)| (-1..=1).all(|dy| (-1..=1).all(|dx| on(x + dx, y + dy))))
-        .collect();
+    let mask = trace::object_pixels(&local, &cam, size.0, size.1);
     let mut means = Vec::new();
     for scene in [&local, &distant] {
         let g = gpu.render(scene, &cam, size).unwrap();

@@ -1,0 +1,195 @@
+//! `envmap compare`: environment mapping beside the ray-traced truth, with its error.
+//!
+//! The scene is drawn three ways: the cube map read as a distant environment, read
+//! box-projected from the local probe, and ray traced with the surroundings as geometry
+//! (`envmap_core::trace`). Under each approximation goes its ꟻLIP error picture against
+//! the traced one, and the mean error over the whole picture and over the object is
+//! printed and written on the sheet. No other environment-mapping tool shows its own
+//! error; this is where a user sees what the approximation costs in their scene.
+
+use crate::args::{Backend, SceneArgs};
+use crate::figures::Pen;
+use anyhow::{Context, Result};
+use envmap_core::trace::{self, Surroundings, TraceSettings};
+use envmap_core::{LocalProbe, Needs, PreparedEnvironment, Scene, cpu};
+use image::{Rgba, RgbaImage};
+use std::path::Path;
+
+/// The ꟻLIP comparison of `test` against `reference` (same size), at ꟻLIP's default
+/// viewing distance: each pixel's error and the error picture (magma scale).
+pub struct FlipResult {
+    /// Per-pixel error in [0, 1], row-major.
+    pub values: Vec<f32>,
+    /// The error picture.
+    pub picture: RgbaImage,
+}
+
+impl FlipResult {
+    /// The mean error over the pixels `mask` picks (all when `None`); `None` when it picks
+    /// none.
+    pub fn mean(&self, mask: Option<&[bool]>) -> Option<f32> {
+        let picked: Vec<f32> = match mask {
+            Some(m) => self.values.iter().zip(m).filter(|(_, on)| **on).map(|(v, _)| *v).collect(),
+            None => self.values.clone(),
+        };
+        (!picked.is_empty()).then(|| picked.iter().sum::<f32>() / picked.len() as f32)
+    }
+}
+
+/// Compare `test` with `reference` by ꟻLIP.
+pub fn flip(reference: &RgbaImage, test: &RgbaImage) -> FlipResult {
+    let (w, h) = reference.dimensions();
+    let rgb = |img: &RgbaImage| -> Vec<u8> { img.pixels().flat_map(|p| [p[0], p[1], p[2]]).collect() };
+    let r = nv_flip::FlipImageRgb8::with_data(w, h, &rgb(reference));
+    let t = nv_flip::FlipImageRgb8::with_data(w, h, &rgb(test));
+    let err = nv_flip::flip(r, t, nv_flip::DEFAULT_PIXELS_PER_DEGREE);
+    let map = err.apply_color_lut(&nv_flip::magma_lut()).to_vec();
+    let picture = RgbaImage::from_fn(w, h, |x, y| {
+        let i = ((y * w + x) * 3) as usize;
+        Rgba([map[i], map[i + 1], map[i + 2], 255])
+    });
+    FlipResult { values: err.to_vec(), picture }
+}
+
+/// Run `envmap compare`.
+pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
+    envmap_core::output::check_png_path(out, force)?;
+    if args.reference != crate::args::Reference::Envmap {
+        anyhow::bail!("compare draws the ray-traced truth itself: leave out --reference");
+    }
+    let world = Surroundings::of_environment(&args.env).ok_or_else(|| {
+        anyhow::anyhow!(
+            "compare needs the surroundings as geometry for its ray-traced truth, which only builtin:room \
+             has so far (got --env {})",
+            args.env
+        )
+    })?;
+    let (w, h) = args.size;
+    let scene = args.scene();
+    let camera = args.camera(None);
+    trace::check_scene(&scene)?;
+    let local = LocalProbe { local: true, ..scene.probe };
+    let variants = [
+        ("distant", Scene { probe: LocalProbe { local: false, ..local }, ..scene }),
+        ("box-projected", Scene { probe: local, ..scene }),
+    ];
+
+    let env = crate::load_env(args)?;
+    let mut pictures = Vec::new();
+    match args.backend {
+        Backend::Gpu => {
+            let mut gpu = crate::open_gpu(&args.settings())?;
+            crate::upload_env(&mut gpu, env, &variants[1].1)?;
+            for (_, s) in &variants {
+                pictures.push(gpu.render(s, &camera, (w, h))?);
+            }
+        }
+        Backend::Cpu => {
+            let prepared = PreparedEnvironment::with(env, Needs::cpu_render(&variants[1].1));
+            for (_, s) in &variants {
+                pictures.push(cpu::render(s, &camera, &prepared, &args.settings(), None)?);
+            }
+        }
+    }
+    let start = std::time::Instant::now();
+    let truth = trace::render(
+        &scene,
+        &camera,
+        world,
+        &TraceSettings { width: w, height: h, samples_per_side: args.rays },
+    )?;
+    eprintln!(
+        "ray traced {}x{} at {} rays a pixel in {:.0} ms",
+        w,
+        h,
+        args.rays * args.rays,
+        start.elapsed().as_secs_f64() * 1e3
+    );
+
+    let mask = trace::object_pixels(&scene, &camera, w, h);
+    let has_object = mask.iter().any(|m| *m);
+    let mut captions = Vec::new();
+    let mut errors = Vec::new();
+    for ((name, _), picture) in variants.iter().zip(&pictures) {
+        let f = flip(&truth, picture);
+        let all = f.mean(None).unwrap_or(0.0);
+        let on_object = f.mean(Some(&mask));
+        let line = match on_object {
+            Some(o) if has_object => {
+                format!("{name}: mean FLIP {all:.4} over the picture, {o:.4} over the object")
+            }
+            _ => format!("{name}: mean FLIP {all:.4} over the picture"),
+        };
+        println!("{line}");
+        captions.push(line);
+        errors.push(f.picture);
+    }
+    let sheet = sheet(&args.env, &pictures, &truth, &errors, &captions, args.backend_name())?;
+    envmap_core::output::write_png(&sheet, out, force)
+        .with_context(|| format!("writing {}", out.display()))?;
+    eprintln!("wrote {} ({}x{})", out.display(), sheet.width(), sheet.height());
+    Ok(())
+}
+
+/// Top row: distant, box-projected, ray traced; bottom row: each approximation's ꟻLIP
+/// picture against the traced one, then the key; captions under each.
+fn sheet(
+    env: &str,
+    pictures: &[RgbaImage],
+    truth: &RgbaImage,
+    errors: &[RgbaImage],
+    captions: &[String],
+    backend: &str,
+) -> Result<RgbaImage> {
+    const GAP: u32 = 10;
+    const CAPTION_H: u32 = 40;
+    let pen = Pen::new()?;
+    let (w, h) = truth.dimensions();
+    // Captions are drawn at a size that fits the tile.
+    let px = (w as f32 / 28.0).clamp(9.0, 16.0);
+    let title_h = 34;
+    let width = 3 * w + 4 * GAP;
+    let height = title_h + 2 * (h + CAPTION_H) + 3 * GAP;
+    let mut sheet = RgbaImage::from_pixel(width, height, Rgba([250, 250, 248, 255]));
+    let title =
+        format!("{env}: environment mapping ({backend}) against the ray-traced truth, FLIP error below");
+    pen.draw(&mut sheet, GAP as f32, 24.0, &title, 16.0, [20, 20, 20]);
+    let cell = |col: u32, row: u32| (GAP + col * (w + GAP), title_h + GAP + row * (h + CAPTION_H + GAP));
+    let tiles: [(&RgbaImage, String, u32, u32); 5] = [
+        (&pictures[0], "distant lookup".into(), 0, 0),
+        (&pictures[1], "box-projected lookup".into(), 1, 0),
+        (truth, "ray traced (the truth)".into(), 2, 0),
+        (&errors[0], captions[0].clone(), 0, 1),
+        (&errors[1], captions[1].clone(), 1, 1),
+    ];
+    for (img, caption, col, row) in tiles {
+        let (x, y) = cell(col, row);
+        image::imageops::overlay(&mut sheet, img, x as i64, y as i64);
+        for (i, line) in pen.wrap(&caption, px, w as f32).iter().take(2).enumerate() {
+            pen.draw(
+                &mut sheet,
+                x as f32,
+                (y + h) as f32 + px + 4.0 + i as f32 * (px + 3.0),
+                line,
+                px,
+                [20, 20, 20],
+            );
+        }
+    }
+    // The key: the magma scale from no error to the largest.
+    let (x, y) = cell(2, 1);
+    let lut = nv_flip::magma_lut().to_vec();
+    let bar_h = (h / 8).max(8);
+    for bx in 0..w {
+        let k = (bx as usize * 255 / w.max(2) as usize).min(255) * 3;
+        for by in 0..bar_h {
+            sheet.put_pixel(x + bx, y + h / 3 + by, Rgba([lut[k], lut[k + 1], lut[k + 2], 255]));
+        }
+    }
+    let key_y = (y + h / 3 + bar_h) as f32 + px + 4.0;
+    pen.draw(&mut sheet, x as f32, key_y, "FLIP 0 (none)", px, [20, 20, 20]);
+    let right = "1 (most)";
+    pen.draw(&mut sheet, (x + w) as f32 - pen.width(right, px), key_y, right, px, [20, 20, 20]);
+    pen.draw(&mut sheet, x as f32, (y + h / 3) as f32 - 8.0, "error picture key", px, [20, 20, 20]);
+    Ok(sheet)
+}
