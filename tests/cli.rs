@@ -548,9 +548,9 @@ fn the_room_renders_box_projected_and_ray_traced_and_bad_probes_are_refused() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("only builtin:room"), "{}", stderr(&o));
     let (o, _) =
-        run("rough.png", &["--env", "builtin:room", "--reference", "raytrace", "--roughness", "0.3"]);
+        run("glass.png", &["--env", "builtin:room", "--reference", "raytrace", "--material", "glass"]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("roughness"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("transmission"), "{}", stderr(&o));
     let (o, _) = render(tmp.path(), "gpu.png", &["--env", "builtin:room", "--reference", "raytrace"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("--backend cpu"), "{}", stderr(&o));

@@ -10,11 +10,20 @@
 //! between this picture and theirs is the lookup's error alone.
 //!
 //! Each pixel averages `n × n` stratified samples in linear light (no mip filtering: the
-//! supersampling filters). Traced so far: one object, mirror reflections (roughness 0),
-//! opaque materials, the constant ambient term; glossy paths, refraction, several objects
+//! supersampling filters). A rough surface traces [`GLOSSY_RAYS`] reflection rays a
+//! sample, importance-sampled from its GGX lobe (the lobe of *this* view direction, not
+//! the prefilter's N = V = R), and takes their BRDF-weighted mean radiance times the
+//! renderers' own split-sum Fresnel weight: the Fresnel and energy model is shared, so
+//! the comparison measures what the lookups approximate (the prefiltered lobe, the
+//! parallax, the filtering), not a different BRDF fit.
+//!
+//! Traced so far: one object, mirror and glossy reflections, opaque materials, the
+//! constant ambient term; refraction, diffuse light from the surroundings, several objects
 //! and bounces between them are still to come, and are refused with a clear error.
 
 use crate::camera::{OrbitCamera, RayGen};
+use crate::ibl::ggx::{ggx_half_vector, hammersley};
+use crate::ibl::specular_fresnel;
 use crate::material::{ParamError, SurfacePoint, blend, fresnel, phong_with_ambient};
 use crate::probe::LocalProbe;
 use crate::scene::{Scene, Shape};
@@ -49,6 +58,59 @@ impl Surroundings {
     }
 }
 
+/// Reflection rays traced from a rough surface for each primary sample.
+pub const GLOSSY_RAYS: u32 = 32;
+
+/// The radiance a rough surface at normal `n`, seen along `v`, reflects from `radiance`
+/// (arriving from a direction): the mean over `GLOSSY_RAYS` GGX-sampled reflection rays,
+/// each weighted by the BRDF over its pdf (Schlick on v·h times Smith's G, Schlick-GGX
+/// with k = α/2, over the half vector's pdf), normalised by the weights' sum. The
+/// Hammersley set is turned by `shift` (Cranley–Patterson), so that neighbouring samples
+/// take different rays.
+fn glossy_mean(
+    radiance: impl Fn(Vec3) -> Vec3,
+    n: Vec3,
+    v: Vec3,
+    f0: f32,
+    roughness: f32,
+    shift: Vec2,
+) -> Vec3 {
+    let alpha = roughness * roughness;
+    let k = alpha * 0.5;
+    let g1 = |x: f32| x / (x * (1.0 - k) + k);
+    let n_dot_v = n.dot(v).max(1e-4);
+    let (mut sum, mut weights) = (Vec3::ZERO, 0.0f32);
+    for i in 0..GLOSSY_RAYS {
+        let xi = (hammersley(i, GLOSSY_RAYS) + shift).fract();
+        let (h, n_dot_h) = ggx_half_vector(xi, n, alpha);
+        let v_dot_h = v.dot(h);
+        let l = 2.0 * v_dot_h * h - v;
+        let n_dot_l = n.dot(l);
+        if n_dot_l <= 0.0 || v_dot_h <= 0.0 {
+            continue;
+        }
+        let w = crate::material::schlick(f0, v_dot_h) * g1(n_dot_v) * g1(n_dot_l) * v_dot_h
+            / (n_dot_h.max(1e-4) * n_dot_v);
+        sum += w * radiance(l);
+        weights += w;
+    }
+    if weights > 0.0 { sum / weights } else { radiance(2.0 * n_dot_v * n - v) }
+}
+
+/// A well-spread pseudo-random point of [0, 1)² for sample `(x, y, k)`.
+fn shift(x: u32, y: u32, k: u32) -> Vec2 {
+    let mut h = x.wrapping_mul(0x8da6_b343) ^ y.wrapping_mul(0xd816_3841) ^ k.wrapping_mul(0xcb1a_b31f);
+    let mut next = || {
+        h ^= h >> 16;
+        h = h.wrapping_mul(0x7feb_352d);
+        h ^= h >> 15;
+        h = h.wrapping_mul(0x846c_a68b);
+        h ^= h >> 16;
+        h as f32 / 4_294_967_296.0
+    };
+    Vec2::new(next(), next())
+}
+
 /// Image size and samples for the tracer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct TraceSettings {
@@ -60,21 +122,14 @@ pub struct TraceSettings {
     pub samples_per_side: u32,
 }
 
-/// Check that the tracer handles `scene`: a built-in shape (or none), a mirror, opaque,
-/// no diffuse light from the environment.
+/// Check that the tracer handles `scene`: a built-in shape (or none), opaque, no diffuse
+/// light from the environment.
 pub fn check_scene(scene: &Scene) -> Result<(), ParamError> {
     scene.validate()?;
     if scene.object.is_some_and(|o| o.shape == Shape::Model) {
         return Err(ParamError::new("object", "a sphere or a cube for the ray tracer", "a glTF model"));
     }
     let m = &scene.material;
-    if m.env_mapping && m.roughness > 0.0 {
-        return Err(ParamError::new(
-            "roughness",
-            "0 for the ray tracer (it traces mirror reflections; glossy paths are not traced yet)",
-            m.roughness,
-        ));
-    }
     if m.env_mapping && m.transmission.is_on() {
         return Err(ParamError::new(
             "transmission",
@@ -92,8 +147,9 @@ pub fn check_scene(scene: &Scene) -> Result<(), ParamError> {
     Ok(())
 }
 
-/// Linear radiance of one sample at framebuffer position `pos`, before exposure.
-fn trace_sample(scene: &Scene, world: Surroundings, rays: &RayGen, pos: Vec2) -> Vec3 {
+/// Linear radiance of one sample at framebuffer position `pos`, before exposure; `seed`
+/// turns the glossy rays' sample set.
+fn trace_sample(scene: &Scene, world: Surroundings, rays: &RayGen, pos: Vec2, seed: Vec2) -> Vec3 {
     let dir = rays.dir(rays.ndc(pos));
     let (near, far) = rays.clip_range(dir);
     let object = scene.object.and_then(|o| o.prepare());
@@ -106,7 +162,11 @@ fn trace_sample(scene: &Scene, world: Surroundings, rays: &RayGen, pos: Vec2) ->
         let at = rays.eye + t * dir;
         let m = &scene.material;
         let l_d = phong_with_ambient(m, &scene.light, &p, Vec3::splat(m.ambient));
-        // A convex object never sees itself: the reflected ray goes straight to the walls.
+        // A convex object never sees itself: reflected rays go straight to the walls.
+        if m.roughness > 0.0 {
+            let l_m = glossy_mean(|l| world.radiance(at, l), p.n, p.v, m.f0.get(), m.roughness, seed);
+            return blend(m, specular_fresnel(m.f0.get(), m.roughness, p.n_dot_v()), l_m, l_d);
+        }
         let l_m = world.radiance(at, p.reflection());
         return blend(m, fresnel(m, &p), l_m, l_d);
     }
@@ -135,7 +195,8 @@ pub fn render_linear(
             for sy in 0..n {
                 for sx in 0..n {
                     let sub = Vec2::new((sx as f32 + 0.5) / n as f32, (sy as f32 + 0.5) / n as f32);
-                    let c = trace_sample(scene, world, &rays, Vec2::new(x as f32, y as f32) + sub);
+                    let seed = shift(x as u32, y as u32, sy * n + sx);
+                    let c = trace_sample(scene, world, &rays, Vec2::new(x as f32, y as f32) + sub, seed);
                     sum += expose_and_map(c, scene.exposure, scene.tonemap);
                 }
             }
@@ -248,15 +309,40 @@ mod tests {
     fn refuses_what_it_does_not_trace() {
         let cam = OrbitCamera::default();
         let s = TraceSettings { width: 8, height: 8, samples_per_side: 2 };
-        let mut glossy = Scene::default();
-        glossy.material.roughness = 0.3;
-        let e = render_linear(&glossy, &cam, Surroundings::Room, &s).unwrap_err();
-        assert!(e.to_string().contains("roughness"), "{e}");
+        let mut glass = Scene::default();
+        glass.material.transmission.weight = 1.0;
+        let e = render_linear(&glass, &cam, Surroundings::Room, &s).unwrap_err();
+        assert!(e.to_string().contains("transmission"), "{e}");
         let ibl = Scene { diffuse_ibl: true, ..Scene::default() };
         assert!(render_linear(&ibl, &cam, Surroundings::Room, &s).is_err());
         let bad = TraceSettings { samples_per_side: 0, ..s };
         assert!(render_linear(&Scene::default(), &cam, Surroundings::Room, &bad).is_err());
         assert_eq!(Surroundings::of_environment("builtin:sky"), None);
+    }
+
+    #[test]
+    fn glossy_rays_average_the_lobe_around_the_reflection() {
+        let n = Vec3::Y;
+        let v = Vec3::new(0.6, 0.8, 0.0);
+        // A white furnace stays white at every roughness and view.
+        for r in [0.05f32, 0.3, 0.7, 1.0] {
+            let c = glossy_mean(|_| Vec3::ONE, n, v, 0.04, r, Vec2::new(0.3, 0.6));
+            assert!((c - Vec3::ONE).abs().max_element() < 1e-5, "{r}: {c}");
+        }
+        // A nearly smooth surface sees what the mirror sees.
+        let mirror = 2.0 * n.dot(v) * n - v;
+        let field = |l: Vec3| Vec3::new(l.x.max(0.0), l.y.max(0.0), (-l.x).max(0.0));
+        let smooth = glossy_mean(field, n, v, 0.04, 0.02, Vec2::ZERO);
+        assert!((smooth - field(mirror)).abs().max_element() < 0.01, "{smooth} vs {}", field(mirror));
+        // A rough one averages: half the sky bright, half dark gives something between,
+        // weighted towards the mirror's side.
+        let half = |l: Vec3| if l.x < 0.0 { Vec3::ONE } else { Vec3::ZERO };
+        let rough = glossy_mean(half, n, v, 0.04, 0.6, Vec2::ZERO).x;
+        assert!(rough > 0.5 && rough < 1.0, "{rough}");
+        // The sample set turns with the seed (no two pixels share rays), the mean stays.
+        let a = glossy_mean(half, n, v, 0.04, 0.6, shift(1, 2, 0)).x;
+        let b = glossy_mean(half, n, v, 0.04, 0.6, shift(7, 3, 1)).x;
+        assert!(a != b && (a - b).abs() < 0.15, "{a} {b}");
     }
 
     #[test]
