@@ -45,8 +45,9 @@ fn cases() -> Vec<(&'static str, Scene, OrbitCamera)> {
 /// Measured 0.037-0.040 (2026-12-17). The target is 0.03, not met: about 0.005 is
 /// the window (a hole to the infinitely far sky, which no box can stand in for) and most
 /// of the rest the mip filter (trilinear at the GPU's level of detail blurs a minified
-/// reflection more than the traced pixel's box filter does: a level sharper halves the
-/// error, but changes every mirror's picture). This bound guards against regressions.
+/// reflection more than the traced pixel's box filter does; a sharper level scores better
+/// down to a bias of -1.5 and beyond, but a still frame's metric discounts the aliasing that
+/// brings, so the filter stays the GPU's). This bound guards against regressions.
 const BOXED_MAX: f32 = 0.045;
 
 #[test]
