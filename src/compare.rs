@@ -10,46 +10,11 @@
 use crate::args::{Backend, SceneArgs};
 use crate::figures::Pen;
 use anyhow::{Context, Result};
+use envmap_core::flip::flip;
 use envmap_core::trace::{self, Surroundings, TraceSettings};
-use envmap_core::{LocalProbe, Needs, PreparedEnvironment, Scene, cpu};
+use envmap_core::{Needs, PreparedEnvironment, cpu};
 use image::{Rgba, RgbaImage};
 use std::path::Path;
-
-/// The ꟻLIP comparison of `test` against `reference` (same size), at ꟻLIP's default
-/// viewing distance: each pixel's error and the error picture (magma scale).
-pub struct FlipResult {
-    /// Per-pixel error in [0, 1], row-major.
-    pub values: Vec<f32>,
-    /// The error picture.
-    pub picture: RgbaImage,
-}
-
-impl FlipResult {
-    /// The mean error over the pixels `mask` picks (all when `None`); `None` when it picks
-    /// none.
-    pub fn mean(&self, mask: Option<&[bool]>) -> Option<f32> {
-        let picked: Vec<f32> = match mask {
-            Some(m) => self.values.iter().zip(m).filter(|(_, on)| **on).map(|(v, _)| *v).collect(),
-            None => self.values.clone(),
-        };
-        (!picked.is_empty()).then(|| picked.iter().sum::<f32>() / picked.len() as f32)
-    }
-}
-
-/// Compare `test` with `reference` by ꟻLIP.
-pub fn flip(reference: &RgbaImage, test: &RgbaImage) -> FlipResult {
-    let (w, h) = reference.dimensions();
-    let rgb = |img: &RgbaImage| -> Vec<u8> { img.pixels().flat_map(|p| [p[0], p[1], p[2]]).collect() };
-    let r = nv_flip::FlipImageRgb8::with_data(w, h, &rgb(reference));
-    let t = nv_flip::FlipImageRgb8::with_data(w, h, &rgb(test));
-    let err = nv_flip::flip(r, t, nv_flip::DEFAULT_PIXELS_PER_DEGREE);
-    let map = err.apply_color_lut(&nv_flip::magma_lut()).to_vec();
-    let picture = RgbaImage::from_fn(w, h, |x, y| {
-        let i = ((y * w + x) * 3) as usize;
-        Rgba([map[i], map[i + 1], map[i + 2], 255])
-    });
-    FlipResult { values: err.to_vec(), picture }
-}
 
 /// Run `envmap compare`.
 pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
@@ -68,11 +33,7 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
     let scene = args.scene();
     let camera = args.camera(None);
     trace::check_scene(&scene)?;
-    let local = LocalProbe { local: true, ..scene.probe };
-    let variants = [
-        ("distant", Scene { probe: LocalProbe { local: false, ..local }, ..scene }),
-        ("box-projected", Scene { probe: local, ..scene }),
-    ];
+    let variants = trace::lookup_variants(&scene);
 
     let env = crate::load_env(args)?;
     let mut pictures = Vec::new();
@@ -178,12 +139,12 @@ fn sheet(
     }
     // The key: the magma scale from no error to the largest.
     let (x, y) = cell(2, 1);
-    let lut = nv_flip::magma_lut().to_vec();
+    let lut = envmap_core::flip::magma();
     let bar_h = (h / 8).max(8);
     for bx in 0..w {
-        let k = (bx as usize * 255 / w.max(2) as usize).min(255) * 3;
+        let [r, g, b] = lut[(bx as usize * 255 / w.max(2) as usize).min(255)];
         for by in 0..bar_h {
-            sheet.put_pixel(x + bx, y + h / 3 + by, Rgba([lut[k], lut[k + 1], lut[k + 2], 255]));
+            sheet.put_pixel(x + bx, y + h / 3 + by, Rgba([r, g, b, 255]));
         }
     }
     let key_y = (y + h / 3 + bar_h) as f32 + px + 4.0;

@@ -22,7 +22,8 @@
 //! - [`cpu`]: the multi-threaded CPU reference renderer, the oracle for the GPU tests;
 //!   [`inspect`]: what the method computes along one pixel's ray, for the viewer's readout.
 //! - [`probe`]: local probes, box-projected (parallax-corrected) lookups of a cube map
-//!   captured inside a room; [`trace`]: the ray-traced ground truth they approximate.
+//!   captured inside a room; [`trace`]: the ray-traced ground truth they approximate;
+//!   `flip` (feature `flip`): the ꟻLIP error between two pictures.
 //! - [`ktx`], [`bake`]: KTX2 cube maps in and out, and the maps engines load for
 //!   image-based lighting.
 //! - [`output`]: writing PNGs atomically, never over a user's file.
@@ -37,6 +38,8 @@ pub mod color;
 pub mod cpu;
 pub mod cube;
 pub mod cubemap;
+#[cfg(feature = "flip")]
+pub mod flip;
 pub mod ibl;
 pub mod inspect;
 pub mod ktx;

@@ -206,6 +206,17 @@ pub fn render_linear(
     Ok(out)
 }
 
+/// The two ways environment mapping can read `scene`'s cube map, named, for setting beside
+/// the traced truth: distant, and box-projected from the scene's probe (turned on, its
+/// position and box as they are).
+pub fn lookup_variants(scene: &Scene) -> [(&'static str, Scene); 2] {
+    let local = LocalProbe { local: true, ..scene.probe };
+    [
+        ("distant", Scene { probe: LocalProbe { local: false, ..local }, ..*scene }),
+        ("box-projected", Scene { probe: local, ..*scene }),
+    ]
+}
+
 /// The pixels of a `width × height` picture that lie wholly on the object: their centre's
 /// primary ray and their eight neighbours' meet it. (A silhouette pixel mixes in the
 /// background by each renderer's own sample pattern, which is not what a comparison of

@@ -586,3 +586,46 @@ fn the_room_turns_box_projection_on_and_the_toggle_changes_the_reflection() {
     assert_eq!(h.state().environment().unwrap().label, "builtin:sky");
     assert!(!h.state().settings().probe.local);
 }
+
+#[test]
+fn the_truth_window_sets_both_lookups_beside_the_ray_tracer_with_their_error() {
+    let Some(mut h) = viewer(ViewerOptions { env: Some("builtin:room".into()), ..ViewerOptions::default() })
+    else {
+        return;
+    };
+    settle(&mut h);
+    h.get_by_label("Metal 1").click();
+    h.run_steps(2);
+    h.get_by_label("Compare with the ray-traced truth").click();
+    h.run_steps(1);
+    for _ in 0..1000 {
+        if h.state().truth().is_some() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        h.step();
+    }
+    let (captions, lines) = h.state().truth().expect("the comparison came back").unwrap();
+    assert_eq!(captions.len(), 5, "{captions:?}");
+    let mean = |name: &str| -> f32 {
+        let l = lines.iter().find(|l| l.starts_with(name)).unwrap_or_else(|| panic!("{lines:?}"));
+        l.split("mean FLIP ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap()
+    };
+    assert!(mean("distant") > 3.0 * mean("box-projected"), "{lines:?}");
+    h.run_steps(2);
+    h.get_by_label("ray traced (the truth)");
+    // Again, from another view: it comes back for that one.
+    h.state_mut().settings_mut().camera.yaw_deg = -30.0;
+    h.get_by_label("Again, for this view").click();
+    h.run_steps(1);
+    assert!(h.state().truth().is_none(), "being computed again");
+    for _ in 0..1000 {
+        if h.state().truth().is_some() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        h.step();
+    }
+    let (_, again) = h.state().truth().expect("the second comparison came back").unwrap();
+    assert_ne!(again, lines, "another view measures differently");
+}

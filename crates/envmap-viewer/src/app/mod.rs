@@ -2,7 +2,7 @@
 //! own: `panel` (one file a section of the side panel), `view3d` (the 3D view and
 //! camera input), `inspect` (a clicked ray and its readout), `input` (shortcuts and drops), `files` (native dialogs against the
 //! browser's async files), `loading` (background loads and preparation), `status`
-//! and `windows` (help, screenshots, Render).
+//! `windows` (help, screenshots, Render) and `truth` (against the ray-traced truth).
 
 mod bench;
 mod files;
@@ -11,6 +11,7 @@ mod inspect;
 mod loading;
 mod panel;
 mod status;
+mod truth;
 mod view3d;
 mod windows;
 
@@ -22,6 +23,10 @@ use crate::loader::Loading;
 use crate::settings::{ObjectChoice, Settings};
 use envmap_core::{OrbitCamera, PreparedEnvironment, SceneChoices};
 use std::path::PathBuf;
+
+/// What the comparison with the ray-traced truth shows: its pictures' captions, and one
+/// line of measured error each.
+pub type TruthShown = (Vec<String>, Vec<String>);
 
 /// How the viewer starts.
 #[derive(Clone, Debug, Default)]
@@ -88,6 +93,8 @@ pub struct ViewerApp {
     ready: Option<(String, PreparedEnvironment)>,
     dt_history: Vec<f32>,
     show_help: bool,
+    // The comparison with the ray-traced truth (its window).
+    truth: truth::Truth,
     #[cfg_attr(target_arch = "wasm32", allow(dead_code))]
     show_render: bool,
     env_text: String,
@@ -196,6 +203,7 @@ impl ViewerApp {
             ready: None,
             dt_history: Vec::new(),
             show_help: false,
+            truth: truth::Truth::default(),
             show_render: false,
             screenshot_dir: options.screenshot_dir.unwrap_or_else(|| PathBuf::from(".")),
             view_rect: None,
@@ -246,6 +254,18 @@ impl ViewerApp {
     /// The current settings.
     pub fn settings(&self) -> &Settings {
         &self.settings
+    }
+
+    /// The comparison with the ray-traced truth: `None` while closed or being computed,
+    /// else its pictures' captions and its measured lines, or the error.
+    pub fn truth(&self) -> Option<Result<TruthShown, String>> {
+        match &self.truth {
+            truth::Truth::Shown(pictures, lines) => {
+                Some(Ok((pictures.iter().map(|(c, _)| c.clone()).collect(), lines.clone())))
+            }
+            truth::Truth::Failed(e) => Some(Err(e.clone())),
+            _ => None,
+        }
     }
 
     /// Change the settings (the view follows on the next frame).

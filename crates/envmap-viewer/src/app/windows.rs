@@ -44,6 +44,7 @@ impl ViewerApp {
 
     pub(super) fn windows(&mut self, ctx: &egui::Context, frame: &eframe::Frame) {
         self.probe_window(ctx);
+        self.truth_window(ctx);
         egui::Window::new("Help")
             .open(&mut self.show_help)
             .resizable(false)

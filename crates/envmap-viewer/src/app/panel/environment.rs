@@ -43,8 +43,17 @@ impl ViewerApp {
         self.reflections_ui(ui);
     }
 
-    /// Distant or box-projected lookups, and the probe's capture point and box.
+    /// Distant or box-projected lookups, the probe's capture point and box, and the
+    /// comparison with the ray-traced truth.
     fn reflections_ui(&mut self, ui: &mut egui::Ui) {
+        let traceable = self.traceable().is_some();
+        let compare = ui
+            .add_enabled(traceable, egui::Button::new("Compare with the ray-traced truth"))
+            .on_hover_text("Both lookups beside the ray tracer's picture, with their ꟻLIP error")
+            .on_disabled_hover_text("The ray tracer needs the room as geometry: load builtin:room");
+        if compare.clicked() {
+            self.start_truth();
+        }
         let p = &mut self.settings.probe;
         ui.horizontal(|ui| {
             ui.label("Reflections");

@@ -1,0 +1,210 @@
+//! The comparison with the ray-traced truth: the view's scene drawn by the CPU reference
+//! with distant and with box-projected lookups, beside the ray tracer's picture, and (in
+//! the native build) each approximation's ꟻLIP error picture and mean error.
+//!
+//! It is computed off the UI thread on the desktop (the tracer and the CPU reference take
+//! about a second at the window's size); the browser has no threads, so there it runs at
+//! a small size in the frame that asks for it. The same comparison on the command line is
+//! `envmap compare`.
+
+use super::ViewerApp;
+use envmap_core::trace::{self, Surroundings, TraceSettings};
+use envmap_core::{Needs, OrbitCamera, PreparedEnvironment, Scene, cpu};
+use std::sync::mpsc::{Receiver, channel};
+
+/// One computed comparison: named pictures and what was measured.
+pub(crate) struct Computed {
+    /// (caption, picture): distant, box-projected, ray traced, then the error pictures.
+    pub pictures: Vec<(String, image::RgbaImage)>,
+    /// The mean errors, one line each.
+    pub lines: Vec<String>,
+}
+
+/// The window's state.
+#[derive(Default)]
+pub(crate) enum Truth {
+    /// Closed.
+    #[default]
+    Closed,
+    /// Being computed.
+    Running(Receiver<Result<Computed, String>>),
+    /// Shown: the pictures as textures, and the lines.
+    Shown(Vec<(String, egui::TextureHandle)>, Vec<String>),
+    /// It could not be done, and why.
+    Failed(String),
+}
+
+/// The size the pictures are computed at: the view's shape, 426 pixels wide on the
+/// desktop, 240 in the browser (where it blocks a frame).
+fn picture_size(view: Option<egui::Rect>) -> (u32, u32) {
+    let width = if cfg!(target_arch = "wasm32") { 240.0 } else { 426.0 };
+    let aspect = view.map_or(16.0 / 9.0, |r| r.width() / r.height().max(1.0)).clamp(0.5, 3.0);
+    (width as u32, ((width / aspect).round() as u32).max(16))
+}
+
+/// Draw `scene` both ways and trace it; with ꟻLIP (the native build), compare each with
+/// the truth.
+pub(crate) fn compute(
+    scene: Scene,
+    camera: OrbitCamera,
+    mut env: PreparedEnvironment,
+    world: Surroundings,
+    size: (u32, u32),
+) -> Result<Computed, String> {
+    trace::check_scene(&scene).map_err(|e| e.to_string())?;
+    let variants = trace::lookup_variants(&scene);
+    let settings = cpu::RenderSettings { width: size.0, height: size.1, samples: 4 };
+    let mut pictures = Vec::new();
+    for (name, s) in &variants {
+        env.prepare(Needs::cpu_render(s));
+        let img = cpu::render(s, &camera, &env, &settings, None).map_err(|e| e.to_string())?;
+        pictures.push((format!("{name} lookup"), img));
+    }
+    let rays = if cfg!(target_arch = "wasm32") { 2 } else { 4 };
+    let truth = trace::render(
+        &scene,
+        &camera,
+        world,
+        &TraceSettings { width: size.0, height: size.1, samples_per_side: rays },
+    )
+    .map_err(|e| e.to_string())?;
+    let mut lines = Vec::new();
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        let mask = trace::object_pixels(&scene, &camera, size.0, size.1);
+        let mut errors = Vec::new();
+        for ((name, _), (_, img)) in variants.iter().zip(&pictures) {
+            let f = envmap_core::flip::flip(&truth, img);
+            let all = f.mean(None).unwrap_or(0.0);
+            lines.push(match f.mean(Some(&mask)) {
+                Some(o) => format!("{name}: mean FLIP {all:.4} over the picture, {o:.4} over the object"),
+                None => format!("{name}: mean FLIP {all:.4} over the picture"),
+            });
+            errors.push((format!("{name}: FLIP error"), f.picture));
+        }
+        pictures.push(("ray traced (the truth)".into(), truth));
+        pictures.extend(errors);
+    }
+    #[cfg(target_arch = "wasm32")]
+    {
+        pictures.push(("ray traced (the truth)".into(), truth));
+        lines.push("ꟻLIP error pictures are in the desktop viewer and `envmap compare`.".into());
+    }
+    Ok(Computed { pictures, lines })
+}
+
+impl ViewerApp {
+    /// Whether the environment on show has surroundings the tracer knows.
+    pub(super) fn traceable(&self) -> Option<Surroundings> {
+        self.env.as_ref().and_then(|e| Surroundings::of_environment(&e.label))
+    }
+
+    /// Start the comparison for the current view.
+    pub(super) fn start_truth(&mut self) {
+        let (Some(world), Some(env)) = (self.traceable(), self.prepared.clone()) else {
+            self.truth = Truth::Failed("the ray tracer needs builtin:room's walls as geometry".into());
+            return;
+        };
+        let scene = self.settings.scene();
+        let camera = self.settings.camera;
+        let size = picture_size(self.view_rect);
+        let (tx, rx) = channel();
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let ctx = self.ctx.clone();
+            let spawned = std::thread::Builder::new().name("truth".into()).spawn(move || {
+                let _ = tx.send(compute(scene, camera, env, world, size));
+                ctx.request_repaint();
+            });
+            if let Err(e) = spawned {
+                self.truth = Truth::Failed(format!("cannot start the comparison: {e}"));
+                return;
+            }
+        }
+        #[cfg(target_arch = "wasm32")]
+        let _ = tx.send(compute(scene, camera, env, world, size));
+        self.truth = Truth::Running(rx);
+    }
+
+    /// The window, and the result once it has come.
+    pub(super) fn truth_window(&mut self, ctx: &egui::Context) {
+        if let Truth::Running(rx) = &self.truth
+            && let Ok(result) = rx.try_recv()
+        {
+            self.truth = match result {
+                Ok(c) => Truth::Shown(
+                    c.pictures
+                        .into_iter()
+                        .enumerate()
+                        .map(|(i, (caption, img))| {
+                            let size = [img.width() as usize, img.height() as usize];
+                            let color = egui::ColorImage::from_rgba_unmultiplied(size, img.as_raw());
+                            (
+                                caption,
+                                ctx.load_texture(format!("truth-{i}"), color, egui::TextureOptions::LINEAR),
+                            )
+                        })
+                        .collect(),
+                    c.lines,
+                ),
+                Err(e) => Truth::Failed(e),
+            };
+        }
+        if matches!(self.truth, Truth::Closed) {
+            return;
+        }
+        let mut open = true;
+        let mut again = false;
+        let screen = ctx.content_rect();
+        let window = egui::Window::new("Against the ray-traced truth")
+            .open(&mut open)
+            .resizable(true)
+            .default_width(screen.width() * 0.8)
+            .max_height(screen.height() * 0.9);
+        window.show(ctx, |ui| {
+            if !matches!(self.truth, Truth::Running(_)) && ui.button("Again, for this view").clicked() {
+                again = true;
+            }
+            match &self.truth {
+                Truth::Running(_) => {
+                    ui.horizontal(|ui| {
+                        ui.spinner();
+                        ui.label("tracing the room and drawing both lookups on the CPU…");
+                    });
+                }
+                Truth::Failed(e) => {
+                    ui.colored_label(ui.visuals().error_fg_color, e);
+                }
+                Truth::Shown(pictures, lines) => {
+                    for l in lines {
+                        ui.label(l);
+                    }
+                    // Three across, as large as the window allows, never enlarged.
+                    let spacing = ui.spacing().item_spacing.x;
+                    let across = ((ui.available_width() - 2.0 * spacing) / 3.0).max(32.0);
+                    egui::ScrollArea::vertical().show(ui, |ui| {
+                        egui::Grid::new("truth").show(ui, |ui| {
+                            for (i, (caption, tex)) in pictures.iter().enumerate() {
+                                let full = tex.size_vec2();
+                                let size = full * (across / full.x).min(1.0);
+                                ui.vertical(|ui| {
+                                    ui.add(egui::Image::new((tex.id(), size)));
+                                    ui.label(caption);
+                                });
+                                if i % 3 == 2 {
+                                    ui.end_row();
+                                }
+                            }
+                        });
+                    });
+                }
+                Truth::Closed => {}
+            }
+        });
+        if !open {
+            self.truth = Truth::Closed;
+        } else if again {
+            self.start_truth();
+        }
+    }
+}
