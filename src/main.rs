@@ -44,12 +44,8 @@ enum Command {
     Render {
         #[command(flatten)]
         scene: SceneArgs,
-        /// Output PNG file.
-        #[arg(long, value_name = "FILE.png")]
-        out: PathBuf,
-        /// Overwrite the output file if it exists.
-        #[arg(long)]
-        force: bool,
+        #[command(flatten)]
+        output: PngOut,
     },
     /// Measure steady-state frame times.
     Bench {
@@ -95,13 +91,20 @@ enum Command {
     Compare {
         #[command(flatten)]
         scene: SceneArgs,
-        /// Output PNG file: the sheet of pictures.
-        #[arg(long, value_name = "FILE.png")]
-        out: PathBuf,
-        /// Overwrite the output file if it exists.
-        #[arg(long)]
-        force: bool,
+        #[command(flatten)]
+        output: PngOut,
     },
+}
+
+/// Where `render` and `compare` write their picture.
+#[derive(clap::Args, Debug)]
+struct PngOut {
+    /// Output PNG file.
+    #[arg(long, value_name = "FILE.png")]
+    out: PathBuf,
+    /// Overwrite the output file if it exists.
+    #[arg(long)]
+    force: bool,
 }
 
 fn main() {
@@ -147,7 +150,7 @@ fn test_panic() {
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
         None => envmap_viewer::run_native(cli.viewer.options()).map_err(|e| anyhow::anyhow!("viewer: {e}")),
-        Some(Command::Render { scene, out, force }) => render(&scene, &out, force),
+        Some(Command::Render { scene, output }) => render(&scene, &output.out, output.force),
         Some(Command::Bench { scene, frames, warmup, readback, prefilter, layers, toggles, warm_up }) => {
             let how = bench::How { frames, warmup, readback, layers, toggles, warm_up };
             if prefilter { bench::run_prefilter(&scene, &how) } else { bench::run(&scene, &how) }
@@ -155,7 +158,7 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Convert(args)) => convert::convert(&args),
         Some(Command::Bake(args)) => convert::bake(&args),
         Some(Command::Figures(args)) => figures::run(&args),
-        Some(Command::Compare { scene, out, force }) => compare::run(&scene, &out, force),
+        Some(Command::Compare { scene, output }) => compare::run(&scene, &output.out, output.force),
     }
 }
 

@@ -587,6 +587,17 @@ fn the_room_turns_box_projection_on_and_the_toggle_changes_the_reflection() {
     assert!(!h.state().settings().probe.local);
 }
 
+/// Wait (a bounded number of frames) for the comparison with the truth to come back.
+fn wait_for_truth(h: &mut Harness<'static, ViewerApp>) {
+    for _ in 0..1000 {
+        if h.state().truth().is_some() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        h.step();
+    }
+}
+
 #[test]
 fn the_truth_window_sets_both_lookups_beside_the_ray_tracer_with_their_error() {
     let Some(mut h) = viewer(ViewerOptions { env: Some("builtin:room".into()), ..ViewerOptions::default() })
@@ -598,13 +609,7 @@ fn the_truth_window_sets_both_lookups_beside_the_ray_tracer_with_their_error() {
     h.run_steps(2);
     h.get_by_label("Compare with the ray-traced truth").click();
     h.run_steps(1);
-    for _ in 0..1000 {
-        if h.state().truth().is_some() {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(20));
-        h.step();
-    }
+    wait_for_truth(&mut h);
     let (captions, lines) = h.state().truth().expect("the comparison came back").unwrap();
     assert_eq!(captions.len(), 5, "{captions:?}");
     let mean = |name: &str| -> f32 {
@@ -619,13 +624,7 @@ fn the_truth_window_sets_both_lookups_beside_the_ray_tracer_with_their_error() {
     h.get_by_label("Again, for this view").click();
     h.run_steps(1);
     assert!(h.state().truth().is_none(), "being computed again");
-    for _ in 0..1000 {
-        if h.state().truth().is_some() {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(20));
-        h.step();
-    }
+    wait_for_truth(&mut h);
     let (_, again) = h.state().truth().expect("the second comparison came back").unwrap();
     assert_ne!(again, lines, "another view measures differently");
 }

@@ -54,6 +54,12 @@ prop_compose! {
         tonemap in prop_oneof![Just(ToneMapper::None), Just(ToneMapper::AcesFitted), Just(ToneMapper::PbrNeutral), Just(ToneMapper::Reinhard)],
         env_rotation_deg in -1e4f32..1e4,
         diffuse_ibl in any::<bool>(),
+        probe in (
+            any::<bool>(),
+            (-6.0f32..-0.5, -6.0f32..-0.5, -6.0f32..-0.5),
+            (0.5f32..6.0, 0.5f32..6.0, 0.5f32..6.0),
+            (0.0f32..=1.0, 0.0f32..=1.0, 0.0f32..=1.0),
+        ),
     ) -> Scene {
         let object = shape.map(|shape| {
             let mut o = SceneObject::new(shape);
@@ -80,6 +86,12 @@ prop_compose! {
             tonemap,
             env_rotation_deg,
             diffuse_ibl,
+            probe: {
+                // A box around the origin and a capture point anywhere inside it.
+                let (local, min, max, t) = probe;
+                let (min, max) = (Vec3::from(min), Vec3::from(max));
+                envmap_core::LocalProbe { local, position: min + (max - min) * Vec3::from(t), min, max }
+            },
             ..d
         }
     }
