@@ -137,6 +137,16 @@ pub fn check_scene(scene: &Scene) -> Result<(), ParamError> {
             m.transmission.weight,
         ));
     }
+    // The traced room stands in the world; a turned or mirrored lookup would no longer be
+    // of the same room.
+    let (cos, sin) = scene.env_rotation();
+    if cos < 0.0 || sin.abs() > 1e-6 {
+        return Err(ParamError::new(
+            "environment rotation",
+            "0 with the envmap convention for the ray tracer (its room does not turn)",
+            format!("{}° ({:?})", scene.env_rotation_deg, scene.convention),
+        ));
+    }
     if scene.diffuse_ibl {
         return Err(ParamError::new(
             "diffuse IBL",
@@ -326,6 +336,13 @@ mod tests {
         assert!(e.to_string().contains("transmission"), "{e}");
         let ibl = Scene { diffuse_ibl: true, ..Scene::default() };
         assert!(render_linear(&ibl, &cam, Surroundings::Room, &s).is_err());
+        let turned = Scene { env_rotation_deg: 90.0, ..Scene::default() };
+        let e = render_linear(&turned, &cam, Surroundings::Room, &s).unwrap_err();
+        assert!(e.to_string().contains("rotation"), "{e}");
+        let three = Scene { convention: crate::Convention::ThreeJs, ..Scene::default() };
+        assert!(render_linear(&three, &cam, Surroundings::Room, &s).is_err());
+        let full_turn = Scene { env_rotation_deg: 360.0, ..Scene::default() };
+        assert!(render_linear(&full_turn, &cam, Surroundings::Room, &s).is_ok(), "a whole turn is none");
         let bad = TraceSettings { samples_per_side: 0, ..s };
         assert!(render_linear(&Scene::default(), &cam, Surroundings::Room, &bad).is_err());
         assert_eq!(Surroundings::of_environment("builtin:sky"), None);
