@@ -16,6 +16,9 @@ use envmap_core::{Needs, PreparedEnvironment, cpu};
 use image::{Rgba, RgbaImage};
 use std::path::Path;
 
+/// Memory `compare` takes a pixel of its pictures, measured with a margin.
+const BYTES_A_PIXEL: u64 = 110;
+
 /// Run `envmap compare`.
 pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
     envmap_core::output::check_png_path(out, force)?;
@@ -30,6 +33,21 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
         )
     })?;
     let (w, h) = args.size;
+    // Measured peak: 852 MB for 3840x2160 (about 100 bytes a pixel: three pictures, the
+    // tracer's and the CPU's linear buffers, ꟻLIP's working images, the sheet).
+    let needs = w as u64 * h as u64 * BYTES_A_PIXEL;
+    let budget = args.load.memory_budget.unwrap_or(envmap_core::load::DEFAULT_MEMORY_BUDGET);
+    if needs > budget {
+        let side = ((budget / BYTES_A_PIXEL) as f64 * w as f64 / h as f64).sqrt() as u32;
+        anyhow::bail!(
+            "compare at {w}x{h} needs about {} of memory, over the memory budget of {}; use --size {}x{} or less, \
+             or raise it with --memory-budget",
+            envmap_core::load::format_bytes(needs),
+            envmap_core::load::format_bytes(budget),
+            side,
+            (side as u64 * h as u64 / w as u64) as u32
+        );
+    }
     let scene = args.scene();
     let camera = args.camera(None);
     trace::check_scene(&scene)?;

@@ -592,4 +592,11 @@ fn compare_sets_the_lookups_beside_the_ray_traced_truth_with_their_error() {
     let sky = envmap(&["compare", "--out", tmp.path().join("sky.png").to_str().unwrap(), "--backend", "cpu"]);
     assert_eq!(sky.status.code(), Some(1));
     assert!(stderr(&sky).contains("only builtin:room"), "{}", stderr(&sky));
+    // Memory is checked before anything is drawn.
+    let big = tmp.path().join("big.png");
+    let o =
+        envmap(&["compare", "--out", big.to_str().unwrap(), "--env", "builtin:room", "--size", "8000x4500"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("over the memory budget of 1 GiB; use --size"), "{}", stderr(&o));
+    assert!(!big.exists());
 }
