@@ -68,11 +68,11 @@ pub struct LookArgs {
     pub reflections: Option<bool>,
     /// Where the cube map was captured, X,Y,Z, inside --probe-box (default: builtin:room's
     /// centre, 0,1.5,0).
-    #[arg(long, value_parser = parse_vec3, allow_negative_numbers = true, value_name = "X,Y,Z")]
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true, value_name = "X,Y,Z")]
     pub probe_position: Option<Vec3>,
     /// The local probe's proxy box, MINX,MINY,MINZ,MAXX,MAXY,MAXZ (default: builtin:room's,
     /// -5,-1,-5,5,4,5).
-    #[arg(long, value_parser = parse_box, allow_negative_numbers = true, value_name = "X0,Y0,Z0,X1,Y1,Z1")]
+    #[arg(long, value_parser = parse_box, allow_hyphen_values = true, value_name = "X0,Y0,Z0,X1,Y1,Z1")]
     pub probe_box: Option<(Vec3, Vec3)>,
 }
 
@@ -277,14 +277,14 @@ pub struct SceneArgs {
     #[arg(long, value_parser = parse_shininess, value_name = "N")]
     pub shininess: Option<f32>,
     /// Direction towards the light, X,Y,Z (any length but zero).
-    #[arg(long, value_parser = parse_light_dir, value_name = "X,Y,Z")]
+    #[arg(long, value_parser = parse_light_dir, allow_hyphen_values = true, value_name = "X,Y,Z")]
     pub light_dir: Option<Vec3>,
     #[command(flatten)]
     pub look: LookArgs,
     #[command(flatten)]
     pub material: MaterialArgs,
     /// Where the object stands, X,Y,Z (default: the origin).
-    #[arg(long, value_parser = parse_vec3, allow_negative_numbers = true, value_name = "X,Y,Z")]
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true, value_name = "X,Y,Z")]
     pub position: Option<Vec3>,
     /// Light the ambient term with the environment's irradiance (spherical harmonics).
     #[arg(long)]

@@ -561,6 +561,23 @@ fn the_room_renders_box_projected_and_ray_traced_and_bad_probes_are_refused() {
     let (o, _) = run("outside.png", &["--env", "builtin:room", "--probe-position", "0,9,0"]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(stderr(&o).contains("probe position"), "{}", stderr(&o));
+    // Vectors whose first number is negative are values, not flags.
+    let (o, _) = run(
+        "negative.png",
+        &[
+            "--env",
+            "builtin:room",
+            "--position",
+            "-1,0,0.5",
+            "--probe-position",
+            "-0.5,1,0",
+            "--probe-box",
+            "-4,-1,-5,5,4,4.5",
+            "--light-dir",
+            "-1,1,0",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
     let (o, _) = run("kind.png", &["--reflections", "sideways"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(!tmp.path().join("outside.png").exists(), "nothing written on an error");

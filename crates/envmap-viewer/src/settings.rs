@@ -88,6 +88,8 @@ pub struct Settings {
     pub diffuse_ibl: bool,
     /// The local probe: box-projected lookups, its capture point and box.
     pub probe: envmap_core::LocalProbe,
+    /// Outline the probe's box and mark its capture point in the 3D view.
+    pub show_probe_box: bool,
     /// Most bytes of decoded data a load may hold (`--memory-budget`).
     pub memory_budget: u64,
     /// Face size environments are resampled to while they load (`--face-size`).
@@ -113,6 +115,7 @@ impl Default for Settings {
             convention: envmap_core::Convention::Envmap,
             diffuse_ibl: false,
             probe: envmap_core::LocalProbe::default(),
+            show_probe_box: true,
             memory_budget: envmap_core::load::DEFAULT_MEMORY_BUDGET,
             face_size: None,
         }

@@ -628,3 +628,22 @@ fn the_truth_window_sets_both_lookups_beside_the_ray_tracer_with_their_error() {
     let (_, again) = h.state().truth().expect("the second comparison came back").unwrap();
     assert_ne!(again, lines, "another view measures differently");
 }
+
+#[test]
+fn a_probe_chosen_at_start_survives_the_room_arriving() {
+    let probe = envmap_core::ProbeChoices {
+        local: Some(true),
+        position: Some(glam::Vec3::new(0.5, 1.0, 0.0)),
+        bounds: Some((glam::Vec3::new(-4.0, -1.0, -5.0), glam::Vec3::new(5.0, 4.0, 4.5))),
+    };
+    let options = ViewerOptions {
+        env: Some("builtin:room".into()),
+        scene: SceneChoices { probe, ..SceneChoices::default() },
+        ..ViewerOptions::default()
+    };
+    let Some(mut h) = viewer(options) else { return };
+    settle(&mut h);
+    assert_eq!(h.state().environment().unwrap().label, "builtin:room");
+    let p = h.state().settings().probe;
+    assert!(p.local && p.min.x == -4.0 && p.max.z == 4.5 && p.position.x == 0.5, "{p:?}");
+}

@@ -103,11 +103,12 @@ impl ViewerApp {
             Ok(()) => {
                 self.prepared = Some(env.clone());
                 let cube = env.cube();
-                // The environment shown until now (none at start, when the settings'
-                // probe stays as remembered or chosen).
-                if let Some(from) = &self.env {
+                // The environment shown until now (none at start, or the placeholder sky,
+                // when the settings' probe stays as remembered or chosen).
+                if let Some(from) = self.env.as_ref().filter(|_| !self.placeholder_env) {
                     self.settings.probe = super::panel::probe_for(self.settings.probe, &from.label, spec);
                 }
+                self.placeholder_env = false;
                 self.env = Some(EnvInfo { label: spec.to_string(), size: cube.size(), hdr: cube.is_hdr() });
                 self.settings.env = spec.to_string();
                 self.env_text = spec.to_string();
@@ -218,7 +219,8 @@ impl ViewerApp {
                 }
                 Ok(Loaded::Model(_)) => {}
                 Err(e) => {
-                    // What was on screen stays.
+                    // What was on screen stays, and is no longer only holding a place.
+                    self.placeholder_env = false;
                     self.last_error = Some(e);
                     self.env_text = self.settings.env.clone();
                 }

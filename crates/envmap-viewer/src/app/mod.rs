@@ -95,6 +95,8 @@ pub struct ViewerApp {
     show_help: bool,
     // The comparison with the ray-traced truth (its window).
     truth: truth::Truth,
+    // The environment on show only holds the place of the one asked for at start.
+    placeholder_env: bool,
     #[cfg_attr(target_arch = "wasm32", allow(dead_code))]
     show_render: bool,
     env_text: String,
@@ -204,6 +206,7 @@ impl ViewerApp {
             dt_history: Vec::new(),
             show_help: false,
             truth: truth::Truth::default(),
+            placeholder_env: false,
             show_render: false,
             screenshot_dir: options.screenshot_dir.unwrap_or_else(|| PathBuf::from(".")),
             view_rect: None,
@@ -234,6 +237,9 @@ impl ViewerApp {
             let sky = PreparedEnvironment::with(sky, app.cpu_needs(false));
             app.install(cc.wgpu_render_state.as_ref(), &sky, "builtin:sky");
             if wanted != "builtin:sky" {
+                // The sky only holds the place: the wanted environment arriving is no switch
+                // the probe should follow (it keeps what was remembered or chosen).
+                app.placeholder_env = true;
                 app.load(&cc.egui_ctx, wanted, 0.0);
             }
             // A model asked for, or the one shown last time.

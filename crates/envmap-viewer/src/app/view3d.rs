@@ -1,11 +1,82 @@
 //! The 3D view: one pane, or the compare mode's four, each drawn by the renderer through a
-//! paint callback; the camera's mouse and touch input; and the inspected ray's arrows.
+//! paint callback; the camera's mouse and touch input; the inspected ray's arrows and the
+//! local probe's box.
 
 use super::ViewerApp;
 use crate::gpu_view::{ViewCallback, ViewerGpu};
 use envmap_core::OrbitCamera;
+use glam::{Mat4, Vec3, Vec4};
+
+/// The part of the world segment `a`–`b` in front of the eye, in `pane`'s screen points
+/// under `view_proj`: clipped where it crosses the near plane (w = 0 would divide by
+/// nothing), `None` when wholly behind.
+fn segment_on_screen(
+    view_proj: Mat4,
+    pane: egui::Rect,
+    a: Vec3,
+    b: Vec3,
+) -> Option<(egui::Pos2, egui::Pos2)> {
+    const NEAR_W: f32 = 1e-3;
+    let (mut ca, mut cb) = (view_proj * a.extend(1.0), view_proj * b.extend(1.0));
+    if ca.w < NEAR_W && cb.w < NEAR_W {
+        return None;
+    }
+    // Move the end behind the eye to where the segment crosses w = NEAR_W.
+    let cut = |p: Vec4, q: Vec4| p + (q - p) * ((NEAR_W - p.w) / (q.w - p.w));
+    if ca.w < NEAR_W {
+        ca = cut(ca, cb);
+    } else if cb.w < NEAR_W {
+        cb = cut(cb, ca);
+    }
+    let screen = |c: Vec4| {
+        let ndc = c.truncate() / c.w;
+        egui::pos2(
+            pane.min.x + (ndc.x * 0.5 + 0.5) * pane.width(),
+            pane.min.y + (0.5 - ndc.y * 0.5) * pane.height(),
+        )
+    };
+    Some((screen(ca), screen(cb)))
+}
 
 impl ViewerApp {
+    /// Outline the local probe's box and mark its capture point in `pane`, while the probe
+    /// is on and the outline asked for.
+    pub(super) fn draw_probe_box(&self, painter: &egui::Painter, pane: egui::Rect) {
+        let p = &self.settings.probe;
+        if !(p.local && self.settings.show_probe_box) {
+            return;
+        }
+        let view_proj = self.settings.camera.view_proj(pane.width() / pane.height().max(1.0));
+        let painter = painter.with_clip_rect(pane);
+        let corner = |i: u32| {
+            Vec3::new(
+                if i & 1 == 0 { p.min.x } else { p.max.x },
+                if i & 2 == 0 { p.min.y } else { p.max.y },
+                if i & 4 == 0 { p.min.z } else { p.max.z },
+            )
+        };
+        let stroke = egui::Stroke::new(1.5, egui::Color32::from_rgb(80, 230, 255));
+        // The twelve edges: corners one bit apart.
+        for i in 0..8u32 {
+            for bit in [1, 2, 4] {
+                if i & bit == 0
+                    && let Some((a, b)) = segment_on_screen(view_proj, pane, corner(i), corner(i | bit))
+                {
+                    painter.line_segment([a, b], stroke);
+                }
+            }
+        }
+        // The capture point: a small axis cross.
+        let arm = 0.02 * (p.max - p.min).max_element();
+        for axis in [Vec3::X, Vec3::Y, Vec3::Z] {
+            if let Some((a, b)) =
+                segment_on_screen(view_proj, pane, p.position - axis * arm, p.position + axis * arm)
+            {
+                painter.line_segment([a, b], egui::Stroke::new(2.0, egui::Color32::from_rgb(255, 240, 80)));
+            }
+        }
+    }
+
     pub(super) fn controls(&mut self, ui: &egui::Ui, response: &egui::Response) {
         let c = &mut self.settings.camera;
         if response.dragged_by(egui::PointerButton::Primary) {
@@ -90,6 +161,7 @@ impl ViewerApp {
                     self.inspect_click(pane, pos, ppp);
                 }
                 self.draw_probe_arrows(ui.painter(), pane);
+                self.draw_probe_box(ui.painter(), pane);
             }
             if !label.is_empty() {
                 let at = egui::Rect::from_min_size(
@@ -112,5 +184,27 @@ impl ViewerApp {
                 egui::Color32::WHITE,
             );
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn segments_are_cut_at_the_eye_not_flipped_behind_it() {
+        let cam = OrbitCamera { yaw_deg: 0.0, pitch_deg: 0.0, ..OrbitCamera::default() };
+        let vp = cam.view_proj(1.0);
+        let pane = egui::Rect::from_min_size(egui::pos2(0.0, 0.0), egui::vec2(100.0, 100.0));
+        // In front: the target lands in the middle.
+        let (a, _) = segment_on_screen(vp, pane, Vec3::ZERO, Vec3::X).unwrap();
+        assert!((a.x - 50.0).abs() < 1e-3 && (a.y - 50.0).abs() < 1e-3, "{a:?}");
+        // Wholly behind the eye (at z = 3.4): nothing.
+        assert!(segment_on_screen(vp, pane, Vec3::new(0.0, 0.0, 5.0), Vec3::new(1.0, 0.0, 6.0)).is_none());
+        // From in front to behind, to the right of the eye: the cut end goes off to the
+        // right, never wraps round to the left.
+        let (a, b) =
+            segment_on_screen(vp, pane, Vec3::new(0.5, 0.0, 0.0), Vec3::new(0.5, 0.0, 10.0)).unwrap();
+        assert!(a.x > 50.0 && b.x > a.x, "{a:?} {b:?}");
     }
 }

@@ -80,6 +80,8 @@ impl ViewerApp {
         edit(ui, "Box from", &mut p.min);
         edit(ui, "Box to", &mut p.max);
         *p = keep_valid(*p);
+        ui.checkbox(&mut self.settings.show_probe_box, "Show the box in the view")
+            .on_hover_text("Outline the proxy box and mark the capture point, to fit the box to the room");
         if ui.button("The room's probe").on_hover_text("builtin:room's box, captured at its centre").clicked()
         {
             *p = LocalProbe::room();
