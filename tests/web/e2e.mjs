@@ -146,6 +146,17 @@ async function run(mode) {
     s = await settle(page, (s) => s.env === "builtin:room");
     await page.screenshot({ path: path.join(artifacts, `${mode}-room.png`) });
     check(s.error === null && s.localProbe === true, `builtin:room loads box-projected (${s.error ?? "no error"}, local ${s.localProbe})`);
+    // The comparison with the ray-traced truth runs in the page (no threads there): the
+    // two lookups and the traced picture, without the FLIP rows of the native build.
+    await page.evaluate(() => window.envmap.compareWithTruth());
+    s = await settle(page, (s) => s.truth !== null);
+    await page.screenshot({ path: path.join(artifacts, `${mode}-truth.png`) });
+    check(
+      s.truth && !s.truth.error && s.truth.captions.length === 3 && s.truth.captions[2].startsWith("ray traced"),
+      `the comparison with the ray-traced truth comes back (${JSON.stringify(s.truth)})`,
+    );
+    await page.evaluate(() => window.envmap.closeTruth());
+    s = await settle(page, (s) => s.truth === null);
     await page.evaluate(() => window.envmap.loadEnvironment("builtin:debug"));
     s = await settle(page, (s) => s.env === "builtin:debug");
     await page.screenshot({ path: path.join(artifacts, `${mode}-debug.png`) });

@@ -4,7 +4,7 @@
 //! as `window.envmap`. WebGPU is used where the browser offers it, WebGL2 otherwise (or
 //! always, with `forceWebgl2`). The other methods drive the same app state as the UI:
 //!
-//! - `state()`: a JSON string `{frames, f0, envMapping, localProbe, env, loading, warming, error, backend,
+//! - `state()`: a JSON string `{frames, f0, envMapping, localProbe, truth, env, loading, warming, error, backend,
 //!   view: [x, y, w, h] (CSS pixels), skyBehindCamera: [r, g, b], probe}`, where `probe`
 //!   is the ray a click on the object inspects (`{face, uv, cosTheta, f, n, v, r, lo}`)
 //!   or null;
@@ -89,6 +89,12 @@ impl WebHandle {
             "envMapping": s.material.env_mapping,
             // Reflections and the skybox box-projected from the local probe.
             "localProbe": s.probe.local,
+            // The comparison with the ray-traced truth, once computed: its pictures'
+            // captions and measured lines, or its error.
+            "truth": app.truth().map(|t| match t {
+                Ok((captions, lines)) => serde_json::json!({ "captions": captions, "lines": lines }),
+                Err(e) => serde_json::json!({ "error": e }),
+            }),
             "env": app.environment().map(|e| e.label.clone()),
             "loading": app.is_loading(),
             "warming": app.is_warming(),
@@ -161,6 +167,21 @@ impl WebHandle {
     #[wasm_bindgen(js_name = loadEnvironment)]
     pub fn load_environment(&self, spec: String) -> Result<(), JsValue> {
         self.app()?.request_load(spec);
+        Ok(())
+    }
+
+    /// Open the comparison with the ray-traced truth (builtin:room), as the panel's button
+    /// does; `state().truth` reports it once computed.
+    #[wasm_bindgen(js_name = compareWithTruth)]
+    pub fn compare_with_truth(&self) -> Result<(), JsValue> {
+        self.app()?.compare_with_truth();
+        Ok(())
+    }
+
+    /// Close the comparison's window.
+    #[wasm_bindgen(js_name = closeTruth)]
+    pub fn close_truth(&self) -> Result<(), JsValue> {
+        self.app()?.close_truth();
         Ok(())
     }
 

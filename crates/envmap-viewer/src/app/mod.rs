@@ -262,6 +262,19 @@ impl ViewerApp {
         &self.settings
     }
 
+    /// Open the comparison with the ray-traced truth for the current view, as the panel's
+    /// button does (an error in the window where the environment has no geometry).
+    pub fn compare_with_truth(&mut self) {
+        self.start_truth();
+        self.ctx.request_repaint();
+    }
+
+    /// Close the comparison's window.
+    pub fn close_truth(&mut self) {
+        self.truth = truth::Truth::Closed;
+        self.ctx.request_repaint();
+    }
+
     /// The comparison with the ray-traced truth: `None` while closed or being computed,
     /// else its pictures' captions and its measured lines, or the error.
     pub fn truth(&self) -> Option<Result<TruthShown, String>> {

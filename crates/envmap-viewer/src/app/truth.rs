@@ -88,7 +88,8 @@ pub(crate) fn compute(
     #[cfg(target_arch = "wasm32")]
     {
         pictures.push(("ray traced (the truth)".into(), truth));
-        lines.push("ꟻLIP error pictures are in the desktop viewer and `envmap compare`.".into());
+        // Plain F: the UI font has no ꟻ.
+        lines.push("FLIP error pictures are in the desktop viewer and `envmap compare`.".into());
     }
     Ok(Computed { pictures, lines })
 }

@@ -49,7 +49,7 @@ impl ViewerApp {
         let traceable = self.traceable().is_some();
         let compare = ui
             .add_enabled(traceable, egui::Button::new("Compare with the ray-traced truth"))
-            .on_hover_text("Both lookups beside the ray tracer's picture, with their ꟻLIP error")
+            .on_hover_text("Both lookups beside the ray tracer's picture, with their FLIP error")
             .on_disabled_hover_text("The ray tracer needs the room as geometry: load builtin:room");
         if compare.clicked() {
             self.start_truth();
