@@ -177,15 +177,16 @@ pub struct ViewerArgs {
 }
 
 impl LookArgs {
-    /// These flags as scene choices.
-    pub fn choices(&self) -> SceneChoices {
+    /// These flags as scene choices, with `env`'s default for the probe (see
+    /// [`LookArgs::probe_choices`]).
+    pub fn choices(&self, env: Option<&str>) -> SceneChoices {
         SceneChoices {
             roughness: self.roughness,
             exposure: self.exposure,
             tonemap: self.tonemap,
             env_rotation_deg: self.env_rotation,
             convention: self.convention,
-            probe: self.probe_choices(None),
+            probe: self.probe_choices(env),
             ..SceneChoices::default()
         }
     }
@@ -205,8 +206,7 @@ impl ViewerArgs {
                     .map(ObjectArg::shape),
                 f0: self.f0,
                 refraction: self.material.choices(),
-                probe: self.look.probe_choices(self.env.as_deref()),
-                ..self.look.choices()
+                ..self.look.choices(self.env.as_deref())
             },
             model: match &self.object {
                 Some(ObjectArg::Model(p)) => Some(p.display().to_string()),
@@ -344,6 +344,17 @@ impl SceneArgs {
         }
     }
 
+    /// What surrounds the object as geometry, for the ray tracer (`render --reference
+    /// raytrace` and `compare`): an error where `--env` has none.
+    pub fn surroundings(&self) -> anyhow::Result<envmap_core::trace::Surroundings> {
+        envmap_core::trace::Surroundings::of_environment(&self.env).ok_or_else(|| {
+            anyhow::anyhow!(
+                "the ray tracer needs the surroundings as geometry, which only builtin:room has so far (got --env {})",
+                self.env
+            )
+        })
+    }
+
     /// The glTF model `--object` names, loaded (with a progress indication).
     pub fn load_model(&self) -> anyhow::Result<Option<envmap_core::model::Model>> {
         let ObjectArg::Model(path) = &self.object else { return Ok(None) };
@@ -377,9 +388,8 @@ impl SceneArgs {
             skybox: Some(!self.no_skybox),
             diffuse_ibl: Some(self.diffuse_ibl),
             refraction: self.material.choices(),
-            probe: self.look.probe_choices(Some(&self.env)),
             position: self.position,
-            ..self.look.choices()
+            ..self.look.choices(Some(&self.env))
         };
         choices.scene()
     }

@@ -11,7 +11,7 @@ use crate::args::{Backend, SceneArgs};
 use crate::figures::Pen;
 use anyhow::{Context, Result};
 use envmap_core::flip::flip;
-use envmap_core::trace::{self, Surroundings, TraceSettings};
+use envmap_core::trace::{self, TraceSettings};
 use envmap_core::{Needs, PreparedEnvironment, cpu};
 use image::{Rgba, RgbaImage};
 use std::path::Path;
@@ -25,13 +25,7 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
     if args.reference != crate::args::Reference::Envmap {
         anyhow::bail!("compare draws the ray-traced truth itself: leave out --reference");
     }
-    let world = Surroundings::of_environment(&args.env).ok_or_else(|| {
-        anyhow::anyhow!(
-            "compare needs the surroundings as geometry for its ray-traced truth, which only builtin:room \
-             has so far (got --env {})",
-            args.env
-        )
-    })?;
+    let world = args.surroundings()?;
     let (w, h) = args.size;
     // Measured peak: 852 MB for 3840x2160 (about 100 bytes a pixel: three pictures, the
     // tracer's and the CPU's linear buffers, ꟻLIP's working images, the sheet).
@@ -86,19 +80,11 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
     );
 
     let mask = trace::object_pixels(&scene, &camera, w, h);
-    let has_object = mask.iter().any(|m| *m);
     let mut captions = Vec::new();
     let mut errors = Vec::new();
     for ((name, _), picture) in variants.iter().zip(&pictures) {
         let f = flip(&truth, picture);
-        let all = f.mean(None).unwrap_or(0.0);
-        let on_object = f.mean(Some(&mask));
-        let line = match on_object {
-            Some(o) if has_object => {
-                format!("{name}: mean FLIP {all:.4} over the picture, {o:.4} over the object")
-            }
-            _ => format!("{name}: mean FLIP {all:.4} over the picture"),
-        };
+        let line = f.summary(name, &mask);
         println!("{line}");
         captions.push(line);
         errors.push(f.picture);

@@ -168,12 +168,7 @@ fn render_traced(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result
     if args.backend != Backend::Cpu {
         anyhow::bail!("--reference raytrace runs on the CPU: add --backend cpu");
     }
-    let world = trace::Surroundings::of_environment(&args.env).ok_or_else(|| {
-        anyhow::anyhow!(
-            "the ray tracer needs the surroundings as geometry, which only builtin:room has so far (got --env {})",
-            args.env
-        )
-    })?;
+    let world = args.surroundings()?;
     let (scene, camera) = (args.scene(), args.camera(None));
     let settings =
         trace::TraceSettings { width: args.size.0, height: args.size.1, samples_per_side: args.rays };

@@ -305,10 +305,15 @@ pub fn render(
     rows_done: Option<&AtomicUsize>,
 ) -> Result<image::RgbaImage, ParamError> {
     let linear = render_linear(scene, camera, env, settings, rows_done)?;
-    let mut img = image::RgbaImage::new(settings.width, settings.height);
+    Ok(srgb8_image(settings.width, settings.height, linear))
+}
+
+/// A `width × height` picture of linear RGB (row-major from the top) as opaque 8-bit sRGB.
+pub fn srgb8_image(width: u32, height: u32, linear: Vec<Vec3>) -> image::RgbaImage {
+    let mut img = image::RgbaImage::new(width, height);
     for (px, c) in img.pixels_mut().zip(linear) {
         let [r, g, b] = linear_to_srgb8(c);
         *px = image::Rgba([r, g, b, 255]);
     }
-    Ok(img)
+    img
 }

@@ -28,6 +28,16 @@ impl FlipResult {
         };
         (n > 0).then(|| sum / n as f32)
     }
+
+    /// One line for `name`: the mean error over the picture and, where `mask` picks any
+    /// pixel, over those (the object).
+    pub fn summary(&self, name: &str, mask: &[bool]) -> String {
+        let all = self.mean(None).unwrap_or(0.0);
+        match self.mean(Some(mask)) {
+            Some(o) => format!("{name}: mean FLIP {all:.4} over the picture, {o:.4} over the object"),
+            None => format!("{name}: mean FLIP {all:.4} over the picture"),
+        }
+    }
 }
 
 /// Compare `test` with `reference` at ꟻLIP's default viewing distance (67 pixels a

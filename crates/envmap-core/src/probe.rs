@@ -84,9 +84,7 @@ impl LocalProbe {
     /// of `d`), or `None` when the box lies wholly behind `p`. From inside the box this is
     /// the wall the ray meets; from outside, the far wall (what a cut-away view shows).
     pub fn exit(&self, p: Vec3, d: Vec3) -> Option<f32> {
-        let inv = d.recip();
-        let t = ((self.max - p) * inv).max((self.min - p) * inv);
-        let t_far = t.min_element();
+        let (_, t_far) = crate::scene::slabs(p, d, self.min, self.max);
         (t_far > 0.0).then_some(t_far)
     }
 

@@ -88,12 +88,7 @@ impl Builtin {
                 Some(((-hb - sq) / a, (-hb + sq) / a))
             }
             Builtin::Cube => {
-                // Slab test against [-1, 1]³.
-                let inv = d.recip();
-                let ta = (Vec3::NEG_ONE - o) * inv;
-                let tb = (Vec3::ONE - o) * inv;
-                let t_near = ta.min(tb).max_element();
-                let t_far = ta.max(tb).min_element();
+                let (t_near, t_far) = slabs(o, d, Vec3::NEG_ONE, Vec3::ONE);
                 // NaN (a ray along a slab's plane) counts as a miss too.
                 if t_near.is_nan() || t_far.is_nan() || t_near > t_far {
                     return None;
@@ -141,6 +136,15 @@ impl Builtin {
             Builtin::Cube => Mesh::cube(),
         }
     }
+}
+
+/// The slab test of the line `o + t·d` against the axis-aligned box `lo..hi`: where it
+/// enters and leaves the three slabs, `(t_near, t_far)` (a miss when `t_near > t_far`; NaN
+/// where the line runs along a slab's plane).
+pub(crate) fn slabs(o: Vec3, d: Vec3, lo: Vec3, hi: Vec3) -> (f32, f32) {
+    let inv = d.recip();
+    let (ta, tb) = ((lo - o) * inv, (hi - o) * inv);
+    (ta.min(tb).max_element(), ta.max(tb).min_element())
 }
 
 /// The outward normal of the face of `[-1, 1]³` that `p` lies on (its dominant axis).

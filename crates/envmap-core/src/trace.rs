@@ -258,12 +258,7 @@ pub fn render(
     settings: &TraceSettings,
 ) -> Result<image::RgbaImage, ParamError> {
     let linear = render_linear(scene, camera, world, settings)?;
-    let mut img = image::RgbaImage::new(settings.width, settings.height);
-    for (px, c) in img.pixels_mut().zip(linear) {
-        let [r, g, b] = crate::color::linear_to_srgb8(c);
-        *px = image::Rgba([r, g, b, 255]);
-    }
-    Ok(img)
+    Ok(crate::cpu::srgb8_image(settings.width, settings.height, linear))
 }
 
 #[cfg(test)]

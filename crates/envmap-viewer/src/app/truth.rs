@@ -75,11 +75,7 @@ pub(crate) fn compute(
         let mut errors = Vec::new();
         for ((name, _), (_, img)) in variants.iter().zip(&pictures) {
             let f = envmap_core::flip::flip(&truth, img);
-            let all = f.mean(None).unwrap_or(0.0);
-            lines.push(match f.mean(Some(&mask)) {
-                Some(o) => format!("{name}: mean FLIP {all:.4} over the picture, {o:.4} over the object"),
-                None => format!("{name}: mean FLIP {all:.4} over the picture"),
-            });
+            lines.push(f.summary(name, &mask));
             errors.push((format!("{name}: FLIP error"), f.picture));
         }
         pictures.push(("ray traced (the truth)".into(), truth));
