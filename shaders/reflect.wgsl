@@ -72,6 +72,14 @@ override TONEMAP: u32 = 0u;
 override TRANSMISSION: bool = false;
 // Box-projected lookups from the local probe (cube.wgsl's probe_dir).
 override LOCAL_PROBE: bool = false;
+// The environment is a dynamic cube captured at u.probe.position, distances in alpha:
+// reflections are depth-corrected (depth_dir). The search's constants are
+// envmap_core::probe's, set by the renderer.
+override DYNAMIC: bool = false;
+override DEPTH_SEARCH_STEPS: u32 = 24u;
+override DEPTH_REFINE_STEPS: u32 = 8u;
+override DEPTH_SEARCH_NEAR: f32 = 0.02;
+override DEPTH_SEARCH_FAR: f32 = 1000.0;
 
 // One glTF material (or white, for the built-in shapes).
 // One transmissive material: the scene's (ObjectUniforms) or a glTF primitive's own
@@ -265,14 +273,69 @@ fn transmitted(k: ClearUniforms, ch: u32, p: vec3<f32>, n: vec3<f32>, v: vec3<f3
     return vec4<f32>(l_t, f_in);
 }
 
+// Whether x (from the capture point) lies behind (> 0) or in front of (< 0) what a dynamic
+// cube shows in its direction: the cube's alpha holds one over the distance, 0 for the sky.
+fn behind(x: vec3<f32>, rot: vec2<f32>) -> f32 {
+    return length(x) * textureSampleLevel(env_tex, env_sampler, world_to_cube(env_dir(x, rot)), 0.0).a - 1.0;
+}
+
+// The direction to read a dynamic cube in for a reflection from o (relative to the capture
+// point) along r: points along the ray, spaced geometrically, against the distances the
+// cube stores, the first behind them bisected with the one before, then one secant step
+// (envmap_core::probe::depth_corrected, the same steps).
+fn depth_dir(o: vec3<f32>, r: vec3<f32>, rot: vec2<f32>) -> vec3<f32> {
+    let ratio = pow(DEPTH_SEARCH_FAR / DEPTH_SEARCH_NEAR, 1.0 / f32(DEPTH_SEARCH_STEPS));
+    var t0 = 0.0;
+    var f0 = behind(o, rot);
+    var t1 = DEPTH_SEARCH_NEAR;
+    var f1 = 0.0;
+    var hit = false;
+    for (var i = 0u; i < DEPTH_SEARCH_STEPS; i += 1u) {
+        let x = o + t1 * r;
+        f1 = behind(x, rot);
+        if f1 > 0.0 {
+            hit = true;
+            break;
+        }
+        t0 = t1;
+        f0 = f1;
+        t1 *= ratio;
+    }
+    var t = t0;
+    if hit {
+        var a = t0;
+        var fa = f0;
+        var b = t1;
+        var fb = f1;
+        for (var j = 0u; j < DEPTH_REFINE_STEPS; j += 1u) {
+            let m = 0.5 * (a + b);
+            let x = o + m * r;
+            let fm = behind(x, rot);
+            if fm > 0.0 {
+                b = m;
+                fb = fm;
+            } else {
+                a = m;
+                fa = fm;
+            }
+        }
+        t = clamp(b - fb * (b - a) / (fb - fa), a, b);
+    }
+    return o + t * r;
+}
+
 @fragment
 fn fs_object(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
     let n_geom = normalize(in.normal);
     let n = select(-n_geom, n_geom, front);
     let v = normalize(u.eye.xyz - in.world_pos);
     let r = 2.0 * dot(n, v) * n - v;
-    // What the reflection reads: R itself, or box-projected from this point.
-    let r_env = probe_dir(u.probe, LOCAL_PROBE, in.world_pos, r);
+    // What the reflection reads: R itself, or box-projected from this point, or
+    // depth-corrected in a dynamic cube.
+    var r_env = probe_dir(u.probe, LOCAL_PROBE, in.world_pos, r);
+    if DYNAMIC {
+        r_env = depth_dir(in.world_pos - u.probe.position.xyz, r, u.env_rot.xy);
+    }
     let n_dot_v = max(dot(n, v), 0.0);
     let rot = u.env_rot.xy;
     let texel = textureSample(base_tex, base_sampler, in.uv).rgb;
@@ -333,6 +396,10 @@ fn fs_object(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) 
     c = expose_and_map(c, u.exposure, TONEMAP);
     if u.encode_srgb != 0u {
         c = linear_to_srgb(c);
+    }
+    if TONEMAP == 4u {
+        // A dynamic capture: alpha holds one over the distance from the capture point.
+        return vec4<f32>(c, 1.0 / max(length(in.world_pos - u.eye.xyz), 1e-6));
     }
     return vec4<f32>(c, 1.0);
 }

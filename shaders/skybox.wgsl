@@ -57,5 +57,6 @@ fn fs_sky(in: SkyOut) -> @location(0) vec4<f32> {
     if u.encode_srgb != 0u {
         c = linear_to_srgb(c);
     }
-    return vec4<f32>(c, 1.0);
+    // A dynamic capture (TONEMAP 4) keeps one over the distance in alpha: the sky's is 0.
+    return vec4<f32>(c, select(1.0, 0.0, TONEMAP == 4u));
 }

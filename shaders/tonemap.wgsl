@@ -44,6 +44,8 @@ fn expose_and_map(color: vec3<f32>, exposure: f32, mode: u32) -> vec3<f32> {
         case 1u: { return aces_fitted(c); }
         case 2u: { return pbr_neutral(c); }
         case 3u: { return c / (vec3<f32>(1.0) + c); }
+        // A dynamic capture: linear radiance, unclamped (renderer.rs LINEAR_TONEMAP).
+        case 4u: { return c; }
         default: { return min(c, vec3<f32>(1.0)); }
     }
 }

@@ -61,11 +61,17 @@ pub struct LookArgs {
     /// pictures are turned by 180° about +Y).
     #[arg(long, value_parser = parse_convention, value_name = "envmap|threejs")]
     pub convention: Option<envmap_core::Convention>,
-    /// How reflections and the skybox read the cube map: as a distant environment, or
+    /// How reflections and the skybox read the cube map: as a distant environment,
     /// box-projected from a local probe (--probe-position, --probe-box) captured inside a
-    /// room. Default: local for builtin:room (its own box), else distant.
-    #[arg(long, value_parser = parse_reflections, value_name = "distant|local")]
-    pub reflections: Option<bool>,
+    /// room, or (dynamic) the main object's from a cube map of the scene around it,
+    /// captured at its centre every frame, so that it reflects the other objects (the sky
+    /// and the others keep the default lookup). Default: local for builtin:room (its own
+    /// box), else distant.
+    #[arg(long, value_parser = parse_reflections, value_name = "distant|local|dynamic")]
+    pub reflections: Option<Reflections>,
+    /// Face size of the dynamic cube map (--reflections dynamic), 4 to 2048 texels.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(4..=2048))]
+    pub dynamic_size: Option<u32>,
     /// Where the cube map was captured, X,Y,Z, inside --probe-box (default: builtin:room's
     /// centre, 0,1.5,0).
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true, value_name = "X,Y,Z")]
@@ -80,11 +86,26 @@ impl LookArgs {
     /// The probe choices, with `env`'s default: builtin:room turns box projection on.
     pub fn probe_choices(&self, env: Option<&str>) -> envmap_core::ProbeChoices {
         let room = env.is_some_and(|e| e.trim() == "builtin:room");
-        let local = self
-            .reflections
-            .or((room || self.probe_position.is_some() || self.probe_box.is_some()).then_some(true));
+        let chosen = match self.reflections {
+            Some(Reflections::Distant) => Some(false),
+            Some(Reflections::Local) => Some(true),
+            Some(Reflections::Dynamic) | None => None,
+        };
+        let local =
+            chosen.or((room || self.probe_position.is_some() || self.probe_box.is_some()).then_some(true));
         envmap_core::ProbeChoices { local, position: self.probe_position, bounds: self.probe_box }
     }
+}
+
+/// How reflections read the surroundings (`--reflections`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reflections {
+    /// The cube map as a distant environment.
+    Distant,
+    /// Box-projected from the local probe.
+    Local,
+    /// The main object's from a cube map captured around it.
+    Dynamic,
 }
 
 /// The material preset and refraction: the same flags for the viewer, `render` and
@@ -141,6 +162,10 @@ impl MaterialArgs {
 /// How `envmap` with no subcommand opens the viewer.
 #[derive(Args, Debug, Clone, Default)]
 pub struct ViewerArgs {
+    /// Open this scene file (TOML: objects, materials, camera, light, environment; see
+    /// assets/scenes/README.md) instead of the remembered scene.
+    #[arg(long, value_name = "FILE")]
+    pub scene: Option<std::path::PathBuf>,
     /// Open this environment (builtin:sky, builtin:debug, builtin:room, a folder, an image or a .ktx2).
     #[arg(long, value_name = "ENV")]
     pub env: Option<String>,
@@ -187,16 +212,22 @@ impl LookArgs {
             env_rotation_deg: self.env_rotation,
             convention: self.convention,
             probe: self.probe_choices(env),
+            dynamic: self.reflections.map(|r| r == Reflections::Dynamic),
+            dynamic_size: self.dynamic_size,
             ..SceneChoices::default()
         }
     }
 }
 
 impl ViewerArgs {
-    /// The viewer's start-up options.
-    pub fn options(&self) -> envmap_viewer::ViewerOptions {
-        envmap_viewer::ViewerOptions {
-            env: self.env.clone(),
+    /// The viewer's start-up options (reading `--scene`, which can fail).
+    pub fn options(&self) -> anyhow::Result<envmap_viewer::ViewerOptions> {
+        let file = self.scene.as_deref().map(envmap_core::scene_file::load).transpose()?;
+        let env = self.env.clone().or_else(|| file.as_ref().and_then(|f| f.environment.clone()));
+        Ok(envmap_viewer::ViewerOptions {
+            base_scene: file.as_ref().map(|f| f.scene.clone()),
+            camera: file.as_ref().and_then(|f| f.camera),
+            env: env.clone(),
             // A model shows once it has loaded; until then, the remembered object.
             scene: SceneChoices {
                 object: self
@@ -206,11 +237,12 @@ impl ViewerArgs {
                     .map(ObjectArg::shape),
                 f0: self.f0,
                 refraction: self.material.choices(),
-                ..self.look.choices(self.env.as_deref())
+                ..self.look.choices(env.as_deref())
             },
             model: match &self.object {
                 Some(ObjectArg::Model(p)) => Some(p.display().to_string()),
-                _ => None,
+                Some(_) => None,
+                None => file.as_ref().and_then(|f| f.model.as_ref()).map(|p| p.display().to_string()),
             },
             quit_after_frames: self.quit_after_frames,
             fresh: self.fresh,
@@ -220,7 +252,7 @@ impl ViewerArgs {
             screenshot_dir: None,
             memory_budget: self.load.memory_budget,
             face_size: self.load.face_size,
-        }
+        })
     }
 }
 
@@ -257,15 +289,23 @@ impl LoadArgs {
 /// The scene, camera and image options common to `render` and `bench`.
 #[derive(Args, Debug, Clone)]
 pub struct SceneArgs {
+    /// A scene file (TOML: objects, materials, camera, light, environment; see
+    /// assets/scenes/README.md). The other flags change what it sets.
+    #[arg(long, value_name = "FILE")]
+    pub scene: Option<std::path::PathBuf>,
+    /// The scene file, once read ([`SceneArgs::read_scene_file`]).
+    #[arg(skip)]
+    pub file: Option<envmap_core::scene_file::SceneFile>,
     /// Environment: builtin:sky, builtin:debug, builtin:room, a folder of six faces, one image (cross,
-    /// strip or 2:1 panorama), or a .ktx2 cube map.
-    #[arg(long, default_value = "builtin:sky", value_name = "ENV")]
-    pub env: String,
+    /// strip or 2:1 panorama), or a .ktx2 cube map. Default: the scene file's, else builtin:sky.
+    #[arg(long, value_name = "ENV")]
+    pub env: Option<String>,
     #[command(flatten)]
     pub load: LoadArgs,
-    /// The reflective object: a built-in shape, none, or a glTF model file.
-    #[arg(long, default_value = "sphere", value_parser = parse_object, value_name = "sphere|cube|none|PATH.gltf|PATH.glb")]
-    pub object: ObjectArg,
+    /// The (main) reflective object: a built-in shape, none, or a glTF model file.
+    /// Default: the scene file's first object, else a sphere.
+    #[arg(long, value_parser = parse_object, value_name = "sphere|cube|plane|none|PATH.gltf|PATH.glb")]
+    pub object: Option<ObjectArg>,
     /// Reflectance at normal incidence: a preset or a number in [0, 1]. Default: moderate,
     /// or for a glTF model, 0.04 + 0.96 × its metallic factor.
     #[arg(long, value_parser = parse_f0, value_name = "dielectric|moderate|metal|FLOAT")]
@@ -346,18 +386,44 @@ impl SceneArgs {
 
     /// What surrounds the object as geometry, for the ray tracer (`render --reference
     /// raytrace` and `compare`): an error where `--env` has none.
-    pub fn surroundings(&self) -> anyhow::Result<envmap_core::trace::Surroundings> {
-        envmap_core::trace::Surroundings::of_environment(&self.env).ok_or_else(|| {
-            anyhow::anyhow!(
-                "the ray tracer needs the surroundings as geometry, which only builtin:room has so far (got --env {})",
-                self.env
-            )
-        })
+    pub fn surroundings<'c>(
+        &self,
+        env: &'c envmap_core::CubeMap,
+        scene: &Scene,
+    ) -> envmap_core::trace::Surroundings<'c> {
+        use envmap_core::trace::Surroundings;
+        Surroundings::of_environment(self.env()).unwrap_or_else(|| Surroundings::distant(env, scene))
+    }
+
+    /// The environment spec: `--env`, else the scene file's, else builtin:sky.
+    pub fn env(&self) -> &str {
+        self.env
+            .as_deref()
+            .or(self.file.as_ref().and_then(|f| f.environment.as_deref()))
+            .unwrap_or("builtin:sky")
+    }
+
+    /// Read `--scene`, if given, so that the scene, the camera and the environment start
+    /// from it.
+    pub fn read_scene_file(&mut self) -> anyhow::Result<()> {
+        if let Some(path) = &self.scene {
+            self.file = Some(envmap_core::scene_file::load(path)?);
+        }
+        Ok(())
+    }
+
+    /// The glTF model file: `--object`'s, else the scene file's main object's.
+    fn model_path(&self) -> Option<&std::path::Path> {
+        match &self.object {
+            Some(ObjectArg::Model(p)) => Some(p),
+            Some(_) => None,
+            None => self.file.as_ref().and_then(|f| f.model.as_deref()),
+        }
     }
 
     /// The glTF model `--object` names, loaded (with a progress indication).
     pub fn load_model(&self) -> anyhow::Result<Option<envmap_core::model::Model>> {
-        let ObjectArg::Model(path) = &self.object else { return Ok(None) };
+        let Some(path) = self.model_path() else { return Ok(None) };
         let counter = std::sync::atomic::AtomicUsize::new(0);
         let model =
             crate::progress::with_progress(&format!("loading {}", path.display()), None, &counter, || {
@@ -379,34 +445,37 @@ impl SceneArgs {
     /// The scene the options describe.
     pub fn scene(&self) -> Scene {
         let choices = SceneChoices {
-            object: Some(self.object.shape()),
+            object: self.object.as_ref().map(ObjectArg::shape),
             f0: self.f0,
             base_color: self.base_color,
             shininess: self.shininess,
-            env_mapping: Some(!self.no_envmap),
+            env_mapping: self.no_envmap.then_some(false),
             light_dir: self.light_dir,
-            skybox: Some(!self.no_skybox),
-            diffuse_ibl: Some(self.diffuse_ibl),
+            skybox: self.no_skybox.then_some(false),
+            diffuse_ibl: self.diffuse_ibl.then_some(true),
             refraction: self.material.choices(),
             position: self.position,
-            ..self.look.choices(Some(&self.env))
+            ..self.look.choices(Some(self.env()))
         };
-        choices.scene()
+        let mut scene = self.file.as_ref().map_or_else(Scene::default, |f| f.scene.clone());
+        choices.apply(&mut scene);
+        scene
     }
 
     /// The camera the options describe, framing `model` when there is one (its distance
     /// and clip planes scale with the model's size unless `--distance` is given).
     pub fn camera(&self, model: Option<&envmap_core::model::Model>) -> OrbitCamera {
-        let d = OrbitCamera::default();
+        let d = self.file.as_ref().and_then(|f| f.camera).unwrap_or_default();
         let angles = OrbitCamera {
             yaw_deg: self.yaw.unwrap_or(d.yaw_deg),
             pitch_deg: self.pitch.unwrap_or(d.pitch_deg),
             fov_y_deg: self.fov.unwrap_or(d.fov_y_deg),
             ..d
         };
-        let framed = match model {
-            Some(m) => angles.framing(m.center(), m.radius()),
-            None => angles,
+        // A scene file's camera is the view its author chose; otherwise frame the model.
+        let framed = match (model, self.file.as_ref().and_then(|f| f.camera)) {
+            (Some(m), None) => angles.framing(m.center(), m.radius()),
+            _ => angles,
         };
         OrbitCamera { distance: self.distance.unwrap_or(framed.distance), ..framed }
     }
@@ -543,11 +612,12 @@ fn parse_vec3(s: &str) -> Result<Vec3, String> {
     Ok(Vec3::from_array(v))
 }
 
-fn parse_reflections(s: &str) -> Result<bool, String> {
+fn parse_reflections(s: &str) -> Result<Reflections, String> {
     match s.trim().to_ascii_lowercase().as_str() {
-        "distant" => Ok(false),
-        "local" | "box" => Ok(true),
-        _ => Err(format!("{s:?} is not a kind of reflection; use distant or local")),
+        "distant" => Ok(Reflections::Distant),
+        "local" | "box" => Ok(Reflections::Local),
+        "dynamic" => Ok(Reflections::Dynamic),
+        _ => Err(format!("{s:?} is not a kind of reflection; use distant, local or dynamic")),
     }
 }
 

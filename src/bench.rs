@@ -89,7 +89,7 @@ pub fn run(args: &SceneArgs, how: &How) -> Result<()> {
             let mut gpu = crate::open_gpu(&settings)?;
             // The toggles turn diffuse IBL on: its spherical harmonics are prepared with the
             // environment, as in the viewer.
-            let needs = Scene { diffuse_ibl: time_toggles || scene.diffuse_ibl, ..scene };
+            let needs = Scene { diffuse_ibl: time_toggles || scene.diffuse_ibl, ..scene.clone() };
             crate::upload_env(&mut gpu, env, &needs)?;
             gpu.set_model(model.as_ref())?;
             gpu.renderer.set_layers(layers);
@@ -134,16 +134,16 @@ fn toggled(scene: &Scene) -> Vec<(String, Scene)> {
     use envmap_core::tonemap::ToneMapper;
     let mut out = Vec::new();
     for t in ToneMapper::ALL.into_iter().filter(|t| *t != scene.tonemap) {
-        out.push((format!("tone mapper {t:?}"), Scene { tonemap: t, ..*scene }));
+        out.push((format!("tone mapper {t:?}"), Scene { tonemap: t, ..scene.clone() }));
     }
     out.push((
         format!("diffuse IBL {}", !scene.diffuse_ibl),
-        Scene { diffuse_ibl: !scene.diffuse_ibl, ..*scene },
+        Scene { diffuse_ibl: !scene.diffuse_ibl, ..scene.clone() },
     ));
-    let mut s = *scene;
+    let mut s = scene.clone();
     s.material.roughness = if scene.material.roughness > 0.0 { 0.0 } else { 0.3 };
     out.push((format!("roughness {}", s.material.roughness), s));
-    let mut s = *scene;
+    let mut s = scene.clone();
     s.material.transmission.weight = if scene.material.transmission.is_on() { 0.0 } else { 1.0 };
     out.push((format!("transmission {}", s.material.transmission.weight), s));
     out

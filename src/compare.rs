@@ -1,10 +1,12 @@
 //! `envmap compare`: environment mapping beside the ray-traced truth, with its error.
 //!
-//! The scene is drawn three ways: the cube map read as a distant environment, read
-//! box-projected from the local probe, and ray traced with the surroundings as geometry
-//! (`envmap_core::trace`). Under each approximation goes its ꟻLIP error picture against
-//! the traced one, and the mean error over the whole picture and over the object is
-//! printed and written on the sheet. No other environment-mapping tool shows its own
+//! The scene is drawn each way environment mapping can read it (`trace::lookup_variants`):
+//! the cube map read as a distant environment; box-projected from the local probe, in
+//! builtin:room; the main object's dynamic cube map, where there are other objects; and
+//! ray traced (`envmap_core::trace`: the room as geometry, or the environment at infinity,
+//! with every object and reflections between them). Under each approximation goes its
+//! ꟻLIP error picture against the traced one, and the mean error over the whole picture
+//! and over the main object is printed and written on the sheet. No other environment-mapping tool shows its own
 //! error; this is where a user sees what the approximation costs in their scene.
 
 use crate::args::{Backend, SceneArgs};
@@ -16,8 +18,9 @@ use envmap_core::{Needs, PreparedEnvironment, cpu};
 use image::{Rgba, RgbaImage};
 use std::path::Path;
 
-/// Memory `compare` takes a pixel of its pictures, measured with a margin.
-const BYTES_A_PIXEL: u64 = 110;
+/// Memory `compare` takes a pixel of its pictures, measured with a margin (for two
+/// approximations; a third adds a picture and its error picture).
+const BYTES_A_PIXEL: u64 = 140;
 
 /// Run `envmap compare`.
 pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
@@ -25,7 +28,6 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
     if args.reference != crate::args::Reference::Envmap {
         anyhow::bail!("compare draws the ray-traced truth itself: leave out --reference");
     }
-    let world = args.surroundings()?;
     let (w, h) = args.size;
     // Measured peak: 852 MB for 3840x2160 (about 100 bytes a pixel: three pictures, the
     // tracer's and the CPU's linear buffers, ꟻLIP's working images, the sheet).
@@ -44,21 +46,25 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
     }
     let scene = args.scene();
     let camera = args.camera(None);
-    trace::check_scene(&scene)?;
-    let variants = trace::lookup_variants(&scene);
-
     let env = crate::load_env(args)?;
+    // The tracer's own copy: the renderers take theirs.
+    let traced_env = env.clone();
+    let world = args.surroundings(&traced_env, &scene);
+    trace::check_scene(&scene, world)?;
+    let variants = trace::lookup_variants(&scene, world);
+
     let mut pictures = Vec::new();
     match args.backend {
         Backend::Gpu => {
             let mut gpu = crate::open_gpu(&args.settings())?;
-            crate::upload_env(&mut gpu, env, &variants[1].1)?;
+            crate::upload_env(&mut gpu, env, &variants[0].1)?;
             for (_, s) in &variants {
                 pictures.push(gpu.render(s, &camera, (w, h))?);
             }
         }
         Backend::Cpu => {
-            let prepared = PreparedEnvironment::with(env, Needs::cpu_render(&variants[1].1));
+            let needs = variants.iter().fold(Needs::NOTHING, |n, (_, s)| n.union(Needs::cpu_render(s)));
+            let prepared = PreparedEnvironment::with(env, needs);
             for (_, s) in &variants {
                 pictures.push(cpu::render(s, &camera, &prepared, &args.settings(), None)?);
             }
@@ -89,17 +95,19 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
         captions.push(line);
         errors.push(f.picture);
     }
-    let sheet = sheet(&args.env, &pictures, &truth, &errors, &captions, args.backend_name())?;
+    let names: Vec<&str> = variants.iter().map(|(n, _)| *n).collect();
+    let sheet = sheet(args.env(), &names, &pictures, &truth, &errors, &captions, args.backend_name())?;
     envmap_core::output::write_png(&sheet, out, force)
         .with_context(|| format!("writing {}", out.display()))?;
     eprintln!("wrote {} ({}x{})", out.display(), sheet.width(), sheet.height());
     Ok(())
 }
 
-/// Top row: distant, box-projected, ray traced; bottom row: each approximation's ꟻLIP
-/// picture against the traced one, then the key; captions under each.
+/// Top row: each approximation, then the ray-traced truth; bottom row: each
+/// approximation's ꟻLIP picture against the traced one, then the key; captions under each.
 fn sheet(
     env: &str,
+    names: &[&str],
     pictures: &[RgbaImage],
     truth: &RgbaImage,
     errors: &[RgbaImage],
@@ -113,20 +121,20 @@ fn sheet(
     // Captions are drawn at a size that fits the tile.
     let px = (w as f32 / 28.0).clamp(9.0, 16.0);
     let title_h = 34;
-    let width = 3 * w + 4 * GAP;
+    let n = names.len() as u32;
+    let width = (n + 1) * w + (n + 2) * GAP;
     let height = title_h + 2 * (h + CAPTION_H) + 3 * GAP;
     let mut sheet = RgbaImage::from_pixel(width, height, Rgba([250, 250, 248, 255]));
     let title =
         format!("{env}: environment mapping ({backend}) against the ray-traced truth, FLIP error below");
     pen.draw(&mut sheet, GAP as f32, 24.0, &title, 16.0, [20, 20, 20]);
     let cell = |col: u32, row: u32| (GAP + col * (w + GAP), title_h + GAP + row * (h + CAPTION_H + GAP));
-    let tiles: [(&RgbaImage, String, u32, u32); 5] = [
-        (&pictures[0], "distant lookup".into(), 0, 0),
-        (&pictures[1], "box-projected lookup".into(), 1, 0),
-        (truth, "ray traced (the truth)".into(), 2, 0),
-        (&errors[0], captions[0].clone(), 0, 1),
-        (&errors[1], captions[1].clone(), 1, 1),
-    ];
+    let mut tiles: Vec<(&RgbaImage, String, u32, u32)> = Vec::new();
+    for (i, name) in names.iter().enumerate() {
+        tiles.push((&pictures[i], format!("{name} lookup"), i as u32, 0));
+        tiles.push((&errors[i], captions[i].clone(), i as u32, 1));
+    }
+    tiles.push((truth, "ray traced (the truth)".into(), n, 0));
     for (img, caption, col, row) in tiles {
         let (x, y) = cell(col, row);
         image::imageops::overlay(&mut sheet, img, x as i64, y as i64);
@@ -142,7 +150,7 @@ fn sheet(
         }
     }
     // The key: the magma scale from no error to the largest.
-    let (x, y) = cell(2, 1);
+    let (x, y) = cell(n, 1);
     let lut = envmap_core::flip::magma();
     let bar_h = (h / 8).max(8);
     for bx in 0..w {

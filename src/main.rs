@@ -149,16 +149,23 @@ fn test_panic() {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        None => envmap_viewer::run_native(cli.viewer.options()).map_err(|e| anyhow::anyhow!("viewer: {e}")),
-        Some(Command::Render { scene, output }) => render(&scene, &output.out, output.force),
-        Some(Command::Bench { scene, frames, warmup, readback, prefilter, layers, toggles, warm_up }) => {
+        None => envmap_viewer::run_native(cli.viewer.options()?).map_err(|e| anyhow::anyhow!("viewer: {e}")),
+        Some(Command::Render { mut scene, output }) => {
+            scene.read_scene_file()?;
+            render(&scene, &output.out, output.force)
+        }
+        Some(Command::Bench { mut scene, frames, warmup, readback, prefilter, layers, toggles, warm_up }) => {
+            scene.read_scene_file()?;
             let how = bench::How { frames, warmup, readback, layers, toggles, warm_up };
             if prefilter { bench::run_prefilter(&scene, &how) } else { bench::run(&scene, &how) }
         }
         Some(Command::Convert(args)) => convert::convert(&args),
         Some(Command::Bake(args)) => convert::bake(&args),
         Some(Command::Figures(args)) => figures::run(&args),
-        Some(Command::Compare { scene, output }) => compare::run(&scene, &output.out, output.force),
+        Some(Command::Compare { mut scene, output }) => {
+            scene.read_scene_file()?;
+            compare::run(&scene, &output.out, output.force)
+        }
     }
 }
 
@@ -168,8 +175,9 @@ fn render_traced(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result
     if args.backend != Backend::Cpu {
         anyhow::bail!("--reference raytrace runs on the CPU: add --backend cpu");
     }
-    let world = args.surroundings()?;
     let (scene, camera) = (args.scene(), args.camera(None));
+    let env = load_env(args)?;
+    let world = args.surroundings(&env, &scene);
     let settings =
         trace::TraceSettings { width: args.size.0, height: args.size.1, samples_per_side: args.rays };
     let start = Instant::now();
@@ -189,7 +197,7 @@ fn render_traced(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result
 
 /// Load the environment the options name, with a progress indication.
 pub fn load_env(args: &SceneArgs) -> Result<CubeMap> {
-    load_spec(&args.env, &args.load_options())
+    load_spec(args.env(), &args.load_options())
 }
 
 /// Load what an `--env` argument names, with a progress indication, saying what loaded

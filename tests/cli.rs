@@ -543,10 +543,10 @@ fn the_room_renders_box_projected_and_ray_traced_and_bad_probes_are_refused() {
     let moved = picture("moved.png", &["--env", "builtin:room", "--position", "1,0,0"]);
     assert!(diff(&moved, &local) > 5.0);
 
+    // Any other environment is traced as infinitely far.
+    let (o, _) = run("sky.png", &["--reference", "raytrace", "--rays", "1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
     // The ray tracer says what it cannot do.
-    let (o, _) = run("sky.png", &["--reference", "raytrace"]);
-    assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("only builtin:room"), "{}", stderr(&o));
     let (o, _) =
         run("glass.png", &["--env", "builtin:room", "--reference", "raytrace", "--material", "glass"]);
     assert_eq!(o.status.code(), Some(1));
@@ -603,12 +603,16 @@ fn compare_sets_the_lookups_beside_the_ray_traced_truth_with_their_error() {
     // Three pictures across, two rows, captions and a title.
     let sheet = image::open(&out).unwrap();
     assert!(sheet.width() > 3 * 120 && sheet.height() > 2 * 68, "{:?}", (sheet.width(), sheet.height()));
-    // Never over a file without --force; no truth without geometry.
+    // Never over a file without --force.
     let again = envmap(&a);
     assert_eq!(again.status.code(), Some(1));
-    let sky = envmap(&["compare", "--out", tmp.path().join("sky.png").to_str().unwrap(), "--backend", "cpu"]);
-    assert_eq!(sky.status.code(), Some(1));
-    assert!(stderr(&sky).contains("only builtin:room"), "{}", stderr(&sky));
+    // A distant sky: the distant lookup alone beside the truth (no probe to project).
+    let sky = tmp.path().join("sky.png");
+    let o = envmap(&["compare", "--out", sky.to_str().unwrap(), "--backend", "cpu", "--size", "80x45"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(text.contains("distant:") && !text.contains("box-projected:"), "{text}");
+    assert_eq!(image::open(&sky).unwrap().width(), 2 * 80 + 3 * 10);
     // Memory is checked before anything is drawn.
     let big = tmp.path().join("big.png");
     let o =

@@ -179,6 +179,26 @@ impl RayGen {
         }
     }
 
+    /// Rays for `face` of a cube map of `size` captured at `centre` ([`crate::cube::face_camera`]).
+    pub fn for_face(
+        face: crate::Face,
+        centre: Vec3,
+        to_env: glam::Mat3,
+        near: f32,
+        far: f32,
+        size: u32,
+    ) -> Self {
+        let (view_proj, forward) = crate::cube::face_camera(face, centre, to_env, near, far);
+        RayGen {
+            inv_view_proj: view_proj.inverse(),
+            eye: centre,
+            size: Vec2::splat(size as f32),
+            forward,
+            near,
+            far,
+        }
+    }
+
     /// The distances along the unit ray `dir` from the eye between which a GPU draws: the
     /// clip planes lie at view depths `near` and `far`, and a ray's depth grows as
     /// `t · (dir · forward)`.

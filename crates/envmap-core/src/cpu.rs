@@ -10,6 +10,12 @@
 //! 3. otherwise the skybox: the cube map along the ray (or the background colour);
 //! 4. exposure and tone mapping, per sample; then linear to 8-bit sRGB.
 //!
+//! Several objects: a primary ray shades the nearest it meets, each with its own
+//! material. With dynamic reflections the main object's reflections read a cube map of the
+//! scene around it, captured at its centre first ([`capture`], through the same face
+//! cameras as the GPU's, [`crate::cube::face_camera`]); the environment itself is not
+//! ray traced, so other objects show in reflections only so (see [`crate::trace`]).
+//!
 //! Rough surfaces read the GGX-prefiltered chain with the split-sum Fresnel, and diffuse
 //! image-based lighting takes the ambient term from spherical harmonics ([`crate::ibl`]).
 //! With a local probe ([`crate::probe`]), reflections and the skybox look up box-projected
@@ -32,8 +38,10 @@ use crate::cubemap::CubeMap;
 use crate::ibl::{
     Needs, PreparedEnvironment, glossy_fresnel, irradiance_over_pi, sample_specular, specular_fresnel,
 };
+use crate::material::Material;
 use crate::material::{ParamError, SurfacePoint, blend, fresnel, phong_with_ambient};
 use crate::mips::MipChain;
+use crate::probe::{LocalProbe, depth_corrected};
 use crate::refract::{PATH_LOOKUPS, Path, Volume, f0_from_ior, trace};
 use crate::scene::{PreparedObject, Scene, Shape};
 use crate::tonemap::expose_and_map;
@@ -97,7 +105,11 @@ struct EnvParts<'a> {
 
 impl<'a> EnvParts<'a> {
     fn of(env: &'a PreparedEnvironment, scene: &Scene) -> Result<Self, ParamError> {
-        let missing = env.missing(Needs::cpu_render(scene));
+        Self::with(env, Needs::cpu_render(scene))
+    }
+
+    fn with(env: &'a PreparedEnvironment, needs: Needs) -> Result<Self, ParamError> {
+        let missing = env.missing(needs);
         let mips = env.mips().filter(|_| missing.is_nothing()).ok_or_else(|| {
             ParamError::new(
                 "environment",
@@ -109,7 +121,130 @@ impl<'a> EnvParts<'a> {
     }
 }
 
-/// Linear radiance of the pixel sample at framebuffer position `pos`.
+/// One object as it is shaded: its surface, its material, the cube map its reflections
+/// read, and the probe they are box-projected with.
+#[derive(Clone, Copy)]
+struct Shaded<'a> {
+    obj: PreparedObject,
+    material: &'a Material,
+    env: EnvParts<'a>,
+    probe: LocalProbe,
+    // A dynamic cube's distances and its capture point: lookups are depth-corrected.
+    depth: Option<(&'a CubeMap, Vec3)>,
+}
+
+/// Everything one picture's samples read: the objects (the main one first) and the sky.
+struct Frame<'a> {
+    scene: &'a Scene,
+    objects: Vec<Shaded<'a>>,
+    sky: EnvParts<'a>,
+}
+
+impl<'a> Frame<'a> {
+    /// The frame of `scene`: every object reads `env`, except a main object with dynamic
+    /// reflections, which reads `dynamic` as a distant environment (it was captured at its
+    /// centre). `main` false leaves the main object out (a capture around it).
+    fn new(
+        scene: &'a Scene,
+        env: EnvParts<'a>,
+        dynamic: Option<&'a DynamicEnv>,
+        main: bool,
+    ) -> Result<Frame<'a>, ParamError> {
+        let mut objects = Vec::with_capacity(scene.props.len() + 1);
+        if main
+            && let Some(o) = scene.object
+            && let Some(obj) = o.prepare()
+        {
+            let (env, probe, depth) = match dynamic {
+                // The irradiance stays the environment's: the capture is for reflections.
+                Some(d) => (
+                    EnvParts { irradiance: env.irradiance, ..EnvParts::with(&d.prepared, Needs::NOTHING)? },
+                    LocalProbe { local: false, ..scene.probe },
+                    Some((&d.depth, o.transform.translation)),
+                ),
+                None => (env, scene.probe, None),
+            };
+            objects.push(Shaded { obj, material: &scene.material, env, probe, depth });
+        }
+        for p in &scene.props {
+            if let Some(obj) = p.object.prepare() {
+                objects.push(Shaded { obj, material: &p.material, env, probe: scene.probe, depth: None });
+            }
+        }
+        Ok(Frame { scene, objects, sky: env })
+    }
+}
+
+/// What a main object with dynamic reflections reads on the CPU: the scene around it
+/// captured at its centre ([`capture`]), with its mip chain and, for a rough object, its
+/// prefiltered chain; and the distances the capture saw.
+struct DynamicEnv {
+    prepared: PreparedEnvironment,
+    // One over the distance from the capture point in every channel (the GPU keeps it in
+    // alpha).
+    depth: CubeMap,
+}
+
+/// The main object's dynamic environment, `None` without dynamic reflections.
+fn dynamic_env(scene: &Scene, env: EnvParts<'_>) -> Result<Option<DynamicEnv>, ParamError> {
+    if !scene.dynamic_on() {
+        return Ok(None);
+    }
+    let (cube, depth) = capture_with(scene, env)?;
+    let needs = Needs { mips: true, prefiltered: scene.material.roughness > 0.0, sh9: false };
+    Ok(Some(DynamicEnv { prepared: PreparedEnvironment::with(cube, needs), depth }))
+}
+
+/// Near and far planes of a dynamic capture: close enough to see a neighbour that
+/// touches the object, far enough for any scene.
+pub const CAPTURE_CLIP: (f32, f32) = (0.01, 1000.0);
+
+/// The scene around the main object as a linear HDR cube map of
+/// `scene.dynamic.size`² faces, captured at its centre: the sky and every other object,
+/// shaded as the renderer shades them (one sample a texel, no exposure or tone mapping),
+/// looked up by the main object's reflections as its environment. Its alpha channel holds
+/// one over the distance from the capture point to what each texel shows (0 for the
+/// sky), for depth-corrected lookups ([`crate::probe::depth_corrected`]). Fails without a
+/// main object.
+pub fn capture(scene: &Scene, env: &PreparedEnvironment) -> Result<CubeMap, ParamError> {
+    scene.validate()?;
+    Ok(capture_with(scene, EnvParts::of(env, scene)?)?.0)
+}
+
+fn capture_with(scene: &Scene, env: EnvParts<'_>) -> Result<(CubeMap, CubeMap), ParamError> {
+    let Some(object) = scene.object else {
+        return Err(ParamError::new("dynamic reflections", "a main object to capture around", "none"));
+    };
+    let centre = object.transform.translation;
+    let frame = Frame::new(scene, env, None, false)?;
+    let n = scene.dynamic.size as usize;
+    let to_env = scene.env_matrix();
+    let mut data = vec![0.0f32; 6 * n * n * 4];
+    let mut depth = vec![0.0f32; 6 * n * n * 4];
+    for ((f, g), face) in data.chunks_mut(n * n * 4).zip(depth.chunks_mut(n * n * 4)).zip(crate::Face::ALL) {
+        let (near, far) = CAPTURE_CLIP;
+        let rays = RayGen::for_face(face, centre, to_env, near, far, scene.dynamic.size);
+        f.par_chunks_mut(n * 4).zip(g.par_chunks_mut(n * 4)).enumerate().for_each(|(y, (row, drow))| {
+            for (x, (px, dpx)) in row.chunks_mut(4).zip(drow.chunks_mut(4)).enumerate() {
+                let pos = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
+                let c = shade_linear(&frame, &rays, pos);
+                // How near what the texel shows is to the capture point (the sky: 0).
+                let near = nearest(&frame.objects, &rays, rays.dir(rays.ndc(pos)))
+                    .map_or(0.0, |(_, at, _)| 1.0 / (at - centre).length().max(1e-6));
+                px.copy_from_slice(&[c.x, c.y, c.z, near]);
+                dpx.copy_from_slice(&[near, near, near, 1.0]);
+            }
+        });
+    }
+    let cube = |data, label| {
+        CubeMap::from_linear_f32(scene.dynamic.size, data, label)
+            .map_err(|e| ParamError::new("dynamic cube map", "a whole cube", e))
+    };
+    Ok((cube(data, "dynamic cube map")?, cube(depth, "dynamic cube map distances")?))
+}
+
+/// Linear radiance of the pixel sample at framebuffer position `pos` (with dynamic
+/// reflections, each call captures the cube map anew: for many samples, render).
 pub fn shade_sample(
     scene: &Scene,
     env: &PreparedEnvironment,
@@ -117,143 +252,159 @@ pub fn shade_sample(
     pos: Vec2,
 ) -> Result<Vec3, ParamError> {
     let parts = EnvParts::of(env, scene)?;
-    Ok(shade(scene, scene.object.and_then(|o| o.prepare()).as_ref(), parts, rays, pos))
+    let dynamic = dynamic_env(scene, parts)?;
+    let frame = Frame::new(scene, parts, dynamic.as_ref(), true)?;
+    Ok(expose_and_map(shade_linear(&frame, rays, pos), scene.exposure, scene.tonemap))
 }
 
 /// Where primary ray `dir` from the eye meets `object` between the clip planes: the
-/// point, and the surface there (N facing the viewer).
-fn hit(object: &PreparedObject, rays: &RayGen, dir: Vec3) -> Option<(Vec3, SurfacePoint)> {
+/// distance, the point, and the surface there (N facing the viewer).
+fn hit(object: &PreparedObject, rays: &RayGen, dir: Vec3) -> Option<(f32, Vec3, SurfacePoint)> {
     let eye = rays.eye;
     let (near, far) = rays.clip_range(dir);
     let (t, n) = object.intersect_within(eye, dir, near, far)?;
     let v = -dir;
     // Seen from inside, the surface faces the other way (the GPU uses front_facing).
     let n = if n.dot(v) < 0.0 { -n } else { n };
-    Some((eye + t * dir, SurfacePoint { n, v }))
+    Some((t, eye + t * dir, SurfacePoint { n, v }))
 }
 
-fn shade(
-    scene: &Scene,
-    object: Option<&PreparedObject>,
-    env: EnvParts<'_>,
-    rays: &RayGen,
-    pos: Vec2,
-) -> Vec3 {
-    let c = shade_linear(scene, object, env, rays, pos);
-    expose_and_map(c, scene.exposure, scene.tonemap)
+/// The nearest object primary ray `dir` meets: its index, the point and the surface.
+fn nearest(objects: &[Shaded<'_>], rays: &RayGen, dir: Vec3) -> Option<(usize, Vec3, SurfacePoint)> {
+    let mut best: Option<(f32, usize, Vec3, SurfacePoint)> = None;
+    for (k, o) in objects.iter().enumerate() {
+        if let Some((t, at, p)) = hit(&o.obj, rays, dir)
+            && best.as_ref().is_none_or(|b| t < b.0)
+        {
+            best = Some((t, k, at, p));
+        }
+    }
+    best.map(|(_, k, at, p)| (k, at, p))
 }
 
 /// Linear HDR radiance of one sample, before exposure and tone mapping.
-fn shade_linear(
-    scene: &Scene,
-    object: Option<&PreparedObject>,
-    env: EnvParts<'_>,
-    rays: &RayGen,
-    pos: Vec2,
-) -> Vec3 {
-    let cube = env.mips.base();
+fn shade_linear(frame: &Frame<'_>, rays: &RayGen, pos: Vec2) -> Vec3 {
+    let scene = frame.scene;
     // Every lookup reads the environment in its own (rotated) frame.
     let e = |d: Vec3| scene.env_dir(d);
     let dir_at = |p: Vec2| rays.dir(rays.ndc(p));
     let dir = dir_at(pos);
-    if let Some(obj) = object
-        && let Some((at, p)) = hit(obj, rays, dir)
-    {
-        // What a neighbouring sample (one pixel over along `step`) sees of the same
-        // smooth patch of surface, as a GPU's derivatives do: the hit there, or, past a
-        // silhouette or a crease, the hit on the other side (`backward` is true).
-        let neighbour_hit = |step: Vec2| -> Option<((Vec3, SurfacePoint), bool)> {
-            let on_patch = |q: Vec2| hit(obj, rays, dir_at(q)).filter(|(_, pq)| pq.n.dot(p.n) > 0.9);
-            on_patch(pos + step).map(|h| (h, false)).or_else(|| on_patch(pos - step).map(|h| (h, true)))
-        };
-        let hx = neighbour_hit(Vec2::X);
-        let hy = neighbour_hit(Vec2::Y);
-        // A neighbour's direction from its own (forward) or mirrored (backward) one;
-        // with neither, `fallback`.
-        let step_dir = |h: &Option<((Vec3, SurfacePoint), bool)>,
-                        own: Vec3,
-                        of: &dyn Fn(&(Vec3, SurfacePoint)) -> Vec3,
-                        fallback: Vec3| match h {
-            Some((nh, false)) => of(nh),
-            Some((nh, true)) => 2.0 * own - of(nh),
-            None => fallback,
-        };
-        let m = &scene.material;
-        let ambient = if let (true, Some(k)) = (scene.diffuse_ibl, &env.irradiance) {
-            irradiance_over_pi(k, e(p.n))
-        } else {
-            Vec3::splat(m.ambient)
-        };
-        let l_d = phong_with_ambient(m, &scene.light, &p, ambient);
-        // Past a silhouette a GPU extrapolates the triangle: the neighbour's view
-        // mirrored in this normal.
-        // Reflections read the cube map box-projected from where they start when the
-        // probe is local (`probe_dir` in the shaders), the neighbours' from theirs.
-        let local = |h: &(Vec3, SurfacePoint)| scene.probe.lookup_dir(h.0, h.1.reflection());
-        let r_env = local(&(at, p));
-        let beside =
-            |step: Vec2| scene.probe.lookup_dir(at, crate::material::reflect(p.n, -dir_at(pos + step)));
-        let rx = step_dir(&hx, r_env, &local, beside(Vec2::X));
-        let ry = step_dir(&hy, r_env, &local, beside(Vec2::Y));
-        let glossy = m.roughness > 0.0;
-        let lookup = |d: Vec3, lod: f32| {
-            if glossy {
-                sample_specular(env.mips, env.prefiltered, e(d), m.roughness, lod)
-            } else {
-                env.mips.sample_lod(e(d), lod)
-            }
-        };
-        let l_m = lookup(r_env, cube.lod(e(r_env), e(rx), e(ry)));
-        let t = &m.transmission;
-        if !(m.env_mapping && t.is_on()) {
-            let f =
-                if glossy { specular_fresnel(m.f0.get(), m.roughness, p.n_dot_v()) } else { fresnel(m, &p) };
-            return blend(m, f, l_m, l_d);
-        }
-        // Refraction: each channel's path (one, without dispersion), every lookup at the
-        // level of detail its neighbours' paths give.
-        let iors = t.channel_iors();
-        let sigma = t.sigma();
-        let volume = Volume::Exact(obj);
-        let path_of =
-            |h: &(Vec3, SurfacePoint), c: usize| trace(t, volume, h.0, h.1.n, h.1.v, iors[c], sigma).0;
-        // Channel c's path: (F at the entry, L_t in all three channels).
-        let channel = |c: usize| -> (f32, Vec3) {
-            let (path, f_in) = trace(t, volume, at, p.n, p.v, iors[c], sigma);
-            let (px, py) = (hx.map(|(h, b)| (path_of(&h, c), b)), hy.map(|(h, b)| (path_of(&h, c), b)));
-            let mut l_t = Vec3::ZERO;
-            for k in 0..PATH_LOOKUPS {
-                let w = path.weights[k];
-                if w == Vec3::ZERO {
-                    continue;
-                }
-                let d = path.dirs[k];
-                let nb = |q: &Option<(Path, bool)>| match q {
-                    Some((qp, false)) => qp.dirs[k],
-                    Some((qp, true)) => 2.0 * d - qp.dirs[k],
-                    None => d,
-                };
-                l_t += w * lookup(d, cube.lod(e(d), e(nb(&px)), e(nb(&py))));
-            }
-            let f0 = f0_from_ior(1.0, iors[c]);
-            (glossy_fresnel(f_in, f0, m.roughness, p.n_dot_v()), l_t)
-        };
-        let per = if t.dispersion > 0.0 { [channel(0), channel(1), channel(2)] } else { [channel(1); 3] };
-        let mut out = Vec3::ZERO;
-        for c in 0..3 {
-            let (f, l_t) = per[c];
-            out[c] = f * l_m[c] + (1.0 - f) * (t.weight * l_t[c] + (1.0 - t.weight) * l_d[c]);
-        }
-        return out;
+    if let Some((k, at, p)) = nearest(&frame.objects, rays, dir) {
+        return shade_surface(scene, &frame.objects[k], rays, pos, at, p);
     }
     if scene.skybox {
+        let sky = frame.sky;
+        let cube = sky.mips.base();
         // With a local probe the sky is the room around the eye, box-projected too.
-        let sky = |d: Vec3| e(scene.probe.lookup_dir(rays.eye, d));
-        let lod = cube.lod(sky(dir), sky(dir_at(pos + Vec2::X)), sky(dir_at(pos + Vec2::Y)));
-        env.mips.sample_lod(sky(dir), lod)
+        let look = |d: Vec3| e(scene.probe.lookup_dir(rays.eye, d));
+        let lod = cube.lod(look(dir), look(dir_at(pos + Vec2::X)), look(dir_at(pos + Vec2::Y)));
+        sky.mips.sample_lod(look(dir), lod)
     } else {
         scene.background
     }
+}
+
+/// Linear HDR radiance of the sample at `pos` whose primary ray meets `object` at `at`.
+fn shade_surface(
+    scene: &Scene,
+    object: &Shaded<'_>,
+    rays: &RayGen,
+    pos: Vec2,
+    at: Vec3,
+    p: SurfacePoint,
+) -> Vec3 {
+    let (obj, env, probe, m) = (&object.obj, object.env, &object.probe, object.material);
+    let cube = env.mips.base();
+    let e = |d: Vec3| scene.env_dir(d);
+    let dir_at = |p: Vec2| rays.dir(rays.ndc(p));
+    // What a neighbouring sample (one pixel over along `step`) sees of the same smooth
+    // patch of surface, as a GPU's derivatives do: the hit there, or, past a silhouette or
+    // a crease, the hit on the other side (`backward` is true).
+    let neighbour_hit = |step: Vec2| -> Option<((Vec3, SurfacePoint), bool)> {
+        let on_patch = |q: Vec2| {
+            hit(obj, rays, dir_at(q)).filter(|(_, _, pq)| pq.n.dot(p.n) > 0.9).map(|(_, a, pq)| (a, pq))
+        };
+        on_patch(pos + step).map(|h| (h, false)).or_else(|| on_patch(pos - step).map(|h| (h, true)))
+    };
+    let hx = neighbour_hit(Vec2::X);
+    let hy = neighbour_hit(Vec2::Y);
+    // A neighbour's direction from its own (forward) or mirrored (backward) one; with
+    // neither, `fallback`.
+    let step_dir = |h: &Option<((Vec3, SurfacePoint), bool)>,
+                    own: Vec3,
+                    of: &dyn Fn(&(Vec3, SurfacePoint)) -> Vec3,
+                    fallback: Vec3| match h {
+        Some((nh, false)) => of(nh),
+        Some((nh, true)) => 2.0 * own - of(nh),
+        None => fallback,
+    };
+    let ambient = if let (true, Some(k)) = (scene.diffuse_ibl, &env.irradiance) {
+        irradiance_over_pi(k, e(p.n))
+    } else {
+        Vec3::splat(m.ambient)
+    };
+    let l_d = phong_with_ambient(m, &scene.light, &p, ambient);
+    // Past a silhouette a GPU extrapolates the triangle: the neighbour's view mirrored in
+    // this normal. Reflections read the cube map box-projected from where they start when
+    // the probe is local (`probe_dir` in the shaders), the neighbours' from theirs.
+    // With a dynamic cube, the lookup is depth-corrected from its capture point.
+    let look = |q: Vec3, r: Vec3| match object.depth {
+        Some((depth, c)) => depth_corrected(q - c, r, |x| depth.sample(e(x)).x),
+        None => probe.lookup_dir(q, r),
+    };
+    let local = |h: &(Vec3, SurfacePoint)| look(h.0, h.1.reflection());
+    let r_env = local(&(at, p));
+    let beside = |step: Vec2| look(at, crate::material::reflect(p.n, -dir_at(pos + step)));
+    let rx = step_dir(&hx, r_env, &local, beside(Vec2::X));
+    let ry = step_dir(&hy, r_env, &local, beside(Vec2::Y));
+    let glossy = m.roughness > 0.0;
+    let lookup = |d: Vec3, lod: f32| {
+        if glossy {
+            sample_specular(env.mips, env.prefiltered, e(d), m.roughness, lod)
+        } else {
+            env.mips.sample_lod(e(d), lod)
+        }
+    };
+    let l_m = lookup(r_env, cube.lod(e(r_env), e(rx), e(ry)));
+    let t = &m.transmission;
+    if !(m.env_mapping && t.is_on()) {
+        let f = if glossy { specular_fresnel(m.f0.get(), m.roughness, p.n_dot_v()) } else { fresnel(m, &p) };
+        return blend(m, f, l_m, l_d);
+    }
+    // Refraction: each channel's path (one, without dispersion), every lookup at the level
+    // of detail its neighbours' paths give.
+    let iors = t.channel_iors();
+    let sigma = t.sigma();
+    let volume = Volume::Exact(obj);
+    let path_of = |h: &(Vec3, SurfacePoint), c: usize| trace(t, volume, h.0, h.1.n, h.1.v, iors[c], sigma).0;
+    // Channel c's path: (F at the entry, L_t in all three channels).
+    let channel = |c: usize| -> (f32, Vec3) {
+        let (path, f_in) = trace(t, volume, at, p.n, p.v, iors[c], sigma);
+        let (px, py) = (hx.map(|(h, b)| (path_of(&h, c), b)), hy.map(|(h, b)| (path_of(&h, c), b)));
+        let mut l_t = Vec3::ZERO;
+        for k in 0..PATH_LOOKUPS {
+            let w = path.weights[k];
+            if w == Vec3::ZERO {
+                continue;
+            }
+            let d = path.dirs[k];
+            let nb = |q: &Option<(Path, bool)>| match q {
+                Some((qp, false)) => qp.dirs[k],
+                Some((qp, true)) => 2.0 * d - qp.dirs[k],
+                None => d,
+            };
+            l_t += w * lookup(d, cube.lod(e(d), e(nb(&px)), e(nb(&py))));
+        }
+        let f0 = f0_from_ior(1.0, iors[c]);
+        (glossy_fresnel(f_in, f0, m.roughness, p.n_dot_v()), l_t)
+    };
+    let per = if t.dispersion > 0.0 { [channel(0), channel(1), channel(2)] } else { [channel(1); 3] };
+    let mut out = Vec3::ZERO;
+    for c in 0..3 {
+        let (f, l_t) = per[c];
+        out[c] = f * l_m[c] + (1.0 - f) * (t.weight * l_t[c] + (1.0 - t.weight) * l_d[c]);
+    }
+    out
 }
 
 /// Render to linear RGB, row-major from the top. `rows_done` counts finished rows, for
@@ -271,21 +422,23 @@ pub fn render_linear(
     if scene.object.is_some_and(|o| o.shape == Shape::Model) {
         return Err(ParamError::new(
             "object",
-            "a sphere or a cube for the CPU renderer (render glTF models with --backend gpu)",
+            "a sphere, a cube or a plane for the CPU renderer (render glTF models with --backend gpu)",
             "a glTF model",
         ));
     }
     let parts = EnvParts::of(env, scene)?;
+    let dynamic = dynamic_env(scene, parts)?;
+    let frame = Frame::new(scene, parts, dynamic.as_ref(), true)?;
     let (w, h) = (settings.width as usize, settings.height as usize);
     let rays = RayGen::new(camera, settings.width, settings.height);
     let offsets = settings.offsets();
-    let object = scene.object.and_then(|o| o.prepare());
     let mut out = vec![Vec3::ZERO; w * h];
     out.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
         for (x, px) in row.iter_mut().enumerate() {
             let mut sum = Vec3::ZERO;
             for o in offsets {
-                sum += shade(scene, object.as_ref(), parts, &rays, Vec2::new(x as f32, y as f32) + *o);
+                let c = shade_linear(&frame, &rays, Vec2::new(x as f32, y as f32) + *o);
+                sum += expose_and_map(c, scene.exposure, scene.tonemap);
             }
             *px = sum / offsets.len() as f32;
         }

@@ -39,7 +39,7 @@
 //! turn about +Y, so a cube map moved between envmap and three.js looks turned by 180°;
 //! [`Convention::ThreeJs`] turns envmap's lookups to match.
 
-use glam::{Vec2, Vec3};
+use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 use serde::{Deserialize, Serialize};
 
 /// Whose world-to-cube mapping lookups follow (see the module docs).
@@ -234,9 +234,70 @@ pub fn face_uv_to_dir(face: Face, uv: Vec2) -> Vec3 {
     }
 }
 
+/// The camera at `centre` that renders `face` of a cube map whose lookups read
+/// `cube(to_env · d)` for a world direction `d` (`to_env`: the environment's rotation,
+/// [`crate::Scene::env_matrix`]): its view-projection, mapping the world point along the
+/// direction of the face's texel (u, v) to NDC `(2u − 1, 1 − 2v)` (row 0 of the face at
+/// the top, as a render target's row 0 is), with depth 0 at `near` and 1 at `far` along
+/// the face's axis; and that axis in world space. Both renderers capture dynamic cube
+/// maps through this one camera.
+pub fn face_camera(face: Face, centre: Vec3, to_env: Mat3, near: f32, far: f32) -> (Mat4, Vec3) {
+    // face_uv_to_dir is linear in (s, t) = (ndc.x, -ndc.y): A + s·S + t·T, orthogonal.
+    let a = face_uv_to_dir(face, Vec2::splat(0.5));
+    let s_axis = face_uv_to_dir(face, Vec2::new(1.0, 0.5)) - a;
+    let t_axis = face_uv_to_dir(face, Vec2::new(0.5, 1.0)) - a;
+    // World to cube space: the environment's rotation, then the mirror.
+    let to_cube = Mat3::from_diagonal(Vec3::new(1.0, 1.0, -1.0)) * to_env;
+    let (k, b) = (far / (far - near), -far * near / (far - near));
+    // Rows of clip = P · q for cube-space q: (q·S, −q·T, k·q·A + b, q·A).
+    let p = Mat4::from_cols(
+        Vec4::new(s_axis.x, -t_axis.x, k * a.x, a.x),
+        Vec4::new(s_axis.y, -t_axis.y, k * a.y, a.y),
+        Vec4::new(s_axis.z, -t_axis.z, k * a.z, a.z),
+        Vec4::new(0.0, 0.0, b, 0.0),
+    );
+    let view = Mat4::from_mat3(to_cube) * Mat4::from_translation(-centre);
+    (p * view, to_cube.transpose() * a)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_face_cameras_pixels_look_along_their_texels() {
+        use glam::{Vec3Swizzles, Vec4Swizzles};
+        let to_env = Mat3::from_rotation_y(0.7);
+        let centre = Vec3::new(0.5, -1.0, 2.0);
+        for face in Face::ALL {
+            let (vp, forward) = face_camera(face, centre, to_env, 0.1, 100.0);
+            for uv in [Vec2::new(0.5, 0.5), Vec2::new(0.1, 0.3), Vec2::new(0.9, 0.95)] {
+                // The world direction whose lookup lands on (u, v) of this face...
+                let c = face_uv_to_dir(face, uv).normalize();
+                let d = to_env.transpose() * cube_to_world(c);
+                let (f, got_uv) = dir_to_face_uv(world_to_cube(to_env * d));
+                assert_eq!(f, face);
+                assert!((got_uv - uv).length() < 1e-5);
+                // ...projects to (2u - 1, 1 - 2v), at depth 0 on the near plane.
+                for dist in [0.1f32, 3.0, 100.0] {
+                    let along = dist / d.dot(forward);
+                    let clip = vp * (centre + along * d).extend(1.0);
+                    let ndc = clip.xyz() / clip.w;
+                    let want = Vec2::new(2.0 * uv.x - 1.0, 1.0 - 2.0 * uv.y);
+                    assert!((ndc.xy() - want).length() < 1e-4, "{face:?} {uv}: {ndc}");
+                    let z = (dist - 0.1) / (100.0 - 0.1) * 100.0 / dist;
+                    assert!((ndc.z - z).abs() < 1e-4, "{face:?} depth {} vs {z}", ndc.z);
+                }
+            }
+            // Seen from inside, the face's image is not mirrored against a normal camera:
+            // the clip transform has the same handedness as a perspective camera's.
+            let m3 = Mat3::from_cols(vp.x_axis.xyw(), vp.y_axis.xyw(), vp.z_axis.xyw());
+            let cam = crate::OrbitCamera::default();
+            let c = cam.view_proj(1.0);
+            let m_cam = Mat3::from_cols(c.x_axis.xyw(), c.y_axis.xyw(), c.z_axis.xyw());
+            assert_eq!(m3.determinant().signum(), m_cam.determinant().signum(), "{face:?}");
+        }
+    }
 
     fn close(a: Vec3, b: Vec3) -> bool {
         (a - b).abs().max_element() < 1e-5

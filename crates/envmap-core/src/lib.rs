@@ -52,6 +52,7 @@ pub mod output;
 pub mod probe;
 pub mod refract;
 pub mod scene;
+pub mod scene_file;
 pub mod tonemap;
 pub mod trace;
 
@@ -64,5 +65,6 @@ pub use material::{DirectionalLight, F0, F0Preset, Material, ParamError};
 pub use probe::LocalProbe;
 pub use refract::{MaterialPreset, Transmission};
 pub use scene::{
-    Builtin, Mesh, ProbeChoices, RefractionChoices, Scene, SceneChoices, SceneObject, Shape, Transform,
+    Builtin, DynamicReflections, Mesh, ProbeChoices, Prop, RefractionChoices, Scene, SceneChoices,
+    SceneObject, Shape, Transform,
 };

@@ -24,7 +24,7 @@ use std::fmt;
 #[error("{name} must be {expected}, got {value}")]
 pub struct ParamError {
     /// Which parameter.
-    pub name: &'static str,
+    pub name: std::borrow::Cow<'static, str>,
     /// What it must be.
     pub expected: &'static str,
     /// What it was, as text (so NaN prints as NaN).
@@ -32,8 +32,18 @@ pub struct ParamError {
 }
 
 impl ParamError {
-    pub(crate) fn new(name: &'static str, expected: &'static str, value: impl fmt::Display) -> Self {
-        ParamError { name, expected, value: value.to_string() }
+    pub(crate) fn new(
+        name: impl Into<std::borrow::Cow<'static, str>>,
+        expected: &'static str,
+        value: impl fmt::Display,
+    ) -> Self {
+        ParamError { name: name.into(), expected, value: value.to_string() }
+    }
+
+    /// The same error, its parameter named as part of `whole` ("object 2 material: F0
+    /// must be ...").
+    pub fn within(self, whole: &str) -> Self {
+        ParamError { name: format!("{whole}: {}", self.name).into(), ..self }
     }
 }
 

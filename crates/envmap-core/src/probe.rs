@@ -104,8 +104,97 @@ impl LocalProbe {
     }
 }
 
+/// Steps of a depth-corrected lookup's search along the ray, and of its refinement
+/// ([`depth_corrected`]).
+pub const DEPTH_SEARCH_STEPS: u32 = 24;
+/// See [`DEPTH_SEARCH_STEPS`].
+pub const DEPTH_REFINE_STEPS: u32 = 8;
+/// Where the search starts and ends, in world units along the ray.
+pub const DEPTH_SEARCH_NEAR: f32 = 0.02;
+/// See [`DEPTH_SEARCH_NEAR`].
+pub const DEPTH_SEARCH_FAR: f32 = 1000.0;
+
+/// The direction to read a dynamic cube map in for a reflection from `o` (the shaded
+/// point, relative to the capture point) along unit `r`, where `nearness(d)` is one over
+/// the distance from the capture point to what the cube map shows along `d` (its alpha
+/// channel; 0 for the sky): the
+/// cube map as a distance impostor (Szirmay-Kalos, Aszódi, Lazányi and Premecz,
+/// "Approximate ray-tracing on the GPU with distance impostors", 2005), searched as in
+/// Umenhoffer, Patow and Szirmay-Kalos, "Robust multiple specular reflections and
+/// refractions" (GPU Gems 3, 2007). Points along the ray, spaced geometrically from
+/// 0.02 to 1000, are compared with the distance the map stores in their direction; the first that lies behind it brackets the hit with the one before, and
+/// bisection with a last secant step finds it. A plain lookup along `r` sees a neighbour from the capture
+/// point (too small and in the wrong place when it is near); this meets it about where
+/// the ray does. What the capture point cannot see (behind a neighbour) stays wrong.
+///
+/// The map stores nearness rather than distance because texels are filtered: across a
+/// silhouette, bilinear nearness between a neighbour and the sky (0) crosses a ray's
+/// about halfway over the texel, where filtered distances (a neighbour's against a far
+/// sky's) would put every silhouette on a texel's far edge, in steps.
+pub fn depth_corrected(o: Vec3, r: Vec3, nearness: impl Fn(Vec3) -> f32) -> Vec3 {
+    // Behind (> 0) or in front of (< 0) what the map shows, at t along the ray.
+    let f = |t: f32| {
+        let x = o + t * r;
+        x.length() * nearness(x) - 1.0
+    };
+    let ratio = (DEPTH_SEARCH_FAR / DEPTH_SEARCH_NEAR).powf(1.0 / DEPTH_SEARCH_STEPS as f32);
+    let (mut t0, mut f0) = (0.0f32, f(0.0));
+    let mut t1 = DEPTH_SEARCH_NEAR;
+    for _ in 0..DEPTH_SEARCH_STEPS {
+        let f1 = f(t1);
+        if f1 > 0.0 {
+            // Bracketed: halve it (robust where the map's distance jumps, at a silhouette
+            // against the sky), then one secant step.
+            let (mut a, mut fa, mut b, mut fb) = (t0, f0, t1, f1);
+            for _ in 0..DEPTH_REFINE_STEPS {
+                let t = 0.5 * (a + b);
+                let ft = f(t);
+                if ft > 0.0 {
+                    (b, fb) = (t, ft);
+                } else {
+                    (a, fa) = (t, ft);
+                }
+            }
+            let t = (b - fb * (b - a) / (fb - fa)).clamp(a, b);
+            return o + t * r;
+        }
+        (t0, f0) = (t1, f1);
+        t1 *= ratio;
+    }
+    o + t0 * r
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn depth_corrected_lookups_meet_a_sphere_where_the_ray_does() {
+        // A sphere of radius 1 at 3 along +X from the capture point; the shaded point
+        // 0.9 to the side of the capture point.
+        let (centre, radius) = (Vec3::new(3.0, 0.0, 0.0), 1.0f32);
+        let depth = |d: Vec3| {
+            let d = d.normalize();
+            let hb = d.dot(centre);
+            let disc = hb * hb - (centre.length_squared() - radius * radius);
+            if disc < 0.0 { 0.0 } else { 1.0 / (hb - disc.sqrt()) }
+        };
+        let o = Vec3::new(0.0, 0.9, 0.0);
+        for r in [Vec3::new(1.0, -0.3, 0.1), Vec3::new(1.0, -0.1, 0.0), Vec3::new(1.0, -0.45, 0.2)] {
+            let r = r.normalize();
+            // Where the ray itself meets the sphere, seen from the capture point.
+            let q = o - centre;
+            let (hb, cc) = (q.dot(r), q.length_squared() - radius * radius);
+            let t = -hb - (hb * hb - cc).sqrt();
+            let hit = (o + t * r).normalize();
+            let got = depth_corrected(o, r, depth).normalize();
+            let plain = r;
+            assert!(got.angle_between(hit) < 0.25 * plain.angle_between(hit), "{r}: {got} vs {hit}");
+            assert!(got.angle_between(hit) < 0.03, "{r}: {}", got.angle_between(hit));
+        }
+        // A ray that misses everything reads the sky along itself.
+        let up = Vec3::new(0.0, 1.0, 0.2).normalize();
+        assert!(depth_corrected(o, up, depth).normalize().angle_between(up) < 1e-3);
+    }
+
     use super::*;
 
     #[test]

@@ -1,4 +1,11 @@
-//! The scene: one reflective object, a light, and what surrounds them.
+//! The scene: a reflective object, the other objects beside it, a light, and what
+//! surrounds them.
+//!
+//! [`Scene::object`] and [`Scene::material`] are the main object: the one that can be a
+//! glTF model, that the inspector probes, and that a dynamic cube map
+//! ([`DynamicReflections`]) serves. [`Scene::props`] are the others (built-in shapes,
+//! each with its own material); every renderer draws and shades them as it does the main
+//! object. A scene file ([`crate::scene_file`]) lists them all.
 //!
 //! Each built-in object is defined once, as a [`Builtin`] shape in its own unit space plus
 //! a [`Transform`]. The CPU reference renderer intersects the exact analytic shape
@@ -18,16 +25,19 @@ pub enum Shape {
     Sphere,
     /// The cube `[-1, 1]³`.
     Cube,
+    /// The square `[-1, 1]` in x and z at y = 0, facing +Y (a ground plane, scaled).
+    Plane,
     /// The glTF model loaded alongside the scene (its geometry lives outside the scene).
     Model,
 }
 
 impl Shape {
-    /// Parse `sphere` or `cube`.
+    /// Parse `sphere`, `cube` or `plane`.
     pub fn parse(text: &str) -> Option<Shape> {
         match text.trim().to_ascii_lowercase().as_str() {
             "sphere" => Some(Shape::Sphere),
             "cube" => Some(Shape::Cube),
+            "plane" => Some(Shape::Plane),
             _ => None,
         }
     }
@@ -37,6 +47,7 @@ impl Shape {
         match self {
             Shape::Sphere => "sphere",
             Shape::Cube => "cube",
+            Shape::Plane => "plane",
             Shape::Model => "model",
         }
     }
@@ -47,8 +58,14 @@ impl Shape {
         match self {
             Shape::Sphere => Some(Builtin::Sphere),
             Shape::Cube => Some(Builtin::Cube),
+            Shape::Plane => Some(Builtin::Plane),
             Shape::Model => None,
         }
+    }
+
+    /// Whether the shape encloses a volume (light can pass through it and out again).
+    pub fn is_closed(self) -> bool {
+        !matches!(self, Shape::Plane)
     }
 }
 
@@ -60,6 +77,8 @@ pub enum Builtin {
     Sphere,
     /// The cube `[-1, 1]³`.
     Cube,
+    /// The square `[-1, 1]²` in the plane y = 0.
+    Plane,
 }
 
 impl Builtin {
@@ -68,6 +87,7 @@ impl Builtin {
         match self {
             Builtin::Sphere => Shape::Sphere,
             Builtin::Cube => Shape::Cube,
+            Builtin::Plane => Shape::Plane,
         }
     }
 
@@ -95,6 +115,16 @@ impl Builtin {
                 }
                 Some((t_near, t_far))
             }
+            Builtin::Plane => {
+                // One crossing of y = 0, inside the square (a flat surface enters and
+                // leaves at the same point).
+                if d.y == 0.0 {
+                    return None;
+                }
+                let t = -o.y / d.y;
+                let p = o + t * d;
+                (p.x.abs() <= 1.0 && p.z.abs() <= 1.0).then_some((t, t))
+            }
         }
     }
 
@@ -103,6 +133,7 @@ impl Builtin {
         match self {
             Builtin::Sphere => p,
             Builtin::Cube => cube_normal(p),
+            Builtin::Plane => Vec3::Y,
         }
     }
 
@@ -134,6 +165,7 @@ impl Builtin {
         match self {
             Builtin::Sphere => Mesh::uv_sphere(64, 32),
             Builtin::Cube => Mesh::cube(),
+            Builtin::Plane => Mesh::plane(),
         }
     }
 }
@@ -178,6 +210,22 @@ impl Default for Transform {
 }
 
 impl Transform {
+    /// Check that the translation is finite, the rotation a finite non-zero quaternion and
+    /// each scale finite and positive.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        if !self.translation.is_finite() {
+            return Err(ParamError::new("position", "finite", self.translation));
+        }
+        let q = self.rotation;
+        if !q.is_finite() || q.length() < 1e-6 {
+            return Err(ParamError::new("rotation", "a finite rotation", q));
+        }
+        if !self.scale.is_finite() || self.scale.min_element() <= 0.0 {
+            return Err(ParamError::new("scale", "finite and above 0 on each axis", self.scale));
+        }
+        Ok(())
+    }
+
     /// Object-to-world.
     pub fn matrix(&self) -> Mat4 {
         Mat4::from_scale_rotation_translation(self.scale, self.rotation, self.translation)
@@ -205,6 +253,12 @@ impl SceneObject {
     pub fn new(shape: Shape) -> Self {
         let transform = match shape {
             Shape::Sphere | Shape::Model => Transform::default(),
+            // A floor under the default unit sphere.
+            Shape::Plane => Transform {
+                translation: Vec3::new(0.0, -1.0, 0.0),
+                scale: Vec3::splat(4.0),
+                ..Transform::default()
+            },
             Shape::Cube => Transform {
                 scale: Vec3::splat(0.75),
                 rotation: Quat::from_rotation_y(-0.35),
@@ -338,20 +392,73 @@ impl Mesh {
         m
     }
 
+    /// The square `[-1, 1]²` at y = 0 facing +Y, two triangles (texture coordinates
+    /// across it once).
+    pub fn plane() -> Mesh {
+        Mesh {
+            positions: vec![[-1.0, 0.0, 1.0], [1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [-1.0, 0.0, -1.0]],
+            normals: vec![[0.0, 1.0, 0.0]; 4],
+            uvs: vec![[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]],
+            indices: vec![0, 1, 2, 0, 2, 3],
+        }
+    }
+
     /// Number of triangles.
     pub fn triangle_count(&self) -> usize {
         self.indices.len() / 3
     }
 }
 
-/// Everything drawn besides the environment and the camera.
+/// One of the scene's other objects: a built-in shape with its own material.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Prop {
+    /// What it is and where (a sphere, a cube or a plane; not the model).
+    pub object: SceneObject,
+    /// How it looks.
+    pub material: Material,
+}
+
+/// The main object's reflections from a cube map captured at its centre, of the scene
+/// around it (the sky and every other object), instead of the environment: objects then
+/// reflect each other.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
+pub struct DynamicReflections {
+    /// Capture and use the dynamic cube map.
+    pub on: bool,
+    /// Its face size in texels.
+    pub size: u32,
+    /// Faces captured a frame once the cube is whole (1 to 6; the GPU renderer's budget,
+    /// the CPU always captures all six).
+    pub faces_per_frame: u32,
+}
+
+impl DynamicReflections {
+    /// The face sizes accepted.
+    pub const SIZES: std::ops::RangeInclusive<u32> = 4..=2048;
+}
+
+impl Default for DynamicReflections {
+    fn default() -> Self {
+        DynamicReflections { on: false, size: 256, faces_per_frame: 6 }
+    }
+}
+
+/// At most this many other objects (each is a draw and a uniform block on the GPU).
+pub const MAX_PROPS: usize = 64;
+
+/// Everything drawn besides the environment and the camera.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct Scene {
-    /// The reflective object, or none for the skybox alone.
+    /// The main reflective object, or none for the skybox alone.
     pub object: Option<SceneObject>,
     /// Its material.
     pub material: Material,
+    /// The other objects, each with its own material.
+    pub props: Vec<Prop>,
+    /// The main object reflects a cube map captured around it.
+    pub dynamic: DynamicReflections,
     /// The light for the Phong term.
     pub light: DirectionalLight,
     /// Draw the environment behind the object; when off, [`Scene::background`] shows.
@@ -378,6 +485,8 @@ impl Default for Scene {
         Scene {
             object: Some(SceneObject::new(Shape::Sphere)),
             material: Material::default(),
+            props: Vec::new(),
+            dynamic: DynamicReflections::default(),
             light: DirectionalLight::default(),
             skybox: true,
             background: Vec3::splat(0.02),
@@ -429,6 +538,10 @@ pub struct SceneChoices {
     pub probe: ProbeChoices,
     /// Where the object stands.
     pub position: Option<Vec3>,
+    /// Dynamic reflections on or off.
+    pub dynamic: Option<bool>,
+    /// The dynamic cube map's face size.
+    pub dynamic_size: Option<u32>,
 }
 
 /// What a user chose of the local probe, each optional.
@@ -504,7 +617,16 @@ impl SceneChoices {
     /// Lay the choices that were made over `scene`.
     pub fn apply(&self, scene: &mut Scene) {
         if let Some(object) = self.object {
-            scene.object = object.map(SceneObject::new);
+            // Another shape stands where the old one stood (relative to each one's own
+            // default placement: a plane lies under the origin).
+            let offset = scene.object.map_or(Vec3::ZERO, |o| {
+                o.transform.translation - SceneObject::new(o.shape).transform.translation
+            });
+            scene.object = object.map(|s| {
+                let mut o = SceneObject::new(s);
+                o.transform.translation += offset;
+                o
+            });
         }
         if let (Some(p), Some(o)) = (self.position, scene.object.as_mut()) {
             o.transform.translation = p;
@@ -532,6 +654,8 @@ impl SceneChoices {
         scene.convention = self.convention.unwrap_or(scene.convention);
         scene.diffuse_ibl = self.diffuse_ibl.unwrap_or(scene.diffuse_ibl);
         self.probe.apply(&mut scene.probe);
+        scene.dynamic.on = self.dynamic.unwrap_or(scene.dynamic.on);
+        scene.dynamic.size = self.dynamic_size.unwrap_or(scene.dynamic.size);
     }
 
     /// The default scene with these choices.
@@ -552,6 +676,13 @@ impl Scene {
         self.object.is_some() && self.material.env_mapping && self.material.roughness > 0.0
     }
 
+    /// Whether some object reads the environment's GGX-prefiltered chain: a rough main
+    /// object that does not read a dynamic cube instead, or a rough other object.
+    pub fn reads_prefiltered_env(&self) -> bool {
+        (self.glossy() && !self.dynamic_on())
+            || self.props.iter().any(|p| p.material.env_mapping && p.material.roughness > 0.0)
+    }
+
     /// Whether light passes through the object ([`crate::refract`]): a transmissive
     /// material, with environment mapping on.
     pub fn transmissive(&self) -> bool {
@@ -570,13 +701,13 @@ impl Scene {
         let mut v: Vec<(String, Scene)> = crate::material::F0Preset::ALL
             .iter()
             .map(|p| {
-                let mut s = *self;
+                let mut s = self.clone();
                 s.material.f0 = p.f0();
                 s.material.env_mapping = true;
                 (format!("{} F0 {}", p.name(), p.f0()), s)
             })
             .collect();
-        let mut off = *self;
+        let mut off = self.clone();
         off.material.env_mapping = false;
         v.push(("Environment mapping off".into(), off));
         v
@@ -601,7 +732,50 @@ impl Scene {
             1e6,
         )?;
         self.probe.validate()?;
+        if self.props.len() > MAX_PROPS {
+            return Err(ParamError::new("objects", "at most 64 besides the main one", self.props.len()));
+        }
+        for (i, p) in self.props.iter().enumerate() {
+            let name = |what: &str| format!("object {} {what}", i + 2);
+            if p.object.shape == Shape::Model {
+                return Err(ParamError::new(
+                    name("shape"),
+                    "a sphere, a cube or a plane (only the first object can be the glTF model)",
+                    "a model",
+                ));
+            }
+            p.material.validate().map_err(|e| e.within(&name("material")))?;
+            p.object.transform.validate().map_err(|e| e.within(&name("transform")))?;
+            if p.material.transmission.is_on() && !p.object.shape.is_closed() {
+                return Err(ParamError::new(name("transmission"), "0 for a plane (it has no inside)", "on"));
+            }
+        }
+        if let Some(o) = &self.object {
+            o.transform.validate()?;
+            if self.material.transmission.is_on() && self.material.env_mapping && !o.shape.is_closed() {
+                return Err(ParamError::new("transmission", "0 for a plane (it has no inside)", "on"));
+            }
+        }
+        if !DynamicReflections::SIZES.contains(&self.dynamic.size) {
+            return Err(ParamError::new("dynamic cube size", "4 to 2048 texels", self.dynamic.size));
+        }
+        if !(1..=6).contains(&self.dynamic.faces_per_frame) {
+            return Err(ParamError::new("dynamic faces a frame", "1 to 6", self.dynamic.faces_per_frame));
+        }
         Ok(())
+    }
+
+    /// Every object with its material: the main one first (index 0), then the props.
+    pub fn objects(&self) -> impl Iterator<Item = (SceneObject, &Material)> {
+        self.object
+            .map(|o| (o, &self.material))
+            .into_iter()
+            .chain(self.props.iter().map(|p| (p.object, &p.material)))
+    }
+
+    /// Whether the main object reads a dynamic cube map (on, and there is a main object).
+    pub fn dynamic_on(&self) -> bool {
+        self.dynamic.on && self.object.is_some() && self.material.env_mapping
     }
 
     /// `(cos φ, sin φ)` of the environment's rotation φ, the convention's turn included
@@ -609,6 +783,11 @@ impl Scene {
     pub fn env_rotation(&self) -> (f32, f32) {
         let a = (self.env_rotation_deg + self.convention.turn_deg()).to_radians();
         (a.cos(), a.sin())
+    }
+
+    /// [`Scene::env_dir`] as a matrix.
+    pub fn env_matrix(&self) -> Mat3 {
+        Mat3::from_cols(self.env_dir(Vec3::X), self.env_dir(Vec3::Y), self.env_dir(Vec3::Z))
     }
 
     /// The direction in the environment's own frame that world direction `d` looks

@@ -17,31 +17,54 @@
 //! the comparison measures what the lookups approximate (the prefiltered lobe, the
 //! parallax, the filtering), not a different BRDF fit.
 //!
-//! Traced so far: one object, mirror and glossy reflections, opaque materials, the
-//! constant ambient term; refraction, diffuse light from the surroundings, several objects
-//! and bounces between them are still to come, and are refused with a clear error.
+//! Every object of the scene is traced (spheres, cubes and planes, exactly): a reflected
+//! ray that meets another object shades it, and so on up to [`MAX_BOUNCES`] surfaces a
+//! path, after which the ray reads the surroundings as if nothing were in the way. Below
+//! the first surface a rough object traces [`DEEP_GLOSSY_RAYS`] rays instead of
+//! [`GLOSSY_RAYS`], so that the cost stays bounded. The surroundings are the room's
+//! geometry, or a distant environment ([`Surroundings::Distant`]): the environment map at
+//! infinity, exactly what a distant lookup assumes, so that against it only other objects
+//! (and parallax) separate the approximations from the truth.
+//!
+//! Not traced: refraction, diffuse light from the surroundings, shadows (the renderers
+//! have none either), glTF models; each is refused with a clear error.
 
 use crate::camera::{OrbitCamera, RayGen};
+use crate::cubemap::CubeMap;
 use crate::ibl::ggx::{ggx_half_vector, hammersley};
 use crate::ibl::specular_fresnel;
-use crate::material::{ParamError, SurfacePoint, blend, fresnel, phong_with_ambient};
+use crate::material::{Material, ParamError, SurfacePoint, blend, fresnel, phong_with_ambient};
 use crate::probe::LocalProbe;
-use crate::scene::{Scene, Shape};
+use crate::scene::{PreparedObject, Scene, Shape};
 use crate::tonemap::expose_and_map;
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
-/// What surrounds the object, as geometry.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Surroundings {
-    /// `builtin:room`: its box and walls.
+/// What surrounds the objects.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Surroundings<'a> {
+    /// `builtin:room`: its box and walls, as geometry.
     Room,
+    /// An environment at infinity: the cube map's level 0 along the direction (bilinear;
+    /// the supersampling filters), turned into the environment's own frame by `to_env`
+    /// ([`Surroundings::distant`]).
+    Distant {
+        /// The environment.
+        cube: &'a CubeMap,
+        /// World to environment directions ([`Scene::env_matrix`]).
+        to_env: glam::Mat3,
+    },
 }
 
-impl Surroundings {
-    /// The surroundings an environment spec stands for, if it has geometry.
-    pub fn of_environment(spec: &str) -> Option<Surroundings> {
+impl Surroundings<'_> {
+    /// The surroundings an environment spec stands for as geometry, if it has any.
+    pub fn of_environment(spec: &str) -> Option<Surroundings<'static>> {
         (spec.trim() == "builtin:room").then_some(Surroundings::Room)
+    }
+
+    /// `cube` at infinity, turned as `scene` turns its environment.
+    pub fn distant<'c>(cube: &'c CubeMap, scene: &Scene) -> Surroundings<'c> {
+        Surroundings::Distant { cube, to_env: scene.env_matrix() }
     }
 
     /// Linear radiance arriving at `p` from along `d` (towards `p` from `p + t·d`).
@@ -54,20 +77,28 @@ impl Surroundings {
                     None => Vec3::ZERO,
                 }
             }
+            Surroundings::Distant { cube, to_env } => cube.sample(to_env * d),
         }
     }
 }
+
+/// Surfaces a traced path meets at most; past them a ray reads the surroundings.
+pub const MAX_BOUNCES: u32 = 4;
+
+/// Glossy rays a sample below the first surface.
+pub const DEEP_GLOSSY_RAYS: u32 = 4;
 
 /// Reflection rays traced from a rough surface for each primary sample.
 pub const GLOSSY_RAYS: u32 = 32;
 
 /// The radiance a rough surface at normal `n`, seen along `v`, reflects from `radiance`
-/// (arriving from a direction): the mean over `GLOSSY_RAYS` GGX-sampled reflection rays,
+/// (arriving from a direction): the mean over `rays` GGX-sampled reflection rays,
 /// each weighted by the BRDF over its pdf (Schlick on v·h times Smith's G, Schlick-GGX
 /// with k = α/2, over the half vector's pdf), normalised by the weights' sum. The
 /// Hammersley set is turned by `shift` (Cranley–Patterson), so that neighbouring samples
 /// take different rays.
 fn glossy_mean(
+    rays: u32,
     radiance: impl Fn(Vec3) -> Vec3,
     n: Vec3,
     v: Vec3,
@@ -80,8 +111,8 @@ fn glossy_mean(
     let g1 = |x: f32| x / (x * (1.0 - k) + k);
     let n_dot_v = n.dot(v).max(1e-4);
     let (mut sum, mut weights) = (Vec3::ZERO, 0.0f32);
-    for i in 0..GLOSSY_RAYS {
-        let xi = (hammersley(i, GLOSSY_RAYS) + shift).fract();
+    for i in 0..rays {
+        let xi = (hammersley(i, rays) + shift).fract();
         let (h, n_dot_h) = ggx_half_vector(xi, n, alpha);
         let v_dot_h = v.dot(h);
         let l = 2.0 * v_dot_h * h - v;
@@ -122,25 +153,29 @@ pub struct TraceSettings {
     pub samples_per_side: u32,
 }
 
-/// Check that the tracer handles `scene`: a built-in shape (or none), opaque, no diffuse
-/// light from the environment.
-pub fn check_scene(scene: &Scene) -> Result<(), ParamError> {
+/// Check that the tracer handles `scene` in `world`: built-in shapes, opaque, no diffuse
+/// light from the environment, and for the room no turn or mirror of the environment (the
+/// traced room stands in the world; a turned lookup would no longer be of the same room).
+pub fn check_scene(scene: &Scene, world: Surroundings<'_>) -> Result<(), ParamError> {
     scene.validate()?;
     if scene.object.is_some_and(|o| o.shape == Shape::Model) {
-        return Err(ParamError::new("object", "a sphere or a cube for the ray tracer", "a glTF model"));
-    }
-    let m = &scene.material;
-    if m.env_mapping && m.transmission.is_on() {
         return Err(ParamError::new(
-            "transmission",
-            "0 for the ray tracer (refraction is not traced yet)",
-            m.transmission.weight,
+            "object",
+            "a sphere, a cube or a plane for the ray tracer",
+            "a glTF model",
         ));
     }
-    // The traced room stands in the world; a turned or mirrored lookup would no longer be
-    // of the same room.
+    for (_, m) in scene.objects() {
+        if m.env_mapping && m.transmission.is_on() {
+            return Err(ParamError::new(
+                "transmission",
+                "0 for the ray tracer (refraction is not traced yet)",
+                m.transmission.weight,
+            ));
+        }
+    }
     let (cos, sin) = scene.env_rotation();
-    if cos < 0.0 || sin.abs() > 1e-6 {
+    if world == Surroundings::Room && (cos < 0.0 || sin.abs() > 1e-6) {
         return Err(ParamError::new(
             "environment rotation",
             "0 with the envmap convention for the ray tracer (its room does not turn)",
@@ -157,45 +192,107 @@ pub fn check_scene(scene: &Scene) -> Result<(), ParamError> {
     Ok(())
 }
 
-/// Linear radiance of one sample at framebuffer position `pos`, before exposure; `seed`
-/// turns the glossy rays' sample set.
-fn trace_sample(scene: &Scene, world: Surroundings, rays: &RayGen, pos: Vec2, seed: Vec2) -> Vec3 {
-    let dir = rays.dir(rays.ndc(pos));
-    let (near, far) = rays.clip_range(dir);
-    let object = scene.object.and_then(|o| o.prepare());
-    if let Some(obj) = object
-        && let Some((t, n)) = obj.intersect_within(rays.eye, dir, near, far)
-    {
-        let v = -dir;
+/// The scene's objects, ready for rays.
+struct Objects<'a> {
+    list: Vec<(PreparedObject, &'a Material)>,
+}
+
+impl<'a> Objects<'a> {
+    fn of(scene: &'a Scene) -> Self {
+        Objects { list: scene.objects().filter_map(|(o, m)| Some((o.prepare()?, m))).collect() }
+    }
+
+    /// The nearest hit with `t_min < t <= t_max`: the object's index, the distance and
+    /// the unit normal.
+    fn nearest(&self, o: Vec3, d: Vec3, t_min: f32, t_max: f32) -> Option<(usize, f32, Vec3)> {
+        let mut best: Option<(usize, f32, Vec3)> = None;
+        for (k, (obj, _)) in self.list.iter().enumerate() {
+            let limit = best.map_or(t_max, |b| b.1);
+            if let Some((t, n)) = obj.intersect_within(o, d, t_min, limit)
+                && best.is_none_or(|b| t < b.1)
+            {
+                best = Some((k, t, n));
+            }
+        }
+        best
+    }
+}
+
+/// What a traced sample reads: the scene, its objects and its surroundings.
+struct Tracer<'a> {
+    scene: &'a Scene,
+    objects: Objects<'a>,
+    world: Surroundings<'a>,
+}
+
+impl Tracer<'_> {
+    /// Linear radiance arriving at `o` from along `d`, having met `depth` surfaces so far.
+    fn radiance(&self, o: Vec3, d: Vec3, depth: u32, seed: Vec2) -> Vec3 {
+        if depth >= MAX_BOUNCES {
+            return self.world.radiance(o, d);
+        }
+        match self.objects.nearest(o, d, 1e-4, f32::INFINITY) {
+            Some((k, t, n)) => self.shade(k, o + t * d, n, -d, depth + 1, seed),
+            None => self.world.radiance(o, d),
+        }
+    }
+
+    /// Linear radiance leaving object `k` at `at` (outward normal `n`) towards `v`, this
+    /// being the `depth`-th surface of the path.
+    fn shade(&self, k: usize, at: Vec3, n: Vec3, v: Vec3, depth: u32, seed: Vec2) -> Vec3 {
+        let scene = self.scene;
+        let m = self.objects.list[k].1;
         let n = if n.dot(v) < 0.0 { -n } else { n };
         let p = SurfacePoint { n, v };
-        let at = rays.eye + t * dir;
-        let m = &scene.material;
         let l_d = phong_with_ambient(m, &scene.light, &p, Vec3::splat(m.ambient));
-        // A convex object never sees itself: reflected rays go straight to the walls.
+        if !m.env_mapping {
+            return l_d;
+        }
+        // Rays leave a hair above the surface, so that they cannot meet it again.
+        let from = at + n * 1e-4;
+        // Each ray's deeper glossy set turns by its own direction, so that rays differ.
+        let incoming = |l: Vec3| {
+            let turned = (Vec2::new(seed.y, seed.x) + Vec2::new(l.x, l.z) * 97.0).fract_gl();
+            self.radiance(from, l, depth, turned)
+        };
         if m.roughness > 0.0 {
-            let l_m = glossy_mean(|l| world.radiance(at, l), p.n, p.v, m.f0.get(), m.roughness, seed);
+            let rays = if depth == 1 { GLOSSY_RAYS } else { DEEP_GLOSSY_RAYS };
+            let l_m = glossy_mean(rays, incoming, p.n, p.v, m.f0.get(), m.roughness, seed);
             return blend(m, specular_fresnel(m.f0.get(), m.roughness, p.n_dot_v()), l_m, l_d);
         }
-        let l_m = world.radiance(at, p.reflection());
-        return blend(m, fresnel(m, &p), l_m, l_d);
+        blend(m, fresnel(m, &p), incoming(p.reflection()), l_d)
     }
-    if scene.skybox { world.radiance(rays.eye, dir) } else { scene.background }
+
+    /// Linear radiance of one sample at framebuffer position `pos`, before exposure;
+    /// `seed` turns the glossy rays' sample set.
+    fn sample(&self, rays: &RayGen, pos: Vec2, seed: Vec2) -> Vec3 {
+        let dir = rays.dir(rays.ndc(pos));
+        let (near, far) = rays.clip_range(dir);
+        if let Some((k, t, n)) = self.objects.nearest(rays.eye, dir, near, far) {
+            return self.shade(k, rays.eye + t * dir, n, -dir, 1, seed);
+        }
+        let scene = self.scene;
+        if !scene.skybox {
+            return scene.background;
+        }
+        self.world.radiance(rays.eye, dir)
+    }
 }
 
 /// Trace `scene` from `camera` to linear RGB, row-major from the top.
 pub fn render_linear(
     scene: &Scene,
     camera: &OrbitCamera,
-    world: Surroundings,
+    world: Surroundings<'_>,
     settings: &TraceSettings,
 ) -> Result<Vec<Vec3>, ParamError> {
     crate::cpu::RenderSettings { width: settings.width, height: settings.height, samples: 1 }.validate()?;
     if !(1..=16).contains(&settings.samples_per_side) {
         return Err(ParamError::new("samples a side", "between 1 and 16", settings.samples_per_side));
     }
-    check_scene(scene)?;
+    check_scene(scene, world)?;
     camera.validate()?;
+    let tracer = Tracer { scene, objects: Objects::of(scene), world };
     let (w, n) = (settings.width as usize, settings.samples_per_side);
     let rays = RayGen::new(camera, settings.width, settings.height);
     let mut out = vec![Vec3::ZERO; w * settings.height as usize];
@@ -206,7 +303,7 @@ pub fn render_linear(
                 for sx in 0..n {
                     let sub = Vec2::new((sx as f32 + 0.5) / n as f32, (sy as f32 + 0.5) / n as f32);
                     let seed = shift(x as u32, y as u32, sy * n + sx);
-                    let c = trace_sample(scene, world, &rays, Vec2::new(x as f32, y as f32) + sub, seed);
+                    let c = tracer.sample(&rays, Vec2::new(x as f32, y as f32) + sub, seed);
                     sum += expose_and_map(c, scene.exposure, scene.tonemap);
                 }
             }
@@ -216,31 +313,45 @@ pub fn render_linear(
     Ok(out)
 }
 
-/// The two ways environment mapping can read `scene`'s cube map, named, for setting beside
-/// the traced truth: distant, and box-projected from the scene's probe (turned on, its
-/// position and box as they are).
-pub fn lookup_variants(scene: &Scene) -> [(&'static str, Scene); 2] {
+/// The ways environment mapping can read `scene`'s surroundings, named, for setting beside
+/// the traced truth: distant; box-projected from the scene's probe (turned on, its position
+/// and box as they are) where the surroundings are the room; and, where there are other
+/// objects, the main object's dynamic cube map (the sky read as the room's probe reads it).
+pub fn lookup_variants(scene: &Scene, world: Surroundings<'_>) -> Vec<(&'static str, Scene)> {
     let local = LocalProbe { local: true, ..scene.probe };
-    [
-        ("distant", Scene { probe: LocalProbe { local: false, ..local }, ..*scene }),
-        ("box-projected", Scene { probe: local, ..*scene }),
-    ]
+    let off = crate::scene::DynamicReflections { on: false, ..scene.dynamic };
+    let room = world == Surroundings::Room;
+    let mut v = vec![(
+        "distant",
+        Scene { probe: LocalProbe { local: false, ..local }, dynamic: off, ..scene.clone() },
+    )];
+    if room {
+        v.push(("box-projected", Scene { probe: local, dynamic: off, ..scene.clone() }));
+    }
+    if scene.object.is_some() && !scene.props.is_empty() {
+        let probe = LocalProbe { local: room, ..scene.probe };
+        let on = crate::scene::DynamicReflections { on: true, ..scene.dynamic };
+        v.push(("dynamic", Scene { probe, dynamic: on, ..scene.clone() }));
+    }
+    v
 }
 
-/// The pixels of a `width × height` picture that lie wholly on the object: their centre's
-/// primary ray and their eight neighbours' meet it. (A silhouette pixel mixes in the
+/// The pixels of a `width × height` picture that lie wholly on the main object: their
+/// centre's primary ray and their eight neighbours' meet it first (before any other
+/// object). (A silhouette pixel mixes in the
 /// background by each renderer's own sample pattern, which is not what a comparison of
 /// lookups measures.) Row-major from the top; all false without an object.
 pub fn object_pixels(scene: &Scene, camera: &OrbitCamera, width: u32, height: u32) -> Vec<bool> {
     let rays = RayGen::new(camera, width.max(1), height.max(1));
     let (w, h) = (width as i64, height as i64);
-    let object = scene.object.and_then(|o| o.prepare());
+    let main = scene.object.is_some_and(|o| o.prepare().is_some());
+    let objects = Objects::of(scene);
     let on: Vec<bool> = (0..h)
         .flat_map(|y| (0..w).map(move |x| (x, y)))
         .map(|(x, y)| {
             let d = rays.dir(rays.ndc(Vec2::new(x as f32 + 0.5, y as f32 + 0.5)));
             let (near, far) = rays.clip_range(d);
-            object.is_some_and(|o| o.intersect_within(rays.eye, d, near, far).is_some())
+            main && objects.nearest(rays.eye, d, near, far).is_some_and(|(k, _, _)| k == 0)
         })
         .collect();
     let at = |x: i64, y: i64| x >= 0 && y >= 0 && x < w && y < h && on[(y * w + x) as usize];
@@ -254,7 +365,7 @@ pub fn object_pixels(scene: &Scene, camera: &OrbitCamera, width: u32, height: u3
 pub fn render(
     scene: &Scene,
     camera: &OrbitCamera,
-    world: Surroundings,
+    world: Surroundings<'_>,
     settings: &TraceSettings,
 ) -> Result<image::RgbaImage, ParamError> {
     let linear = render_linear(scene, camera, world, settings)?;
@@ -349,22 +460,22 @@ mod tests {
         let v = Vec3::new(0.6, 0.8, 0.0);
         // A white furnace stays white at every roughness and view.
         for r in [0.05f32, 0.3, 0.7, 1.0] {
-            let c = glossy_mean(|_| Vec3::ONE, n, v, 0.04, r, Vec2::new(0.3, 0.6));
+            let c = glossy_mean(GLOSSY_RAYS, |_| Vec3::ONE, n, v, 0.04, r, Vec2::new(0.3, 0.6));
             assert!((c - Vec3::ONE).abs().max_element() < 1e-5, "{r}: {c}");
         }
         // A nearly smooth surface sees what the mirror sees.
         let mirror = 2.0 * n.dot(v) * n - v;
         let field = |l: Vec3| Vec3::new(l.x.max(0.0), l.y.max(0.0), (-l.x).max(0.0));
-        let smooth = glossy_mean(field, n, v, 0.04, 0.02, Vec2::ZERO);
+        let smooth = glossy_mean(GLOSSY_RAYS, field, n, v, 0.04, 0.02, Vec2::ZERO);
         assert!((smooth - field(mirror)).abs().max_element() < 0.01, "{smooth} vs {}", field(mirror));
         // A rough one averages: half the sky bright, half dark gives something between,
         // weighted towards the mirror's side.
         let half = |l: Vec3| if l.x < 0.0 { Vec3::ONE } else { Vec3::ZERO };
-        let rough = glossy_mean(half, n, v, 0.04, 0.6, Vec2::ZERO).x;
+        let rough = glossy_mean(GLOSSY_RAYS, half, n, v, 0.04, 0.6, Vec2::ZERO).x;
         assert!(rough > 0.5 && rough < 1.0, "{rough}");
         // The sample set turns with the seed (no two pixels share rays), the mean stays.
-        let a = glossy_mean(half, n, v, 0.04, 0.6, shift(1, 2, 0)).x;
-        let b = glossy_mean(half, n, v, 0.04, 0.6, shift(7, 3, 1)).x;
+        let a = glossy_mean(GLOSSY_RAYS, half, n, v, 0.04, 0.6, shift(1, 2, 0)).x;
+        let b = glossy_mean(GLOSSY_RAYS, half, n, v, 0.04, 0.6, shift(7, 3, 1)).x;
         assert!(a != b && (a - b).abs() < 0.15, "{a} {b}");
     }
 

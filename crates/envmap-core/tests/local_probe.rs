@@ -63,7 +63,7 @@ fn box_projection_reaches_the_ray_traced_room_and_the_distant_lookup_does_not() 
             &TraceSettings { width: SIZE.0, height: SIZE.1, samples_per_side: 4 },
         )
         .unwrap();
-        let distant = Scene { probe: LocalProbe { local: false, ..local.probe }, ..local };
+        let distant = Scene { probe: LocalProbe { local: false, ..local.probe }, ..local.clone() };
         let mask = trace::object_pixels(&local, &cam, SIZE.0, SIZE.1);
         let boxed = snapshot::flip(&truth, &mapped(&local, &cam, &room));
         let far = snapshot::flip(&truth, &mapped(&distant, &cam, &room));

@@ -207,6 +207,11 @@ impl Headless {
         self.picture.kind()
     }
 
+    /// Faces of the dynamic cube map the last frame captured.
+    pub fn captured_faces(&self) -> u32 {
+        self.picture.captured_faces()
+    }
+
     /// Render one frame and wait for the GPU to finish it; with `readback`, also copy it
     /// back and return the image.
     pub fn render_frame(

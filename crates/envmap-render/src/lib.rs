@@ -14,6 +14,7 @@
 //! WebGL2 offers: no compute, no storage textures, WebGL2 limits.
 
 pub mod blit;
+pub mod dynamic;
 pub mod environment;
 pub mod gpu;
 pub mod headless;
@@ -96,6 +97,9 @@ pub enum RenderError {
     /// ([`envmap_core::ibl::PreparedEnvironment::prepare`] with [`environment::cpu_needs`]).
     #[error("the environment was not prepared with {0}, which this scene needs on this GPU")]
     NotPreparedPart(&'static str),
+    /// The GPU lacks something the scene needs.
+    #[error("{0}")]
+    Unsupported(&'static str),
     /// The scene shows the model, but none has been set.
     #[error("the scene shows a glTF model, but none has been loaded")]
     NoModel,

@@ -36,11 +36,11 @@ use crate::model::{
 };
 use crate::passes::{sampler_entry, texture_entry, uniform_entry};
 use crate::timing::PassTimer;
-use crate::uniforms::{EnvUniformInfo, ObjectUniforms, SkyUniforms};
+use crate::uniforms::{EnvUniformInfo, ObjectUniforms, SkyUniforms, Viewpoint};
 use crate::{RenderError, shaders};
 use envmap_core::ibl::{Needs, PreparedEnvironment};
 use envmap_core::model::Model;
-use envmap_core::{Builtin, OrbitCamera, Scene, Shape};
+use envmap_core::{Builtin, Face, OrbitCamera, Scene, Shape};
 use glam::{Mat4, Vec3};
 
 /// Depth format: supported everywhere, WebGL2 included.
@@ -113,6 +113,21 @@ pub struct Picture {
     object_pipeline: usize,
     kind: FrameKind,
     layer: Option<Layer>,
+    // The scene's other objects, drawn after the main one.
+    props: Vec<PropDraw>,
+    // The main object's dynamic cube map, when the scene has dynamic reflections on.
+    dynamic: Option<crate::dynamic::DynamicCube>,
+    // The main object reads the dynamic cube this frame.
+    use_dynamic: bool,
+}
+
+/// One of the scene's other objects in a picture: its uniforms, its bind group (for the
+/// environment generation it was made with), its shape and its pipeline.
+struct PropDraw {
+    uniforms: wgpu::Buffer,
+    group: Option<(u64, wgpu::BindGroup)>,
+    shape: Builtin,
+    pipeline: usize,
 }
 
 impl Picture {
@@ -120,7 +135,19 @@ impl Picture {
     pub fn kind(&self) -> FrameKind {
         self.kind
     }
+
+    /// How many faces of the dynamic cube map the last prepared frame captured (0 without
+    /// dynamic reflections).
+    pub fn captured_faces(&self) -> u32 {
+        match (&self.dynamic, self.use_dynamic) {
+            (Some(d), true) => d.last_faces,
+            _ => 0,
+        }
+    }
 }
+
+/// `TONEMAP` for a dynamic capture: linear radiance, unclamped (`tonemap.wgsl`).
+const LINEAR_TONEMAP: u32 = 4;
 
 /// What a pipeline is specialised for: the shaders' pipeline constants.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -135,6 +162,8 @@ struct Variant {
     transmission: bool,
     /// `LOCAL_PROBE`: box-projected lookups.
     local: bool,
+    /// `DYNAMIC`: depth-corrected lookups in a dynamic cube (object only).
+    dynamic: bool,
 }
 
 impl Variant {
@@ -145,6 +174,7 @@ impl Variant {
             tonemap: scene.tonemap.index(),
             transmission: false,
             local: scene.probe.local,
+            dynamic: false,
         }
     }
 
@@ -158,16 +188,41 @@ impl Variant {
             diffuse_ibl: scene.diffuse_from_sh(),
             tonemap: scene.tonemap.index(),
             transmission: scene.transmissive() || model_clear,
-            local: scene.probe.local,
+            // A dynamic cube was captured at the object: it is read depth-corrected.
+            local: scene.probe.local && !scene.dynamic_on(),
+            dynamic: scene.dynamic_on(),
         }
     }
 
+    /// One of the other objects, made of `m`.
+    fn prop(scene: &Scene, m: &envmap_core::Material) -> Variant {
+        Variant {
+            glossy: m.env_mapping && m.roughness > 0.0,
+            diffuse_ibl: scene.diffuse_ibl,
+            tonemap: scene.tonemap.index(),
+            transmission: m.env_mapping && m.transmission.is_on(),
+            local: scene.probe.local,
+            dynamic: false,
+        }
+    }
+
+    /// The same, drawn into a dynamic capture.
+    fn captured(self) -> Variant {
+        Variant { tonemap: LINEAR_TONEMAP, ..self }
+    }
+
     fn constants(self, object: bool) -> Vec<(&'static str, f64)> {
+        use envmap_core::probe;
         let mut c = vec![("TONEMAP", self.tonemap as f64), ("LOCAL_PROBE", self.local as u32 as f64)];
         if object {
             c.push(("GLOSSY", self.glossy as u32 as f64));
             c.push(("DIFFUSE_IBL", self.diffuse_ibl as u32 as f64));
             c.push(("TRANSMISSION", self.transmission as u32 as f64));
+            c.push(("DYNAMIC", self.dynamic as u32 as f64));
+            c.push(("DEPTH_SEARCH_STEPS", probe::DEPTH_SEARCH_STEPS as f64));
+            c.push(("DEPTH_REFINE_STEPS", probe::DEPTH_REFINE_STEPS as f64));
+            c.push(("DEPTH_SEARCH_NEAR", probe::DEPTH_SEARCH_NEAR as f64));
+            c.push(("DEPTH_SEARCH_FAR", probe::DEPTH_SEARCH_FAR as f64));
         }
         c
     }
@@ -201,6 +256,7 @@ fn neighbours(scene: &Scene, model_transmissive: bool) -> (Vec<Variant>, Vec<Var
 }
 
 /// The modules and layouts pipelines are made from, kept to make new variants.
+#[derive(Clone)]
 struct PipelineSource {
     sky_module: wgpu::ShaderModule,
     object_module: wgpu::ShaderModule,
@@ -336,6 +392,10 @@ pub struct Renderer {
     // The sky at one sample, for layered and sky-only frames.
     layered_sky_pipelines: Vec<(Variant, wgpu::RenderPipeline)>,
     object_pipelines: Vec<(Variant, wgpu::RenderPipeline)>,
+    // Dynamic captures: the same shaders into a linear half-float cube face, one sample.
+    capture_source: PipelineSource,
+    capture_sky_pipelines: Vec<(Variant, wgpu::RenderPipeline)>,
+    capture_object_pipelines: Vec<(Variant, wgpu::RenderPipeline)>,
     // With multisampling only.
     compositor: Option<Compositor>,
     // Layered frames allowed (off: every frame with an object is one pass).
@@ -414,6 +474,8 @@ impl Renderer {
             if sample_count > 1 { Some(Compositor::new(device, config.target_format)?) } else { None };
         let plain = Variant::object(&Scene::default(), false);
         let object_pipelines = vec![(plain, source.object(device, plain))];
+        let capture_source =
+            PipelineSource { format: crate::dynamic::FORMAT, sample_count: 1, ..source.clone() };
         // Trilinear and clamped: the seamless cube filter handles the edges.
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("environment"),
@@ -433,6 +495,9 @@ impl Renderer {
             sky_pipelines,
             layered_sky_pipelines,
             object_pipelines,
+            capture_source,
+            capture_sky_pipelines: Vec::new(),
+            capture_object_pipelines: Vec::new(),
             compositor,
             layers: false,
             sampler,
@@ -503,6 +568,9 @@ impl Renderer {
             object_pipeline: 0,
             kind: FrameKind::Single,
             layer: None,
+            props: Vec::new(),
+            dynamic: None,
+            use_dynamic: false,
         }
     }
 
@@ -621,7 +689,11 @@ impl Renderer {
 
     /// Pipelines made so far, of every kind (for tests of [`Renderer::warm_up`]).
     pub fn pipeline_count(&self) -> usize {
-        self.sky_pipelines.len() + self.layered_sky_pipelines.len() + self.object_pipelines.len()
+        self.sky_pipelines.len()
+            + self.layered_sky_pipelines.len()
+            + self.object_pipelines.len()
+            + self.capture_sky_pipelines.len()
+            + self.capture_object_pipelines.len()
     }
 
     /// Make, and draw once into a tiny target, the next pipeline variant that `scene` is one
@@ -659,7 +731,9 @@ impl Renderer {
         let Some(job) = jobs.next() else { return Ok(false) };
         // A frame that needs nothing not yet prepared (no chain, no SH), with the sphere on
         // screen, so that the object's pass exists; at 16 px it is one pass, never layered.
-        let mut base = *scene;
+        let mut base = scene.clone();
+        base.props.clear();
+        base.dynamic.on = false;
         base.material.roughness = 0.0;
         base.diffuse_ibl = false;
         base.skybox = true;
@@ -718,7 +792,7 @@ impl Renderer {
         let Some(env) = &mut self.env else {
             return Err(RenderError::NoEnvironment);
         };
-        if scene.glossy() && env.prefiltered.is_none() {
+        if scene.reads_prefiltered_env() && env.prefiltered.is_none() {
             // A rough surface is shown for the first time: make its chain now, on the GPU.
             if !env.can_prefilter_on_gpu() {
                 return Err(RenderError::NotPreparedPart("the GGX-prefiltered chain"));
@@ -729,41 +803,16 @@ impl Renderer {
         if scene.diffuse_from_sh() && env.irradiance.is_none() {
             return Err(RenderError::NotPreparedPart("the spherical harmonics"));
         }
-        let env = &*env;
+        let env = self.env.as_ref().ok_or(RenderError::NoEnvironment)?;
         let max = device.limits().max_texture_dimension_2d;
         if size.0 == 0 || size.1 == 0 || size.0 > max || size.1 > max {
             return Err(RenderError::TargetTooLarge { width: size.0, height: size.1, max });
         }
         if picture.bind_groups.as_ref().is_none_or(|(g, _, _)| *g != self.env_generation) {
-            let group = |buffer: &wgpu::Buffer, label| {
-                device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some(label),
-                    layout: &self.bind_layout,
-                    entries: &[
-                        wgpu::BindGroupEntry { binding: 0, resource: buffer.as_entire_binding() },
-                        wgpu::BindGroupEntry {
-                            binding: 1,
-                            resource: wgpu::BindingResource::TextureView(&env.view),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 2,
-                            resource: wgpu::BindingResource::Sampler(&self.sampler),
-                        },
-                        // Until a rough surface needs the chain, the environment stands in
-                        // (pipelines without GLOSSY never read it).
-                        wgpu::BindGroupEntry {
-                            binding: 3,
-                            resource: wgpu::BindingResource::TextureView(
-                                env.prefiltered.as_ref().map_or(&env.view, |p| &p.view),
-                            ),
-                        },
-                    ],
-                })
-            };
             picture.bind_groups = Some((
                 self.env_generation,
-                group(&picture.sky_uniforms, "sky"),
-                group(&picture.object_uniforms, "object"),
+                self.env_group(device, &picture.sky_uniforms, env, "sky"),
+                self.env_group(device, &picture.object_uniforms, env, "object"),
             ));
         }
         let aspect = size.0 as f32 / size.1 as f32;
@@ -778,31 +827,35 @@ impl Renderer {
             irradiance: env.irradiance.unwrap_or_default(),
             prefilter_levels: env.prefiltered.as_ref().map_or(1, |p| p.levels),
         };
+        picture.use_dynamic = scene.dynamic_on();
+        // A dynamic cube's own chain (the same length as an environment of its size).
+        let main_info = if picture.use_dynamic {
+            EnvUniformInfo {
+                prefilter_levels: envmap_core::ibl::prefilter_levels(scene.dynamic.size),
+                ..info
+            }
+        } else {
+            info
+        };
         let multisampled = self.config.sample_count > 1;
         let view_proj = camera.view_proj(aspect);
         // The sky alone is the same picture at one sample (its fragment runs once a pixel
         // either way), so every frame without an object is drawn so.
         picture.kind = if multisampled { FrameKind::SkyOnly } else { FrameKind::Single };
         if let (Some(mut u), Some(object)) =
-            (ObjectUniforms::new(scene, camera, aspect, encode, &info), scene.object)
+            (ObjectUniforms::new(scene, camera, aspect, encode, &main_info), scene.object)
         {
+            if picture.use_dynamic {
+                // Depth-corrected lookups measure from the capture point.
+                u.probe.position = object.transform.translation.extend(0.0).to_array();
+            }
             match object.shape.builtin() {
                 None if self.model.is_none() => return Err(RenderError::NoModel),
                 None => {}
-                Some(b) if !self.builtins.iter().any(|(have, _)| *have == b) => {
-                    let mesh = b.mesh();
-                    let arrays = MeshArrays {
-                        positions: &mesh.positions,
-                        normals: &mesh.normals,
-                        uvs: &mesh.uvs,
-                        indices: &mesh.indices,
-                    };
-                    let draw = upload_draw(device, b.shape().name(), arrays, self.default_material.clone())?;
-                    self.builtins.push((b, draw));
-                }
-                Some(_) => {}
+                Some(b) => self.upload_builtin(device, b)?,
             }
-            let cover = if multisampled && self.layers {
+            // Other objects make the frame one pass (a layer holds one object).
+            let cover = if multisampled && self.layers && scene.props.is_empty() {
                 // Built-in shapes lie in [-1, 1]³ of their own space.
                 let bounds = match object.shape.builtin() {
                     Some(_) => Some((Vec3::NEG_ONE, Vec3::ONE)),
@@ -842,6 +895,10 @@ impl Renderer {
             }
             queue.write_buffer(&picture.object_uniforms, 0, bytemuck::bytes_of(&u));
         }
+        self.prepare_props(picture, device, queue, scene, Viewpoint::of(camera, aspect), encode, &info)?;
+        if picture.use_dynamic {
+            self.capture(picture, device, queue, scene, &info)?;
+        }
         picture.draw_sky = scene.skybox;
         let sky = Variant::sky(scene);
         picture.sky_pipeline = if picture.kind == FrameKind::Single {
@@ -877,6 +934,209 @@ impl Renderer {
                     picture.layer = Some(self.create_layer(device, layer_size)?);
                 }
             }
+        }
+        Ok(())
+    }
+
+    /// A bind group of `uniforms` with `env`'s cube and chain.
+    fn env_group(
+        &self,
+        device: &wgpu::Device,
+        uniforms: &wgpu::Buffer,
+        env: &GpuEnvironment,
+        label: &str,
+    ) -> wgpu::BindGroup {
+        // Until a rough surface needs the chain, the environment stands in (pipelines
+        // without GLOSSY never read it).
+        let chain = env.prefiltered.as_ref().map_or(&env.view, |p| &p.view);
+        self.group(device, uniforms, &env.view, chain, label)
+    }
+
+    /// A bind group of `uniforms`, a cube and its prefiltered chain.
+    fn group(
+        &self,
+        device: &wgpu::Device,
+        uniforms: &wgpu::Buffer,
+        cube: &wgpu::TextureView,
+        chain: &wgpu::TextureView,
+        label: &str,
+    ) -> wgpu::BindGroup {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(label),
+            layout: &self.bind_layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: uniforms.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(cube) },
+                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&self.sampler) },
+                wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(chain) },
+            ],
+        })
+    }
+
+    /// Upload the mesh of built-in shape `b`, once.
+    fn upload_builtin(&mut self, device: &wgpu::Device, b: Builtin) -> Result<(), RenderError> {
+        if self.builtins.iter().any(|(have, _)| *have == b) {
+            return Ok(());
+        }
+        let mesh = b.mesh();
+        let arrays = MeshArrays {
+            positions: &mesh.positions,
+            normals: &mesh.normals,
+            uvs: &mesh.uvs,
+            indices: &mesh.indices,
+        };
+        let draw = upload_draw(device, b.shape().name(), arrays, self.default_material.clone())?;
+        self.builtins.push((b, draw));
+        Ok(())
+    }
+
+    /// The uploaded mesh of built-in shape `b`.
+    fn builtin_draw(&self, b: Builtin) -> Option<&GpuDraw> {
+        self.builtins.iter().find(|(have, _)| *have == b).map(|(_, d)| d)
+    }
+
+    /// Uniforms, bind groups, meshes and pipelines of the scene's other objects.
+    #[allow(clippy::too_many_arguments)]
+    fn prepare_props(
+        &mut self,
+        picture: &mut Picture,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+        view: Viewpoint,
+        encode: bool,
+        info: &EnvUniformInfo,
+    ) -> Result<(), RenderError> {
+        let Some(env) = self.env.as_ref() else {
+            return Err(RenderError::NoEnvironment);
+        };
+        let mut shapes = Vec::with_capacity(scene.props.len());
+        for p in &scene.props {
+            shapes.push(p.object.shape.builtin().ok_or(RenderError::NoModel)?);
+        }
+        picture.props.truncate(scene.props.len());
+        while picture.props.len() < scene.props.len() {
+            let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("other object uniforms"),
+                size: std::mem::size_of::<ObjectUniforms>() as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            picture.props.push(PropDraw { uniforms, group: None, shape: Builtin::Sphere, pipeline: 0 });
+        }
+        for (d, p) in picture.props.iter_mut().zip(&scene.props) {
+            let u = ObjectUniforms::of(scene, p.object, &p.material, view, encode, info);
+            queue.write_buffer(&d.uniforms, 0, bytemuck::bytes_of(&u));
+            if d.group.as_ref().is_none_or(|(g, _)| *g != self.env_generation) {
+                d.group =
+                    Some((self.env_generation, self.env_group(device, &d.uniforms, env, "other object")));
+            }
+        }
+        for (k, b) in shapes.into_iter().enumerate() {
+            self.upload_builtin(device, b)?;
+            let v = Variant::prop(scene, &scene.props[k].material);
+            let pipeline =
+                Self::pipeline_for(&mut self.object_pipelines, v, |v| self.source.object(device, v));
+            let d = &mut picture.props[k];
+            (d.shape, d.pipeline) = (b, pipeline);
+        }
+        Ok(())
+    }
+
+    /// Capture the scene around the main object into the picture's dynamic cube map (the
+    /// faces the budget allows), filter it, and make the main object's bind group read it.
+    fn capture(
+        &mut self,
+        picture: &mut Picture,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+        info: &EnvUniformInfo,
+    ) -> Result<(), RenderError> {
+        let Some(object) = scene.object else { return Ok(()) };
+        let size = scene.dynamic.size;
+        let max = device.limits().max_texture_dimension_2d;
+        if size > max {
+            return Err(RenderError::TargetTooLarge { width: size, height: size, max });
+        }
+        if !crate::environment::renderable(&self.adapter, true) {
+            return Err(RenderError::Unsupported(
+                "dynamic reflections: this GPU cannot render to half-float textures",
+            ));
+        }
+        let props = scene.props.len();
+        if picture.dynamic.as_ref().is_none_or(|d| d.size != size || d.slots[0].prop_uniforms.len() != props)
+        {
+            picture.dynamic = Some(crate::dynamic::DynamicCube::new(device, size, props));
+        }
+        let sky_variant = Variant::sky(scene).captured();
+        let sky_pipeline = Self::pipeline_for(&mut self.capture_sky_pipelines, sky_variant, |v| {
+            self.capture_source.sky(device, v, false)
+        });
+        let mut prop_pipelines = Vec::with_capacity(props);
+        for p in &scene.props {
+            let v = Variant::prop(scene, &p.material).captured();
+            prop_pipelines.push(Self::pipeline_for(&mut self.capture_object_pipelines, v, |v| {
+                self.capture_source.object(device, v)
+            }));
+        }
+        let Some(env) = self.env.as_ref() else {
+            return Err(RenderError::NoEnvironment);
+        };
+        let dynamic = picture.dynamic.as_mut().ok_or(RenderError::NotPrepared)?;
+        let faces = dynamic.faces_to_capture(scene.dynamic.faces_per_frame);
+        let (near, far) = envmap_core::cpu::CAPTURE_CLIP;
+        let centre = object.transform.translation;
+        let to_env = scene.env_matrix();
+        let bg = scene.background;
+        let clear = wgpu::Color { r: bg.x as f64, g: bg.y as f64, b: bg.z as f64, a: 1.0 };
+        let mut encoder =
+            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("dynamic capture") });
+        for f in faces {
+            let (view_proj, _) = envmap_core::cube::face_camera(Face::ALL[f], centre, to_env, near, far);
+            let view = Viewpoint { view_proj, eye: centre };
+            let slot = &mut dynamic.slots[f];
+            // Linear radiance, as the CPU's capture: no exposure, no tone mapping.
+            let sky = SkyUniforms { exposure: 0.0, ..SkyUniforms::from(scene, view, false) };
+            queue.write_buffer(&slot.sky_uniforms, 0, bytemuck::bytes_of(&sky));
+            for (k, p) in scene.props.iter().enumerate() {
+                let u = ObjectUniforms::of(scene, p.object, &p.material, view, false, info);
+                let u = ObjectUniforms { exposure: 0.0, ..u };
+                queue.write_buffer(&slot.prop_uniforms[k], 0, bytemuck::bytes_of(&u));
+            }
+            if slot.groups.as_ref().is_none_or(|g| g.0 != self.env_generation) {
+                let sky_group = self.env_group(device, &slot.sky_uniforms, env, "dynamic sky");
+                let prop_groups = slot
+                    .prop_uniforms
+                    .iter()
+                    .map(|b| self.env_group(device, b, env, "dynamic object"))
+                    .collect();
+                slot.groups = Some((self.env_generation, sky_group, prop_groups));
+            }
+            let Some((_, sky_group, prop_groups)) = slot.groups.as_ref() else {
+                return Err(RenderError::NotPrepared);
+            };
+            let targets = Targets { size: (size, size), msaa: None, depth: dynamic.depth.clone() };
+            let mut pass = begin(&mut encoder, &targets, &dynamic.faces[f], clear, None);
+            if scene.skybox {
+                pass.set_pipeline(&self.capture_sky_pipelines[sky_pipeline].1);
+                pass.set_bind_group(0, sky_group, &[]);
+                pass.draw(0..3, 0..1);
+            }
+            for (k, p) in scene.props.iter().enumerate() {
+                let Some(d) = p.object.shape.builtin().and_then(|b| self.builtin_draw(b)) else { continue };
+                pass.set_pipeline(&self.capture_object_pipelines[prop_pipelines[k]].1);
+                pass.set_bind_group(0, &prop_groups[k], &[]);
+                draw_mesh(&mut pass, d);
+            }
+        }
+        queue.submit([encoder.finish()]);
+        dynamic.filter(device, queue, &mut self.mips, &mut self.prefilterer, scene.glossy());
+        let key = self.env_generation * 2 + dynamic.prefiltered.is_some() as u64;
+        if dynamic.main_group.as_ref().is_none_or(|(k, _)| *k != key) {
+            let chain = dynamic.prefiltered.as_ref().map_or(&dynamic.view, |p| &p.view);
+            let group = self.group(device, &picture.object_uniforms, &dynamic.view, chain, "dynamic object");
+            dynamic.main_group = Some((key, group));
         }
         Ok(())
     }
@@ -960,18 +1220,26 @@ impl Renderer {
         }
     }
 
+    /// Draw the main object (reading the dynamic cube when the frame uses one) and then
+    /// the other objects.
     fn draw_object(&self, pass: &mut wgpu::RenderPass<'_>, picture: &Picture, group: &wgpu::BindGroup) {
         let draws = self.draws(picture);
-        if draws.is_empty() {
-            return;
+        if !draws.is_empty() {
+            let group = match (&picture.dynamic, picture.use_dynamic) {
+                (Some(crate::dynamic::DynamicCube { main_group: Some((_, g)), .. }), true) => g,
+                _ => group,
+            };
+            pass.set_pipeline(&self.object_pipelines[picture.object_pipeline].1);
+            pass.set_bind_group(0, group, &[]);
+            for d in draws {
+                draw_mesh(pass, d);
+            }
         }
-        pass.set_pipeline(&self.object_pipelines[picture.object_pipeline].1);
-        pass.set_bind_group(0, group, &[]);
-        for d in draws {
-            pass.set_bind_group(1, &d.material, &[]);
-            pass.set_vertex_buffer(0, d.vertices.slice(..));
-            pass.set_index_buffer(d.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..d.index_count, 0, 0..1);
+        for p in &picture.props {
+            let (Some((_, group)), Some(d)) = (&p.group, self.builtin_draw(p.shape)) else { continue };
+            pass.set_pipeline(&self.object_pipelines[p.pipeline].1);
+            pass.set_bind_group(0, group, &[]);
+            draw_mesh(pass, d);
         }
     }
 
@@ -1040,6 +1308,14 @@ impl Renderer {
         }
         Ok(())
     }
+}
+
+/// One mesh, with its material.
+fn draw_mesh(pass: &mut wgpu::RenderPass<'_>, d: &GpuDraw) {
+    pass.set_bind_group(1, &d.material, &[]);
+    pass.set_vertex_buffer(0, d.vertices.slice(..));
+    pass.set_index_buffer(d.indices.slice(..), wgpu::IndexFormat::Uint32);
+    pass.draw_indexed(0..d.index_count, 0, 0..1);
 }
 
 /// A pass into `targets` (multisampled where they are), resolved into `target`.

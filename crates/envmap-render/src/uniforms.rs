@@ -5,7 +5,7 @@
 //! at compile time.
 
 use bytemuck::{Pod, Zeroable};
-use envmap_core::{OrbitCamera, Scene, Shape};
+use envmap_core::{Material, OrbitCamera, Scene, SceneObject, Shape};
 use glam::{Mat4, Vec3};
 
 /// `SkyUniforms` in `shaders/skybox.wgsl`.
@@ -219,12 +219,33 @@ fn rotation(scene: &Scene) -> [f32; 4] {
     [c, s, 0.0, 0.0]
 }
 
+/// Where a picture is seen from: the world-to-clip matrix and the eye.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Viewpoint {
+    /// World to clip.
+    pub view_proj: Mat4,
+    /// The eye in world space.
+    pub eye: Vec3,
+}
+
+impl Viewpoint {
+    /// `camera`'s, for an image of `aspect` = width / height.
+    pub fn of(camera: &OrbitCamera, aspect: f32) -> Self {
+        Viewpoint { view_proj: camera.view_proj(aspect), eye: camera.eye() }
+    }
+}
+
 impl SkyUniforms {
     /// The sky's uniforms for `camera` and an image of `aspect` = width / height.
     pub fn new(scene: &Scene, camera: &OrbitCamera, aspect: f32, encode_srgb: bool) -> Self {
+        Self::from(scene, Viewpoint::of(camera, aspect), encode_srgb)
+    }
+
+    /// The sky's uniforms seen from `view`.
+    pub fn from(scene: &Scene, view: Viewpoint, encode_srgb: bool) -> Self {
         SkyUniforms {
-            inv_view_proj: camera.view_proj(aspect).inverse().to_cols_array_2d(),
-            eye: vec4(camera.eye()),
+            inv_view_proj: view.view_proj.inverse().to_cols_array_2d(),
+            eye: vec4(view.eye),
             env_rot: rotation(scene),
             exposure: scene.exposure,
             encode_srgb: encode_srgb as u32,
@@ -252,15 +273,25 @@ impl ObjectUniforms {
         encode_srgb: bool,
         env: &EnvUniformInfo,
     ) -> Option<Self> {
-        let object = scene.object?;
-        let m = &scene.material;
+        Some(Self::of(scene, scene.object?, &scene.material, Viewpoint::of(camera, aspect), encode_srgb, env))
+    }
+
+    /// The uniforms of `object` made of `m` in `scene`, seen from `view`.
+    pub fn of(
+        scene: &Scene,
+        object: SceneObject,
+        m: &Material,
+        view: Viewpoint,
+        encode_srgb: bool,
+        env: &EnvUniformInfo,
+    ) -> Self {
         let t = &m.transmission;
         let normal = Mat4::from_mat3(object.transform.normal_matrix());
-        Some(ObjectUniforms {
-            view_proj: camera.view_proj(aspect).to_cols_array_2d(),
+        ObjectUniforms {
+            view_proj: view.view_proj.to_cols_array_2d(),
             model: object.transform.matrix().to_cols_array_2d(),
             normal_matrix: normal.to_cols_array_2d(),
-            eye: vec4(camera.eye()),
+            eye: vec4(view.eye),
             light_dir: vec4(scene.light.direction.normalize()),
             light_color: vec4(scene.light.color),
             base_color: vec4(m.base_color),
@@ -283,11 +314,12 @@ impl ObjectUniforms {
             shape: match object.shape {
                 Shape::Sphere => 1,
                 Shape::Cube => 2,
-                Shape::Model => 0,
+                // A plane is never transmissive (validated): its mesh is all it needs.
+                Shape::Plane | Shape::Model => 0,
             },
             exact_fresnel: t.exact_fresnel as u32,
             _pad1: [0; 2],
             probe: ProbeUniforms::new(&scene.probe),
-        })
+        }
     }
 }

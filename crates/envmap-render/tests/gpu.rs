@@ -620,20 +620,20 @@ fn warming_up_makes_each_variant_one_toggle_away_and_changes_no_picture() {
     assert_eq!(gpu.warm_up(&base).unwrap(), 0, "a second warm-up has nothing left to make");
     let count = gpu.renderer.pipeline_count();
     let toggles = [
-        Scene { tonemap: ToneMapper::AcesFitted, ..base },
-        Scene { tonemap: ToneMapper::Reinhard, skybox: false, ..base },
-        Scene { object: None, tonemap: ToneMapper::PbrNeutral, ..base },
+        Scene { tonemap: ToneMapper::AcesFitted, ..base.clone() },
+        Scene { tonemap: ToneMapper::Reinhard, skybox: false, ..base.clone() },
+        Scene { object: None, tonemap: ToneMapper::PbrNeutral, ..base.clone() },
         {
-            let mut s = base;
+            let mut s = base.clone();
             s.material.roughness = 0.4;
             s
         },
         {
-            let mut s = base;
+            let mut s = base.clone();
             s.material.transmission.weight = 1.0;
             s
         },
-        Scene { probe: envmap_core::LocalProbe::room(), ..base },
+        Scene { probe: envmap_core::LocalProbe::room(), ..base.clone() },
     ];
     for (i, s) in toggles.iter().enumerate() {
         for layers in [true, false] {

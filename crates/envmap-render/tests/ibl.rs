@@ -340,7 +340,7 @@ fn exposure_scales_radiance_and_tone_mappers_compress_it() {
     let cam = OrbitCamera::default();
     let plain = Scene { object: None, ..Scene::default() };
     let base = gpu.render(&plain, &cam, SIZE).unwrap();
-    let brighter = gpu.render(&Scene { exposure: 1.0, ..plain }, &cam, SIZE).unwrap();
+    let brighter = gpu.render(&Scene { exposure: 1.0, ..plain.clone() }, &cam, SIZE).unwrap();
     let mut checked = 0;
     for (a, b) in base.pixels().zip(brighter.pixels()) {
         let (la, lb) = (srgb8_to_linear([a.0[0], a.0[1], a.0[2]]), srgb8_to_linear([b.0[0], b.0[1], b.0[2]]));
@@ -355,14 +355,14 @@ fn exposure_scales_radiance_and_tone_mappers_compress_it() {
     assert!(checked > 1000, "only {checked} channels in range");
     // Every mapper keeps dark values roughly as they are and pulls bright ones below 1;
     // "none" clips them. At +3 EV the sun's surroundings are far above 1.
-    let hot = Scene { exposure: 3.0, ..plain };
+    let hot = Scene { exposure: 3.0, ..plain.clone() };
     let clipped = gpu.render(&hot, &cam, SIZE).unwrap();
     let white = |img: &image::RgbaImage| img.pixels().filter(|p| p.0[..3] == [255, 255, 255]).count();
     // The comparison means something only if "none" does clip a good part of the picture.
     let pixels = (SIZE.0 * SIZE.1) as usize;
     assert!(white(&clipped) * 20 > pixels, "+3 EV should clip over 5 % of the picture: {}", white(&clipped));
     for mapper in [ToneMapper::AcesFitted, ToneMapper::PbrNeutral, ToneMapper::Reinhard] {
-        let mapped = gpu.render(&Scene { tonemap: mapper, ..hot }, &cam, SIZE).unwrap();
+        let mapped = gpu.render(&Scene { tonemap: mapper, ..hot.clone() }, &cam, SIZE).unwrap();
         assert!(
             white(&mapped) * 4 < white(&clipped),
             "{}: {} white pixels against {} clipped",
@@ -371,7 +371,7 @@ fn exposure_scales_radiance_and_tone_mappers_compress_it() {
             white(&clipped)
         );
         // And the CPU maps the same way.
-        let c = cpu(&Scene { tonemap: mapper, ..hot }, &cam, &sky);
+        let c = cpu(&Scene { tonemap: mapper, ..hot.clone() }, &cam, &sky);
         let f = snapshot::flip(&c, &mapped);
         assert!(f.within(ROUGH_AGREEMENT), "{}: mean {} p99 {}", mapper.name(), f.mean, f.p99);
     }

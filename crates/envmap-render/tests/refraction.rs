@@ -222,7 +222,7 @@ fn a_gltf_material_brings_its_own_transmission() {
     let red = gpu.render(&model, &cam, SIZE).unwrap();
     // The same water laid over the whole scene's material: the same picture as the
     // material's own, pixel for pixel, so the primitive's values reach the shader.
-    let mut scene_water = model;
+    let mut scene_water = model.clone();
     scene_water.material.transmission = water;
     let by_scene = gpu.render(&scene_water, &cam, SIZE).unwrap();
     gpu.set_model(Some(&clear)).unwrap();

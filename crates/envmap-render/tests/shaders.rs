@@ -79,9 +79,23 @@ fn override_combinations(module: &naga::Module) -> Vec<naga::back::PipelineConst
     let mut out = vec![naga::back::PipelineConstants::default()];
     for (_, o) in module.overrides.iter() {
         let name = o.name.clone().expect("pipeline constants are named");
-        let values: &[f64] = match module.types[o.ty].inner {
-            naga::TypeInner::Scalar(naga::Scalar::BOOL) => &[0.0, 1.0],
-            _ => &[0.0, 1.0, 2.0, 3.0],
+        use envmap_core::probe;
+        // The dynamic lookup's search constants take the one value the renderer sets.
+        let fixed = [
+            ("DEPTH_SEARCH_FAR", probe::DEPTH_SEARCH_FAR as f64),
+            ("DEPTH_SEARCH_STEPS", probe::DEPTH_SEARCH_STEPS as f64),
+            ("DEPTH_REFINE_STEPS", probe::DEPTH_REFINE_STEPS as f64),
+            ("DEPTH_SEARCH_NEAR", probe::DEPTH_SEARCH_NEAR as f64),
+        ];
+        let one;
+        let values: &[f64] = match (fixed.iter().find(|(n, _)| *n == name), &module.types[o.ty].inner) {
+            (Some((_, v)), _) => {
+                one = [*v];
+                &one
+            }
+            (None, naga::TypeInner::Scalar(naga::Scalar::BOOL)) => &[0.0, 1.0],
+            // The tone mappers, and 4: a dynamic capture's linear radiance and distance.
+            (None, _) => &[0.0, 1.0, 2.0, 3.0, 4.0],
         };
         out = out
             .into_iter()
@@ -132,9 +146,24 @@ fn the_renderer_sets_only_constants_the_shaders_declare() {
         v
     };
     assert_eq!(names(&sky), ["LOCAL_PROBE", "TONEMAP"]);
-    assert_eq!(names(&object), ["DIFFUSE_IBL", "GLOSSY", "LOCAL_PROBE", "TONEMAP", "TRANSMISSION"]);
-    // Sixty-four object variants, all of which translate (checked above).
-    assert_eq!(override_combinations(&object).len(), 64);
+    assert_eq!(
+        names(&object),
+        [
+            "DEPTH_REFINE_STEPS",
+            "DEPTH_SEARCH_FAR",
+            "DEPTH_SEARCH_NEAR",
+            "DEPTH_SEARCH_STEPS",
+            "DIFFUSE_IBL",
+            "DYNAMIC",
+            "GLOSSY",
+            "LOCAL_PROBE",
+            "TONEMAP",
+            "TRANSMISSION",
+        ]
+    );
+    // 160 object variants (five TONEMAP values, five flags), all of which translate
+    // (checked above).
+    assert_eq!(override_combinations(&object).len(), 160);
 }
 
 #[test]

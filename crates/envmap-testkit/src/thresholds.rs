@@ -23,6 +23,15 @@ pub const SNAPSHOT: Tolerance = Tolerance { mean: 0.01, p99: 0.15 };
 /// check).
 pub const AGREEMENT: Tolerance = Tolerance { mean: 0.04, p99: 0.25 };
 
+/// The CPU reference against the GPU for a mirror with a dynamic cube map.
+///
+/// Beyond what [`AGREEMENT`] lists: a depth-corrected lookup shows a neighbour's
+/// silhouette as a hard edge inside the mirror, which the CPU antialiases (it shades each
+/// of the 4 samples) and a GPU does not (under MSAA it shades once a pixel inside a
+/// triangle). Measured on lavapipe at 256x144: p99 0.30 for the cube in `room-mirror`,
+/// 0.18 for the neighbour in `two-spheres`, means 0.019-0.021.
+pub const DYNAMIC_AGREEMENT: Tolerance = Tolerance { mean: 0.04, p99: 0.36 };
+
 /// The CPU reference against the GPU on its GL backend (Mesa llvmpipe): GL's derivatives
 /// and filtering differ more from the CPU's than Vulkan's (p99 measured up to ~0.31), so
 /// the percentile has more room; the mean is [`AGREEMENT`]'s.

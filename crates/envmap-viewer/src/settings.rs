@@ -11,6 +11,8 @@ pub enum ObjectChoice {
     Sphere,
     /// The cube.
     Cube,
+    /// The square ground plane.
+    Plane,
     /// The loaded glTF model.
     Model,
     /// No object: the skybox alone.
@@ -19,14 +21,20 @@ pub enum ObjectChoice {
 
 impl ObjectChoice {
     /// Every choice, in menu order.
-    pub const ALL: [ObjectChoice; 4] =
-        [ObjectChoice::Sphere, ObjectChoice::Cube, ObjectChoice::Model, ObjectChoice::None];
+    pub const ALL: [ObjectChoice; 5] = [
+        ObjectChoice::Sphere,
+        ObjectChoice::Cube,
+        ObjectChoice::Plane,
+        ObjectChoice::Model,
+        ObjectChoice::None,
+    ];
 
     /// The menu label.
     pub fn label(self) -> &'static str {
         match self {
             ObjectChoice::Sphere => "Sphere",
             ObjectChoice::Cube => "Cube",
+            ObjectChoice::Plane => "Plane",
             ObjectChoice::Model => "Model",
             ObjectChoice::None => "None",
         }
@@ -37,6 +45,7 @@ impl ObjectChoice {
         match shape {
             Some(Shape::Sphere) => ObjectChoice::Sphere,
             Some(Shape::Cube) => ObjectChoice::Cube,
+            Some(Shape::Plane) => ObjectChoice::Plane,
             Some(Shape::Model) => ObjectChoice::Model,
             None => ObjectChoice::None,
         }
@@ -46,6 +55,7 @@ impl ObjectChoice {
         match self {
             ObjectChoice::Sphere => Some(Shape::Sphere),
             ObjectChoice::Cube => Some(Shape::Cube),
+            ObjectChoice::Plane => Some(Shape::Plane),
             ObjectChoice::Model => Some(Shape::Model),
             ObjectChoice::None => None,
         }
@@ -62,8 +72,17 @@ pub struct Settings {
     pub object: ObjectChoice,
     /// The glTF model last opened (shown when `object` is `Model`).
     pub model: Option<String>,
+    /// Where the main object stands (its centre).
+    pub position: glam::Vec3,
     /// Its material, F0 included.
     pub material: Material,
+    /// The other objects of the scene, each with its own material.
+    pub props: Vec<envmap_core::Prop>,
+    /// The main object reflects a cube map captured around it.
+    pub dynamic: envmap_core::DynamicReflections,
+    /// The second object (the first other one) circles the main object, to show
+    /// dynamic reflections moving.
+    pub orbit: bool,
     /// The light.
     pub light: DirectionalLight,
     /// The camera.
@@ -102,7 +121,11 @@ impl Default for Settings {
             env: "builtin:sky".into(),
             object: ObjectChoice::Sphere,
             model: None,
+            position: glam::Vec3::ZERO,
             material: Material::default(),
+            props: Vec::new(),
+            dynamic: envmap_core::DynamicReflections::default(),
+            orbit: false,
             light: DirectionalLight::default(),
             camera: OrbitCamera::default(),
             skybox: true,
@@ -126,8 +149,14 @@ impl Settings {
     /// The scene these settings describe.
     pub fn scene(&self) -> Scene {
         Scene {
-            object: self.object.shape().map(SceneObject::new),
+            object: self.object.shape().map(|s| {
+                let mut o = SceneObject::new(s);
+                o.transform.translation += self.position;
+                o
+            }),
             material: self.material,
+            props: self.props.clone(),
+            dynamic: self.dynamic,
             light: self.light,
             skybox: self.skybox,
             exposure: self.exposure,
@@ -144,7 +173,13 @@ impl Settings {
     /// mapper, rotation, convention, diffuse light, probe): the inverse of [`Settings::scene`].
     pub fn set_scene(&mut self, scene: &Scene) {
         self.object = ObjectChoice::from_shape(scene.object.map(|o| o.shape));
+        // Relative to the shape's own default placement (a plane sits under the origin).
+        self.position = scene.object.map_or(glam::Vec3::ZERO, |o| {
+            o.transform.translation - SceneObject::new(o.shape).transform.translation
+        });
         self.material = scene.material;
+        self.props = scene.props.clone();
+        self.dynamic = scene.dynamic;
         self.light = scene.light;
         self.skybox = scene.skybox;
         self.exposure = scene.exposure;
@@ -172,6 +207,14 @@ impl Settings {
         }
         if self.probe.validate().is_err() {
             self.probe = d.probe;
+        }
+        if !self.position.is_finite() {
+            self.position = d.position;
+        }
+        let probe = Scene { props: self.props.clone(), dynamic: self.dynamic, ..Scene::default() };
+        if probe.validate().is_err() {
+            self.props = d.props;
+            self.dynamic = d.dynamic;
         }
         if !self.env_rotation_deg.is_finite() {
             self.env_rotation_deg = d.env_rotation_deg;

@@ -43,7 +43,8 @@ impl Needs {
     pub fn cpu_render(scene: &Scene) -> Needs {
         Needs {
             mips: true,
-            prefiltered: scene.object.is_some() && scene.material.roughness > 0.0,
+            prefiltered: (scene.object.is_some() && scene.material.roughness > 0.0 && !scene.dynamic_on())
+                || scene.props.iter().any(|p| p.material.roughness > 0.0),
             sh9: scene.diffuse_from_sh(),
         }
     }

@@ -53,7 +53,7 @@ impl ViewerApp {
         let scene = self.drawable(self.settings.scene());
         let Some(env) = self.prepared.clone() else { return };
         let Some(ins) = &mut self.inspected else { return };
-        let inputs = Some((scene, env.key()));
+        let inputs = Some((scene.clone(), env.key()));
         if ins.inputs == inputs {
             return;
         }

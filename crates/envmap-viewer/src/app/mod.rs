@@ -33,6 +33,10 @@ pub type TruthShown = (Vec<String>, Vec<String>);
 pub struct ViewerOptions {
     /// Open this environment instead of the remembered one.
     pub env: Option<String>,
+    /// Start from this scene instead of the remembered one (a scene file's).
+    pub base_scene: Option<envmap_core::Scene>,
+    /// And from this camera.
+    pub camera: Option<envmap_core::OrbitCamera>,
     /// Scene choices laid over the remembered scene (object, F0, roughness, exposure...).
     pub scene: SceneChoices,
     /// Open this glTF model (`.gltf` or `.glb`) as the object.
@@ -157,8 +161,11 @@ impl ViewerApp {
         if options.face_size.is_some() {
             settings.face_size = options.face_size;
         }
-        let mut scene = settings.scene();
+        let mut scene = options.base_scene.clone().unwrap_or_else(|| settings.scene());
         options.scene.apply(&mut scene);
+        if let Some(c) = options.camera {
+            settings.camera = c;
+        }
         settings.set_scene(&scene);
         // Flags are checked by the CLI; this keeps a caller's nonsense from the renderer.
         let settings = settings.sanitized();
@@ -279,7 +286,7 @@ impl ViewerApp {
     /// else its pictures' captions and its measured lines, or the error.
     pub fn truth(&self) -> Option<Result<TruthShown, String>> {
         match &self.truth {
-            truth::Truth::Shown(pictures, lines) => {
+            truth::Truth::Shown(pictures, lines, _) => {
                 Some(Ok((pictures.iter().map(|(c, _)| c.clone()).collect(), lines.clone())))
             }
             truth::Truth::Failed(e) => Some(Err(e.clone())),

@@ -18,6 +18,8 @@ pub(crate) struct Computed {
     pub pictures: Vec<(String, image::RgbaImage)>,
     /// The mean errors, one line each.
     pub lines: Vec<String>,
+    /// Pictures a row: the approximations and the truth.
+    pub columns: usize,
 }
 
 /// The window's state.
@@ -29,7 +31,7 @@ pub(crate) enum Truth {
     /// Being computed.
     Running(Receiver<Result<Computed, String>>),
     /// Shown: the pictures as textures, and the lines.
-    Shown(Vec<(String, egui::TextureHandle)>, Vec<String>),
+    Shown(Vec<(String, egui::TextureHandle)>, Vec<String>, usize),
     /// It could not be done, and why.
     Failed(String),
 }
@@ -48,11 +50,13 @@ pub(crate) fn compute(
     scene: Scene,
     camera: OrbitCamera,
     mut env: PreparedEnvironment,
-    world: Surroundings,
+    room: bool,
     size: (u32, u32),
 ) -> Result<Computed, String> {
-    trace::check_scene(&scene).map_err(|e| e.to_string())?;
-    let variants = trace::lookup_variants(&scene);
+    let cube = env.cube().clone();
+    let world = if room { Surroundings::Room } else { Surroundings::distant(&cube, &scene) };
+    trace::check_scene(&scene, world).map_err(|e| e.to_string())?;
+    let variants = trace::lookup_variants(&scene, world);
     let settings = cpu::RenderSettings { width: size.0, height: size.1, samples: 4 };
     let mut pictures = Vec::new();
     for (name, s) in &variants {
@@ -87,21 +91,23 @@ pub(crate) fn compute(
         // Plain F: the UI font has no ꟻ.
         lines.push("FLIP error pictures are in the desktop viewer and `envmap compare`.".into());
     }
-    Ok(Computed { pictures, lines })
+    Ok(Computed { pictures, lines, columns: variants.len() + 1 })
 }
 
 impl ViewerApp {
-    /// Whether the environment on show has surroundings the tracer knows.
-    pub(super) fn traceable(&self) -> Option<Surroundings> {
-        self.env.as_ref().and_then(|e| Surroundings::of_environment(&e.label))
+    /// Whether the environment on show is the room, whose walls the tracer knows as
+    /// geometry (any other is traced as an environment at infinity).
+    pub(super) fn traced_room(&self) -> bool {
+        self.env.as_ref().is_some_and(|e| Surroundings::of_environment(&e.label).is_some())
     }
 
     /// Start the comparison for the current view.
     pub(super) fn start_truth(&mut self) {
-        let (Some(world), Some(env)) = (self.traceable(), self.prepared.clone()) else {
-            self.truth = Truth::Failed("the ray tracer needs builtin:room's walls as geometry".into());
+        let Some(env) = self.prepared.clone() else {
+            self.truth = Truth::Failed("the environment is still loading".into());
             return;
         };
+        let room = self.traced_room();
         let scene = self.settings.scene();
         let camera = self.settings.camera;
         let size = picture_size(self.view_rect);
@@ -110,7 +116,7 @@ impl ViewerApp {
         {
             let ctx = self.ctx.clone();
             let spawned = std::thread::Builder::new().name("truth".into()).spawn(move || {
-                let _ = tx.send(compute(scene, camera, env, world, size));
+                let _ = tx.send(compute(scene, camera, env, room, size));
                 ctx.request_repaint();
             });
             if let Err(e) = spawned {
@@ -119,7 +125,7 @@ impl ViewerApp {
             }
         }
         #[cfg(target_arch = "wasm32")]
-        let _ = tx.send(compute(scene, camera, env, world, size));
+        let _ = tx.send(compute(scene, camera, env, room, size));
         self.truth = Truth::Running(rx);
     }
 
@@ -143,6 +149,7 @@ impl ViewerApp {
                         })
                         .collect(),
                     c.lines,
+                    c.columns,
                 ),
                 Err(e) => Truth::Failed(e),
             };
@@ -172,13 +179,15 @@ impl ViewerApp {
                 Truth::Failed(e) => {
                     ui.colored_label(ui.visuals().error_fg_color, e);
                 }
-                Truth::Shown(pictures, lines) => {
+                Truth::Shown(pictures, lines, columns) => {
                     for l in lines {
                         ui.label(l);
                     }
-                    // Three across, as large as the window allows, never enlarged.
+                    // A row of the approximations and the truth, their errors under them,
+                    // as large as the window allows, never enlarged.
+                    let n = *columns as f32;
                     let spacing = ui.spacing().item_spacing.x;
-                    let across = ((ui.available_width() - 2.0 * spacing) / 3.0).max(32.0);
+                    let across = ((ui.available_width() - (n - 1.0) * spacing) / n).max(32.0);
                     egui::ScrollArea::vertical().show(ui, |ui| {
                         egui::Grid::new("truth").show(ui, |ui| {
                             for (i, (caption, tex)) in pictures.iter().enumerate() {
@@ -188,7 +197,7 @@ impl ViewerApp {
                                     ui.add(egui::Image::new((tex.id(), size)));
                                     ui.label(caption);
                                 });
-                                if i % 3 == 2 {
+                                if i % columns == columns - 1 {
                                     ui.end_row();
                                 }
                             }

@@ -46,11 +46,11 @@ impl ViewerApp {
     /// Distant or box-projected lookups, the probe's capture point and box, and the
     /// comparison with the ray-traced truth.
     fn reflections_ui(&mut self, ui: &mut egui::Ui) {
-        let traceable = self.traceable().is_some();
-        let compare = ui
-            .add_enabled(traceable, egui::Button::new("Compare with the ray-traced truth"))
-            .on_hover_text("Both lookups beside the ray tracer's picture, with their FLIP error")
-            .on_disabled_hover_text("The ray tracer needs the room as geometry: load builtin:room");
+        let compare = ui.button("Compare with the ray-traced truth").on_hover_text(
+            "Each lookup (distant; box-projected in builtin:room; dynamic with other objects) beside the \
+             ray tracer's picture, with its FLIP error. The tracer knows builtin:room's walls as geometry \
+             and any other environment as infinitely far",
+        );
         if compare.clicked() {
             self.start_truth();
         }

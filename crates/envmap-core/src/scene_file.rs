@@ -1,0 +1,381 @@
+//! Scene files: several objects, their materials, the camera, the light and the
+//! environment, written by hand in TOML (`envmap --scene FILE`, `envmap render --scene
+//! FILE`).
+//!
+//! ```toml
+//! environment = "builtin:sky"   # optional; a path is relative to this file
+//! skybox = true                 # optional, as are exposure and tonemap
+//!
+//! [camera]                      # optional: yaw, pitch, distance, fov (degrees), target
+//! yaw = 20.0
+//! pitch = 12.0
+//! distance = 7.0
+//!
+//! [light]                       # optional
+//! direction = [1.0, 1.0, 0.6]
+//!
+//! [dynamic]                     # optional: the first object reflects the others
+//! on = true
+//! size = 256                    # face size of the captured cube map
+//!
+//! [probe]                       # optional: a local (box-projected) probe
+//! local = true
+//! position = [0.0, 1.5, 0.0]
+//! box = [[-5.0, -1.0, -5.0], [5.0, 4.0, 5.0]]
+//!
+//! [[objects]]                   # the first is the main object
+//! shape = "sphere"              # sphere, cube, plane, or model (with model = "x.glb")
+//! position = [-1.2, 0.0, 0.0]
+//! scale = 1.0                   # or [x, y, z]
+//! rotation = [0.0, 30.0, 0.0]   # degrees about x, y and z, applied z, then x, then y
+//! f0 = "metal"                  # dielectric, moderate, metal, or a number in [0, 1]
+//! base_color = [0.8, 0.1, 0.1]  # linear RGB
+//! roughness = 0.0
+//! shininess = 64.0
+//! env_mapping = true
+//! ```
+//!
+//! Every key is checked: an unknown one, a value out of range or a second model is an
+//! error naming the file and the key. Only the first object can be a glTF model.
+
+use crate::camera::OrbitCamera;
+use crate::material::{F0, Material};
+use crate::scene::{Prop, Scene, SceneObject, Shape};
+use glam::{EulerRot, Quat, Vec3};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// The largest scene file read: it is a few lines of text.
+pub const MAX_BYTES: u64 = 1 << 20;
+
+/// A scene file, read.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneFile {
+    /// The file it came from.
+    pub path: PathBuf,
+    /// The scene (its main object first).
+    pub scene: Scene,
+    /// The camera, where the file sets one.
+    pub camera: Option<OrbitCamera>,
+    /// The environment spec, a path resolved against the file's folder.
+    pub environment: Option<String>,
+    /// The glTF model the main object is, resolved against the file's folder.
+    pub model: Option<PathBuf>,
+}
+
+/// Why a scene file cannot be used.
+#[derive(Debug, thiserror::Error)]
+#[error("{path}: {message}")]
+pub struct SceneFileError {
+    /// The file.
+    pub path: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Doc {
+    environment: Option<String>,
+    skybox: Option<bool>,
+    exposure: Option<f32>,
+    tonemap: Option<String>,
+    camera: Option<CameraDoc>,
+    light: Option<LightDoc>,
+    dynamic: Option<DynamicDoc>,
+    probe: Option<ProbeDoc>,
+    #[serde(default)]
+    objects: Vec<ObjectDoc>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CameraDoc {
+    yaw: Option<f32>,
+    pitch: Option<f32>,
+    distance: Option<f32>,
+    fov: Option<f32>,
+    target: Option<[f32; 3]>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LightDoc {
+    direction: [f32; 3],
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DynamicDoc {
+    on: Option<bool>,
+    size: Option<u32>,
+    faces_per_frame: Option<u32>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ProbeDoc {
+    local: Option<bool>,
+    position: Option<[f32; 3]>,
+    #[serde(rename = "box")]
+    bounds: Option<[[f32; 3]; 2]>,
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum F0Doc {
+    Value(f32),
+    Name(String),
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum ScaleDoc {
+    Uniform(f32),
+    Axes([f32; 3]),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ObjectDoc {
+    shape: String,
+    model: Option<String>,
+    position: Option<[f32; 3]>,
+    scale: Option<ScaleDoc>,
+    rotation: Option<[f32; 3]>,
+    f0: Option<F0Doc>,
+    base_color: Option<[f32; 3]>,
+    roughness: Option<f32>,
+    shininess: Option<f32>,
+    env_mapping: Option<bool>,
+}
+
+/// Read and check the scene file at `path`.
+pub fn load(path: &Path) -> Result<SceneFile, SceneFileError> {
+    let fail = |message: String| SceneFileError { path: path.display().to_string(), message };
+    let len = std::fs::metadata(path).map_err(|e| fail(format!("cannot read it: {e}")))?.len();
+    if len > MAX_BYTES {
+        return Err(fail(format!("{len} bytes is too large for a scene file (at most {MAX_BYTES})")));
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| fail(format!("cannot read it: {e}")))?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    parse(&text, dir)
+        .map(|mut f| {
+            f.path = path.to_path_buf();
+            f
+        })
+        .map_err(fail)
+}
+
+/// Parse scene-file text, resolving relative paths against `dir`.
+pub fn parse(text: &str, dir: &Path) -> Result<SceneFile, String> {
+    let doc: Doc = toml::from_str(text).map_err(|e| e.to_string().trim_end().to_string())?;
+    let mut scene = Scene { object: None, ..Scene::default() };
+    if let Some(s) = doc.skybox {
+        scene.skybox = s;
+    }
+    if let Some(e) = doc.exposure {
+        scene.exposure = e;
+    }
+    if let Some(t) = &doc.tonemap {
+        scene.tonemap = crate::tonemap::ToneMapper::parse(t)
+            .ok_or_else(|| format!("tonemap: {t:?} is not one of none, aces, neutral, reinhard"))?;
+    }
+    if let Some(l) = &doc.light {
+        let d = Vec3::from_array(l.direction);
+        if !d.is_finite() || d.length() < 1e-6 {
+            return Err(format!("light direction must be a non-zero vector, got {d}"));
+        }
+        scene.light.direction = d.normalize();
+    }
+    if let Some(d) = &doc.dynamic {
+        scene.dynamic.on = d.on.unwrap_or(true);
+        scene.dynamic.size = d.size.unwrap_or(scene.dynamic.size);
+        scene.dynamic.faces_per_frame = d.faces_per_frame.unwrap_or(scene.dynamic.faces_per_frame);
+    }
+    if let Some(p) = &doc.probe {
+        scene.probe.local = p.local.unwrap_or(true);
+        if let Some(c) = p.position {
+            scene.probe.position = Vec3::from_array(c);
+        }
+        if let Some([lo, hi]) = p.bounds {
+            (scene.probe.min, scene.probe.max) = (Vec3::from_array(lo), Vec3::from_array(hi));
+        }
+    }
+    let mut model = None;
+    for (i, o) in doc.objects.iter().enumerate() {
+        let at = |m: String| format!("object {}: {m}", i + 1);
+        let (object, material) = object(o).map_err(at)?;
+        if object.shape == Shape::Model {
+            if i > 0 {
+                return Err(at("only the first object can be a glTF model".into()));
+            }
+            let file =
+                o.model.as_deref().ok_or_else(|| at("shape \"model\" needs model = \"FILE.glb\"".into()))?;
+            model = Some(dir.join(file));
+        } else if o.model.is_some() {
+            return Err(at("model = ... goes with shape = \"model\"".into()));
+        }
+        if i == 0 {
+            scene.object = Some(object);
+            scene.material = material;
+        } else {
+            scene.props.push(Prop { object, material });
+        }
+    }
+    scene.validate().map_err(|e| e.to_string())?;
+    let camera = doc.camera.as_ref().map(|c| {
+        let d = OrbitCamera::default();
+        OrbitCamera {
+            yaw_deg: c.yaw.unwrap_or(d.yaw_deg),
+            pitch_deg: c.pitch.unwrap_or(d.pitch_deg),
+            distance: c.distance.unwrap_or(d.distance),
+            fov_y_deg: c.fov.unwrap_or(d.fov_y_deg),
+            target: c.target.map_or(d.target, Vec3::from_array),
+            ..d
+        }
+    });
+    if let Some(c) = &camera {
+        c.validate().map_err(|e| format!("camera: {e}"))?;
+    }
+    let environment = doc.environment.map(|e| {
+        if e.starts_with("builtin:") || Path::new(&e).is_absolute() {
+            e
+        } else {
+            dir.join(e).display().to_string()
+        }
+    });
+    Ok(SceneFile { path: PathBuf::new(), scene, camera, environment, model })
+}
+
+/// One `[[objects]]` entry as a placed shape and its material.
+fn object(o: &ObjectDoc) -> Result<(SceneObject, Material), String> {
+    let shape = match o.shape.trim().to_ascii_lowercase().as_str() {
+        "model" => Shape::Model,
+        s => {
+            Shape::parse(s).ok_or_else(|| format!("shape {s:?} is not one of sphere, cube, plane, model"))?
+        }
+    };
+    let mut object = SceneObject::new(shape);
+    if let Some(p) = o.position {
+        object.transform.translation = Vec3::from_array(p);
+    }
+    match o.scale {
+        Some(ScaleDoc::Uniform(s)) => object.transform.scale = Vec3::splat(s),
+        Some(ScaleDoc::Axes(a)) => object.transform.scale = Vec3::from_array(a),
+        None => {}
+    }
+    if let Some([x, y, z]) = o.rotation {
+        object.transform.rotation =
+            Quat::from_euler(EulerRot::YXZ, y.to_radians(), x.to_radians(), z.to_radians());
+    }
+    object.transform.validate().map_err(|e| e.to_string())?;
+    let mut m = Material::default();
+    match &o.f0 {
+        Some(F0Doc::Value(v)) => m.f0 = F0::new(*v).map_err(|e| e.to_string())?,
+        Some(F0Doc::Name(n)) => m.f0 = F0::parse(n).map_err(|e| e.to_string())?,
+        None => {}
+    }
+    if shape == Shape::Model {
+        // A model suggests its own F0 unless the file sets one.
+        m.f0_from_model = o.f0.is_none();
+    }
+    if let Some(c) = o.base_color {
+        m.base_color = Vec3::from_array(c);
+    }
+    m.roughness = o.roughness.unwrap_or(m.roughness);
+    m.shininess = o.shininess.unwrap_or(m.shininess);
+    m.env_mapping = o.env_mapping.unwrap_or(m.env_mapping);
+    m.validate().map_err(|e| e.to_string())?;
+    Ok((object, m))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_scene_of_several_objects_reads_as_written() {
+        let text = r#"
+            environment = "faces/creek"
+            [camera]
+            yaw = 30.0
+            distance = 8.0
+            [dynamic]
+            size = 128
+            [[objects]]
+            shape = "sphere"
+            position = [-1.2, 0.0, 0.0]
+            f0 = "metal"
+            [[objects]]
+            shape = "sphere"
+            position = [1.2, 0.0, 0.0]
+            scale = 0.8
+            f0 = 0.04
+            base_color = [0.8, 0.05, 0.05]
+            [[objects]]
+            shape = "plane"
+            position = [0.0, -1.0, 0.0]
+            scale = [6.0, 1.0, 6.0]
+            rotation = [0.0, 90.0, 0.0]
+            roughness = 0.4
+        "#;
+        let f = parse(text, Path::new("/scenes")).unwrap();
+        let s = &f.scene;
+        assert_eq!(s.object.unwrap().transform.translation, Vec3::new(-1.2, 0.0, 0.0));
+        assert_eq!(s.material.f0, F0::METAL);
+        assert_eq!(s.props.len(), 2);
+        assert_eq!(s.props[0].material.f0.get(), 0.04);
+        assert_eq!(s.props[0].material.base_color, Vec3::new(0.8, 0.05, 0.05));
+        assert_eq!(s.props[0].object.transform.scale, Vec3::splat(0.8));
+        assert_eq!(s.props[1].object.shape, Shape::Plane);
+        assert_eq!(s.props[1].object.transform.scale, Vec3::new(6.0, 1.0, 6.0));
+        let turned = s.props[1].object.transform.rotation * Vec3::X;
+        assert!((turned - Vec3::NEG_Z).length() < 1e-5, "{turned}");
+        assert_eq!(s.props[1].material.roughness, 0.4);
+        assert!(s.dynamic.on && s.dynamic.size == 128);
+        let cam = f.camera.unwrap();
+        assert_eq!((cam.yaw_deg, cam.distance), (30.0, 8.0));
+        assert_eq!(f.environment.as_deref(), Some("/scenes/faces/creek"));
+        assert_eq!(f.model, None);
+    }
+
+    #[test]
+    fn mistakes_are_named() {
+        let err = |text: &str| parse(text, Path::new(".")).unwrap_err();
+        assert!(err("[[objects]]\nshape = \"teapot\"").contains("teapot"));
+        let e = err("[[objects]]\nshape = \"sphere\"\nroughnes = 0.3");
+        assert!(e.contains("roughnes"), "{e}");
+        let e = err("[[objects]]\nshape = \"sphere\"\nf0 = 3.0");
+        assert!(e.contains("object 1") && e.contains("F0"), "{e}");
+        let e = err("[[objects]]\nshape = \"sphere\"\n[[objects]]\nshape = \"model\"\nmodel = \"a.glb\"");
+        assert!(e.contains("object 2") && e.contains("first object"), "{e}");
+        assert!(err("[[objects]]\nshape = \"model\"").contains("model = "));
+        assert!(err("[[objects]]\nshape = \"cube\"\nscale = 0.0").contains("scale"));
+        assert!(err("[light]\ndirection = [0.0, 0.0, 0.0]").contains("light"));
+        assert!(err("[dynamic]\nsize = 1").contains("dynamic cube size"));
+        assert!(err("[camera]\ndistance = -2.0").contains("camera"));
+        assert!(err("objects = 3").contains("objects"));
+        // A model first is fine, resolved against the file's folder.
+        let f = parse("[[objects]]\nshape = \"model\"\nmodel = \"m/fox.glb\"", Path::new("/s")).unwrap();
+        assert_eq!(f.model, Some(PathBuf::from("/s/m/fox.glb")));
+        assert!(f.scene.material.f0_from_model);
+        // No objects: the sky alone.
+        assert_eq!(parse("", Path::new(".")).unwrap().scene.object, None);
+    }
+
+    #[test]
+    fn files_are_checked_before_they_are_read() {
+        let dir = tempfile::tempdir().unwrap();
+        let big = dir.path().join("big.toml");
+        std::fs::write(&big, vec![b'#'; (MAX_BYTES + 1) as usize]).unwrap();
+        let e = load(&big).unwrap_err().to_string();
+        assert!(e.contains("big.toml") && e.contains("too large"), "{e}");
+        let e = load(&dir.path().join("missing.toml")).unwrap_err().to_string();
+        assert!(e.contains("missing.toml") && e.contains("cannot read"), "{e}");
+        let bad = dir.path().join("bad.toml");
+        std::fs::write(&bad, "[[objects]\n").unwrap();
+        let e = load(&bad).unwrap_err().to_string();
+        assert!(e.contains("bad.toml") && e.contains("line 1"), "{e}");
+    }
+}

@@ -1,0 +1,129 @@
+//! Scenes of several objects on the GPU, and dynamic cube maps: the example scenes against
+//! goldens and the CPU reference, and the face budget.
+//!
+//! Without an adapter these tests skip with a note, except under CI, where they fail.
+
+// A test fails by panicking; unwrap is its assertion.
+#![allow(clippy::unwrap_used)]
+
+mod support;
+use envmap_core::cpu::RenderSettings;
+use envmap_core::scene_file;
+use envmap_core::{OrbitCamera, Scene};
+use envmap_testkit::snapshot;
+use envmap_testkit::thresholds::*;
+use support::{SetCube, cpu_image, env, headless};
+
+const SIZE: (u32, u32) = (256, 144);
+
+fn example(name: &str) -> scene_file::SceneFile {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes").join(name);
+    scene_file::load(&path).unwrap()
+}
+
+/// The example scenes without a model, and variants: named, with their cameras.
+fn cases() -> Vec<(&'static str, String, Scene, OrbitCamera)> {
+    let mut v = Vec::new();
+    for (name, file) in [("two-spheres", "two-spheres.toml"), ("room-mirror", "room-mirror.toml")] {
+        let f = example(file);
+        let env = f.environment.clone().unwrap();
+        let mut distant = f.scene.clone();
+        distant.dynamic.on = false;
+        v.push((name, env.clone(), f.scene.clone(), f.camera.unwrap()));
+        if name == "two-spheres" {
+            v.push(("two-spheres-no-dynamic", env.clone(), distant, f.camera.unwrap()));
+            // Rough: the dynamic cube's own prefiltered chain; and a rough floor.
+            let mut rough = f.scene.clone();
+            rough.material.roughness = 0.3;
+            let mut floor = envmap_core::Prop {
+                object: envmap_core::SceneObject::new(envmap_core::Shape::Plane),
+                material: envmap_core::Material::default(),
+            };
+            floor.material.roughness = 0.4;
+            floor.material.base_color = glam::Vec3::splat(0.2);
+            rough.props.push(floor);
+            v.push(("two-spheres-r0.3-on-a-floor", env, rough, f.camera.unwrap()));
+        }
+    }
+    v
+}
+
+#[test]
+fn example_scenes_match_their_goldens_and_the_cpu_reference() {
+    let Some(mut gpu) = headless() else { return };
+    let mut failures = Vec::new();
+    let mut report = Vec::new();
+    let mut shown = String::new();
+    for (name, env_spec, scene, cam) in cases() {
+        let cube = env(&env_spec);
+        if shown != env_spec {
+            gpu.set_cube(&cube).unwrap();
+            shown = env_spec.clone();
+        }
+        let g = gpu.render(&scene, &cam, SIZE).unwrap();
+        if scene.dynamic.on {
+            assert_eq!(gpu.captured_faces(), 6, "{name}: a first frame captures every face");
+        }
+        if let Err(e) = snapshot::check(&format!("scene-{name}"), &g, SNAPSHOT) {
+            failures.push(e);
+        }
+        let settings = RenderSettings { width: SIZE.0, height: SIZE.1, samples: 4 };
+        let c = cpu_image(&scene, &cam, &cube, &settings, None).unwrap();
+        let f = snapshot::flip(&c, &g);
+        let rough = scene.material.roughness > 0.0 || scene.props.iter().any(|p| p.material.roughness > 0.0);
+        let tol = match (rough, scene.dynamic.on) {
+            (true, _) => ROUGH_AGREEMENT,
+            (false, true) => DYNAMIC_AGREEMENT,
+            (false, false) => AGREEMENT,
+        };
+        report.push(format!("{name}: GPU vs CPU mean {:.4} p99 {:.4}", f.mean, f.p99));
+        if !f.within(tol) {
+            snapshot::keep_failure(&format!("agreement-scene-{name}-gpu"), &g, Some(&f.map));
+            snapshot::keep_failure(&format!("agreement-scene-{name}-cpu"), &c, None);
+            failures.push(format!("{name}: CPU and GPU disagree: mean {:.4}, p99 {:.4}", f.mean, f.p99));
+        }
+    }
+    eprintln!("{}", report.join("\n"));
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn the_fox_stands_on_its_plane() {
+    let Some(mut gpu) = headless() else { return };
+    let f = example("fox-on-a-plane.toml");
+    let model = envmap_core::model::load_model(f.model.as_ref().unwrap(), &Default::default()).unwrap();
+    gpu.set_cube(&env(f.environment.as_deref().unwrap())).unwrap();
+    gpu.set_model(Some(&model)).unwrap();
+    let g = gpu.render(&f.scene, &f.camera.unwrap(), SIZE).unwrap();
+    snapshot::check("scene-fox-on-a-plane", &g, SNAPSHOT).unwrap();
+}
+
+#[test]
+fn a_face_budget_catches_up_in_six_frames() {
+    let Some(mut gpu) = headless() else { return };
+    let f = example("two-spheres.toml");
+    gpu.set_cube(&env("builtin:sky")).unwrap();
+    let cam = f.camera.unwrap();
+    let mut scene = f.scene.clone();
+    scene.dynamic.faces_per_frame = 1;
+    gpu.render(&scene, &cam, SIZE).unwrap();
+    assert_eq!(gpu.captured_faces(), 6, "the first frame makes the cube whole");
+    // The neighbour moves from beside the mirror (+X) to in front of it (+Z, the cube's
+    // -Z face, the sixth in layer order): one face a frame follows it; after six frames
+    // the cube is the fresh capture a new renderer makes at once.
+    scene.props[0].object.transform.translation = glam::Vec3::new(-1.15, 0.0, 2.3);
+    let mut frames = Vec::new();
+    for _ in 0..6 {
+        frames.push(gpu.render(&scene, &cam, SIZE).unwrap());
+        assert_eq!(gpu.captured_faces(), 1);
+    }
+    let mut fresh = headless().unwrap();
+    fresh.set_cube(&env("builtin:sky")).unwrap();
+    let want = fresh.render(&scene, &cam, SIZE).unwrap();
+    assert!(frames[5] == want, "six one-face frames make the whole cube again");
+    assert!(frames[..5].iter().any(|f| *f != want), "the cube catches up a face at a time");
+    // Dynamic reflections off: nothing is captured.
+    scene.dynamic.on = false;
+    gpu.render(&scene, &cam, SIZE).unwrap();
+    assert_eq!(gpu.captured_faces(), 0);
+}
