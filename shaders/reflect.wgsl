@@ -52,10 +52,16 @@ struct ObjectUniforms {
     // 0: a mesh (the thickness approximation), 1: the unit sphere, 2: the cube.
     shape: u32,
     exact_fresnel: u32,
+    // How many of `near` hold bounds; above 8, none are known.
+    near_count: u32,
     _pad1: u32,
-    _pad2: u32,
-    // Reflections look up box-projected from the shaded point when it is local.
+    // Reflections look up box-projected from the shaded point when it is local (with a
+    // dynamic cube: its capture point).
     probe: Probe,
+    // With a dynamic cube, the other objects' bounding spheres about the capture point.
+    near: array<vec4<f32>, 8>,
+    // With a dynamic cube, its capture point.
+    capture: vec4<f32>,
 }
 
 // Pipeline constants: the renderer builds one pipeline per combination in use. A branch
@@ -115,6 +121,9 @@ struct MaterialUniforms {
 @group(0) @binding(1) var env_tex: texture_cube<f32>;
 @group(0) @binding(2) var env_sampler: sampler;
 @group(0) @binding(3) var prefiltered_tex: texture_cube<f32>;
+// The environment itself: with a dynamic cube in env_tex, what a mirror's rays that meet
+// nothing near see.
+@group(0) @binding(4) var sky_tex: texture_cube<f32>;
 @group(1) @binding(0) var<uniform> material: MaterialUniforms;
 @group(1) @binding(1) var base_tex: texture_2d<f32>;
 @group(1) @binding(2) var base_sampler: sampler;
@@ -282,8 +291,22 @@ fn behind(x: vec3<f32>, rot: vec2<f32>) -> f32 {
 // The direction to read a dynamic cube in for a reflection from o (relative to the capture
 // point) along r: points along the ray, spaced geometrically, against the distances the
 // cube stores, the first behind them bisected with the one before, then one secant step
-// (envmap_core::probe::depth_corrected, the same steps).
-fn depth_dir(o: vec3<f32>, r: vec3<f32>, rot: vec2<f32>) -> vec3<f32> {
+// (envmap_core::probe::depth_corrected, the same steps). w is 0 where the ray meets
+// nothing the cube shows but the sky (xyz is r then).
+fn depth_dir(o: vec3<f32>, r: vec3<f32>, rot: vec2<f32>) -> vec4<f32> {
+    // A ray that meets no other object's bounds misses at once.
+    if u.near_count <= 8u {
+        var meets = false;
+        for (var k = 0u; k < u.near_count; k += 1u) {
+            let q = o - u.near[k].xyz;
+            let b = dot(q, r);
+            let c = dot(q, q) - u.near[k].w * u.near[k].w;
+            meets = meets || c <= 0.0 || (b < 0.0 && b * b >= c);
+        }
+        if !meets {
+            return vec4<f32>(r, 0.0);
+        }
+    }
     let ratio = pow(DEPTH_SEARCH_FAR / DEPTH_SEARCH_NEAR, 1.0 / f32(DEPTH_SEARCH_STEPS));
     var t0 = 0.0;
     var f0 = behind(o, rot);
@@ -301,8 +324,11 @@ fn depth_dir(o: vec3<f32>, r: vec3<f32>, rot: vec2<f32>) -> vec3<f32> {
         f0 = f1;
         t1 *= ratio;
     }
+    if !hit {
+        return vec4<f32>(r, 0.0);
+    }
     var t = t0;
-    if hit {
+    {
         var a = t0;
         var fa = f0;
         var b = t1;
@@ -321,7 +347,7 @@ fn depth_dir(o: vec3<f32>, r: vec3<f32>, rot: vec2<f32>) -> vec3<f32> {
         }
         t = clamp(b - fb * (b - a) / (fb - fa), a, b);
     }
-    return o + t * r;
+    return vec4<f32>(o + t * r, 1.0);
 }
 
 @fragment
@@ -332,9 +358,13 @@ fn fs_object(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) 
     let r = 2.0 * dot(n, v) * n - v;
     // What the reflection reads: R itself, or box-projected from this point, or
     // depth-corrected in a dynamic cube.
-    var r_env = probe_dir(u.probe, LOCAL_PROBE, in.world_pos, r);
+    let r_probe = probe_dir(u.probe, LOCAL_PROBE, in.world_pos, r);
+    var r_env = r_probe;
+    var near = true;
     if DYNAMIC {
-        r_env = depth_dir(in.world_pos - u.probe.position.xyz, r, u.env_rot.xy);
+        let d = depth_dir(in.world_pos - u.capture.xyz, r, u.env_rot.xy);
+        r_env = d.xyz;
+        near = d.w > 0.5;
     }
     let n_dot_v = max(dot(n, v), 0.0);
     let rot = u.env_rot.xy;
@@ -356,6 +386,11 @@ fn fs_object(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) 
         f = specular_fresnel(f0, u.roughness, n_dot_v);
     } else {
         l_m = textureSample(env_tex, env_sampler, world_to_cube(env_dir(r_env, rot))).rgb;
+        if DYNAMIC {
+            // Both sampled, so that each lookup's derivatives stay whole across the quad.
+            let far = textureSample(sky_tex, env_sampler, world_to_cube(env_dir(r_probe, rot))).rgb;
+            l_m = select(far, l_m, near);
+        }
         f = schlick(f0, n_dot_v);
     }
     var ambient = vec3<f32>(u.ambient);

@@ -72,6 +72,10 @@ pub struct LookArgs {
     /// Face size of the dynamic cube map (--reflections dynamic), 4 to 2048 texels.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(4..=2048))]
     pub dynamic_size: Option<u32>,
+    /// Faces of the dynamic cube map captured a frame once it is whole, 1 to 6 (the GPU's
+    /// budget; a single picture always captures all six).
+    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u32).range(1..=6))]
+    pub dynamic_faces: Option<u32>,
     /// Where the cube map was captured, X,Y,Z, inside --probe-box (default: builtin:room's
     /// centre, 0,1.5,0).
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true, value_name = "X,Y,Z")]
@@ -214,6 +218,7 @@ impl LookArgs {
             probe: self.probe_choices(env),
             dynamic: self.reflections.map(|r| r == Reflections::Dynamic),
             dynamic_size: self.dynamic_size,
+            dynamic_faces: self.dynamic_faces,
             ..SceneChoices::default()
         }
     }

@@ -123,7 +123,7 @@ impl<'a> EnvParts<'a> {
 
 /// One object as it is shaded: its surface, its material, the cube map its reflections
 /// read, and the probe they are box-projected with.
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 struct Shaded<'a> {
     obj: PreparedObject,
     material: &'a Material,
@@ -131,6 +131,8 @@ struct Shaded<'a> {
     probe: LocalProbe,
     // A dynamic cube's distances and its capture point: lookups are depth-corrected.
     depth: Option<(&'a CubeMap, Vec3)>,
+    // The bounds of what the capture shows (crate::probe::depth_corrected).
+    near: Option<Vec<glam::Vec4>>,
 }
 
 /// Everything one picture's samples read: the objects (the main one first) and the sky.
@@ -155,20 +157,23 @@ impl<'a> Frame<'a> {
             && let Some(o) = scene.object
             && let Some(obj) = o.prepare()
         {
+            let near = scene.near_bounds(o.transform.translation);
             let (env, probe, depth) = match dynamic {
                 // The irradiance stays the environment's: the capture is for reflections.
                 Some(d) => (
                     EnvParts { irradiance: env.irradiance, ..EnvParts::with(&d.prepared, Needs::NOTHING)? },
-                    LocalProbe { local: false, ..scene.probe },
+                    // Rays that meet nothing near read the environment as the probe does.
+                    scene.probe,
                     Some((&d.depth, o.transform.translation)),
                 ),
                 None => (env, scene.probe, None),
             };
-            objects.push(Shaded { obj, material: &scene.material, env, probe, depth });
+            objects.push(Shaded { obj, material: &scene.material, env, probe, depth, near });
         }
         for p in &scene.props {
             if let Some(obj) = p.object.prepare() {
-                objects.push(Shaded { obj, material: &p.material, env, probe: scene.probe, depth: None });
+                let probe = scene.probe;
+                objects.push(Shaded { obj, material: &p.material, env, probe, depth: None, near: None });
             }
         }
         Ok(Frame { scene, objects, sky: env })
@@ -290,7 +295,7 @@ fn shade_linear(frame: &Frame<'_>, rays: &RayGen, pos: Vec2) -> Vec3 {
     let dir_at = |p: Vec2| rays.dir(rays.ndc(p));
     let dir = dir_at(pos);
     if let Some((k, at, p)) = nearest(&frame.objects, rays, dir) {
-        return shade_surface(scene, &frame.objects[k], rays, pos, at, p);
+        return shade_surface(scene, &frame.objects[k], frame.sky, rays, pos, at, p);
     }
     if scene.skybox {
         let sky = frame.sky;
@@ -305,9 +310,11 @@ fn shade_linear(frame: &Frame<'_>, rays: &RayGen, pos: Vec2) -> Vec3 {
 }
 
 /// Linear HDR radiance of the sample at `pos` whose primary ray meets `object` at `at`.
+#[allow(clippy::too_many_arguments)]
 fn shade_surface(
     scene: &Scene,
     object: &Shaded<'_>,
+    sky: EnvParts<'_>,
     rays: &RayGen,
     pos: Vec2,
     at: Vec3,
@@ -347,17 +354,23 @@ fn shade_surface(
     // Past a silhouette a GPU extrapolates the triangle: the neighbour's view mirrored in
     // this normal. Reflections read the cube map box-projected from where they start when
     // the probe is local (`probe_dir` in the shaders), the neighbours' from theirs.
-    // With a dynamic cube, the lookup is depth-corrected from its capture point.
-    let look = |q: Vec3, r: Vec3| match object.depth {
-        Some((depth, c)) => depth_corrected(q - c, r, |x| depth.sample(e(x)).x),
-        None => probe.lookup_dir(q, r),
-    };
-    let local = |h: &(Vec3, SurfacePoint)| look(h.0, h.1.reflection());
-    let r_env = local(&(at, p));
-    let beside = |step: Vec2| look(at, crate::material::reflect(p.n, -dir_at(pos + step)));
-    let rx = step_dir(&hx, r_env, &local, beside(Vec2::X));
-    let ry = step_dir(&hy, r_env, &local, beside(Vec2::Y));
+    let on_probe = |q: Vec3, r: Vec3| probe.lookup_dir(q, r);
+    // With a dynamic cube, the lookup is depth-corrected from its capture point; a ray
+    // that meets nothing it shows reads the environment (a mirror) or r (a rough lobe).
     let glossy = m.roughness > 0.0;
+    let look = |q: Vec3, r: Vec3| match object.depth {
+        Some((depth, c)) => {
+            depth_corrected(q - c, r, object.near.as_deref(), |x| depth.sample(e(x)).x).unwrap_or(r)
+        }
+        None => on_probe(q, r),
+    };
+    let reflected = |look: &dyn Fn(Vec3, Vec3) -> Vec3| {
+        let local = |h: &(Vec3, SurfacePoint)| look(h.0, h.1.reflection());
+        let r_env = local(&(at, p));
+        let beside = |step: Vec2| look(at, crate::material::reflect(p.n, -dir_at(pos + step)));
+        (r_env, step_dir(&hx, r_env, &local, beside(Vec2::X)), step_dir(&hy, r_env, &local, beside(Vec2::Y)))
+    };
+    let (r_env, rx, ry) = reflected(&look);
     let lookup = |d: Vec3, lod: f32| {
         if glossy {
             sample_specular(env.mips, env.prefiltered, e(d), m.roughness, lod)
@@ -365,7 +378,16 @@ fn shade_surface(
             env.mips.sample_lod(e(d), lod)
         }
     };
-    let l_m = lookup(r_env, cube.lod(e(r_env), e(rx), e(ry)));
+    let misses = object.depth.is_some_and(|(depth, c)| {
+        depth_corrected(at - c, p.reflection(), object.near.as_deref(), |x| depth.sample(e(x)).x).is_none()
+    });
+    let l_m = if misses && !glossy {
+        // The environment itself, as the scene's probe reads it (the GPU's `sky_tex`).
+        let (r_sky, sx, sy) = reflected(&on_probe);
+        sky.mips.sample_lod(e(r_sky), sky.mips.base().lod(e(r_sky), e(sx), e(sy)))
+    } else {
+        lookup(r_env, cube.lod(e(r_env), e(rx), e(ry)))
+    };
     let t = &m.transmission;
     if !(m.env_mapping && t.is_on()) {
         let f = if glossy { specular_fresnel(m.f0.get(), m.roughness, p.n_dot_v()) } else { fresnel(m, &p) };

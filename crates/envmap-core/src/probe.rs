@@ -15,7 +15,7 @@
 //! `probe_dir` in `shaders/cube.wgsl`.
 
 use crate::material::ParamError;
-use glam::Vec3;
+use glam::{Vec3, Vec4, Vec4Swizzles};
 use serde::{Deserialize, Serialize};
 
 /// Where a cube map was captured and the box that stands in for its surroundings.
@@ -106,7 +106,7 @@ impl LocalProbe {
 
 /// Steps of a depth-corrected lookup's search along the ray, and of its refinement
 /// ([`depth_corrected`]).
-pub const DEPTH_SEARCH_STEPS: u32 = 24;
+pub const DEPTH_SEARCH_STEPS: u32 = 16;
 /// See [`DEPTH_SEARCH_STEPS`].
 pub const DEPTH_REFINE_STEPS: u32 = 8;
 /// Where the search starts and ends, in world units along the ray.
@@ -117,13 +117,16 @@ pub const DEPTH_SEARCH_FAR: f32 = 1000.0;
 /// The direction to read a dynamic cube map in for a reflection from `o` (the shaded
 /// point, relative to the capture point) along unit `r`, where `nearness(d)` is one over
 /// the distance from the capture point to what the cube map shows along `d` (its alpha
-/// channel; 0 for the sky): the
-/// cube map as a distance impostor (Szirmay-Kalos, Aszódi, Lazányi and Premecz,
+/// channel; 0 for the sky), or `None` where the ray meets nothing the capture shows but
+/// the sky: then the environment itself holds what it sees (the capture's sky is hidden
+/// behind the neighbours in places, and a plain lookup would show them, small, where the
+/// ray passes them by). The cube map is read as a distance impostor (Szirmay-Kalos, Aszódi, Lazányi and Premecz,
 /// "Approximate ray-tracing on the GPU with distance impostors", 2005), searched as in
 /// Umenhoffer, Patow and Szirmay-Kalos, "Robust multiple specular reflections and
 /// refractions" (GPU Gems 3, 2007). Points along the ray, spaced geometrically from
-/// 0.02 to 1000, are compared with the distance the map stores in their direction; the first that lies behind it brackets the hit with the one before, and
-/// bisection with a last secant step finds it. A plain lookup along `r` sees a neighbour from the capture
+/// 0.02 to 1000, are compared with the distance the map stores in their direction; the
+/// first that lies behind it brackets the hit with the one before, and bisection with a
+/// last secant step finds it. A plain lookup along `r` sees a neighbour from the capture
 /// point (too small and in the wrong place when it is near); this meets it about where
 /// the ray does. What the capture point cannot see (behind a neighbour) stays wrong.
 ///
@@ -131,7 +134,23 @@ pub const DEPTH_SEARCH_FAR: f32 = 1000.0;
 /// silhouette, bilinear nearness between a neighbour and the sky (0) crosses a ray's
 /// about halfway over the texel, where filtered distances (a neighbour's against a far
 /// sky's) would put every silhouette on a texel's far edge, in steps.
-pub fn depth_corrected(o: Vec3, r: Vec3, nearness: impl Fn(Vec3) -> f32) -> Vec3 {
+///
+/// `near`: bounding spheres (centre relative to the capture point, radius in w) of
+/// everything the capture shows besides the sky, or `None` when there are more than
+/// [`MAX_NEAR_BOUNDS`]: a ray that meets none of them misses at once, without the
+/// search (most of a mirror's pixels, at a fraction of the cost), and never takes a
+/// neighbour for something it passes behind.
+pub fn depth_corrected(
+    o: Vec3,
+    r: Vec3,
+    near: Option<&[Vec4]>,
+    nearness: impl Fn(Vec3) -> f32,
+) -> Option<Vec3> {
+    if let Some(spheres) = near
+        && !spheres.iter().any(|s| ray_meets_sphere(o, r, s.xyz(), s.w))
+    {
+        return None;
+    }
     // Behind (> 0) or in front of (< 0) what the map shows, at t along the ray.
     let f = |t: f32| {
         let x = o + t * r;
@@ -156,12 +175,24 @@ pub fn depth_corrected(o: Vec3, r: Vec3, nearness: impl Fn(Vec3) -> f32) -> Vec3
                 }
             }
             let t = (b - fb * (b - a) / (fb - fa)).clamp(a, b);
-            return o + t * r;
+            return Some(o + t * r);
         }
         (t0, f0) = (t1, f1);
         t1 *= ratio;
     }
-    o + t0 * r
+    None
+}
+
+/// Bounding spheres a depth-corrected lookup takes at most ([`depth_corrected`]).
+pub const MAX_NEAR_BOUNDS: usize = 8;
+
+/// Whether the ray `o + t·r`, `t > 0`, meets the sphere about `c` of radius `radius`.
+pub fn ray_meets_sphere(o: Vec3, r: Vec3, c: Vec3, radius: f32) -> bool {
+    let q = o - c;
+    let b = q.dot(r);
+    let cc = q.dot(q) - radius * radius;
+    // Inside, or ahead and close enough.
+    cc <= 0.0 || (b < 0.0 && b * b >= cc)
 }
 
 #[cfg(test)]
@@ -185,14 +216,20 @@ mod tests {
             let (hb, cc) = (q.dot(r), q.length_squared() - radius * radius);
             let t = -hb - (hb * hb - cc).sqrt();
             let hit = (o + t * r).normalize();
-            let got = depth_corrected(o, r, depth).normalize();
+            let got = depth_corrected(o, r, None, depth).unwrap().normalize();
+            let bounded = depth_corrected(o, r, Some(&[centre.extend(radius)]), depth).unwrap().normalize();
+            assert_eq!(got, bounded, "a ray meeting the bounds searches");
             let plain = r;
             assert!(got.angle_between(hit) < 0.25 * plain.angle_between(hit), "{r}: {got} vs {hit}");
             assert!(got.angle_between(hit) < 0.03, "{r}: {}", got.angle_between(hit));
         }
         // A ray that misses everything reads the sky along itself.
         let up = Vec3::new(0.0, 1.0, 0.2).normalize();
-        assert!(depth_corrected(o, up, depth).normalize().angle_between(up) < 1e-3);
+        assert_eq!(depth_corrected(o, up, None, depth), None);
+        assert_eq!(depth_corrected(o, up, Some(&[centre.extend(radius)]), depth), None, "bounds missed");
+        assert!(ray_meets_sphere(Vec3::ZERO, Vec3::X, centre, radius));
+        assert!(!ray_meets_sphere(Vec3::ZERO, Vec3::NEG_X, centre, radius), "behind");
+        assert!(ray_meets_sphere(centre, Vec3::Y, centre, radius), "from inside");
     }
 
     use super::*;

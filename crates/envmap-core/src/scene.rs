@@ -542,6 +542,8 @@ pub struct SceneChoices {
     pub dynamic: Option<bool>,
     /// The dynamic cube map's face size.
     pub dynamic_size: Option<u32>,
+    /// Its faces captured a frame.
+    pub dynamic_faces: Option<u32>,
 }
 
 /// What a user chose of the local probe, each optional.
@@ -656,6 +658,7 @@ impl SceneChoices {
         self.probe.apply(&mut scene.probe);
         scene.dynamic.on = self.dynamic.unwrap_or(scene.dynamic.on);
         scene.dynamic.size = self.dynamic_size.unwrap_or(scene.dynamic.size);
+        scene.dynamic.faces_per_frame = self.dynamic_faces.unwrap_or(scene.dynamic.faces_per_frame);
     }
 
     /// The default scene with these choices.
@@ -771,6 +774,26 @@ impl Scene {
             .map(|o| (o, &self.material))
             .into_iter()
             .chain(self.props.iter().map(|p| (p.object, &p.material)))
+    }
+
+    /// Bounding spheres of the other objects (centre relative to `from`, radius in w), for
+    /// a depth-corrected lookup from a capture at `from`; `None` when there are more than
+    /// [`crate::probe::MAX_NEAR_BOUNDS`].
+    pub fn near_bounds(&self, from: Vec3) -> Option<Vec<glam::Vec4>> {
+        if self.props.len() > crate::probe::MAX_NEAR_BOUNDS {
+            return None;
+        }
+        let bound = |p: &Prop| {
+            let t = &p.object.transform;
+            // The unit shape's own bounding radius, scaled by its largest axis.
+            let unit = match p.object.shape {
+                Shape::Sphere | Shape::Model => 1.0,
+                Shape::Cube => 3f32.sqrt(),
+                Shape::Plane => 2f32.sqrt(),
+            };
+            (t.translation - from).extend(unit * t.scale.max_element() * 1.001)
+        };
+        Some(self.props.iter().map(bound).collect())
     }
 
     /// Whether the main object reads a dynamic cube map (on, and there is a main object).

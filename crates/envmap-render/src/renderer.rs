@@ -188,8 +188,9 @@ impl Variant {
             diffuse_ibl: scene.diffuse_from_sh(),
             tonemap: scene.tonemap.index(),
             transmission: scene.transmissive() || model_clear,
-            // A dynamic cube was captured at the object: it is read depth-corrected.
-            local: scene.probe.local && !scene.dynamic_on(),
+            // A dynamic cube is read depth-corrected; what it does not hold, through the
+            // probe.
+            local: scene.probe.local,
             dynamic: scene.dynamic_on(),
         }
     }
@@ -444,6 +445,9 @@ impl Renderer {
                 sampler_entry(2),
                 // The GGX-prefiltered chain (the sky leaves it unused).
                 texture_entry(3, wgpu::TextureViewDimension::Cube),
+                // The environment itself, when 1 is a dynamic cube (a mirror's rays that
+                // meet nothing near read it); else the same as 1.
+                texture_entry(4, wgpu::TextureViewDimension::Cube),
             ],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -847,7 +851,17 @@ impl Renderer {
         {
             if picture.use_dynamic {
                 // Depth-corrected lookups measure from the capture point.
-                u.probe.position = object.transform.translation.extend(0.0).to_array();
+                let centre = object.transform.translation;
+                u.capture = centre.extend(0.0).to_array();
+                match scene.near_bounds(centre) {
+                    Some(bounds) => {
+                        u.near_count = bounds.len() as u32;
+                        for (slot, b) in u.near.iter_mut().zip(&bounds) {
+                            *slot = b.to_array();
+                        }
+                    }
+                    None => u.near_count = u32::MAX,
+                }
             }
             match object.shape.builtin() {
                 None if self.model.is_none() => return Err(RenderError::NoModel),
@@ -949,16 +963,17 @@ impl Renderer {
         // Until a rough surface needs the chain, the environment stands in (pipelines
         // without GLOSSY never read it).
         let chain = env.prefiltered.as_ref().map_or(&env.view, |p| &p.view);
-        self.group(device, uniforms, &env.view, chain, label)
+        self.group(device, uniforms, &env.view, chain, &env.view, label)
     }
 
-    /// A bind group of `uniforms`, a cube and its prefiltered chain.
+    /// A bind group of `uniforms`, a cube, its prefiltered chain and the environment.
     fn group(
         &self,
         device: &wgpu::Device,
         uniforms: &wgpu::Buffer,
         cube: &wgpu::TextureView,
         chain: &wgpu::TextureView,
+        sky: &wgpu::TextureView,
         label: &str,
     ) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -969,6 +984,7 @@ impl Renderer {
                 wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(cube) },
                 wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&self.sampler) },
                 wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(chain) },
+                wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(sky) },
             ],
         })
     }
@@ -1135,7 +1151,14 @@ impl Renderer {
         let key = self.env_generation * 2 + dynamic.prefiltered.is_some() as u64;
         if dynamic.main_group.as_ref().is_none_or(|(k, _)| *k != key) {
             let chain = dynamic.prefiltered.as_ref().map_or(&dynamic.view, |p| &p.view);
-            let group = self.group(device, &picture.object_uniforms, &dynamic.view, chain, "dynamic object");
+            let group = self.group(
+                device,
+                &picture.object_uniforms,
+                &dynamic.view,
+                chain,
+                &env.view,
+                "dynamic object",
+            );
             dynamic.main_group = Some((key, group));
         }
         Ok(())

@@ -102,10 +102,17 @@ pub struct ObjectUniforms {
     pub shape: u32,
     /// 1: the exact Fresnel equations.
     pub exact_fresnel: u32,
+    /// How many of `near` hold bounds; more than 8: none known, always search.
+    pub near_count: u32,
     /// Padding to 16 bytes.
-    pub _pad1: [u32; 2],
+    pub _pad1: u32,
     /// The local probe.
     pub probe: ProbeUniforms,
+    /// With a dynamic cube, the other objects' bounding spheres about the capture point
+    /// (xyz centre, w radius; `envmap_core::probe::depth_corrected`).
+    pub near: [[f32; 4]; 8],
+    /// With a dynamic cube, its capture point (w unused).
+    pub capture: [f32; 4],
 }
 
 /// `ClearUniforms` in `shaders/reflect.wgsl`: one transmissive material, the scene's (in
@@ -206,7 +213,7 @@ const _: () = assert!(std::mem::size_of::<ClearUniforms>() == 48);
 const _: () = assert!(std::mem::size_of::<MaterialUniforms>() == 80);
 const _: () = assert!(std::mem::size_of::<ProbeUniforms>() == 48);
 const _: () = assert!(std::mem::size_of::<SkyUniforms>() == 160);
-const _: () = assert!(std::mem::size_of::<ObjectUniforms>() == 640);
+const _: () = assert!(std::mem::size_of::<ObjectUniforms>() == 784);
 const _: () = assert!(std::mem::size_of::<MipUniforms>() == 16);
 const _: () = assert!(std::mem::size_of::<PrefilterUniforms>() == 16);
 
@@ -318,8 +325,11 @@ impl ObjectUniforms {
                 Shape::Plane | Shape::Model => 0,
             },
             exact_fresnel: t.exact_fresnel as u32,
-            _pad1: [0; 2],
+            near_count: 0,
+            _pad1: 0,
             probe: ProbeUniforms::new(&scene.probe),
+            near: [[0.0; 4]; 8],
+            capture: [0.0; 4],
         }
     }
 }

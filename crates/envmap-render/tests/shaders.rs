@@ -304,7 +304,10 @@ fn uniform_structs_match_their_rust_twins() {
             ("clear", offset_of!(ObjectUniforms, clear)),
             ("shape", offset_of!(ObjectUniforms, shape)),
             ("exact_fresnel", offset_of!(ObjectUniforms, exact_fresnel)),
+            ("near_count", offset_of!(ObjectUniforms, near_count)),
             ("probe", offset_of!(ObjectUniforms, probe)),
+            ("near", offset_of!(ObjectUniforms, near)),
+            ("capture", offset_of!(ObjectUniforms, capture)),
         ],
     );
     check(
