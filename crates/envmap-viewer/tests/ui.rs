@@ -647,3 +647,53 @@ fn a_probe_chosen_at_start_survives_the_room_arriving() {
     let p = h.state().settings().probe;
     assert!(p.local && p.min.x == -4.0 && p.max.z == 4.5 && p.position.x == 0.5, "{p:?}");
 }
+
+#[test]
+fn a_scene_file_opens_its_objects_and_dynamic_reflections_follow_the_orbit() {
+    let file = envmap_core::scene_file::load(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/two-spheres.toml"),
+    )
+    .unwrap();
+    let options = ViewerOptions {
+        base_scene: Some(file.scene.clone()),
+        camera: file.camera,
+        env: file.environment.clone(),
+        ..ViewerOptions::default()
+    };
+    let Some(mut h) = viewer(options) else { return };
+    settle(&mut h);
+    assert_eq!(h.state().settings().props.len(), 1);
+    assert!(h.state().settings().dynamic.on);
+    h.get_by_label("2. sphere").click();
+    h.run_steps(2);
+    // The selected object's editor shows; add a cube, then remove it again.
+    h.get_by_label("+ cube").click();
+    h.run_steps(2);
+    assert_eq!(h.state().settings().props.len(), 2);
+    assert_eq!(h.state().settings().props[1].object.shape, envmap_core::Shape::Cube);
+    h.get_by_label("Remove").click();
+    h.run_steps(2);
+    assert_eq!(h.state().settings().props.len(), 1);
+    // Dynamic reflections off and on again change the mirror (it shows its neighbour).
+    let with = h.render().unwrap();
+    h.get_by_label("Dynamic reflections").click();
+    h.run_steps(3);
+    assert!(!h.state().settings().dynamic.on);
+    let without = h.render().unwrap();
+    let differ = with.pixels().zip(without.pixels()).filter(|(a, b)| a.0 != b.0).count();
+    assert!(differ > 200, "dynamic reflections changed {differ} pixels");
+    h.get_by_label("Dynamic reflections").click();
+    h.run_steps(2);
+    // The orbit moves object 2 round the main one, at its distance, and redraws.
+    let centre = file.scene.object.unwrap().transform.translation;
+    let before = h.state().settings().props[0].object.transform.translation;
+    h.get_by_label("Orbit: object 2 circles the main one").click();
+    for _ in 0..10 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        h.step();
+    }
+    let after = h.state().settings().props[0].object.transform.translation;
+    assert!((after - before).length() > 1e-3, "{before} -> {after}");
+    let r = |p: glam::Vec3| glam::Vec2::new(p.x - centre.x, p.z - centre.z).length();
+    assert!((r(after) - r(before)).abs() < 1e-3, "the orbit keeps its radius");
+}

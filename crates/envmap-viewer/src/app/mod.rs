@@ -143,6 +143,8 @@ pub struct ViewerApp {
     // GPU side had prepared at the last UI pass.
     warming: bool,
     painted: u64,
+    // The object the scene section edits: 0 the main one, k the k-th other.
+    selected: usize,
 }
 
 impl ViewerApp {
@@ -193,6 +195,7 @@ impl ViewerApp {
             layers: true,
             warming: true,
             painted: 0,
+            selected: 0,
             env_text: settings.env.clone(),
             settings,
             loading_env: None,
@@ -431,6 +434,7 @@ impl eframe::App for ViewerApp {
             }
         }
         let now = ui.input(|i| i.time);
+        let orbiting = self.animate(dt);
         self.poll_loading(frame.wgpu_render_state(), &ui.ctx().clone(), now);
         self.handle_input(ui);
         if let Some(rs) = frame.wgpu_render_state()
@@ -509,7 +513,7 @@ impl eframe::App for ViewerApp {
             ctx.request_repaint_after(std::time::Duration::from_millis(50));
         }
         // While pipeline variants remain to be warmed up, one more frame warms the next.
-        if self.cycle.is_some() || self.continuous || (self.warming && self.gpu_ready) {
+        if self.cycle.is_some() || self.continuous || orbiting || (self.warming && self.gpu_ready) {
             ctx.request_repaint();
         }
         if let Some(n) = self.quit_after {

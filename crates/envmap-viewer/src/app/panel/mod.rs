@@ -10,6 +10,7 @@ mod object;
 #[cfg(not(target_arch = "wasm32"))]
 mod output;
 mod refraction;
+mod scene;
 
 use super::ViewerApp;
 pub(crate) use environment::probe_for;
@@ -34,6 +35,8 @@ impl ViewerApp {
             self.environment_section(ui, now);
             ui.separator();
             self.object_section(ui, now);
+            ui.separator();
+            self.scene_section(ui);
             ui.separator();
             self.fresnel_section(ui);
             ui.separator();
