@@ -621,3 +621,50 @@ fn compare_sets_the_lookups_beside_the_ray_traced_truth_with_their_error() {
     assert!(stderr(&o).contains("over the memory budget of 1 GiB; use --size"), "{}", stderr(&o));
     assert!(!big.exists());
 }
+
+#[test]
+fn scene_files_render_and_their_mistakes_name_the_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenes/two-spheres.toml");
+    let base = ["--scene", scene, "--size", "128x72", "--backend", "cpu"];
+    let picture = |name: &str, extra: &[&str]| {
+        let mut a = base.to_vec();
+        a.extend_from_slice(extra);
+        let (o, out) = render(tmp.path(), name, &a);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        image::open(out).unwrap().into_rgb8()
+    };
+    // The file's two spheres: the red one right of centre; the flags change what it sets.
+    let two = picture("two.png", &[]);
+    let red = two.pixels().filter(|p| p[0] > 150 && p[1] < 60 && p[2] < 60).count();
+    assert!(red > 20, "{red} red pixels");
+    let flat = picture("flat.png", &["--reflections", "distant"]);
+    assert_ne!(two.as_raw(), flat.as_raw(), "dynamic reflections off changes the mirror");
+    let cube = picture("cube.png", &["--object", "cube"]);
+    assert_ne!(two.as_raw(), cube.as_raw());
+    // The traced truth of the same file, and compare's rows: distant and dynamic.
+    picture("traced.png", &["--reference", "raytrace", "--rays", "1"]);
+    let sheet = tmp.path().join("sheet.png");
+    let o = envmap(
+        &["compare", "--scene", scene, "--size", "80x45", "--backend", "cpu", "--rays", "1", "--out"]
+            .iter()
+            .copied()
+            .chain([sheet.to_str().unwrap()])
+            .collect::<Vec<_>>(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(text.contains("distant:") && text.contains("dynamic:"), "{text}");
+    // A bad file: exit 1, the file and the key named, nothing written.
+    let bad = tmp.path().join("bad.toml");
+    std::fs::write(&bad, "[[objects]]\nshape = \"sphere\"\nroughnes = 0.2\n").unwrap();
+    let (o, out) = render(tmp.path(), "bad.png", &["--scene", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("bad.toml") && stderr(&o).contains("roughnes"), "{}", stderr(&o));
+    assert!(!out.exists());
+    let (o, _) = render(tmp.path(), "none.png", &["--scene", tmp.path().join("none.toml").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("none.toml"), "{}", stderr(&o));
+    let (o, _) = render(tmp.path(), "faces.png", &["--dynamic-faces", "7"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}

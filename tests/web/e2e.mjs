@@ -162,6 +162,14 @@ async function run(mode) {
     await page.screenshot({ path: path.join(artifacts, `${mode}-debug.png`) });
     check(s.error === null, `builtin:debug loads (${s.error ?? "no error"})`);
     check(s.localProbe === false, `and reads the cube map as distant again`);
+    // A second object, and the main one reflecting it through a dynamic cube map.
+    await page.evaluate(() => { window.envmap.addObject("sphere"); window.envmap.setDynamic(true); });
+    s = await settle(page, (s) => s.objects === 2 && s.dynamic === true);
+    await page.evaluate(() => window.envmap.redraw());
+    s = await settle(page, (s) => s.objects === 2);
+    await page.screenshot({ path: path.join(artifacts, `${mode}-dynamic.png`) });
+    check(s.error === null && s.dynamic === true, `two objects with dynamic reflections draw (${s.error ?? "no error"})`);
+    await page.evaluate(() => window.envmap.setDynamic(false));
 
     // Dropped files (review findings of the hardening issue): sizes are checked against
     // the memory budget before anything is read, and the last drop wins, not the last

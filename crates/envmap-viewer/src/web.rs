@@ -89,6 +89,9 @@ impl WebHandle {
             "envMapping": s.material.env_mapping,
             // Reflections and the skybox box-projected from the local probe.
             "localProbe": s.probe.local,
+            // Objects in the scene (the main one included), and dynamic reflections.
+            "objects": s.props.len() + usize::from(s.object != crate::ObjectChoice::None),
+            "dynamic": s.dynamic.on,
             // The comparison with the ray-traced truth, once computed: its pictures'
             // captions and measured lines, or its error.
             "truth": app.truth().map(|t| match t {
@@ -214,6 +217,27 @@ impl WebHandle {
         };
         let mut app = self.app()?;
         app.settings_mut().object = choice;
+        app.request_repaint();
+        Ok(())
+    }
+
+    /// Add an object to the scene beside the others: "sphere", "cube" or "plane", as the
+    /// Scene section's buttons do.
+    #[wasm_bindgen(js_name = addObject)]
+    pub fn add_object(&self, name: String) -> Result<(), JsValue> {
+        let shape = envmap_core::Shape::parse(&name)
+            .ok_or_else(|| JsValue::from_str(&format!("no shape {name:?}: sphere, cube or plane")))?;
+        let mut app = self.app()?;
+        app.add_object(shape);
+        app.request_repaint();
+        Ok(())
+    }
+
+    /// Dynamic reflections on or off: the main object reflects the others.
+    #[wasm_bindgen(js_name = setDynamic)]
+    pub fn set_dynamic(&self, on: bool) -> Result<(), JsValue> {
+        let mut app = self.app()?;
+        app.settings_mut().dynamic.on = on;
         app.request_repaint();
         Ok(())
     }

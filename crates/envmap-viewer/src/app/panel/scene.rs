@@ -68,7 +68,7 @@ impl ViewerApp {
     }
 
     /// Add an object of `shape` beside the others, with a colour of its own.
-    pub(crate) fn add_object(&mut self, shape: Shape) {
+    pub fn add_object(&mut self, shape: Shape) {
         let k = self.settings.props.len();
         let mut object = SceneObject::new(shape);
         if shape != Shape::Plane {
