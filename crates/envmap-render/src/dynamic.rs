@@ -152,16 +152,18 @@ impl DynamicCube {
         faces
     }
 
-    /// Build the mip chain from level 0, and the prefiltered chain when `glossy`.
+    /// Build the mip chains of `faces` from their level 0, and the prefiltered chain (of
+    /// every face: each reads them all) when `glossy`.
     pub fn filter(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         mips: &mut MipGenerator,
         prefilterer: &mut crate::prefilter::Prefilterer,
+        faces: &[u32],
         glossy: bool,
     ) {
-        mips.generate(device, queue, &self.texture, self.size, None);
+        mips.generate_faces(device, queue, &self.texture, self.size, faces, None);
         if !glossy {
             return;
         }

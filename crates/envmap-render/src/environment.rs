@@ -144,6 +144,21 @@ impl MipGenerator {
         queue: &wgpu::Queue,
         texture: &wgpu::Texture,
         size: u32,
+        timer: Option<&mut crate::PassTimer>,
+    ) {
+        self.generate_faces(device, queue, texture, size, &[0, 1, 2, 3, 4, 5], timer);
+    }
+
+    /// [`MipGenerator::generate`] for some faces only: each level of a face is made from
+    /// that face's level above alone (a texel's centre is the corner of four texels of
+    /// the same face), so a dynamic cube updated a face at a time rebuilds just its chain.
+    pub(crate) fn generate_faces(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        texture: &wgpu::Texture,
+        size: u32,
+        faces: &[u32],
         mut timer: Option<&mut crate::PassTimer>,
     ) {
         let levels = mip_count(size);
@@ -181,7 +196,7 @@ impl MipGenerator {
                     },
                 ],
             });
-            for face in 0..6u32 {
+            for &face in faces {
                 let offset = ((level as u64 - 1) * 6 + face as u64) * stride;
                 draw_face(&mut encoder, "mipmap", texture, level, face, pipeline, &bind_group, offset);
             }

@@ -207,6 +207,11 @@ impl Headless {
         self.picture.kind()
     }
 
+    /// The dynamic cube map of the last frame with dynamic reflections.
+    pub fn dynamic_cube(&self) -> Option<&wgpu::Texture> {
+        self.picture.dynamic_cube()
+    }
+
     /// Faces of the dynamic cube map the last frame captured.
     pub fn captured_faces(&self) -> u32 {
         self.picture.captured_faces()

@@ -136,6 +136,12 @@ impl Picture {
         self.kind
     }
 
+    /// The dynamic cube map's texture (linear `Rgba16Float`, nearness in alpha), once a
+    /// frame with dynamic reflections has been prepared.
+    pub fn dynamic_cube(&self) -> Option<&wgpu::Texture> {
+        self.dynamic.as_ref().map(|d| &d.texture)
+    }
+
     /// How many faces of the dynamic cube map the last prepared frame captured (0 without
     /// dynamic reflections).
     pub fn captured_faces(&self) -> u32 {
@@ -1101,6 +1107,7 @@ impl Renderer {
         };
         let dynamic = picture.dynamic.as_mut().ok_or(RenderError::NotPrepared)?;
         let faces = dynamic.faces_to_capture(scene.dynamic.faces_per_frame);
+        let captured: Vec<u32> = faces.iter().map(|&f| f as u32).collect();
         let (near, far) = envmap_core::cpu::CAPTURE_CLIP;
         let centre = object.transform.translation;
         let to_env = scene.env_matrix();
@@ -1147,7 +1154,7 @@ impl Renderer {
             }
         }
         queue.submit([encoder.finish()]);
-        dynamic.filter(device, queue, &mut self.mips, &mut self.prefilterer, scene.glossy());
+        dynamic.filter(device, queue, &mut self.mips, &mut self.prefilterer, &captured, scene.glossy());
         let key = self.env_generation * 2 + dynamic.prefiltered.is_some() as u64;
         if dynamic.main_group.as_ref().is_none_or(|(k, _)| *k != key) {
             let chain = dynamic.prefiltered.as_ref().map_or(&dynamic.view, |p| &p.view);

@@ -12,7 +12,7 @@ use envmap_core::scene_file;
 use envmap_core::{OrbitCamera, Scene};
 use envmap_testkit::snapshot;
 use envmap_testkit::thresholds::*;
-use support::{SetCube, cpu_image, env, headless};
+use support::{SetCube, cpu_env, cpu_image, env, headless, read_face_f16};
 
 const SIZE: (u32, u32) = (256, 144);
 
@@ -126,4 +126,59 @@ fn a_face_budget_catches_up_in_six_frames() {
     scene.dynamic.on = false;
     gpu.render(&scene, &cam, SIZE).unwrap();
     assert_eq!(gpu.captured_faces(), 0);
+}
+
+#[test]
+fn the_gpu_and_the_cpu_capture_the_same_cube() {
+    // The cube each renderer captures around the main object, face by face: the colours
+    // as sRGB pictures under the agreement thresholds, the nearness (alpha) within a few
+    // per cent where both see the same thing.
+    let Some(mut gpu) = headless() else { return };
+    for file in ["two-spheres.toml", "room-mirror.toml"] {
+        let f = example(file);
+        let cube = env(f.environment.as_deref().unwrap());
+        gpu.set_cube(&cube).unwrap();
+        let mut scene = f.scene.clone();
+        scene.dynamic.size = 128;
+        gpu.render(&scene, &f.camera.unwrap(), (64, 36)).unwrap();
+        let texture = gpu.dynamic_cube().expect("a dynamic cube").clone();
+        let cpu = envmap_core::cpu::capture(&scene, &cpu_env(&cube, &scene)).unwrap();
+        let n = 128u32;
+        for face in envmap_core::Face::ALL {
+            let g = read_face_f16(&gpu, &texture, face);
+            let c = cpu.face_linear_f32(face).unwrap();
+            let picture = |t: &[f32]| {
+                let mut img = image::RgbaImage::new(n, n);
+                for (px, v) in img.pixels_mut().zip(t.chunks(4)) {
+                    let [r, g, b] = envmap_core::color::linear_to_srgb8(glam::Vec3::new(v[0], v[1], v[2]));
+                    *px = image::Rgba([r, g, b, 255]);
+                }
+                img
+            };
+            let flip = snapshot::flip(&picture(c), &picture(&g));
+            let name = format!("{file} {face}");
+            if !flip.within(AGREEMENT) {
+                snapshot::keep_failure(&format!("capture-{file}-{face}-gpu"), &picture(&g), Some(&flip.map));
+                snapshot::keep_failure(&format!("capture-{file}-{face}-cpu"), &picture(c), None);
+                panic!("{name}: captures disagree: mean {:.4} p99 {:.4}", flip.mean, flip.p99);
+            }
+            // Nearness: equal where both texels see the same (silhouettes aside).
+            let (mut same, mut close) = (0, 0);
+            for (a, b) in g.chunks(4).zip(c.chunks(4)) {
+                if (a[3] > 0.0) == (b[3] > 0.0) {
+                    same += 1;
+                    if (a[3] - b[3]).abs() <= 0.02 * b[3].max(1e-3) + 1e-3 {
+                        close += 1;
+                    }
+                }
+            }
+            let all = (n * n) as usize;
+            assert!(same as f32 >= 0.995 * all as f32, "{name}: sky against object in {} texels", all - same);
+            assert!(
+                close as f32 >= 0.99 * same as f32,
+                "{name}: nearness differs in {} texels",
+                same - close
+            );
+        }
+    }
 }

@@ -29,6 +29,47 @@ pub fn env(spec: &str) -> CubeMap {
     load_environment(spec, &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// One face of level 0 of an `Rgba16Float` cube texture, read back as linear floats, four
+/// a texel, rows unpadded.
+pub fn read_face_f16(gpu: &Headless, texture: &wgpu::Texture, face: envmap_core::Face) -> Vec<f32> {
+    let n = texture.width();
+    let row = (n * 8).div_ceil(256) * 256;
+    let buf = gpu.gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size: (row * n) as u64,
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let mut enc = gpu.gpu.device.create_command_encoder(&Default::default());
+    enc.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d { x: 0, y: 0, z: face.layer() as u32 },
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buf,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(row),
+                rows_per_image: Some(n),
+            },
+        },
+        wgpu::Extent3d { width: n, height: n, depth_or_array_layers: 1 },
+    );
+    gpu.gpu.queue.submit([enc.finish()]);
+    buf.slice(..).map_async(wgpu::MapMode::Read, |r| r.expect("map the readback buffer"));
+    gpu.gpu.device.poll(wgpu::PollType::wait_indefinitely()).expect("wait for the GPU");
+    let data = buf.slice(..).get_mapped_range().expect("mapped").to_vec();
+    let mut out = Vec::with_capacity((n * n * 4) as usize);
+    for y in 0..n as usize {
+        let line = &data[y * row as usize..][..n as usize * 8];
+        out.extend(line.chunks(2).map(|h| half::f16::from_le_bytes([h[0], h[1]]).to_f32()));
+    }
+    out
+}
+
 /// One face of one mip level of a cube texture with 4-byte texels, read back:
 /// the bytes, rows padded to `padded_row_bytes(n)`, and `n`, the level's edge length.
 pub fn read_face(
