@@ -256,6 +256,10 @@ fn neighbours(scene: &Scene, model_transmissive: bool) -> (Vec<Variant>, Vec<Var
     objects.push(Variant { diffuse_ibl: !object.diffuse_ibl, ..object });
     objects.push(Variant { transmission: !object.transmission, ..object });
     objects.push(Variant { local: !object.local, ..object });
+    if !scene.props.is_empty() {
+        // With other objects, dynamic reflections are a toggle away too.
+        objects.push(Variant { dynamic: !object.dynamic, ..object });
+    }
     let sky = Variant::sky(scene);
     let mut skies: Vec<Variant> = tonemaps(sky).collect();
     skies.push(Variant { local: !sky.local, ..sky });

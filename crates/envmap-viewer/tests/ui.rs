@@ -648,18 +648,22 @@ fn a_probe_chosen_at_start_survives_the_room_arriving() {
     assert!(p.local && p.min.x == -4.0 && p.max.z == 4.5 && p.position.x == 0.5, "{p:?}");
 }
 
-#[test]
-fn a_scene_file_opens_its_objects_and_dynamic_reflections_follow_the_orbit() {
-    let file = envmap_core::scene_file::load(
-        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/two-spheres.toml"),
-    )
-    .unwrap();
+/// An example scene file, and the options that open the viewer on it (as `envmap --scene`).
+fn scene_options(name: &str) -> (envmap_core::scene_file::SceneFile, ViewerOptions) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes").join(name);
+    let file = envmap_core::scene_file::load(&path).unwrap();
     let options = ViewerOptions {
         base_scene: Some(file.scene.clone()),
         camera: file.camera,
         env: file.environment.clone(),
         ..ViewerOptions::default()
     };
+    (file, options)
+}
+
+#[test]
+fn a_scene_file_opens_its_objects_and_dynamic_reflections_follow_the_orbit() {
+    let (file, options) = scene_options("two-spheres.toml");
     let Some(mut h) = viewer(options) else { return };
     settle(&mut h);
     assert_eq!(h.state().settings().props.len(), 1);
@@ -696,4 +700,23 @@ fn a_scene_file_opens_its_objects_and_dynamic_reflections_follow_the_orbit() {
     assert!((after - before).length() > 1e-3, "{before} -> {after}");
     let r = |p: glam::Vec3| glam::Vec2::new(p.x - centre.x, p.z - centre.z).length();
     assert!((r(after) - r(before)).abs() < 1e-3, "the orbit keeps its radius");
+}
+
+#[test]
+fn the_truth_window_sets_the_dynamic_lookup_beside_the_others() {
+    let (_, options) = scene_options("two-spheres.toml");
+    let Some(mut h) = viewer(options) else { return };
+    settle(&mut h);
+    h.get_by_label("Compare with the ray-traced truth").click();
+    h.run_steps(1);
+    wait_for_truth(&mut h);
+    let (captions, lines) = h.state().truth().expect("the comparison came back").unwrap();
+    // Distant and dynamic (no box projection in a distant sky), the truth, two errors.
+    assert_eq!(captions.len(), 5, "{captions:?}");
+    assert!(captions.iter().any(|c| c.starts_with("dynamic")), "{captions:?}");
+    let mean = |name: &str| -> f32 {
+        let l = lines.iter().find(|l| l.starts_with(name)).unwrap_or_else(|| panic!("{lines:?}"));
+        l.split("mean FLIP ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap()
+    };
+    assert!(mean("distant") > 1.5 * mean("dynamic"), "{lines:?}");
 }

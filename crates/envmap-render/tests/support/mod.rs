@@ -33,35 +33,7 @@ pub fn env(spec: &str) -> CubeMap {
 /// a texel, rows unpadded.
 pub fn read_face_f16(gpu: &Headless, texture: &wgpu::Texture, face: envmap_core::Face) -> Vec<f32> {
     let n = texture.width();
-    let row = (n * 8).div_ceil(256) * 256;
-    let buf = gpu.gpu.device.create_buffer(&wgpu::BufferDescriptor {
-        label: None,
-        size: (row * n) as u64,
-        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-        mapped_at_creation: false,
-    });
-    let mut enc = gpu.gpu.device.create_command_encoder(&Default::default());
-    enc.copy_texture_to_buffer(
-        wgpu::TexelCopyTextureInfo {
-            texture,
-            mip_level: 0,
-            origin: wgpu::Origin3d { x: 0, y: 0, z: face.layer() as u32 },
-            aspect: wgpu::TextureAspect::All,
-        },
-        wgpu::TexelCopyBufferInfo {
-            buffer: &buf,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(row),
-                rows_per_image: Some(n),
-            },
-        },
-        wgpu::Extent3d { width: n, height: n, depth_or_array_layers: 1 },
-    );
-    gpu.gpu.queue.submit([enc.finish()]);
-    buf.slice(..).map_async(wgpu::MapMode::Read, |r| r.expect("map the readback buffer"));
-    gpu.gpu.device.poll(wgpu::PollType::wait_indefinitely()).expect("wait for the GPU");
-    let data = buf.slice(..).get_mapped_range().expect("mapped").to_vec();
+    let (data, row) = read_texels(gpu, texture, 0, face, 8);
     let mut out = Vec::with_capacity((n * n * 4) as usize);
     for y in 0..n as usize {
         let line = &data[y * row as usize..][..n as usize * 8];
@@ -79,7 +51,20 @@ pub fn read_face(
     face: envmap_core::Face,
 ) -> (Vec<u8>, u32) {
     let n = (texture.width() >> level).max(1);
-    let row = envmap_render::headless::padded_row_bytes(n);
+    (read_texels(gpu, texture, level, face, 4).0, n)
+}
+
+/// The bytes of one face of one level with `texel` bytes a texel, and the padded row
+/// length (a multiple of 256, as copies want).
+fn read_texels(
+    gpu: &Headless,
+    texture: &wgpu::Texture,
+    level: u32,
+    face: envmap_core::Face,
+    texel: u32,
+) -> (Vec<u8>, u32) {
+    let n = (texture.width() >> level).max(1);
+    let row = (n * texel).div_ceil(256) * 256;
     let buf = gpu.gpu.device.create_buffer(&wgpu::BufferDescriptor {
         label: None,
         size: (row * n) as u64,
@@ -108,7 +93,7 @@ pub fn read_face(
     buf.slice(..).map_async(wgpu::MapMode::Read, |r| r.expect("map the readback buffer"));
     gpu.gpu.device.poll(wgpu::PollType::wait_indefinitely()).expect("wait for the GPU");
     let data = buf.slice(..).get_mapped_range().expect("mapped").to_vec();
-    (data, n)
+    (data, row)
 }
 
 /// Showing a plain cube map on a headless renderer, prepared with what any test scene
