@@ -44,13 +44,19 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
             (side as u64 * h as u64 / w as u64) as u32
         );
     }
+    let model = args.load_model()?;
+    if model.is_some() && args.backend == Backend::Cpu {
+        anyhow::bail!(
+            "the CPU renderer does not draw glTF models: compare a model with --backend gpu (the default)"
+        );
+    }
     let scene = args.scene();
-    let camera = args.camera(None);
+    let camera = args.camera(model.as_ref());
     let env = crate::load_env(args)?;
     // The tracer's own copy: the renderers take theirs.
     let traced_env = env.clone();
     let world = args.surroundings(&traced_env, &scene);
-    trace::check_scene(&scene, world)?;
+    trace::check_scene_with(&scene, world, model.as_ref())?;
     let variants = trace::lookup_variants(&scene, world);
 
     let mut pictures = Vec::new();
@@ -58,6 +64,7 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
         Backend::Gpu => {
             let mut gpu = crate::open_gpu(&args.settings())?;
             crate::upload_env(&mut gpu, env, &variants[0].1)?;
+            gpu.set_model(model.as_ref())?;
             for (_, s) in &variants {
                 pictures.push(gpu.render(s, &camera, (w, h))?);
             }
@@ -71,11 +78,12 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
         }
     }
     let start = std::time::Instant::now();
-    let truth = trace::render(
+    let truth = trace::render_with(
         &scene,
         &camera,
         world,
         &TraceSettings { width: w, height: h, samples_per_side: args.rays },
+        model.as_ref(),
     )?;
     eprintln!(
         "ray traced {}x{} at {} rays a pixel in {:.0} ms",
@@ -85,7 +93,7 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
         start.elapsed().as_secs_f64() * 1e3
     );
 
-    let mask = trace::object_pixels(&scene, &camera, w, h);
+    let mask = trace::object_pixels_with(&scene, &camera, w, h, model.as_ref());
     let mut captions = Vec::new();
     let mut errors = Vec::new();
     for ((name, _), picture) in variants.iter().zip(&pictures) {

@@ -175,13 +175,14 @@ fn render_traced(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result
     if args.backend != Backend::Cpu {
         anyhow::bail!("--reference raytrace runs on the CPU: add --backend cpu");
     }
-    let (scene, camera) = (args.scene(), args.camera(None));
+    let model = args.load_model()?;
+    let (scene, camera) = (args.scene(), args.camera(model.as_ref()));
     let env = load_env(args)?;
     let world = args.surroundings(&env, &scene);
     let settings =
         trace::TraceSettings { width: args.size.0, height: args.size.1, samples_per_side: args.rays };
     let start = Instant::now();
-    let img = trace::render(&scene, &camera, world, &settings)?;
+    let img = trace::render_with(&scene, &camera, world, &settings, model.as_ref())?;
     let took = start.elapsed();
     envmap_core::output::write_png(&img, out, force)?;
     eprintln!(

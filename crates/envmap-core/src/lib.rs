@@ -33,6 +33,7 @@
 
 pub mod bake;
 pub mod builtin;
+pub mod bvh;
 pub mod camera;
 pub mod color;
 pub mod cpu;

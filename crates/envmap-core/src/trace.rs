@@ -17,7 +17,9 @@
 //! the comparison measures what the lookups approximate (the prefiltered lobe, the
 //! parallax, the filtering), not a different BRDF fit.
 //!
-//! Every object of the scene is traced (spheres, cubes and planes, exactly): a reflected
+//! Every object of the scene is traced (spheres, cubes and planes exactly, a glTF model's
+//! triangles through a bounding-volume hierarchy, [`crate::bvh`], with its materials'
+//! colours and F0 as the GPU has them): a reflected
 //! ray that meets another object shades it, and so on up to [`MAX_BOUNCES`] surfaces a
 //! path, after which the ray reads the surroundings as if nothing were in the way. Below
 //! the first surface a rough object traces [`DEEP_GLOSSY_RAYS`] rays instead of
@@ -27,13 +29,15 @@
 //! (and parallax) separate the approximations from the truth.
 //!
 //! Not traced: refraction, diffuse light from the surroundings, shadows (the renderers
-//! have none either), glTF models; each is refused with a clear error.
+//! have none either); each is refused with a clear error.
 
+use crate::bvh::MeshBvh;
 use crate::camera::{OrbitCamera, RayGen};
 use crate::cubemap::CubeMap;
 use crate::ibl::ggx::{ggx_half_vector, hammersley};
 use crate::ibl::specular_fresnel;
 use crate::material::{Material, ParamError, SurfacePoint, blend, fresnel, phong_with_ambient};
+use crate::model::Model;
 use crate::probe::LocalProbe;
 use crate::scene::{PreparedObject, Scene, Shape};
 use crate::tonemap::expose_and_map;
@@ -157,13 +161,27 @@ pub struct TraceSettings {
 /// light from the environment, and for the room no turn or mirror of the environment (the
 /// traced room stands in the world; a turned lookup would no longer be of the same room).
 pub fn check_scene(scene: &Scene, world: Surroundings<'_>) -> Result<(), ParamError> {
+    check_scene_with(scene, world, None)
+}
+
+/// [`check_scene`] with the glTF model the main object may be.
+pub fn check_scene_with(
+    scene: &Scene,
+    world: Surroundings<'_>,
+    model: Option<&Model>,
+) -> Result<(), ParamError> {
     scene.validate()?;
     if scene.object.is_some_and(|o| o.shape == Shape::Model) {
-        return Err(ParamError::new(
-            "object",
-            "a sphere, a cube or a plane for the ray tracer",
-            "a glTF model",
-        ));
+        let Some(model) = model else {
+            return Err(ParamError::new("object", "a loaded glTF model for the ray tracer", "no model"));
+        };
+        if model.primitives.iter().any(|p| p.material.transmission.is_some()) && scene.material.env_mapping {
+            return Err(ParamError::new(
+                "model",
+                "opaque for the ray tracer (refraction is not traced yet)",
+                "a transmissive material",
+            ));
+        }
     }
     for (_, m) in scene.objects() {
         if m.env_mapping && m.transmission.is_on() {
@@ -192,26 +210,47 @@ pub fn check_scene(scene: &Scene, world: Surroundings<'_>) -> Result<(), ParamEr
     Ok(())
 }
 
+/// One object's surface: analytic, or a model's triangles.
+enum Surface {
+    Analytic(PreparedObject),
+    Mesh(Box<MeshBvh>),
+}
+
+/// Where a ray meets an object: its index, the distance, the unit normal, and on a model
+/// the base colour and F0 its material has there.
+type Hit = (usize, f32, Vec3, Option<(Vec3, f32)>);
+
 /// The scene's objects, ready for rays.
 struct Objects<'a> {
-    list: Vec<(PreparedObject, &'a Material)>,
+    list: Vec<(Surface, &'a Material)>,
 }
 
 impl<'a> Objects<'a> {
-    fn of(scene: &'a Scene) -> Self {
-        Objects { list: scene.objects().filter_map(|(o, m)| Some((o.prepare()?, m))).collect() }
+    fn of(scene: &'a Scene, model: Option<&Model>) -> Self {
+        let surface = |o: crate::SceneObject| match (o.shape, model) {
+            (Shape::Model, Some(m)) => Some(Surface::Mesh(Box::new(MeshBvh::build(m, &o.transform)))),
+            _ => o.prepare().map(Surface::Analytic),
+        };
+        Objects { list: scene.objects().filter_map(|(o, m)| Some((surface(o)?, m))).collect() }
     }
 
-    /// The nearest hit with `t_min < t <= t_max`: the object's index, the distance and
-    /// the unit normal.
-    fn nearest(&self, o: Vec3, d: Vec3, t_min: f32, t_max: f32) -> Option<(usize, f32, Vec3)> {
-        let mut best: Option<(usize, f32, Vec3)> = None;
-        for (k, (obj, _)) in self.list.iter().enumerate() {
+    /// The nearest hit with `t_min < t <= t_max`.
+    fn nearest(&self, o: Vec3, d: Vec3, t_min: f32, t_max: f32) -> Option<Hit> {
+        let mut best: Option<Hit> = None;
+        for (k, (surface, _)) in self.list.iter().enumerate() {
             let limit = best.map_or(t_max, |b| b.1);
-            if let Some((t, n)) = obj.intersect_within(o, d, t_min, limit)
-                && best.is_none_or(|b| t < b.1)
+            let hit = match surface {
+                Surface::Analytic(obj) => {
+                    obj.intersect_within(o, d, t_min, limit).map(|(t, n)| (k, t, n, None))
+                }
+                Surface::Mesh(bvh) => bvh
+                    .intersect(o, d, t_min.max(1e-4), limit)
+                    .map(|h| (k, h.t, h.normal, Some((h.base_color, h.f0)))),
+            };
+            if let Some(h) = hit
+                && best.is_none_or(|b| h.1 < b.1)
             {
-                best = Some((k, t, n));
+                best = Some(h);
             }
         }
         best
@@ -232,17 +271,35 @@ impl Tracer<'_> {
             return self.world.radiance(o, d);
         }
         match self.objects.nearest(o, d, 1e-4, f32::INFINITY) {
-            Some((k, t, n)) => self.shade(k, o + t * d, n, -d, depth + 1, seed),
+            Some((k, t, n, on_mesh)) => self.shade(k, o + t * d, n, on_mesh, -d, depth + 1, seed),
             None => self.world.radiance(o, d),
         }
     }
 
     /// Linear radiance leaving object `k` at `at` (outward normal `n`) towards `v`, this
     /// being the `depth`-th surface of the path.
-    fn shade(&self, k: usize, at: Vec3, n: Vec3, v: Vec3, depth: u32, seed: Vec2) -> Vec3 {
+    #[allow(clippy::too_many_arguments)]
+    fn shade(
+        &self,
+        k: usize,
+        at: Vec3,
+        n: Vec3,
+        on_mesh: Option<(Vec3, f32)>,
+        v: Vec3,
+        depth: u32,
+        seed: Vec2,
+    ) -> Vec3 {
         let scene = self.scene;
-        let m = self.objects.list[k].1;
-        let n = if n.dot(v) < 0.0 { -n } else { n };
+        let own = self.objects.list[k].1;
+        // On a model, its material's colour and (unless one is chosen) F0, as the GPU has.
+        let model_material = on_mesh.map(|(base, f0)| Material {
+            base_color: base,
+            f0: if own.f0_from_model { crate::F0::new(f0).unwrap_or(own.f0) } else { own.f0 },
+            ..*own
+        });
+        let m = model_material.as_ref().unwrap_or(own);
+        // A model's normal already faces the ray (crate::bvh::MeshHit::normal).
+        let n = if on_mesh.is_none() && n.dot(v) < 0.0 { -n } else { n };
         let p = SurfacePoint { n, v };
         let l_d = phong_with_ambient(m, &scene.light, &p, Vec3::splat(m.ambient));
         if !m.env_mapping {
@@ -268,8 +325,8 @@ impl Tracer<'_> {
     fn sample(&self, rays: &RayGen, pos: Vec2, seed: Vec2) -> Vec3 {
         let dir = rays.dir(rays.ndc(pos));
         let (near, far) = rays.clip_range(dir);
-        if let Some((k, t, n)) = self.objects.nearest(rays.eye, dir, near, far) {
-            return self.shade(k, rays.eye + t * dir, n, -dir, 1, seed);
+        if let Some((k, t, n, on_mesh)) = self.objects.nearest(rays.eye, dir, near, far) {
+            return self.shade(k, rays.eye + t * dir, n, on_mesh, -dir, 1, seed);
         }
         let scene = self.scene;
         if !scene.skybox {
@@ -286,13 +343,25 @@ pub fn render_linear(
     world: Surroundings<'_>,
     settings: &TraceSettings,
 ) -> Result<Vec<Vec3>, ParamError> {
+    render_linear_with(scene, camera, world, settings, None)
+}
+
+/// [`render_linear`] with the glTF model the main object may be (its triangles through a
+/// bounding-volume hierarchy, [`crate::bvh`]).
+pub fn render_linear_with(
+    scene: &Scene,
+    camera: &OrbitCamera,
+    world: Surroundings<'_>,
+    settings: &TraceSettings,
+    model: Option<&Model>,
+) -> Result<Vec<Vec3>, ParamError> {
     crate::cpu::RenderSettings { width: settings.width, height: settings.height, samples: 1 }.validate()?;
     if !(1..=16).contains(&settings.samples_per_side) {
         return Err(ParamError::new("samples a side", "between 1 and 16", settings.samples_per_side));
     }
-    check_scene(scene, world)?;
+    check_scene_with(scene, world, model)?;
     camera.validate()?;
-    let tracer = Tracer { scene, objects: Objects::of(scene), world };
+    let tracer = Tracer { scene, objects: Objects::of(scene, model), world };
     let (w, n) = (settings.width as usize, settings.samples_per_side);
     let rays = RayGen::new(camera, settings.width, settings.height);
     let mut out = vec![Vec3::ZERO; w * settings.height as usize];
@@ -342,16 +411,27 @@ pub fn lookup_variants(scene: &Scene, world: Surroundings<'_>) -> Vec<(&'static 
 /// background by each renderer's own sample pattern, which is not what a comparison of
 /// lookups measures.) Row-major from the top; all false without an object.
 pub fn object_pixels(scene: &Scene, camera: &OrbitCamera, width: u32, height: u32) -> Vec<bool> {
+    object_pixels_with(scene, camera, width, height, None)
+}
+
+/// [`object_pixels`] with the glTF model the main object may be.
+pub fn object_pixels_with(
+    scene: &Scene,
+    camera: &OrbitCamera,
+    width: u32,
+    height: u32,
+    model: Option<&Model>,
+) -> Vec<bool> {
     let rays = RayGen::new(camera, width.max(1), height.max(1));
     let (w, h) = (width as i64, height as i64);
-    let main = scene.object.is_some_and(|o| o.prepare().is_some());
-    let objects = Objects::of(scene);
+    let objects = Objects::of(scene, model);
+    let main = scene.object.is_some() && objects.list.len() > scene.props.len();
     let on: Vec<bool> = (0..h)
         .flat_map(|y| (0..w).map(move |x| (x, y)))
         .map(|(x, y)| {
             let d = rays.dir(rays.ndc(Vec2::new(x as f32 + 0.5, y as f32 + 0.5)));
             let (near, far) = rays.clip_range(d);
-            main && objects.nearest(rays.eye, d, near, far).is_some_and(|(k, _, _)| k == 0)
+            main && objects.nearest(rays.eye, d, near, far).is_some_and(|h| h.0 == 0)
         })
         .collect();
     let at = |x: i64, y: i64| x >= 0 && y >= 0 && x < w && y < h && on[(y * w + x) as usize];
@@ -368,7 +448,18 @@ pub fn render(
     world: Surroundings<'_>,
     settings: &TraceSettings,
 ) -> Result<image::RgbaImage, ParamError> {
-    let linear = render_linear(scene, camera, world, settings)?;
+    render_with(scene, camera, world, settings, None)
+}
+
+/// [`render`] with the glTF model the main object may be.
+pub fn render_with(
+    scene: &Scene,
+    camera: &OrbitCamera,
+    world: Surroundings<'_>,
+    settings: &TraceSettings,
+    model: Option<&Model>,
+) -> Result<image::RgbaImage, ParamError> {
+    let linear = render_linear_with(scene, camera, world, settings, model)?;
     Ok(crate::cpu::srgb8_image(settings.width, settings.height, linear))
 }
 

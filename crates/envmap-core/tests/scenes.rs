@@ -226,3 +226,31 @@ fn the_example_scenes_load() {
     names.sort();
     assert_eq!(names, ["fox-on-a-plane.toml", "room-mirror.toml", "two-spheres.toml"]);
 }
+
+#[test]
+fn the_tracer_follows_a_model_through_its_tree_and_sees_it_in_the_floor() {
+    // The Fox on its polished plane: traced, the floor under it shows its orange; with the
+    // plane alone, the same pixels are the floor's own blue-grey.
+    let f = scene_file::load(&repo_file("assets/scenes/fox-on-a-plane.toml")).unwrap();
+    let model = envmap_core::model::load_model(f.model.as_ref().unwrap(), &Default::default()).unwrap();
+    let env = sky();
+    let cam = f.camera.unwrap();
+    let settings = TraceSettings { width: 96, height: 54, samples_per_side: 1 };
+    let world = Surroundings::distant(&env, &f.scene);
+    assert!(trace::render(&f.scene, &cam, world, &settings).is_err(), "a model needs its triangles");
+    let with = trace::render_with(&f.scene, &cam, world, &settings, Some(&model)).unwrap();
+    let empty = Scene { object: None, ..f.scene.clone() };
+    let without = trace::render(&empty, &cam, world, &settings).unwrap();
+    let mask = trace::object_pixels_with(&f.scene, &cam, 96, 54, Some(&model));
+    assert!(mask.iter().filter(|m| **m).count() > 40, "the fox covers some pixels");
+    // Below the fox's feet (the bottom third of the picture), off the fox itself.
+    let warmer = (36..54)
+        .flat_map(|y| (0..96).map(move |x| (x, y)))
+        .filter(|&(x, y)| !mask[(y * 96 + x) as usize])
+        .filter(|&(x, y)| {
+            let (a, b) = (with.get_pixel(x, y), without.get_pixel(x, y));
+            a[0] as i32 - a[2] as i32 > b[0] as i32 - b[2] as i32 + 6
+        })
+        .count();
+    assert!(warmer > 20, "{warmer} floor pixels take the fox's colour");
+}
