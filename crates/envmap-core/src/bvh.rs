@@ -151,12 +151,19 @@ impl MeshBvh {
         if self.triangles.is_empty() {
             return None;
         }
+        let inv = d.recip();
         let mut best: Option<(f32, usize, f32, f32)> = None;
-        let mut stack = vec![0usize];
-        while let Some(i) = stack.pop() {
+        // A fixed stack: no allocation a ray (the tree's depth stays far below 64 for any
+        // model the loader accepts; deeper nodes would be skipped, not overrun).
+        let mut stack = [0u32; 64];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let i = stack[top] as usize;
             let node = self.nodes[i];
             let limit = best.map_or(t_max, |b| b.0);
-            let (near, far) = crate::scene::slabs(o, d, node.lo, node.hi);
+            let (ta, tb) = ((node.lo - o) * inv, (node.hi - o) * inv);
+            let (near, far) = (ta.min(tb).max_element(), ta.max(tb).min_element());
             // NaN (a ray along a box's face) is not a miss here: test what is inside.
             if near > far || far < t_min || near > limit {
                 continue;
@@ -168,10 +175,11 @@ impl MeshBvh {
                     let n = self.nodes[k];
                     ((n.lo + n.hi) * 0.5 - o).dot(d)
                 };
-                if entry(a) <= entry(b) {
-                    stack.extend([b, a]);
-                } else {
-                    stack.extend([a, b]);
+                let (first, second) = if entry(a) <= entry(b) { (b, a) } else { (a, b) };
+                if top + 2 <= stack.len() {
+                    stack[top] = first as u32;
+                    stack[top + 1] = second as u32;
+                    top += 2;
                 }
                 continue;
             }
