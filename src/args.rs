@@ -362,8 +362,9 @@ pub struct SceneArgs {
     #[arg(long, value_enum, default_value = "gpu")]
     pub backend: Backend,
     /// What the CPU backend computes: the environment-mapped picture (envmap, the GPU's
-    /// oracle), or the ray-traced ground truth it approximates (raytrace: the surroundings
-    /// as geometry, so far builtin:room; a mirror or opaque object).
+    /// oracle), or the ray-traced ground truth it approximates (raytrace: every object,
+    /// reflections between them, builtin:room as geometry and any other environment as
+    /// infinitely far; opaque objects).
     #[arg(long, value_enum, default_value = "envmap")]
     pub reference: Reference,
     /// Ray-traced samples a pixel side with --reference raytrace (N × N a pixel).

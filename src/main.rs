@@ -85,9 +85,10 @@ enum Command {
     Bake(convert::BakeArgs),
     /// Regenerate the figures of the method's write-up, timed, with a contact sheet.
     Figures(figures::FiguresArgs),
-    /// Environment mapping against the ray-traced truth: the distant and box-projected
-    /// lookups beside the traced picture, each with its FLIP error picture and mean error
-    /// (the truth needs the surroundings as geometry: builtin:room so far).
+    /// Environment mapping against the ray-traced truth: the distant lookup, the
+    /// box-projected one (in builtin:room) and the dynamic cube map (with other objects)
+    /// beside the traced picture, each with its FLIP error picture and mean error
+    /// (builtin:room is traced as geometry, any other environment as infinitely far).
     Compare {
         #[command(flatten)]
         scene: SceneArgs,
