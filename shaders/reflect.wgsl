@@ -35,13 +35,14 @@ struct ObjectUniforms {
     ambient: f32,
     f0: f32,
     env_mapping: u32,
-    encode_srgb: u32,
+    _pad2: u32,
     // 1: use the material's F0 (a glTF metallic factor) instead of `f0`.
     f0_from_model: u32,
     // 1: use the material's base colour and texture instead of `base_color`.
     material_from_model: u32,
     roughness: f32,
-    exposure: f32,
+    // 2^exposure.
+    exposure_scale: f32,
     // Last level of the prefiltered chain (levels - 1).
     max_lod: f32,
     _pad0: u32,
@@ -78,6 +79,8 @@ override TONEMAP: u32 = 0u;
 override TRANSMISSION: bool = false;
 // Box-projected lookups from the local probe (cube.wgsl's probe_dir).
 override LOCAL_PROBE: bool = false;
+// The target is not sRGB, so encode here (a constant of the renderer's target).
+override ENCODE_SRGB: bool = false;
 // The environment is a dynamic cube captured at u.probe.position, distances in alpha:
 // reflections are depth-corrected (depth_dir). The search's constants are
 // envmap_core::probe's, set by the renderer.
@@ -428,8 +431,8 @@ fn fs_object(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) 
     } else if u.env_mapping != 0u {
         c = f * l_m + (1.0 - f) * l_d;
     }
-    c = expose_and_map(c, u.exposure, TONEMAP);
-    if u.encode_srgb != 0u {
+    c = expose_and_map(c, u.exposure_scale, TONEMAP);
+    if ENCODE_SRGB {
         c = linear_to_srgb(c);
     }
     if TONEMAP == 4u {

@@ -37,9 +37,10 @@ fn pbr_neutral(color: vec3<f32>) -> vec3<f32> {
 }
 
 // Exposure then tone mapping; mode as envmap_core::tonemap::ToneMapper::index:
-// 0 none (clamp), 1 ACES fitted, 2 PBR Neutral, 3 Reinhard.
-fn expose_and_map(color: vec3<f32>, exposure: f32, mode: u32) -> vec3<f32> {
-    let c = max(color * exp2(exposure), vec3<f32>(0.0));
+// 0 none (clamp), 1 ACES fitted, 2 PBR Neutral, 3 Reinhard. `scale` is 2^EV, raised once
+// on the CPU: an exp2 a pixel cost lavapipe 1.4 ms of the sky's 13 ms at 1280x720.
+fn expose_and_map(color: vec3<f32>, scale: f32, mode: u32) -> vec3<f32> {
+    let c = max(color * scale, vec3<f32>(0.0));
     switch mode {
         case 1u: { return aces_fitted(c); }
         case 2u: { return pbr_neutral(c); }

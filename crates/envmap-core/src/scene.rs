@@ -716,6 +716,11 @@ impl Scene {
         v
     }
 
+    /// `2^exposure`: the factor radiance is scaled by before tone mapping.
+    pub fn exposure_scale(&self) -> f32 {
+        self.exposure.exp2()
+    }
+
     /// Check the material, the light, the exposure and the rotation.
     pub fn validate(&self) -> Result<(), ParamError> {
         self.material.validate()?;

@@ -28,7 +28,12 @@
 //!
 //! The sky is drawn first, with no depth test, and the object over it: measured on
 //! lavapipe at 4x, testing the sky's depth per sample cost more than the shading it saved
-//! under the object (median 63 ms against 65 ms; at 1x the two orders are even).
+//! under the object (median 63 ms against 65 ms; at 1x the two orders are even). Instead
+//! the sky leaves out a polygon inside a sphere's silhouette ([`sky_ring`]), which the
+//! sphere covers anyway. A built-in shape's hidden faces are culled ([`Cull`]), and a
+//! shape alone is drawn without a depth test. Every pixel these change would be one the
+//! CPU reference, which does none of them, disagrees with: a test checks it from outside,
+//! from inside and through a near plane that cuts the shape open.
 
 use crate::environment::{GpuEnvironment, MipGenerator};
 use crate::model::{
@@ -119,6 +124,11 @@ pub struct Picture {
     dynamic: Option<crate::dynamic::DynamicCube>,
     // The main object reads the dynamic cube this frame.
     use_dynamic: bool,
+    // The sky's triangles when they leave out the inside of the sphere's silhouette
+    // (sky_ring), and how many of its vertices this frame draws (0: the full-screen
+    // triangle).
+    sky_ring: wgpu::Buffer,
+    sky_ring_vertices: u32,
 }
 
 /// One of the scene's other objects in a picture: its uniforms, its bind group (for the
@@ -155,7 +165,75 @@ impl Picture {
 /// `TONEMAP` for a dynamic capture: linear radiance, unclamped (`tonemap.wgsl`).
 const LINEAR_TONEMAP: u32 = 4;
 
-/// What a pipeline is specialised for: the shaders' pipeline constants.
+/// The sky's full-screen triangle in NDC: it covers the viewport.
+const FULLSCREEN: [[f32; 2]; 3] = [[-1.0, -1.0], [3.0, -1.0], [-1.0, 3.0]];
+
+/// Sides of the polygon the sky leaves out inside a sphere's silhouette ([`sky_ring`]).
+const RING_SIDES: usize = 32;
+
+/// Vertices of the sky's triangles around that polygon.
+const RING_VERTICES: usize = RING_SIDES * 6;
+
+/// The faces an object's pipeline leaves out.
+///
+/// A closed convex built-in shape seen from outside shows only its front faces, and from
+/// inside only its back faces (which the shader flips), so the rasterizer may skip the
+/// others. With none culled, a sphere's hidden half went through the depth test sample
+/// by sample: on lavapipe at 4x the default layered frame's object pass took 27.4 ms
+/// with it and 15.8 ms without (the picture the same but for 1 pixel in 921 600).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Cull {
+    /// Every face is drawn: models (their insides may show), and an eye near a built-in
+    /// shape's surface, where the near plane may cut it open and show its other side.
+    Nothing,
+    /// The eye is outside: back faces are hidden.
+    Back,
+    /// The eye is inside (for the plane: below it): front faces are hidden.
+    Front,
+}
+
+impl Cull {
+    /// What `object` may leave out, seen from `eye` through a near plane at `near`.
+    fn seen_from(object: &envmap_core::SceneObject, eye: Vec3, near: f32) -> Cull {
+        let t = &object.transform;
+        let p = t.matrix().inverse().transform_point3(eye);
+        // Signed distance outside the shape in its own unit space (the plane: above it,
+        // where its front faces look).
+        let outside = match object.shape {
+            Shape::Sphere => p.length() - 1.0,
+            Shape::Cube => p.abs().max_element() - 1.0,
+            Shape::Plane => p.y,
+            Shape::Model => return Cull::Nothing,
+        };
+        // The sphere's mesh lies inside the unit sphere by up to 0.25 % of its radius
+        // (64 x 32 quads): an eye between the two could see either side. And where the
+        // near plane cuts the surface, the faces behind the cut show (the CPU reference's
+        // rays meet them too): the surface must lie beyond the near plane everywhere in
+        // the frustum, which holds when it is 4 near distances away (a corner ray at up
+        // to 75° from the view axis). `outside` times the smallest scale is at most the
+        // distance in world units.
+        const MARGIN: f32 = 0.01;
+        let clear_of_near_plane = outside.abs() * t.scale.min_element() > 4.0 * near;
+        if outside.abs() <= MARGIN || !clear_of_near_plane {
+            Cull::Nothing
+        } else if outside > 0.0 {
+            Cull::Back
+        } else {
+            Cull::Front
+        }
+    }
+
+    fn mode(self) -> Option<wgpu::Face> {
+        match self {
+            Cull::Nothing => None,
+            Cull::Back => Some(wgpu::Face::Back),
+            Cull::Front => Some(wgpu::Face::Front),
+        }
+    }
+}
+
+/// What a pipeline is specialised for: the shaders' pipeline constants, and for objects
+/// the faces culled.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct Variant {
     /// `GLOSSY`: the prefiltered chain and split-sum Fresnel (object only).
@@ -170,6 +248,12 @@ struct Variant {
     local: bool,
     /// `DYNAMIC`: depth-corrected lookups in a dynamic cube (object only).
     dynamic: bool,
+    /// The faces left out (object only).
+    cull: Cull,
+    /// Depth-tested (object only). An object drawn alone with its hidden faces culled
+    /// covers each pixel once, and the sky lies under it anyway: without the test the
+    /// default frame took 0.7 ms less at 1x and 2.5 ms less at 4x (layered), on lavapipe.
+    depth_test: bool,
 }
 
 impl Variant {
@@ -181,6 +265,8 @@ impl Variant {
             transmission: false,
             local: scene.probe.local,
             dynamic: false,
+            cull: Cull::Nothing,
+            depth_test: true,
         }
     }
 
@@ -198,6 +284,8 @@ impl Variant {
             // probe.
             local: scene.probe.local,
             dynamic: scene.dynamic_on(),
+            cull: Cull::Nothing,
+            depth_test: true,
         }
     }
 
@@ -210,6 +298,8 @@ impl Variant {
             transmission: m.env_mapping && m.transmission.is_on(),
             local: scene.probe.local,
             dynamic: false,
+            cull: Cull::Nothing,
+            depth_test: true,
         }
     }
 
@@ -218,9 +308,24 @@ impl Variant {
         Variant { tonemap: LINEAR_TONEMAP, ..self }
     }
 
-    fn constants(self, object: bool) -> Vec<(&'static str, f64)> {
+    /// The same, leaving out what `object` hides from `eye` (near plane at `near`).
+    fn culled(self, object: &envmap_core::SceneObject, eye: Vec3, near: f32) -> Variant {
+        Variant { cull: Cull::seen_from(object, eye, near), ..self }
+    }
+
+    /// The same, without the depth test when `alone` (the only object) and culled.
+    fn alone(self, alone: bool) -> Variant {
+        Variant { depth_test: !(alone && self.cull != Cull::Nothing), ..self }
+    }
+
+    /// The pipeline constants, for a target that needs the shader's sRGB encoding or not.
+    fn constants(self, object: bool, encode_srgb: bool) -> Vec<(&'static str, f64)> {
         use envmap_core::probe;
-        let mut c = vec![("TONEMAP", self.tonemap as f64), ("LOCAL_PROBE", self.local as u32 as f64)];
+        let mut c = vec![
+            ("TONEMAP", self.tonemap as f64),
+            ("LOCAL_PROBE", self.local as u32 as f64),
+            ("ENCODE_SRGB", encode_srgb as u32 as f64),
+        ];
         if object {
             c.push(("GLOSSY", self.glossy as u32 as f64));
             c.push(("DIFFUSE_IBL", self.diffuse_ibl as u32 as f64));
@@ -250,8 +355,17 @@ fn neighbours(scene: &Scene, model_transmissive: bool) -> (Vec<Variant>, Vec<Var
     let tonemaps = |v: Variant| {
         envmap_core::tonemap::ToneMapper::ALL.into_iter().map(move |t| Variant { tonemap: t.index(), ..v })
     };
-    let object = Variant::object(scene, model_transmissive);
+    // A built-in shape is most often seen from outside; from inside is a camera move away.
+    let outside = match scene.object.map(|o| o.shape) {
+        Some(Shape::Model) | None => Cull::Nothing,
+        Some(_) => Cull::Back,
+    };
+    let alone = scene.props.is_empty();
+    let object = Variant { cull: outside, ..Variant::object(scene, model_transmissive) }.alone(alone);
     let mut objects: Vec<Variant> = tonemaps(object).collect();
+    if outside == Cull::Back {
+        objects.push(Variant { cull: Cull::Front, ..object });
+    }
     objects.push(Variant { glossy: !object.glossy, ..object });
     objects.push(Variant { diffuse_ibl: !object.diffuse_ibl, ..object });
     objects.push(Variant { transmission: !object.transmission, ..object });
@@ -275,6 +389,9 @@ struct PipelineSource {
     object_layout: wgpu::PipelineLayout,
     format: wgpu::TextureFormat,
     sample_count: u32,
+    /// The shaders encode sRGB themselves (`ENCODE_SRGB`): the target is not sRGB and
+    /// shows what they write (a dynamic capture is linear and is not).
+    encode_srgb: bool,
 }
 
 impl PipelineSource {
@@ -282,7 +399,7 @@ impl PipelineSource {
     /// at one sample with no depth, for sky-only frames and under a layered frame's
     /// object (`layered` true).
     fn sky(&self, device: &wgpu::Device, variant: Variant, layered: bool) -> wgpu::RenderPipeline {
-        let constants = variant.constants(false);
+        let constants = variant.constants(false, self.encode_srgb);
         let options = wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() };
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("skybox"),
@@ -291,7 +408,11 @@ impl PipelineSource {
                 module: &self.sky_module,
                 entry_point: Some("vs_sky"),
                 compilation_options: options.clone(),
-                buffers: &[],
+                buffers: &[Some(wgpu::VertexBufferLayout {
+                    array_stride: std::mem::size_of::<[f32; 2]>() as u64,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &wgpu::vertex_attr_array![0 => Float32x2],
+                })],
             },
             primitive: wgpu::PrimitiveState::default(),
             // Drawn first, under everything: a depth test costs more than the shading it
@@ -319,7 +440,7 @@ impl PipelineSource {
     }
 
     fn object(&self, device: &wgpu::Device, variant: Variant) -> wgpu::RenderPipeline {
-        let constants = variant.constants(true);
+        let constants = variant.constants(true, self.encode_srgb);
         let options = wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() };
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("reflective object"),
@@ -334,13 +455,17 @@ impl PipelineSource {
                     attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2],
                 })],
             },
-            // No culling: from inside an object its back faces show, flipped in the shader,
-            // as the CPU reference does.
-            primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
+            // From inside an object its back faces show, flipped in the shader, as the CPU
+            // reference does: only what the eye cannot see is culled (Cull).
+            primitive: wgpu::PrimitiveState { cull_mode: variant.cull.mode(), ..Default::default() },
             depth_stencil: Some(wgpu::DepthStencilState {
                 format: DEPTH_FORMAT,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Less),
+                depth_write_enabled: Some(variant.depth_test),
+                depth_compare: Some(if variant.depth_test {
+                    wgpu::CompareFunction::Less
+                } else {
+                    wgpu::CompareFunction::Always
+                }),
                 stencil: Default::default(),
                 bias: Default::default(),
             }),
@@ -427,6 +552,8 @@ pub struct Renderer {
     model_bounds: Option<(Vec3, Vec3)>,
     // Whether a primitive of the model brings its own transmission.
     model_transmissive: bool,
+    // The sky's full-screen triangle, in NDC.
+    fullscreen: wgpu::Buffer,
 }
 
 impl Renderer {
@@ -478,6 +605,7 @@ impl Renderer {
             object_layout,
             format: config.target_format,
             sample_count,
+            encode_srgb: !config.target_format.is_srgb(),
         };
         // The default look (mirror, constant ambient, no tone mapping) is ready at once.
         let plain = Variant::sky(&Scene::default());
@@ -486,10 +614,15 @@ impl Renderer {
             if sample_count > 1 { vec![(plain, source.sky(device, plain, true))] } else { Vec::new() };
         let compositor =
             if sample_count > 1 { Some(Compositor::new(device, config.target_format)?) } else { None };
-        let plain = Variant::object(&Scene::default(), false);
+        // The default sphere alone, seen from outside.
+        let plain = Variant { cull: Cull::Back, ..Variant::object(&Scene::default(), false) }.alone(true);
         let object_pipelines = vec![(plain, source.object(device, plain))];
-        let capture_source =
-            PipelineSource { format: crate::dynamic::FORMAT, sample_count: 1, ..source.clone() };
+        let capture_source = PipelineSource {
+            format: crate::dynamic::FORMAT,
+            sample_count: 1,
+            encode_srgb: false,
+            ..source.clone()
+        };
         // Trilinear and clamped: the seamless cube filter handles the edges.
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("environment"),
@@ -526,6 +659,14 @@ impl Renderer {
             model: None,
             model_bounds: None,
             model_transmissive: false,
+            fullscreen: {
+                use wgpu::util::DeviceExt;
+                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("full-screen triangle"),
+                    contents: bytemuck::cast_slice(&FULLSCREEN),
+                    usage: wgpu::BufferUsages::VERTEX,
+                })
+            },
         })
     }
 
@@ -585,6 +726,13 @@ impl Renderer {
             props: Vec::new(),
             dynamic: None,
             use_dynamic: false,
+            sky_ring: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("sky ring"),
+                size: (RING_VERTICES * std::mem::size_of::<[f32; 2]>()) as u64,
+                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }),
+            sky_ring_vertices: 0,
         }
     }
 
@@ -769,7 +917,7 @@ impl Renderer {
                 let mut pass = begin(encoder, targets, &target, picture.clear, None);
                 pass.set_pipeline(&self.sky_pipelines[i].1);
                 pass.set_bind_group(0, sky_group, &[]);
-                pass.draw(0..3, 0..1);
+                self.draw_fullscreen(&mut pass);
             }
             Warm::Sky(true, v) => {
                 let i = Self::pipeline_for(&mut self.layered_sky_pipelines, v, |v| {
@@ -778,7 +926,7 @@ impl Renderer {
                 let mut pass = begin_plain(encoder, &target, picture.clear, None);
                 pass.set_pipeline(&self.layered_sky_pipelines[i].1);
                 pass.set_bind_group(0, sky_group, &[]);
-                pass.draw(0..3, 0..1);
+                self.draw_fullscreen(&mut pass);
             }
             Warm::Object(v) => {
                 picture.object_pipeline =
@@ -834,7 +982,7 @@ impl Renderer {
         queue.write_buffer(
             &picture.sky_uniforms,
             0,
-            bytemuck::bytes_of(&SkyUniforms::new(scene, camera, aspect, encode)),
+            bytemuck::bytes_of(&SkyUniforms::new(scene, camera, aspect)),
         );
         picture.shape = None;
         let info = EnvUniformInfo {
@@ -857,7 +1005,7 @@ impl Renderer {
         // either way), so every frame without an object is drawn so.
         picture.kind = if multisampled { FrameKind::SkyOnly } else { FrameKind::Single };
         if let (Some(mut u), Some(object)) =
-            (ObjectUniforms::new(scene, camera, aspect, encode, &main_info), scene.object)
+            (ObjectUniforms::new(scene, camera, aspect, &main_info), scene.object)
         {
             if picture.use_dynamic {
                 // Depth-corrected lookups measure from the capture point.
@@ -919,7 +1067,8 @@ impl Renderer {
             }
             queue.write_buffer(&picture.object_uniforms, 0, bytemuck::bytes_of(&u));
         }
-        self.prepare_props(picture, device, queue, scene, Viewpoint::of(camera, aspect), encode, &info)?;
+        let view = Viewpoint::of(camera, aspect);
+        self.prepare_props(picture, device, queue, scene, view, camera.near, &info)?;
         if picture.use_dynamic {
             self.capture(picture, device, queue, scene, &info)?;
         }
@@ -930,11 +1079,28 @@ impl Renderer {
         } else {
             Self::pipeline_for(&mut self.layered_sky_pipelines, sky, |v| self.source.sky(device, v, true))
         };
-        picture.object_pipeline = Self::pipeline_for(
-            &mut self.object_pipelines,
-            Variant::object(scene, self.model_transmissive),
-            |v| self.source.object(device, v),
-        );
+        picture.sky_ring_vertices = 0;
+        if let Some(o) = &scene.object {
+            let object = Variant::object(scene, self.model_transmissive)
+                .culled(o, camera.eye(), camera.near)
+                .alone(scene.props.is_empty());
+            picture.object_pipeline =
+                Self::pipeline_for(&mut self.object_pipelines, object, |v| self.source.object(device, v));
+            // The sky leaves out what the sphere on show covers: a sphere inside its mesh
+            // (which lies within 0.25 % of the unit sphere), seen from outside, clear of
+            // the near plane (Cull::Back says so) and nearer than the far plane.
+            let t = &o.transform;
+            let (forward, _) = camera.basis();
+            let reach = (t.translation - camera.eye()).dot(forward) + t.scale.max_element();
+            let sphere_drawn = picture.shape == Some(Shape::Sphere) && scene.skybox;
+            if sphere_drawn && object.cull == Cull::Back && reach < camera.far {
+                let inner = 0.99 * t.scale.min_element();
+                if let Some(v) = sky_ring(view_proj, camera.eye(), t.translation, inner) {
+                    queue.write_buffer(&picture.sky_ring, 0, bytemuck::cast_slice(&v));
+                    picture.sky_ring_vertices = v.len() as u32;
+                }
+            }
+        }
         // The background is exposed and tone-mapped like every other radiance, as the CPU
         // reference does (a property test found the two disagreeing at -17 EV).
         let bg = envmap_core::tonemap::expose_and_map(scene.background, scene.exposure, scene.tonemap);
@@ -1021,7 +1187,8 @@ impl Renderer {
         self.builtins.iter().find(|(have, _)| *have == b).map(|(_, d)| d)
     }
 
-    /// Uniforms, bind groups, meshes and pipelines of the scene's other objects.
+    /// Uniforms, bind groups, meshes and pipelines of the scene's other objects, seen from
+    /// `view` through a near plane at `near`.
     #[allow(clippy::too_many_arguments)]
     fn prepare_props(
         &mut self,
@@ -1030,7 +1197,7 @@ impl Renderer {
         queue: &wgpu::Queue,
         scene: &Scene,
         view: Viewpoint,
-        encode: bool,
+        near: f32,
         info: &EnvUniformInfo,
     ) -> Result<(), RenderError> {
         let Some(env) = self.env.as_ref() else {
@@ -1051,7 +1218,7 @@ impl Renderer {
             picture.props.push(PropDraw { uniforms, group: None, shape: Builtin::Sphere, pipeline: 0 });
         }
         for (d, p) in picture.props.iter_mut().zip(&scene.props) {
-            let u = ObjectUniforms::of(scene, p.object, &p.material, view, encode, info);
+            let u = ObjectUniforms::of(scene, p.object, &p.material, view, info);
             queue.write_buffer(&d.uniforms, 0, bytemuck::bytes_of(&u));
             if d.group.as_ref().is_none_or(|(g, _)| *g != self.env_generation) {
                 d.group =
@@ -1060,7 +1227,8 @@ impl Renderer {
         }
         for (k, b) in shapes.into_iter().enumerate() {
             self.upload_builtin(device, b)?;
-            let v = Variant::prop(scene, &scene.props[k].material);
+            let p = &scene.props[k];
+            let v = Variant::prop(scene, &p.material).culled(&p.object, view.eye, near);
             let pipeline =
                 Self::pipeline_for(&mut self.object_pipelines, v, |v| self.source.object(device, v));
             let d = &mut picture.props[k];
@@ -1100,8 +1268,10 @@ impl Renderer {
             self.capture_source.sky(device, v, false)
         });
         let mut prop_pipelines = Vec::with_capacity(props);
+        let centre = object.transform.translation;
+        let (near, far) = envmap_core::cpu::CAPTURE_CLIP;
         for p in &scene.props {
-            let v = Variant::prop(scene, &p.material).captured();
+            let v = Variant::prop(scene, &p.material).captured().culled(&p.object, centre, near);
             prop_pipelines.push(Self::pipeline_for(&mut self.capture_object_pipelines, v, |v| {
                 self.capture_source.object(device, v)
             }));
@@ -1112,8 +1282,6 @@ impl Renderer {
         let dynamic = picture.dynamic.as_mut().ok_or(RenderError::NotPrepared)?;
         let faces = dynamic.faces_to_capture(scene.dynamic.faces_per_frame);
         let captured: Vec<u32> = faces.iter().map(|&f| f as u32).collect();
-        let (near, far) = envmap_core::cpu::CAPTURE_CLIP;
-        let centre = object.transform.translation;
         let to_env = scene.env_matrix();
         let bg = scene.background;
         let clear = wgpu::Color { r: bg.x as f64, g: bg.y as f64, b: bg.z as f64, a: 1.0 };
@@ -1124,11 +1292,11 @@ impl Renderer {
             let view = Viewpoint { view_proj, eye: centre };
             let slot = &mut dynamic.slots[f];
             // Linear radiance, as the CPU's capture: no exposure, no tone mapping.
-            let sky = SkyUniforms { exposure: 0.0, ..SkyUniforms::from(scene, view, false) };
+            let sky = SkyUniforms { exposure_scale: 1.0, ..SkyUniforms::from(scene, view) };
             queue.write_buffer(&slot.sky_uniforms, 0, bytemuck::bytes_of(&sky));
             for (k, p) in scene.props.iter().enumerate() {
-                let u = ObjectUniforms::of(scene, p.object, &p.material, view, false, info);
-                let u = ObjectUniforms { exposure: 0.0, ..u };
+                let u = ObjectUniforms::of(scene, p.object, &p.material, view, info);
+                let u = ObjectUniforms { exposure_scale: 1.0, ..u };
                 queue.write_buffer(&slot.prop_uniforms[k], 0, bytemuck::bytes_of(&u));
             }
             if slot.groups.as_ref().is_none_or(|g| g.0 != self.env_generation) {
@@ -1148,7 +1316,7 @@ impl Renderer {
             if scene.skybox {
                 pass.set_pipeline(&self.capture_sky_pipelines[sky_pipeline].1);
                 pass.set_bind_group(0, sky_group, &[]);
-                pass.draw(0..3, 0..1);
+                self.draw_fullscreen(&mut pass);
             }
             for (k, p) in scene.props.iter().enumerate() {
                 let Some(d) = p.object.shape.builtin().and_then(|b| self.builtin_draw(b)) else { continue };
@@ -1303,7 +1471,13 @@ impl Renderer {
             if picture.draw_sky {
                 pass.set_pipeline(&pipelines[picture.sky_pipeline].1);
                 pass.set_bind_group(0, sky_group, &[]);
-                pass.draw(0..3, 0..1);
+                match picture.sky_ring_vertices {
+                    0 => self.draw_fullscreen(pass),
+                    n => {
+                        pass.set_vertex_buffer(0, picture.sky_ring.slice(..));
+                        pass.draw(0..n, 0..1);
+                    }
+                }
             }
         };
         match picture.kind {
@@ -1341,6 +1515,14 @@ impl Renderer {
             }
         }
         Ok(())
+    }
+}
+
+impl Renderer {
+    /// Draw the full-screen triangle with the sky pipeline set.
+    fn draw_fullscreen(&self, pass: &mut wgpu::RenderPass<'_>) {
+        pass.set_vertex_buffer(0, self.fullscreen.slice(..));
+        pass.draw(0..FULLSCREEN.len() as u32, 0..1);
     }
 }
 
@@ -1492,6 +1674,62 @@ fn sphere_cover(view: Mat4, proj: Mat4, centre: Vec3, radius: f32, size: (u32, u
     pixel_cover(glam::Vec2::new(x0, y0), glam::Vec2::new(x1, y1), size)
 }
 
+/// The sky's triangles in NDC: the view, but a polygon inside the silhouette of the sphere
+/// of `radius` about `centre` seen from `eye`; `None` where that silhouette is not
+/// wholly in front of the eye or lies far off the view.
+///
+/// The polygon's corners are points of the circle where the tangent rays from the eye
+/// touch the sphere: projected, they lie on its silhouette (an ellipse), so the polygon
+/// lies inside it. Each corner is joined, along the ray from the projected centre of that
+/// circle, to a point far outside the view, and the quadrilaterals between consecutive
+/// rays tile the view but the polygon.
+fn sky_ring(view_proj: Mat4, eye: Vec3, centre: Vec3, radius: f32) -> Option<Vec<[f32; 2]>> {
+    let to_eye = eye - centre;
+    let d = to_eye.length();
+    if !(d > radius * 1.01 && d.is_finite() && radius > 0.0) {
+        return None;
+    }
+    let u = to_eye / d;
+    let circle_centre = centre + u * (radius * radius / d);
+    let circle_radius = radius * (1.0 - (radius / d).powi(2)).sqrt();
+    let (a, b) = u.any_orthonormal_pair();
+    let project = |p: Vec3| {
+        let c = view_proj * p.extend(1.0);
+        // Within wgpu's clip volume in depth (0..w), so neither plane cuts it.
+        (c.is_finite() && c.w > 0.0 && c.z >= 0.0 && c.z <= c.w).then(|| glam::Vec2::new(c.x, c.y) / c.w)
+    };
+    let mid = project(circle_centre)?;
+    if mid.abs().max_element() > 4.0 {
+        return None;
+    }
+    let mut corners = Vec::with_capacity(RING_SIDES);
+    for k in 0..RING_SIDES {
+        let angle = std::f32::consts::TAU * k as f32 / RING_SIDES as f32;
+        corners.push(project(circle_centre + circle_radius * (angle.cos() * a + angle.sin() * b))?);
+    }
+    // Consecutive corners less than a quarter turn apart about `mid`, all turning the same
+    // way: then the outer points, 64 from `mid`, make a polygon whose sides pass at least
+    // 45 from it, beyond every corner of the view (at most 4 + 1.5 away).
+    let turn = (corners[0] - mid).perp_dot(corners[1] - mid).signum();
+    const FAR: f32 = 64.0;
+    let mut outer = Vec::with_capacity(RING_SIDES);
+    for k in 0..RING_SIDES {
+        let (p, q) = (corners[k] - mid, corners[(k + 1) % RING_SIDES] - mid);
+        if !(p.perp_dot(q) * turn > 0.0 && p.dot(q) > 0.0) {
+            return None;
+        }
+        outer.push(mid + p.normalize() * FAR);
+    }
+    let mut v = Vec::with_capacity(RING_VERTICES);
+    for k in 0..RING_SIDES {
+        let n = (k + 1) % RING_SIDES;
+        for p in [corners[k], outer[k], outer[n], corners[k], outer[n], corners[n]] {
+            v.push(p.to_array());
+        }
+    }
+    Some(v)
+}
+
 /// The layer for pixels `[left, top, right, bottom)`: its size rounded up to
 /// [`LAYER_STEP`] (at most the picture's), moved inside the picture, at an even left and
 /// top, so that its 2x2 quads are the picture's (they give the derivatives, so the mip
@@ -1528,6 +1766,90 @@ fn onto_rect(rect: [u32; 4], size: (u32, u32)) -> Mat4 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use envmap_core::{SceneObject, Transform};
+
+    fn inside_triangle(p: glam::Vec2, t: &[[f32; 2]]) -> bool {
+        let [a, b, c] = [t[0], t[1], t[2]].map(glam::Vec2::from);
+        let (d0, d1, d2) = ((b - a).perp_dot(p - a), (c - b).perp_dot(p - b), (a - c).perp_dot(p - c));
+        (d0 >= 0.0 && d1 >= 0.0 && d2 >= 0.0) || (d0 <= 0.0 && d1 <= 0.0 && d2 <= 0.0)
+    }
+
+    #[test]
+    fn the_sky_ring_covers_the_view_but_what_the_sphere_covers() {
+        let mut checked = 0;
+        for (yaw, pitch, distance, centre, fov) in [
+            (0.0, 0.0, 3.0, Vec3::ZERO, 45.0),
+            (35.0, 20.0, 2.2, Vec3::ZERO, 45.0),
+            (0.0, 0.0, 4.0, Vec3::new(1.4, 0.5, 0.0), 60.0),
+            (120.0, -40.0, 1.6, Vec3::ZERO, 90.0),
+            (10.0, 5.0, 6.0, Vec3::new(-2.5, 1.0, 0.5), 30.0),
+        ] {
+            let camera = OrbitCamera {
+                yaw_deg: yaw,
+                pitch_deg: pitch,
+                distance,
+                fov_y_deg: fov,
+                ..Default::default()
+            };
+            let aspect = 16.0 / 9.0;
+            let view_proj = camera.view_proj(aspect);
+            let Some(tris) = sky_ring(view_proj, camera.eye(), centre, 1.0) else { continue };
+            checked += 1;
+            assert_eq!(tris.len(), RING_VERTICES);
+            let rays = envmap_core::camera::RayGen::new(&camera, 1, 1);
+            let unproject = view_proj.inverse();
+            for i in 0..=64 {
+                for j in 0..=64 {
+                    let p = glam::Vec2::new(i as f32 / 32.0 - 1.0, j as f32 / 32.0 - 1.0);
+                    let sky = tris.chunks(3).any(|t| inside_triangle(p, t));
+                    if sky {
+                        continue;
+                    }
+                    // Left out of the sky: the ray through p must meet the sphere.
+                    let far = unproject * p.extend(1.0).extend(1.0);
+                    let d = (far.truncate() / far.w - rays.eye).normalize();
+                    let q = rays.eye - centre;
+                    let (b, c) = (q.dot(d), q.length_squared() - 1.0);
+                    assert!(
+                        b < 0.0 && b * b - c > 0.0,
+                        "camera {yaw} {pitch} {distance}: NDC {p} shows no sky"
+                    );
+                }
+            }
+        }
+        assert!(checked >= 4, "only {checked} views made a ring");
+        // The eye inside, or the sphere behind it: no ring.
+        let camera = OrbitCamera { distance: 0.5, ..Default::default() };
+        assert!(sky_ring(camera.view_proj(1.0), camera.eye(), Vec3::ZERO, 1.0).is_none());
+        let camera = OrbitCamera::default();
+        let behind = camera.eye() + (camera.eye() - camera.target) * 2.0;
+        assert!(sky_ring(camera.view_proj(1.0), camera.eye(), behind, 1.0).is_none());
+    }
+
+    #[test]
+    fn culling_leaves_out_only_what_cannot_show() {
+        let at = |shape, scale: f32| SceneObject {
+            shape,
+            transform: Transform { scale: Vec3::splat(scale), ..Transform::default() },
+        };
+        let near = 0.05;
+        let sphere = at(Shape::Sphere, 1.0);
+        assert_eq!(Cull::seen_from(&sphere, Vec3::new(0.0, 0.0, 3.0), near), Cull::Back);
+        assert_eq!(Cull::seen_from(&sphere, Vec3::new(0.0, 0.2, 0.3), near), Cull::Front);
+        // Between the mesh and the sphere it approximates, and where the near plane cuts in.
+        assert_eq!(Cull::seen_from(&sphere, Vec3::new(0.0, 0.0, 1.005), near), Cull::Nothing);
+        assert_eq!(Cull::seen_from(&sphere, Vec3::new(0.0, 0.0, 1.1), near), Cull::Nothing);
+        assert_eq!(Cull::seen_from(&sphere, Vec3::new(0.0, 0.0, 0.9), near), Cull::Nothing);
+        // Distances are the world's: a large sphere from far inside its own 1 %.
+        assert_eq!(Cull::seen_from(&at(Shape::Sphere, 100.0), Vec3::new(0.0, 0.0, 98.0), near), Cull::Front);
+        let cube = at(Shape::Cube, 1.0);
+        assert_eq!(Cull::seen_from(&cube, Vec3::new(0.9, 3.0, 0.9), near), Cull::Back);
+        assert_eq!(Cull::seen_from(&cube, Vec3::new(0.5, -0.5, 0.5), near), Cull::Front);
+        let plane = at(Shape::Plane, 4.0);
+        assert_eq!(Cull::seen_from(&plane, Vec3::new(9.0, 2.0, 0.0), near), Cull::Back);
+        assert_eq!(Cull::seen_from(&plane, Vec3::new(0.0, -2.0, 0.0), near), Cull::Front);
+        assert_eq!(Cull::seen_from(&at(Shape::Model, 1.0), Vec3::new(0.0, 0.0, 9.0), near), Cull::Nothing);
+    }
 
     #[test]
     fn the_layer_map_puts_each_pixel_centre_on_its_layer_pixel() {

@@ -109,7 +109,7 @@ impl Shader {
 }
 
 /// The skybox: a full-screen triangle at the far plane.
-pub const SKYBOX: Shader = Shader::new(wgsl!("skybox.wgsl"), &[CUBE, TONEMAP, COLOUR, FULLSCREEN]);
+pub const SKYBOX: Shader = Shader::new(wgsl!("skybox.wgsl"), &[CUBE, TONEMAP, COLOUR]);
 /// The reflective object: Phong, Schlick, the mirror term, the rough paths and
 /// refraction.
 pub const REFLECT: Shader = Shader {

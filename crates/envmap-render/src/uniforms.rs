@@ -18,12 +18,10 @@ pub struct SkyUniforms {
     pub eye: [f32; 4],
     /// `(cos, sin)` of the environment's rotation (zw unused).
     pub env_rot: [f32; 4],
-    /// Exposure in stops.
-    pub exposure: f32,
-    /// 1 when the target format is not sRGB, so the shader must encode.
-    pub encode_srgb: u32,
+    /// 2^exposure (the exposure in stops), the factor radiance is scaled by.
+    pub exposure_scale: f32,
     /// Padding to 16 bytes.
-    pub _pad: [u32; 2],
+    pub _pad: [u32; 3],
     /// The local probe.
     pub probe: ProbeUniforms,
 }
@@ -80,16 +78,16 @@ pub struct ObjectUniforms {
     pub f0: f32,
     /// 1: environment mapping on.
     pub env_mapping: u32,
-    /// 1 when the target format is not sRGB.
-    pub encode_srgb: u32,
+    /// Padding (the sRGB encoding is a pipeline constant, `ENCODE_SRGB`).
+    pub _pad2: u32,
     /// 1: F0 from the model's material.
     pub f0_from_model: u32,
     /// 1: base colour from the model's material.
     pub material_from_model: u32,
     /// GGX roughness.
     pub roughness: f32,
-    /// Exposure in stops.
-    pub exposure: f32,
+    /// 2^exposure.
+    pub exposure_scale: f32,
     /// Last level of the prefiltered chain.
     pub max_lod: f32,
     /// Padding to 16 bytes.
@@ -244,19 +242,18 @@ impl Viewpoint {
 
 impl SkyUniforms {
     /// The sky's uniforms for `camera` and an image of `aspect` = width / height.
-    pub fn new(scene: &Scene, camera: &OrbitCamera, aspect: f32, encode_srgb: bool) -> Self {
-        Self::from(scene, Viewpoint::of(camera, aspect), encode_srgb)
+    pub fn new(scene: &Scene, camera: &OrbitCamera, aspect: f32) -> Self {
+        Self::from(scene, Viewpoint::of(camera, aspect))
     }
 
     /// The sky's uniforms seen from `view`.
-    pub fn from(scene: &Scene, view: Viewpoint, encode_srgb: bool) -> Self {
+    pub fn from(scene: &Scene, view: Viewpoint) -> Self {
         SkyUniforms {
             inv_view_proj: view.view_proj.inverse().to_cols_array_2d(),
             eye: vec4(view.eye),
             env_rot: rotation(scene),
-            exposure: scene.exposure,
-            encode_srgb: encode_srgb as u32,
-            _pad: [0; 2],
+            exposure_scale: scene.exposure_scale(),
+            _pad: [0; 3],
             probe: ProbeUniforms::new(&scene.probe),
         }
     }
@@ -273,14 +270,8 @@ pub struct EnvUniformInfo {
 
 impl ObjectUniforms {
     /// The object's uniforms; `None` when the scene has no object.
-    pub fn new(
-        scene: &Scene,
-        camera: &OrbitCamera,
-        aspect: f32,
-        encode_srgb: bool,
-        env: &EnvUniformInfo,
-    ) -> Option<Self> {
-        Some(Self::of(scene, scene.object?, &scene.material, Viewpoint::of(camera, aspect), encode_srgb, env))
+    pub fn new(scene: &Scene, camera: &OrbitCamera, aspect: f32, env: &EnvUniformInfo) -> Option<Self> {
+        Some(Self::of(scene, scene.object?, &scene.material, Viewpoint::of(camera, aspect), env))
     }
 
     /// The uniforms of `object` made of `m` in `scene`, seen from `view`.
@@ -289,7 +280,6 @@ impl ObjectUniforms {
         object: SceneObject,
         m: &Material,
         view: Viewpoint,
-        encode_srgb: bool,
         env: &EnvUniformInfo,
     ) -> Self {
         let t = &m.transmission;
@@ -309,11 +299,11 @@ impl ObjectUniforms {
             ambient: m.ambient,
             f0: m.f0.get(),
             env_mapping: m.env_mapping as u32,
-            encode_srgb: encode_srgb as u32,
+            _pad2: 0,
             f0_from_model: (m.f0_from_model && object.shape == Shape::Model) as u32,
             material_from_model: (object.shape == Shape::Model) as u32,
             roughness: m.roughness,
-            exposure: scene.exposure,
+            exposure_scale: scene.exposure_scale(),
             max_lod: env.prefilter_levels.saturating_sub(1) as f32,
             _pad: 0,
             world_to_local: object.transform.matrix().inverse().to_cols_array_2d(),

@@ -614,9 +614,10 @@ fn warming_up_makes_each_variant_one_toggle_away_and_changes_no_picture() {
     let before = gpu.render(&base, &cam, size).unwrap();
     let made = gpu.warm_up(&base).unwrap();
     // Sky: 4 tone mappers and the local probe on, in each of the two passes it is drawn
-    // in; object: 4 tone mappers, and glossy, diffuse IBL, transmission and the local
-    // probe each turned on. The start has made the plain one of each kind.
-    assert_eq!(made, 4 + 4 + 7, "variants made by the warm-up");
+    // in; object: 4 tone mappers, glossy, diffuse IBL, transmission and the local probe
+    // each turned on, and the sphere seen from inside (its front faces culled). The start
+    // has made the plain one of each kind.
+    assert_eq!(made, 4 + 4 + 8, "variants made by the warm-up");
     assert_eq!(gpu.warm_up(&base).unwrap(), 0, "a second warm-up has nothing left to make");
     let count = gpu.renderer.pipeline_count();
     let toggles = [
@@ -649,4 +650,50 @@ fn warming_up_makes_each_variant_one_toggle_away_and_changes_no_picture() {
     gpu.renderer.set_layers(true);
     let after = gpu.render(&base, &cam, size).unwrap();
     assert!(before.as_raw() == after.as_raw(), "warming up changed the picture");
+}
+
+/// The renderer culls the faces a built-in shape hides, leaves the depth test out when it
+/// is alone, and leaves out the sky its sphere covers: none of it may change a picture,
+/// from outside, from inside, or where the near plane cuts the shape open (and its far
+/// side shows). The CPU reference, which does none of it, is the judge.
+#[test]
+fn culling_and_the_sky_left_out_change_no_picture() {
+    let Some(mut gpu) = headless() else { return };
+    let cube = env("builtin:sky");
+    gpu.set_cube(&cube).unwrap();
+    let with = |shape: Shape, distance: f32, pitch_deg: f32| {
+        let cam = OrbitCamera { distance, pitch_deg, ..OrbitCamera::default() };
+        (
+            format!("{} at {distance}, pitch {pitch_deg}", shape.name()),
+            scene(Some(shape), F0::MODERATE, true),
+            cam,
+        )
+    };
+    let mut cases = vec![
+        with(Shape::Sphere, 3.0, 10.0),
+        with(Shape::Sphere, 0.5, 10.0),
+        with(Shape::Sphere, 1.03, 0.0),
+        with(Shape::Cube, 0.8, 10.0),
+        with(Shape::Cube, 1.03, 0.0),
+        with(Shape::Plane, 3.0, 30.0),
+        with(Shape::Plane, 3.0, -30.0),
+    ];
+    // A sphere half off the picture: the sky's ring reaches past the view.
+    let mut off = scene(Some(Shape::Sphere), F0::METAL, true);
+    off.object.as_mut().unwrap().transform.translation = glam::Vec3::new(2.2, 0.0, 0.0);
+    cases.push(("sphere at the edge".into(), off, OrbitCamera::default()));
+    let mut failures = Vec::new();
+    for (name, scene, cam) in cases {
+        let g = gpu.render(&scene, &cam, SIZE).unwrap();
+        let c = cpu(&scene, &cam, &cube);
+        let f = snapshot::flip(&c, &g);
+        eprintln!("{name}: mean {:.4} p99 {:.4}", f.mean, f.p99);
+        if !f.within(AGREEMENT) {
+            let tag = format!("culling-{}", name.replace([' ', ',', '.'], "_"));
+            snapshot::keep_failure(&format!("{tag}-gpu"), &g, Some(&f.map));
+            snapshot::keep_failure(&format!("{tag}-cpu"), &c, None);
+            failures.push(format!("{name}: mean {:.4}, p99 {:.4}", f.mean, f.p99));
+        }
+    }
+    assert!(failures.is_empty(), "CPU and GPU disagree:\n{}", failures.join("\n"));
 }

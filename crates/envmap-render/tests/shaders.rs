@@ -145,7 +145,7 @@ fn the_renderer_sets_only_constants_the_shaders_declare() {
         v.sort();
         v
     };
-    assert_eq!(names(&sky), ["LOCAL_PROBE", "TONEMAP"]);
+    assert_eq!(names(&sky), ["ENCODE_SRGB", "LOCAL_PROBE", "TONEMAP"]);
     assert_eq!(
         names(&object),
         [
@@ -155,15 +155,16 @@ fn the_renderer_sets_only_constants_the_shaders_declare() {
             "DEPTH_SEARCH_STEPS",
             "DIFFUSE_IBL",
             "DYNAMIC",
+            "ENCODE_SRGB",
             "GLOSSY",
             "LOCAL_PROBE",
             "TONEMAP",
             "TRANSMISSION",
         ]
     );
-    // 160 object variants (five TONEMAP values, five flags), all of which translate
+    // 320 object variants (five TONEMAP values, six flags), all of which translate
     // (checked above).
-    assert_eq!(override_combinations(&object).len(), 160);
+    assert_eq!(override_combinations(&object).len(), 320);
 }
 
 #[test]
@@ -270,8 +271,7 @@ fn uniform_structs_match_their_rust_twins() {
             ("inv_view_proj", offset_of!(SkyUniforms, inv_view_proj)),
             ("eye", offset_of!(SkyUniforms, eye)),
             ("env_rot", offset_of!(SkyUniforms, env_rot)),
-            ("exposure", offset_of!(SkyUniforms, exposure)),
-            ("encode_srgb", offset_of!(SkyUniforms, encode_srgb)),
+            ("exposure_scale", offset_of!(SkyUniforms, exposure_scale)),
             ("probe", offset_of!(SkyUniforms, probe)),
         ],
     );
@@ -294,11 +294,10 @@ fn uniform_structs_match_their_rust_twins() {
             ("ambient", offset_of!(ObjectUniforms, ambient)),
             ("f0", offset_of!(ObjectUniforms, f0)),
             ("env_mapping", offset_of!(ObjectUniforms, env_mapping)),
-            ("encode_srgb", offset_of!(ObjectUniforms, encode_srgb)),
             ("f0_from_model", offset_of!(ObjectUniforms, f0_from_model)),
             ("material_from_model", offset_of!(ObjectUniforms, material_from_model)),
             ("roughness", offset_of!(ObjectUniforms, roughness)),
-            ("exposure", offset_of!(ObjectUniforms, exposure)),
+            ("exposure_scale", offset_of!(ObjectUniforms, exposure_scale)),
             ("max_lod", offset_of!(ObjectUniforms, max_lod)),
             ("world_to_local", offset_of!(ObjectUniforms, world_to_local)),
             ("clear", offset_of!(ObjectUniforms, clear)),
