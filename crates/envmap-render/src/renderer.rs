@@ -15,7 +15,7 @@
 //! no multisampling (one smooth full-screen triangle), so it is drawn at one sample a
 //! pixel, and only the object's screen rectangle is multisampled, resolved, and laid over
 //! it with premultiplied alpha. On a CPU rasterizer such as lavapipe every sample costs:
-//! the default 1280x720 frame at 4x takes a fifth less (median 50 ms against 63 ms).
+//! the default 1280x720 frame at 4x takes a third less (median 25 ms against 39 ms).
 //! It is the picture one multisampled pass gives (the sky's fragment runs once a pixel
 //! there too) except along edges: the layer's projection rounds vertices differently by
 //! a fraction of a subpixel, so a sample lying on an edge can fall to the other side
