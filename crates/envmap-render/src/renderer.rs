@@ -129,6 +129,8 @@ pub struct Picture {
     // triangle).
     sky_ring: wgpu::Buffer,
     sky_ring_vertices: u32,
+    // The object's pass has a depth buffer (something in it is depth-tested).
+    depth: bool,
 }
 
 /// One of the scene's other objects in a picture: its uniforms, its bind group (for the
@@ -250,9 +252,12 @@ struct Variant {
     dynamic: bool,
     /// The faces left out (object only).
     cull: Cull,
-    /// Depth-tested (object only). An object drawn alone with its hidden faces culled
-    /// covers each pixel once, and the sky lies under it anyway: without the test the
-    /// default frame took 0.7 ms less at 1x and 2.5 ms less at 4x (layered), on lavapipe.
+    /// Depth-tested, in a pass with a depth buffer. An object drawn alone with its hidden
+    /// faces culled covers each pixel once, and the sky lies under it anyway: without the
+    /// test the default frame took 0.7 ms less at 1x and 2.5 ms less at 4x (layered) on
+    /// lavapipe, and without the depth buffer (whose clear costs even when nothing
+    /// tests it) 1.5 ms less at 1x and 2 ms at 4x in one pass. The sky's pipeline for a
+    /// pass without one has no depth state.
     depth_test: bool,
 }
 
@@ -374,7 +379,9 @@ fn neighbours(scene: &Scene, model_transmissive: bool) -> (Vec<Variant>, Vec<Var
         // With other objects, dynamic reflections are a toggle away too.
         objects.push(Variant { dynamic: !object.dynamic, ..object });
     }
-    let sky = Variant::sky(scene);
+    // The sky in the object's pass has a depth buffer when something there is tested.
+    let depth = !alone || (scene.object.is_some() && object.depth_test);
+    let sky = Variant { depth_test: depth, ..Variant::sky(scene) };
     let mut skies: Vec<Variant> = tonemaps(sky).collect();
     skies.push(Variant { local: !sky.local, ..sky });
     (skies, objects)
@@ -417,7 +424,7 @@ impl PipelineSource {
             primitive: wgpu::PrimitiveState::default(),
             // Drawn first, under everything: a depth test costs more than the shading it
             // saves under the object (measured on lavapipe, see the module docs).
-            depth_stencil: (!layered).then_some(wgpu::DepthStencilState {
+            depth_stencil: (!layered && variant.depth_test).then_some(wgpu::DepthStencilState {
                 format: DEPTH_FORMAT,
                 depth_write_enabled: Some(false),
                 depth_compare: Some(wgpu::CompareFunction::Always),
@@ -458,14 +465,10 @@ impl PipelineSource {
             // From inside an object its back faces show, flipped in the shader, as the CPU
             // reference does: only what the eye cannot see is culled (Cull).
             primitive: wgpu::PrimitiveState { cull_mode: variant.cull.mode(), ..Default::default() },
-            depth_stencil: Some(wgpu::DepthStencilState {
+            depth_stencil: variant.depth_test.then_some(wgpu::DepthStencilState {
                 format: DEPTH_FORMAT,
-                depth_write_enabled: Some(variant.depth_test),
-                depth_compare: Some(if variant.depth_test {
-                    wgpu::CompareFunction::Less
-                } else {
-                    wgpu::CompareFunction::Always
-                }),
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
                 stencil: Default::default(),
                 bias: Default::default(),
             }),
@@ -609,7 +612,9 @@ impl Renderer {
         };
         // The default look (mirror, constant ambient, no tone mapping) is ready at once.
         let plain = Variant::sky(&Scene::default());
-        let sky_pipelines = vec![(plain, source.sky(device, plain, false))];
+        // The default sphere alone needs no depth buffer.
+        let in_pass = Variant { depth_test: false, ..plain };
+        let sky_pipelines = vec![(in_pass, source.sky(device, in_pass, false))];
         let layered_sky_pipelines =
             if sample_count > 1 { vec![(plain, source.sky(device, plain, true))] } else { Vec::new() };
         let compositor =
@@ -733,6 +738,7 @@ impl Renderer {
                 mapped_at_creation: false,
             }),
             sky_ring_vertices: 0,
+            depth: true,
         }
     }
 
@@ -885,7 +891,10 @@ impl Renderer {
         let mut jobs = skies
             .iter()
             .map(|&v| Warm::Sky(false, v))
-            .chain(skies.iter().filter(|_| layered).map(|&v| Warm::Sky(true, v)))
+            // At one sample the sky has no depth state whatever the object's pass has.
+            .chain(
+                skies.iter().filter(|_| layered).map(|&v| Warm::Sky(true, Variant { depth_test: true, ..v })),
+            )
             .chain(objects.iter().map(|&v| Warm::Object(v)))
             .filter(is_new)
             .collect::<Vec<_>>()
@@ -914,7 +923,7 @@ impl Renderer {
         match job {
             Warm::Sky(false, v) => {
                 let i = Self::pipeline_for(&mut self.sky_pipelines, v, |v| self.source.sky(device, v, false));
-                let mut pass = begin(encoder, targets, &target, picture.clear, None);
+                let mut pass = begin(encoder, targets, v.depth_test, &target, picture.clear, None);
                 pass.set_pipeline(&self.sky_pipelines[i].1);
                 pass.set_bind_group(0, sky_group, &[]);
                 self.draw_fullscreen(&mut pass);
@@ -931,7 +940,7 @@ impl Renderer {
             Warm::Object(v) => {
                 picture.object_pipeline =
                     Self::pipeline_for(&mut self.object_pipelines, v, |v| self.source.object(device, v));
-                let mut pass = begin(encoder, targets, &target, picture.clear, None);
+                let mut pass = begin(encoder, targets, v.depth_test, &target, picture.clear, None);
                 self.draw_object(&mut pass, picture, object_group);
             }
         }
@@ -1073,19 +1082,16 @@ impl Renderer {
             self.capture(picture, device, queue, scene, &info)?;
         }
         picture.draw_sky = scene.skybox;
-        let sky = Variant::sky(scene);
-        picture.sky_pipeline = if picture.kind == FrameKind::Single {
-            Self::pipeline_for(&mut self.sky_pipelines, sky, |v| self.source.sky(device, v, false))
-        } else {
-            Self::pipeline_for(&mut self.layered_sky_pipelines, sky, |v| self.source.sky(device, v, true))
-        };
         picture.sky_ring_vertices = 0;
+        // Other objects are depth-tested; the main one alone, only when it is not culled.
+        picture.depth = !scene.props.is_empty();
         if let Some(o) = &scene.object {
             let object = Variant::object(scene, self.model_transmissive)
                 .culled(o, camera.eye(), camera.near)
                 .alone(scene.props.is_empty());
             picture.object_pipeline =
                 Self::pipeline_for(&mut self.object_pipelines, object, |v| self.source.object(device, v));
+            picture.depth |= picture.shape.is_some() && object.depth_test;
             // The sky leaves out what the sphere on show covers: a sphere inside its mesh
             // (which lies within 0.25 % of the unit sphere), seen from outside, clear of
             // the near plane (Cull::Back says so) and nearer than the far plane.
@@ -1101,6 +1107,13 @@ impl Renderer {
                 }
             }
         }
+        let sky = Variant::sky(scene);
+        picture.sky_pipeline = if picture.kind == FrameKind::Single {
+            let sky = Variant { depth_test: picture.depth, ..sky };
+            Self::pipeline_for(&mut self.sky_pipelines, sky, |v| self.source.sky(device, v, false))
+        } else {
+            Self::pipeline_for(&mut self.layered_sky_pipelines, sky, |v| self.source.sky(device, v, true))
+        };
         // The background is exposed and tone-mapped like every other radiance, as the CPU
         // reference does (a property test found the two disagreeing at -17 EV).
         let bg = envmap_core::tonemap::expose_and_map(scene.background, scene.exposure, scene.tonemap);
@@ -1312,7 +1325,7 @@ impl Renderer {
                 return Err(RenderError::NotPrepared);
             };
             let targets = Targets { size: (size, size), msaa: None, depth: dynamic.depth.clone() };
-            let mut pass = begin(&mut encoder, &targets, &dynamic.faces[f], clear, None);
+            let mut pass = begin(&mut encoder, &targets, true, &dynamic.faces[f], clear, None);
             if scene.skybox {
                 pass.set_pipeline(&self.capture_sky_pipelines[sky_pipeline].1);
                 pass.set_bind_group(0, sky_group, &[]);
@@ -1485,7 +1498,7 @@ impl Renderer {
                 let targets = picture.targets.as_ref().ok_or(RenderError::NotPrepared)?;
                 let timestamps =
                     timer.as_deref_mut().and_then(|t| t.pass("sky, object and resolve, one pass"));
-                let mut pass = begin(encoder, targets, target, picture.clear, timestamps);
+                let mut pass = begin(encoder, targets, picture.depth, target, picture.clear, timestamps);
                 sky(&mut pass, &self.sky_pipelines);
                 self.draw_object(&mut pass, picture, object_group);
             }
@@ -1500,8 +1513,9 @@ impl Renderer {
                 };
                 {
                     let timestamps = timer.as_deref_mut().and_then(|t| t.pass("object layer and resolve"));
+                    let clear = wgpu::Color::TRANSPARENT;
                     let mut pass =
-                        begin(encoder, &layer.targets, &layer.resolved, wgpu::Color::TRANSPARENT, timestamps);
+                        begin(encoder, &layer.targets, picture.depth, &layer.resolved, clear, timestamps);
                     self.draw_object(&mut pass, picture, object_group);
                 }
                 let timestamps = timer.and_then(|t| t.pass("sky, one sample, and composite"));
@@ -1534,10 +1548,12 @@ fn draw_mesh(pass: &mut wgpu::RenderPass<'_>, d: &GpuDraw) {
     pass.draw_indexed(0..d.index_count, 0, 0..1);
 }
 
-/// A pass into `targets` (multisampled where they are), resolved into `target`.
+/// A pass into `targets` (multisampled where they are), resolved into `target`, with their
+/// depth buffer when `depth`.
 fn begin<'e>(
     encoder: &'e mut wgpu::CommandEncoder,
     targets: &Targets,
+    depth: bool,
     target: &wgpu::TextureView,
     clear: wgpu::Color,
     timestamp_writes: Option<wgpu::RenderPassTimestampWrites<'_>>,
@@ -1558,7 +1574,7 @@ fn begin<'e>(
                 store: if resolve_target.is_some() { wgpu::StoreOp::Discard } else { wgpu::StoreOp::Store },
             },
         })],
-        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+        depth_stencil_attachment: depth.then_some(wgpu::RenderPassDepthStencilAttachment {
             view: &targets.depth,
             depth_ops: Some(wgpu::Operations {
                 load: wgpu::LoadOp::Clear(1.0),
