@@ -3,14 +3,15 @@
 //
 // Triangles at the far plane (depth 1), positions in NDC: the full-screen triangle, or
 // the view but the inside of a sphere's silhouette, which the sphere covers (the
-// renderer's sky_ring: the sky under it cost lavapipe about 2 ms at 1280x720). Each fragment's NDC is un-projected
-// through the inverse view-projection to a point on the far plane; the ray from the eye
-// to that point looks up the cube map. Same maths as envmap_core::camera::RayGen::dir,
-// up to the ray's length, which a cube lookup ignores. The un-projection is done per
-// vertex: far.xyz / far.w - eye, times far.w, is linear in NDC, so interpolating it
-// across the triangles (w = 1 everywhere) is exact, and so is turning it into the cube's
-// own frame there. Each fragment then only looks up: lavapipe spent about 2 ms of the
-// 1280x720 sky on the per-fragment division, normalisation and turn.
+// renderer's sky_ring: 3 ms of lavapipe's layered 4x frame at 1280x720). Each fragment's
+// NDC is un-projected through the inverse view-projection to a point on the far plane;
+// the ray from the eye to that point looks up the cube map. Same maths as
+// envmap_core::camera::RayGen::dir, up to the ray's length, which a cube lookup ignores.
+// The un-projection is done per vertex: far.xyz / far.w - eye, times |far.w|, is linear
+// in NDC, so interpolating it across the triangles (w = 1 everywhere) is exact, and so
+// is turning it into the cube's own frame there. Each fragment then only looks up:
+// lavapipe spent about 2 ms of the 1280x720 sky on the per-fragment division,
+// normalisation and turn.
 
 struct SkyUniforms {
     inv_view_proj: mat4x4<f32>,

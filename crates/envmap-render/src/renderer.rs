@@ -31,7 +31,7 @@
 //! under the object (median 63 ms against 65 ms; at 1x the two orders are even). Instead
 //! the sky leaves out a polygon inside a sphere's silhouette ([`sky_ring`]), which the
 //! sphere covers anyway. A built-in shape's hidden faces are culled ([`Cull`]), and a
-//! shape alone is drawn without a depth test. Every pixel these change would be one the
+//! shape alone is drawn without a depth test or depth buffer. Every pixel these change would be one the
 //! CPU reference, which does none of them, disagrees with: a test checks it from outside,
 //! from inside and through a near plane that cuts the shape open.
 
@@ -256,8 +256,8 @@ struct Variant {
     /// faces culled covers each pixel once, and the sky lies under it anyway: without the
     /// test the default frame took 0.7 ms less at 1x and 2.5 ms less at 4x (layered) on
     /// lavapipe, and without the depth buffer (whose clear costs even when nothing
-    /// tests it) 1.5 ms less at 1x and 2 ms at 4x in one pass. The sky's pipeline for a
-    /// pass without one has no depth state.
+    /// tests it) about 2 ms less at 4x in one pass (at 1x, within the noise). The sky's
+    /// pipeline for a pass without one has no depth state.
     depth_test: bool,
 }
 
@@ -1458,6 +1458,12 @@ impl Renderer {
         }
     }
 
+    /// Draw the full-screen triangle with the sky pipeline set.
+    fn draw_fullscreen(&self, pass: &mut wgpu::RenderPass<'_>) {
+        pass.set_vertex_buffer(0, self.fullscreen.slice(..));
+        pass.draw(0..FULLSCREEN.len() as u32, 0..1);
+    }
+
     /// Record the frame prepared for `view` by [`Renderer::prepare`] into `encoder`,
     /// resolving into `target` (of the configured format and the prepared size).
     pub fn encode(
@@ -1529,14 +1535,6 @@ impl Renderer {
             }
         }
         Ok(())
-    }
-}
-
-impl Renderer {
-    /// Draw the full-screen triangle with the sky pipeline set.
-    fn draw_fullscreen(&self, pass: &mut wgpu::RenderPass<'_>) {
-        pass.set_vertex_buffer(0, self.fullscreen.slice(..));
-        pass.draw(0..FULLSCREEN.len() as u32, 0..1);
     }
 }
 
@@ -1812,7 +1810,7 @@ mod tests {
             let Some(tris) = sky_ring(view_proj, camera.eye(), centre, 1.0) else { continue };
             checked += 1;
             assert_eq!(tris.len(), RING_VERTICES);
-            let rays = envmap_core::camera::RayGen::new(&camera, 1, 1);
+            let eye = camera.eye();
             let unproject = view_proj.inverse();
             for i in 0..=64 {
                 for j in 0..=64 {
@@ -1823,8 +1821,8 @@ mod tests {
                     }
                     // Left out of the sky: the ray through p must meet the sphere.
                     let far = unproject * p.extend(1.0).extend(1.0);
-                    let d = (far.truncate() / far.w - rays.eye).normalize();
-                    let q = rays.eye - centre;
+                    let d = (far.truncate() / far.w - eye).normalize();
+                    let q = eye - centre;
                     let (b, c) = (q.dot(d), q.length_squared() - 1.0);
                     assert!(
                         b < 0.0 && b * b - c > 0.0,
