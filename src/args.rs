@@ -367,7 +367,8 @@ pub struct SceneArgs {
     /// infinitely far; opaque objects).
     #[arg(long, value_enum, default_value = "envmap")]
     pub reference: Reference,
-    /// Ray-traced samples a pixel side with --reference raytrace (N × N a pixel).
+    /// Ray-traced samples a pixel side with --reference raytrace (N × N a pixel); in
+    /// `compare`, the environment-mapped pictures' too.
     #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=16), value_name = "N")]
     pub rays: u32,
 }

@@ -8,6 +8,10 @@
 //! ꟻLIP error picture against the traced one, and the mean error over the whole picture
 //! and over the main object is printed and written on the sheet. No other environment-mapping tool shows its own
 //! error; this is where a user sees what the approximation costs in their scene.
+//!
+//! Every picture has the same samples a pixel: the tracer's `--rays` × `--rays`, and the
+//! lookups drawn that many times larger and averaged, so that each lookup's level of
+//! detail is its sample's footprint, as the tracer's unfiltered rays are.
 
 use crate::args::{Backend, SceneArgs};
 use crate::figures::Pen;
@@ -59,23 +63,43 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
     trace::check_scene_with(&scene, world, model.as_ref())?;
     let variants = trace::lookup_variants(&scene, world);
 
+    // The approximations take the truth's N x N samples a pixel, each at the level of
+    // detail of its own footprint; at one filtered sample a pixel, even an exact lookup (a
+    // mirror alone in a distant sky) measured 0.025 against the traced picture, all of it
+    // the filter's, and that floor hid the approximations' own error.
     let mut pictures = Vec::new();
-    match args.backend {
+    let (n, limit) = match args.backend {
         Backend::Gpu => {
-            let mut gpu = crate::open_gpu(&args.settings())?;
+            let settings = envmap_core::cpu::RenderSettings { samples: 1, ..args.settings() };
+            let mut gpu = crate::open_gpu(&settings)?;
+            let side = gpu.gpu.device.limits().max_texture_dimension_2d;
+            let (n, limit) = samples_a_side(args.rays, (w, h), side, budget.saturating_sub(needs));
             crate::upload_env(&mut gpu, env, &variants[0].1)?;
             gpu.set_model(model.as_ref())?;
             for (_, s) in &variants {
-                pictures.push(gpu.render(s, &camera, (w, h))?);
+                let big = gpu.render(s, &camera, (w * n, h * n))?;
+                pictures.push(envmap_core::color::downsample_srgb8(&big, n));
             }
+            (n, limit)
         }
         Backend::Cpu => {
+            let side = envmap_core::cpu::MAX_IMAGE_SIDE;
+            let (n, limit) = samples_a_side(args.rays, (w, h), side, budget.saturating_sub(needs));
             let needs = variants.iter().fold(Needs::NOTHING, |n, (_, s)| n.union(Needs::cpu_render(s)));
             let prepared = PreparedEnvironment::with(env, needs);
+            let settings = envmap_core::cpu::RenderSettings { samples: 1, ..args.settings() };
             for (_, s) in &variants {
-                pictures.push(cpu::render(s, &camera, &prepared, &args.settings(), None)?);
+                pictures.push(cpu::render_supersampled(s, &camera, &prepared, &settings, n)?);
             }
+            (n, limit)
         }
+    };
+    if let Some(limit) = limit {
+        eprintln!(
+            "the lookups drawn at {n}x{n} samples a pixel, fewer than the truth's {r}x{r}: \
+             {w}x{h} at {r}x{r} is over {limit}",
+            r = args.rays
+        );
     }
     let start = std::time::Instant::now();
     let truth = trace::render_with(
@@ -86,11 +110,12 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
         model.as_ref(),
     )?;
     eprintln!(
-        "ray traced {}x{} at {} rays a pixel in {:.0} ms",
+        "ray traced {}x{} at {} rays a pixel in {:.0} ms (the lookups at {} samples a pixel)",
         w,
         h,
         args.rays * args.rays,
-        start.elapsed().as_secs_f64() * 1e3
+        start.elapsed().as_secs_f64() * 1e3,
+        n * n
     );
 
     let mask = trace::object_pixels_with(&scene, &camera, w, h, model.as_ref());
@@ -104,11 +129,32 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
         errors.push(f.picture);
     }
     let names: Vec<&str> = variants.iter().map(|(n, _)| *n).collect();
-    let sheet = sheet(args.env(), &names, &pictures, &truth, &errors, &captions, args.backend_name())?;
+    let how = format!("{}, {n}x{n} samples a pixel", args.backend_name());
+    let sheet = sheet(args.env(), &names, &pictures, &truth, &errors, &captions, &how)?;
     envmap_core::output::write_png(&sheet, out, force)
         .with_context(|| format!("writing {}", out.display()))?;
     eprintln!("wrote {} ({}x{})", out.display(), sheet.width(), sheet.height());
     Ok(())
+}
+
+/// Memory a sample of the lookups' pictures takes while they are drawn `n × n` a pixel
+/// (the CPU's linear RGB and the GPU's target, read-back and decoded copy), with a margin.
+const BYTES_A_SAMPLE: u64 = 40;
+
+/// The most samples a pixel side, up to `rays`, whose enlarged picture fits the largest
+/// side the renderer draws and `spare` bytes of memory; with what held it below `rays`.
+fn samples_a_side(rays: u32, (w, h): (u32, u32), side: u32, spare: u64) -> (u32, Option<&'static str>) {
+    let rays = rays.max(1);
+    let by_side = (side / w.max(h).max(1)).max(1);
+    let samples = spare / (w as u64 * h as u64 * BYTES_A_SAMPLE).max(1);
+    let by_memory = ((samples as f64).sqrt() as u32).max(1);
+    if rays <= by_side.min(by_memory) {
+        (rays, None)
+    } else if by_side <= by_memory {
+        (by_side, Some("the largest picture the renderer draws"))
+    } else {
+        (by_memory, Some("the memory budget (--memory-budget)"))
+    }
 }
 
 /// Top row: each approximation, then the ray-traced truth; bottom row: each
@@ -173,4 +219,25 @@ fn sheet(
     pen.draw(&mut sheet, (x + w) as f32 - pen.width(right, px), key_y, right, px, [20, 20, 20]);
     pen.draw(&mut sheet, x as f32, (y + h / 3) as f32 - 8.0, "error picture key", px, [20, 20, 20]);
     Ok(sheet)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_lookups_take_the_truths_samples_where_they_fit() {
+        let gib = 1 << 30;
+        assert_eq!(samples_a_side(4, (1280, 720), 8192, gib), (4, None));
+        // 3840 x 4 = 15 360 is past an 8192 texture; the memory would allow 2x2 too.
+        assert_eq!(samples_a_side(4, (3840, 2160), 8192, 2 * gib).0, 2);
+        assert!(samples_a_side(4, (3840, 2160), 8192, 2 * gib).1.unwrap().contains("largest"));
+        // 1920 x 1080 x 16 samples x 40 bytes is 1.3 GB: 3x3 fits 1 GiB.
+        let (n, why) = samples_a_side(4, (1920, 1080), 16384, gib);
+        assert_eq!(n, 3);
+        assert!(why.unwrap().contains("memory"));
+        // Never below one, even with no memory to spare.
+        assert_eq!(samples_a_side(4, (1280, 720), 8192, 0).0, 1);
+        assert_eq!(samples_a_side(1, (1280, 720), 8192, gib), (1, None));
+    }
 }

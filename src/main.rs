@@ -89,6 +89,9 @@ enum Command {
     /// box-projected one (in builtin:room) and the dynamic cube map (with other objects)
     /// beside the traced picture, each with its FLIP error picture and mean error
     /// (builtin:room is traced as geometry, any other environment as infinitely far).
+    /// Each picture takes --rays × --rays samples a pixel (the lookups on a regular grid,
+    /// each at its own level of detail, in place of --msaa), so that the error is the
+    /// lookups' and not one filtered sample's against many.
     Compare {
         #[command(flatten)]
         scene: SceneArgs,

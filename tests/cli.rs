@@ -600,6 +600,10 @@ fn compare_sets_the_lookups_beside_the_ray_traced_truth_with_their_error() {
     };
     let (distant, boxed) = (mean("distant:"), mean("box-projected:"));
     assert!(distant > 3.0 * boxed && boxed < 0.2, "distant {distant}, box-projected {boxed}");
+    // The lookups take the truth's samples a pixel.
+    assert!(
+        stderr(&o).contains("at 4 rays a pixel") && stderr(&o).contains("the lookups at 4 samples a pixel")
+    );
     // Three pictures across, two rows, captions and a title.
     let sheet = image::open(&out).unwrap();
     assert!(sheet.width() > 3 * 120 && sheet.height() > 2 * 68, "{:?}", (sheet.width(), sheet.height()));
@@ -620,6 +624,25 @@ fn compare_sets_the_lookups_beside_the_ray_traced_truth_with_their_error() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("over the memory budget of 1 GiB; use --size"), "{}", stderr(&o));
     assert!(!big.exists());
+    // Where the truth's samples do not fit the budget, the lookups take fewer, and say so.
+    let small = tmp.path().join("small.png");
+    let o = envmap(&[
+        "compare",
+        "--out",
+        small.to_str().unwrap(),
+        "--backend",
+        "cpu",
+        "--size",
+        "320x180",
+        "--memory-budget",
+        "30MiB",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("drawn at 3x3 samples a pixel, fewer than the truth's 4x4"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]

@@ -78,9 +78,63 @@ pub fn linear_to_srgb8(c: Vec3) -> [u8; 3] {
     [linear_to_srgb8_channel(c.x), linear_to_srgb8_channel(c.y), linear_to_srgb8_channel(c.z)]
 }
 
+/// Average each `n × n` block of a `width × height` linear picture (row-major from the
+/// top): the box filter that turns a picture drawn `n` times larger into one with `n × n`
+/// samples a pixel on a regular grid. Light adds, so the mean is taken in linear values.
+/// Rows and columns past the last whole block are left out.
+pub fn downsample_linear(linear: &[Vec3], width: u32, height: u32, n: u32) -> Vec<Vec3> {
+    let (w, n) = (width as usize, n.max(1) as usize);
+    let (ow, oh) = (w / n, height as usize / n);
+    let scale = 1.0 / (n * n) as f32;
+    let mut out = vec![Vec3::ZERO; ow * oh];
+    for (y, row) in out.chunks_mut(ow.max(1)).enumerate().take(oh) {
+        for (x, px) in row.iter_mut().enumerate() {
+            let mut sum = Vec3::ZERO;
+            for j in 0..n {
+                let start = (y * n + j) * w + x * n;
+                sum += linear[start..start + n].iter().copied().sum::<Vec3>();
+            }
+            *px = sum * scale;
+        }
+    }
+    out
+}
+
+/// [`downsample_linear`] for an 8-bit sRGB picture (such as a GPU's read-back): decoded,
+/// averaged and encoded again; the result is opaque.
+pub fn downsample_srgb8(img: &image::RgbaImage, n: u32) -> image::RgbaImage {
+    let linear: Vec<Vec3> = img.pixels().map(|p| srgb8_to_linear([p[0], p[1], p[2]])).collect();
+    let n = n.max(1);
+    let (w, h) = (img.width() / n, img.height() / n);
+    let mut out = image::RgbaImage::new(w, h);
+    for (px, c) in out.pixels_mut().zip(downsample_linear(&linear, img.width(), img.height(), n)) {
+        let [r, g, b] = linear_to_srgb8(c);
+        *px = image::Rgba([r, g, b, 255]);
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn downsampling_averages_light_not_codes() {
+        // A 4x2 picture of 2x2 blocks: black and white average to linear 0.5 (code 188, not
+        // the 128 that averaging codes gives); a flat block keeps its code.
+        let mut img = image::RgbaImage::from_pixel(5, 3, image::Rgba([90, 90, 90, 255]));
+        img.put_pixel(0, 0, image::Rgba([255, 255, 255, 255]));
+        img.put_pixel(1, 1, image::Rgba([255, 255, 255, 255]));
+        img.put_pixel(0, 1, image::Rgba([0, 0, 0, 255]));
+        img.put_pixel(1, 0, image::Rgba([0, 0, 0, 255]));
+        let small = downsample_srgb8(&img, 2);
+        assert_eq!(small.dimensions(), (2, 1), "the odd column and row are left out");
+        assert_eq!(small.get_pixel(0, 0).0, [188, 188, 188, 255]);
+        assert_eq!(small.get_pixel(1, 0).0, [90, 90, 90, 255]);
+        // n = 1 is the picture itself.
+        let same = downsample_linear(&[Vec3::X, Vec3::Y], 2, 1, 1);
+        assert_eq!(same, [Vec3::X, Vec3::Y]);
+    }
 
     #[test]
     fn every_code_round_trips() {

@@ -483,6 +483,31 @@ pub fn render(
     Ok(srgb8_image(settings.width, settings.height, linear))
 }
 
+/// Render with `n × n` samples a pixel on a regular grid (`settings.samples` at each):
+/// drawn `n` times larger, so that each sample's lookups pick the level of detail of its
+/// own footprint, and averaged in linear light ([`crate::color::downsample_linear`]). This
+/// is how [`crate::trace`] samples a pixel, so a comparison with the traced picture
+/// measures the lookups rather than one filtered sample against many.
+pub fn render_supersampled(
+    scene: &Scene,
+    camera: &OrbitCamera,
+    env: &PreparedEnvironment,
+    settings: &RenderSettings,
+    n: u32,
+) -> Result<image::RgbaImage, ParamError> {
+    if !(1..=16).contains(&n) {
+        return Err(ParamError::new("samples a side", "between 1 and 16", n));
+    }
+    let big = RenderSettings {
+        width: settings.width.saturating_mul(n),
+        height: settings.height.saturating_mul(n),
+        ..*settings
+    };
+    let linear = render_linear(scene, camera, env, &big, None)?;
+    let small = crate::color::downsample_linear(&linear, big.width, big.height, n);
+    Ok(srgb8_image(settings.width, settings.height, small))
+}
+
 /// A `width × height` picture of linear RGB (row-major from the top) as opaque 8-bit sRGB.
 pub fn srgb8_image(width: u32, height: u32, linear: Vec<Vec3>) -> image::RgbaImage {
     let mut img = image::RgbaImage::new(width, height);

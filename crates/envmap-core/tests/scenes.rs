@@ -155,12 +155,13 @@ fn the_traced_mirror_shows_its_neighbour_and_bounces_end() {
     assert!(start.elapsed().as_secs() < 60);
 }
 
-/// Measured at 640x360 on 2026-12-18 (CPU): distant 0.122, dynamic 0.056 over the mirror
-/// (at 1280x720: 0.108 and 0.047). These bounds guard against regressions: what is left of
-/// the dynamic lookup's error is the mip filter on the curved mirror (present in the
-/// distant lookup too) and the rim of the neighbour, which the capture point cannot see.
-const DYNAMIC_MAX: f32 = 0.065;
-const DISTANT_OVER_DYNAMIC: f32 = 1.8;
+/// The targets: the dynamic lookup within 0.05 mean FLIP of the ray-traced truth
+/// over the mirror, and at least 3x nearer than the distant lookup. Measured at 640x360
+/// (CPU, both drawn at the tracer's 4x4 samples a pixel, 2026-12-18): distant 0.098,
+/// dynamic 0.030 (3.3x; at 1280x720 0.086 and 0.025). What is left of the dynamic lookup's error is mostly the rim of the
+/// neighbour, which the capture point cannot see.
+const DYNAMIC_MAX: f32 = 0.05;
+const DISTANT_OVER_DYNAMIC: f32 = 3.0;
 
 #[test]
 fn the_dynamic_cube_map_reflects_the_neighbour_the_distant_one_cannot() {
@@ -177,7 +178,11 @@ fn the_dynamic_cube_map_reflects_the_neighbour_the_distant_one_cannot() {
     let mask = trace::object_pixels(&scene, &cam, size.0, size.1);
     let mut means = Vec::new();
     for (name, s) in trace::lookup_variants(&scene, Surroundings::distant(&env, &scene)) {
-        let img = mapped(&s, &cam, &env, size);
+        // The tracer's 4x4 samples a pixel: one filtered lookup a pixel against 16 rays
+        // measured 0.025 even for an exact lookup (a mirror alone in the sky).
+        let prepared = PreparedEnvironment::with(env.clone(), Needs::cpu_render(&s));
+        let settings = RenderSettings { width: size.0, height: size.1, samples: 1 };
+        let img = cpu::render_supersampled(&s, &cam, &prepared, &settings, 4).unwrap();
         let f = snapshot::flip(&truth, &img);
         let m = f.mean_over(&mask).unwrap();
         eprintln!("{name}: mean FLIP over the mirror {m:.4}");

@@ -57,14 +57,16 @@ pub(crate) fn compute(
     let world = if room { Surroundings::Room } else { Surroundings::distant(&cube, &scene) };
     trace::check_scene(&scene, world).map_err(|e| e.to_string())?;
     let variants = trace::lookup_variants(&scene, world);
-    let settings = cpu::RenderSettings { width: size.0, height: size.1, samples: 4 };
+    // Every picture takes the tracer's rays x rays samples a pixel (the lookups drawn that
+    // much larger and averaged), so that the error is the lookups' own.
+    let rays = if cfg!(target_arch = "wasm32") { 2 } else { 4 };
+    let settings = cpu::RenderSettings { width: size.0, height: size.1, samples: 1 };
     let mut pictures = Vec::new();
     for (name, s) in &variants {
         env.prepare(Needs::cpu_render(s));
-        let img = cpu::render(s, &camera, &env, &settings, None).map_err(|e| e.to_string())?;
+        let img = cpu::render_supersampled(s, &camera, &env, &settings, rays).map_err(|e| e.to_string())?;
         pictures.push((format!("{name} lookup"), img));
     }
-    let rays = if cfg!(target_arch = "wasm32") { 2 } else { 4 };
     let truth = trace::render(
         &scene,
         &camera,
