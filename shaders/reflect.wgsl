@@ -142,6 +142,10 @@ struct VertexOut {
     @location(0) world_pos: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) uv: vec2<f32>,
+    // In the shape's unit space: the point, and the direction from the eye to it (both
+    // affine in the world position, so interpolation keeps them exact).
+    @location(3) local_pos: vec3<f32>,
+    @location(4) local_dir: vec3<f32>,
 }
 
 @vertex
@@ -152,6 +156,8 @@ fn vs_object(in: VertexIn) -> VertexOut {
     out.world_pos = world.xyz;
     out.normal = (u.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz;
     out.uv = in.uv;
+    out.local_pos = in.position;
+    out.local_dir = in.position - (u.world_to_local * vec4<f32>(u.eye.xyz, 1.0)).xyz;
     return out;
 }
 
@@ -353,9 +359,44 @@ fn depth_dir(o: vec3<f32>, r: vec3<f32>, rot: vec2<f32>) -> vec4<f32> {
     return vec4<f32>(o + t * r, 1.0);
 }
 
+// A shaded point: world position and unit outward normal.
+struct Surface {
+    pos: vec3<f32>,
+    normal: vec3<f32>,
+}
+
+// The built-in sphere is drawn as a 64 x 32 mesh whose flat facets lie inside the unit
+// sphere. Its point is where the eye's ray through the facet's point meets the sphere
+// itself (the nearer meeting for a front face, the farther for a back face), as the CPU
+// reference and the ray tracer shade it: near the rim, the facet's own point and
+// interpolated normal reflect a visibly different direction (measured against the ray
+// tracer at 1280x720, mean FLIP over the mirror: two spheres 0.034 -> 0.028, a mirror
+// sphere in builtin:room 0.040-0.043 -> 0.017-0.020).
+fn on_sphere(in: VertexOut, n_mesh: vec3<f32>, front: bool) -> Surface {
+    // p + s d for the facet's point p: p lies within the sphere, so |p + s d| = 1 has a
+    // root on either side of s = 0. The same s moves the world point along its own ray.
+    let p = in.local_pos;
+    let d = in.local_dir;
+    let a = dot(d, d);
+    let b = dot(p, d);
+    let disc = b * b - a * (dot(p, p) - 1.0);
+    if disc <= 0.0 || a <= 0.0 {
+        return Surface(in.world_pos, n_mesh);
+    }
+    let s = (-b + select(sqrt(disc), -sqrt(disc), front)) / a;
+    let world = in.world_pos + s * (in.world_pos - u.eye.xyz);
+    return Surface(world, normalize((u.normal_matrix * vec4<f32>(p + s * d, 0.0)).xyz));
+}
+
 @fragment
-fn fs_object(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
-    let n_geom = normalize(in.normal);
+fn fs_object(in_mesh: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    var in = in_mesh;
+    var n_geom = normalize(in.normal);
+    if u.shape == 1u {
+        let on = on_sphere(in, n_geom, front);
+        in.world_pos = on.pos;
+        n_geom = on.normal;
+    }
     let n = select(-n_geom, n_geom, front);
     let v = normalize(u.eye.xyz - in.world_pos);
     let r = 2.0 * dot(n, v) * n - v;

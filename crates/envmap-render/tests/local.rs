@@ -13,7 +13,7 @@ use envmap_core::{CubeMap, F0, LocalProbe, OrbitCamera, Scene, SceneObject, Shap
 use envmap_testkit::snapshot;
 use envmap_testkit::thresholds::*;
 use glam::Vec3;
-use support::{SetCube, cpu_image, env, headless};
+use support::{SetCube, cpu_image, env, headless, headless_with};
 
 const SIZE: (u32, u32) = (256, 160);
 
@@ -85,8 +85,9 @@ fn room_scenes_match_their_goldens_and_the_cpu_reference() {
 #[test]
 fn the_box_projection_is_on_the_gpu_too() {
     // The same scene distant and local must differ where the probe matters (the sphere
-    // and the walls), and the local one must be the one near the ray tracer.
-    let Some(mut gpu) = headless() else { return };
+    // and the walls), and the local one must be the one near the ray tracer. One sample
+    // a pixel: the pictures are drawn 4x larger and averaged, as `envmap compare` does.
+    let Some(mut gpu) = headless_with(1) else { return };
     let room: CubeMap = env("builtin:room");
     gpu.set_cube(&room).unwrap();
     // The size the issue's targets name (and the CPU's test uses).
@@ -104,7 +105,9 @@ fn the_box_projection_is_on_the_gpu_too() {
     let mask = trace::object_pixels(&local, &cam, size.0, size.1);
     let mut means = Vec::new();
     for scene in [&local, &distant] {
-        let g = gpu.render(scene, &cam, size).unwrap();
+        // At the tracer's 4x4 samples a pixel, each lookup at its own level of detail.
+        let big = gpu.render(scene, &cam, (size.0 * 4, size.1 * 4)).unwrap();
+        let g = envmap_core::color::downsample_srgb8(&big, 4);
         let f = snapshot::flip(&truth, &g);
         means.push((f.mean_over(&mask).unwrap(), f.mean));
     }
@@ -113,11 +116,10 @@ fn the_box_projection_is_on_the_gpu_too() {
         "GPU against the ray tracer, 1280x720: sphere local {sphere_local:.4} distant {sphere_distant:.4}; \
          whole picture local {all_local:.4} distant {all_distant:.4}"
     );
-    // Measured 0.051 (lavapipe), against 0.037 for the CPU reference of the same view:
-    // the GPU draws a 64 x 32 mesh with interpolated normals, and picks levels of detail
-    // per 2 x 2 quad. The issue's target, 0.03, is not met (see envmap-core's
-    // tests/local_probe.rs for why); this bound guards against regressions.
-    assert!(sphere_local < 0.06, "{sphere_local}");
+    // The issue's target, 0.03. Measured 0.017 on lavapipe (the CPU reference: 0.017), since
+    // the sphere is shaded where the eye's ray meets it rather than on its mesh's facets
+    // (before: 0.043 at 4x4 samples, 0.051 at one).
+    assert!(sphere_local <= 0.03, "{sphere_local}");
     assert!(sphere_distant > 3.0 * sphere_local, "{sphere_distant} vs {sphere_local}");
     // The skybox is the room from the eye: box-projected, near the truth everywhere.
     assert!(all_local < 0.06 && all_distant > 3.0 * all_local, "{all_local} vs {all_distant}");

@@ -9,10 +9,11 @@
 mod support;
 use envmap_core::cpu::RenderSettings;
 use envmap_core::scene_file;
+use envmap_core::trace::{self, Surroundings, TraceSettings};
 use envmap_core::{OrbitCamera, Scene};
 use envmap_testkit::snapshot;
 use envmap_testkit::thresholds::*;
-use support::{SetCube, cpu_env, cpu_image, env, headless, read_face_f16};
+use support::{SetCube, cpu_env, cpu_image, env, headless, headless_with, read_face_f16};
 
 const SIZE: (u32, u32) = (256, 144);
 
@@ -96,6 +97,44 @@ fn the_fox_stands_on_its_plane() {
     gpu.set_model(Some(&model)).unwrap();
     let g = gpu.render(&f.scene, &f.camera.unwrap(), SIZE).unwrap();
     snapshot::check("scene-fox-on-a-plane", &g, SNAPSHOT).unwrap();
+}
+
+#[test]
+fn the_dynamic_cube_map_brings_the_gpu_near_the_traced_neighbour() {
+    // The target on the GPU: over the mirror of the two-spheres scene at 1280x720,
+    // the dynamic lookup within 0.05 mean FLIP of the ray-traced truth and at least 3x
+    // nearer than the distant one. Both drawn 4x larger at one sample and averaged, the
+    // tracer's 4x4 samples a pixel. Measured on lavapipe (2026-12-18): distant 0.089,
+    // dynamic 0.028 (3.2x); before the sphere was shaded where the eye's ray meets it
+    // rather than on its mesh's facets, 0.095 and 0.034 (2.8x).
+    let Some(mut gpu) = headless_with(1) else { return };
+    let f = example("two-spheres.toml");
+    let sky = env("builtin:sky");
+    gpu.set_cube(&sky).unwrap();
+    let cam = f.camera.unwrap();
+    let size = (1280, 720);
+    let world = Surroundings::distant(&sky, &f.scene);
+    let settings = TraceSettings { width: size.0, height: size.1, samples_per_side: 4 };
+    let truth = trace::render(&f.scene, &cam, world, &settings).unwrap();
+    let mask = trace::object_pixels(&f.scene, &cam, size.0, size.1);
+    let mut means = Vec::new();
+    for (name, s) in trace::lookup_variants(&f.scene, world) {
+        let big = gpu.render(&s, &cam, (size.0 * 4, size.1 * 4)).unwrap();
+        let g = envmap_core::color::downsample_srgb8(&big, 4);
+        let flip = snapshot::flip(&truth, &g);
+        let m = flip.mean_over(&mask).unwrap();
+        eprintln!("{name}: mean FLIP over the mirror against the tracer {m:.4}");
+        if name == "dynamic" && m > 0.05 {
+            snapshot::keep_failure("two-spheres-dynamic-gpu-vs-truth", &g, Some(&flip.map));
+            snapshot::keep_failure("two-spheres-traced", &truth, None);
+        }
+        means.push((name, m));
+    }
+    let names: Vec<&str> = means.iter().map(|m| m.0).collect();
+    assert_eq!(names, ["distant", "dynamic"]);
+    let (distant, dynamic) = (means[0].1, means[1].1);
+    assert!(dynamic <= 0.05, "dynamic {dynamic}");
+    assert!(distant >= 3.0 * dynamic, "distant {distant} vs dynamic {dynamic}");
 }
 
 #[test]

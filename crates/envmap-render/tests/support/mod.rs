@@ -14,7 +14,12 @@ use std::sync::atomic::AtomicUsize;
 /// A renderer on the default adapter, or `None` (with a note) where there is none and
 /// this is not CI.
 pub fn headless() -> Option<Headless> {
-    match Headless::new(4) {
+    headless_with(4)
+}
+
+/// [`headless`] with `samples` MSAA samples (1 for pictures drawn larger and averaged).
+pub fn headless_with(samples: u32) -> Option<Headless> {
+    match Headless::new(samples) {
         Ok(h) => Some(h),
         Err(RenderError::NoAdapter) if !envmap_testkit::in_ci() => {
             envmap_testkit::skip(envmap_render::gpu::NO_ADAPTER);
