@@ -1,5 +1,5 @@
 // Composite: the object's multisampled rectangle, resolved, laid over the sky.
-// Modules: fullscreen.
+// Modules: colour, fullscreen.
 //
 // A frame whose object covers a small part of the picture draws the sky without
 // multisampling and only the object's rectangle with it (envmap_render::renderer). The
@@ -7,8 +7,15 @@
 // multiplied by coverage and its alpha is the coverage: premultiplied-alpha blending over
 // the sky gives what resolving object and sky together gives. Drawn with the viewport on
 // the rectangle, one layer texel a pixel.
+//
+// Or the resolve is done here (fs_composite_samples): the rectangle is a plain 8-bit
+// target, its samples sRGB-encoded by the object's shader (ENCODE_SRGB), and each is
+// decoded and averaged in linear light, as a resolve of an sRGB target does. Browsers'
+// software rasterizer (SwiftShader) takes far longer to draw into a multisampled sRGB
+// target than into a plain one (see envmap_render::renderer).
 
 @group(0) @binding(0) var layer: texture_2d<f32>;
+@group(0) @binding(1) var layer_samples: texture_multisampled_2d<f32>;
 
 @vertex
 fn vs_composite(@builtin(vertex_index) index: u32) -> FullscreenTexOut {
@@ -22,4 +29,19 @@ fn fs_composite(in: FullscreenTexOut) -> @location(0) vec4<f32> {
     let size = vec2<f32>(textureDimensions(layer));
     let texel = vec2<i32>(clamp(floor(in.uv * size), vec2<f32>(0.0), size - 1.0));
     return textureLoad(layer, texel, 0);
+}
+
+@fragment
+fn fs_composite_samples(in: FullscreenTexOut) -> @location(0) vec4<f32> {
+    let size = vec2<f32>(textureDimensions(layer_samples));
+    let texel = vec2<i32>(clamp(floor(in.uv * size), vec2<f32>(0.0), size - 1.0));
+    let n = textureNumSamples(layer_samples);
+    // Cleared to transparent black: a sample the object leaves out adds nothing, so the
+    // mean is the colour times coverage, and its alpha the coverage (premultiplied).
+    var sum = vec4<f32>(0.0);
+    for (var i = 0u; i < n; i += 1u) {
+        let s = textureLoad(layer_samples, texel, i32(i));
+        sum += vec4<f32>(srgb_to_linear(s.rgb), s.a);
+    }
+    return sum / f32(n);
 }

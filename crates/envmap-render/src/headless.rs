@@ -152,12 +152,13 @@ impl Headless {
 
     /// Build a renderer on an existing device.
     pub fn with_gpu(gpu: Gpu, sample_count: u32) -> Result<Self, RenderError> {
-        let renderer = Renderer::new(
-            &gpu.adapter,
-            &gpu.device,
-            &gpu.queue,
-            RendererConfig { target_format: OFFSCREEN_FORMAT, sample_count },
-        )?;
+        let config = RendererConfig { target_format: OFFSCREEN_FORMAT, sample_count, shader_resolve: false };
+        Self::with_config(gpu, config)
+    }
+
+    /// Build a renderer of `config` (whose target must be [`OFFSCREEN_FORMAT`]) on `gpu`.
+    pub fn with_config(gpu: Gpu, config: RendererConfig) -> Result<Self, RenderError> {
+        let renderer = Renderer::new(&gpu.adapter, &gpu.device, &gpu.queue, config)?;
         gpu.check()?;
         let picture = renderer.new_picture(&gpu.device);
         Ok(Headless {

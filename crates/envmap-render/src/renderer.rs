@@ -16,6 +16,10 @@
 //! pixel, and only the object's screen rectangle is multisampled, resolved, and laid over
 //! it with premultiplied alpha. On a CPU rasterizer such as lavapipe every sample costs:
 //! the default 1280x720 frame at 4x takes a third less (median 25 ms against 39 ms).
+//! In the browser ([`RendererConfig::shader_resolve`]) the layer is a plain 8-bit target
+//! whose samples the object's shader sRGB-encodes, and the composite decodes and averages
+//! them itself: SwiftShader draws into a multisampled sRGB target far more slowly than
+//! into a plain one (WebGPU frame 264 to 206 ms with a read-back each, 1280x720).
 //! It is the picture one multisampled pass gives (the sky's fragment runs once a pixel
 //! there too) except along edges: the layer's projection rounds vertices differently by
 //! a fraction of a subpixel, so a sample lying on an edge can fall to the other side
@@ -58,11 +62,20 @@ pub struct RendererConfig {
     pub target_format: wgpu::TextureFormat,
     /// MSAA samples: 4, or 1 for none. Lowered to 1 when the format cannot do 4.
     pub sample_count: u32,
+    /// Resolve a layered frame's object layer in the composite's shader rather than in its
+    /// pass, where the adapter can (not on WebGL2; an sRGB target only). The browser build
+    /// asks for it: a third off the frame on SwiftShader. On lavapipe it measured 1 ms
+    /// slower (27.8 against 26.5 ms, 1280x720, three interleaved rounds), so it is off there.
+    pub shader_resolve: bool,
 }
 
 impl Default for RendererConfig {
     fn default() -> Self {
-        RendererConfig { target_format: wgpu::TextureFormat::Rgba8UnormSrgb, sample_count: 4 }
+        RendererConfig {
+            target_format: wgpu::TextureFormat::Rgba8UnormSrgb,
+            sample_count: 4,
+            shader_resolve: false,
+        }
     }
 }
 
@@ -72,14 +85,21 @@ struct Targets {
     depth: wgpu::TextureView,
 }
 
-/// The object's multisampled rectangle of a layered frame: its targets, the texture it
-/// resolves into, and the bind group that lays that over the sky.
+/// The object's multisampled rectangle of a layered frame: its targets, the texture its
+/// pass writes, and the bind group that lays that over the sky.
 struct Layer {
+    // With the resolve in the pass: the multisampled colour and depth; with the resolve
+    // in the composite's shader, the depth alone (the colour is `written`).
     targets: Targets,
-    // Kept alive for the bind group; the object's pass resolves into it.
-    resolved: wgpu::TextureView,
+    // What the object's pass leaves: the one-sample texture it resolves into, or the
+    // multisampled texture itself, which the composite resolves. Bound by `composite`.
+    written: wgpu::TextureView,
     composite: wgpu::BindGroup,
 }
+
+/// The format of a layer resolved in the composite's shader: plain 8-bit, its samples
+/// sRGB-encoded by the object's shader, so they hold what an sRGB target would.
+const SAMPLES_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
 /// How a frame is drawn (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -351,6 +371,8 @@ impl Variant {
 enum Warm {
     Sky(bool, Variant),
     Object(Variant),
+    // The object into a layer the composite resolves.
+    Layer(Variant),
 }
 
 /// The variants one change away from `scene`'s (its own among them): sky and object
@@ -485,18 +507,34 @@ impl PipelineSource {
     }
 }
 
-/// What lays a layered frame's object over its sky.
+/// What lays a layered frame's object over its sky: from the resolved layer, or (where
+/// `resolves`) from its samples, resolving them itself.
 struct Compositor {
     layout: wgpu::BindGroupLayout,
     pipeline: wgpu::RenderPipeline,
+    resolves: bool,
 }
 
 impl Compositor {
-    fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Result<Self, RenderError> {
+    fn new(device: &wgpu::Device, format: wgpu::TextureFormat, resolves: bool) -> Result<Self, RenderError> {
         let module = shaders::create_module(device, shaders::COMPOSITE)?;
+        let entry = if resolves {
+            wgpu::BindGroupLayoutEntry {
+                binding: 1,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: true,
+                },
+                count: None,
+            }
+        } else {
+            texture_entry(0, wgpu::TextureViewDimension::D2)
+        };
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("composite"),
-            entries: &[texture_entry(0, wgpu::TextureViewDimension::D2)],
+            entries: &[entry],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("composite"),
@@ -508,15 +546,26 @@ impl Compositor {
             blend: Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
             write_mask: wgpu::ColorWrites::ALL,
         };
+        let fragment = if resolves { "fs_composite_samples" } else { "fs_composite" };
         let pipeline = crate::passes::fullscreen_pipeline(
             device,
             "composite",
             &pipeline_layout,
             &module,
-            ("vs_composite", "fs_composite"),
+            ("vs_composite", fragment),
             target,
         );
-        Ok(Compositor { layout, pipeline })
+        Ok(Compositor { layout, pipeline, resolves })
+    }
+
+    /// Whether the layer can be resolved in the composite's shader on `adapter`, for
+    /// targets of `format`: it needs a multisampled texture bound to a shader, which
+    /// WebGL2 has not, and an sRGB target, whose samples a plain 8-bit one holds encoded.
+    fn can_resolve(adapter: &wgpu::Adapter, format: wgpu::TextureFormat, samples: u32) -> bool {
+        let plain = adapter.get_texture_format_features(SAMPLES_FORMAT).flags;
+        adapter.get_info().backend != wgpu::Backend::Gl
+            && format.is_srgb()
+            && plain.sample_count_supported(samples)
     }
 }
 
@@ -537,6 +586,9 @@ pub struct Renderer {
     capture_object_pipelines: Vec<(Variant, wgpu::RenderPipeline)>,
     // With multisampling only.
     compositor: Option<Compositor>,
+    // The object in a layer the composite resolves: plain 8-bit target, encoding itself.
+    layer_source: PipelineSource,
+    layer_object_pipelines: Vec<(Variant, wgpu::RenderPipeline)>,
     // Layered frames allowed (off: every frame with an object is one pass).
     layers: bool,
     sampler: wgpu::Sampler,
@@ -617,8 +669,13 @@ impl Renderer {
         let sky_pipelines = vec![(in_pass, source.sky(device, in_pass, false))];
         let layered_sky_pipelines =
             if sample_count > 1 { vec![(plain, source.sky(device, plain, true))] } else { Vec::new() };
-        let compositor =
-            if sample_count > 1 { Some(Compositor::new(device, config.target_format)?) } else { None };
+        let resolves =
+            config.shader_resolve && Compositor::can_resolve(adapter, config.target_format, sample_count);
+        let compositor = if sample_count > 1 {
+            Some(Compositor::new(device, config.target_format, resolves)?)
+        } else {
+            None
+        };
         // The default sphere alone, seen from outside.
         let plain = Variant { cull: Cull::Back, ..Variant::object(&Scene::default(), false) }.alone(true);
         let object_pipelines = vec![(plain, source.object(device, plain))];
@@ -628,6 +685,7 @@ impl Renderer {
             encode_srgb: false,
             ..source.clone()
         };
+        let layer_source = PipelineSource { format: SAMPLES_FORMAT, encode_srgb: true, ..source.clone() };
         // Trilinear and clamped: the seamless cube filter handles the edges.
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("environment"),
@@ -651,6 +709,8 @@ impl Renderer {
             capture_sky_pipelines: Vec::new(),
             capture_object_pipelines: Vec::new(),
             compositor,
+            layer_source,
+            layer_object_pipelines: Vec::new(),
             layers: false,
             sampler,
             mips: MipGenerator::new(device)?,
@@ -862,6 +922,7 @@ impl Renderer {
             + self.object_pipelines.len()
             + self.capture_sky_pipelines.len()
             + self.capture_object_pipelines.len()
+            + self.layer_object_pipelines.len()
     }
 
     /// Make, and draw once into a tiny target, the next pipeline variant that `scene` is one
@@ -887,7 +948,9 @@ impl Renderer {
             Warm::Sky(false, v) => !self.sky_pipelines.iter().any(|(have, _)| *have == v),
             Warm::Sky(true, v) => !self.layered_sky_pipelines.iter().any(|(have, _)| *have == v),
             Warm::Object(v) => !self.object_pipelines.iter().any(|(have, _)| *have == v),
+            Warm::Layer(v) => !self.layer_object_pipelines.iter().any(|(have, _)| *have == v),
         };
+        let resolves = self.resolves_layers();
         let mut jobs = skies
             .iter()
             .map(|&v| Warm::Sky(false, v))
@@ -896,6 +959,8 @@ impl Renderer {
                 skies.iter().filter(|_| layered).map(|&v| Warm::Sky(true, Variant { depth_test: true, ..v })),
             )
             .chain(objects.iter().map(|&v| Warm::Object(v)))
+            // A layer holds the main object alone (never depth-tested then, when culled).
+            .chain(objects.iter().filter(|_| layered && resolves).map(|&v| Warm::Layer(v)))
             .filter(is_new)
             .collect::<Vec<_>>()
             .into_iter();
@@ -941,7 +1006,16 @@ impl Renderer {
                 picture.object_pipeline =
                     Self::pipeline_for(&mut self.object_pipelines, v, |v| self.source.object(device, v));
                 let mut pass = begin(encoder, targets, v.depth_test, &target, picture.clear, None);
-                self.draw_object(&mut pass, picture, object_group);
+                self.draw_object(&mut pass, picture, object_group, &self.object_pipelines);
+            }
+            Warm::Layer(v) => {
+                picture.object_pipeline = Self::pipeline_for(&mut self.layer_object_pipelines, v, |v| {
+                    self.layer_source.object(device, v)
+                });
+                let layer = self.create_layer(device, size)?;
+                let clear = wgpu::Color::TRANSPARENT;
+                let mut pass = begin(encoder, &layer.targets, v.depth_test, &layer.written, clear, None);
+                self.draw_object(&mut pass, picture, object_group, &self.layer_object_pipelines);
             }
         }
         Ok(jobs.next().is_some())
@@ -1089,8 +1163,13 @@ impl Renderer {
             let object = Variant::object(scene, self.model_transmissive)
                 .culled(o, camera.eye(), camera.near)
                 .alone(scene.props.is_empty());
-            picture.object_pipeline =
-                Self::pipeline_for(&mut self.object_pipelines, object, |v| self.source.object(device, v));
+            picture.object_pipeline = if self.layer_resolved(picture) {
+                Self::pipeline_for(&mut self.layer_object_pipelines, object, |v| {
+                    self.layer_source.object(device, v)
+                })
+            } else {
+                Self::pipeline_for(&mut self.object_pipelines, object, |v| self.source.object(device, v))
+            };
             picture.depth |= picture.shape.is_some() && object.depth_test;
             // The sky leaves out what the sphere on show covers: a sphere inside its mesh
             // (which lies within 0.25 % of the unit sphere), seen from outside, clear of
@@ -1127,7 +1206,7 @@ impl Renderer {
         match picture.kind {
             FrameKind::Single => {
                 if picture.targets.as_ref().is_none_or(|t| t.size != size) {
-                    picture.targets = Some(self.create_targets(device, size, samples));
+                    picture.targets = Some(self.create_targets(device, size, samples, true));
                 }
             }
             FrameKind::SkyOnly => {}
@@ -1356,7 +1435,8 @@ impl Renderer {
         Ok(())
     }
 
-    fn create_targets(&self, device: &wgpu::Device, size: (u32, u32), samples: u32) -> Targets {
+    /// Depth, and with `colour` the multisampled colour, at `samples` samples a pixel.
+    fn create_targets(&self, device: &wgpu::Device, size: (u32, u32), samples: u32, colour: bool) -> Targets {
         let extent = wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 };
         let texture = |label, format| {
             device
@@ -1374,7 +1454,7 @@ impl Renderer {
         };
         Targets {
             size,
-            msaa: (samples > 1).then(|| texture("msaa colour", self.config.target_format)),
+            msaa: (samples > 1 && colour).then(|| texture("msaa colour", self.config.target_format)),
             depth: texture("depth", DEPTH_FORMAT),
         }
     }
@@ -1401,24 +1481,43 @@ impl Renderer {
 
     fn create_layer(&self, device: &wgpu::Device, size: (u32, u32)) -> Result<Layer, RenderError> {
         let compositor = self.compositor.as_ref().ok_or(RenderError::NotPrepared)?;
-        let resolved = self
-            .single_sample(
-                device,
-                "object layer",
-                size,
-                wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-            )
-            .create_view(&Default::default());
+        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
+        let samples = self.config.sample_count;
+        let written = if compositor.resolves {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("object layer samples"),
+                size: wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: samples,
+                dimension: wgpu::TextureDimension::D2,
+                format: SAMPLES_FORMAT,
+                usage,
+                view_formats: &[],
+            })
+        } else {
+            self.single_sample(device, "object layer", size, usage)
+        }
+        .create_view(&Default::default());
         let composite = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("composite"),
             layout: &compositor.layout,
             entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: wgpu::BindingResource::TextureView(&resolved),
+                binding: if compositor.resolves { 1 } else { 0 },
+                resource: wgpu::BindingResource::TextureView(&written),
             }],
         });
-        let targets = self.create_targets(device, size, self.config.sample_count);
-        Ok(Layer { targets, resolved, composite })
+        let targets = self.create_targets(device, size, samples, !compositor.resolves);
+        Ok(Layer { targets, written, composite })
+    }
+
+    /// Whether layers are resolved in the composite's shader (see [`Compositor`]).
+    fn resolves_layers(&self) -> bool {
+        self.compositor.as_ref().is_some_and(|c| c.resolves)
+    }
+
+    /// Whether `picture`'s object is drawn into a layer the composite resolves.
+    fn layer_resolved(&self, picture: &Picture) -> bool {
+        matches!(picture.kind, FrameKind::Layered { .. }) && self.resolves_layers()
     }
 
     /// The draws of the object the picture shows (none, a built-in shape, or the model's
@@ -1437,14 +1536,22 @@ impl Renderer {
 
     /// Draw the main object (reading the dynamic cube when the frame uses one) and then
     /// the other objects.
-    fn draw_object(&self, pass: &mut wgpu::RenderPass<'_>, picture: &Picture, group: &wgpu::BindGroup) {
+    /// The picture's objects: the main one with its pipeline from `pipelines` (the layer's,
+    /// or the pass's), the others (never in a layer) with the pass's.
+    fn draw_object(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        picture: &Picture,
+        group: &wgpu::BindGroup,
+        pipelines: &[(Variant, wgpu::RenderPipeline)],
+    ) {
         let draws = self.draws(picture);
         if !draws.is_empty() {
             let group = match (&picture.dynamic, picture.use_dynamic) {
                 (Some(crate::dynamic::DynamicCube { main_group: Some((_, g)), .. }), true) => g,
                 _ => group,
             };
-            pass.set_pipeline(&self.object_pipelines[picture.object_pipeline].1);
+            pass.set_pipeline(&pipelines[picture.object_pipeline].1);
             pass.set_bind_group(0, group, &[]);
             for d in draws {
                 draw_mesh(pass, d);
@@ -1506,7 +1613,7 @@ impl Renderer {
                     timer.as_deref_mut().and_then(|t| t.pass("sky, object and resolve, one pass"));
                 let mut pass = begin(encoder, targets, picture.depth, target, picture.clear, timestamps);
                 sky(&mut pass, &self.sky_pipelines);
-                self.draw_object(&mut pass, picture, object_group);
+                self.draw_object(&mut pass, picture, object_group, &self.object_pipelines);
             }
             FrameKind::SkyOnly => {
                 let timestamps = timer.as_deref_mut().and_then(|t| t.pass("sky, one sample"));
@@ -1521,8 +1628,13 @@ impl Renderer {
                     let timestamps = timer.as_deref_mut().and_then(|t| t.pass("object layer and resolve"));
                     let clear = wgpu::Color::TRANSPARENT;
                     let mut pass =
-                        begin(encoder, &layer.targets, picture.depth, &layer.resolved, clear, timestamps);
-                    self.draw_object(&mut pass, picture, object_group);
+                        begin(encoder, &layer.targets, picture.depth, &layer.written, clear, timestamps);
+                    let pipelines = if compositor.resolves {
+                        &self.layer_object_pipelines
+                    } else {
+                        &self.object_pipelines
+                    };
+                    self.draw_object(&mut pass, picture, object_group, pipelines);
                 }
                 let timestamps = timer.and_then(|t| t.pass("sky, one sample, and composite"));
                 let mut pass = begin_plain(encoder, target, picture.clear, timestamps);

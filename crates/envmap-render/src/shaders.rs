@@ -127,7 +127,7 @@ pub const PREFILTER: Shader = Shader {
 pub const BLIT: Shader = Shader::new(wgsl!("blit.wgsl"), &[COLOUR, FULLSCREEN]);
 
 /// Laying the object's multisampled rectangle over the sky.
-pub const COMPOSITE: Shader = Shader::new(wgsl!("composite.wgsl"), &[FULLSCREEN]);
+pub const COMPOSITE: Shader = Shader::new(wgsl!("composite.wgsl"), &[COLOUR, FULLSCREEN]);
 
 /// Every shader the renderer compiles.
 pub const ALL: [Shader; 6] = [SKYBOX, REFLECT, MIPMAP, PREFILTER, BLIT, COMPOSITE];

@@ -63,7 +63,13 @@ impl ViewerGpu {
             adapter,
             device,
             queue,
-            RendererConfig { target_format: OFFSCREEN_FORMAT, sample_count: 4 },
+            // In the browser the layer is resolved in the composite's shader (faster on
+            // SwiftShader; see RendererConfig::shader_resolve).
+            RendererConfig {
+                target_format: OFFSCREEN_FORMAT,
+                sample_count: 4,
+                shader_resolve: cfg!(target_arch = "wasm32"),
+            },
         )?;
         // Interactive frames are layered: a fifth faster on lavapipe, the same picture but
         // for samples lying on edges (envmap_render::renderer).
