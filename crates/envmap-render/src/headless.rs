@@ -152,7 +152,8 @@ impl Headless {
 
     /// Build a renderer on an existing device.
     pub fn with_gpu(gpu: Gpu, sample_count: u32) -> Result<Self, RenderError> {
-        let config = RendererConfig { target_format: OFFSCREEN_FORMAT, sample_count, shader_resolve: false };
+        let config =
+            RendererConfig { target_format: OFFSCREEN_FORMAT, sample_count, layers: Default::default() };
         Self::with_config(gpu, config)
     }
 

@@ -29,7 +29,7 @@ pub mod uniforms;
 pub use blit::Blitter;
 pub use gpu::Gpu;
 pub use headless::Headless;
-pub use renderer::{FrameKind, Picture, Renderer, RendererConfig};
+pub use renderer::{FrameKind, LayerFormat, Picture, Renderer, RendererConfig};
 pub use timing::{PassTime, PassTimer};
 
 /// What can go wrong on the GPU path. Every message is one line.

@@ -16,10 +16,12 @@
 //! pixel, and only the object's screen rectangle is multisampled, resolved, and laid over
 //! it with premultiplied alpha. On a CPU rasterizer such as lavapipe every sample costs:
 //! the default 1280x720 frame at 4x takes a third less (median 25 ms against 39 ms).
-//! In the browser ([`RendererConfig::shader_resolve`]) the layer is a plain 8-bit target
-//! whose samples the object's shader sRGB-encodes, and the composite decodes and averages
-//! them itself: SwiftShader draws into a multisampled sRGB target far more slowly than
-//! into a plain one (WebGPU frame 264 to 206 ms with a read-back each, 1280x720).
+//! In the browser ([`RendererConfig::layers`], [`LayerFormat`]) the layer is not sRGB:
+//! SwiftShader draws into a multisampled sRGB target far more slowly than into a plain
+//! one. On WebGPU it is plain 8-bit, its samples sRGB-encoded by the object's shader and
+//! decoded and averaged by the composite (frame 264 to 206 ms with a read-back each,
+//! 1280x720); WebGL2 cannot bind a multisampled texture to a shader, so there it is half
+//! float, resolved by the pass.
 //! It is the picture one multisampled pass gives (the sky's fragment runs once a pixel
 //! there too) except along edges: the layer's projection rounds vertices differently by
 //! a fraction of a subpixel, so a sample lying on an edge can fall to the other side
@@ -62,11 +64,27 @@ pub struct RendererConfig {
     pub target_format: wgpu::TextureFormat,
     /// MSAA samples: 4, or 1 for none. Lowered to 1 when the format cannot do 4.
     pub sample_count: u32,
-    /// Resolve a layered frame's object layer in the composite's shader rather than in its
-    /// pass, where the adapter can (not on WebGL2; an sRGB target only). The browser build
-    /// asks for it: a third off the frame on SwiftShader. On lavapipe it measured 1 ms
-    /// slower (27.8 against 26.5 ms, 1280x720, three interleaved rounds), so it is off there.
-    pub shader_resolve: bool,
+    /// The layered frame's object layer. The browser build picks [`LayerFormat::Samples`]
+    /// on WebGPU and [`LayerFormat::HalfFloat`] on WebGL2 (faster on SwiftShader); on
+    /// lavapipe the samples measured 1 ms slower than the target's format (27.8 against
+    /// 26.5 ms, 1280x720, three interleaved rounds), so native frames keep that.
+    pub layers: LayerFormat,
+}
+
+/// What a layered frame's multisampled object layer is, and where it is resolved. Every
+/// kind averages the samples in linear light; a kind the adapter cannot draw falls back
+/// to [`LayerFormat::Target`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum LayerFormat {
+    /// The target's own format, resolved by the pass.
+    #[default]
+    Target,
+    /// Half float (linear), resolved by the pass.
+    HalfFloat,
+    /// Plain 8-bit samples that the object's shader sRGB-encodes, resolved in the
+    /// composite's shader (for an sRGB target; a multisampled texture bound to a shader,
+    /// which WebGL2 cannot do).
+    Samples,
 }
 
 impl Default for RendererConfig {
@@ -74,7 +92,7 @@ impl Default for RendererConfig {
         RendererConfig {
             target_format: wgpu::TextureFormat::Rgba8UnormSrgb,
             sample_count: 4,
-            shader_resolve: false,
+            layers: LayerFormat::Target,
         }
     }
 }
@@ -100,6 +118,7 @@ struct Layer {
 /// The format of a layer resolved in the composite's shader: plain 8-bit, its samples
 /// sRGB-encoded by the object's shader, so they hold what an sRGB target would.
 const SAMPLES_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+const HALF_FLOAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
 /// How a frame is drawn (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -371,7 +390,7 @@ impl Variant {
 enum Warm {
     Sky(bool, Variant),
     Object(Variant),
-    // The object into a layer the composite resolves.
+    // The object into a layer of a format other than the target's.
     Layer(Variant),
 }
 
@@ -513,10 +532,17 @@ struct Compositor {
     layout: wgpu::BindGroupLayout,
     pipeline: wgpu::RenderPipeline,
     resolves: bool,
+    // The layer's colour format.
+    format: wgpu::TextureFormat,
 }
 
 impl Compositor {
-    fn new(device: &wgpu::Device, format: wgpu::TextureFormat, resolves: bool) -> Result<Self, RenderError> {
+    fn new(
+        device: &wgpu::Device,
+        format: wgpu::TextureFormat,
+        layer: wgpu::TextureFormat,
+        resolves: bool,
+    ) -> Result<Self, RenderError> {
         let module = shaders::create_module(device, shaders::COMPOSITE)?;
         let entry = if resolves {
             wgpu::BindGroupLayoutEntry {
@@ -555,17 +581,35 @@ impl Compositor {
             ("vs_composite", fragment),
             target,
         );
-        Ok(Compositor { layout, pipeline, resolves })
+        Ok(Compositor { layout, pipeline, resolves, format: layer })
     }
 
-    /// Whether the layer can be resolved in the composite's shader on `adapter`, for
-    /// targets of `format`: it needs a multisampled texture bound to a shader, which
-    /// WebGL2 has not, and an sRGB target, whose samples a plain 8-bit one holds encoded.
-    fn can_resolve(adapter: &wgpu::Adapter, format: wgpu::TextureFormat, samples: u32) -> bool {
-        let plain = adapter.get_texture_format_features(SAMPLES_FORMAT).flags;
-        adapter.get_info().backend != wgpu::Backend::Gl
-            && format.is_srgb()
-            && plain.sample_count_supported(samples)
+    /// The layer `asked` for, where `adapter` can draw it for targets of `format` at
+    /// `samples`, else the target's format: its colour format, and whether the composite
+    /// resolves it.
+    fn layer(
+        adapter: &wgpu::Adapter,
+        asked: LayerFormat,
+        format: wgpu::TextureFormat,
+        samples: u32,
+    ) -> (wgpu::TextureFormat, bool) {
+        let flags = |f| adapter.get_texture_format_features(f).flags;
+        match asked {
+            LayerFormat::Samples
+                if adapter.get_info().backend != wgpu::Backend::Gl
+                    && format.is_srgb()
+                    && flags(SAMPLES_FORMAT).sample_count_supported(samples) =>
+            {
+                (SAMPLES_FORMAT, true)
+            }
+            LayerFormat::HalfFloat
+                if flags(HALF_FLOAT).sample_count_supported(samples)
+                    && flags(HALF_FLOAT).contains(wgpu::TextureFormatFeatureFlags::MULTISAMPLE_RESOLVE) =>
+            {
+                (HALF_FLOAT, false)
+            }
+            _ => (format, false),
+        }
     }
 }
 
@@ -586,7 +630,7 @@ pub struct Renderer {
     capture_object_pipelines: Vec<(Variant, wgpu::RenderPipeline)>,
     // With multisampling only.
     compositor: Option<Compositor>,
-    // The object in a layer the composite resolves: plain 8-bit target, encoding itself.
+    // The object in a layer of a format other than the target's.
     layer_source: PipelineSource,
     layer_object_pipelines: Vec<(Variant, wgpu::RenderPipeline)>,
     // Layered frames allowed (off: every frame with an object is one pass).
@@ -669,10 +713,10 @@ impl Renderer {
         let sky_pipelines = vec![(in_pass, source.sky(device, in_pass, false))];
         let layered_sky_pipelines =
             if sample_count > 1 { vec![(plain, source.sky(device, plain, true))] } else { Vec::new() };
-        let resolves =
-            config.shader_resolve && Compositor::can_resolve(adapter, config.target_format, sample_count);
+        let (layer_format, resolves) =
+            Compositor::layer(adapter, config.layers, config.target_format, sample_count);
         let compositor = if sample_count > 1 {
-            Some(Compositor::new(device, config.target_format, resolves)?)
+            Some(Compositor::new(device, config.target_format, layer_format, resolves)?)
         } else {
             None
         };
@@ -685,7 +729,7 @@ impl Renderer {
             encode_srgb: false,
             ..source.clone()
         };
-        let layer_source = PipelineSource { format: SAMPLES_FORMAT, encode_srgb: true, ..source.clone() };
+        let layer_source = PipelineSource { format: layer_format, encode_srgb: resolves, ..source.clone() };
         // Trilinear and clamped: the seamless cube filter handles the edges.
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("environment"),
@@ -950,7 +994,7 @@ impl Renderer {
             Warm::Object(v) => !self.object_pipelines.iter().any(|(have, _)| *have == v),
             Warm::Layer(v) => !self.layer_object_pipelines.iter().any(|(have, _)| *have == v),
         };
-        let resolves = self.resolves_layers();
+        let own = self.own_layer_format();
         let mut jobs = skies
             .iter()
             .map(|&v| Warm::Sky(false, v))
@@ -960,7 +1004,7 @@ impl Renderer {
             )
             .chain(objects.iter().map(|&v| Warm::Object(v)))
             // A layer holds the main object alone (never depth-tested then, when culled).
-            .chain(objects.iter().filter(|_| layered && resolves).map(|&v| Warm::Layer(v)))
+            .chain(objects.iter().filter(|_| layered && own).map(|&v| Warm::Layer(v)))
             .filter(is_new)
             .collect::<Vec<_>>()
             .into_iter();
@@ -1163,7 +1207,7 @@ impl Renderer {
             let object = Variant::object(scene, self.model_transmissive)
                 .culled(o, camera.eye(), camera.near)
                 .alone(scene.props.is_empty());
-            picture.object_pipeline = if self.layer_resolved(picture) {
+            picture.object_pipeline = if self.in_own_layer(picture) {
                 Self::pipeline_for(&mut self.layer_object_pipelines, object, |v| {
                     self.layer_source.object(device, v)
                 })
@@ -1206,7 +1250,8 @@ impl Renderer {
         match picture.kind {
             FrameKind::Single => {
                 if picture.targets.as_ref().is_none_or(|t| t.size != size) {
-                    picture.targets = Some(self.create_targets(device, size, samples, true));
+                    let colour = Some(self.config.target_format);
+                    picture.targets = Some(self.create_targets(device, size, samples, colour));
                 }
             }
             FrameKind::SkyOnly => {}
@@ -1435,8 +1480,14 @@ impl Renderer {
         Ok(())
     }
 
-    /// Depth, and with `colour` the multisampled colour, at `samples` samples a pixel.
-    fn create_targets(&self, device: &wgpu::Device, size: (u32, u32), samples: u32, colour: bool) -> Targets {
+    /// Depth, and (multisampled) a colour target of format `colour`, at `samples` samples.
+    fn create_targets(
+        &self,
+        device: &wgpu::Device,
+        size: (u32, u32),
+        samples: u32,
+        colour: Option<wgpu::TextureFormat>,
+    ) -> Targets {
         let extent = wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 };
         let texture = |label, format| {
             device
@@ -1454,7 +1505,7 @@ impl Renderer {
         };
         Targets {
             size,
-            msaa: (samples > 1 && colour).then(|| texture("msaa colour", self.config.target_format)),
+            msaa: colour.filter(|_| samples > 1).map(|f| texture("msaa colour", f)),
             depth: texture("depth", DEPTH_FORMAT),
         }
     }
@@ -1483,21 +1534,18 @@ impl Renderer {
         let compositor = self.compositor.as_ref().ok_or(RenderError::NotPrepared)?;
         let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
         let samples = self.config.sample_count;
-        let written = if compositor.resolves {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("object layer samples"),
+        let written = device
+            .create_texture(&wgpu::TextureDescriptor {
+                label: Some("object layer"),
                 size: wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
                 mip_level_count: 1,
-                sample_count: samples,
+                sample_count: if compositor.resolves { samples } else { 1 },
                 dimension: wgpu::TextureDimension::D2,
-                format: SAMPLES_FORMAT,
+                format: compositor.format,
                 usage,
                 view_formats: &[],
             })
-        } else {
-            self.single_sample(device, "object layer", size, usage)
-        }
-        .create_view(&Default::default());
+            .create_view(&Default::default());
         let composite = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("composite"),
             layout: &compositor.layout,
@@ -1506,18 +1554,19 @@ impl Renderer {
                 resource: wgpu::BindingResource::TextureView(&written),
             }],
         });
-        let targets = self.create_targets(device, size, samples, !compositor.resolves);
+        let colour = (!compositor.resolves).then_some(compositor.format);
+        let targets = self.create_targets(device, size, samples, colour);
         Ok(Layer { targets, written, composite })
     }
 
-    /// Whether layers are resolved in the composite's shader (see [`Compositor`]).
-    fn resolves_layers(&self) -> bool {
-        self.compositor.as_ref().is_some_and(|c| c.resolves)
+    /// Whether layers have a format of their own, and so pipelines of their own.
+    fn own_layer_format(&self) -> bool {
+        self.compositor.as_ref().is_some_and(|c| c.format != self.config.target_format)
     }
 
-    /// Whether `picture`'s object is drawn into a layer the composite resolves.
-    fn layer_resolved(&self, picture: &Picture) -> bool {
-        matches!(picture.kind, FrameKind::Layered { .. }) && self.resolves_layers()
+    /// Whether `picture`'s object is drawn into a layer of a format of its own.
+    fn in_own_layer(&self, picture: &Picture) -> bool {
+        matches!(picture.kind, FrameKind::Layered { .. }) && self.own_layer_format()
     }
 
     /// The draws of the object the picture shows (none, a built-in shape, or the model's
@@ -1629,7 +1678,7 @@ impl Renderer {
                     let clear = wgpu::Color::TRANSPARENT;
                     let mut pass =
                         begin(encoder, &layer.targets, picture.depth, &layer.written, clear, timestamps);
-                    let pipelines = if compositor.resolves {
+                    let pipelines = if self.own_layer_format() {
                         &self.layer_object_pipelines
                     } else {
                         &self.object_pipelines

@@ -525,24 +525,28 @@ fn differing(a: &image::RgbaImage, b: &image::RgbaImage) -> (usize, usize, u8) {
     (n, far, max)
 }
 
-/// A renderer whose layered frames resolve the object's layer in the composite's shader
-/// (as the browser build's do).
-fn shader_resolving() -> Headless {
+/// A renderer whose layered frames draw the object into a layer of `layers` (as the
+/// browser build's do: resolved in the composite's shader on WebGPU, half float on WebGL2).
+fn layered_into(layers: envmap_render::LayerFormat) -> Headless {
     let config = envmap_render::RendererConfig {
         target_format: envmap_render::headless::OFFSCREEN_FORMAT,
         sample_count: 4,
-        shader_resolve: true,
+        layers,
     };
     let mut gpu = Headless::with_config(Gpu::headless().unwrap(), config).unwrap();
     gpu.renderer.set_layers(true);
     gpu
 }
 
+/// The browser's layer formats.
+const BROWSER_LAYERS: [envmap_render::LayerFormat; 2] =
+    [envmap_render::LayerFormat::Samples, envmap_render::LayerFormat::HalfFloat];
+
 #[test]
 fn layered_frames_show_what_one_multisampled_pass_shows() {
     use envmap_render::FrameKind;
     let Some(mut gpu) = headless() else { return };
-    let mut resolving = shader_resolving();
+    let mut browser = BROWSER_LAYERS.map(layered_into);
     let size = (320, 200);
     let mut cases = vec![
         ("sphere", "builtin:debug", scene(Some(Shape::Sphere), F0::METAL, true), OrbitCamera::default()),
@@ -562,27 +566,31 @@ fn layered_frames_show_what_one_multisampled_pass_shows() {
     }
     if let Some(dir) = testdata::data("gltf") {
         let fox = envmap_core::model::load_model(&dir.join("Fox/Fox.glb"), &Default::default()).unwrap();
-        resolving.set_model(Some(&fox)).unwrap();
+        for b in &mut browser {
+            b.set_model(Some(&fox)).unwrap();
+        }
     }
     for (name, spec, scene, cam) in cases {
         gpu.set_cube(&env(spec)).unwrap();
         gpu.renderer.set_layers(true);
         let layered = gpu.render(&scene, &cam, size).unwrap();
-        // The layer resolved in the composite's shader: its samples held sRGB-encoded in a
-        // plain 8-bit target and averaged in linear light, as the pass's resolve of an sRGB
-        // target does. The object's shader encodes with its own pow, which rounds to the
-        // neighbouring code now and then (measured: 1.3 to 8 % of the pixels, by 1 or 2).
-        resolving.set_cube(&env(spec)).unwrap();
-        let shader = resolving.render(&scene, &cam, size).unwrap();
-        assert_eq!(resolving.frame_kind(), gpu.frame_kind(), "{name}: both layered");
-        let (n, _, max) = differing(&layered, &shader);
-        eprintln!(
-            "{name}: resolved in the shader, {n} pixels differ from the pass's resolve, by up to {max}"
-        );
-        assert!(
-            max <= 2 && (n as f64) < 0.10 * (size.0 * size.1) as f64,
-            "{name}: {n} pixels by up to {max}"
-        );
+        // The browser's layers. Resolved in the composite's shader, the samples are held
+        // sRGB-encoded in a plain 8-bit target and averaged in linear light, as the pass's
+        // resolve of an sRGB target does; but the object's shader encodes with its own pow,
+        // which rounds to the neighbouring code now and then (measured: 1.3 to 8 % of the
+        // pixels, by 1 or 2). A half-float layer is resolved unrounded and rounded once
+        // (1.1 to 3 %, by 1 or 2).
+        for (b, layers) in browser.iter_mut().zip(BROWSER_LAYERS) {
+            b.set_cube(&env(spec)).unwrap();
+            let other = b.render(&scene, &cam, size).unwrap();
+            assert_eq!(b.frame_kind(), gpu.frame_kind(), "{name}: {layers:?} layered too");
+            let (n, _, max) = differing(&layered, &other);
+            eprintln!("{name}: {layers:?} layer: {n} pixels differ from the target's format, by up to {max}");
+            assert!(
+                max <= 2 && (n as f64) < 0.10 * (size.0 * size.1) as f64,
+                "{name}: {n} pixels by up to {max}"
+            );
+        }
         let FrameKind::Layered { rect } = gpu.frame_kind() else {
             panic!(
                 "{name}: the object leaves sky around it, so the frame is layered, not {:?}",
@@ -683,21 +691,27 @@ fn warming_up_makes_each_variant_one_toggle_away_and_changes_no_picture() {
     gpu.renderer.set_layers(true);
     let after = gpu.render(&base, &cam, size).unwrap();
     assert!(before.as_raw() == after.as_raw(), "warming up changed the picture");
-    // Where layers are resolved in the shader, their object pipelines (a plain 8-bit
-    // target) are warmed too: all 9 object variants, since at this size the sphere fills
-    // too much of the picture for a layer and the first frame made none of them.
-    let mut resolving = shader_resolving();
-    resolving.set_cube(&env("builtin:sky")).unwrap();
-    let before = resolving.render(&base, &cam, size).unwrap();
-    assert_eq!(resolving.frame_kind(), envmap_render::FrameKind::Single);
-    assert_eq!(resolving.warm_up(&base).unwrap(), 4 + 4 + 8 + 9, "variants made by the warm-up");
-    let count = resolving.renderer.pipeline_count();
-    for s in &toggles {
-        resolving.render(s, &cam, size).unwrap();
-        assert_eq!(resolving.renderer.pipeline_count(), count, "a toggle made a new pipeline");
+    // With the browser's layers, of a format of their own, the object's layer pipelines
+    // are warmed too: all 9 object variants, since at this size the sphere fills too much
+    // of the picture for a layer and the first frame made none of them.
+    for layers in BROWSER_LAYERS {
+        let mut browser = layered_into(layers);
+        browser.set_cube(&env("builtin:sky")).unwrap();
+        let before = browser.render(&base, &cam, size).unwrap();
+        assert_eq!(browser.frame_kind(), envmap_render::FrameKind::Single);
+        assert_eq!(
+            browser.warm_up(&base).unwrap(),
+            4 + 4 + 8 + 9,
+            "{layers:?}: variants made by the warm-up"
+        );
+        let count = browser.renderer.pipeline_count();
+        for s in &toggles {
+            browser.render(s, &cam, size).unwrap();
+            assert_eq!(browser.renderer.pipeline_count(), count, "{layers:?}: a toggle made a new pipeline");
+        }
+        let after = browser.render(&base, &cam, size).unwrap();
+        assert!(before.as_raw() == after.as_raw(), "{layers:?}: warming up changed the picture");
     }
-    let after = resolving.render(&base, &cam, size).unwrap();
-    assert!(before.as_raw() == after.as_raw(), "warming up changed the picture");
 }
 
 /// The renderer culls the faces a built-in shape hides, leaves the depth test out when it

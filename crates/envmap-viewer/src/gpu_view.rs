@@ -8,7 +8,7 @@
 use crate::app::FrameSync;
 use envmap_core::{Needs, OrbitCamera, PreparedEnvironment, Scene};
 use envmap_render::headless::{OFFSCREEN_FORMAT, Offscreen};
-use envmap_render::{Blitter, Picture, RenderError, Renderer, RendererConfig};
+use envmap_render::{Blitter, LayerFormat, Picture, RenderError, Renderer, RendererConfig};
 use std::sync::{Arc, Mutex};
 
 struct Slot {
@@ -51,6 +51,18 @@ pub struct ViewerGpu {
     pub lost: Arc<Mutex<Option<String>>>,
 }
 
+/// The object layer's format: in the browser one that SwiftShader draws faster than the
+/// target's sRGB (see `RendererConfig::layers`), native the target's own.
+fn layer_format(adapter: &wgpu::Adapter) -> LayerFormat {
+    if !cfg!(target_arch = "wasm32") {
+        LayerFormat::Target
+    } else if adapter.get_info().backend == wgpu::Backend::Gl {
+        LayerFormat::HalfFloat
+    } else {
+        LayerFormat::Samples
+    }
+}
+
 impl ViewerGpu {
     /// Build the renderer on egui's device; `target_format` is egui's framebuffer format.
     pub fn new(
@@ -63,12 +75,10 @@ impl ViewerGpu {
             adapter,
             device,
             queue,
-            // In the browser the layer is resolved in the composite's shader (faster on
-            // SwiftShader; see RendererConfig::shader_resolve).
             RendererConfig {
                 target_format: OFFSCREEN_FORMAT,
                 sample_count: 4,
-                shader_resolve: cfg!(target_arch = "wasm32"),
+                layers: layer_format(adapter),
             },
         )?;
         // Interactive frames are layered: a fifth faster on lavapipe, the same picture but
