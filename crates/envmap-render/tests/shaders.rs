@@ -67,7 +67,13 @@ fn every_shader_validates_for_webgl2() {
                 naga::back::pipeline_constants::process_overrides(&module, &info, None, constants)
                     .unwrap_or_else(|e| panic!("{} with {constants:?}: {e}", shader.path));
             for ep in &module.entry_points {
-                to_glsl(shader.path, &module, &info, ep);
+                let glsl = try_glsl(&module, &info, ep);
+                if WEBGPU_ONLY.contains(&(shader.path, ep.name.as_str())) {
+                    // Kept honest: where it translates after all, it belongs off the list.
+                    assert!(glsl.is_err(), "{} {} translates for WebGL2 now", shader.path, ep.name);
+                } else {
+                    glsl.unwrap_or_else(|e| panic!("{} {}: {e}", shader.path, ep.name));
+                }
             }
         }
     }
@@ -112,7 +118,17 @@ fn override_combinations(module: &naga::Module) -> Vec<naga::back::PipelineConst
     out
 }
 
-fn to_glsl(path: &str, module: &naga::Module, info: &naga::valid::ModuleInfo, ep: &naga::EntryPoint) {
+/// Entry points the renderer uses only where the adapter can run them, never on WebGL2:
+/// the composite that resolves a multisampled layer itself (GLSL ES 3.00 has no
+/// multisampled textures; `LayerFormat::Samples` falls back there).
+const WEBGPU_ONLY: [(&str, &str); 1] = [("shaders/composite.wgsl", "fs_composite_samples")];
+
+/// `ep` in GLSL ES 3.00 for WebGL2, as wgpu translates it, or why it cannot be.
+fn try_glsl(
+    module: &naga::Module,
+    info: &naga::valid::ModuleInfo,
+    ep: &naga::EntryPoint,
+) -> Result<(), String> {
     let options = naga::back::glsl::Options {
         version: naga::back::glsl::Version::Embedded { version: 300, is_webgl: true },
         ..Default::default()
@@ -131,9 +147,10 @@ fn to_glsl(path: &str, module: &naga::Module, info: &naga::valid::ModuleInfo, ep
         &pipeline,
         naga::proc::BoundsCheckPolicies::default(),
     )
-    .unwrap_or_else(|e| panic!("{path} {}: {e}", ep.name));
-    writer.write().unwrap_or_else(|e| panic!("{path} {}: {e}", ep.name));
+    .map_err(|e| e.to_string())?;
+    writer.write().map_err(|e| e.to_string())?;
     assert!(out.starts_with("#version 300 es"), "{}", out.lines().next().unwrap_or_default());
+    Ok(())
 }
 
 #[test]
