@@ -16,12 +16,6 @@
 //! pixel, and only the object's screen rectangle is multisampled, resolved, and laid over
 //! it with premultiplied alpha. On a CPU rasterizer such as lavapipe every sample costs:
 //! the default 1280x720 frame at 4x takes a third less (median 25 ms against 39 ms).
-//! In the browser ([`RendererConfig::layers`], [`LayerFormat`]) the layer is not sRGB:
-//! SwiftShader draws into a multisampled sRGB target far more slowly than into a plain
-//! one. On WebGPU it is plain 8-bit, its samples sRGB-encoded by the object's shader and
-//! decoded and averaged by the composite (frame 264 to 206 ms with a read-back each,
-//! 1280x720); WebGL2 cannot bind a multisampled texture to a shader, so there it is half
-//! float, resolved by the pass.
 //! It is the picture one multisampled pass gives (the sky's fragment runs once a pixel
 //! there too) except along edges: the layer's projection rounds vertices differently by
 //! a fraction of a subpixel, so a sample lying on an edge can fall to the other side
@@ -31,6 +25,12 @@
 //! goldens check, stay one exact pass. An object that fills the picture, or whose
 //! bounds reach behind the eye, is drawn in one multisampled pass too. A frame with no
 //! object is always drawn at one sample: the sky alone is the same picture so.
+//! In the browser ([`RendererConfig::layers`], [`LayerFormat`]) the layer is not sRGB:
+//! SwiftShader draws into a multisampled sRGB target far more slowly than into a plain
+//! one. On WebGPU it is plain 8-bit, its samples sRGB-encoded by the object's shader and
+//! decoded and averaged by the composite (frame 264 to 206 ms with a read-back each,
+//! 1280x720); WebGL2 cannot bind a multisampled texture to a shader, so there it is half
+//! float, resolved by the pass.
 //!
 //! The sky is drawn first, with no depth test, and the object over it: measured on
 //! lavapipe at 4x, testing the sky's depth per sample cost more than the shading it saved
@@ -118,6 +118,7 @@ struct Layer {
 /// The format of a layer resolved in the composite's shader: plain 8-bit, its samples
 /// sRGB-encoded by the object's shader, so they hold what an sRGB target would.
 const SAMPLES_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+/// The format of a half-float layer (linear, resolved by the pass).
 const HALF_FLOAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
 /// How a frame is drawn (see the module docs).
