@@ -369,7 +369,7 @@ pub struct SceneArgs {
     pub reference: Reference,
     /// Ray-traced samples a pixel side with --reference raytrace (N × N a pixel); in
     /// `compare`, the environment-mapped pictures' too.
-    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=16), value_name = "N")]
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=envmap_core::cpu::MAX_SAMPLES_A_SIDE as i64), value_name = "N")]
     pub rays: u32,
 }
 

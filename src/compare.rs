@@ -68,12 +68,13 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
     // mirror alone in a distant sky) measured 0.025 against the traced picture, all of it
     // the filter's, and that floor hid the approximations' own error.
     let mut pictures = Vec::new();
+    let settings = envmap_core::cpu::RenderSettings { samples: 1, ..args.settings() };
+    let spare = budget.saturating_sub(needs);
     let (n, limit) = match args.backend {
         Backend::Gpu => {
-            let settings = envmap_core::cpu::RenderSettings { samples: 1, ..args.settings() };
             let mut gpu = crate::open_gpu(&settings)?;
             let side = gpu.gpu.device.limits().max_texture_dimension_2d;
-            let (n, limit) = samples_a_side(args.rays, (w, h), side, budget.saturating_sub(needs));
+            let (n, limit) = samples_a_side(args.rays, (w, h), side, spare);
             crate::upload_env(&mut gpu, env, &variants[0].1)?;
             gpu.set_model(model.as_ref())?;
             for (_, s) in &variants {
@@ -84,10 +85,9 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
         }
         Backend::Cpu => {
             let side = envmap_core::cpu::MAX_IMAGE_SIDE;
-            let (n, limit) = samples_a_side(args.rays, (w, h), side, budget.saturating_sub(needs));
+            let (n, limit) = samples_a_side(args.rays, (w, h), side, spare);
             let needs = variants.iter().fold(Needs::NOTHING, |n, (_, s)| n.union(Needs::cpu_render(s)));
             let prepared = PreparedEnvironment::with(env, needs);
-            let settings = envmap_core::cpu::RenderSettings { samples: 1, ..args.settings() };
             for (_, s) in &variants {
                 pictures.push(cpu::render_supersampled(s, &camera, &prepared, &settings, n)?);
             }

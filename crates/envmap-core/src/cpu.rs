@@ -483,6 +483,18 @@ pub fn render(
     Ok(srgb8_image(settings.width, settings.height, linear))
 }
 
+/// The most samples a pixel side a supersampled picture takes (its own, or the tracer's).
+pub const MAX_SAMPLES_A_SIDE: u32 = 16;
+
+/// Check `n` samples a pixel side: 1 to [`MAX_SAMPLES_A_SIDE`].
+pub fn check_samples_a_side(n: u32) -> Result<(), ParamError> {
+    if (1..=MAX_SAMPLES_A_SIDE).contains(&n) {
+        Ok(())
+    } else {
+        Err(ParamError::new("samples a side", "between 1 and 16", n))
+    }
+}
+
 /// Render with `n × n` samples a pixel on a regular grid (`settings.samples` at each):
 /// drawn `n` times larger, so that each sample's lookups pick the level of detail of its
 /// own footprint, and averaged in linear light ([`crate::color::downsample_linear`]). This
@@ -495,9 +507,7 @@ pub fn render_supersampled(
     settings: &RenderSettings,
     n: u32,
 ) -> Result<image::RgbaImage, ParamError> {
-    if !(1..=16).contains(&n) {
-        return Err(ParamError::new("samples a side", "between 1 and 16", n));
-    }
+    check_samples_a_side(n)?;
     let big = RenderSettings {
         width: settings.width.saturating_mul(n),
         height: settings.height.saturating_mul(n),

@@ -356,9 +356,7 @@ pub fn render_linear_with(
     model: Option<&Model>,
 ) -> Result<Vec<Vec3>, ParamError> {
     crate::cpu::RenderSettings { width: settings.width, height: settings.height, samples: 1 }.validate()?;
-    if !(1..=16).contains(&settings.samples_per_side) {
-        return Err(ParamError::new("samples a side", "between 1 and 16", settings.samples_per_side));
-    }
+    crate::cpu::check_samples_a_side(settings.samples_per_side)?;
     check_scene_with(scene, world, model)?;
     camera.validate()?;
     let tracer = Tracer { scene, objects: Objects::of(scene, model), world };

@@ -1584,10 +1584,9 @@ impl Renderer {
         }
     }
 
-    /// Draw the main object (reading the dynamic cube when the frame uses one) and then
-    /// the other objects.
-    /// The picture's objects: the main one with its pipeline from `pipelines` (the layer's,
-    /// or the pass's), the others (never in a layer) with the pass's.
+    /// Draw the main object (reading the dynamic cube when the frame uses one) with its
+    /// pipeline from `pipelines` (the layer's, or the pass's), then the other objects
+    /// (never in a layer) with the pass's.
     fn draw_object(
         &self,
         pass: &mut wgpu::RenderPass<'_>,
@@ -1679,7 +1678,7 @@ impl Renderer {
                     let clear = wgpu::Color::TRANSPARENT;
                     let mut pass =
                         begin(encoder, &layer.targets, picture.depth, &layer.written, clear, timestamps);
-                    let pipelines = if self.own_layer_format() {
+                    let pipelines = if self.in_own_layer(picture) {
                         &self.layer_object_pipelines
                     } else {
                         &self.object_pipelines
