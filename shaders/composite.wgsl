@@ -1,18 +1,21 @@
-// Composite: the object's multisampled rectangle, resolved, laid over the sky.
+// Composite: the object's multisampled layer, resolved, laid over the sky.
 // Modules: colour, fullscreen.
 //
 // A frame whose object covers a small part of the picture draws the sky without
 // multisampling and only the object's rectangle with it (envmap_render::renderer). The
-// rectangle was cleared to transparent black, so after the resolve its colour is already
+// layer was cleared to transparent black, so after the resolve its colour is already
 // multiplied by coverage and its alpha is the coverage: premultiplied-alpha blending over
-// the sky gives what resolving object and sky together gives. Drawn with the viewport on
-// the rectangle, one layer texel a pixel.
+// the sky gives what resolving object and sky together gives.
 //
-// Or the resolve is done here (fs_composite_samples): the rectangle is a plain 8-bit
-// target, its samples sRGB-encoded by the object's shader (ENCODE_SRGB), and each is
-// decoded and averaged in linear light, as a resolve of an sRGB target does. Browsers'
-// software rasterizer (SwiftShader) takes far longer to draw into a multisampled sRGB
-// target than into a plain one (see envmap_render::renderer).
+// Resolved by the object's pass (fs_composite), the layer is the object's rectangle and
+// this is drawn with the viewport on it, one layer texel a pixel. Resolved here, the layer
+// is the frame's size and this is drawn over the whole frame, scissored to the rectangle:
+// its samples are read as the texture gives them (fs_composite_samples: the target's own
+// format, an sRGB one decoded) or were sRGB-encoded by the object's shader into a plain
+// 8-bit target and are decoded here (fs_composite_encoded_samples). Either way each is
+// averaged in linear light, as the resolve of an sRGB target does. Browsers' software
+// rasterizer (SwiftShader) takes far longer to draw into a multisampled sRGB target than
+// into a plain one (see envmap_render::renderer).
 
 @group(0) @binding(0) var layer: texture_2d<f32>;
 @group(0) @binding(1) var layer_samples: texture_multisampled_2d<f32>;
@@ -32,7 +35,7 @@ fn fs_composite(in: FullscreenTexOut) -> @location(0) vec4<f32> {
 }
 
 @fragment
-fn fs_composite_samples(in: FullscreenTexOut) -> @location(0) vec4<f32> {
+fn fs_composite_encoded_samples(in: FullscreenTexOut) -> @location(0) vec4<f32> {
     let size = vec2<f32>(textureDimensions(layer_samples));
     let texel = vec2<i32>(clamp(floor(in.uv * size), vec2<f32>(0.0), size - 1.0));
     let n = textureNumSamples(layer_samples);
@@ -42,6 +45,18 @@ fn fs_composite_samples(in: FullscreenTexOut) -> @location(0) vec4<f32> {
     for (var i = 0u; i < n; i += 1u) {
         let s = textureLoad(layer_samples, texel, i32(i));
         sum += vec4<f32>(srgb_to_linear(s.rgb), s.a);
+    }
+    return sum / f32(n);
+}
+
+@fragment
+fn fs_composite_samples(in: FullscreenTexOut) -> @location(0) vec4<f32> {
+    let size = vec2<f32>(textureDimensions(layer_samples));
+    let texel = vec2<i32>(clamp(floor(in.uv * size), vec2<f32>(0.0), size - 1.0));
+    let n = textureNumSamples(layer_samples);
+    var sum = vec4<f32>(0.0);
+    for (var i = 0u; i < n; i += 1u) {
+        sum += textureLoad(layer_samples, texel, i32(i));
     }
     return sum / f32(n);
 }

@@ -61,8 +61,9 @@ pub struct How {
     pub warmup: u32,
     /// Copy each frame back (GPU).
     pub readback: bool,
-    /// Layered frames, as the viewer draws them ([`envmap_render::Renderer::set_layers`]).
-    pub layers: bool,
+    /// Layered frames allowed (as the viewer does) or not
+    /// ([`envmap_render::Renderer::set_layers`]); `None`: the renderer's default.
+    pub layers: Option<bool>,
     /// Time the first frame after each toggle ([`toggles`]).
     pub toggles: bool,
     /// Warm the variants up before the toggles.
@@ -92,7 +93,9 @@ pub fn run(args: &SceneArgs, how: &How) -> Result<()> {
             let needs = Scene { diffuse_ibl: time_toggles || scene.diffuse_ibl, ..scene.clone() };
             crate::upload_env(&mut gpu, env, &needs)?;
             gpu.set_model(model.as_ref())?;
-            gpu.renderer.set_layers(layers);
+            if let Some(on) = layers {
+                gpu.renderer.set_layers(on);
+            }
             let samples = gpu.renderer.config().sample_count;
             let timed = gpu.time_passes();
             let mut passes = PassLog::default();

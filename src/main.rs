@@ -64,9 +64,13 @@ enum Command {
         #[arg(long)]
         prefilter: bool,
         /// Draw as the viewer does: with --msaa 4, a small object's rectangle multisampled
-        /// and the sky at one sample (headless pictures are one exact pass).
-        #[arg(long)]
+        /// and the sky at one sample, even where that layer is not the frame's size (GL),
+        /// and so not exactly one pass's picture. Where it is, frames are layered anyway.
+        #[arg(long, conflicts_with = "one_pass")]
         layers: bool,
+        /// Draw every frame with an object in one multisampled pass, never layered.
+        #[arg(long)]
+        one_pass: bool,
         /// Then time the first frame after each toggle the viewer offers (tone mapper,
         /// diffuse IBL, roughness, transmission) against the frames after it: the hitch of
         /// a pipeline variant's first use (GPU backend).
@@ -158,8 +162,19 @@ fn run(cli: Cli) -> Result<()> {
             scene.read_scene_file()?;
             render(&scene, &output.out, output.force)
         }
-        Some(Command::Bench { mut scene, frames, warmup, readback, prefilter, layers, toggles, warm_up }) => {
+        Some(Command::Bench {
+            mut scene,
+            frames,
+            warmup,
+            readback,
+            prefilter,
+            layers,
+            one_pass,
+            toggles,
+            warm_up,
+        }) => {
             scene.read_scene_file()?;
+            let layers = (layers || one_pass).then_some(layers);
             let how = bench::How { frames, warmup, readback, layers, toggles, warm_up };
             if prefilter { bench::run_prefilter(&scene, &how) } else { bench::run(&scene, &how) }
         }

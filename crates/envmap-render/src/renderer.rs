@@ -10,21 +10,25 @@
 //! into the caller's `wgpu::TextureView`. The window, the browser and headless snapshots
 //! all call these two, so one code path serves them all.
 //!
-//! With multisampling, the viewer draws a frame whose object covers a small part of the
-//! picture in layers ([`FrameKind::Layered`], [`Renderer::set_layers`]): the sky needs
-//! no multisampling (one smooth full-screen triangle), so it is drawn at one sample a
-//! pixel, and only the object's screen rectangle is multisampled, resolved, and laid over
-//! it with premultiplied alpha. On a CPU rasterizer such as lavapipe every sample costs:
-//! the default 1280x720 frame at 4x takes a third less (median 25 ms against 39 ms).
-//! It is the picture one multisampled pass gives (the sky's fragment runs once a pixel
-//! there too) except along edges: the layer's projection rounds vertices differently by
-//! a fraction of a subpixel, so a sample lying on an edge can fall to the other side
-//! (measured: 0.2 to 0.6 % of the pixels, nearly all by 1 of 255; but along the vertical
-//! edges of a small glass cube, whose faces refract very different colours, columns of
-//! pixels by 10 to 66, 3.5 % of its 256x160 picture). Headless pictures, which the
-//! goldens check, stay one exact pass. An object that fills the picture, or whose
-//! bounds reach behind the eye, is drawn in one multisampled pass too. A frame with no
-//! object is always drawn at one sample: the sky alone is the same picture so.
+//! With multisampling, a frame whose object covers a small part of the picture is drawn
+//! in layers ([`FrameKind::Layered`], [`Renderer::set_layers`]): the sky needs no
+//! multisampling (one smooth full-screen triangle), so it is drawn at one sample a pixel,
+//! and only the object's screen rectangle is multisampled, resolved, and laid over it
+//! with premultiplied alpha. On a CPU rasterizer such as lavapipe every sample costs: the
+//! default 1280x720 frame at 4x takes 27 ms against 42 ms in one pass. Where shaders can
+//! read a multisampled texture (not GL), the layer is the frame's size, drawn with the
+//! frame's own projection and scissored to the rectangle, and the composite averages its
+//! samples: the same samples one pass draws (the sky's fragment runs once a pixel there
+//! too), averaged in another order, so at most a silhouette pixel in a thousand rounds to
+//! the neighbouring code. That is the default, headless pictures and goldens included.
+//! Where the pass must resolve (GL, half-float layers), the layer is the rectangle alone,
+//! drawn through the projection moved onto it, which rounds vertices otherwise: a sample
+//! lying on an edge can fall to its other side (measured: 0.2 to 0.6 % of the pixels,
+//! nearly all by 1 of 255; but along the vertical edges of a small glass cube, whose
+//! faces refract very different colours, columns of pixels by 10 to 66), so there only
+//! the viewer asks for layers. An object that fills the picture, or whose bounds reach
+//! behind the eye, is drawn in one multisampled pass. A frame with no object is always
+//! drawn at one sample: the sky alone is the same picture so.
 //! In the browser ([`RendererConfig::layers`], [`LayerFormat`]) the layer is not sRGB:
 //! SwiftShader draws into a multisampled sRGB target far more slowly than into a plain
 //! one. On WebGPU it is plain 8-bit, its samples sRGB-encoded by the object's shader and
@@ -65,9 +69,8 @@ pub struct RendererConfig {
     /// MSAA samples: 4, or 1 for none. Lowered to 1 when the format cannot do 4.
     pub sample_count: u32,
     /// The layered frame's object layer. The browser build picks [`LayerFormat::Samples`]
-    /// on WebGPU and [`LayerFormat::HalfFloat`] on WebGL2 (faster on SwiftShader); on
-    /// lavapipe the samples measured 1 ms slower than the target's format (27.8 against
-    /// 26.5 ms, 1280x720, three interleaved rounds), so native frames keep that.
+    /// on WebGPU and [`LayerFormat::HalfFloat`] on WebGL2 (faster on SwiftShader); native
+    /// frames keep the target's format, which gives one pass's picture.
     pub layers: LayerFormat,
 }
 
@@ -76,7 +79,9 @@ pub struct RendererConfig {
 /// to [`LayerFormat::Target`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum LayerFormat {
-    /// The target's own format, resolved by the pass.
+    /// The target's own format: a layer of the frame's size resolved in the composite's
+    /// shader, the same samples one pass draws; on GL, the object's rectangle alone,
+    /// resolved by the pass.
     #[default]
     Target,
     /// Half float (linear), resolved by the pass.
@@ -527,12 +532,29 @@ impl PipelineSource {
     }
 }
 
-/// What lays a layered frame's object over its sky: from the resolved layer, or (where
-/// `resolves`) from its samples, resolving them itself.
+/// Where a layered frame's samples are averaged, and so what its layer covers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Resolve {
+    /// By the object's pass. The layer is the object's rectangle alone, drawn through
+    /// the frame's projection moved onto it ([`onto_rect`]); a resolve of the whole
+    /// frame would cost what the layer saves. That projection rounds vertices otherwise
+    /// than the frame's, so samples lying on an edge may fall to its other side.
+    Pass,
+    /// In the composite's shader, from the samples as the texture reads them (the
+    /// target's own format, sRGB decoded). The layer is the frame's size and drawn with
+    /// the frame's own projection, scissored to the object's rectangle, so it holds
+    /// exactly the samples one multisampled pass draws there.
+    Shader,
+    /// The same, from samples the object's shader sRGB-encoded into a plain target.
+    ShaderDecoding,
+}
+
+/// What lays a layered frame's object over its sky: from the resolved layer, or from
+/// its samples, resolving them itself.
 struct Compositor {
     layout: wgpu::BindGroupLayout,
     pipeline: wgpu::RenderPipeline,
-    resolves: bool,
+    resolve: Resolve,
     // The layer's colour format.
     format: wgpu::TextureFormat,
 }
@@ -542,10 +564,10 @@ impl Compositor {
         device: &wgpu::Device,
         format: wgpu::TextureFormat,
         layer: wgpu::TextureFormat,
-        resolves: bool,
+        resolve: Resolve,
     ) -> Result<Self, RenderError> {
         let module = shaders::create_module(device, shaders::COMPOSITE)?;
-        let entry = if resolves {
+        let entry = if resolve != Resolve::Pass {
             wgpu::BindGroupLayoutEntry {
                 binding: 1,
                 visibility: wgpu::ShaderStages::FRAGMENT,
@@ -573,7 +595,11 @@ impl Compositor {
             blend: Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
             write_mask: wgpu::ColorWrites::ALL,
         };
-        let fragment = if resolves { "fs_composite_samples" } else { "fs_composite" };
+        let fragment = match resolve {
+            Resolve::Pass => "fs_composite",
+            Resolve::Shader => "fs_composite_samples",
+            Resolve::ShaderDecoding => "fs_composite_encoded_samples",
+        };
         let pipeline = crate::passes::fullscreen_pipeline(
             device,
             "composite",
@@ -582,34 +608,41 @@ impl Compositor {
             ("vs_composite", fragment),
             target,
         );
-        Ok(Compositor { layout, pipeline, resolves, format: layer })
+        Ok(Compositor { layout, pipeline, resolve, format: layer })
+    }
+
+    /// Whether the layer is the frame's size, drawn with the frame's projection.
+    fn frame_sized(&self) -> bool {
+        self.resolve != Resolve::Pass
     }
 
     /// The layer `asked` for, where `adapter` can draw it for targets of `format` at
-    /// `samples`, else the target's format: its colour format, and whether the composite
-    /// resolves it.
+    /// `samples`, else the target's format: its colour format, and where it is resolved.
     fn layer(
         adapter: &wgpu::Adapter,
         asked: LayerFormat,
         format: wgpu::TextureFormat,
         samples: u32,
-    ) -> (wgpu::TextureFormat, bool) {
+    ) -> (wgpu::TextureFormat, Resolve) {
         let flags = |f| adapter.get_texture_format_features(f).flags;
+        // GLSL ES 3.00 (WebGL2, and wgpu's GL backend) cannot bind a multisampled texture.
+        let shader_reads_samples = adapter.get_info().backend != wgpu::Backend::Gl;
         match asked {
             LayerFormat::Samples
-                if adapter.get_info().backend != wgpu::Backend::Gl
+                if shader_reads_samples
                     && format.is_srgb()
                     && flags(SAMPLES_FORMAT).sample_count_supported(samples) =>
             {
-                (SAMPLES_FORMAT, true)
+                (SAMPLES_FORMAT, Resolve::ShaderDecoding)
             }
             LayerFormat::HalfFloat
                 if flags(HALF_FLOAT).sample_count_supported(samples)
                     && flags(HALF_FLOAT).contains(wgpu::TextureFormatFeatureFlags::MULTISAMPLE_RESOLVE) =>
             {
-                (HALF_FLOAT, false)
+                (HALF_FLOAT, Resolve::Pass)
             }
-            _ => (format, false),
+            _ if shader_reads_samples => (format, Resolve::Shader),
+            _ => (format, Resolve::Pass),
         }
     }
 }
@@ -714,13 +747,15 @@ impl Renderer {
         let sky_pipelines = vec![(in_pass, source.sky(device, in_pass, false))];
         let layered_sky_pipelines =
             if sample_count > 1 { vec![(plain, source.sky(device, plain, true))] } else { Vec::new() };
-        let (layer_format, resolves) =
+        let (layer_format, resolve) =
             Compositor::layer(adapter, config.layers, config.target_format, sample_count);
         let compositor = if sample_count > 1 {
-            Some(Compositor::new(device, config.target_format, layer_format, resolves)?)
+            Some(Compositor::new(device, config.target_format, layer_format, resolve)?)
         } else {
             None
         };
+        // Layered frames are the default where they are one pass's picture exactly.
+        let layers = compositor.as_ref().is_some_and(|c| c.resolve == Resolve::Shader);
         // The default sphere alone, seen from outside.
         let plain = Variant { cull: Cull::Back, ..Variant::object(&Scene::default(), false) }.alone(true);
         let object_pipelines = vec![(plain, source.object(device, plain))];
@@ -730,7 +765,11 @@ impl Renderer {
             encode_srgb: false,
             ..source.clone()
         };
-        let layer_source = PipelineSource { format: layer_format, encode_srgb: resolves, ..source.clone() };
+        let layer_source = PipelineSource {
+            format: layer_format,
+            encode_srgb: resolve == Resolve::ShaderDecoding,
+            ..source.clone()
+        };
         // Trilinear and clamped: the seamless cube filter handles the edges.
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("environment"),
@@ -756,7 +795,7 @@ impl Renderer {
             compositor,
             layer_source,
             layer_object_pipelines: Vec::new(),
-            layers: false,
+            layers,
             sampler,
             mips: MipGenerator::new(device)?,
             prefilterer: crate::prefilter::Prefilterer::new(device)?,
@@ -800,8 +839,10 @@ impl Renderer {
         Ok(())
     }
 
-    /// Allow layered frames (the viewer does), or draw every frame with an object in one
-    /// pass at the configured sample count (the default: the goldens and `envmap render`).
+    /// Allow layered frames, or draw every frame with an object in one pass at the
+    /// configured sample count. The default allows them where their layer is the frame's
+    /// size ([`LayerFormat::Target`] where shaders read multisampled textures), which
+    /// gives one pass's picture; the viewer allows them everywhere.
     pub fn set_layers(&mut self, on: bool) {
         self.layers = on;
     }
@@ -1182,13 +1223,20 @@ impl Renderer {
                     picture.shape = Some(object.shape);
                 }
                 Cover::Rect(r) => {
-                    let rect = layer_rect(r, size);
+                    let frame_sized = self.compositor.as_ref().is_some_and(Compositor::frame_sized);
+                    let rect = if frame_sized {
+                        [r[0], r[1], r[2] - r[0], r[3] - r[1]]
+                    } else {
+                        layer_rect(r, size)
+                    };
                     let share = (rect[2] * rect[3]) as f32 / (size.0 * size.1) as f32;
-                    if share > LAYER_MAX_SHARE {
+                    if share > LAYER_MAX_SHARE || rect[2] * rect[3] == 0 {
                         picture.kind = FrameKind::Single;
                     } else {
                         picture.kind = FrameKind::Layered { rect };
-                        u.view_proj = (onto_rect(rect, size) * view_proj).to_cols_array_2d();
+                        if !frame_sized {
+                            u.view_proj = (onto_rect(rect, size) * view_proj).to_cols_array_2d();
+                        }
                     }
                     picture.shape = Some(object.shape);
                 }
@@ -1257,7 +1305,8 @@ impl Renderer {
             }
             FrameKind::SkyOnly => {}
             FrameKind::Layered { rect } => {
-                let layer_size = (rect[2], rect[3]);
+                let frame_sized = self.compositor.as_ref().is_some_and(Compositor::frame_sized);
+                let layer_size = if frame_sized { size } else { (rect[2], rect[3]) };
                 if picture.layer.as_ref().is_none_or(|l| l.targets.size != layer_size) {
                     picture.layer = Some(self.create_layer(device, layer_size)?);
                 }
@@ -1540,7 +1589,7 @@ impl Renderer {
                 label: Some("object layer"),
                 size: wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
                 mip_level_count: 1,
-                sample_count: if compositor.resolves { samples } else { 1 },
+                sample_count: if compositor.resolve == Resolve::Pass { 1 } else { samples },
                 dimension: wgpu::TextureDimension::D2,
                 format: compositor.format,
                 usage,
@@ -1551,11 +1600,11 @@ impl Renderer {
             label: Some("composite"),
             layout: &compositor.layout,
             entries: &[wgpu::BindGroupEntry {
-                binding: if compositor.resolves { 1 } else { 0 },
+                binding: if compositor.resolve == Resolve::Pass { 0 } else { 1 },
                 resource: wgpu::BindingResource::TextureView(&written),
             }],
         });
-        let colour = (!compositor.resolves).then_some(compositor.format);
+        let colour = (compositor.resolve == Resolve::Pass).then_some(compositor.format);
         let targets = self.create_targets(device, size, samples, colour);
         Ok(Layer { targets, written, composite })
     }
@@ -1678,6 +1727,9 @@ impl Renderer {
                     let clear = wgpu::Color::TRANSPARENT;
                     let mut pass =
                         begin(encoder, &layer.targets, picture.depth, &layer.written, clear, timestamps);
+                    if compositor.frame_sized() {
+                        pass.set_scissor_rect(rect[0], rect[1], rect[2], rect[3]);
+                    }
                     let pipelines = if self.in_own_layer(picture) {
                         &self.layer_object_pipelines
                     } else {
@@ -1688,8 +1740,12 @@ impl Renderer {
                 let timestamps = timer.and_then(|t| t.pass("sky, one sample, and composite"));
                 let mut pass = begin_plain(encoder, target, picture.clear, timestamps);
                 sky(&mut pass, &self.layered_sky_pipelines);
-                let [x, y, w, h] = rect.map(|v| v as f32);
-                pass.set_viewport(x, y, w, h, 0.0, 1.0);
+                if compositor.frame_sized() {
+                    pass.set_scissor_rect(rect[0], rect[1], rect[2], rect[3]);
+                } else {
+                    let [x, y, w, h] = rect.map(|v| v as f32);
+                    pass.set_viewport(x, y, w, h, 0.0, 1.0);
+                }
                 pass.set_pipeline(&compositor.pipeline);
                 pass.set_bind_group(0, &layer.composite, &[]);
                 pass.draw(0..3, 0..1);

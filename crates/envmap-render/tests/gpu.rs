@@ -570,26 +570,37 @@ fn layered_frames_show_what_one_multisampled_pass_shows() {
             b.set_model(Some(&fox)).unwrap();
         }
     }
+    let pixels = (size.0 * size.1) as f64;
     for (name, spec, scene, cam) in cases {
         gpu.set_cube(&env(spec)).unwrap();
-        gpu.renderer.set_layers(true);
+        // Layered by default: on Vulkan the layer is the frame's size, resolved in the
+        // composite's shader.
         let layered = gpu.render(&scene, &cam, size).unwrap();
-        // The browser's layers. Resolved in the composite's shader, the samples are held
-        // sRGB-encoded in a plain 8-bit target and averaged in linear light, as the pass's
-        // resolve of an sRGB target does; but the object's shader encodes with its own pow,
-        // which rounds to the neighbouring code now and then (measured: 1.3 to 8 % of the
-        // pixels, by 1 or 2). A half-float layer is resolved unrounded and rounded once
-        // (1.1 to 3 %, by 1 or 2).
+        // The browser's layers. On WebGPU the samples are held sRGB-encoded in a plain
+        // 8-bit target and averaged in linear light, as the pass's resolve of an sRGB
+        // target does; but the object's shader encodes with its own pow, which rounds to
+        // the neighbouring code now and then (measured: 1.3 to 8 % of the pixels, by 1 or
+        // 2). A half-float layer is resolved by the pass, unrounded and rounded once, but
+        // it is only the object's rectangle, drawn through the projection moved onto it,
+        // which rounds vertices otherwise: a sample lying on an edge can fall to its other
+        // side (measured: the fox at 320x200, 404 pixels, 0.6 %, of which 18 by more than
+        // 4 of 255 and one by 19).
         for (b, layers) in browser.iter_mut().zip(BROWSER_LAYERS) {
             b.set_cube(&env(spec)).unwrap();
             let other = b.render(&scene, &cam, size).unwrap();
-            assert_eq!(b.frame_kind(), gpu.frame_kind(), "{name}: {layers:?} layered too");
-            let (n, _, max) = differing(&layered, &other);
-            eprintln!("{name}: {layers:?} layer: {n} pixels differ from the target's format, by up to {max}");
-            assert!(
-                max <= 2 && (n as f64) < 0.10 * (size.0 * size.1) as f64,
-                "{name}: {n} pixels by up to {max}"
+            assert!(matches!(b.frame_kind(), FrameKind::Layered { .. }), "{name}: {layers:?} layered too");
+            let (n, far, max) = differing(&layered, &other);
+            eprintln!(
+                "{name}: {layers:?} layer: {n} pixels differ from the target's format, {far} by more than 4, by up to {max}"
             );
+            if layers == envmap_render::LayerFormat::Samples {
+                assert!(max <= 2 && (n as f64) < 0.10 * pixels, "{name}: {n} pixels by up to {max}");
+            } else {
+                assert!(
+                    (n as f64) < 0.10 * pixels && (far as f64) < 0.0005 * pixels,
+                    "{name}: {n} pixels, {far} by more than 4, by up to {max}"
+                );
+            }
         }
         let FrameKind::Layered { rect } = gpu.frame_kind() else {
             panic!(
@@ -604,18 +615,17 @@ fn layered_frames_show_what_one_multisampled_pass_shows() {
         gpu.renderer.set_layers(false);
         let single = gpu.render(&scene, &cam, size).unwrap();
         assert_eq!(gpu.frame_kind(), FrameKind::Single);
-        // Only silhouette pixels may differ: by the rounding of the premultiplied 8-bit
-        // layer, and where a sample lies on an edge, which the layer's projection may
-        // round to the other side (measured: the fox at 320x200, 404 pixels, 0.6 %, of
-        // which 18 by more than 4 of 255 and one by 19; the 1280x720 sphere, 0.2 %, by 3).
-        let (n, far, max) = differing(&layered, &single);
-        let pixels = (size.0 * size.1) as f64;
+        // The same samples, averaged in another order: a silhouette pixel may round to the
+        // neighbouring code, nothing more.
+        let (n, _, max) = differing(&layered, &single);
         let share = n as f64 / pixels;
+        eprintln!("{name}: layered against one pass, {n} pixels differ, by up to {max}");
         assert!(
-            share < 0.01 && (far as f64) < 0.0005 * pixels,
-            "{name}: {n} pixels differ ({:.2} %), {far} by more than 4 of 255, by up to {max}",
+            max <= 1 && share < 0.002,
+            "{name}: {n} pixels differ ({:.2} %), by up to {max}",
             share * 100.0
         );
+        gpu.renderer.set_layers(true);
     }
     // No object: the sky alone, at one sample (in every mode), is the multisampled sky:
     // its fragment runs once a pixel either way.
@@ -692,16 +702,19 @@ fn warming_up_makes_each_variant_one_toggle_away_and_changes_no_picture() {
     let after = gpu.render(&base, &cam, size).unwrap();
     assert!(before.as_raw() == after.as_raw(), "warming up changed the picture");
     // With the browser's layers, of a format of their own, the object's layer pipelines
-    // are warmed too: all 9 object variants, since at this size the sphere fills too much
-    // of the picture for a layer and the first frame made none of them.
-    for layers in BROWSER_LAYERS {
+    // are warmed too: all 9 object variants where the first frame made none of them. At
+    // this size the half-float layer, rounded up to whole steps of 64 pixels, would take
+    // too much of the picture, so that frame is one pass; the WebGPU layer is the frame's
+    // size, scissored to the sphere's own rectangle, and its first frame made the plain one.
+    for (layers, first) in BROWSER_LAYERS.into_iter().zip([8, 9]) {
         let mut browser = layered_into(layers);
         browser.set_cube(&env("builtin:sky")).unwrap();
         let before = browser.render(&base, &cam, size).unwrap();
-        assert_eq!(browser.frame_kind(), envmap_render::FrameKind::Single);
+        let layered = matches!(browser.frame_kind(), envmap_render::FrameKind::Layered { .. });
+        assert_eq!(layered, first == 8, "{layers:?}: {:?}", browser.frame_kind());
         assert_eq!(
             browser.warm_up(&base).unwrap(),
-            4 + 4 + 8 + 9,
+            4 + 4 + 8 + first,
             "{layers:?}: variants made by the warm-up"
         );
         let count = browser.renderer.pipeline_count();

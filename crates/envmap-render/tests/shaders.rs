@@ -119,9 +119,12 @@ fn override_combinations(module: &naga::Module) -> Vec<naga::back::PipelineConst
 }
 
 /// Entry points the renderer uses only where the adapter can run them, never on WebGL2:
-/// the composite that resolves a multisampled layer itself (GLSL ES 3.00 has no
-/// multisampled textures; `LayerFormat::Samples` falls back there).
-const WEBGPU_ONLY: [(&str, &str); 1] = [("shaders/composite.wgsl", "fs_composite_samples")];
+/// the composites that resolve a multisampled layer themselves (GLSL ES 3.00 has no
+/// multisampled textures; the layer is resolved by the pass there).
+const WEBGPU_ONLY: [(&str, &str); 2] = [
+    ("shaders/composite.wgsl", "fs_composite_samples"),
+    ("shaders/composite.wgsl", "fs_composite_encoded_samples"),
+];
 
 /// `ep` in GLSL ES 3.00 for WebGL2, as wgpu translates it, or why it cannot be.
 fn try_glsl(
