@@ -6,8 +6,9 @@
 // Run: node tests/web/bench.mjs DIST SKY_FACES_DIR [OUT.json]   (scripts/web-bench.sh does)
 // Environment: ROUNDS (3), FRAMES (60), WARMUP (10), RAF seconds (5), SIZE (1280x720),
 // VARIANTS: extra envmap pages to time, as "name:query" pairs separated by spaces, e.g.
-// "no-layers:layers=0 sky-only:object=none" (each on WebGPU and WebGL2); ONLY, a regular
-// expression: only the configurations whose names match.
+// "no-layers:layers=0 sky-only:object=none" (each on WebGPU and WebGL2); THREE_VARIANTS,
+// the same for the three.js page (its parts: "sky:object=0 object:sky=0 neither:sky=0&object=0");
+// ONLY, a regular expression: only the configurations whose names match.
 
 import { chromium } from "playwright-core";
 import http from "node:http";
@@ -27,7 +28,8 @@ const frames = Number(process.env.FRAMES || 60), warmup = Number(process.env.WAR
 const raf = Number(process.env.RAF ?? 5);
 const size = process.env.SIZE || "1280x720";
 const [w, h] = size.split("x").map(Number);
-const variants = (process.env.VARIANTS || "").split(/\s+/).filter(Boolean).map((v) => v.split(":"));
+const pairs = (list) => (list || "").split(/\s+/).filter(Boolean).map((v) => v.split(":"));
+const variants = pairs(process.env.VARIANTS), threeVariants = pairs(process.env.THREE_VARIANTS);
 
 // /          envmap's build;  /three/     the three.js page;
 // /three/build/  three.js itself (pinned in package.json);  /three/sky/  the cube faces.
@@ -68,6 +70,9 @@ const configs = [
   ["envmap WebGPU", `${base}/?bench=${frames}&${common}`, "envmapBench"],
   ["envmap WebGL2", `${base}/?bench=${frames}&${common}&backend=webgl2`, "envmapBench"],
 ];
+for (const [name, query] of threeVariants) {
+  configs.push([`three.js ${name}`, `${base}/three/?frames=${frames}&${common}&${query}`, "threeBench"]);
+}
 for (const [name, query] of variants) {
   configs.push([`envmap WebGPU ${name}`, `${base}/?bench=${frames}&${common}&${query}`, "envmapBench"]);
   configs.push([`envmap WebGL2 ${name}`, `${base}/?bench=${frames}&${common}&${query}&backend=webgl2`, "envmapBench"]);
