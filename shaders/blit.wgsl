@@ -2,7 +2,9 @@
 // egui's pass this way, on the GPU, without a round trip through the CPU).
 //
 // The source is sRGB, so sampling decodes it to linear; a target that is not sRGB (egui
-// draws into a plain UNORM framebuffer) gets the values encoded back here.
+// draws into a plain UNORM framebuffer) gets the values encoded back here, unless the
+// source is bound through a plain view of it (envmap_render::blit), whose codes pass
+// through unchanged.
 // Modules: colour, fullscreen.
 
 struct BlitUniforms {

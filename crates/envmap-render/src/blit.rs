@@ -3,6 +3,11 @@
 //! The viewer renders each 3D view into its own texture with [`crate::Renderer`], then
 //! blits that texture into egui's render pass inside the paint callback. Everything
 //! stays on the GPU, on the one device egui and envmap share.
+//!
+//! egui's framebuffer is not sRGB, so the blit would decode each sRGB texel and encode it
+//! again; where the device can view an sRGB texture as its plain format (not GL), the
+//! source is read through that view instead and its codes copied as they are: the same
+//! picture, and in the browser's SwiftShader the blit took 13 ms of a 35 ms empty frame.
 
 use crate::{RenderError, shaders, uniforms::BlitUniforms};
 use wgpu::util::DeviceExt;
@@ -13,11 +18,14 @@ pub struct Blitter {
     layout: wgpu::BindGroupLayout,
     sampler: wgpu::Sampler,
     uniforms: wgpu::Buffer,
+    raw: bool,
 }
 
 impl Blitter {
-    /// A blitter drawing into targets of `format` (sample count 1).
-    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Result<Self, RenderError> {
+    /// A blitter drawing sRGB sources into targets of `format` (sample count 1). With
+    /// `raw` (see [`Blitter::raw_for`]), sources are bound through their plain view
+    /// ([`Blitter::source_view`]) and copied code for code.
+    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat, raw: bool) -> Result<Self, RenderError> {
         let module = shaders::create_module(device, shaders::BLIT)?;
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("blit"),
@@ -43,13 +51,33 @@ impl Blitter {
         // The source has exactly the viewport's size: nearest is an exact copy.
         let sampler =
             device.create_sampler(&wgpu::SamplerDescriptor { label: Some("blit"), ..Default::default() });
-        let u = BlitUniforms { encode_srgb: !format.is_srgb() as u32, _pad: [0; 3] };
+        let raw = raw && !format.is_srgb();
+        let u = BlitUniforms { encode_srgb: (!format.is_srgb() && !raw) as u32, _pad: [0; 3] };
         let uniforms = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("blit uniforms"),
             contents: bytemuck::bytes_of(&u),
             usage: wgpu::BufferUsages::UNIFORM,
         });
-        Ok(Blitter { pipeline, layout, sampler, uniforms })
+        Ok(Blitter { pipeline, layout, sampler, uniforms, raw })
+    }
+
+    /// Whether sources may be copied code for code into targets of `format` on `adapter`:
+    /// the target is not sRGB, and the device can view a texture in another format.
+    pub fn raw_for(adapter: &wgpu::Adapter, format: wgpu::TextureFormat) -> bool {
+        !format.is_srgb()
+            && adapter.get_downlevel_capabilities().flags.contains(wgpu::DownlevelFlags::VIEW_FORMATS)
+    }
+
+    /// The formats a source texture of `format` must allow views in (for
+    /// `TextureDescriptor::view_formats`).
+    pub fn view_formats(&self, format: wgpu::TextureFormat) -> Vec<wgpu::TextureFormat> {
+        if self.raw { vec![format.remove_srgb_suffix()] } else { Vec::new() }
+    }
+
+    /// The view of `texture` to bind: its plain format's when copying codes.
+    pub fn source_view(&self, texture: &wgpu::Texture) -> wgpu::TextureView {
+        let format = self.raw.then(|| texture.format().remove_srgb_suffix());
+        texture.create_view(&wgpu::TextureViewDescriptor { format, ..Default::default() })
     }
 
     /// A bind group that blits from `source`.

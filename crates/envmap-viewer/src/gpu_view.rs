@@ -84,7 +84,7 @@ impl ViewerGpu {
         // Interactive frames are layered: a fifth faster on lavapipe, the same picture but
         // for samples lying on edges (envmap_render::renderer).
         renderer.set_layers(true);
-        let blitter = Blitter::new(device, target_format)?;
+        let blitter = Blitter::new(device, target_format, Blitter::raw_for(adapter, target_format))?;
         let errors = Arc::new(Mutex::new(Vec::new()));
         let lost = Arc::new(Mutex::new(None));
         // A GPU error or a lost device must reach the status line, not abort the viewer.
@@ -197,6 +197,7 @@ impl ViewerGpu {
         let slot = &mut self.slots[cb.slot];
         slot.ready = false;
         if slot.size != cb.size || slot.texture.is_none() {
+            let view_formats = self.blitter.view_formats(OFFSCREEN_FORMAT);
             let texture = device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("3D view"),
                 size: wgpu::Extent3d { width: cb.size.0, height: cb.size.1, depth_or_array_layers: 1 },
@@ -208,10 +209,10 @@ impl ViewerGpu {
                 usage: wgpu::TextureUsages::RENDER_ATTACHMENT
                     | wgpu::TextureUsages::TEXTURE_BINDING
                     | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
+                view_formats: &view_formats,
             });
             let view = texture.create_view(&Default::default());
-            let bind = self.blitter.bind(device, &view);
+            let bind = self.blitter.bind(device, &self.blitter.source_view(&texture));
             slot.texture = Some((view, bind));
             slot.raw = Some(texture);
             slot.size = cb.size;
