@@ -49,6 +49,10 @@ fn fs_composite_encoded_samples(in: FullscreenTexOut) -> @location(0) vec4<f32> 
     return sum / f32(n);
 }
 
+// The same loop as fs_composite_encoded_samples, without the decoding. Not a shared
+// function: naga's GLSL backend writes every function of the module for each entry point,
+// and one that reads a multisampled texture stops the WebGL2 composite (fs_composite)
+// from translating (the shader test checks it).
 @fragment
 fn fs_composite_samples(in: FullscreenTexOut) -> @location(0) vec4<f32> {
     let size = vec2<f32>(textureDimensions(layer_samples));
