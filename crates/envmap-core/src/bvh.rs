@@ -21,6 +21,8 @@ struct Triangle {
     n: [Vec3; 3],
     uv: [Vec2; 3],
     material: u32,
+    // Its material is not double-sided: a ray meets its front face only.
+    front_only: bool,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -79,6 +81,7 @@ impl MeshBvh {
                     n: v.map(|x| x.1),
                     uv: v.map(|x| x.2),
                     material: k as u32,
+                    front_only: !prim.material.double_sided,
                 });
             }
         }
@@ -184,7 +187,8 @@ impl MeshBvh {
                 continue;
             }
             for k in node.first as usize..(node.first + node.count) as usize {
-                if let Some((t, u, v)) = moller_trumbore(&self.triangles[k].p, o, d)
+                let tri = &self.triangles[k];
+                if let Some((t, u, v)) = moller_trumbore(&tri.p, o, d, tri.front_only)
                     && t > t_min
                     && t <= best.map_or(t_max, |b| b.0)
                 {
@@ -208,12 +212,14 @@ impl MeshBvh {
     }
 }
 
-/// The ray's distance and barycentrics (u for p1, v for p2) where it meets the triangle.
-fn moller_trumbore(p: &[Vec3; 3], o: Vec3, d: Vec3) -> Option<(f32, f32, f32)> {
+/// The ray's distance and barycentrics (u for p1, v for p2) where it meets the triangle;
+/// with `front_only`, only where it meets the counter-clockwise face.
+fn moller_trumbore(p: &[Vec3; 3], o: Vec3, d: Vec3, front_only: bool) -> Option<(f32, f32, f32)> {
     let (e1, e2) = (p[1] - p[0], p[2] - p[0]);
     let q = d.cross(e2);
+    // det = -d·(e1 × e2): positive where the ray meets the front face.
     let det = e1.dot(q);
-    if det.abs() < 1e-12 {
+    if det.abs() < 1e-12 || (front_only && det < 0.0) {
         return None;
     }
     let s = o - p[0];
@@ -292,5 +298,48 @@ mod tests {
             }
         }
         assert!(hits > 100, "{hits} rays hit the fox");
+    }
+
+    /// A unit quad in the z = 0 plane, counter-clockwise seen from +z.
+    pub(crate) fn quad(double_sided: bool) -> Model {
+        let material = crate::model::ModelMaterial { double_sided, ..Default::default() };
+        let primitive = crate::model::ModelPrimitive {
+            positions: vec![[-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [1.0, 1.0, 0.0], [-1.0, 1.0, 0.0]],
+            normals: vec![[0.0, 0.0, 1.0]; 4],
+            uvs: vec![[0.0; 2]; 4],
+            indices: vec![0, 1, 2, 0, 2, 3],
+            material,
+        };
+        Model {
+            label: "quad".into(),
+            primitives: vec![primitive],
+            textures: Vec::new(),
+            bounds: (Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, 1.0, 0.0)),
+            warnings: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn a_single_sided_material_shows_its_front_face_only() {
+        let front = (Vec3::new(0.2, 0.1, 3.0), Vec3::NEG_Z);
+        let back = (Vec3::new(0.2, 0.1, -3.0), Vec3::Z);
+        for double_sided in [false, true] {
+            let model = quad(double_sided);
+            let bvh = MeshBvh::build(&model, &Transform::default());
+            let hit = |(o, d): (Vec3, Vec3)| bvh.intersect(o, d, 0.0, f32::INFINITY);
+            let from_front = hit(front).expect("the front face is always met");
+            assert!((from_front.t - 3.0).abs() < 1e-5 && from_front.normal.z > 0.99, "{from_front:?}");
+            // The inspector's brute force agrees.
+            assert!(model.intersect(front.0, front.1).is_some());
+            match hit(back) {
+                Some(h) => {
+                    assert!(double_sided, "a single-sided quad met from behind: {h:?}");
+                    // Turned towards the ray, as a GPU's front_facing turns it.
+                    assert!((h.t - 3.0).abs() < 1e-5 && h.normal.z < -0.99, "{h:?}");
+                }
+                None => assert!(!double_sided, "a double-sided quad missed from behind"),
+            }
+            assert_eq!(model.intersect(back.0, back.1).is_some(), double_sided);
+        }
     }
 }

@@ -21,6 +21,9 @@ pub struct GpuDraw {
     pub index_count: u32,
     /// Group 1 of the object pipeline.
     pub material: wgpu::BindGroup,
+    /// A model's primitive whose material is not double-sided: drawn with back faces
+    /// culled. (A built-in shape's pipeline culls by the eye's side of it instead.)
+    pub front_only: bool,
 }
 
 /// The material bind group layout (group 1 of `shaders/reflect.wgsl`).
@@ -177,7 +180,13 @@ pub fn upload_draw(
         contents: bytemuck::cast_slice(indices),
         usage: wgpu::BufferUsages::INDEX,
     });
-    Ok(GpuDraw { vertices, indices: index_buffer, index_count: indices.len() as u32, material })
+    Ok(GpuDraw {
+        vertices,
+        indices: index_buffer,
+        index_count: indices.len() as u32,
+        material,
+        front_only: false,
+    })
 }
 
 /// The white material the built-in shapes use (their colour comes from the scene).
@@ -252,7 +261,8 @@ pub fn upload_model(
         let material = material_group(device, layout, &u, view, sampler);
         let mesh =
             MeshArrays { positions: &p.positions, normals: &p.normals, uvs: &p.uvs, indices: &p.indices };
-        draws.push(upload_draw(device, &model.label, mesh, material)?);
+        let draw = upload_draw(device, &model.label, mesh, material)?;
+        draws.push(GpuDraw { front_only: !p.material.double_sided, ..draw });
     }
     Ok(draws)
 }

@@ -161,6 +161,8 @@ pub struct Picture {
     // The pipelines this frame uses, indices into the renderer's.
     sky_pipeline: usize,
     object_pipeline: usize,
+    // The same with back faces culled, for a model's primitives that are not double-sided.
+    object_pipeline_front_only: Option<usize>,
     kind: FrameKind,
     layer: Option<Layer>,
     // The scene's other objects, drawn after the main one.
@@ -230,10 +232,11 @@ const RING_VERTICES: usize = RING_SIDES * 6;
 /// with it and 15.8 ms without (the picture the same but for 1 pixel in 921 600).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Cull {
-    /// Every face is drawn: models (their insides may show), and an eye near a built-in
-    /// shape's surface, where the near plane may cut it open and show its other side.
+    /// Every face is drawn: models (their insides may show; their primitives that are not
+    /// double-sided are drawn with `Back` instead), and an eye near a built-in shape's
+    /// surface, where the near plane may cut it open and show its other side.
     Nothing,
-    /// The eye is outside: back faces are hidden.
+    /// The eye is outside (or the model's material single-sided): back faces are hidden.
     Back,
     /// The eye is inside (for the plane: below it): front faces are hidden.
     Front,
@@ -402,8 +405,14 @@ enum Warm {
 
 /// The variants one change away from `scene`'s (its own among them): sky and object
 /// under every tone mapper and with the local probe turned the other way, and the object
-/// with glossy, diffuse IBL and transmission each turned the other way.
-fn neighbours(scene: &Scene, model_transmissive: bool) -> (Vec<Variant>, Vec<Variant>) {
+/// with glossy, diffuse IBL and transmission each turned the other way; with
+/// `model_front_only` (the model has single-sided primitives), each object variant with
+/// back faces culled too.
+fn neighbours(
+    scene: &Scene,
+    model_transmissive: bool,
+    model_front_only: bool,
+) -> (Vec<Variant>, Vec<Variant>) {
     let tonemaps = |v: Variant| {
         envmap_core::tonemap::ToneMapper::ALL.into_iter().map(move |t| Variant { tonemap: t.index(), ..v })
     };
@@ -425,6 +434,10 @@ fn neighbours(scene: &Scene, model_transmissive: bool) -> (Vec<Variant>, Vec<Var
     if !scene.props.is_empty() {
         // With other objects, dynamic reflections are a toggle away too.
         objects.push(Variant { dynamic: !object.dynamic, ..object });
+    }
+    if model_front_only && scene.object.is_some_and(|o| o.shape == Shape::Model) {
+        let front_only: Vec<Variant> = objects.iter().map(|&v| Variant { cull: Cull::Back, ..v }).collect();
+        objects.extend(front_only);
     }
     // The sky in the object's pass has a depth buffer when something there is tested.
     let depth = !alone || (scene.object.is_some() && object.depth_test);
@@ -685,6 +698,8 @@ pub struct Renderer {
     model_bounds: Option<(Vec3, Vec3)>,
     // Whether a primitive of the model brings its own transmission.
     model_transmissive: bool,
+    // Whether a primitive of the model is single-sided (glTF's `doubleSided` false).
+    model_front_only: bool,
     // The sky's full-screen triangle, in NDC.
     fullscreen: wgpu::Buffer,
 }
@@ -808,6 +823,7 @@ impl Renderer {
             model: None,
             model_bounds: None,
             model_transmissive: false,
+            model_front_only: false,
             fullscreen: {
                 use wgpu::util::DeviceExt;
                 device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -836,6 +852,7 @@ impl Renderer {
         self.model_bounds = model.map(|m| m.bounds);
         self.model_transmissive =
             model.is_some_and(|m| m.primitives.iter().any(|p| p.material.transmission.is_some()));
+        self.model_front_only = model.is_some_and(|m| m.primitives.iter().any(|p| !p.material.double_sided));
         Ok(())
     }
 
@@ -872,6 +889,7 @@ impl Renderer {
             clear: wgpu::Color::BLACK,
             sky_pipeline: 0,
             object_pipeline: 0,
+            object_pipeline_front_only: None,
             kind: FrameKind::Single,
             layer: None,
             props: Vec::new(),
@@ -988,6 +1006,18 @@ impl Renderer {
         true
     }
 
+    /// The index of the main object's pipeline of `variant`: in the layer's format of its
+    /// own (`own_layer`), or the pass's.
+    fn main_pipeline(&mut self, device: &wgpu::Device, own_layer: bool, variant: Variant) -> usize {
+        if own_layer {
+            Self::pipeline_for(&mut self.layer_object_pipelines, variant, |v| {
+                self.layer_source.object(device, v)
+            })
+        } else {
+            Self::pipeline_for(&mut self.object_pipelines, variant, |v| self.source.object(device, v))
+        }
+    }
+
     /// The index of `variant` in `pipelines`, made with `make` when it is new.
     fn pipeline_for(
         pipelines: &mut Vec<(Variant, wgpu::RenderPipeline)>,
@@ -1028,7 +1058,7 @@ impl Renderer {
         encoder: &mut wgpu::CommandEncoder,
         scene: &Scene,
     ) -> Result<bool, RenderError> {
-        let (skies, objects) = neighbours(scene, self.model_transmissive);
+        let (skies, objects) = neighbours(scene, self.model_transmissive, self.model_front_only);
         let layered = self.config.sample_count > 1;
         let is_new = |job: &Warm| match *job {
             Warm::Sky(false, v) => !self.sky_pipelines.iter().any(|(have, _)| *have == v),
@@ -1091,6 +1121,8 @@ impl Renderer {
             Warm::Object(v) => {
                 picture.object_pipeline =
                     Self::pipeline_for(&mut self.object_pipelines, v, |v| self.source.object(device, v));
+                // Every draw with this one variant.
+                picture.object_pipeline_front_only = None;
                 let mut pass = begin(encoder, targets, v.depth_test, &target, picture.clear, None);
                 self.draw_object(&mut pass, picture, object_group, &self.object_pipelines);
             }
@@ -1098,6 +1130,7 @@ impl Renderer {
                 picture.object_pipeline = Self::pipeline_for(&mut self.layer_object_pipelines, v, |v| {
                     self.layer_source.object(device, v)
                 });
+                picture.object_pipeline_front_only = None;
                 let layer = self.create_layer(device, size)?;
                 let clear = wgpu::Color::TRANSPARENT;
                 let mut pass = begin(encoder, &layer.targets, v.depth_test, &layer.written, clear, None);
@@ -1256,13 +1289,13 @@ impl Renderer {
             let object = Variant::object(scene, self.model_transmissive)
                 .culled(o, camera.eye(), camera.near)
                 .alone(scene.props.is_empty());
-            picture.object_pipeline = if self.in_own_layer(picture) {
-                Self::pipeline_for(&mut self.layer_object_pipelines, object, |v| {
-                    self.layer_source.object(device, v)
-                })
-            } else {
-                Self::pipeline_for(&mut self.object_pipelines, object, |v| self.source.object(device, v))
-            };
+            let own_layer = self.in_own_layer(picture);
+            picture.object_pipeline = self.main_pipeline(device, own_layer, object);
+            // A model's single-sided primitives show their front faces only; the rest of
+            // the model (and a built-in shape, culled by the eye's side) use the above.
+            let front_only = picture.shape == Some(Shape::Model) && self.model_front_only;
+            picture.object_pipeline_front_only = front_only
+                .then(|| self.main_pipeline(device, own_layer, Variant { cull: Cull::Back, ..object }));
             picture.depth |= picture.shape.is_some() && object.depth_test;
             // The sky leaves out what the sphere on show covers: a sphere inside its mesh
             // (which lies within 0.25 % of the unit sphere), seen from outside, clear of
@@ -1649,9 +1682,17 @@ impl Renderer {
                 (Some(crate::dynamic::DynamicCube { main_group: Some((_, g)), .. }), true) => g,
                 _ => group,
             };
-            pass.set_pipeline(&pipelines[picture.object_pipeline].1);
-            pass.set_bind_group(0, group, &[]);
+            let mut bound = None;
             for d in draws {
+                let i = match picture.object_pipeline_front_only {
+                    Some(i) if d.front_only => i,
+                    _ => picture.object_pipeline,
+                };
+                if bound != Some(i) {
+                    pass.set_pipeline(&pipelines[i].1);
+                    pass.set_bind_group(0, group, &[]);
+                    bound = Some(i);
+                }
                 draw_mesh(pass, d);
             }
         }

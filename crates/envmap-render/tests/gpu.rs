@@ -455,6 +455,47 @@ fn model_scene(f0: F0, from_model: bool) -> Scene {
     }
 }
 
+/// glTF's `doubleSided`: a single-sided material shows its front faces only. Box.glb is
+/// closed and single-sided, so from inside it nothing of it shows (the sky does), and from
+/// outside culling its back faces changes no pixel; made double-sided, its inside shows.
+#[test]
+fn a_single_sided_model_shows_no_back_faces() {
+    let Some(mut gpu) = headless() else { return };
+    let Some(dir) = testdata::data("gltf") else { return };
+    gpu.set_cube(&env("builtin:debug")).unwrap();
+    let single = envmap_core::model::load_model(&dir.join("Box/Box.glb"), &Default::default()).unwrap();
+    assert!(single.primitives.iter().all(|p| !p.material.double_sided), "Box.glb is single-sided");
+    let mut double = single.clone();
+    for p in &mut double.primitives {
+        p.material.double_sided = true;
+    }
+    let scene = model_scene(F0::MODERATE, false);
+    let size = (160, 100);
+    let outside = camera(30.0, 20.0, 50.0).framing(single.center(), single.radius());
+    let inside = OrbitCamera { distance: 0.05 * single.radius(), ..outside };
+    let sky = gpu.render(&Scene { object: None, ..scene.clone() }, &inside, size).unwrap();
+    let mut pictures = Vec::new();
+    for model in [&single, &double] {
+        gpu.set_model(Some(model)).unwrap();
+        pictures
+            .push((gpu.render(&scene, &outside, size).unwrap(), gpu.render(&scene, &inside, size).unwrap()));
+    }
+    let [(single_out, single_in), (double_out, double_in)] = &pictures[..] else { unreachable!() };
+    let pixels = size.0 as usize * size.1 as usize;
+    let (n, _, max) = differing(single_in, &sky);
+    // (The sky alone is drawn at one sample; multisampled, it is the same but for rounding.)
+    assert!(
+        max <= 1,
+        "from inside the single-sided box shows the sky alone: {n} pixels differ, by up to {max}"
+    );
+    let (n, _, _) = differing(double_in, &sky);
+    assert!(n > pixels / 2, "from inside the double-sided box shows its faces: only {n} pixels differ");
+    let (n, _, max) = differing(single_out, double_out);
+    assert!(n == 0, "from outside culling changes nothing: {n} pixels differ, by up to {max}");
+    let (n, _, _) = differing(single_out, &sky);
+    assert!(n > pixels / 20, "from outside the box shows: only {n} pixels differ from the sky");
+}
+
 #[test]
 fn gltf_model_snapshots_at_dielectric_and_metal() {
     let Some(mut gpu) = headless() else { return };

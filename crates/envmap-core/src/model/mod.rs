@@ -144,12 +144,22 @@ pub struct ModelMaterial {
     /// `KHR_materials_ior`, `KHR_materials_volume` and `KHR_materials_dispersion`);
     /// `None`: opaque.
     pub transmission: Option<crate::refract::Transmission>,
+    /// glTF's `doubleSided`. When false, only front faces show (counter-clockwise in the
+    /// world, which the loader keeps through mirroring transforms): back faces are left
+    /// out by the GPU, the ray tracer and the inspector alike.
+    pub double_sided: bool,
 }
 
 impl Default for ModelMaterial {
     fn default() -> Self {
-        // glTF's default material: white, fully metallic (spec 3.9.2).
-        ModelMaterial { base_color: [1.0; 4], texture: None, metallic: 1.0, transmission: None }
+        // glTF's default material: white, fully metallic, single-sided (spec 3.9.2, 3.9.5).
+        ModelMaterial {
+            base_color: [1.0; 4],
+            texture: None,
+            metallic: 1.0,
+            transmission: None,
+            double_sided: false,
+        }
     }
 }
 
@@ -233,8 +243,9 @@ impl Model {
 
     /// The nearest triangle a ray meets (Möller–Trumbore over every triangle, in the
     /// model's own space): the distance along `d` and the unit normal there,
-    /// interpolated from the vertex normals as the GPU does. For one ray on a click (the
-    /// viewer's inspector), not for rendering: it tests every triangle.
+    /// interpolated from the vertex normals as the GPU does; the back faces of a material
+    /// that is not double-sided are passed through, as the GPU leaves them out. For one ray
+    /// on a click (the viewer's inspector), not for rendering: it tests every triangle.
     pub fn intersect(&self, o: Vec3, d: Vec3) -> Option<(f32, Vec3)> {
         let mut best: Option<(f32, Vec3)> = None;
         for prim in &self.primitives {
@@ -250,7 +261,8 @@ impl Model {
                 let (e1, e2) = (p[1] - p[0], p[2] - p[0]);
                 let q = d.cross(e2);
                 let det = e1.dot(q);
-                if det.abs() < 1e-12 {
+                // det = -d·(e1 × e2): positive where the ray meets the front face.
+                if det.abs() < 1e-12 || (!prim.material.double_sided && det < 0.0) {
                     continue;
                 }
                 let s = o - p[0];
@@ -519,6 +531,7 @@ fn load(path: &Path, bytes: &[u8], files: Files<'_>, limits: &ModelLimits) -> Re
         p.material.base_color = sanitize_factor(pbr.base_color_factor());
         p.material.metallic = finite_or(pbr.metallic_factor(), 1.0).clamp(0.0, 1.0);
         p.material.transmission = transmission_of(&prim.material());
+        p.material.double_sided = prim.material().double_sided();
         if let Some(info) = pbr.base_color_texture() {
             let tex = info.texture();
             let image = tex.source().index();
