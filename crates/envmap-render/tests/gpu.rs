@@ -768,6 +768,64 @@ fn warming_up_makes_each_variant_one_toggle_away_and_changes_no_picture() {
     }
 }
 
+/// The built-in sphere alone, seen from outside, is drawn as its silhouette over its mesh's
+/// own vertices (the renderer's `sphere_hull`); with another object in the frame, which is
+/// depth-tested, it is drawn as its whole mesh. The two cover the same pixels; at 4x a few
+/// samples on the rim differ (measured at 320x200, one pass or layered: 22 to 57 pixels,
+/// 0.03 to 0.09 %): the rasterizer snaps vertices to its grid, after which the mesh's
+/// edge-on triangles along the rim can turn from front to back and leave or take a sample.
+#[test]
+fn the_spheres_silhouette_covers_what_its_mesh_covers() {
+    let Some(mut gpu) = headless() else { return };
+    let Some(mut one) = support::headless_with(1) else { return };
+    gpu.set_cube(&env("builtin:sky")).unwrap();
+    one.set_cube(&env("builtin:sky")).unwrap();
+    let size = (320, 200);
+    let pixels = (size.0 * size.1) as f64;
+    let views = [
+        OrbitCamera::default(),
+        camera(-70.0, 40.0, 35.0),
+        OrbitCamera { distance: 9.0, ..camera(150.0, -20.0, 50.0) },
+    ];
+    for (k, cam) in views.into_iter().enumerate() {
+        // Phong alone shows coverage; the mirror, the rim's shading too.
+        for env_mapping in [false, true] {
+            let alone = scene(Some(Shape::Sphere), F0::METAL, env_mapping);
+            let mut with_prop = alone.clone();
+            // A cube far behind the eye: off the picture, but depth-tested with the sphere.
+            let mut cube = SceneObject::new(Shape::Cube);
+            cube.transform.translation = cam.eye() * 4.0;
+            with_prop.props.push(envmap_core::Prop { object: cube, material: Material::default() });
+            for (name, r) in [("4x", &mut gpu), ("1x", &mut one)] {
+                let hull = r.render(&alone, &cam, size).unwrap();
+                let mesh = r.render(&with_prop, &cam, size).unwrap();
+                let (n, far, max) = differing(&hull, &mesh);
+                eprintln!(
+                    "view {k}, {name}, env mapping {env_mapping}: {n} pixels differ, {far} by more than 4, by up to {max}"
+                );
+                if env_mapping {
+                    // Where the eye's ray grazes the rim the reflection turns fast, and the hit
+                    // is found from another point of the same ray (measured: 52 to 445
+                    // pixels, 19 to 133 by more than 4; against the CPU reference the
+                    // silhouette's rim is the nearer, 696 against 799 pixels off by more than
+                    // 2 % at 1280x720).
+                    assert!(
+                        (n as f64) < 0.01 * pixels && (far as f64) < 0.003 * pixels,
+                        "view {k}, {name}: {n} pixels differ, {far} by more than 4"
+                    );
+                } else if name == "1x" {
+                    assert!(max <= 1, "view {k}, {name}, Phong: {n} pixels differ, by up to {max}");
+                } else {
+                    assert!(
+                        (n as f64) < 0.002 * pixels,
+                        "view {k}, {name}, Phong: {n} pixels differ, by up to {max}"
+                    );
+                }
+            }
+        }
+    }
+}
+
 /// The renderer culls the faces a built-in shape hides, leaves the depth test out when it
 /// is alone, and leaves out the sky its sphere covers: none of it may change a picture,
 /// from outside, from inside, or where the near plane cuts the shape open (and its far
