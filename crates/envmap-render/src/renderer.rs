@@ -15,7 +15,7 @@
 //! multisampling (one smooth full-screen triangle), so it is drawn at one sample a pixel,
 //! and only the object's screen rectangle is multisampled, resolved, and laid over it
 //! with premultiplied alpha. On a CPU rasterizer such as lavapipe every sample costs: the
-//! default 1280x720 frame at 4x takes 27 ms against 42 ms in one pass. Where shaders can
+//! default 1280x720 frame at 4x took 27.9 ms against 42.7 ms in one pass. Where shaders can
 //! read a multisampled texture (not GL), the layer is the frame's size, drawn with the
 //! frame's own projection and scissored to the rectangle, and the composite averages its
 //! samples: the same samples one pass draws (the sky's fragment runs once a pixel there
