@@ -1137,17 +1137,14 @@ impl Renderer {
                 self.draw_fullscreen(&mut pass);
             }
             Warm::Object(v) => {
-                picture.object_pipeline =
-                    Self::pipeline_for(&mut self.object_pipelines, v, |v| self.source.object(device, v));
+                picture.object_pipeline = self.main_pipeline(device, false, v);
                 // Every draw with this one variant.
                 picture.object_pipeline_front_only = None;
                 let mut pass = begin(encoder, targets, v.depth_test, &target, picture.clear, None);
                 self.draw_object(&mut pass, picture, object_group, &self.object_pipelines);
             }
             Warm::Layer(v) => {
-                picture.object_pipeline = Self::pipeline_for(&mut self.layer_object_pipelines, v, |v| {
-                    self.layer_source.object(device, v)
-                });
+                picture.object_pipeline = self.main_pipeline(device, true, v);
                 picture.object_pipeline_front_only = None;
                 let layer = self.create_layer(device, size)?;
                 let clear = wgpu::Color::TRANSPARENT;
@@ -1274,7 +1271,7 @@ impl Renderer {
                     picture.shape = Some(object.shape);
                 }
                 Cover::Rect(r) => {
-                    let frame_sized = self.compositor.as_ref().is_some_and(Compositor::frame_sized);
+                    let frame_sized = self.frame_sized_layers();
                     let rect = if frame_sized {
                         [r[0], r[1], r[2] - r[0], r[3] - r[1]]
                     } else {
@@ -1301,6 +1298,7 @@ impl Renderer {
         }
         picture.draw_sky = scene.skybox;
         picture.sky_ring_vertices = 0;
+        picture.sphere_hull_indices = 0;
         // Other objects are depth-tested; the main one alone, only when it is not culled.
         picture.depth = !scene.props.is_empty();
         if let Some(o) = &scene.object {
@@ -1331,7 +1329,6 @@ impl Renderer {
             }
             // Seen from outside with nothing depth-tested, the sphere's mesh is drawn as its
             // silhouette: the same pixels and samples, shaded on the sphere either way.
-            picture.sphere_hull_indices = 0;
             let from_outside = picture.shape == Some(Shape::Sphere) && object.cull == Cull::Back;
             if from_outside && !picture.depth {
                 let clip_from_local = view_proj * t.matrix();
@@ -1367,8 +1364,7 @@ impl Renderer {
             }
             FrameKind::SkyOnly => {}
             FrameKind::Layered { rect } => {
-                let frame_sized = self.compositor.as_ref().is_some_and(Compositor::frame_sized);
-                let layer_size = if frame_sized { size } else { (rect[2], rect[3]) };
+                let layer_size = if self.frame_sized_layers() { size } else { (rect[2], rect[3]) };
                 if picture.layer.as_ref().is_none_or(|l| l.targets.size != layer_size) {
                     picture.layer = Some(self.create_layer(device, layer_size)?);
                 }
@@ -1679,6 +1675,11 @@ impl Renderer {
         self.compositor.as_ref().is_some_and(|c| c.format != self.config.target_format)
     }
 
+    /// Whether layers are the frame's size (drawn with its projection, scissored).
+    fn frame_sized_layers(&self) -> bool {
+        self.compositor.as_ref().is_some_and(Compositor::frame_sized)
+    }
+
     /// Whether `picture`'s object is drawn into a layer of a format of its own.
     fn in_own_layer(&self, picture: &Picture) -> bool {
         matches!(picture.kind, FrameKind::Layered { .. }) && self.own_layer_format()
@@ -1727,13 +1728,8 @@ impl Renderer {
                 }
                 match picture.sphere_hull_indices {
                     0 => draw_mesh(pass, d),
-                    n => {
-                        // The sphere's own vertices, its silhouette's triangles.
-                        pass.set_bind_group(1, &d.material, &[]);
-                        pass.set_vertex_buffer(0, d.vertices.slice(..));
-                        pass.set_index_buffer(picture.sphere_hull.slice(..), wgpu::IndexFormat::Uint32);
-                        pass.draw_indexed(0..n, 0, 0..1);
-                    }
+                    // The sphere's own vertices, its silhouette's triangles.
+                    n => draw_mesh_with(pass, d, (&picture.sphere_hull, n)),
                 }
             }
         }
@@ -1839,10 +1835,16 @@ impl Renderer {
 
 /// One mesh, with its material.
 fn draw_mesh(pass: &mut wgpu::RenderPass<'_>, d: &GpuDraw) {
+    draw_mesh_with(pass, d, (&d.indices, d.index_count));
+}
+
+/// One mesh's vertices, with its material, drawn as the triangles of `indices` (a buffer
+/// and how many it holds).
+fn draw_mesh_with(pass: &mut wgpu::RenderPass<'_>, d: &GpuDraw, indices: (&wgpu::Buffer, u32)) {
     pass.set_bind_group(1, &d.material, &[]);
     pass.set_vertex_buffer(0, d.vertices.slice(..));
-    pass.set_index_buffer(d.indices.slice(..), wgpu::IndexFormat::Uint32);
-    pass.draw_indexed(0..d.index_count, 0, 0..1);
+    pass.set_index_buffer(indices.0.slice(..), wgpu::IndexFormat::Uint32);
+    pass.draw_indexed(0..indices.1, 0, 0..1);
 }
 
 /// A pass into `targets` (multisampled where they are), resolved into `target`, with their
@@ -2017,10 +2019,8 @@ fn sphere_hull(clip_from_local: Mat4, positions: &[Vec3]) -> Option<Vec<u32>> {
     points.sort_by(|a, b| a.0.x.total_cmp(&b.0.x).then(a.0.y.total_cmp(&b.0.y)));
     let turn = |o: glam::Vec2, a: glam::Vec2, b: glam::Vec2| (a - o).perp_dot(b - o);
     let mut hull: Vec<(glam::Vec2, u32)> = Vec::with_capacity(2 * 64 + 2);
-    for pass in 0..2 {
+    let mut chain = |ordered: &mut dyn Iterator<Item = &(glam::Vec2, u32)>| {
         let start = hull.len();
-        let ordered: Box<dyn Iterator<Item = &(glam::Vec2, u32)>> =
-            if pass == 0 { Box::new(points.iter()) } else { Box::new(points.iter().rev()) };
         for &p in ordered {
             while hull.len() >= start + 2 && turn(hull[hull.len() - 2].0, hull[hull.len() - 1].0, p.0) <= 0.0
             {
@@ -2030,7 +2030,9 @@ fn sphere_hull(clip_from_local: Mat4, positions: &[Vec3]) -> Option<Vec<u32>> {
         }
         // The last point starts the other chain.
         hull.pop();
-    }
+    };
+    chain(&mut points.iter());
+    chain(&mut points.iter().rev());
     let n = hull.len();
     if n < 3 {
         return None;
