@@ -47,8 +47,7 @@ struct SkyOut {
     @location(0) ray: vec3<f32>,
 }
 
-@vertex
-fn vs_sky(@location(0) ndc: vec2<f32>) -> SkyOut {
+fn sky_vertex(ndc: vec2<f32>) -> SkyOut {
     var out: SkyOut;
     out.position = vec4<f32>(ndc, 1.0, 1.0);
     let far = u.inv_view_proj * vec4<f32>(ndc, 1.0, 1.0);
@@ -57,17 +56,120 @@ fn vs_sky(@location(0) ndc: vec2<f32>) -> SkyOut {
     return out;
 }
 
+// The direction the cube is looked up along, in its own space.
+fn sky_look(ray: vec3<f32>) -> vec3<f32> {
+    if LOCAL_PROBE {
+        return world_to_cube(env_dir(probe_dir(u.probe, true, u.eye.xyz, ray), u.env_rot.xy));
+    }
+    return ray;
+}
+
+@vertex
+fn vs_sky(@location(0) ndc: vec2<f32>) -> SkyOut {
+    return sky_vertex(ndc);
+}
+
 @fragment
 fn fs_sky(in: SkyOut) -> @location(0) vec4<f32> {
-    var look = in.ray;
-    if LOCAL_PROBE {
-        look = world_to_cube(env_dir(probe_dir(u.probe, true, u.eye.xyz, in.ray), u.env_rot.xy));
-    }
-    let hdr = textureSample(env_tex, env_sampler, look).rgb;
+    let hdr = textureSample(env_tex, env_sampler, sky_look(in.ray)).rgb;
     var c = expose_and_map(hdr, u.exposure_scale, TONEMAP);
     if ENCODE_SRGB {
         c = linear_to_srgb(c);
     }
     // A dynamic capture (TONEMAP 4) keeps one over the distance in alpha: the sky's is 0.
     return vec4<f32>(c, select(1.0, 0.0, TONEMAP == 4u));
+}
+
+// A layered frame drawn straight into a caller's pass (Renderer::draw_into: the viewer's
+// egui pass), with no texture of its own between: the object's layer laid over the sky
+// already drawn there, without blending. That target need not be sRGB, and blending its
+// encoded values would darken the silhouette; so where the object covers a pixel only in
+// part, the sky under it is looked up here and mixed in linear light, as the layer's
+// composite over an sRGB target does. Pixels the object leaves out keep the sky.
+// Drawn over the frame's viewport, scissored to the object's rectangle.
+
+struct Over {
+    // The layer's texel is the frame's pixel minus origin (the rectangle's corner for a
+    // layer of the rectangle alone, else 0); size: the frame's, in pixels.
+    origin: vec2<f32>,
+    size: vec2<f32>,
+}
+
+// The layer resolved by its pass (one sample), or its samples, which this resolves.
+@group(1) @binding(0) var over_layer: texture_2d<f32>;
+@group(1) @binding(1) var over_samples: texture_multisampled_2d<f32>;
+@group(1) @binding(2) var<uniform> over: Over;
+
+// The samples were sRGB-encoded by the object's shader into a plain 8-bit layer.
+override DECODE_SAMPLES: bool = false;
+
+struct OverOut {
+    @builtin(position) position: vec4<f32>,
+    @location(0) ray: vec3<f32>,
+    // The frame's texture coordinates, rows running down.
+    @location(1) uv: vec2<f32>,
+}
+
+@vertex
+fn vs_sky_over(@location(0) ndc: vec2<f32>) -> OverOut {
+    let sky = sky_vertex(ndc);
+    return OverOut(sky.position, sky.ray, vec2<f32>(0.5 * ndc.x + 0.5, 0.5 - 0.5 * ndc.y));
+}
+
+// The layer's texel under this fragment, within a layer of `dims` texels.
+fn over_texel(uv: vec2<f32>, dims: vec2<u32>) -> vec2<i32> {
+    let t = floor(uv * over.size) - over.origin;
+    return vec2<i32>(clamp(t, vec2<f32>(0.0), vec2<f32>(dims) - 1.0));
+}
+
+// `layer` (premultiplied, linear) over the sky along `look`, encoded for the target. The
+// sky is looked up with the gradients the sky's own pass had (taken where every fragment
+// of the quad runs), since only partly covered pixels need it.
+fn over_sky(layer: vec4<f32>, look: vec3<f32>, dx: vec3<f32>, dy: vec3<f32>) -> vec4<f32> {
+    var c = layer.rgb;
+    if layer.a < 1.0 {
+        let hdr = textureSampleGrad(env_tex, env_sampler, look, dx, dy).rgb;
+        c += (1.0 - layer.a) * expose_and_map(hdr, u.exposure_scale, TONEMAP);
+    }
+    if ENCODE_SRGB {
+        c = linear_to_srgb(c);
+    }
+    return vec4<f32>(c, 1.0);
+}
+
+@fragment
+fn fs_sky_over_layer(in: OverOut) -> @location(0) vec4<f32> {
+    let look = sky_look(in.ray);
+    let dx = dpdx(look);
+    let dy = dpdy(look);
+    let layer = textureLoad(over_layer, over_texel(in.uv, textureDimensions(over_layer)), 0);
+    if layer.a <= 0.0 {
+        discard;
+    }
+    return over_sky(layer, look, dx, dy);
+}
+
+// Not sharing a function with fs_sky_over_layer for the samples: naga's GLSL backend
+// writes every function for each entry point, and one reading a multisampled texture
+// would stop the WebGL2 entry points from translating (composite.wgsl says the same).
+@fragment
+fn fs_sky_over_samples(in: OverOut) -> @location(0) vec4<f32> {
+    let look = sky_look(in.ray);
+    let dx = dpdx(look);
+    let dy = dpdy(look);
+    let texel = over_texel(in.uv, textureDimensions(over_samples));
+    let n = textureNumSamples(over_samples);
+    var sum = vec4<f32>(0.0);
+    for (var i = 0u; i < n; i += 1u) {
+        var s = textureLoad(over_samples, texel, i32(i));
+        if DECODE_SAMPLES {
+            s = vec4<f32>(srgb_to_linear(s.rgb), s.a);
+        }
+        sum += s;
+    }
+    let layer = sum / f32(n);
+    if layer.a <= 0.0 {
+        discard;
+    }
+    return over_sky(layer, look, dx, dy);
 }

@@ -116,7 +116,8 @@ try {
       if (r.error || r.console_errors) failed = true;
       console.log(`round ${round} ${name.padEnd(28)} ` + (r.error ? `FAILED: ${r.error}` :
         `median ${r.median_ms.toFixed(1)} ms  p95 ${r.p95_ms.toFixed(1)} ms  ` +
-        `rAF ${r.raf_ms ? r.raf_ms.toFixed(1) : "-"} ms  canvas ${r.canvas?.join("x")}  pixel ${JSON.stringify(r.pixel)}${r.samples !== undefined ? `  samples ${r.samples}` : ""}` +
+        `rAF ${r.raf_ms ? r.raf_ms.toFixed(1) : "-"} ms (callback ${r.raf_cpu_ms != null ? r.raf_cpu_ms.toFixed(1) : "-"} ms)` +
+        `${r.drawn_into_pass !== undefined ? `  into egui's pass ${r.drawn_into_pass}` : ""}  canvas ${r.canvas?.join("x")}  pixel ${JSON.stringify(r.pixel)}${r.samples !== undefined ? `  samples ${r.samples}` : ""}` +
         (r.console_errors ? `  console errors: ${r.console_errors.join(" | ")}` : "")));
     }
   }

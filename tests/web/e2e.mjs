@@ -214,6 +214,8 @@ async function run(mode) {
     );
     check(r.pixel && r.pixel[0] > r.pixel[2] + 30 && r.pixel[3] === 255, `its read-back pixel is the sphere's ${JSON.stringify(r.pixel)}`);
     check(JSON.stringify(r.canvas) === "[320,240]", `at the asked canvas size (${JSON.stringify(r.canvas)})`);
+    // The default frame is layered: drawn straight into egui's pass, with no texture between.
+    check(r.drawn_into_pass === true, `the view is drawn straight into egui's pass (${r.drawn_into_pass})`);
     await bench.screenshot({ path: path.join(artifacts, `${mode}-bench.png`) });
   } finally {
     check(errors.length === 0, `no console errors${errors.length ? ": " + errors.join(" | ") : ""}`);

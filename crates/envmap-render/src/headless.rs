@@ -268,6 +268,91 @@ impl Headless {
         Ok(self.renderer.pipeline_count() - before)
     }
 
+    /// Draw one frame as the viewer draws into egui's pass ([`Renderer::draw_into`]):
+    /// into a target of `format` larger than `size`, cleared to `margin_colour`, the
+    /// picture's viewport at `origin`; and read the whole target back. None where the
+    /// frame cannot be drawn so (see [`Renderer::prepare_into`]).
+    pub fn render_into(
+        &mut self,
+        scene: &Scene,
+        camera: &OrbitCamera,
+        size: (u32, u32),
+        format: wgpu::TextureFormat,
+        (origin, target_size): ((u32, u32), (u32, u32)),
+        margin_colour: wgpu::Color,
+    ) -> Result<Option<image::RgbaImage>, RenderError> {
+        let (device, queue) = (&self.gpu.device, &self.gpu.queue);
+        self.renderer.draw_into_format(device, format);
+        self.renderer.prepare(&mut self.picture, device, queue, scene, camera, size)?;
+        if !self.renderer.prepare_into(&mut self.picture, device, queue) {
+            return Ok(None);
+        }
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("a caller's target"),
+            size: wgpu::Extent3d { width: target_size.0, height: target_size.1, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&Default::default());
+        let mut encoder = device.create_command_encoder(&Default::default());
+        self.renderer.encode_layer(&self.picture, &mut encoder)?;
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("a caller's pass"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(margin_colour),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                ..Default::default()
+            });
+            // As egui-wgpu sets them for a paint callback: the viewport on the picture, the
+            // scissor on what it may change.
+            let (x, y) = origin;
+            pass.set_viewport(x as f32, y as f32, size.0 as f32, size.1 as f32, 0.0, 1.0);
+            pass.set_scissor_rect(x, y, size.0, size.1);
+            self.renderer.draw_into(&self.picture, &mut pass, origin, [x, y, size.0, size.1]);
+        }
+        let padded_row = padded_row_bytes(target_size.0);
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: padded_row as u64 * target_size.1 as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        encoder.copy_texture_to_buffer(
+            texture.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded_row),
+                    rows_per_image: Some(target_size.1),
+                },
+            },
+            texture.size(),
+        );
+        queue.submit([encoder.finish()]);
+        let bytes = padded_row as u64 * target_size.1 as u64;
+        let pixels = crate::gpu::read_back(device, &readback, bytes, "the frame", |data| {
+            data.chunks_exact(padded_row as usize)
+                .flat_map(|row| row[..target_size.0 as usize * 4].to_vec())
+                .collect::<Vec<u8>>()
+        })?;
+        self.gpu.check()?;
+        image::RgbaImage::from_raw(target_size.0, target_size.1, pixels)
+            .map(Some)
+            .ok_or_else(|| RenderError::Readback("wrong number of bytes read back".into()))
+    }
+
     /// Render one frame and read it back.
     pub fn render(
         &mut self,

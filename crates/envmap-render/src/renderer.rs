@@ -36,6 +36,14 @@
 //! 1280x720); WebGL2 cannot bind a multisampled texture to a shader, so there it is half
 //! float, resolved by the pass.
 //!
+//! A caller with a render pass of its own (the viewer's egui pass) can have a layered or
+//! sky-only frame drawn straight into it ([`Renderer::draw_into`]), with no texture of the
+//! picture between: [`Renderer::encode_layer`] records the object's layer before that
+//! pass, and in it the sky is drawn, then the layer laid over it by a pipeline of the
+//! sky's shader that blends in linear light itself (the target there need not be sRGB),
+//! looking up the sky again only where the object covers a pixel in part. The same
+//! picture up to the shader's own sRGB rounding (at most 1 of 255).
+//!
 //! The sky is drawn first, with no depth test, and the object over it: measured on
 //! lavapipe at 4x, testing the sky's depth per sample cost more than the shading it saved
 //! under the object (median 63 ms against 65 ms; at 1x the two orders are even). Instead
@@ -118,6 +126,8 @@ struct Layer {
     // multisampled texture itself, which the composite resolves. Bound by `composite`.
     written: wgpu::TextureView,
     composite: wgpu::BindGroup,
+    // Where the frame's pixels fall on it, and the group that reads it for draw_into.
+    over: Option<(wgpu::Buffer, wgpu::BindGroup)>,
 }
 
 /// The format of a layer resolved in the composite's shader: plain 8-bit, its samples
@@ -182,6 +192,12 @@ pub struct Picture {
     sphere_hull_indices: u32,
     // The object's pass has a depth buffer (something in it is depth-tested).
     depth: bool,
+    // The size prepared, and the sky's variant.
+    size: (u32, u32),
+    sky_variant: Option<Variant>,
+    // The pipelines draw_into uses, when prepare_into has found it can: the sky's, and
+    // for a layered frame the composite's.
+    direct: Option<(usize, Option<usize>)>,
 }
 
 /// One of the scene's other objects in a picture: its uniforms, its bind group (for the
@@ -409,6 +425,8 @@ enum Warm {
     Object(Variant),
     // The object into a layer of a format other than the target's.
     Layer(Variant),
+    // The sky, and the layer over it, drawn into a caller's pass (Renderer::draw_into).
+    Direct(Variant),
 }
 
 /// The variants one change away from `scene`'s (its own among them): sky and object
@@ -475,13 +493,43 @@ impl PipelineSource {
     /// object (`layered` true).
     fn sky(&self, device: &wgpu::Device, variant: Variant, layered: bool) -> wgpu::RenderPipeline {
         let constants = variant.constants(false, self.encode_srgb);
-        let options = wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() };
+        self.sky_module_pipeline(device, variant, layered, &self.sky_layout, ("vs_sky", "fs_sky"), &constants)
+    }
+
+    /// The layered frame's object over the sky, drawn into a caller's pass at one sample
+    /// ([`Direct`]): `samples` reads the layer's samples (decoded with `decode`), else the
+    /// resolved layer.
+    fn over(
+        &self,
+        device: &wgpu::Device,
+        variant: Variant,
+        layout: &wgpu::PipelineLayout,
+        samples: bool,
+        decode: bool,
+    ) -> wgpu::RenderPipeline {
+        let mut constants = variant.constants(false, self.encode_srgb);
+        constants.push(("DECODE_SAMPLES", decode as u32 as f64));
+        let fragment = if samples { "fs_sky_over_samples" } else { "fs_sky_over_layer" };
+        self.sky_module_pipeline(device, variant, true, layout, ("vs_sky_over", fragment), &constants)
+    }
+
+    /// A pipeline of the sky's module drawing its triangles in NDC.
+    fn sky_module_pipeline(
+        &self,
+        device: &wgpu::Device,
+        variant: Variant,
+        layered: bool,
+        layout: &wgpu::PipelineLayout,
+        (vertex, fragment): (&str, &str),
+        constants: &[(&str, f64)],
+    ) -> wgpu::RenderPipeline {
+        let options = wgpu::PipelineCompilationOptions { constants, ..Default::default() };
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("skybox"),
-            layout: Some(&self.sky_layout),
+            label: Some(fragment),
+            layout: Some(layout),
             vertex: wgpu::VertexState {
                 module: &self.sky_module,
-                entry_point: Some("vs_sky"),
+                entry_point: Some(vertex),
                 compilation_options: options.clone(),
                 buffers: &[Some(wgpu::VertexBufferLayout {
                     array_stride: std::mem::size_of::<[f32; 2]>() as u64,
@@ -505,7 +553,7 @@ impl PipelineSource {
             },
             fragment: Some(wgpu::FragmentState {
                 module: &self.sky_module,
-                entry_point: Some("fs_sky"),
+                entry_point: Some(fragment),
                 compilation_options: options,
                 targets: &[Some(wgpu::ColorTargetState::from(self.format))],
             }),
@@ -668,6 +716,48 @@ impl Compositor {
     }
 }
 
+/// What draws a picture straight into a caller's render pass ([`Renderer::draw_into`]):
+/// the sky, and the layered frame's object over it, for a target of one format at one
+/// sample. The viewer draws so into egui's own pass, with no texture of its own between
+/// (in the browser the copy of that texture cost about a tenth of the frame).
+struct Direct {
+    source: PipelineSource,
+    layout: wgpu::BindGroupLayout,
+    pipeline_layout: wgpu::PipelineLayout,
+    skies: Vec<(Variant, wgpu::RenderPipeline)>,
+    overs: Vec<(Variant, wgpu::RenderPipeline)>,
+}
+
+impl Direct {
+    /// The group the object's layer is read through: its texture (binding 0 resolved,
+    /// 1 multisampled) and where the frame's pixels fall on it (2).
+    fn layer_entries(samples: bool) -> [wgpu::BindGroupLayoutEntry; 2] {
+        let texture = if samples {
+            wgpu::BindGroupLayoutEntry {
+                binding: 1,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: true,
+                },
+                count: None,
+            }
+        } else {
+            texture_entry(0, wgpu::TextureViewDimension::D2)
+        };
+        [texture, uniform_entry(2, wgpu::ShaderStages::FRAGMENT, false, None)]
+    }
+}
+
+/// Where a frame's pixels fall on its object's layer (skybox.wgsl's `Over`).
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct OverUniforms {
+    origin: [f32; 2],
+    size: [f32; 2],
+}
+
 /// Draws a scene with a camera and an environment into a texture view.
 pub struct Renderer {
     config: RendererConfig,
@@ -712,6 +802,8 @@ pub struct Renderer {
     sphere_positions: Vec<Vec3>,
     // The sky's full-screen triangle, in NDC.
     fullscreen: wgpu::Buffer,
+    // Pictures drawn straight into callers' passes, once asked for (draw_into_format).
+    direct: Option<Direct>,
 }
 
 impl Renderer {
@@ -843,6 +935,7 @@ impl Renderer {
                     usage: wgpu::BufferUsages::VERTEX,
                 })
             },
+            direct: None,
         })
     }
 
@@ -921,6 +1014,9 @@ impl Renderer {
             }),
             sphere_hull_indices: 0,
             depth: true,
+            size: (0, 0),
+            sky_variant: None,
+            direct: None,
         }
     }
 
@@ -1057,6 +1153,7 @@ impl Renderer {
             + self.capture_sky_pipelines.len()
             + self.capture_object_pipelines.len()
             + self.layer_object_pipelines.len()
+            + self.direct.as_ref().map_or(0, |d| d.skies.len() + d.overs.len())
     }
 
     /// Make, and draw once into a tiny target, the next pipeline variant that `scene` is one
@@ -1083,6 +1180,10 @@ impl Renderer {
             Warm::Sky(true, v) => !self.layered_sky_pipelines.iter().any(|(have, _)| *have == v),
             Warm::Object(v) => !self.object_pipelines.iter().any(|(have, _)| *have == v),
             Warm::Layer(v) => !self.layer_object_pipelines.iter().any(|(have, _)| *have == v),
+            Warm::Direct(v) => self.direct.as_ref().is_some_and(|d| {
+                !d.skies.iter().any(|(have, _)| *have == v)
+                    || (layered && !d.overs.iter().any(|(have, _)| *have == v))
+            }),
         };
         let own = self.own_layer_format();
         let mut jobs = skies
@@ -1095,6 +1196,7 @@ impl Renderer {
             .chain(objects.iter().map(|&v| Warm::Object(v)))
             // A layer holds the main object alone (never depth-tested then, when culled).
             .chain(objects.iter().filter(|_| layered && own).map(|&v| Warm::Layer(v)))
+            .chain(skies.iter().map(|&v| Warm::Direct(Variant { depth_test: true, ..v })))
             .filter(is_new)
             .collect::<Vec<_>>()
             .into_iter();
@@ -1150,6 +1252,48 @@ impl Renderer {
                 let clear = wgpu::Color::TRANSPARENT;
                 let mut pass = begin(encoder, &layer.targets, v.depth_test, &layer.written, clear, None);
                 self.draw_object(&mut pass, picture, object_group, &self.layer_object_pipelines);
+            }
+            Warm::Direct(v) => {
+                let layer = if layered { Some(self.create_layer(device, size)?) } else { None };
+                let resolve = self.compositor.as_ref().map(|c| c.resolve);
+                let Some(direct) = self.direct.as_mut() else { return Err(RenderError::NotPrepared) };
+                let Direct { source, pipeline_layout, skies, overs, .. } = direct;
+                let sky = Self::pipeline_for(skies, v, |v| source.sky(device, v, true));
+                let over = resolve.filter(|_| layered).map(|r| {
+                    Self::pipeline_for(overs, v, |v| {
+                        source.over(
+                            device,
+                            v,
+                            pipeline_layout,
+                            r != Resolve::Pass,
+                            r == Resolve::ShaderDecoding,
+                        )
+                    })
+                });
+                let target = device
+                    .create_texture(&wgpu::TextureDescriptor {
+                        label: Some("pipeline warm-up"),
+                        size: wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
+                        mip_level_count: 1,
+                        sample_count: 1,
+                        dimension: wgpu::TextureDimension::D2,
+                        format: source.format,
+                        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                        view_formats: &[],
+                    })
+                    .create_view(&Default::default());
+                let direct = self.direct.as_ref().ok_or(RenderError::NotPrepared)?;
+                let mut pass = begin_plain(encoder, &target, picture.clear, None);
+                pass.set_pipeline(&direct.skies[sky].1);
+                pass.set_bind_group(0, sky_group, &[]);
+                self.draw_fullscreen(&mut pass);
+                if let (Some(over), Some(Layer { over: Some((uniforms, group)), .. })) = (over, &layer) {
+                    let u = OverUniforms { origin: [0.0; 2], size: [size.0 as f32, size.1 as f32] };
+                    queue.write_buffer(uniforms, 0, bytemuck::bytes_of(&u));
+                    pass.set_pipeline(&direct.overs[over].1);
+                    pass.set_bind_group(1, group, &[]);
+                    self.draw_fullscreen(&mut pass);
+                }
             }
         }
         Ok(jobs.next().is_some())
@@ -1339,6 +1483,9 @@ impl Renderer {
             }
         }
         let sky = Variant::sky(scene);
+        picture.size = size;
+        picture.sky_variant = Some(sky);
+        picture.direct = None;
         picture.sky_pipeline = if picture.kind == FrameKind::Single {
             let sky = Variant { depth_test: picture.depth, ..sky };
             Self::pipeline_for(&mut self.sky_pipelines, sky, |v| self.source.sky(device, v, false))
@@ -1667,7 +1814,27 @@ impl Renderer {
         });
         let colour = (compositor.resolve == Resolve::Pass).then_some(compositor.format);
         let targets = self.create_targets(device, size, samples, colour);
-        Ok(Layer { targets, written, composite })
+        let over = self.direct.as_ref().map(|direct| {
+            let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("layer over the sky"),
+                size: std::mem::size_of::<OverUniforms>() as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("layer over the sky"),
+                layout: &direct.layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: if compositor.resolve == Resolve::Pass { 0 } else { 1 },
+                        resource: wgpu::BindingResource::TextureView(&written),
+                    },
+                    wgpu::BindGroupEntry { binding: 2, resource: uniforms.as_entire_binding() },
+                ],
+            });
+            (uniforms, group)
+        });
+        Ok(Layer { targets, written, composite, over })
     }
 
     /// Whether layers have a format of their own, and so pipelines of their own.
@@ -1800,21 +1967,8 @@ impl Renderer {
                 let (Some(layer), Some(compositor)) = (&picture.layer, &self.compositor) else {
                     return Err(RenderError::NotPrepared);
                 };
-                {
-                    let timestamps = timer.as_deref_mut().and_then(|t| t.pass("object layer and resolve"));
-                    let clear = wgpu::Color::TRANSPARENT;
-                    let mut pass =
-                        begin(encoder, &layer.targets, picture.depth, &layer.written, clear, timestamps);
-                    if compositor.frame_sized() {
-                        pass.set_scissor_rect(rect[0], rect[1], rect[2], rect[3]);
-                    }
-                    let pipelines = if self.in_own_layer(picture) {
-                        &self.layer_object_pipelines
-                    } else {
-                        &self.object_pipelines
-                    };
-                    self.draw_object(&mut pass, picture, object_group, pipelines);
-                }
+                let timestamps = timer.as_deref_mut().and_then(|t| t.pass("object layer and resolve"));
+                self.encode_layer_pass(picture, encoder, object_group, timestamps)?;
                 let timestamps = timer.and_then(|t| t.pass("sky, one sample, and composite"));
                 let mut pass = begin_plain(encoder, target, picture.clear, timestamps);
                 sky(&mut pass, &self.layered_sky_pipelines);
@@ -1830,6 +1984,170 @@ impl Renderer {
             }
         }
         Ok(())
+    }
+}
+
+impl Renderer {
+    /// The layered frame's object into its layer.
+    fn encode_layer_pass(
+        &self,
+        picture: &Picture,
+        encoder: &mut wgpu::CommandEncoder,
+        object_group: &wgpu::BindGroup,
+        timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
+    ) -> Result<(), RenderError> {
+        let (FrameKind::Layered { rect }, Some(layer), Some(compositor)) =
+            (picture.kind, &picture.layer, &self.compositor)
+        else {
+            return Err(RenderError::NotPrepared);
+        };
+        let clear = wgpu::Color::TRANSPARENT;
+        let mut pass = begin(encoder, &layer.targets, picture.depth, &layer.written, clear, timestamps);
+        if compositor.frame_sized() {
+            pass.set_scissor_rect(rect[0], rect[1], rect[2], rect[3]);
+        }
+        let pipelines =
+            if self.in_own_layer(picture) { &self.layer_object_pipelines } else { &self.object_pipelines };
+        self.draw_object(&mut pass, picture, object_group, pipelines);
+        Ok(())
+    }
+
+    /// Let pictures be drawn straight into render passes of `format` at one sample
+    /// ([`Renderer::draw_into`]), as well as into views of the configured format.
+    pub fn draw_into_format(&mut self, device: &wgpu::Device, format: wgpu::TextureFormat) {
+        if self.direct.as_ref().is_some_and(|d| d.source.format == format) {
+            return;
+        }
+        let samples = self.frame_sized_layers();
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("layer over the sky"),
+            entries: &Direct::layer_entries(samples),
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("layer over the sky"),
+            bind_group_layouts: &[Some(&self.bind_layout), Some(&layout)],
+            immediate_size: 0,
+        });
+        let source =
+            PipelineSource { format, sample_count: 1, encode_srgb: !format.is_srgb(), ..self.source.clone() };
+        self.direct = Some(Direct { source, layout, pipeline_layout, skies: Vec::new(), overs: Vec::new() });
+    }
+
+    /// After [`Renderer::prepare`]: whether `picture` can be drawn by
+    /// [`Renderer::encode_layer`] and [`Renderer::draw_into`] instead of
+    /// [`Renderer::encode`] (a frame at one sample, or a layered one, with its sky on;
+    /// [`Renderer::draw_into_format`] called), making the pipelines that needs.
+    pub fn prepare_into(
+        &mut self,
+        picture: &mut Picture,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) -> bool {
+        picture.direct = None;
+        let (Some(sky), true) = (picture.sky_variant, picture.draw_sky && picture.bind_groups.is_some())
+        else {
+            return false;
+        };
+        let resolve = self.compositor.as_ref().map(|c| c.resolve);
+        let layered = match (picture.kind, resolve) {
+            (FrameKind::SkyOnly, _) => None,
+            (FrameKind::Layered { rect }, Some(resolve)) => Some((rect, resolve)),
+            _ => return false,
+        };
+        if self.direct.is_none() {
+            return false;
+        }
+        if let Some((rect, resolve)) = layered {
+            // A layer made before draw_into_format has no group to be read through.
+            if picture.layer.as_ref().is_some_and(|l| l.over.is_none()) {
+                let size = picture.layer.as_ref().map_or((1, 1), |l| l.targets.size);
+                match self.create_layer(device, size) {
+                    Ok(layer) => picture.layer = Some(layer),
+                    Err(_) => return false,
+                }
+            }
+            let Some((uniforms, _)) = picture.layer.as_ref().and_then(|l| l.over.as_ref()) else {
+                return false;
+            };
+            let origin = if resolve == Resolve::Pass { [rect[0] as f32, rect[1] as f32] } else { [0.0; 2] };
+            let size = [picture.size.0 as f32, picture.size.1 as f32];
+            queue.write_buffer(uniforms, 0, bytemuck::bytes_of(&OverUniforms { origin, size }));
+        }
+        let Some(direct) = self.direct.as_mut() else { return false };
+        let Direct { source, pipeline_layout, skies, overs, .. } = direct;
+        let sky_index = Self::pipeline_for(skies, sky, |v| source.sky(device, v, true));
+        let over_index = layered.map(|(_, resolve)| {
+            Self::pipeline_for(overs, sky, |v| {
+                let samples = resolve != Resolve::Pass;
+                source.over(device, v, pipeline_layout, samples, resolve == Resolve::ShaderDecoding)
+            })
+        });
+        picture.direct = Some((sky_index, over_index));
+        true
+    }
+
+    /// Record what [`Renderer::draw_into`] reads, before the pass it draws into: a
+    /// layered frame's object layer (a frame at one sample needs nothing).
+    pub fn encode_layer(
+        &self,
+        picture: &Picture,
+        encoder: &mut wgpu::CommandEncoder,
+    ) -> Result<(), RenderError> {
+        let (Some((_, over)), Some((_, _, object_group))) = (picture.direct, &picture.bind_groups) else {
+            return Err(RenderError::NotPrepared);
+        };
+        match over {
+            Some(_) => self.encode_layer_pass(picture, encoder, object_group, None),
+            None => Ok(()),
+        }
+    }
+
+    /// Draw `picture`, made ready by [`Renderer::prepare_into`] and
+    /// [`Renderer::encode_layer`], into `pass` (of [`Renderer::draw_into_format`]'s format,
+    /// one sample), whose viewport the caller has set to the picture's pixels: its corner
+    /// at `origin` in the target, `clip` (left, top, width, height) the target's pixels it
+    /// may change. The picture is the one [`Renderer::encode`] draws, the composite's
+    /// blend done in the shader.
+    pub fn draw_into(
+        &self,
+        picture: &Picture,
+        pass: &mut wgpu::RenderPass<'_>,
+        origin: (u32, u32),
+        clip: [u32; 4],
+    ) {
+        let (Some(direct), Some((sky, over)), Some((_, sky_group, _))) =
+            (&self.direct, picture.direct, &picture.bind_groups)
+        else {
+            return;
+        };
+        pass.set_pipeline(&direct.skies[sky].1);
+        pass.set_bind_group(0, sky_group, &[]);
+        match picture.sky_ring_vertices {
+            0 => self.draw_fullscreen(pass),
+            n => {
+                pass.set_vertex_buffer(0, picture.sky_ring.slice(..));
+                pass.draw(0..n, 0..1);
+            }
+        }
+        let (Some(over), FrameKind::Layered { rect }, Some(Layer { over: Some((_, group)), .. })) =
+            (over, picture.kind, &picture.layer)
+        else {
+            return;
+        };
+        // The rectangle in the target's pixels, within the clip and the picture.
+        let (w, h) = picture.size;
+        let left = (origin.0 + rect[0]).max(clip[0]);
+        let top = (origin.1 + rect[1]).max(clip[1]);
+        let right = (origin.0 + (rect[0] + rect[2]).min(w)).min(clip[0] + clip[2]);
+        let bottom = (origin.1 + (rect[1] + rect[3]).min(h)).min(clip[1] + clip[3]);
+        if right <= left || bottom <= top {
+            return;
+        }
+        pass.set_scissor_rect(left, top, right - left, bottom - top);
+        pass.set_pipeline(&direct.overs[over].1);
+        pass.set_bind_group(0, sky_group, &[]);
+        pass.set_bind_group(1, group, &[]);
+        self.draw_fullscreen(pass);
     }
 }
 

@@ -696,6 +696,64 @@ fn layered_frames_show_what_one_multisampled_pass_shows() {
 }
 
 #[test]
+fn drawn_into_a_callers_pass_a_frame_is_the_one_encode_draws() {
+    use envmap_render::{FrameKind, LayerFormat};
+    if headless().is_none() {
+        return;
+    }
+    // As in the viewer: egui's pass, not sRGB, the picture's viewport inside it.
+    let format = wgpu::TextureFormat::Rgba8Unorm;
+    let size = (320, 200);
+    let (origin, target) = ((13, 7), (350, 221));
+    let margin = wgpu::Color { r: 1.0, g: 0.0, b: 1.0, a: 1.0 };
+    let cases = [
+        ("sphere", "builtin:debug", scene(Some(Shape::Sphere), F0::METAL, true), OrbitCamera::default()),
+        ("cube", "builtin:sky", scene(Some(Shape::Cube), F0::MODERATE, true), camera(30.0, 20.0, 45.0)),
+        ("sky alone", "builtin:debug", scene(None, F0::METAL, true), camera(20.0, 10.0, 90.0)),
+    ];
+    let pixels = (size.0 * size.1) as f64;
+    for layers in [LayerFormat::Target, LayerFormat::Samples, LayerFormat::HalfFloat] {
+        let mut gpu = layered_into(layers);
+        for (name, spec, scene, cam) in &cases {
+            gpu.set_cube(&env(spec)).unwrap();
+            let encoded = gpu.render(scene, cam, size).unwrap();
+            let kind = gpu.frame_kind();
+            assert!(matches!(kind, FrameKind::Layered { .. } | FrameKind::SkyOnly), "{name}: {kind:?}");
+            let into = gpu
+                .render_into(scene, cam, size, format, (origin, target), margin)
+                .unwrap()
+                .unwrap_or_else(|| panic!("{name}: a {kind:?} frame is drawn into a pass"));
+            assert_eq!(gpu.frame_kind(), kind);
+            let inside = |x: u32, y: u32| {
+                (origin.0..origin.0 + size.0).contains(&x) && (origin.1..origin.1 + size.1).contains(&y)
+            };
+            let spilt =
+                into.enumerate_pixels().filter(|(x, y, p)| !inside(*x, *y) && p.0 != [255, 0, 255, 255]);
+            assert_eq!(spilt.count(), 0, "{name}: {layers:?}: nothing drawn outside the viewport");
+            let picture = image::imageops::crop_imm(&into, origin.0, origin.1, size.0, size.1).to_image();
+            // The shaders encode sRGB with their own pow, which rounds to the neighbouring
+            // code now and then where an sRGB target's encoding does not (measured: the sky
+            // alone 6 %, the cube over a half-float layer 15 %, every one by 1); and the sky
+            // under a silhouette pixel is mixed in unrounded, not read back from 8 bits.
+            let (n, _, max) = differing(&encoded, &picture);
+            eprintln!(
+                "{name}: {layers:?}: drawn into a pass, {n} pixels differ from encode's, by up to {max}"
+            );
+            assert!(max <= 1 && (n as f64) < 0.25 * pixels, "{name}: {layers:?}: {n} pixels by up to {max}");
+        }
+        // With no sky to lay the object over, or in one multisampled pass: not drawn so.
+        let no_sky = Scene { skybox: false, ..scene(Some(Shape::Sphere), F0::METAL, true) };
+        let none = gpu.render_into(&no_sky, &OrbitCamera::default(), size, format, (origin, target), margin);
+        assert!(none.unwrap().is_none(), "{layers:?}: no sky");
+        gpu.renderer.set_layers(false);
+        let one_pass = scene(Some(Shape::Sphere), F0::METAL, true);
+        let none =
+            gpu.render_into(&one_pass, &OrbitCamera::default(), size, format, (origin, target), margin);
+        assert!(none.unwrap().is_none(), "{layers:?}: one pass");
+    }
+}
+
+#[test]
 fn warming_up_makes_each_variant_one_toggle_away_and_changes_no_picture() {
     let Some(mut gpu) = headless() else { return };
     let size = (160, 100);

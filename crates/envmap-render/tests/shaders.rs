@@ -121,9 +121,10 @@ fn override_combinations(module: &naga::Module) -> Vec<naga::back::PipelineConst
 /// Entry points the renderer uses only where the adapter can run them, never on WebGL2:
 /// the composites that resolve a multisampled layer themselves (GLSL ES 3.00 has no
 /// multisampled textures; the layer is resolved by the pass there).
-const WEBGPU_ONLY: [(&str, &str); 2] = [
+const WEBGPU_ONLY: [(&str, &str); 3] = [
     ("shaders/composite.wgsl", "fs_composite_samples"),
     ("shaders/composite.wgsl", "fs_composite_encoded_samples"),
+    ("shaders/skybox.wgsl", "fs_sky_over_samples"),
 ];
 
 /// `ep` in GLSL ES 3.00 for WebGL2, as wgpu translates it, or why it cannot be.
@@ -165,7 +166,7 @@ fn the_renderer_sets_only_constants_the_shaders_declare() {
         v.sort();
         v
     };
-    assert_eq!(names(&sky), ["ENCODE_SRGB", "LOCAL_PROBE", "TONEMAP"]);
+    assert_eq!(names(&sky), ["DECODE_SAMPLES", "ENCODE_SRGB", "LOCAL_PROBE", "TONEMAP"]);
     assert_eq!(
         names(&object),
         [

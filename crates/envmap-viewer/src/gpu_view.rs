@@ -1,9 +1,13 @@
 //! The 3D view inside egui: envmap-render drawing through egui-wgpu's paint callback.
 //!
-//! egui and envmap share one wgpu device. In the callback's `prepare`, each view renders
-//! its scene (4× MSAA, depth, resolve) into a texture of exactly its on-screen pixel size,
-//! recorded into egui's own command encoder; in `paint`, that texture is blitted into
-//! egui's render pass. No second device, and no pixel goes through the CPU.
+//! egui and envmap share one wgpu device. A layered frame (the object's rectangle
+//! multisampled in a layer of its own, the sky at one sample) and a frame of the sky alone
+//! are drawn straight into egui's render pass: `prepare` records the object's layer into
+//! egui's own command encoder, and `paint` draws the sky and lays the layer over it
+//! (`Renderer::draw_into`). Other frames (one multisampled pass: depth-tested scenes, an
+//! object filling the view, the sky off) render in `prepare` into a texture of exactly the
+//! view's pixel size, which `paint` blits into egui's pass. In the browser that blit cost
+//! about 10 ms of a 90 ms frame. No second device, and no pixel goes through the CPU.
 
 use crate::app::FrameSync;
 use envmap_core::{Needs, OrbitCamera, PreparedEnvironment, Scene};
@@ -17,8 +21,13 @@ struct Slot {
     texture: Option<(wgpu::TextureView, wgpu::BindGroup)>,
     // The texture behind that view, for the benchmark's one-pixel readback.
     raw: Option<wgpu::Texture>,
-    // Rendered this frame; a slot that failed to render is not blitted.
+    // Rendered this frame; a slot that failed to render is not painted.
     ready: bool,
+    // Drawn straight into egui's pass this frame (Renderer::draw_into), not blitted.
+    direct: bool,
+    // For the benchmark's readback of a frame drawn into egui's pass: the view's middle
+    // pixel drawn again, alone, into a texture of egui's format and the view's size.
+    probe: Option<wgpu::Texture>,
 }
 
 /// Everything the viewer keeps on the GPU, stored in egui-wgpu's callback resources.
@@ -43,6 +52,8 @@ pub struct ViewerGpu {
     // WebGL2 (and GL) resolve buffer maps only when polled.
     #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
     gl: bool,
+    // egui's framebuffer format, which frames drawn into its pass are drawn in.
+    target_format: wgpu::TextureFormat,
     /// "name (backend, type)" of the adapter.
     pub adapter: String,
     /// Errors from the callbacks and from wgpu, newest last, shown in the status line.
@@ -84,6 +95,7 @@ impl ViewerGpu {
         // Interactive frames are layered: a fifth faster on lavapipe, the same picture but
         // for samples lying on edges (envmap_render::renderer).
         renderer.set_layers(true);
+        renderer.draw_into_format(device, target_format);
         let blitter = Blitter::new(device, target_format, Blitter::raw_for(adapter, target_format))?;
         let errors = Arc::new(Mutex::new(Vec::new()));
         let lost = Arc::new(Mutex::new(None));
@@ -104,6 +116,7 @@ impl ViewerGpu {
             sync_buffer,
             sync_busy: Arc::default(),
             gl: adapter.get_info().backend == wgpu::Backend::Gl,
+            target_format,
             renderer,
             blitter,
             slots: Vec::new(),
@@ -113,6 +126,11 @@ impl ViewerGpu {
             errors,
             lost,
         })
+    }
+
+    /// Whether the main view's last frame was drawn straight into egui's pass.
+    pub fn drawn_into_pass(&self) -> bool {
+        self.slots.first().is_some_and(|s| s.ready && s.direct)
     }
 
     /// Show a prepared environment (or take the new parts of the one on screen); the old
@@ -192,11 +210,40 @@ impl ViewerGpu {
     ) -> Result<(), RenderError> {
         while self.slots.len() <= cb.slot {
             let picture = self.renderer.new_picture(device);
-            self.slots.push(Slot { picture, size: (0, 0), texture: None, raw: None, ready: false });
+            self.slots.push(Slot {
+                picture,
+                size: (0, 0),
+                texture: None,
+                raw: None,
+                ready: false,
+                direct: false,
+                probe: None,
+            });
         }
         let slot = &mut self.slots[cb.slot];
         slot.ready = false;
-        if slot.size != cb.size || slot.texture.is_none() {
+        self.renderer.set_layers(cb.layers);
+        self.renderer.prepare(&mut slot.picture, device, queue, &cb.scene, &cb.camera, cb.size)?;
+        if slot.size != cb.size {
+            // Textures of another size are of no more use.
+            slot.texture = None;
+            slot.raw = None;
+            slot.probe = None;
+            slot.size = cb.size;
+        }
+        slot.direct = self.renderer.prepare_into(&mut slot.picture, device, queue);
+        if slot.direct {
+            self.renderer.encode_layer(&slot.picture, encoder)?;
+            slot.ready = true;
+            if let Some(sync) = &cb.sync {
+                let probe = self.probe(cb.slot, device, encoder);
+                self.read_back(device, encoder, &probe, cb.size, sync.clone());
+            }
+            self.after_frame(device, queue, encoder, cb);
+            return Ok(());
+        }
+        let slot = &mut self.slots[cb.slot];
+        if slot.texture.is_none() {
             let view_formats = self.blitter.view_formats(OFFSCREEN_FORMAT);
             let texture = device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("3D view"),
@@ -215,10 +262,7 @@ impl ViewerGpu {
             let bind = self.blitter.bind(device, &self.blitter.source_view(&texture));
             slot.texture = Some((view, bind));
             slot.raw = Some(texture);
-            slot.size = cb.size;
         }
-        self.renderer.set_layers(cb.layers);
-        self.renderer.prepare(&mut slot.picture, device, queue, &cb.scene, &cb.camera, cb.size)?;
         let (target, _) = slot.texture.as_ref().expect("created above");
         self.renderer.encode(&slot.picture, encoder, target)?;
         slot.ready = true;
@@ -226,6 +270,64 @@ impl ViewerGpu {
             let texture = texture.clone();
             self.read_back(device, encoder, &texture, cb.size, sync.clone());
         }
+        self.after_frame(device, queue, encoder, cb);
+        Ok(())
+    }
+
+    /// The middle pixel of slot `i`'s frame, prepared for egui's pass, drawn alone into
+    /// its probe texture (what the benchmark reads back): the same pipelines and format,
+    /// so the same value as on screen, for one pixel's work.
+    fn probe(
+        &mut self,
+        i: usize,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+    ) -> wgpu::Texture {
+        let format = self.target_format;
+        let slot = &mut self.slots[i];
+        let (w, h) = slot.size;
+        let texture = slot
+            .probe
+            .get_or_insert_with(|| {
+                device.create_texture(&wgpu::TextureDescriptor {
+                    label: Some("benchmark probe"),
+                    size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format,
+                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                    view_formats: &[],
+                })
+            })
+            .clone();
+        let view = texture.create_view(&Default::default());
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("benchmark probe"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &view,
+                depth_slice: None,
+                resolve_target: None,
+                // Only the middle pixel is drawn and read.
+                ops: wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store },
+            })],
+            ..Default::default()
+        });
+        let middle = [w / 2, h / 2, 1, 1];
+        pass.set_scissor_rect(middle[0], middle[1], 1, 1);
+        self.renderer.draw_into(&slot.picture, &mut pass, (0, 0), middle);
+        drop(pass);
+        texture
+    }
+
+    /// What follows a slot's frame: counting it, and warming up a pipeline variant.
+    fn after_frame(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        cb: &ViewCallback,
+    ) {
         // After the frame, so that it never waits for this. A scene that cannot be warmed
         // (a model still loading) is simply not: its variants are made when first drawn.
         if cb.slot == 0 {
@@ -237,7 +339,6 @@ impl ViewerGpu {
                 .warm_up(&mut self.warm_picture, device, queue, encoder, &cb.scene)
                 .unwrap_or(false);
         }
-        Ok(())
     }
 
     /// Copy the view's middle pixel into the readback buffer, and wait for it once egui has
@@ -408,14 +509,19 @@ impl egui_wgpu::CallbackTrait for ViewCallback {
 
     fn paint(
         &self,
-        _info: egui::PaintCallbackInfo,
+        info: egui::PaintCallbackInfo,
         pass: &mut wgpu::RenderPass<'static>,
         resources: &egui_wgpu::CallbackResources,
     ) {
         let Some(gpu) = resources.get::<ViewerGpu>() else { return };
-        if let Some(Slot { texture: Some((_, bind)), size, ready: true, .. }) = gpu.slots.get(self.slot)
-            && *size == self.size
-        {
+        let Some(slot) = gpu.slots.get(self.slot).filter(|s| s.ready && s.size == self.size) else { return };
+        if slot.direct {
+            // egui has set the viewport on the view and the scissor on its clip.
+            let (view, clip) = (info.viewport_in_pixels(), info.clip_rect_in_pixels());
+            let px = |v: i32| v.max(0) as u32;
+            let clip = [px(clip.left_px), px(clip.top_px), px(clip.width_px), px(clip.height_px)];
+            gpu.renderer.draw_into(&slot.picture, pass, (px(view.left_px), px(view.top_px)), clip);
+        } else if let Some((_, bind)) = &slot.texture {
             gpu.blitter.draw(pass, bind);
         }
     }

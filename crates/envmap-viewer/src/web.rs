@@ -101,6 +101,8 @@ impl WebHandle {
             "env": app.environment().map(|e| e.label.clone()),
             "loading": app.is_loading(),
             "warming": app.is_warming(),
+            // The 3D view drawn straight into egui's pass (else into a texture, blitted).
+            "drawnIntoPass": app.drawn_into_pass(),
             "error": app.last_error(),
             "backend": app.backend(),
             "view": view,

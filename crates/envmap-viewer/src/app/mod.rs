@@ -143,6 +143,8 @@ pub struct ViewerApp {
     // GPU side had prepared at the last UI pass.
     warming: bool,
     painted: u64,
+    // The main view's last frame was drawn straight into egui's pass (ViewerGpu).
+    drawn_into_pass: bool,
     // The object the scene section edits: 0 the main one, k the k-th other.
     selected: usize,
 }
@@ -195,6 +197,7 @@ impl ViewerApp {
             layers: true,
             warming: true,
             painted: 0,
+            drawn_into_pass: false,
             selected: 0,
             env_text: settings.env.clone(),
             settings,
@@ -361,6 +364,12 @@ impl ViewerApp {
         self.ctx.request_repaint();
     }
 
+    /// Whether the main view's last frame was drawn straight into egui's pass (a layered
+    /// or sky-only frame), not rendered into a texture and blitted.
+    pub fn drawn_into_pass(&self) -> bool {
+        self.drawn_into_pass
+    }
+
     /// Whether pipeline variants one change away from the scene are still being made.
     pub fn is_warming(&self) -> bool {
         self.warming
@@ -456,6 +465,7 @@ impl eframe::App for ViewerApp {
             // Another frame warms the next variant, if the last one was painted at all.
             self.warming = gpu.warming && gpu.painted != self.painted;
             self.painted = gpu.painted;
+            self.drawn_into_pass = gpu.drawn_into_pass();
         }
         if let Some(rs) = frame.wgpu_render_state()
             && let Some(gpu) = rs.renderer.read().callback_resources.get::<ViewerGpu>()

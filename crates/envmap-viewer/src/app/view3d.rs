@@ -132,7 +132,10 @@ impl ViewerApp {
         for (i, (label, scene)) in panes.into_iter().enumerate() {
             let at = egui::vec2((i % cols) as f32 * cell.x, (i / cols) as f32 * cell.y);
             let pane = egui::Rect::from_min_size(rect.min + at, cell);
-            let size = ((pane.width() * ppp).round() as u32, (pane.height() * ppp).round() as u32);
+            // Rounded as egui-wgpu rounds the callback's viewport (each side on its own), so
+            // that a frame drawn into egui's pass fills it pixel for pixel.
+            let px = |a: f32, b: f32| ((b * ppp).round() - (a * ppp).round()).max(0.0) as u32;
+            let size = (px(pane.min.x, pane.max.x), px(pane.min.y, pane.max.y));
             // A window shrunk to nothing draws nothing, and crashes nothing.
             if size.0 == 0 || size.1 == 0 {
                 continue;
