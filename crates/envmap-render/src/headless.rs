@@ -25,6 +25,30 @@ pub fn padded_row_bytes(width: u32) -> u32 {
     (width * 4).div_ceil(align) * align
 }
 
+/// A one-sample colour target of `format` that can be copied out of (a picture to read
+/// back).
+pub fn readable_target(
+    device: &wgpu::Device,
+    label: &str,
+    size: (u32, u32),
+    format: wgpu::TextureFormat,
+) -> wgpu::Texture {
+    let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
+    crate::renderer::one_sample_texture(device, label, size, format, usage)
+}
+
+/// A buffer to map and read `size` of a texture back through, and its padded row length.
+fn readback_buffer(device: &wgpu::Device, size: (u32, u32)) -> (wgpu::Buffer, u32) {
+    let padded_row = padded_row_bytes(size.0);
+    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("readback"),
+        size: padded_row as u64 * size.1 as u64,
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    (buffer, padded_row)
+}
+
 /// An offscreen colour target with its readback buffer, resized on demand. It works on
 /// any device, a window's included (the viewer's screenshots use it).
 #[derive(Default)]
@@ -35,24 +59,9 @@ pub struct Offscreen {
 impl Offscreen {
     fn target(&mut self, device: &wgpu::Device, size: (u32, u32)) -> &Target {
         if self.target.as_ref().is_none_or(|t| t.size != size) {
-            let texture = device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("offscreen"),
-                size: wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: OFFSCREEN_FORMAT,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            });
+            let texture = readable_target(device, "offscreen", size, OFFSCREEN_FORMAT);
             let view = texture.create_view(&Default::default());
-            let padded_row = padded_row_bytes(size.0);
-            let readback = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("readback"),
-                size: padded_row as u64 * size.1 as u64,
-                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-                mapped_at_creation: false,
-            });
+            let (readback, padded_row) = readback_buffer(device, size);
             self.target = Some(Target { size, texture, view, readback, padded_row });
         }
         self.target.as_ref().expect("created above")
@@ -287,16 +296,7 @@ impl Headless {
         if !self.renderer.prepare_into(&mut self.picture, device, queue) {
             return Ok(None);
         }
-        let texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("a caller's target"),
-            size: wgpu::Extent3d { width: target_size.0, height: target_size.1, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
+        let texture = readable_target(device, "a caller's target", target_size, format);
         let view = texture.create_view(&Default::default());
         let mut encoder = device.create_command_encoder(&Default::default());
         self.renderer.encode_layer(&self.picture, &mut encoder)?;
@@ -321,13 +321,7 @@ impl Headless {
             pass.set_scissor_rect(x, y, size.0, size.1);
             self.renderer.draw_into(&self.picture, &mut pass, origin, [x, y, size.0, size.1]);
         }
-        let padded_row = padded_row_bytes(target_size.0);
-        let readback = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size: padded_row as u64 * target_size.1 as u64,
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
+        let (readback, padded_row) = readback_buffer(device, target_size);
         encoder.copy_texture_to_buffer(
             texture.as_image_copy(),
             wgpu::TexelCopyBufferInfo {

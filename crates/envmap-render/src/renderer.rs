@@ -636,20 +636,7 @@ impl Compositor {
         resolve: Resolve,
     ) -> Result<Self, RenderError> {
         let module = shaders::create_module(device, shaders::COMPOSITE)?;
-        let entry = if resolve != Resolve::Pass {
-            wgpu::BindGroupLayoutEntry {
-                binding: 1,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                    view_dimension: wgpu::TextureViewDimension::D2,
-                    multisampled: true,
-                },
-                count: None,
-            }
-        } else {
-            texture_entry(0, wgpu::TextureViewDimension::D2)
-        };
+        let entry = layer_entry(resolve != Resolve::Pass);
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("composite"),
             entries: &[entry],
@@ -732,21 +719,25 @@ impl Direct {
     /// The group the object's layer is read through: its texture (binding 0 resolved,
     /// 1 multisampled) and where the frame's pixels fall on it (2).
     fn layer_entries(samples: bool) -> [wgpu::BindGroupLayoutEntry; 2] {
-        let texture = if samples {
-            wgpu::BindGroupLayoutEntry {
-                binding: 1,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                    view_dimension: wgpu::TextureViewDimension::D2,
-                    multisampled: true,
-                },
-                count: None,
-            }
-        } else {
-            texture_entry(0, wgpu::TextureViewDimension::D2)
-        };
-        [texture, uniform_entry(2, wgpu::ShaderStages::FRAGMENT, false, None)]
+        [layer_entry(samples), uniform_entry(2, wgpu::ShaderStages::FRAGMENT, false, None)]
+    }
+}
+
+/// How the object's layer is bound: resolved (binding 0), or its samples (binding 1).
+fn layer_entry(samples: bool) -> wgpu::BindGroupLayoutEntry {
+    if samples {
+        wgpu::BindGroupLayoutEntry {
+            binding: 1,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: true,
+            },
+            count: None,
+        }
+    } else {
+        texture_entry(0, wgpu::TextureViewDimension::D2)
     }
 }
 
@@ -1270,17 +1261,8 @@ impl Renderer {
                         )
                     })
                 });
-                let target = device
-                    .create_texture(&wgpu::TextureDescriptor {
-                        label: Some("pipeline warm-up"),
-                        size: wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
-                        mip_level_count: 1,
-                        sample_count: 1,
-                        dimension: wgpu::TextureDimension::D2,
-                        format: source.format,
-                        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-                        view_formats: &[],
-                    })
+                let usage = wgpu::TextureUsages::RENDER_ATTACHMENT;
+                let target = one_sample_texture(device, "pipeline warm-up", size, source.format, usage)
                     .create_view(&Default::default());
                 let direct = self.direct.as_ref().ok_or(RenderError::NotPrepared)?;
                 let mut pass = begin_plain(encoder, &target, picture.clear, None);
@@ -1776,16 +1758,7 @@ impl Renderer {
         size: (u32, u32),
         usage: wgpu::TextureUsages,
     ) -> wgpu::Texture {
-        device.create_texture(&wgpu::TextureDescriptor {
-            label: Some(label),
-            size: wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: self.config.target_format,
-            usage,
-            view_formats: &[],
-        })
+        one_sample_texture(device, label, size, self.config.target_format, usage)
     }
 
     fn create_layer(&self, device: &wgpu::Device, size: (u32, u32)) -> Result<Layer, RenderError> {
@@ -1908,6 +1881,26 @@ impl Renderer {
         }
     }
 
+    /// The picture's sky with `pipeline`: the full-screen triangle, or the ring that leaves
+    /// out the sphere's inside.
+    fn draw_sky(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        picture: &Picture,
+        pipeline: &wgpu::RenderPipeline,
+        group: &wgpu::BindGroup,
+    ) {
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, group, &[]);
+        match picture.sky_ring_vertices {
+            0 => self.draw_fullscreen(pass),
+            n => {
+                pass.set_vertex_buffer(0, picture.sky_ring.slice(..));
+                pass.draw(0..n, 0..1);
+            }
+        }
+    }
+
     /// Draw the full-screen triangle with the sky pipeline set.
     fn draw_fullscreen(&self, pass: &mut wgpu::RenderPass<'_>) {
         pass.set_vertex_buffer(0, self.fullscreen.slice(..));
@@ -1938,15 +1931,7 @@ impl Renderer {
         };
         let sky = |pass: &mut wgpu::RenderPass<'_>, pipelines: &[(Variant, wgpu::RenderPipeline)]| {
             if picture.draw_sky {
-                pass.set_pipeline(&pipelines[picture.sky_pipeline].1);
-                pass.set_bind_group(0, sky_group, &[]);
-                match picture.sky_ring_vertices {
-                    0 => self.draw_fullscreen(pass),
-                    n => {
-                        pass.set_vertex_buffer(0, picture.sky_ring.slice(..));
-                        pass.draw(0..n, 0..1);
-                    }
-                }
+                self.draw_sky(pass, picture, &pipelines[picture.sky_pipeline].1, sky_group);
             }
         };
         match picture.kind {
@@ -2120,15 +2105,7 @@ impl Renderer {
         else {
             return;
         };
-        pass.set_pipeline(&direct.skies[sky].1);
-        pass.set_bind_group(0, sky_group, &[]);
-        match picture.sky_ring_vertices {
-            0 => self.draw_fullscreen(pass),
-            n => {
-                pass.set_vertex_buffer(0, picture.sky_ring.slice(..));
-                pass.draw(0..n, 0..1);
-            }
-        }
+        self.draw_sky(pass, picture, &direct.skies[sky].1, sky_group);
         let (Some(over), FrameKind::Layered { rect }, Some(Layer { over: Some((_, group)), .. })) =
             (over, picture.kind, &picture.layer)
         else {
@@ -2149,6 +2126,26 @@ impl Renderer {
         pass.set_bind_group(1, group, &[]);
         self.draw_fullscreen(pass);
     }
+}
+
+/// A 2D texture of one mip level and one sample.
+pub(crate) fn one_sample_texture(
+    device: &wgpu::Device,
+    label: &str,
+    size: (u32, u32),
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage,
+        view_formats: &[],
+    })
 }
 
 /// One mesh, with its material.

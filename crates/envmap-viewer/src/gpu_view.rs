@@ -289,16 +289,7 @@ impl ViewerGpu {
         let texture = slot
             .probe
             .get_or_insert_with(|| {
-                device.create_texture(&wgpu::TextureDescriptor {
-                    label: Some("benchmark probe"),
-                    size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format,
-                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-                    view_formats: &[],
-                })
+                envmap_render::headless::readable_target(device, "benchmark probe", (w, h), format)
             })
             .clone();
         let view = texture.create_view(&Default::default());
