@@ -48,7 +48,8 @@
 //! lavapipe at 4x, testing the sky's depth per sample cost more than the shading it saved
 //! under the object (median 63 ms against 65 ms; at 1x the two orders are even). Instead
 //! the sky leaves out a polygon inside a sphere's silhouette ([`sky_ring`]), which the
-//! sphere covers anyway. A built-in shape's hidden faces are culled ([`Cull`]), and a
+//! sphere covers anyway (one at least 80 px in radius: nearer, the rim's partly covered
+//! pixels could fall inside the polygon). A built-in shape's hidden faces are culled ([`Cull`]), and a
 //! shape alone is drawn without a depth test or depth buffer. Every pixel these change would be one the
 //! CPU reference, which does none of them, disagrees with: a test checks it from outside,
 //! from inside and through a near plane that cuts the shape open.
@@ -1448,7 +1449,13 @@ impl Renderer {
             let sphere_drawn = picture.shape == Some(Shape::Sphere) && scene.skybox;
             if sphere_drawn && object.cull == Cull::Back && reach < camera.far {
                 let inner = 0.99 * t.scale.min_element();
-                if let Some(v) = sky_ring(view_proj, camera.eye(), t.translation, inner) {
+                // Only where the 1 % left between the hole and the mesh is wider than a
+                // pixel's samples reach (0.7 px): a sphere at least 80 px in radius. Nearer
+                // the rim a pixel inside the hole could be partly uncovered, and show the
+                // background through it.
+                let ring = sky_ring(view_proj, camera.eye(), t.translation, inner)
+                    .filter(|v| hole_span_px(v, size) >= 160.0);
+                if let Some(v) = ring {
                     queue.write_buffer(&picture.sky_ring, 0, bytemuck::cast_slice(&v));
                     picture.sky_ring_vertices = v.len() as u32;
                 }
@@ -2426,6 +2433,19 @@ fn sky_ring(view_proj: Mat4, eye: Vec3, centre: Vec3, radius: f32) -> Option<Vec
     Some(v)
 }
 
+/// The smaller side, in pixels of a picture of `size`, of the box around the polygon
+/// [`sky_ring`]'s triangles leave out (their inner corners: the first vertex of each of
+/// its sides' six).
+fn hole_span_px(ring: &[[f32; 2]], size: (u32, u32)) -> f32 {
+    let (mut lo, mut hi) = (glam::Vec2::splat(f32::MAX), glam::Vec2::splat(f32::MIN));
+    for p in ring.iter().step_by(6) {
+        lo = lo.min(glam::Vec2::from(*p));
+        hi = hi.max(glam::Vec2::from(*p));
+    }
+    let span = (hi - lo) * 0.5 * glam::Vec2::new(size.0 as f32, size.1 as f32);
+    span.min_element()
+}
+
 /// The layer for pixels `[left, top, right, bottom)`: its size rounded up to
 /// [`LAYER_STEP`] (at most the picture's), moved inside the picture, at an even left and
 /// top, so that its 2x2 quads are the picture's (they give the derivatives, so the mip
@@ -2551,6 +2571,11 @@ mod tests {
             }
         }
         assert!(checked >= 4, "only {checked} views made a ring");
+        // The hole's size on screen: the default view of the unit sphere at 1280x720.
+        let camera = OrbitCamera::default();
+        let ring = sky_ring(camera.view_proj(16.0 / 9.0), camera.eye(), Vec3::ZERO, 0.99).unwrap();
+        let (big, small) = (hole_span_px(&ring, (1280, 720)), hole_span_px(&ring, (128, 72)));
+        assert!(big > 300.0 && (small - big / 10.0).abs() < 0.5, "{big} {small} px");
         // The eye inside, or the sphere behind it: no ring.
         let camera = OrbitCamera { distance: 0.5, ..Default::default() };
         assert!(sky_ring(camera.view_proj(1.0), camera.eye(), Vec3::ZERO, 1.0).is_none());
