@@ -717,6 +717,24 @@ struct Direct {
 }
 
 impl Direct {
+    /// The sky's pipeline for `variant`, and with a layered frame's `resolve` the layer's
+    /// over it: indices into `skies` and `overs`, made on first use.
+    fn pipelines(
+        &mut self,
+        device: &wgpu::Device,
+        variant: Variant,
+        resolve: Option<Resolve>,
+    ) -> (usize, Option<usize>) {
+        let Direct { source, pipeline_layout, skies, overs, .. } = self;
+        let sky = Renderer::pipeline_for(skies, variant, |v| source.sky(device, v, true));
+        let over = resolve.map(|r| {
+            Renderer::pipeline_for(overs, variant, |v| {
+                source.over(device, v, pipeline_layout, r != Resolve::Pass, r == Resolve::ShaderDecoding)
+            })
+        });
+        (sky, over)
+    }
+
     /// The group the object's layer is read through: its texture (binding 0 resolved,
     /// 1 multisampled) and where the frame's pixels fall on it (2).
     fn layer_entries(samples: bool) -> [wgpu::BindGroupLayoutEntry; 2] {
@@ -1248,23 +1266,12 @@ impl Renderer {
             Warm::Direct(v) => {
                 let layer = if layered { Some(self.create_layer(device, size)?) } else { None };
                 let resolve = self.compositor.as_ref().map(|c| c.resolve);
-                let Some(direct) = self.direct.as_mut() else { return Err(RenderError::NotPrepared) };
-                let Direct { source, pipeline_layout, skies, overs, .. } = direct;
-                let sky = Self::pipeline_for(skies, v, |v| source.sky(device, v, true));
-                let over = resolve.filter(|_| layered).map(|r| {
-                    Self::pipeline_for(overs, v, |v| {
-                        source.over(
-                            device,
-                            v,
-                            pipeline_layout,
-                            r != Resolve::Pass,
-                            r == Resolve::ShaderDecoding,
-                        )
-                    })
-                });
+                let direct = self.direct.as_mut().ok_or(RenderError::NotPrepared)?;
+                let (sky, over) = direct.pipelines(device, v, resolve.filter(|_| layered));
                 let usage = wgpu::TextureUsages::RENDER_ATTACHMENT;
-                let target = one_sample_texture(device, "pipeline warm-up", size, source.format, usage)
-                    .create_view(&Default::default());
+                let target =
+                    one_sample_texture(device, "pipeline warm-up", size, direct.source.format, usage)
+                        .create_view(&Default::default());
                 let direct = self.direct.as_ref().ok_or(RenderError::NotPrepared)?;
                 let mut pass = begin_plain(encoder, &target, picture.clear, None);
                 pass.set_pipeline(&direct.skies[sky].1);
@@ -1784,13 +1791,15 @@ impl Renderer {
                 view_formats: &[],
             })
             .create_view(&Default::default());
+        // Bound as layer_entry lays it out: resolved at 0, samples at 1.
+        let layer_binding = wgpu::BindGroupEntry {
+            binding: if compositor.resolve == Resolve::Pass { 0 } else { 1 },
+            resource: wgpu::BindingResource::TextureView(&written),
+        };
         let composite = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("composite"),
             layout: &compositor.layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: if compositor.resolve == Resolve::Pass { 0 } else { 1 },
-                resource: wgpu::BindingResource::TextureView(&written),
-            }],
+            entries: std::slice::from_ref(&layer_binding),
         });
         let colour = (compositor.resolve == Resolve::Pass).then_some(compositor.format);
         let targets = self.create_targets(device, size, samples, colour);
@@ -1805,10 +1814,7 @@ impl Renderer {
                 label: Some("layer over the sky"),
                 layout: &direct.layout,
                 entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: if compositor.resolve == Resolve::Pass { 0 } else { 1 },
-                        resource: wgpu::BindingResource::TextureView(&written),
-                    },
+                    layer_binding.clone(),
                     wgpu::BindGroupEntry { binding: 2, resource: uniforms.as_entire_binding() },
                 ],
             });
@@ -2066,15 +2072,7 @@ impl Renderer {
             queue.write_buffer(uniforms, 0, bytemuck::bytes_of(&OverUniforms { origin, size }));
         }
         let Some(direct) = self.direct.as_mut() else { return false };
-        let Direct { source, pipeline_layout, skies, overs, .. } = direct;
-        let sky_index = Self::pipeline_for(skies, sky, |v| source.sky(device, v, true));
-        let over_index = layered.map(|(_, resolve)| {
-            Self::pipeline_for(overs, sky, |v| {
-                let samples = resolve != Resolve::Pass;
-                source.over(device, v, pipeline_layout, samples, resolve == Resolve::ShaderDecoding)
-            })
-        });
-        picture.direct = Some((sky_index, over_index));
+        picture.direct = Some(direct.pipelines(device, sky, layered.map(|(_, resolve)| resolve)));
         true
     }
 
