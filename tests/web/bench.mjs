@@ -1,14 +1,16 @@
 // The browser benchmark: envmap's viewer page (?bench, on WebGPU and on WebGL2) against
 // the same scene drawn by three.js (tests/web/bench/three.html), in the same headless
-// Chromium, in interleaved rounds. Each configuration gets a fresh browser. Prints each
-// round, then the medians over rounds and the ratios to three.js; writes them as JSON.
+// Chromium, in interleaved rounds, with the floor every page pays: an empty canvas cleared
+// and presented by plain WebGPU and by WebGL2 (tests/web/bench/empty.html; EMPTY=0 leaves
+// it out). Each configuration gets a fresh browser. Prints each round, then the medians
+// over rounds and the ratios to three.js; writes them as JSON.
 //
 // Run: node tests/web/bench.mjs DIST SKY_FACES_DIR [OUT.json]   (scripts/web-bench.sh does)
 // Environment: ROUNDS (3), FRAMES (60), WARMUP (10), RAF seconds (5), SIZE (1280x720),
 // VARIANTS: extra envmap pages to time, as "name:query" pairs separated by spaces, e.g.
 // "no-layers:layers=0 sky-only:object=none" (each on WebGPU and WebGL2); THREE_VARIANTS,
 // the same for the three.js page (its parts: "sky:object=0 object:sky=0 neither:sky=0&object=0");
-// ONLY, a regular expression: only the configurations whose names match.
+// ONLY, a regular expression: only the configurations whose names match; EMPTY=0.
 
 import { chromium } from "playwright-core";
 import http from "node:http";
@@ -70,6 +72,10 @@ const configs = [
   ["envmap WebGPU", `${base}/?bench=${frames}&${common}`, "envmapBench"],
   ["envmap WebGL2", `${base}/?bench=${frames}&${common}&backend=webgl2`, "envmapBench"],
 ];
+if (process.env.EMPTY !== "0") {
+  configs.push(["empty canvas WebGPU", `${base}/three/empty.html?api=webgpu&frames=${frames}&${common}`, "emptyBench"]);
+  configs.push(["empty canvas WebGL2", `${base}/three/empty.html?api=webgl2&frames=${frames}&${common}`, "emptyBench"]);
+}
 for (const [name, query] of threeVariants) {
   configs.push([`three.js ${name}`, `${base}/three/?frames=${frames}&${common}&${query}`, "threeBench"]);
 }
