@@ -42,7 +42,11 @@
 //! pass, and in it the sky is drawn, then the layer laid over it by a pipeline of the
 //! sky's shader that blends in linear light itself (the target there need not be sRGB),
 //! looking up the sky again only where the object covers a pixel in part. The same
-//! picture up to the shader's own sRGB rounding (at most 1 of 255).
+//! picture up to the shader's own sRGB rounding (at most 1 of 255). A sphere's layer is
+//! laid over its silhouette grown by 1.5 px ([`grown_hull`]) instead of its whole
+//! rectangle, whose corners hold no sample: SwiftShader pays every lookup of the shader on
+//! each pixel it draws, branch or not (read-back frame 202 to 180 ms on WebGPU, 279 to 255
+//! ms on WebGL2, medians of interleaved rounds).
 //!
 //! The sky is drawn first, with no depth test, and the object over it: measured on
 //! lavapipe at 4x, testing the sky's depth per sample cost more than the shading it saved
@@ -191,6 +195,10 @@ pub struct Picture {
     // vertices, and how many this frame draws (0: the whole mesh).
     sphere_hull: wgpu::Buffer,
     sphere_hull_indices: u32,
+    // That silhouette grown by more than a sample's reach (grown_hull), in NDC, where
+    // draw_into lays the layer over the sky (0: the object's whole rectangle).
+    over_hull: wgpu::Buffer,
+    over_hull_vertices: u32,
     // The object's pass has a depth buffer (something in it is depth-tested).
     depth: bool,
     // The size prepared, and the sky's variant.
@@ -1023,6 +1031,13 @@ impl Renderer {
                 mapped_at_creation: false,
             }),
             sphere_hull_indices: 0,
+            over_hull: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("layer over the sky"),
+                size: (3 * SPHERE_VERTICES * std::mem::size_of::<[f32; 2]>()) as u64,
+                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }),
+            over_hull_vertices: 0,
             depth: true,
             size: (0, 0),
             sky_variant: None,
@@ -1433,6 +1448,7 @@ impl Renderer {
         picture.draw_sky = scene.skybox;
         picture.sky_ring_vertices = 0;
         picture.sphere_hull_indices = 0;
+        picture.over_hull_vertices = 0;
         // Other objects are depth-tested; the main one alone, only when it is not culled.
         picture.depth = !scene.props.is_empty();
         if let Some(o) = &scene.object {
@@ -1472,9 +1488,12 @@ impl Renderer {
             let from_outside = picture.shape == Some(Shape::Sphere) && object.cull == Cull::Back;
             if from_outside && !picture.depth {
                 let clip_from_local = view_proj * t.matrix();
-                if let Some(i) = sphere_hull(clip_from_local, &self.sphere_positions) {
+                if let Some((i, corners)) = sphere_hull(clip_from_local, &self.sphere_positions) {
                     queue.write_buffer(&picture.sphere_hull, 0, bytemuck::cast_slice(&i));
                     picture.sphere_hull_indices = i.len() as u32;
+                    let over = grown_hull(&corners, size, OVER_MARGIN_PX);
+                    queue.write_buffer(&picture.over_hull, 0, bytemuck::cast_slice(&over));
+                    picture.over_hull_vertices = over.len() as u32;
                 }
             }
         }
@@ -2129,7 +2148,15 @@ impl Renderer {
         pass.set_pipeline(&direct.overs[over].1);
         pass.set_bind_group(0, sky_group, &[]);
         pass.set_bind_group(1, group, &[]);
-        self.draw_fullscreen(pass);
+        // A sphere's layer is laid over its grown silhouette alone: the rectangle's corners,
+        // a fifth of it, hold no sample, and SwiftShader paid the shader's every lookup there.
+        match picture.over_hull_vertices {
+            0 => self.draw_fullscreen(pass),
+            n => {
+                pass.set_vertex_buffer(0, picture.over_hull.slice(..));
+                pass.draw(0..n, 0..1);
+            }
+        }
     }
 }
 
@@ -2310,8 +2337,8 @@ fn sphere_cover(view: Mat4, proj: Mat4, centre: Vec3, radius: f32, size: (u32, u
 }
 
 /// The built-in sphere's silhouette through `clip_from_local`, as triangles over its mesh's
-/// `positions` (indices, counter-clockwise); `None` where a vertex is not in front of the
-/// eye.
+/// `positions` (indices, counter-clockwise), and its corners in NDC in that order; `None`
+/// where a vertex is not in front of the eye.
 ///
 /// The mesh is convex, so the front faces it shows from outside cover exactly the convex
 /// hull of its projected vertices, whose edges are the mesh's own silhouette edges: drawn
@@ -2322,7 +2349,7 @@ fn sphere_cover(view: Mat4, proj: Mat4, centre: Vec3, radius: f32, size: (u32, u
 /// triangles cost about 3 ms of a 1280x720 frame beyond what a few large ones do (their
 /// edges shade 2x2 quads twice). The triangulation splits the polygon in thirds, then
 /// each arc in halves, so that its edges stay short.
-fn sphere_hull(clip_from_local: Mat4, positions: &[Vec3]) -> Option<Vec<u32>> {
+fn sphere_hull(clip_from_local: Mat4, positions: &[Vec3]) -> Option<(Vec<u32>, Vec<glam::Vec2>)> {
     if positions.len() > SPHERE_VERTICES || positions.len() < 3 {
         return None;
     }
@@ -2372,7 +2399,40 @@ fn sphere_hull(clip_from_local: Mat4, positions: &[Vec3]) -> Option<Vec<u32>> {
     halves(0, b, &mut tri);
     halves(b, c, &mut tri);
     halves(c, n, &mut tri);
-    Some(out)
+    Some((out, hull.iter().map(|h| h.0).collect()))
+}
+
+/// How far beyond the object's silhouette, in pixels, draw_into lays the layer over the
+/// sky: a pixel holds a covered sample only within 0.71 px of the silhouette (0.4 px for
+/// the standard 4x positions); past it the layer is empty and the pass discards.
+const OVER_MARGIN_PX: f32 = 1.5;
+
+/// The convex polygon `corners` (NDC, counter-clockwise) with each side moved outward by
+/// `margin` pixels of a picture of `size`, as a fan of triangles in NDC: it holds every
+/// point within `margin` of the polygon. Each corner goes where its two moved sides meet.
+fn grown_hull(corners: &[glam::Vec2], size: (u32, u32), margin: f32) -> Vec<[f32; 2]> {
+    let half = 0.5 * glam::Vec2::new(size.0 as f32, size.1 as f32);
+    let px: Vec<glam::Vec2> = corners.iter().map(|c| *c * half).collect();
+    let n = px.len();
+    // Outward normal of the side from corner k to k + 1 (to the right of it, walking
+    // counter-clockwise).
+    let normal = |k: usize| {
+        let d = px[(k + 1) % n] - px[k];
+        glam::Vec2::new(d.y, -d.x).normalize_or_zero()
+    };
+    let grown: Vec<glam::Vec2> = (0..n)
+        .map(|k| {
+            let (a, b) = (normal((k + n - 1) % n), normal(k));
+            // The hull's corners turn by less than a half turn, so 1 + a.b > 0.
+            let miter = (a + b) / (1.0 + a.dot(b)).max(1e-3);
+            (px[k] + margin * miter) / half
+        })
+        .collect();
+    let mut fan = Vec::with_capacity(3 * n.saturating_sub(2));
+    for k in 1..n.saturating_sub(1) {
+        fan.extend([grown[0], grown[k], grown[k + 1]].map(|p| p.to_array()));
+    }
+    fan
 }
 
 /// The sky's triangles in NDC: the view, but a polygon inside the silhouette of the sphere
@@ -2504,7 +2564,7 @@ mod tests {
                 glam::Vec2::new(c.x, c.y) / c.w
             };
             let area = |t: &[u32]| 0.5 * (ndc(t[1]) - ndc(t[0])).perp_dot(ndc(t[2]) - ndc(t[0]));
-            let hull = sphere_hull(m, &positions).expect("the sphere lies in front of the eye");
+            let (hull, outline) = sphere_hull(m, &positions).expect("the sphere lies in front of the eye");
             // Counter-clockwise, like the front faces, and n - 2 triangles of n corners.
             assert!(hull.chunks(3).all(|t| area(t) > 0.0), "{:?}", cam);
             let corners: std::collections::BTreeSet<u32> = hull.iter().copied().collect();
@@ -2513,6 +2573,32 @@ mod tests {
             let front: f32 = mesh.indices.chunks(3).map(area).filter(|a| *a > 0.0).sum();
             let covered: f32 = hull.chunks(3).map(area).sum();
             assert!((covered - front).abs() < 1e-4 * front, "{cam:?}: {covered} against {front}");
+            // Grown by the margin, it holds every point that near the silhouette (tried in
+            // 16 directions from each corner, and from each side's middle), and little more.
+            let size = (1280, 720);
+            let fan = grown_hull(&outline, size, OVER_MARGIN_PX);
+            let half = 0.5 * glam::Vec2::new(1280.0, 720.0);
+            let inside = |p: glam::Vec2| fan.chunks(3).any(|t| inside_triangle(p, t));
+            for (k, c) in outline.iter().enumerate() {
+                let mid = 0.5 * (*c + outline[(k + 1) % outline.len()]);
+                for p in [*c, mid] {
+                    for j in 0..16 {
+                        let a = std::f32::consts::TAU * j as f32 / 16.0;
+                        let near = p + 0.999 * OVER_MARGIN_PX * glam::Vec2::new(a.cos(), a.sin()) / half;
+                        assert!(inside(near), "{cam:?}: {near} is within the margin of the silhouette");
+                    }
+                }
+            }
+            let px_area = |t: &[[f32; 2]]| {
+                let [a, b, c] = [t[0], t[1], t[2]].map(|p| glam::Vec2::from(p) * half);
+                0.5 * (b - a).perp_dot(c - a)
+            };
+            let perimeter: f32 = (0..outline.len())
+                .map(|k| ((outline[(k + 1) % outline.len()] - outline[k]) * half).length())
+                .sum();
+            let (grown, silhouette) = (fan.chunks(3).map(px_area).sum::<f32>(), covered * half.x * half.y);
+            let most = silhouette + perimeter * OVER_MARGIN_PX + 4.0 * OVER_MARGIN_PX * OVER_MARGIN_PX;
+            assert!(grown > silhouette && grown < most, "{cam:?}: {grown} px², the silhouette {silhouette}");
         }
         // A vertex behind the eye: no silhouette.
         let inside = OrbitCamera { distance: 0.5, ..OrbitCamera::default() };
