@@ -1491,9 +1491,12 @@ impl Renderer {
                 if let Some((i, corners)) = sphere_hull(clip_from_local, &self.sphere_positions) {
                     queue.write_buffer(&picture.sphere_hull, 0, bytemuck::cast_slice(&i));
                     picture.sphere_hull_indices = i.len() as u32;
-                    let over = grown_hull(&corners, size, OVER_MARGIN_PX);
-                    queue.write_buffer(&picture.over_hull, 0, bytemuck::cast_slice(&over));
-                    picture.over_hull_vertices = over.len() as u32;
+                    // Only draw_into lays the layer over it (a caller's pass).
+                    if self.direct.is_some() {
+                        let over = grown_hull(&corners, size, OVER_MARGIN_PX);
+                        queue.write_buffer(&picture.over_hull, 0, bytemuck::cast_slice(&over));
+                        picture.over_hull_vertices = over.len() as u32;
+                    }
                 }
             }
         }
@@ -1924,19 +1927,24 @@ impl Renderer {
     ) {
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, group, &[]);
-        match picture.sky_ring_vertices {
-            0 => self.draw_fullscreen(pass),
-            n => {
-                pass.set_vertex_buffer(0, picture.sky_ring.slice(..));
-                pass.draw(0..n, 0..1);
-            }
-        }
+        self.draw_fullscreen_or(pass, &picture.sky_ring, picture.sky_ring_vertices);
     }
 
     /// Draw the full-screen triangle with the sky pipeline set.
     fn draw_fullscreen(&self, pass: &mut wgpu::RenderPass<'_>) {
         pass.set_vertex_buffer(0, self.fullscreen.slice(..));
         pass.draw(0..FULLSCREEN.len() as u32, 0..1);
+    }
+
+    /// Draw the first `n` vertices of `triangles` (NDC) with a pipeline of the sky's
+    /// module set, or the full-screen triangle where `n` is 0.
+    fn draw_fullscreen_or(&self, pass: &mut wgpu::RenderPass<'_>, triangles: &wgpu::Buffer, n: u32) {
+        if n == 0 {
+            self.draw_fullscreen(pass);
+        } else {
+            pass.set_vertex_buffer(0, triangles.slice(..));
+            pass.draw(0..n, 0..1);
+        }
     }
 
     /// Record the frame prepared for `view` by [`Renderer::prepare`] into `encoder`,
@@ -2150,13 +2158,7 @@ impl Renderer {
         pass.set_bind_group(1, group, &[]);
         // A sphere's layer is laid over its grown silhouette alone: the rectangle's corners,
         // a fifth of it, hold no sample, and SwiftShader paid the shader's every lookup there.
-        match picture.over_hull_vertices {
-            0 => self.draw_fullscreen(pass),
-            n => {
-                pass.set_vertex_buffer(0, picture.over_hull.slice(..));
-                pass.draw(0..n, 0..1);
-            }
-        }
+        self.draw_fullscreen_or(pass, &picture.over_hull, picture.over_hull_vertices);
     }
 }
 
