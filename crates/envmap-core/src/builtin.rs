@@ -101,8 +101,8 @@ const ROOM_SUPERSAMPLING: u32 = 3;
 /// `size × size`.
 pub fn room(size: u32) -> CubeMap {
     CubeMap::from_fn_linear_supersampled(size, ROOM_SUPERSAMPLING, "builtin:room", false, |d| {
-        let probe = crate::probe::LocalProbe::room();
-        let t = probe.exit(ROOM.capture, d).unwrap_or(0.0);
+        let (_, t_far) = crate::geometry::slabs(ROOM.capture, d, ROOM.min, ROOM.max);
+        let t = if t_far > 0.0 { t_far } else { 0.0 };
         room_radiance(ROOM.capture + t * d, d)
     })
 }

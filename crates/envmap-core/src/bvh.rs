@@ -7,8 +7,8 @@
 //! interpolated from the vertex normals, and the base colour (the factor times the texture
 //! at the interpolated texture coordinates, bilinear) and F0 of the primitive's material.
 
+use crate::geometry::Transform;
 use crate::model::{Model, ModelMaterial, ModelTexture, Wrap};
-use crate::scene::Transform;
 use glam::{Vec2, Vec3};
 
 /// Triangles a leaf holds at most.

@@ -7,7 +7,7 @@
 //! Projection matrices use wgpu's clip space: depth in `[0, 1]`, NDC y up, framebuffer
 //! row 0 at the top.
 
-use crate::material::{ParamError, check_range};
+use crate::params::{ParamError, check_range};
 use glam::{Mat4, Vec2, Vec3, Vec4Swizzles};
 use serde::{Deserialize, Serialize};
 

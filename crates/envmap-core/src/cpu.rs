@@ -35,15 +35,17 @@
 use crate::camera::{OrbitCamera, RayGen};
 use crate::color::linear_to_srgb8;
 use crate::cubemap::CubeMap;
+use crate::geometry::{PreparedObject, Shape};
 use crate::ibl::{
     Needs, PreparedEnvironment, glossy_fresnel, irradiance_over_pi, sample_specular, specular_fresnel,
 };
 use crate::material::Material;
 use crate::material::{ParamError, SurfacePoint, blend, fresnel, phong_with_ambient};
 use crate::mips::MipChain;
+use crate::optics::f0_from_ior;
 use crate::probe::{LocalProbe, depth_corrected};
-use crate::refract::{PATH_LOOKUPS, Path, Volume, f0_from_ior, trace};
-use crate::scene::{PreparedObject, Scene, Shape};
+use crate::refract::{PATH_LOOKUPS, Path, Volume, trace};
+use crate::scene::Scene;
 use crate::tonemap::expose_and_map;
 use glam::{Vec2, Vec3};
 
@@ -367,7 +369,7 @@ fn shade_surface(
     let reflected = |look: &dyn Fn(Vec3, Vec3) -> Vec3| {
         let local = |h: &(Vec3, SurfacePoint)| look(h.0, h.1.reflection());
         let r_env = local(&(at, p));
-        let beside = |step: Vec2| look(at, crate::material::reflect(p.n, -dir_at(pos + step)));
+        let beside = |step: Vec2| look(at, crate::optics::reflect(p.n, -dir_at(pos + step)));
         (r_env, step_dir(&hx, r_env, &local, beside(Vec2::X)), step_dir(&hy, r_env, &local, beside(Vec2::Y)))
     };
     let (r_env, rx, ry) = reflected(&look);

@@ -83,15 +83,6 @@ impl Convention {
         }
     }
 
-    /// `cube`, with its texels moved so that a renderer of this convention shows what
-    /// envmap shows of `cube` (three.js: a half turn about +Y; envmap: unchanged).
-    pub fn reorient(self, cube: crate::CubeMap) -> crate::CubeMap {
-        match self {
-            Convention::Envmap => cube,
-            Convention::ThreeJs => cube.turned_half_about_y(),
-        }
-    }
-
     /// The cube-space direction this convention looks up for unit world direction `d`.
     pub fn world_to_cube(self, d: Vec3) -> Vec3 {
         match self {

@@ -140,6 +140,17 @@ pub struct CubeSizeError {
     want: usize,
 }
 
+impl crate::cube::Convention {
+    /// `cube`, with its texels moved so that a renderer of this convention shows what
+    /// envmap shows of `cube` (three.js: a half turn about +Y; envmap: unchanged).
+    pub fn reorient(self, cube: CubeMap) -> CubeMap {
+        match self {
+            crate::cube::Convention::Envmap => cube,
+            crate::cube::Convention::ThreeJs => cube.turned_half_about_y(),
+        }
+    }
+}
+
 impl CubeMap {
     /// Wrap six faces of 8-bit sRGB RGBA data.
     pub fn from_srgb8(size: u32, data: Vec<u8>, label: impl Into<String>) -> Result<Self, CubeSizeError> {

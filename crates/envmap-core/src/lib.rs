@@ -6,13 +6,18 @@
 //!
 //! - [`cube`]: the maths. Direction ↔ (face, u, v) by the Vulkan/WebGPU face table, the
 //!   world ↔ cube-space mirror.
-//! - [`material`]: F0 and its presets, the reflection vector `R = 2(N·V)N − V`,
-//!   Schlick's Fresnel term, Phong shading and the blend `L_o = F·L_m + (1 − F)·L_d`.
+//! - [`material`]: F0 and the material presets, a material's transmission, Phong shading
+//!   and the blend `L_o = F·L_m + (1 − F)·L_d`; [`refract`]: the paths light takes through
+//!   a clear object.
 //! - [`camera`]: the orbit camera and per-pixel rays.
-//! - [`scene`]: the reflective object (sphere or cube), as an analytic shape for the CPU
-//!   and a triangle mesh for the GPU, from one definition.
+//! - [`params`], [`optics`]: the leaves everything else stands on: the one parameter error,
+//!   and reflection, Snell's law and the Fresnel terms.
+//! - [`geometry`]: the built-in shapes (sphere, cube, plane), as an analytic shape for the
+//!   CPU and a triangle mesh for the GPU, from one definition, and where they stand.
+//! - [`scene`]: the reflective object, the other objects, the light and the probe;
+//!   [`choices`]: what a user chose of one; [`scene_file`]: scenes written down.
 //! - [`cubemap`], [`mips`], [`load`], [`builtin`]: cube maps in memory (pure texels),
-//!   their mip chains, loaded from files (six faces, crosses, strips, panoramas) or
+//!   their mip chains, loaded from files (six faces, crosses, strips, panoramas, KTX2) or
 //!   generated.
 //! - [`model`]: glTF 2.0 models as the reflective object, loaded defensively.
 //! - [`ibl`]: the prepared environment both renderers take
@@ -24,8 +29,8 @@
 //! - [`probe`]: local probes, box-projected (parallax-corrected) lookups of a cube map
 //!   captured inside a room; [`trace`]: the ray-traced ground truth they approximate;
 //!   `flip` (feature `flip`): the ꟻLIP error between two pictures.
-//! - [`ktx`], [`bake`]: KTX2 cube maps in and out, and the maps engines load for
-//!   image-based lighting.
+//! - [`ktx`], [`bake`]: KTX2 cube maps out, and the maps engines load for image-based
+//!   lighting.
 //! - [`output`]: writing PNGs atomically, never over a user's file.
 //!
 //! Conventions: a right-handed world with +Y up; the default camera looks down −Z;
@@ -35,12 +40,14 @@ pub mod bake;
 pub mod builtin;
 pub mod bvh;
 pub mod camera;
+pub mod choices;
 pub mod color;
 pub mod cpu;
 pub mod cube;
 pub mod cubemap;
 #[cfg(feature = "flip")]
 pub mod flip;
+pub mod geometry;
 pub mod ibl;
 pub mod inspect;
 pub mod ktx;
@@ -48,8 +55,10 @@ pub mod load;
 pub mod material;
 pub mod mips;
 pub mod model;
+pub mod optics;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod output;
+pub mod params;
 pub mod probe;
 pub mod refract;
 pub mod scene;
@@ -58,14 +67,13 @@ pub mod tonemap;
 pub mod trace;
 
 pub use camera::OrbitCamera;
+pub use choices::{ProbeChoices, RefractionChoices, SceneChoices};
 pub use cube::{Convention, Face};
 pub use cubemap::CubeMap;
+pub use geometry::{Builtin, Mesh, SceneObject, Shape, Transform};
 pub use ibl::{Needs, PreparedEnvironment};
 pub use load::{EnvError, Layout, LoadOptions, LoadedEnv, load_environment};
-pub use material::{DirectionalLight, F0, F0Preset, Material, ParamError};
+pub use material::{DirectionalLight, F0, F0Preset, Material, MaterialPreset, Transmission};
+pub use params::ParamError;
 pub use probe::LocalProbe;
-pub use refract::{MaterialPreset, Transmission};
-pub use scene::{
-    Builtin, DynamicReflections, Mesh, ProbeChoices, Prop, RefractionChoices, Scene, SceneChoices,
-    SceneObject, Shape, Transform,
-};
+pub use scene::{DynamicReflections, Prop, Scene};

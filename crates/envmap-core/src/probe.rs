@@ -14,7 +14,7 @@
 //! Both renderers call the same maths: [`LocalProbe::lookup_dir`] here,
 //! `probe_dir` in `shaders/cube.wgsl`.
 
-use crate::material::ParamError;
+use crate::params::ParamError;
 use glam::{Vec3, Vec4, Vec4Swizzles};
 use serde::{Deserialize, Serialize};
 
@@ -84,7 +84,7 @@ impl LocalProbe {
     /// of `d`), or `None` when the box lies wholly behind `p`. From inside the box this is
     /// the wall the ray meets; from outside, the far wall (what a cut-away view shows).
     pub fn exit(&self, p: Vec3, d: Vec3) -> Option<f32> {
-        let (_, t_far) = crate::scene::slabs(p, d, self.min, self.max);
+        let (_, t_far) = crate::geometry::slabs(p, d, self.min, self.max);
         (t_far > 0.0).then_some(t_far)
     }
 

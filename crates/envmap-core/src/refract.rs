@@ -33,10 +33,10 @@
 //! The WGSL twin is `shaders/refract.wgsl`; the CPU reference ([`crate::cpu`]) samples the
 //! paths with the same level of detail a GPU picks.
 
-use crate::material::{ParamError, check_range, reflect};
-use crate::scene::PreparedObject;
+use crate::geometry::PreparedObject;
+use crate::material::Transmission;
+use crate::optics::{reflect, refract};
 use glam::Vec3;
-use serde::{Deserialize, Serialize};
 
 /// Inner hits traced in a solid sphere or cube before the rest is looked up along its
 /// last direction. Each hit lets `1 − F` out; with glass (F ≈ 0.04 head-on) two hits
@@ -46,159 +46,6 @@ pub const BOUNCES: usize = 6;
 
 /// Environment lookups a path makes: one a bounce, and the rest.
 pub const PATH_LOOKUPS: usize = BOUNCES + 1;
-
-/// Refractive indices accepted: from air (the object vanishes) to beyond any gem
-/// (diamond is 2.42, rutile 2.9).
-pub const IOR_RANGE: std::ops::RangeInclusive<f32> = 1.0..=4.0;
-
-/// How light passes through the object. The default is opaque (weight 0).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct Transmission {
-    /// The fraction of the light that is not reflected which enters the object instead
-    /// of being shaded by Phong (glTF `transmissionFactor`); 0 is opaque.
-    pub weight: f32,
-    /// Index of refraction (glTF `KHR_materials_ior`), in [`IOR_RANGE`].
-    pub ior: f32,
-    /// Fresnel from the exact dielectric equations instead of Schlick's approximation.
-    pub exact_fresnel: bool,
-    /// A thin shell (a bubble, a window) instead of a solid.
-    pub thin_walled: bool,
-    /// In world units: the wall of a thin-walled object, and the path length through a
-    /// solid mesh (glTF `thicknessFactor`, read as is: a model is drawn at its own scale).
-    /// The solid sphere and cube need none.
-    pub thickness: f32,
-    /// The colour white light turns after [`Transmission::attenuation_distance`] inside
-    /// (linear RGB, each in (0, 1]).
-    pub attenuation_color: Vec3,
-    /// The distance, in world units, at which light inside has the attenuation colour;
-    /// `None`: no absorption.
-    pub attenuation_distance: Option<f32>,
-    /// `KHR_materials_dispersion`'s dispersion, 20 / the Abbe number; 0 is none.
-    pub dispersion: f32,
-}
-
-impl Default for Transmission {
-    fn default() -> Self {
-        Transmission {
-            weight: 0.0,
-            ior: 1.5,
-            exact_fresnel: false,
-            thin_walled: false,
-            thickness: 0.1,
-            attenuation_color: Vec3::ONE,
-            attenuation_distance: None,
-            dispersion: 0.0,
-        }
-    }
-}
-
-impl Transmission {
-    /// Whether any light enters the object.
-    pub fn is_on(&self) -> bool {
-        self.weight > 0.0
-    }
-
-    /// Check every field: finite, within range.
-    pub fn validate(&self) -> Result<(), ParamError> {
-        check_range("transmission", "a number in [0, 1]", self.weight, 0.0, 1.0)?;
-        check_range("IOR", "a number in [1, 4]", self.ior, *IOR_RANGE.start(), *IOR_RANGE.end())?;
-        check_range("thickness", "a number in [0, 1000]", self.thickness, 0.0, 1000.0)?;
-        let c = self.attenuation_color;
-        if !(c.is_finite() && c.min_element() > 0.0 && c.max_element() <= 1.0) {
-            return Err(ParamError::new("attenuation colour", "three numbers in (0, 1]", c));
-        }
-        if let Some(d) = self.attenuation_distance {
-            check_range("attenuation distance", "a number in (0, 1e6]", d, f32::MIN_POSITIVE, 1e6)?;
-        }
-        check_range("dispersion", "a number in [0, 100]", self.dispersion, 0.0, 100.0)?;
-        Ok(())
-    }
-
-    /// The index of each colour channel (red, green, blue). With dispersion `D`, the
-    /// Abbe number is `V = 20 / D`, so `n_F − n_C = (n − 1) / V`: red (the C line) gets
-    /// `n − h`, blue (F) `n + h`, with `h = (n − 1) · D / 40` (as the glTF sample viewer
-    /// reads `KHR_materials_dispersion`).
-    pub fn channel_iors(&self) -> [f32; 3] {
-        let h = (self.ior - 1.0) * self.dispersion / 40.0;
-        // Red can't go below air.
-        [(self.ior - h).max(1.0), self.ior, self.ior + h]
-    }
-
-    /// Absorption per world unit of each channel, `σ = −ln(colour) / distance` (zero
-    /// without absorption).
-    pub fn sigma(&self) -> Vec3 {
-        match self.attenuation_distance {
-            Some(d) => {
-                -Vec3::new(
-                    self.attenuation_color.x.ln(),
-                    self.attenuation_color.y.ln(),
-                    self.attenuation_color.z.ln(),
-                ) / d
-            }
-            None => Vec3::ZERO,
-        }
-    }
-
-    /// Fresnel reflectance where a ray meets an interface at `cos_i` (the cosine of the
-    /// angle of incidence) going from index `n1` to `n2`: exact or Schlick, as chosen.
-    pub fn fresnel(&self, cos_i: f32, n1: f32, n2: f32) -> f32 {
-        if self.exact_fresnel { fresnel_exact(cos_i, n1, n2) } else { fresnel_schlick(cos_i, n1, n2) }
-    }
-}
-
-/// Reflectance at normal incidence of an interface between indices `n1` and `n2`:
-/// `((n1 − n2) / (n1 + n2))²` (0.04 for air and glass).
-pub fn f0_from_ior(n1: f32, n2: f32) -> f32 {
-    let r = (n1 - n2) / (n1 + n2);
-    r * r
-}
-
-/// Snell's law: the refracted direction of unit direction `d` (travelling towards the
-/// surface) through unit normal `n` (facing against `d`), with `eta = n1 / n2`; `None`
-/// under total internal reflection.
-pub fn refract(d: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
-    let cos_i = -n.dot(d);
-    let sin2_t = eta * eta * (1.0 - cos_i * cos_i).max(0.0);
-    if sin2_t >= 1.0 {
-        return None;
-    }
-    let cos_t = (1.0 - sin2_t).sqrt();
-    Some(eta * d + (eta * cos_i - cos_t) * n)
-}
-
-/// The exact Fresnel reflectance of unpolarised light, from `n1` to `n2` at incidence
-/// cosine `cos_i`: the mean of the s and p reflectances, 1 under total internal reflection.
-pub fn fresnel_exact(cos_i: f32, n1: f32, n2: f32) -> f32 {
-    let cos_i = cos_i.clamp(0.0, 1.0);
-    let eta = n1 / n2;
-    let sin2_t = eta * eta * (1.0 - cos_i * cos_i);
-    if sin2_t >= 1.0 {
-        return 1.0;
-    }
-    let cos_t = (1.0 - sin2_t).sqrt();
-    let rs = (n1 * cos_i - n2 * cos_t) / (n1 * cos_i + n2 * cos_t);
-    let rp = (n1 * cos_t - n2 * cos_i) / (n1 * cos_t + n2 * cos_i);
-    0.5 * (rs * rs + rp * rp)
-}
-
-/// Schlick's approximation for an interface from `n1` to `n2`, taking the cosine on the
-/// less dense side (the transmitted one when leaving glass), without which it is wrong
-/// inside: 1 under total internal reflection.
-pub fn fresnel_schlick(cos_i: f32, n1: f32, n2: f32) -> f32 {
-    let cos_i = cos_i.clamp(0.0, 1.0);
-    let c = if n1 > n2 {
-        let eta = n1 / n2;
-        let sin2_t = eta * eta * (1.0 - cos_i * cos_i);
-        if sin2_t >= 1.0 {
-            return 1.0;
-        }
-        (1.0 - sin2_t).sqrt()
-    } else {
-        cos_i
-    };
-    crate::material::schlick(f0_from_ior(n1, n2), c)
-}
 
 /// What the light that entered the object brings back out along one index's path: the
 /// environment along each direction, times its weight (per colour channel, which
@@ -297,85 +144,12 @@ pub fn trace(
     (path, f_in)
 }
 
-/// The material presets: an opaque plastic and metal, and three clear dielectrics.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum MaterialPreset {
-    /// Opaque, F0 0.04.
-    Plastic,
-    /// Opaque mirror, F0 1.
-    Metal,
-    /// Clear glass, n = 1.5.
-    Glass,
-    /// Water, n = 1.33.
-    Water,
-    /// Diamond, n = 2.42, with its dispersion (Abbe number 55).
-    Diamond,
-}
-
-impl MaterialPreset {
-    /// All presets, in menu order.
-    pub const ALL: [MaterialPreset; 5] = [
-        MaterialPreset::Plastic,
-        MaterialPreset::Metal,
-        MaterialPreset::Glass,
-        MaterialPreset::Water,
-        MaterialPreset::Diamond,
-    ];
-
-    /// A human-readable name.
-    pub fn name(self) -> &'static str {
-        match self {
-            MaterialPreset::Plastic => "Plastic",
-            MaterialPreset::Metal => "Metal",
-            MaterialPreset::Glass => "Glass",
-            MaterialPreset::Water => "Water",
-            MaterialPreset::Diamond => "Diamond",
-        }
-    }
-
-    /// Parse a name, in any case.
-    pub fn parse(text: &str) -> Option<MaterialPreset> {
-        Self::ALL.into_iter().find(|p| p.name().eq_ignore_ascii_case(text.trim()))
-    }
-
-    /// The index of refraction of the clear presets.
-    pub fn ior(self) -> Option<f32> {
-        match self {
-            MaterialPreset::Glass => Some(1.5),
-            MaterialPreset::Water => Some(1.33),
-            MaterialPreset::Diamond => Some(2.42),
-            MaterialPreset::Plastic | MaterialPreset::Metal => None,
-        }
-    }
-
-    /// Lay this preset over `m`: F0, transmission and IOR; colour, roughness and the
-    /// rest stay.
-    pub fn apply(self, m: &mut crate::material::Material) {
-        use crate::material::F0;
-        match self {
-            MaterialPreset::Plastic => {
-                m.f0 = F0::DIELECTRIC;
-                m.transmission.weight = 0.0;
-            }
-            MaterialPreset::Metal => {
-                m.f0 = F0::METAL;
-                m.transmission.weight = 0.0;
-            }
-            clear => {
-                m.set_ior(clear.ior().unwrap_or(1.5));
-                m.transmission.weight = 1.0;
-                m.transmission.thin_walled = false;
-                // Diamond's Abbe number is 55 (dispersion 0.36); glass ~ 60, water ~ 56.
-                m.transmission.dispersion = if clear == MaterialPreset::Diamond { 20.0 / 55.0 } else { 0.0 };
-            }
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::{SceneObject, Shape};
+    use crate::geometry::{SceneObject, Shape};
+    use crate::material::MaterialPreset;
+    use crate::optics::*;
 
     fn close(a: f32, b: f32, eps: f32) -> bool {
         (a - b).abs() <= eps

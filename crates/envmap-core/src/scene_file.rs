@@ -39,8 +39,9 @@
 //! error naming the file and the key. Only the first object can be a glTF model.
 
 use crate::camera::OrbitCamera;
+use crate::geometry::{SceneObject, Shape};
 use crate::material::{F0, Material};
-use crate::scene::{Prop, Scene, SceneObject, Shape};
+use crate::scene::{Prop, Scene};
 use glam::{EulerRot, Quat, Vec3};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};

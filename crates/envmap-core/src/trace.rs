@@ -34,12 +34,13 @@
 use crate::bvh::MeshBvh;
 use crate::camera::{OrbitCamera, RayGen};
 use crate::cubemap::CubeMap;
+use crate::geometry::{PreparedObject, Shape};
 use crate::ibl::ggx::{ggx_half_vector, hammersley};
 use crate::ibl::specular_fresnel;
 use crate::material::{Material, ParamError, SurfacePoint, blend, fresnel, phong_with_ambient};
 use crate::model::Model;
 use crate::probe::LocalProbe;
-use crate::scene::{PreparedObject, Scene, Shape};
+use crate::scene::Scene;
 use crate::tonemap::expose_and_map;
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
@@ -124,7 +125,7 @@ fn glossy_mean(
         if n_dot_l <= 0.0 || v_dot_h <= 0.0 {
             continue;
         }
-        let w = crate::material::schlick(f0, v_dot_h) * g1(n_dot_v) * g1(n_dot_l) * v_dot_h
+        let w = crate::optics::schlick(f0, v_dot_h) * g1(n_dot_v) * g1(n_dot_l) * v_dot_h
             / (n_dot_h.max(1e-4) * n_dot_v);
         sum += w * radiance(l);
         weights += w;

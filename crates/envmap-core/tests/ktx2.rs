@@ -9,6 +9,7 @@ use envmap_core::bake::{DIFFUSE_SIZE, bake};
 use envmap_core::cube::Face;
 use envmap_core::ibl::{Needs, PreparedEnvironment, irradiance_over_pi};
 use envmap_core::ktx::{self, KtxFormat, KtxWrite, unpack_rgb9e5};
+use envmap_core::load::ktx2 as reader;
 use envmap_core::load::{EnvError, LoadOptions, load_path};
 use envmap_core::mips::MipChain;
 use envmap_core::{CubeMap, color::srgb8_to_linear};
@@ -171,7 +172,7 @@ fn poke(bytes: &mut [u8], at: usize, v: u32) {
 }
 
 fn load_bytes(bytes: &[u8], opts: &LoadOptions) -> Result<CubeMap, EnvError> {
-    ktx::load_bytes(Path::new("bad.ktx2"), bytes, opts).map(|l| l.cube)
+    reader::load_bytes(Path::new("bad.ktx2"), bytes, opts).map(|l| l.cube)
 }
 
 #[test]
@@ -225,7 +226,7 @@ fn bad_files_are_refused_with_a_reason() {
     data[5] = f32::INFINITY;
     let nan = CubeMap::from_linear_f32(4, data, "nan").unwrap();
     let b = ktx::encode_cube(&[nan], &write(KtxFormat::Rgba16f, false)).unwrap();
-    let loaded = ktx::load_bytes(Path::new("nan.ktx2"), &b, &opts).unwrap();
+    let loaded = reader::load_bytes(Path::new("nan.ktx2"), &b, &opts).unwrap();
     assert_eq!(loaded.cube.texel(Face::PosX, 0, 0), Vec3::new(0.0, 0.5, 0.5));
     assert_eq!(loaded.cube.texel(Face::PosX, 1, 0), Vec3::new(0.5, 0.0, 0.5));
     assert!(loaded.notes[0].contains("2 non-finite texel values replaced by black"), "{:?}", loaded.notes);

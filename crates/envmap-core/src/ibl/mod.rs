@@ -92,7 +92,7 @@ fn split_sum(f0: f32, roughness: f32, n_dot_v: f32) -> f32 {
 /// The Fresnel weight `F` of the blend for a surface of `roughness`: Schlick's term plus
 /// the split-sum term's change from roughness 0, so exactly Schlick at roughness 0.
 pub fn specular_fresnel(f0: f32, roughness: f32, n_dot_v: f32) -> f32 {
-    glossy_fresnel(crate::material::schlick(f0, n_dot_v), f0, roughness, n_dot_v)
+    glossy_fresnel(crate::optics::schlick(f0, n_dot_v), f0, roughness, n_dot_v)
 }
 
 /// A mirror's Fresnel reflectance `f` (Schlick's, or the exact equations' for a
@@ -174,7 +174,7 @@ mod tests {
     fn fresnel_is_schlick_at_roughness_zero_and_white_stays_white() {
         for nv in [0.0, 0.1, 0.5, 0.9, 1.0] {
             for f0 in [0.0, 0.04, 0.1, 0.5, 1.0] {
-                assert_eq!(specular_fresnel(f0, 0.0, nv), crate::material::schlick(f0, nv));
+                assert_eq!(specular_fresnel(f0, 0.0, nv), crate::optics::schlick(f0, nv));
             }
             for r in [0.1, 0.25, 0.5, 1.0] {
                 assert!((specular_fresnel(1.0, r, nv) - 1.0).abs() < 1e-5, "F0 1, r {r}, nv {nv}");

@@ -140,7 +140,9 @@ pub(super) fn faces_to_cube(
 pub fn load_files(files: &[(String, Vec<u8>)], opts: &LoadOptions) -> Result<LoadedEnv, EnvError> {
     match files {
         [] => Err(EnvError::NoFiles),
-        [(name, bytes)] if crate::ktx::is_ktx2(bytes) => crate::ktx::load_bytes(Path::new(name), bytes, opts),
+        [(name, bytes)] if crate::load::ktx2::is_ktx2(bytes) => {
+            crate::load::ktx2::load_bytes(Path::new(name), bytes, opts)
+        }
         [(name, bytes)] => cube_from_header(read_header_bytes(name, bytes, opts)?, opts),
         _ => {
             let set = Path::new("the chosen files");

@@ -31,6 +31,7 @@ mod decode;
 mod equirect;
 mod error;
 mod faces;
+pub mod ktx2;
 mod layout;
 mod resample;
 
@@ -128,7 +129,7 @@ pub fn load_path(path: &Path, opts: &LoadOptions) -> Result<LoadedEnv, EnvError>
         Ok(m) if m.is_dir() => load_face_folder(path, opts),
         #[cfg(not(target_arch = "wasm32"))]
         Ok(_) if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("ktx2")) => {
-            crate::ktx::load_file(path, opts)
+            crate::load::ktx2::load_file(path, opts)
         }
         Ok(_) => load_single_image(path, opts),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Err(EnvError::NotFound(path.to_path_buf())),

@@ -15,52 +15,16 @@
 //! The same functions run in the CPU reference renderer and, transcribed, in the WGSL
 //! shaders; the GPU tests compare the two.
 
+mod transmission;
+
+pub use crate::params::ParamError;
+pub use transmission::{IOR_RANGE, Transmission};
+
+use crate::optics::{f0_from_ior, reflect, schlick};
+use crate::params::check_range;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 use std::fmt;
-
-/// A parameter value that is out of range or not a number.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{name} must be {expected}, got {value}")]
-pub struct ParamError {
-    /// Which parameter.
-    pub name: std::borrow::Cow<'static, str>,
-    /// What it must be.
-    pub expected: &'static str,
-    /// What it was, as text (so NaN prints as NaN).
-    pub value: String,
-}
-
-impl ParamError {
-    pub(crate) fn new(
-        name: impl Into<std::borrow::Cow<'static, str>>,
-        expected: &'static str,
-        value: impl fmt::Display,
-    ) -> Self {
-        ParamError { name: name.into(), expected, value: value.to_string() }
-    }
-
-    /// The same error, its parameter named as part of `whole` ("object 2 material: F0
-    /// must be ...").
-    pub fn within(self, whole: &str) -> Self {
-        ParamError { name: format!("{whole}: {}", self.name).into(), ..self }
-    }
-}
-
-/// Check that `value` is finite and within `[lo, hi]`.
-pub(crate) fn check_range(
-    name: &'static str,
-    expected: &'static str,
-    value: f32,
-    lo: f32,
-    hi: f32,
-) -> Result<f32, ParamError> {
-    if value.is_finite() && value >= lo && value <= hi {
-        Ok(value)
-    } else {
-        Err(ParamError::new(name, expected, value))
-    }
-}
 
 /// Reflectance at normal incidence, always a finite value in `[0, 1]`.
 #[derive(Clone, Copy, Debug, PartialEq, PartialOrd, Serialize, Deserialize)]
@@ -237,7 +201,7 @@ pub struct Material {
     pub f0_from_model: bool,
     /// Light through the object ([`crate::refract`]); opaque by default. When on, `F`
     /// comes from its index of refraction instead of [`Material::f0`].
-    pub transmission: crate::refract::Transmission,
+    pub transmission: Transmission,
 }
 
 impl Default for Material {
@@ -251,7 +215,7 @@ impl Default for Material {
             f0: F0::default(),
             env_mapping: true,
             f0_from_model: false,
-            transmission: crate::refract::Transmission::default(),
+            transmission: Transmission::default(),
         }
     }
 }
@@ -261,7 +225,7 @@ impl Material {
     /// `((n − 1)/(n + 1))²`, so that the two agree when transmission is switched off.
     pub fn set_ior(&mut self, n: f32) {
         self.transmission.ior = n;
-        if let Ok(f0) = F0::new(crate::refract::f0_from_ior(1.0, n)) {
+        if let Ok(f0) = F0::new(f0_from_ior(1.0, n)) {
             self.f0 = f0;
         }
     }
@@ -303,23 +267,6 @@ impl SurfacePoint {
     }
 }
 
-/// Mirror reflection `R = 2(N·V)N − V` of the unit vector `v` (surface to eye) about the
-/// unit normal `n`. `R` points away from the surface, towards what the mirror shows.
-#[inline]
-pub fn reflect(n: Vec3, v: Vec3) -> Vec3 {
-    2.0 * n.dot(v) * n - v
-}
-
-/// Schlick's Fresnel approximation `F0 + (1 − F0)(1 − cos θ)^5`, with
-/// `cos θ = max(N·V, 0)` given as `n_dot_v`.
-#[inline]
-pub fn schlick(f0: f32, n_dot_v: f32) -> f32 {
-    let c = n_dot_v.clamp(0.0, 1.0);
-    let m = 1.0 - c;
-    let m2 = m * m;
-    f0 + (1.0 - f0) * m2 * m2 * m
-}
-
 /// Local Phong shading `L_d`: ambient + Lambert diffuse + specular highlight, with the
 /// constant ambient weight [`Material::ambient`].
 pub fn phong(material: &Material, light: &DirectionalLight, p: &SurfacePoint) -> Vec3 {
@@ -349,7 +296,7 @@ pub fn phong_with_ambient(
 }
 
 /// The Fresnel weight `F` of an opaque material at this point (a transmissive one takes
-/// `F` from its index: [`crate::refract::Transmission::fresnel`]).
+/// `F` from its index: [`Transmission::fresnel`]).
 pub fn fresnel(material: &Material, p: &SurfacePoint) -> f32 {
     schlick(material.f0.get(), p.n_dot_v())
 }
@@ -358,6 +305,80 @@ pub fn fresnel(material: &Material, p: &SurfacePoint) -> f32 {
 /// `L_d` with environment mapping off.
 pub fn blend(material: &Material, f: f32, l_m: Vec3, l_d: Vec3) -> Vec3 {
     if material.env_mapping { f * l_m + (1.0 - f) * l_d } else { l_d }
+}
+
+/// The material presets: an opaque plastic and metal, and three clear dielectrics.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum MaterialPreset {
+    /// Opaque, F0 0.04.
+    Plastic,
+    /// Opaque mirror, F0 1.
+    Metal,
+    /// Clear glass, n = 1.5.
+    Glass,
+    /// Water, n = 1.33.
+    Water,
+    /// Diamond, n = 2.42, with its dispersion (Abbe number 55).
+    Diamond,
+}
+
+impl MaterialPreset {
+    /// All presets, in menu order.
+    pub const ALL: [MaterialPreset; 5] = [
+        MaterialPreset::Plastic,
+        MaterialPreset::Metal,
+        MaterialPreset::Glass,
+        MaterialPreset::Water,
+        MaterialPreset::Diamond,
+    ];
+
+    /// A human-readable name.
+    pub fn name(self) -> &'static str {
+        match self {
+            MaterialPreset::Plastic => "Plastic",
+            MaterialPreset::Metal => "Metal",
+            MaterialPreset::Glass => "Glass",
+            MaterialPreset::Water => "Water",
+            MaterialPreset::Diamond => "Diamond",
+        }
+    }
+
+    /// Parse a name, in any case.
+    pub fn parse(text: &str) -> Option<MaterialPreset> {
+        Self::ALL.into_iter().find(|p| p.name().eq_ignore_ascii_case(text.trim()))
+    }
+
+    /// The index of refraction of the clear presets.
+    pub fn ior(self) -> Option<f32> {
+        match self {
+            MaterialPreset::Glass => Some(1.5),
+            MaterialPreset::Water => Some(1.33),
+            MaterialPreset::Diamond => Some(2.42),
+            MaterialPreset::Plastic | MaterialPreset::Metal => None,
+        }
+    }
+
+    /// Lay this preset over `m`: F0, transmission and IOR; colour, roughness and the
+    /// rest stay.
+    pub fn apply(self, m: &mut Material) {
+        match self {
+            MaterialPreset::Plastic => {
+                m.f0 = F0::DIELECTRIC;
+                m.transmission.weight = 0.0;
+            }
+            MaterialPreset::Metal => {
+                m.f0 = F0::METAL;
+                m.transmission.weight = 0.0;
+            }
+            clear => {
+                m.set_ior(clear.ior().unwrap_or(1.5));
+                m.transmission.weight = 1.0;
+                m.transmission.thin_walled = false;
+                // Diamond's Abbe number is 55 (dispersion 0.36); glass ~ 60, water ~ 56.
+                m.transmission.dispersion = if clear == MaterialPreset::Diamond { 20.0 / 55.0 } else { 0.0 };
+            }
+        }
+    }
 }
 
 #[cfg(test)]
