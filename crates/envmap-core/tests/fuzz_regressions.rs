@@ -1,15 +1,12 @@
 //! Every input the fuzzers found (`tests/data/fuzz-regressions/TARGET/`, minimised),
-//! replayed through the very code of its fuzz target (`fuzz/src/lib.rs`, included
-//! here): each must now end in a picture or a one-line error, within 20 s.
+//! replayed through the very code of its fuzz target (`envmap_testkit::fuzz`, which the
+//! fuzz crate runs): each must now end in a picture or a one-line error, within 20 s.
 
 // A test fails by panicking; unwrap is its assertion.
 #![allow(clippy::unwrap_used)]
 
-#[path = "../../../fuzz/src/lib.rs"]
-#[allow(dead_code, unexpected_cfgs)]
-mod replay;
-
 use envmap_testkit::data as testdata;
+use envmap_testkit::fuzz as replay;
 use std::time::Duration;
 
 #[test]

@@ -120,20 +120,23 @@ fn layouts_round_trip_exactly() {
     assert!(hdr.to_layout_image(Layout::Equirect).is_none());
 }
 
+/// Crosses made outside envmap (`scripts/make-crosses.py`, its layout written from the
+/// Vulkan specification's face table and checked edge by edge there) from six real faces
+/// load as exactly those faces: a mistake in envmap's own layout table shows here, where a
+/// cross envmap wrote and read back would pass it both ways.
 #[test]
-fn crosses_are_seamless_on_real_data() {
-    // A horizontal cross built from a real set, sampled across the +Z/+X seam, matches the
-    // six-face original: the layout table is right.
-    let Some(dir) = testdata::data("cubemaps/SaintLazarusChurch") else { return };
-    let cube = load_path(&dir, &opts()).unwrap().cube;
-    let tmp = tempfile::tempdir().unwrap();
-    let path = tmp.path().join("cross.png");
-    write(&cube.to_layout_image(Layout::VerticalCross).unwrap(), &path);
-    let back = load_path(&path, &opts()).unwrap().cube;
-    for k in 0..100 {
-        let t = k as f32 / 100.0 * std::f32::consts::TAU;
-        let d = Vec3::new(t.cos(), 0.3 * t.sin(), t.sin()).normalize();
-        assert_eq!(back.sample(d), cube.sample(d));
+fn crosses_made_outside_envmap_load_as_their_faces() {
+    let Some(dir) = testdata::data("cubemaps/cross-check") else { return };
+    let faces = load_path(&dir.join("faces"), &opts()).unwrap().cube;
+    assert_eq!(faces.size(), 64);
+    // The layout is told by the image's shape: 4:3 horizontal, 3:4 vertical.
+    for file in ["horizontal-cross.png", "vertical-cross.png"] {
+        let cross = load_path(&dir.join(file), &opts()).unwrap().cube;
+        assert_eq!(cross.size(), faces.size(), "{file}");
+        assert!(
+            cross.texels() == faces.texels(),
+            "{file}: the faces envmap reads from it are not the six it was made of"
+        );
     }
 }
 

@@ -6,12 +6,9 @@
 // A test fails by panicking; unwrap is its assertion.
 #![allow(clippy::unwrap_used)]
 
-#[path = "support/scenes.rs"]
-mod scenes;
-
 use envmap_core::cpu::{self, RenderSettings};
+use envmap_testkit::strategies::{cameras, envs, scenes};
 use proptest::prelude::*;
-use scenes::{cameras, envs, scenes};
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]

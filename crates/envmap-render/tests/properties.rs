@@ -6,13 +6,11 @@
 // A test fails by panicking; unwrap is its assertion.
 #![allow(clippy::unwrap_used)]
 
-#[path = "../../envmap-core/tests/support/scenes.rs"]
-mod scenes;
 mod support;
 
 use envmap_core::cpu::{self, RenderSettings};
+use envmap_testkit::strategies::{cameras, envs, scenes};
 use proptest::prelude::*;
-use scenes::{cameras, envs, scenes};
 use std::sync::{Mutex, OnceLock};
 
 /// One device for every case; a static, never dropped (wgpu's drop at thread exit runs

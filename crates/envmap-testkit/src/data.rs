@@ -5,21 +5,8 @@
 //! test. `ENVMAP_TEST_DATA` points elsewhere (a relative path is taken from the
 //! repository root); where that holds no data, tests skip visibly, or fail under CI.
 
+pub use crate::place::{in_ci, repo_root};
 use std::path::{Path, PathBuf};
-
-/// The repository root: the first ancestor of this crate holding `crates/` and a manifest.
-pub fn repo_root() -> PathBuf {
-    let here = Path::new(env!("CARGO_MANIFEST_DIR"));
-    here.ancestors()
-        .find(|p| p.join("crates").is_dir() && p.join("Cargo.toml").is_file())
-        .unwrap_or(here)
-        .to_path_buf()
-}
-
-/// Whether we run under CI, where nothing may be skipped.
-pub fn in_ci() -> bool {
-    std::env::var_os("CI").is_some_and(|v| !v.is_empty() && v != "0" && v != "false")
-}
 
 /// The test data folder: `ENVMAP_TEST_DATA` if set, else `tests/data`.
 pub fn data_root() -> PathBuf {
@@ -37,7 +24,7 @@ pub fn data_dir() -> Option<PathBuf> {
     if dir.join("SOURCES.md").is_file() {
         return Some(dir);
     }
-    crate::skip(&format!("test data not found at {} (set ENVMAP_TEST_DATA)", dir.display()));
+    crate::skip::skip(&format!("test data not found at {} (set ENVMAP_TEST_DATA)", dir.display()));
     None
 }
 

@@ -10,14 +10,14 @@ use std::io::Write;
 
 /// The file every skip is listed in.
 pub fn skip_log() -> std::path::PathBuf {
-    crate::repo_root().join("target/test-skips.txt")
+    crate::place::repo_root().join("target/test-skips.txt")
 }
 
 /// Note that the calling test skips, and why; fail instead under CI.
 #[track_caller]
 pub fn skip(reason: &str) {
     let test = std::thread::current().name().unwrap_or("a test").to_string();
-    if crate::in_ci() {
+    if crate::place::in_ci() {
         panic!("{test} would skip under CI, where nothing may: {reason}");
     }
     let line = format!("SKIPPED {test}: {reason}");

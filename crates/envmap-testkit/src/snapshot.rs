@@ -7,7 +7,7 @@
 //! `NAME-difference.png` for a person to look at. Under CI, `UPDATE_SNAPSHOTS` is
 //! refused: goldens change only where a person has looked at the new pictures.
 
-use crate::data::repo_root;
+use crate::place::repo_root;
 use std::path::PathBuf;
 
 /// How different, perceptually, two images may be: the mean ꟻLIP error and its 99th
@@ -85,9 +85,84 @@ pub fn keep_failure(name: &str, actual: &image::RgbaImage, map: Option<&image::R
     a
 }
 
+/// Write `reference`, what a failed comparison held a picture against, beside it under
+/// `target/snapshots/` as `NAME-reference.png`.
+pub fn keep_reference(name: &str, reference: &image::RgbaImage) -> PathBuf {
+    let dir = failure_dir();
+    std::fs::create_dir_all(&dir).expect("create target/snapshots");
+    let r = dir.join(format!("{name}-reference.png"));
+    reference.save(&r).expect("write reference image");
+    r
+}
+
+/// Pictures held one by one against their references (the CPU oracle, the ray tracer)
+/// under a ꟻLIP limit: every comparison reported, the pictures and error map of each one
+/// out of limit kept under `target/snapshots/` (`TAG-actual`, `TAG-difference`,
+/// `TAG-reference`), and the test failed at the end if any was.
+pub struct Agreement {
+    what: String,
+    tol: Tolerance,
+    report: Vec<String>,
+    failures: Vec<String>,
+}
+
+impl Agreement {
+    /// Comparisons of `what` (a prefix of the kept files' names, and the failure's
+    /// message) under `tol`.
+    pub fn new(what: &str, tol: Tolerance) -> Agreement {
+        Agreement { what: what.to_string(), tol, report: Vec::new(), failures: Vec::new() }
+    }
+
+    /// Hold `test` against `reference` under the limit, as case `name`; the comparison is
+    /// returned for further checks.
+    pub fn compare(&mut self, name: &str, reference: &image::RgbaImage, test: &image::RgbaImage) -> Flip {
+        self.compare_within(name, reference, test, self.tol)
+    }
+
+    /// [`Agreement::compare`] under a limit of the case's own.
+    pub fn compare_within(
+        &mut self,
+        name: &str,
+        reference: &image::RgbaImage,
+        test: &image::RgbaImage,
+        tol: Tolerance,
+    ) -> Flip {
+        let f = flip(reference, test);
+        self.report.push(format!("{name}: mean {:.4} p99 {:.4}", f.mean, f.p99));
+        if !f.within(tol) {
+            let tag: String = format!("{}-{name}", self.what)
+                .chars()
+                .map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' })
+                .collect();
+            keep_failure(&tag, test, Some(&f.map));
+            keep_reference(&tag, reference);
+            self.failures.push(format!(
+                "{name}: mean {:.4} (max {}), p99 {:.4} (max {}); pictures in {}/{tag}-*",
+                f.mean,
+                tol.mean,
+                f.p99,
+                tol.p99,
+                failure_dir().display()
+            ));
+        }
+        f
+    }
+
+    /// A failure found by a check of the caller's own, reported with the rest.
+    pub fn fail(&mut self, message: String) {
+        self.failures.push(message);
+    }
+
+    /// Print every comparison, and fail if any was out of limit.
+    pub fn finish(self) {
+        eprintln!("{}", self.report.join("\n"));
+        assert!(self.failures.is_empty(), "{} disagree:\n{}", self.what, self.failures.join("\n"));
+    }
+}
+
 fn updating() -> bool {
     let asked = std::env::var("UPDATE_SNAPSHOTS").is_ok_and(|v| v == "1" || v == "true");
-    if asked && crate::in_ci() {
+    if asked && crate::place::in_ci() {
         panic!("UPDATE_SNAPSHOTS is refused under CI: look at new pictures and bless them locally");
     }
     asked
