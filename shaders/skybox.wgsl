@@ -1,5 +1,5 @@
 // Skybox: the environment seen along each pixel's ray.
-// Modules: cube, tonemap, colour.
+// Modules: cube, tonemap, colour, output, layer.
 //
 // Triangles at the far plane (depth 1), positions in NDC: the full-screen triangle, or
 // the view but the inside of a sphere's silhouette, which the sphere covers (the
@@ -28,13 +28,9 @@ struct SkyUniforms {
     probe: Probe,
 }
 
-// envmap_core::tonemap::ToneMapper::index, a pipeline constant (see reflect.wgsl).
-override TONEMAP: u32 = 0u;
-// Box-projected lookups from the local probe (cube.wgsl's probe_dir).
+// Box-projected lookups from the local probe (cube.wgsl's probe_dir), a pipeline constant
+// (object.wgsl gives the rule). TONEMAP, ENCODE_SRGB and CAPTURE are output.wgsl's.
 override LOCAL_PROBE: bool = false;
-// The target is not sRGB, so encode here (a constant of the renderer's target: as a
-// uniform branch it cost lavapipe about 1 ms of the sky at 1280x720).
-override ENCODE_SRGB: bool = false;
 
 @group(0) @binding(0) var<uniform> u: SkyUniforms;
 @group(0) @binding(1) var env_tex: texture_cube<f32>;
@@ -72,12 +68,9 @@ fn vs_sky(@location(0) ndc: vec2<f32>) -> SkyOut {
 @fragment
 fn fs_sky(in: SkyOut) -> @location(0) vec4<f32> {
     let hdr = textureSample(env_tex, env_sampler, sky_look(in.ray)).rgb;
-    var c = expose_and_map(hdr, u.exposure_scale, TONEMAP);
-    if ENCODE_SRGB {
-        c = linear_to_srgb(c);
-    }
-    // A dynamic capture (TONEMAP 4) keeps one over the distance in alpha: the sky's is 0.
-    return vec4<f32>(c, select(1.0, 0.0, TONEMAP == 4u));
+    let c = encoded(displayed(hdr, u.exposure_scale));
+    // A dynamic capture keeps one over the distance in alpha: the sky's is 0.
+    return vec4<f32>(c, select(1.0, 0.0, CAPTURE));
 }
 
 // A layered frame drawn straight into a caller's pass (Renderer::draw_into: the viewer's
@@ -87,21 +80,6 @@ fn fs_sky(in: SkyOut) -> @location(0) vec4<f32> {
 // part, the sky under it is looked up here and mixed in linear light, as the layer's
 // composite over an sRGB target does. Pixels the object leaves out keep the sky.
 // Drawn over the frame's viewport, scissored to the object's rectangle.
-
-struct Over {
-    // The layer's texel is the frame's pixel minus origin (the rectangle's corner for a
-    // layer of the rectangle alone, else 0); size: the frame's, in pixels.
-    origin: vec2<f32>,
-    size: vec2<f32>,
-}
-
-// The layer resolved by its pass (one sample), or its samples, which this resolves.
-@group(1) @binding(0) var over_layer: texture_2d<f32>;
-@group(1) @binding(1) var over_samples: texture_multisampled_2d<f32>;
-@group(1) @binding(2) var<uniform> over: Over;
-
-// The samples were sRGB-encoded by the object's shader into a plain 8-bit layer.
-override DECODE_SAMPLES: bool = false;
 
 struct OverOut {
     @builtin(position) position: vec4<f32>,
@@ -116,12 +94,6 @@ fn vs_sky_over(@location(0) ndc: vec2<f32>) -> OverOut {
     return OverOut(sky.position, sky.ray, vec2<f32>(0.5 * ndc.x + 0.5, 0.5 - 0.5 * ndc.y));
 }
 
-// The layer's texel under this fragment, within a layer of `dims` texels.
-fn over_texel(uv: vec2<f32>, dims: vec2<u32>) -> vec2<i32> {
-    let t = floor(uv * over.size) - over.origin;
-    return vec2<i32>(clamp(t, vec2<f32>(0.0), vec2<f32>(dims) - 1.0));
-}
-
 // `layer` (premultiplied, linear) over the sky along `look`, encoded for the target. The
 // sky is looked up with the gradients the sky's own pass had (taken where every fragment
 // of the quad runs), since only partly covered pixels need it.
@@ -129,12 +101,9 @@ fn over_sky(layer: vec4<f32>, look: vec3<f32>, dx: vec3<f32>, dy: vec3<f32>) -> 
     var c = layer.rgb;
     if layer.a < 1.0 {
         let hdr = textureSampleGrad(env_tex, env_sampler, look, dx, dy).rgb;
-        c += (1.0 - layer.a) * expose_and_map(hdr, u.exposure_scale, TONEMAP);
+        c += (1.0 - layer.a) * displayed(hdr, u.exposure_scale);
     }
-    if ENCODE_SRGB {
-        c = linear_to_srgb(c);
-    }
-    return vec4<f32>(c, 1.0);
+    return vec4<f32>(encoded(c), 1.0);
 }
 
 @fragment
@@ -142,32 +111,21 @@ fn fs_sky_over_layer(in: OverOut) -> @location(0) vec4<f32> {
     let look = sky_look(in.ray);
     let dx = dpdx(look);
     let dy = dpdy(look);
-    let layer = textureLoad(over_layer, over_texel(in.uv, textureDimensions(over_layer)), 0);
+    let layer = layer_resolved_at(in.uv);
     if layer.a <= 0.0 {
         discard;
     }
     return over_sky(layer, look, dx, dy);
 }
 
-// Not sharing a function with fs_sky_over_layer for the samples: naga's GLSL backend
-// writes every function for each entry point, and one reading a multisampled texture
-// would stop the WebGL2 entry points from translating (composite.wgsl says the same).
+// The layer's samples, averaged (WebGPU and native only: GLSL ES 3.00 has no multisampled
+// textures).
 @fragment
 fn fs_sky_over_samples(in: OverOut) -> @location(0) vec4<f32> {
     let look = sky_look(in.ray);
     let dx = dpdx(look);
     let dy = dpdy(look);
-    let texel = over_texel(in.uv, textureDimensions(over_samples));
-    let n = textureNumSamples(over_samples);
-    var sum = vec4<f32>(0.0);
-    for (var i = 0u; i < n; i += 1u) {
-        var s = textureLoad(over_samples, texel, i32(i));
-        if DECODE_SAMPLES {
-            s = vec4<f32>(srgb_to_linear(s.rgb), s.a);
-        }
-        sum += s;
-    }
-    let layer = sum / f32(n);
+    let layer = layer_samples_at(in.uv);
     if layer.a <= 0.0 {
         discard;
     }

@@ -36,17 +36,21 @@ fn pbr_neutral(color: vec3<f32>) -> vec3<f32> {
     return mix(c, vec3<f32>(new_peak), g);
 }
 
+// Radiance scaled by the exposure, negative values (which no light has) made 0. `scale`
+// is 2^EV, raised once on the CPU: an exp2 a pixel cost lavapipe 1.4 ms of the sky's 13 ms
+// at 1280x720.
+fn exposed(color: vec3<f32>, scale: f32) -> vec3<f32> {
+    return max(color * scale, vec3<f32>(0.0));
+}
+
 // Exposure then tone mapping; mode as envmap_core::tonemap::ToneMapper::index:
-// 0 none (clamp), 1 ACES fitted, 2 PBR Neutral, 3 Reinhard. `scale` is 2^EV, raised once
-// on the CPU: an exp2 a pixel cost lavapipe 1.4 ms of the sky's 13 ms at 1280x720.
+// 0 none (clamp), 1 ACES fitted, 2 PBR Neutral, 3 Reinhard.
 fn expose_and_map(color: vec3<f32>, scale: f32, mode: u32) -> vec3<f32> {
-    let c = max(color * scale, vec3<f32>(0.0));
+    let c = exposed(color, scale);
     switch mode {
         case 1u: { return aces_fitted(c); }
         case 2u: { return pbr_neutral(c); }
         case 3u: { return c / (vec3<f32>(1.0) + c); }
-        // A dynamic capture: linear radiance, unclamped (renderer.rs LINEAR_TONEMAP).
-        case 4u: { return c; }
         default: { return min(c, vec3<f32>(1.0)); }
     }
 }

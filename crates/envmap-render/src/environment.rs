@@ -241,16 +241,7 @@ impl GpuEnvironment {
             (false, Some(chain)) => Some(chain),
             (false, None) => return Err(RenderError::NotPreparedPart("the CPU mip chain")),
         };
-        let texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some(cube.label()),
-            size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: 6 },
-            mip_level_count: mip_levels,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage,
-            view_formats: &[],
-        });
+        let (texture, view) = cube_texture(device, cube.label(), (size, mip_levels), format, usage);
         match chain {
             None => {
                 write_level(queue, &texture, 0, size, cube.texels());
@@ -263,11 +254,6 @@ impl GpuEnvironment {
                 }
             }
         }
-        let view = texture.create_view(&wgpu::TextureViewDescriptor {
-            label: Some("environment"),
-            dimension: Some(wgpu::TextureViewDimension::Cube),
-            ..Default::default()
-        });
         let mut gpu = GpuEnvironment {
             texture,
             view,
@@ -337,23 +323,36 @@ impl GpuEnvironment {
     fn create_prefiltered(&self, device: &wgpu::Device, on_gpu: bool) -> GpuPrefiltered {
         let levels = prefilter_levels(self.size);
         let base = prefilter_base(self.size);
-        let texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("prefiltered environment"),
-            size: wgpu::Extent3d { width: base, height: base, depth_or_array_layers: 6 },
-            mip_level_count: levels,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: self.format,
-            usage: self.usage,
-            view_formats: &[],
-        });
-        let view = texture.create_view(&wgpu::TextureViewDescriptor {
-            label: Some("prefiltered environment"),
-            dimension: Some(wgpu::TextureViewDimension::Cube),
-            ..Default::default()
-        });
+        let (texture, view) = cube_texture(device, "prefiltered environment", (base, levels), self.format, self.usage);
         GpuPrefiltered { texture, view, levels, on_gpu, timing: Arc::new(Mutex::new(None)) }
     }
+}
+
+/// A cube texture of `levels` mip levels with faces of `size`², and the cube view of it
+/// every level: the environment, its prefiltered chain, a dynamic cube and its chain.
+pub(crate) fn cube_texture(
+    device: &wgpu::Device,
+    label: &str,
+    (size, levels): (u32, u32),
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+) -> (wgpu::Texture, wgpu::TextureView) {
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: 6 },
+        mip_level_count: levels,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage,
+        view_formats: &[],
+    });
+    let view = texture.create_view(&wgpu::TextureViewDescriptor {
+        label: Some(label),
+        dimension: Some(wgpu::TextureViewDimension::Cube),
+        ..Default::default()
+    });
+    (texture, view)
 }
 
 /// Upload one level's texels, face by face: 8-bit texels are borrowed as they are, floats

@@ -163,32 +163,6 @@ pub fn catching<T>(
     }
 }
 
-/// Map `buffer`'s first `bytes` for reading, wait for the GPU, hand the bytes to `read`,
-/// and unmap: the readback of frames and of timestamps. `what` names the data in errors.
-pub(crate) fn read_back<T>(
-    device: &wgpu::Device,
-    buffer: &wgpu::Buffer,
-    bytes: u64,
-    what: &str,
-    read: impl FnOnce(&[u8]) -> T,
-) -> Result<T, RenderError> {
-    let slice = buffer.slice(..bytes);
-    let (tx, rx) = std::sync::mpsc::channel();
-    slice.map_async(wgpu::MapMode::Read, move |r| {
-        let _ = tx.send(r);
-    });
-    device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| RenderError::Gpu(e.to_string()))?;
-    rx.recv()
-        .map_err(|_| RenderError::Readback(format!("the map callback for {what} never ran")))?
-        .map_err(|e| RenderError::Readback(format!("{what}: {e}")))?;
-    let out = {
-        let data = slice.get_mapped_range().map_err(|e| RenderError::Readback(format!("{what}: {e}")))?;
-        read(&data)
-    };
-    buffer.unmap();
-    Ok(out)
-}
-
 /// The error an error scope caught, if it is known without waiting.
 fn pop_now(scope: wgpu::ErrorScopeGuard) -> Option<wgpu::Error> {
     let mut future = std::pin::pin!(scope.pop());

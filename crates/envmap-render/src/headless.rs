@@ -3,6 +3,8 @@
 
 use crate::RenderError;
 use crate::gpu::Gpu;
+pub use crate::readback::padded_row_bytes;
+use crate::readback::readback_buffer;
 use crate::renderer::{Picture, Renderer, RendererConfig};
 use crate::timing::{PassTime, PassTimer};
 use envmap_core::ibl::PreparedEnvironment;
@@ -19,12 +21,6 @@ struct Target {
     padded_row: u32,
 }
 
-/// Bytes a row takes in a buffer copy: `width × 4` rounded up to 256.
-pub fn padded_row_bytes(width: u32) -> u32 {
-    let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-    (width * 4).div_ceil(align) * align
-}
-
 /// A one-sample colour target of `format` that can be copied out of (a picture to read
 /// back).
 pub fn readable_target(
@@ -35,18 +31,6 @@ pub fn readable_target(
 ) -> wgpu::Texture {
     let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
     crate::renderer::one_sample_texture(device, label, size, format, usage)
-}
-
-/// A buffer to map and read `size` of a texture back through, and its padded row length.
-fn readback_buffer(device: &wgpu::Device, size: (u32, u32)) -> (wgpu::Buffer, u32) {
-    let padded_row = padded_row_bytes(size.0);
-    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("readback"),
-        size: padded_row as u64 * size.1 as u64,
-        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-        mapped_at_creation: false,
-    });
-    (buffer, padded_row)
 }
 
 /// An offscreen colour target with its readback buffer, resized on demand. It works on
@@ -127,7 +111,7 @@ impl Offscreen {
             return Ok(None);
         }
         let bytes = t.padded_row as u64 * size.1 as u64;
-        let pixels = crate::gpu::read_back(device, &t.readback, bytes, "the frame", |data| {
+        let pixels = crate::readback::read_back(device, &t.readback, bytes, "the frame", |data| {
             let mut pixels = Vec::with_capacity(size.0 as usize * size.1 as usize * 4);
             for row in data.chunks_exact(t.padded_row as usize) {
                 pixels.extend_from_slice(&row[..size.0 as usize * 4]);
@@ -216,6 +200,11 @@ impl Headless {
     /// How the last frame was drawn.
     pub fn frame_kind(&self) -> crate::FrameKind {
         self.picture.kind()
+    }
+
+    /// The plan of the last frame: its kind and the optional steps it took.
+    pub fn frame_plan(&self) -> crate::FramePlan {
+        *self.picture.plan()
     }
 
     /// The dynamic cube map of the last frame with dynamic reflections.
@@ -336,7 +325,7 @@ impl Headless {
         );
         queue.submit([encoder.finish()]);
         let bytes = padded_row as u64 * target_size.1 as u64;
-        let pixels = crate::gpu::read_back(device, &readback, bytes, "the frame", |data| {
+        let pixels = crate::readback::read_back(device, &readback, bytes, "the frame", |data| {
             data.chunks_exact(padded_row as usize)
                 .flat_map(|row| row[..target_size.0 as usize * 4].to_vec())
                 .collect::<Vec<u8>>()

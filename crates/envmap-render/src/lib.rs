@@ -14,13 +14,13 @@
 //! WebGL2 offers: no compute, no storage textures, WebGL2 limits.
 
 pub mod blit;
-pub mod dynamic;
 pub mod environment;
 pub mod gpu;
 pub mod headless;
 pub mod model;
 pub mod passes;
 pub mod prefilter;
+pub mod readback;
 pub mod renderer;
 pub mod shaders;
 pub mod timing;
@@ -29,7 +29,7 @@ pub mod uniforms;
 pub use blit::Blitter;
 pub use gpu::Gpu;
 pub use headless::Headless;
-pub use renderer::{FrameKind, LayerFormat, Picture, Renderer, RendererConfig};
+pub use renderer::{FrameKind, FramePlan, LayerFormat, Picture, Renderer, RendererConfig, Step, Steps};
 pub use timing::{PassTime, PassTimer};
 
 /// What can go wrong on the GPU path. Every message is one line.

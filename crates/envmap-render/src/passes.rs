@@ -100,8 +100,20 @@ pub fn fullscreen_pipeline(
     label: &str,
     layout: &wgpu::PipelineLayout,
     module: &wgpu::ShaderModule,
+    entry_points: (&str, &str),
+    target: wgpu::ColorTargetState,
+) -> wgpu::RenderPipeline {
+    fullscreen_pipeline_with(device, label, (layout, module), entry_points, target, &[])
+}
+
+/// [`fullscreen_pipeline`], its fragment stage specialised by pipeline `constants`.
+pub fn fullscreen_pipeline_with(
+    device: &wgpu::Device,
+    label: &str,
+    (layout, module): (&wgpu::PipelineLayout, &wgpu::ShaderModule),
     (vertex, fragment): (&str, &str),
     target: wgpu::ColorTargetState,
+    constants: &[(&str, f64)],
 ) -> wgpu::RenderPipeline {
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(label),
@@ -118,7 +130,7 @@ pub fn fullscreen_pipeline(
         fragment: Some(wgpu::FragmentState {
             module,
             entry_point: Some(fragment),
-            compilation_options: Default::default(),
+            compilation_options: wgpu::PipelineCompilationOptions { constants, ..Default::default() },
             targets: &[Some(target)],
         }),
         multiview_mask: None,

@@ -1,21 +1,27 @@
 //! The WGSL sources, compiled into the binary, and checked module creation.
 //!
-//! WGSL has no imports, so each shader lists the WGSL modules it uses ([`Module`]: colour,
-//! cube, tone mapping, full-screen triangle, GGX, Fresnel), each the twin of a module of
-//! envmap-core, and constants both sides share are written in from Rust
-//! ([`Shader::constants`]: the prefilter's sample count). The text compiled is the modules,
-//! then the constants, then the shader's own file; error locations map back to the file and
-//! line they came from ([`Shader::locate`]).
+//! WGSL has no imports, so each shader lists the WGSL modules it uses ([`Module`]): the
+//! twins of envmap-core's maths (colour, cube, tone mapping, GGX, Fresnel, refraction),
+//! what every picture's pixels go through last (output), the layered frame's layer, and
+//! the named parts of the object's shader (its bindings, IBL, dynamic reflections,
+//! transmission). A module names the modules it needs before it ([`Module::needs`]);
+//! constants both sides share are written in from Rust ([`Shader::constants`]: the
+//! prefilter's sample count). The text compiled is the modules, then the constants, then
+//! the shader's own file; error locations map back to the file and line they came from
+//! ([`Shader::locate`]).
 
 use crate::RenderError;
 
-/// A WGSL file of functions (no entry points) that shaders include.
+/// A WGSL file of functions and declarations (no entry points) that shaders include.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Module {
     /// Path from the repository root, for messages.
     pub path: &'static str,
     /// The WGSL text.
     pub source: &'static str,
+    /// The modules it uses, which every shader that includes it lists before it (its
+    /// header's "Needs:" line).
+    pub needs: &'static [Module],
 }
 
 macro_rules! wgsl {
@@ -24,29 +30,55 @@ macro_rules! wgsl {
     };
 }
 
-const fn module(file: (&'static str, &'static str)) -> Module {
-    Module { path: file.0, source: file.1 }
+const fn module(file: (&'static str, &'static str), needs: &'static [Module]) -> Module {
+    Module { path: file.0, source: file.1, needs }
 }
 
 /// sRGB encoding (`envmap_core::color`).
-pub const COLOUR: Module = module(wgsl!("colour.wgsl"));
+pub const COLOUR: Module = module(wgsl!("colour.wgsl"), &[]);
 /// Cube-map directions (`envmap_core::cube`).
-pub const CUBE: Module = module(wgsl!("cube.wgsl"));
+pub const CUBE: Module = module(wgsl!("cube.wgsl"), &[]);
 /// Exposure and tone mapping (`envmap_core::tonemap`).
-pub const TONEMAP: Module = module(wgsl!("tonemap.wgsl"));
+pub const TONEMAP: Module = module(wgsl!("tonemap.wgsl"), &[]);
 /// The full-screen triangle.
-pub const FULLSCREEN: Module = module(wgsl!("fullscreen.wgsl"));
+pub const FULLSCREEN: Module = module(wgsl!("fullscreen.wgsl"), &[]);
 /// The steps of GGX importance sampling (`envmap_core::ibl::ggx`).
-pub const GGX: Module = module(wgsl!("ggx.wgsl"));
+pub const GGX: Module = module(wgsl!("ggx.wgsl"), &[]);
 /// Schlick's Fresnel (`envmap_core::material`).
-pub const MATERIAL: Module = module(wgsl!("material.wgsl"));
-
+pub const MATERIAL: Module = module(wgsl!("material.wgsl"), &[]);
 /// Snell's law, dielectric Fresnel and the inner hits of the built-in shapes
 /// (`envmap_core::refract`).
-pub const REFRACT: Module = module(wgsl!("refract.wgsl"));
+pub const REFRACT: Module = module(wgsl!("refract.wgsl"), &[]);
+/// What every pixel of a picture goes through last: exposure, tone mapping, the target's
+/// encoding, or a capture's linear radiance (`TONEMAP`, `ENCODE_SRGB`, `CAPTURE`).
+pub const OUTPUT: Module = module(wgsl!("output.wgsl"), &[TONEMAP, COLOUR]);
+/// A layered frame's layer as the composite and the layer over the sky read it.
+pub const LAYER: Module = module(wgsl!("layer.wgsl"), &[COLOUR]);
+/// The object's uniforms, bindings, pipeline constants and environment lookup.
+pub const OBJECT: Module = module(wgsl!("object.wgsl"), &[CUBE]);
+/// The split-sum Fresnel and the SH irradiance (`envmap_core::ibl`).
+pub const IBL: Module = module(wgsl!("ibl.wgsl"), &[MATERIAL]);
+/// Depth-corrected lookups in a dynamic cube (`envmap_core::probe::depth_corrected`).
+pub const DYNAMIC: Module = module(wgsl!("dynamic.wgsl"), &[CUBE, OBJECT]);
+/// Light through the object (`envmap_core::refract::trace`).
+pub const TRANSMISSION: Module = module(wgsl!("transmission.wgsl"), &[CUBE, REFRACT, OBJECT]);
 
 /// Every module.
-pub const MODULES: [Module; 7] = [COLOUR, CUBE, TONEMAP, FULLSCREEN, GGX, MATERIAL, REFRACT];
+pub const MODULES: [Module; 13] = [
+    COLOUR,
+    CUBE,
+    TONEMAP,
+    FULLSCREEN,
+    GGX,
+    MATERIAL,
+    REFRACT,
+    OUTPUT,
+    LAYER,
+    OBJECT,
+    IBL,
+    DYNAMIC,
+    TRANSMISSION,
+];
 
 /// Where the constants written from Rust appear in locations.
 pub const CONSTANTS_PATH: &str = "<constants from envmap-render>";
@@ -108,14 +140,15 @@ impl Shader {
     }
 }
 
-/// The skybox: a full-screen triangle at the far plane.
-pub const SKYBOX: Shader = Shader::new(wgsl!("skybox.wgsl"), &[CUBE, TONEMAP, COLOUR]);
-/// The reflective object: Phong, Schlick, the mirror term, the rough paths and
-/// refraction.
-pub const REFLECT: Shader = Shader {
-    constants: &[("REFRACT_BOUNCES", envmap_core::refract::BOUNCES as u32)],
-    ..Shader::new(wgsl!("reflect.wgsl"), &[CUBE, TONEMAP, COLOUR, MATERIAL, REFRACT])
-};
+/// The skybox: a full-screen triangle at the far plane; and the layer laid over it in a
+/// caller's pass.
+pub const SKYBOX: Shader = Shader::new(wgsl!("skybox.wgsl"), &[CUBE, TONEMAP, COLOUR, OUTPUT, LAYER]);
+/// The reflective object: Phong, Schlick, the mirror term, and the named parts: the rough
+/// paths, dynamic reflections and refraction.
+pub const REFLECT: Shader = Shader::new(
+    wgsl!("reflect.wgsl"),
+    &[CUBE, TONEMAP, COLOUR, OUTPUT, MATERIAL, REFRACT, OBJECT, IBL, DYNAMIC, TRANSMISSION],
+);
 /// Cube-map mip generation by render passes.
 pub const MIPMAP: Shader = Shader::new(wgsl!("mipmap.wgsl"), &[CUBE, FULLSCREEN]);
 /// GGX prefiltering by render passes.
@@ -126,8 +159,8 @@ pub const PREFILTER: Shader = Shader {
 /// Copying a rendered frame into another render pass.
 pub const BLIT: Shader = Shader::new(wgsl!("blit.wgsl"), &[COLOUR, FULLSCREEN]);
 
-/// Laying the object's multisampled rectangle over the sky.
-pub const COMPOSITE: Shader = Shader::new(wgsl!("composite.wgsl"), &[COLOUR, FULLSCREEN]);
+/// Laying the object's multisampled layer over the sky.
+pub const COMPOSITE: Shader = Shader::new(wgsl!("composite.wgsl"), &[COLOUR, FULLSCREEN, LAYER]);
 
 /// Every shader the renderer compiles.
 pub const ALL: [Shader; 6] = [SKYBOX, REFLECT, MIPMAP, PREFILTER, BLIT, COMPOSITE];

@@ -135,7 +135,7 @@ impl PassTimer {
         if used == 0 {
             return Ok(Vec::new());
         }
-        let ticks: Vec<u64> = crate::gpu::read_back(
+        let ticks: Vec<u64> = crate::readback::read_back(
             device,
             &self.readback,
             used * wgpu::QUERY_SIZE as u64,

@@ -214,6 +214,7 @@ const _: () = assert!(std::mem::size_of::<SkyUniforms>() == 160);
 const _: () = assert!(std::mem::size_of::<ObjectUniforms>() == 784);
 const _: () = assert!(std::mem::size_of::<MipUniforms>() == 16);
 const _: () = assert!(std::mem::size_of::<PrefilterUniforms>() == 16);
+const _: () = assert!(std::mem::size_of::<LayerMapUniforms>() == 16);
 
 fn vec4(v: Vec3) -> [f32; 4] {
     v.extend(0.0).to_array()
@@ -322,4 +323,15 @@ impl ObjectUniforms {
             capture: [0.0; 4],
         }
     }
+}
+
+/// Where the frame's pixels fall on a layered frame's object layer: `LayerMap` in
+/// `shaders/layer.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct LayerMapUniforms {
+    /// The layer's texel is the frame's pixel minus this.
+    pub origin: [f32; 2],
+    /// The frame's size in pixels.
+    pub size: [f32; 2],
 }

@@ -8,9 +8,9 @@
 
 mod support;
 use envmap_testkit::data as testdata;
-use envmap_testkit::snapshot;
 use envmap_testkit::thresholds::*;
-use support::{SetCube, cpu_image, env, headless};
+use envmap_testkit::{Agreement, snapshot};
+use support::{BROWSER_LAYERS, SetCube, cpu_image, differing, env, headless, layered_into};
 
 use envmap_core::cpu::RenderSettings;
 use envmap_core::tonemap::ToneMapper;
@@ -100,8 +100,7 @@ fn cpu(scene: &Scene, cam: &OrbitCamera, env: &CubeMap) -> image::RgbaImage {
 #[test]
 fn gpu_agrees_with_the_cpu_reference() {
     let Some(mut gpu) = headless() else { return };
-    let mut failures = Vec::new();
-    let mut report = Vec::new();
+    let mut agreement = Agreement::new("agreement", AGREEMENT);
     let mut envs: Vec<(String, CubeMap)> =
         vec![("builtin:sky".into(), env("builtin:sky")), ("builtin:debug".into(), env("builtin:debug"))];
     if let Some(d) = testdata::data_dir() {
@@ -114,19 +113,10 @@ fn gpu_agrees_with_the_cpu_reference() {
         gpu.set_cube(cube).unwrap();
         for (name, _, scene, cam) in canonical().into_iter().filter(|c| c.1 == "builtin:sky") {
             let g = gpu.render(&scene, &cam, SIZE).unwrap();
-            let c = cpu(&scene, &cam, cube);
-            let f = snapshot::flip(&c, &g);
-            report.push(format!("{label} {name}: mean {:.4} p99 {:.4}", f.mean, f.p99));
-            if !f.within(AGREEMENT) {
-                let tag = format!("agreement-{}-{name}", label.replace(['/', ':', '.'], "_"));
-                snapshot::keep_failure(&format!("{tag}-gpu"), &g, Some(&f.map));
-                snapshot::keep_failure(&format!("{tag}-cpu"), &c, None);
-                failures.push(format!("{label} {name}: mean {:.4}, p99 {:.4}", f.mean, f.p99));
-            }
+            agreement.compare(&format!("{label} {name}"), &cpu(&scene, &cam, cube), &g);
         }
     }
-    eprintln!("{}", report.join("\n"));
-    assert!(failures.is_empty(), "CPU and GPU disagree:\n{}", failures.join("\n"));
+    agreement.finish();
 }
 
 #[test]
@@ -355,6 +345,7 @@ fn errors_are_reported_not_panicked() {
     let broken = shaders::Module {
         path: "shaders/broken-module.wgsl",
         source: "fn f() -> f32 {\n  return 1.0 +;\n}\n",
+        needs: &[],
     };
     let fine = Shader {
         source: "fn main() {}\n",
@@ -445,254 +436,6 @@ fn errors_are_reported_not_panicked() {
     small.gpu.device.destroy();
     let r = small.render(&Scene::default(), &OrbitCamera::default(), (64, 64));
     assert!(r.is_err(), "rendering on a destroyed device must fail");
-}
-
-fn model_scene(f0: F0, from_model: bool) -> Scene {
-    Scene {
-        object: Some(SceneObject::new(Shape::Model)),
-        material: Material { f0, f0_from_model: from_model, ..Material::default() },
-        ..Scene::default()
-    }
-}
-
-/// glTF's `doubleSided`: a single-sided material shows its front faces only. Box.glb is
-/// closed and single-sided, so from inside it nothing of it shows (the sky does), and from
-/// outside culling its back faces changes no pixel; made double-sided, its inside shows.
-#[test]
-fn a_single_sided_model_shows_no_back_faces() {
-    let Some(mut gpu) = headless() else { return };
-    let Some(dir) = testdata::data("gltf") else { return };
-    gpu.set_cube(&env("builtin:debug")).unwrap();
-    let single = envmap_core::model::load_model(&dir.join("Box/Box.glb"), &Default::default()).unwrap();
-    assert!(single.primitives.iter().all(|p| !p.material.double_sided), "Box.glb is single-sided");
-    let mut double = single.clone();
-    for p in &mut double.primitives {
-        p.material.double_sided = true;
-    }
-    let scene = model_scene(F0::MODERATE, false);
-    let size = (160, 100);
-    let outside = camera(30.0, 20.0, 50.0).framing(single.center(), single.radius());
-    let inside = OrbitCamera { distance: 0.05 * single.radius(), ..outside };
-    let sky = gpu.render(&Scene { object: None, ..scene.clone() }, &inside, size).unwrap();
-    let mut pictures = Vec::new();
-    for model in [&single, &double] {
-        gpu.set_model(Some(model)).unwrap();
-        pictures
-            .push((gpu.render(&scene, &outside, size).unwrap(), gpu.render(&scene, &inside, size).unwrap()));
-    }
-    let [(single_out, single_in), (double_out, double_in)] = &pictures[..] else { unreachable!() };
-    let pixels = size.0 as usize * size.1 as usize;
-    let (n, _, max) = differing(single_in, &sky);
-    // (The sky alone is drawn at one sample; multisampled, it is the same but for rounding.)
-    assert!(
-        max <= 1,
-        "from inside the single-sided box shows the sky alone: {n} pixels differ, by up to {max}"
-    );
-    let (n, _, _) = differing(double_in, &sky);
-    assert!(n > pixels / 2, "from inside the double-sided box shows its faces: only {n} pixels differ");
-    let (n, _, max) = differing(single_out, double_out);
-    assert!(n == 0, "from outside culling changes nothing: {n} pixels differ, by up to {max}");
-    let (n, _, _) = differing(single_out, &sky);
-    assert!(n > pixels / 20, "from outside the box shows: only {n} pixels differ from the sky");
-}
-
-#[test]
-fn gltf_model_snapshots_at_dielectric_and_metal() {
-    let Some(mut gpu) = headless() else { return };
-    let Some(dir) = testdata::data("gltf") else { return };
-    let fox = envmap_core::model::load_model(&dir.join("Fox/Fox.glb"), &Default::default()).unwrap();
-    gpu.set_cube(&env("builtin:sky")).unwrap();
-    gpu.set_model(Some(&fox)).unwrap();
-    // From the side, framed by its bounds as the CLI and the viewer frame it.
-    let cam = camera(90.0, 10.0, 50.0).framing(fox.center(), fox.radius());
-    let mut failures = Vec::new();
-    for (name, f0) in [("model-fox-f0-0.04", F0::DIELECTRIC), ("model-fox-f0-1", F0::METAL)] {
-        let img = gpu.render(&model_scene(f0, false), &cam, SIZE).unwrap();
-        if let Err(e) = snapshot::check(name, &img, SNAPSHOT) {
-            failures.push(e);
-        }
-    }
-    assert!(failures.is_empty(), "{}", failures.join("\n"));
-}
-
-#[test]
-fn gltf_materials_feed_the_shading() {
-    let Some(mut gpu) = headless() else { return };
-    let Some(dir) = testdata::data("gltf") else { return };
-    gpu.set_cube(&env("builtin:debug")).unwrap();
-    let centre = |gpu: &mut Headless, file: &str, scene: &Scene| {
-        let m = envmap_core::model::load_model(&dir.join(file), &Default::default()).unwrap();
-        gpu.set_model(Some(&m)).unwrap();
-        let cam = camera(0.0, 0.0, 20.0).framing(m.center(), m.radius());
-        gpu.render(scene, &cam, (65, 65)).unwrap().get_pixel(32, 32).0
-    };
-    // Box: base colour (0.8, 0, 0), metallic 0, so F0 0.04: red.
-    let red = centre(&mut gpu, "Box/Box.glb", &model_scene(F0::MODERATE, true));
-    assert!(red[0] > 150 && red[1] < 60 && red[2] < 60, "{red:?}");
-    // BoxInterleaved has no metallic factor: glTF's default is 1, a mirror. Head-on it
-    // shows what is behind the camera, the debug cube's −Z face (yellow), not red.
-    let mirror = centre(&mut gpu, "BoxInterleaved/BoxInterleaved.glb", &model_scene(F0::MODERATE, true));
-    let yellow = envmap_core::builtin::DEBUG_COLORS[5];
-    let d = (0..3).map(|k| mirror[k].abs_diff(yellow[k])).max().unwrap();
-    assert!(d < 40, "metallic 1 should mirror the yellow face: {mirror:?}");
-    // The user's F0 overrides the suggestion: dielectric, so red again.
-    let over = centre(&mut gpu, "BoxInterleaved/BoxInterleaved.glb", &model_scene(F0::DIELECTRIC, false));
-    assert!(over[0] > 150 && over[2] < 80, "{over:?}");
-    // The texture feeds the base colour: BoxTextured's face is not uniform.
-    let m = envmap_core::model::load_model(&dir.join("BoxTextured/BoxTextured.glb"), &Default::default())
-        .unwrap();
-    gpu.set_model(Some(&m)).unwrap();
-    let cam = camera(0.0, 0.0, 20.0).framing(m.center(), m.radius());
-    let img = gpu.render(&model_scene(F0::DIELECTRIC, false), &cam, (129, 129)).unwrap();
-    let distinct: std::collections::HashSet<[u8; 4]> = (40..90).map(|x| img.get_pixel(x, 64).0).collect();
-    assert!(distinct.len() > 10, "the textured face shows its texture ({} colours)", distinct.len());
-    // A scene that shows a model needs one.
-    let mut fresh = Headless::new(1).unwrap();
-    fresh.set_cube(&env("builtin:sky")).unwrap();
-    let e = fresh.render(&model_scene(F0::METAL, false), &OrbitCamera::default(), (8, 8)).unwrap_err();
-    assert!(matches!(e, RenderError::NoModel), "{e}");
-}
-
-/// Pixels that differ between two pictures, those that differ by more than 4 of 255, and
-/// the largest channel difference.
-fn differing(a: &image::RgbaImage, b: &image::RgbaImage) -> (usize, usize, u8) {
-    let (mut n, mut far, mut max) = (0, 0, 0);
-    for (p, q) in a.pixels().zip(b.pixels()) {
-        let d = (0..3).map(|k| p[k].abs_diff(q[k])).max().unwrap();
-        n += (d > 0) as usize;
-        far += (d > 4) as usize;
-        max = max.max(d);
-    }
-    (n, far, max)
-}
-
-/// A renderer whose layered frames draw the object into a layer of `layers` (as the
-/// browser build's do: resolved in the composite's shader on WebGPU, half float on WebGL2).
-fn layered_into(layers: envmap_render::LayerFormat) -> Headless {
-    let config = envmap_render::RendererConfig {
-        target_format: envmap_render::headless::OFFSCREEN_FORMAT,
-        sample_count: 4,
-        layers,
-    };
-    let mut gpu = Headless::with_config(Gpu::headless().unwrap(), config).unwrap();
-    gpu.renderer.set_layers(true);
-    gpu
-}
-
-/// The browser's layer formats.
-const BROWSER_LAYERS: [envmap_render::LayerFormat; 2] =
-    [envmap_render::LayerFormat::Samples, envmap_render::LayerFormat::HalfFloat];
-
-#[test]
-fn layered_frames_show_what_one_multisampled_pass_shows() {
-    use envmap_render::FrameKind;
-    let Some(mut gpu) = headless() else { return };
-    let mut browser = BROWSER_LAYERS.map(layered_into);
-    let size = (320, 200);
-    let mut cases = vec![
-        ("sphere", "builtin:debug", scene(Some(Shape::Sphere), F0::METAL, true), OrbitCamera::default()),
-        ("cube", "builtin:sky", scene(Some(Shape::Cube), F0::MODERATE, true), camera(30.0, 20.0, 45.0)),
-        (
-            "sphere, no sky",
-            "builtin:sky",
-            Scene { skybox: false, ..scene(Some(Shape::Sphere), F0::METAL, true) },
-            camera(-40.0, 10.0, 70.0),
-        ),
-    ];
-    if let Some(dir) = testdata::data("gltf") {
-        let fox = envmap_core::model::load_model(&dir.join("Fox/Fox.glb"), &Default::default()).unwrap();
-        gpu.set_model(Some(&fox)).unwrap();
-        let cam = camera(90.0, 10.0, 50.0).framing(fox.center(), fox.radius());
-        cases.push(("fox", "builtin:sky", model_scene(F0::DIELECTRIC, false), cam));
-    }
-    if let Some(dir) = testdata::data("gltf") {
-        let fox = envmap_core::model::load_model(&dir.join("Fox/Fox.glb"), &Default::default()).unwrap();
-        for b in &mut browser {
-            b.set_model(Some(&fox)).unwrap();
-        }
-    }
-    let pixels = (size.0 * size.1) as f64;
-    for (name, spec, scene, cam) in cases {
-        gpu.set_cube(&env(spec)).unwrap();
-        // Layered by default: on Vulkan the layer is the frame's size, resolved in the
-        // composite's shader.
-        let layered = gpu.render(&scene, &cam, size).unwrap();
-        // The browser's layers. On WebGPU the samples are held sRGB-encoded in a plain
-        // 8-bit target and averaged in linear light, as the pass's resolve of an sRGB
-        // target does; but the object's shader encodes with its own pow, which rounds to
-        // the neighbouring code now and then (measured: 1.3 to 8 % of the pixels, by 1 or
-        // 2). A half-float layer is resolved by the pass, unrounded and rounded once, but
-        // it is only the object's rectangle, drawn through the projection moved onto it,
-        // which rounds vertices otherwise: a sample lying on an edge can fall to its other
-        // side (measured: the fox at 320x200, 404 pixels, 0.6 %, of which 18 by more than
-        // 4 of 255 and one by 19).
-        for (b, layers) in browser.iter_mut().zip(BROWSER_LAYERS) {
-            b.set_cube(&env(spec)).unwrap();
-            let other = b.render(&scene, &cam, size).unwrap();
-            assert!(matches!(b.frame_kind(), FrameKind::Layered { .. }), "{name}: {layers:?} layered too");
-            let (n, far, max) = differing(&layered, &other);
-            eprintln!(
-                "{name}: {layers:?} layer: {n} pixels differ from the target's format, {far} by more than 4, by up to {max}"
-            );
-            if layers == envmap_render::LayerFormat::Samples {
-                assert!(max <= 2 && (n as f64) < 0.10 * pixels, "{name}: {n} pixels by up to {max}");
-            } else {
-                assert!(
-                    (n as f64) < 0.10 * pixels && (far as f64) < 0.0005 * pixels,
-                    "{name}: {n} pixels, {far} by more than 4, by up to {max}"
-                );
-            }
-        }
-        let FrameKind::Layered { rect } = gpu.frame_kind() else {
-            panic!(
-                "{name}: the object leaves sky around it, so the frame is layered, not {:?}",
-                gpu.frame_kind()
-            )
-        };
-        assert!(
-            rect[2] * rect[3] < size.0 * size.1,
-            "{name}: the layer {rect:?} is smaller than the picture"
-        );
-        gpu.renderer.set_layers(false);
-        let single = gpu.render(&scene, &cam, size).unwrap();
-        assert_eq!(gpu.frame_kind(), FrameKind::Single);
-        // The same samples, averaged in another order: a silhouette pixel may round to the
-        // neighbouring code, nothing more.
-        let (n, _, max) = differing(&layered, &single);
-        let share = n as f64 / pixels;
-        eprintln!("{name}: layered against one pass, {n} pixels differ, by up to {max}");
-        assert!(
-            max <= 1 && share < 0.002,
-            "{name}: {n} pixels differ ({:.2} %), by up to {max}",
-            share * 100.0
-        );
-        gpu.renderer.set_layers(true);
-    }
-    // No object: the sky alone, at one sample (in every mode), is the multisampled sky:
-    // its fragment runs once a pixel either way.
-    gpu.set_cube(&env("builtin:debug")).unwrap();
-    let sky = scene(None, F0::METAL, true);
-    let cam = camera(20.0, 10.0, 90.0);
-    let alone = gpu.render(&sky, &cam, size).unwrap();
-    assert_eq!(gpu.frame_kind(), FrameKind::SkyOnly);
-    let mut multisampled_sky = Headless::new(4).unwrap();
-    multisampled_sky.set_cube(&env("builtin:debug")).unwrap();
-    // A sky behind an object entirely off screen is the same sky, drawn in one multisampled
-    // pass: the object placed far behind the eye.
-    let mut hidden = Scene { object: Some(SceneObject::new(Shape::Sphere)), ..sky };
-    if let Some(o) = hidden.object.as_mut() {
-        o.transform.translation = cam.eye() * 4.0;
-    }
-    let behind = multisampled_sky.render(&hidden, &cam, size).unwrap();
-    assert_eq!(multisampled_sky.frame_kind(), FrameKind::Single);
-    let (n, _, max) = differing(&alone, &behind);
-    assert!(n == 0 || max <= 1, "sky alone: {n} pixels differ by up to {max}");
-    gpu.renderer.set_layers(true);
-    // Close up, the object fills the picture: one pass.
-    gpu.renderer.set_layers(true);
-    let close = OrbitCamera { distance: 1.3, ..OrbitCamera::default() };
-    gpu.render(&scene(Some(Shape::Sphere), F0::METAL, true), &close, size).unwrap();
-    assert_eq!(gpu.frame_kind(), FrameKind::Single, "a sphere filling the picture is one pass");
 }
 
 #[test]
@@ -824,108 +567,4 @@ fn warming_up_makes_each_variant_one_toggle_away_and_changes_no_picture() {
         let after = browser.render(&base, &cam, size).unwrap();
         assert!(before.as_raw() == after.as_raw(), "{layers:?}: warming up changed the picture");
     }
-}
-
-/// The built-in sphere alone, seen from outside, is drawn as its silhouette over its mesh's
-/// own vertices (the renderer's `sphere_hull`); with another object in the frame, which is
-/// depth-tested, it is drawn as its whole mesh. The two cover the same pixels; at 4x a few
-/// samples on the rim differ (measured at 320x200, one pass or layered: 22 to 57 pixels,
-/// 0.03 to 0.09 %): the rasterizer snaps vertices to its grid, after which the mesh's
-/// edge-on triangles along the rim can turn from front to back and leave or take a sample.
-#[test]
-fn the_spheres_silhouette_covers_what_its_mesh_covers() {
-    let Some(mut gpu) = headless() else { return };
-    let Some(mut one) = support::headless_with(1) else { return };
-    gpu.set_cube(&env("builtin:sky")).unwrap();
-    one.set_cube(&env("builtin:sky")).unwrap();
-    let size = (320, 200);
-    let pixels = (size.0 * size.1) as f64;
-    let views = [
-        OrbitCamera::default(),
-        camera(-70.0, 40.0, 35.0),
-        OrbitCamera { distance: 9.0, ..camera(150.0, -20.0, 50.0) },
-    ];
-    for (k, cam) in views.into_iter().enumerate() {
-        // Phong alone shows coverage; the mirror, the rim's shading too.
-        for env_mapping in [false, true] {
-            let alone = scene(Some(Shape::Sphere), F0::METAL, env_mapping);
-            let mut with_prop = alone.clone();
-            // A cube far behind the eye: off the picture, but depth-tested with the sphere.
-            let mut cube = SceneObject::new(Shape::Cube);
-            cube.transform.translation = cam.eye() * 4.0;
-            with_prop.props.push(envmap_core::Prop { object: cube, material: Material::default() });
-            for (name, r) in [("4x", &mut gpu), ("1x", &mut one)] {
-                let hull = r.render(&alone, &cam, size).unwrap();
-                let mesh = r.render(&with_prop, &cam, size).unwrap();
-                let (n, far, max) = differing(&hull, &mesh);
-                eprintln!(
-                    "view {k}, {name}, env mapping {env_mapping}: {n} pixels differ, {far} by more than 4, by up to {max}"
-                );
-                if env_mapping {
-                    // Where the eye's ray grazes the rim the reflection turns fast, and the hit
-                    // is found from another point of the same ray (measured: 52 to 445
-                    // pixels, 19 to 133 by more than 4; against the CPU reference the
-                    // silhouette's rim is the nearer, 696 against 799 pixels off by more than
-                    // 2 % at 1280x720).
-                    assert!(
-                        (n as f64) < 0.01 * pixels && (far as f64) < 0.003 * pixels,
-                        "view {k}, {name}: {n} pixels differ, {far} by more than 4"
-                    );
-                } else if name == "1x" {
-                    assert!(max <= 1, "view {k}, {name}, Phong: {n} pixels differ, by up to {max}");
-                } else {
-                    assert!(
-                        (n as f64) < 0.002 * pixels,
-                        "view {k}, {name}, Phong: {n} pixels differ, by up to {max}"
-                    );
-                }
-            }
-        }
-    }
-}
-
-/// The renderer culls the faces a built-in shape hides, leaves the depth test out when it
-/// is alone, and leaves out the sky its sphere covers: none of it may change a picture,
-/// from outside, from inside, or where the near plane cuts the shape open (and its far
-/// side shows). The CPU reference, which does none of it, is the judge.
-#[test]
-fn culling_and_the_sky_left_out_change_no_picture() {
-    let Some(mut gpu) = headless() else { return };
-    let cube = env("builtin:sky");
-    gpu.set_cube(&cube).unwrap();
-    let with = |shape: Shape, distance: f32, pitch_deg: f32| {
-        let cam = OrbitCamera { distance, pitch_deg, ..OrbitCamera::default() };
-        (
-            format!("{} at {distance}, pitch {pitch_deg}", shape.name()),
-            scene(Some(shape), F0::MODERATE, true),
-            cam,
-        )
-    };
-    let mut cases = vec![
-        with(Shape::Sphere, 3.0, 10.0),
-        with(Shape::Sphere, 0.5, 10.0),
-        with(Shape::Sphere, 1.03, 0.0),
-        with(Shape::Cube, 0.8, 10.0),
-        with(Shape::Cube, 1.03, 0.0),
-        with(Shape::Plane, 3.0, 30.0),
-        with(Shape::Plane, 3.0, -30.0),
-    ];
-    // A sphere half off the picture: the sky's ring reaches past the view.
-    let mut off = scene(Some(Shape::Sphere), F0::METAL, true);
-    off.object.as_mut().unwrap().transform.translation = glam::Vec3::new(2.2, 0.0, 0.0);
-    cases.push(("sphere at the edge".into(), off, OrbitCamera::default()));
-    let mut failures = Vec::new();
-    for (name, scene, cam) in cases {
-        let g = gpu.render(&scene, &cam, SIZE).unwrap();
-        let c = cpu(&scene, &cam, &cube);
-        let f = snapshot::flip(&c, &g);
-        eprintln!("{name}: mean {:.4} p99 {:.4}", f.mean, f.p99);
-        if !f.within(AGREEMENT) {
-            let tag = format!("culling-{}", name.replace([' ', ',', '.'], "_"));
-            snapshot::keep_failure(&format!("{tag}-gpu"), &g, Some(&f.map));
-            snapshot::keep_failure(&format!("{tag}-cpu"), &c, None);
-            failures.push(format!("{name}: mean {:.4}, p99 {:.4}", f.mean, f.p99));
-        }
-    }
-    assert!(failures.is_empty(), "CPU and GPU disagree:\n{}", failures.join("\n"));
 }

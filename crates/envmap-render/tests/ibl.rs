@@ -9,8 +9,8 @@
 
 mod support;
 use envmap_testkit::data as testdata;
-use envmap_testkit::snapshot;
 use envmap_testkit::thresholds::*;
+use envmap_testkit::{Agreement, snapshot};
 use support::{SetCube, cpu_image, cpu_linear, env, headless};
 
 use envmap_core::color::{linear_to_srgb8, srgb8_to_linear};
@@ -186,8 +186,7 @@ fn gpu_agrees_with_the_cpu_reference_on_rough_surfaces() {
         envs.push(("venice".into(), v));
     }
     let cam = OrbitCamera::default();
-    let mut report = Vec::new();
-    let mut failures = Vec::new();
+    let mut agreement = Agreement::new("rough-agreement", ROUGH_AGREEMENT);
     for (label, cube) in &envs {
         gpu.set_cube(cube).unwrap();
         for shape in [Shape::Sphere, Shape::Cube] {
@@ -200,22 +199,12 @@ fn gpu_agrees_with_the_cpu_reference_on_rough_surfaces() {
                     scene.diffuse_ibl = f0 == F0::MODERATE;
                     let g = object_region(&gpu.render(&scene, &cam, SIZE).unwrap());
                     let c = object_region(&cpu(&scene, &cam, cube));
-                    let f = snapshot::flip(&c, &g);
-                    let name = format!("{label} {} r {r} {f0_name}", shape.name());
-                    report.push(format!("{name}: mean {:.4} p99 {:.4}", f.mean, f.p99));
-                    if !f.within(ROUGH_AGREEMENT) {
-                        let tag = format!("rough-agreement-{label}-{}-r{r}-{f0_name}", shape.name())
-                            .replace([':', '.'], "_");
-                        snapshot::keep_failure(&format!("{tag}-gpu"), &g, Some(&f.map));
-                        snapshot::keep_failure(&format!("{tag}-cpu"), &c, None);
-                        failures.push(name);
-                    }
+                    agreement.compare(&format!("{label} {} r {r} {f0_name}", shape.name()), &c, &g);
                 }
             }
         }
     }
-    eprintln!("{}", report.join("\n"));
-    assert!(failures.is_empty(), "CPU and GPU disagree:\n{}", failures.join("\n"));
+    agreement.finish();
     // The limit still tells roughnesses apart.
     let (_, cube) = &envs[envs.len() - 1];
     gpu.set_cube(cube).unwrap();

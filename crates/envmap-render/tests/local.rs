@@ -10,8 +10,8 @@ mod support;
 use envmap_core::cpu::RenderSettings;
 use envmap_core::trace::{self, Surroundings, TraceSettings};
 use envmap_core::{CubeMap, F0, LocalProbe, OrbitCamera, Scene, SceneObject, Shape};
-use envmap_testkit::snapshot;
 use envmap_testkit::thresholds::*;
+use envmap_testkit::{Agreement, snapshot};
 use glam::Vec3;
 use support::{SetCube, cpu_image, env, headless, headless_with};
 
@@ -60,26 +60,18 @@ fn room_scenes_match_their_goldens_and_the_cpu_reference() {
     let Some(mut gpu) = headless() else { return };
     let room = env("builtin:room");
     gpu.set_cube(&room).unwrap();
-    let mut failures = Vec::new();
-    let mut report = Vec::new();
+    let mut agreement = Agreement::new("agreement", AGREEMENT);
     for (name, scene, cam) in cases() {
         let g = gpu.render(&scene, &cam, SIZE).unwrap();
         if let Err(e) = snapshot::check(name, &g, SNAPSHOT) {
-            failures.push(e);
+            agreement.fail(e);
         }
         let settings = RenderSettings { width: SIZE.0, height: SIZE.1, samples: 4 };
         let c = cpu_image(&scene, &cam, &room, &settings, None).unwrap();
-        let f = snapshot::flip(&c, &g);
         let tol = if scene.material.roughness > 0.0 { ROUGH_AGREEMENT } else { AGREEMENT };
-        report.push(format!("{name}: GPU vs CPU mean {:.4} p99 {:.4}", f.mean, f.p99));
-        if !f.within(tol) {
-            snapshot::keep_failure(&format!("agreement-{name}-gpu"), &g, Some(&f.map));
-            snapshot::keep_failure(&format!("agreement-{name}-cpu"), &c, None);
-            failures.push(format!("{name}: CPU and GPU disagree: mean {:.4}, p99 {:.4}", f.mean, f.p99));
-        }
+        agreement.compare_within(name, &c, &g, tol);
     }
-    eprintln!("{}", report.join("\n"));
-    assert!(failures.is_empty(), "{} failure(s):\n{}", failures.len(), failures.join("\n"));
+    agreement.finish();
 }
 
 #[test]

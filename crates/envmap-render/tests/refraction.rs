@@ -8,8 +8,8 @@
 #![allow(clippy::unwrap_used)]
 
 mod support;
-use envmap_testkit::snapshot;
 use envmap_testkit::thresholds::*;
+use envmap_testkit::{Agreement, snapshot};
 use support::{SetCube, cpu_image, env, headless};
 
 use envmap_core::cpu::RenderSettings;
@@ -69,28 +69,19 @@ fn scenes() -> Vec<(&'static str, &'static str, Scene)> {
 #[test]
 fn refraction_matches_goldens_and_the_cpu_oracle() {
     let Some(mut gpu) = headless() else { return };
-    let mut failures = Vec::new();
-    let mut report = Vec::new();
+    let mut agreement = Agreement::new("refract-agreement", REFRACT_AGREEMENT);
     for (name, spec, scene) in scenes() {
         let cube = env(spec);
         gpu.set_cube(&cube).unwrap();
         let cam = OrbitCamera::default();
         let g = gpu.render(&scene, &cam, SIZE).unwrap();
         if let Err(e) = snapshot::check(&format!("refract-{name}"), &g, SNAPSHOT) {
-            failures.push(e);
+            agreement.fail(e);
         }
         let c = cpu_image(&scene, &cam, &cube, &settings(), None).unwrap();
-        let f = snapshot::flip(&c, &g);
-        report.push(format!("{name}: mean {:.4} p99 {:.4}", f.mean, f.p99));
-        let limit = REFRACT_AGREEMENT;
-        if !f.within(limit) {
-            snapshot::keep_failure(&format!("refract-agreement-{name}-gpu"), &g, Some(&f.map));
-            snapshot::keep_failure(&format!("refract-agreement-{name}-cpu"), &c, None);
-            failures.push(format!("{name}: CPU and GPU disagree: mean {:.4}, p99 {:.4}", f.mean, f.p99));
-        }
+        agreement.compare(name, &c, &g);
     }
-    eprintln!("{}", report.join("\n"));
-    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    agreement.finish();
 }
 
 #[test]

@@ -11,8 +11,8 @@ use envmap_core::cpu::RenderSettings;
 use envmap_core::scene_file;
 use envmap_core::trace::{self, Surroundings, TraceSettings};
 use envmap_core::{OrbitCamera, Scene};
-use envmap_testkit::snapshot;
 use envmap_testkit::thresholds::*;
+use envmap_testkit::{Agreement, snapshot};
 use support::{SetCube, cpu_env, cpu_image, env, headless, headless_with, read_face_f16};
 
 const SIZE: (u32, u32) = (256, 144);
@@ -52,8 +52,7 @@ fn cases() -> Vec<(&'static str, String, Scene, OrbitCamera)> {
 #[test]
 fn example_scenes_match_their_goldens_and_the_cpu_reference() {
     let Some(mut gpu) = headless() else { return };
-    let mut failures = Vec::new();
-    let mut report = Vec::new();
+    let mut agreement = Agreement::new("agreement-scene", AGREEMENT);
     let mut shown = String::new();
     for (name, env_spec, scene, cam) in cases() {
         let cube = env(&env_spec);
@@ -66,26 +65,19 @@ fn example_scenes_match_their_goldens_and_the_cpu_reference() {
             assert_eq!(gpu.captured_faces(), 6, "{name}: a first frame captures every face");
         }
         if let Err(e) = snapshot::check(&format!("scene-{name}"), &g, SNAPSHOT) {
-            failures.push(e);
+            agreement.fail(e);
         }
         let settings = RenderSettings { width: SIZE.0, height: SIZE.1, samples: 4 };
         let c = cpu_image(&scene, &cam, &cube, &settings, None).unwrap();
-        let f = snapshot::flip(&c, &g);
         let rough = scene.material.roughness > 0.0 || scene.props.iter().any(|p| p.material.roughness > 0.0);
         let tol = match (rough, scene.dynamic.on) {
             (true, _) => ROUGH_AGREEMENT,
             (false, true) => DYNAMIC_AGREEMENT,
             (false, false) => AGREEMENT,
         };
-        report.push(format!("{name}: GPU vs CPU mean {:.4} p99 {:.4}", f.mean, f.p99));
-        if !f.within(tol) {
-            snapshot::keep_failure(&format!("agreement-scene-{name}-gpu"), &g, Some(&f.map));
-            snapshot::keep_failure(&format!("agreement-scene-{name}-cpu"), &c, None);
-            failures.push(format!("{name}: CPU and GPU disagree: mean {:.4}, p99 {:.4}", f.mean, f.p99));
-        }
+        agreement.compare_within(name, &c, &g, tol);
     }
-    eprintln!("{}", report.join("\n"));
-    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    agreement.finish();
 }
 
 #[test]

@@ -10,8 +10,8 @@ use envmap_testkit::data as testdata;
 
 use envmap_render::shaders;
 use envmap_render::uniforms::{
-    BlitUniforms, ClearUniforms, MaterialUniforms, MipUniforms, ObjectUniforms, PrefilterUniforms,
-    ProbeUniforms, SkyUniforms,
+    BlitUniforms, ClearUniforms, LayerMapUniforms, MaterialUniforms, MipUniforms, ObjectUniforms,
+    PrefilterUniforms, ProbeUniforms, SkyUniforms,
 };
 use naga::valid::{Capabilities, ValidationFlags, Validator};
 use std::collections::BTreeMap;
@@ -51,9 +51,11 @@ fn compiled(path: &str) -> (naga::Module, naga::valid::ModuleInfo) {
 
 #[test]
 fn every_shader_validates_for_webgl2() {
-    // Each module must stand on its own too: none depends on another.
+    // Each module must stand on its own too, with the modules it names as its needs.
     for m in shaders::MODULES {
-        let (module, _) = validate_source(m.path, m.source);
+        let mut text: String = needed(&m).iter().map(|n| format!("{}\n", n.source)).collect();
+        text.push_str(m.source);
+        let (module, _) = validate_source(m.path, &text);
         assert!(module.entry_points.is_empty(), "{}: a module has no entry points", m.path);
     }
     for shader in shaders::ALL {
@@ -66,17 +68,36 @@ fn every_shader_validates_for_webgl2() {
             let (module, info) =
                 naga::back::pipeline_constants::process_overrides(&module, &info, None, constants)
                     .unwrap_or_else(|e| panic!("{} with {constants:?}: {e}", shader.path));
-            for ep in &module.entry_points {
-                let glsl = try_glsl(&module, &info, ep);
-                if WEBGPU_ONLY.contains(&(shader.path, ep.name.as_str())) {
-                    // Kept honest: where it translates after all, it belongs off the list.
-                    assert!(glsl.is_err(), "{} {} translates for WebGL2 now", shader.path, ep.name);
-                } else {
-                    glsl.unwrap_or_else(|e| panic!("{} {}: {e}", shader.path, ep.name));
+            for (i, ep) in module.entry_points.iter().enumerate() {
+                // Kept honest both ways: an entry point is on the list exactly where it
+                // reads a multisampled texture.
+                let listed = WEBGPU_ONLY.contains(&(shader.path, ep.name.as_str()));
+                let samples = reads_samples(&module, info.get_entry_point(i));
+                assert_eq!(
+                    listed, samples,
+                    "{} {}: on the WebGPU-only list, reads samples",
+                    shader.path, ep.name
+                );
+                if !listed {
+                    try_glsl(&module, &info, ep)
+                        .unwrap_or_else(|e| panic!("{} {}: {e}", shader.path, ep.name));
                 }
             }
         }
     }
+}
+
+/// The modules `m` needs, each once, in an order where each follows its own needs.
+fn needed(m: &shaders::Module) -> Vec<shaders::Module> {
+    let mut out: Vec<shaders::Module> = Vec::new();
+    for n in m.needs {
+        for d in needed(n).into_iter().chain([*n]) {
+            if !out.contains(&d) {
+                out.push(d);
+            }
+        }
+    }
+    out
 }
 
 /// Every assignment of the module's pipeline constants: booleans both ways, integers
@@ -86,8 +107,12 @@ fn override_combinations(module: &naga::Module) -> Vec<naga::back::PipelineConst
     for (_, o) in module.overrides.iter() {
         let name = o.name.clone().expect("pipeline constants are named");
         use envmap_core::probe;
-        // The dynamic lookup's search constants take the one value the renderer sets.
+        // The dynamic lookup's search constants and the inner bounces take the one value
+        // the renderer sets.
         let fixed = [
+            ("REFRACT_BOUNCES", envmap_core::refract::BOUNCES as f64),
+            // The frame's sample count.
+            ("LAYER_SAMPLES", 4.0),
             ("DEPTH_SEARCH_FAR", probe::DEPTH_SEARCH_FAR as f64),
             ("DEPTH_SEARCH_STEPS", probe::DEPTH_SEARCH_STEPS as f64),
             ("DEPTH_REFINE_STEPS", probe::DEPTH_REFINE_STEPS as f64),
@@ -100,8 +125,8 @@ fn override_combinations(module: &naga::Module) -> Vec<naga::back::PipelineConst
                 &one
             }
             (None, naga::TypeInner::Scalar(naga::Scalar::BOOL)) => &[0.0, 1.0],
-            // The tone mappers, and 4: a dynamic capture's linear radiance and distance.
-            (None, _) => &[0.0, 1.0, 2.0, 3.0, 4.0],
+            // The tone mappers.
+            (None, _) => &[0.0, 1.0, 2.0, 3.0],
         };
         out = out
             .into_iter()
@@ -119,13 +144,22 @@ fn override_combinations(module: &naga::Module) -> Vec<naga::back::PipelineConst
 }
 
 /// Entry points the renderer uses only where the adapter can run them, never on WebGL2:
-/// the composites that resolve a multisampled layer themselves (GLSL ES 3.00 has no
-/// multisampled textures; the layer is resolved by the pass there).
-const WEBGPU_ONLY: [(&str, &str); 3] = [
-    ("shaders/composite.wgsl", "fs_composite_samples"),
-    ("shaders/composite.wgsl", "fs_composite_encoded_samples"),
-    ("shaders/skybox.wgsl", "fs_sky_over_samples"),
-];
+/// those that resolve a multisampled layer themselves (GLSL ES 3.00 has no multisampled
+/// textures; the layer is resolved by the pass there: envmap_render's layer setup picks
+/// the resolve by the backend).
+const WEBGPU_ONLY: [(&str, &str); 2] =
+    [("shaders/composite.wgsl", "fs_composite_samples"), ("shaders/skybox.wgsl", "fs_sky_over_samples")];
+
+/// Whether an entry point of `module` (its `info`) reads a multisampled texture.
+fn reads_samples(module: &naga::Module, info: &naga::valid::FunctionInfo) -> bool {
+    module.global_variables.iter().any(|(h, g)| {
+        let multi = matches!(
+            module.types[g.ty].inner,
+            naga::TypeInner::Image { class: naga::ImageClass::Sampled { multi: true, .. }, .. }
+        );
+        multi && !info[h].is_empty()
+    })
+}
 
 /// `ep` in GLSL ES 3.00 for WebGL2, as wgpu translates it, or why it cannot be.
 fn try_glsl(
@@ -166,10 +200,14 @@ fn the_renderer_sets_only_constants_the_shaders_declare() {
         v.sort();
         v
     };
-    assert_eq!(names(&sky), ["DECODE_SAMPLES", "ENCODE_SRGB", "LOCAL_PROBE", "TONEMAP"]);
+    assert_eq!(
+        names(&sky),
+        ["CAPTURE", "DECODE_SAMPLES", "ENCODE_SRGB", "LAYER_SAMPLES", "LOCAL_PROBE", "TONEMAP"]
+    );
     assert_eq!(
         names(&object),
         [
+            "CAPTURE",
             "DEPTH_REFINE_STEPS",
             "DEPTH_SEARCH_FAR",
             "DEPTH_SEARCH_NEAR",
@@ -179,13 +217,14 @@ fn the_renderer_sets_only_constants_the_shaders_declare() {
             "ENCODE_SRGB",
             "GLOSSY",
             "LOCAL_PROBE",
+            "REFRACT_BOUNCES",
             "TONEMAP",
             "TRANSMISSION",
         ]
     );
-    // 320 object variants (five TONEMAP values, six flags), all of which translate
+    // 512 object variants (four TONEMAP values, seven flags), all of which translate
     // (checked above).
-    assert_eq!(override_combinations(&object).len(), 320);
+    assert_eq!(override_combinations(&object).len(), 512);
 }
 
 #[test]
@@ -207,27 +246,38 @@ fn every_shader_file_is_compiled_into_the_renderer() {
         let text = std::fs::read_to_string(root.join(path)).unwrap();
         assert_eq!(text, source, "{path} is stale in the build");
     }
-    // Every module is used by some shader, and every shader names its modules in its header.
-    for m in shaders::MODULES {
-        assert!(shaders::ALL.iter().any(|s| s.modules.contains(&m)), "{} is used by no shader", m.path);
-    }
-    for s in shaders::ALL {
-        // The header's "Modules:" line lists exactly what the renderer compiles with it.
-        let line = s.source.lines().find(|l| l.starts_with("// Modules:"));
-        let line = line.unwrap_or_else(|| panic!("{}: no \"// Modules:\" line", s.path));
-        let listed: Vec<&str> = line["// Modules:".len()..]
+    // Every module is used by some shader, and every shader names its modules in its
+    // header, each after the modules it needs; every module names its needs in its own.
+    let listed = |source: &'static str, path: &str, key: &str| -> Vec<String> {
+        let line = source.lines().find(|l| l.starts_with(key));
+        let line = line.unwrap_or_else(|| panic!("{path}: no \"{key}\" line"));
+        line[key.len()..]
             .split(';')
             .next()
             .unwrap()
             .split(',')
-            .map(|m| m.trim().trim_end_matches('.'))
-            .collect();
-        let compiled: Vec<&str> = s
-            .modules
-            .iter()
-            .map(|m| m.path.trim_start_matches("shaders/").trim_end_matches(".wgsl"))
-            .collect();
-        assert_eq!(listed, compiled, "{}: the header's module list", s.path);
+            .map(|m| m.trim().trim_end_matches('.').to_string())
+            .filter(|m| !m.is_empty())
+            .collect()
+    };
+    let name =
+        |m: &shaders::Module| m.path.trim_start_matches("shaders/").trim_end_matches(".wgsl").to_string();
+    for m in shaders::MODULES {
+        assert!(shaders::ALL.iter().any(|s| s.modules.contains(&m)), "{} is used by no shader", m.path);
+        if !m.needs.is_empty() || m.source.contains("// Needs:") {
+            let names: Vec<String> = m.needs.iter().map(name).collect();
+            assert_eq!(listed(m.source, m.path, "// Needs:"), names, "{}: the header's needs", m.path);
+        }
+    }
+    for s in shaders::ALL {
+        // The header's "Modules:" line lists exactly what the renderer compiles with it.
+        let compiled: Vec<String> = s.modules.iter().map(name).collect();
+        assert_eq!(listed(s.source, s.path, "// Modules:"), compiled, "{}: the header's module list", s.path);
+        for (i, m) in s.modules.iter().enumerate() {
+            for n in m.needs {
+                assert!(s.modules[..i].contains(n), "{}: {} needs {} before it", s.path, m.path, n.path);
+            }
+        }
     }
     // Error lines map back to the file they came from: the modules', the constants', then
     // the shader's own.
@@ -379,6 +429,12 @@ fn uniform_structs_match_their_rust_twins() {
         "MipUniforms",
         size_of::<MipUniforms>(),
         &[("face", offset_of!(MipUniforms, face)), ("size", offset_of!(MipUniforms, size))],
+    );
+    check(
+        "shaders/composite.wgsl",
+        "LayerMap",
+        size_of::<LayerMapUniforms>(),
+        &[("origin", offset_of!(LayerMapUniforms, origin)), ("size", offset_of!(LayerMapUniforms, size))],
     );
     check(
         "shaders/blit.wgsl",

@@ -7,7 +7,7 @@ use envmap_core::cpu::RenderSettings;
 use envmap_core::{
     CubeMap, LoadOptions, Needs, OrbitCamera, ParamError, PreparedEnvironment, Scene, load_environment,
 };
-use envmap_render::{Headless, RenderError};
+use envmap_render::{Gpu, Headless, RenderError};
 use std::sync::Mutex;
 use std::sync::atomic::AtomicUsize;
 
@@ -159,3 +159,33 @@ pub fn cpu_linear(
 ) -> Result<Vec<glam::Vec3>, ParamError> {
     envmap_core::cpu::render_linear(scene, camera, &cpu_env(cube, scene), settings, rows)
 }
+
+/// Pixels that differ between two pictures, those that differ by more than 4 of 255, and
+/// the largest channel difference.
+pub fn differing(a: &image::RgbaImage, b: &image::RgbaImage) -> (usize, usize, u8) {
+    let (mut n, mut far, mut max) = (0, 0, 0);
+    for (p, q) in a.pixels().zip(b.pixels()) {
+        let d = (0..3).map(|k| p[k].abs_diff(q[k])).max().unwrap();
+        n += (d > 0) as usize;
+        far += (d > 4) as usize;
+        max = max.max(d);
+    }
+    (n, far, max)
+}
+
+/// A renderer whose layered frames draw the object into a layer of `layers` (as the
+/// browser build's do: resolved in the composite's shader on WebGPU, half float on WebGL2).
+pub fn layered_into(layers: envmap_render::LayerFormat) -> Headless {
+    let config = envmap_render::RendererConfig {
+        target_format: envmap_render::headless::OFFSCREEN_FORMAT,
+        sample_count: 4,
+        layers,
+    };
+    let mut gpu = Headless::with_config(Gpu::headless().unwrap(), config).unwrap();
+    gpu.renderer.set_layers(true);
+    gpu
+}
+
+/// The browser's layer formats.
+pub const BROWSER_LAYERS: [envmap_render::LayerFormat; 2] =
+    [envmap_render::LayerFormat::Samples, envmap_render::LayerFormat::HalfFloat];
