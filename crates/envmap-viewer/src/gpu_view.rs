@@ -9,7 +9,7 @@
 //! view's pixel size, which `paint` blits into egui's pass. In the browser that blit cost
 //! about 10 ms of a 90 ms frame. No second device, and no pixel goes through the CPU.
 
-use crate::app::FrameSync;
+use crate::frame_sync::FrameSync;
 use envmap_core::{Needs, OrbitCamera, PreparedEnvironment, Scene};
 use envmap_render::headless::{OFFSCREEN_FORMAT, Offscreen};
 use envmap_render::{Blitter, LayerFormat, Picture, RenderError, Renderer, RendererConfig};

@@ -8,6 +8,7 @@
 //! old one stays on screen, and the settings persist between runs.
 
 pub mod app;
+pub mod frame_sync;
 pub mod gpu_view;
 pub mod loader;
 pub mod settings;

@@ -6,6 +6,8 @@
 // A test fails by panicking; unwrap is its assertion.
 #![allow(clippy::unwrap_used)]
 
+mod support;
+
 use egui_kittest::Harness;
 use envmap_testkit::data as testdata;
 use envmap_viewer::{ObjectChoice, ViewerApp, ViewerOptions};
@@ -18,15 +20,8 @@ fn resident() -> Option<u64> {
 }
 
 fn settle(h: &mut Harness<'static, ViewerApp>) {
-    for _ in 0..1000 {
-        if !h.state().is_loading() && !h.state().is_preparing() {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(5));
-        h.step();
-    }
-    assert!(!h.state().is_loading(), "a load did not finish in time");
-    h.run_steps(2);
+    let pace = (1000, std::time::Duration::from_millis(5));
+    support::wait_until(h, pace, "a load", |a| !a.is_loading() && !a.is_preparing());
     // Draw a frame as a window would: its submission is what hands uploads to the GPU
     // and lets wgpu free what finished work leaves (kittest draws only when asked).
     h.render().unwrap();
@@ -35,22 +30,14 @@ fn settle(h: &mut Harness<'static, ViewerApp>) {
 #[test]
 fn switching_200_environments_and_50_models_keeps_memory_and_textures_flat() {
     let (Some(envs), Some(gltf)) = (testdata::data("cubemaps"), testdata::data("gltf")) else { return };
-    if let Err(e) = envmap_render::Gpu::headless() {
-        envmap_testkit::skip(&e.to_string());
-        return;
-    }
     let Some(before) = resident() else {
         envmap_testkit::skip("no /proc/self/statm: resident memory cannot be read here");
         return;
     };
-    let rs =
-        egui_kittest::wgpu::create_render_state(egui_kittest::wgpu::default_wgpu_setup(), Default::default());
-    let device = rs.device.clone();
-    let options = ViewerOptions { fresh: true, face_size: Some(128), ..Default::default() };
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(800.0, 500.0))
-        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(rs))
-        .build_eframe(move |cc| ViewerApp::new(cc, options));
+    let options = ViewerOptions { face_size: Some(128), ..Default::default() };
+    let Some((mut h, device)) = support::viewer_on_own_device(options, egui::vec2(800.0, 500.0)) else {
+        return;
+    };
     h.run_steps(3);
     let specs = [
         "builtin:sky".to_string(),

@@ -5,55 +5,14 @@
 // A test fails by panicking; unwrap is its assertion.
 #![allow(clippy::unwrap_used)]
 
+mod support;
+use support::{click_at, dist, scene_options, settle, view_centre, viewer, wait_for_truth};
+
 use envmap_testkit::data as testdata;
 
-use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use envmap_core::{F0, LoadOptions, OrbitCamera, load_environment};
-use envmap_viewer::{SceneChoices, ViewerApp, ViewerOptions};
-
-/// A viewer in a wgpu-backed harness, or `None` (with a note) where no adapter exists
-/// outside CI.
-fn viewer(options: ViewerOptions) -> Option<Harness<'static, ViewerApp>> {
-    if let Err(e) = envmap_render::Gpu::headless() {
-        envmap_testkit::skip(&e.to_string());
-        return None;
-    }
-    let options = ViewerOptions { fresh: true, ..options };
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(1000.0, 640.0))
-        .wgpu()
-        .build_eframe(move |cc| ViewerApp::new(cc, options));
-    h.run_steps(3);
-    Some(h)
-}
-
-/// Wait (a bounded number of frames) for a background load to finish.
-fn settle(h: &mut Harness<'static, ViewerApp>) {
-    for _ in 0..600 {
-        if !h.state().is_loading() {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(20));
-        h.step();
-    }
-    assert!(!h.state().is_loading(), "the environment did not load in time");
-    h.run_steps(2);
-}
-
-/// The rendered colour at the centre of the 3D view.
-fn view_centre(h: &mut Harness<'static, ViewerApp>) -> [u8; 3] {
-    let img = h.render().unwrap();
-    let rect = h.state().view_rect().expect("the view was drawn");
-    let ppp = img.width() as f32 / 1000.0;
-    let c = rect.center();
-    let p = img.get_pixel((c.x * ppp) as u32, (c.y * ppp) as u32).0;
-    [p[0], p[1], p[2]]
-}
-
-fn dist(a: [u8; 3], b: [u8; 3]) -> f32 {
-    (0..3).map(|k| (a[k] as f32 - b[k] as f32).powi(2)).sum::<f32>().sqrt()
-}
+use envmap_viewer::{SceneChoices, ViewerOptions};
 
 #[test]
 fn f0_presets_and_slider_change_state_and_picture() {
@@ -421,18 +380,11 @@ fn environment_and_model_load_side_by_side_and_the_last_request_wins() {
 /// instead of failing on every frame.
 #[test]
 fn a_lost_device_is_reported() {
-    if let Err(e) = envmap_render::Gpu::headless() {
-        envmap_testkit::skip(&e.to_string());
+    let Some((mut h, device)) =
+        support::viewer_on_own_device(ViewerOptions::default(), egui::vec2(800.0, 500.0))
+    else {
         return;
-    }
-    let rs =
-        egui_kittest::wgpu::create_render_state(egui_kittest::wgpu::default_wgpu_setup(), Default::default());
-    let device = rs.device.clone();
-    let options = ViewerOptions { fresh: true, ..Default::default() };
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(800.0, 500.0))
-        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(rs))
-        .build_eframe(move |cc| ViewerApp::new(cc, options));
+    };
     h.run_steps(3);
     assert!(h.state().last_error().is_none(), "{:?}", h.state().last_error());
     device.destroy();
@@ -473,22 +425,6 @@ fn material_presets_make_the_sphere_clear_and_opaque_again() {
     assert!(!h.state().settings().material.transmission.is_on());
     let back = view_centre(&mut h);
     assert!(back[0] > back[2] + 50, "plastic is opaque and red again: {back:?}");
-}
-
-/// Click the primary button at `pos` (points) in the harness.
-fn click_at(h: &mut Harness<'static, ViewerApp>, pos: egui::Pos2) {
-    let button = |pressed| egui::Event::PointerButton {
-        pos,
-        button: egui::PointerButton::Primary,
-        pressed,
-        modifiers: egui::Modifiers::NONE,
-    };
-    h.input_mut().events.push(egui::Event::PointerMoved(pos));
-    h.step();
-    h.input_mut().events.push(button(true));
-    h.step();
-    h.input_mut().events.push(button(false));
-    h.run_steps(3);
 }
 
 #[test]
@@ -587,17 +523,6 @@ fn the_room_turns_box_projection_on_and_the_toggle_changes_the_reflection() {
     assert!(!h.state().settings().probe.local);
 }
 
-/// Wait (a bounded number of frames) for the comparison with the truth to come back.
-fn wait_for_truth(h: &mut Harness<'static, ViewerApp>) {
-    for _ in 0..1000 {
-        if h.state().truth().is_some() {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(20));
-        h.step();
-    }
-}
-
 #[test]
 fn the_truth_window_sets_both_lookups_beside_the_ray_tracer_with_their_error() {
     let Some(mut h) = viewer(ViewerOptions { env: Some("builtin:room".into()), ..ViewerOptions::default() })
@@ -646,19 +571,6 @@ fn a_probe_chosen_at_start_survives_the_room_arriving() {
     assert_eq!(h.state().environment().unwrap().label, "builtin:room");
     let p = h.state().settings().probe;
     assert!(p.local && p.min.x == -4.0 && p.max.z == 4.5 && p.position.x == 0.5, "{p:?}");
-}
-
-/// An example scene file, and the options that open the viewer on it (as `envmap --scene`).
-fn scene_options(name: &str) -> (envmap_core::scene_file::SceneFile, ViewerOptions) {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes").join(name);
-    let file = envmap_core::scene_file::load(&path).unwrap();
-    let options = ViewerOptions {
-        base_scene: Some(file.scene.clone()),
-        camera: file.camera,
-        env: file.environment.clone(),
-        ..ViewerOptions::default()
-    };
-    (file, options)
 }
 
 #[test]

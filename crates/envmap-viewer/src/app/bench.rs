@@ -7,54 +7,9 @@
 //! from the start of its UI pass to the moment the GPU has finished it, with nothing of the
 //! next frame overlapping. `benchResult()` then gives the median and the 95th percentile.
 
+pub use crate::frame_sync::FrameSync;
+use crate::frame_sync::Outcome;
 use std::sync::Arc;
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicU8, Ordering};
-
-/// The readback of one frame: set by the GPU side when the pixel has arrived (or cannot).
-pub struct FrameSync {
-    // 0: waiting, 1: arrived, 2: failed.
-    state: AtomicU8,
-    pixel: Mutex<[u8; 4]>,
-    // When the pixel arrived: the frame's end, not the next UI pass's start, which waits
-    // for the browser's next animation frame.
-    at: Mutex<Option<web_time::Instant>>,
-    why: Mutex<Option<String>>,
-    ctx: egui::Context,
-}
-
-impl FrameSync {
-    fn new(ctx: egui::Context) -> Self {
-        FrameSync {
-            state: AtomicU8::new(0),
-            pixel: Mutex::new([0; 4]),
-            at: Mutex::new(None),
-            why: Mutex::new(None),
-            ctx,
-        }
-    }
-
-    /// The pixel has arrived: the GPU has finished the frame.
-    pub fn arrived(&self, pixel: [u8; 4]) {
-        if let Ok(mut at) = self.at.lock() {
-            *at = Some(web_time::Instant::now());
-        }
-        if let Ok(mut p) = self.pixel.lock() {
-            *p = pixel;
-        }
-        self.state.store(1, Ordering::Release);
-        self.ctx.request_repaint();
-    }
-
-    /// The frame could not be waited for (no 3D view drawn, a failed map).
-    pub fn failed(&self, why: String) {
-        if let Ok(mut w) = self.why.lock() {
-            *w = Some(why);
-        }
-        self.state.store(2, Ordering::Release);
-        self.ctx.request_repaint();
-    }
-}
 
 /// What a finished run measured, in milliseconds.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -113,24 +68,22 @@ impl Bench {
             return None;
         }
         if let Some(sync) = &self.sync {
-            match sync.state.load(Ordering::Acquire) {
-                0 => return None,
-                1 => {
-                    let end = sync.at.lock().ok().and_then(|a| *a).unwrap_or_else(web_time::Instant::now);
+            match sync.outcome() {
+                Outcome::Waiting => return None,
+                Outcome::Arrived { at, pixel } => {
+                    let end = at.unwrap_or_else(web_time::Instant::now);
                     let ms = self.started.map_or(0.0, |t| (end - t).as_secs_f64() * 1e3);
                     self.seen += 1;
                     if self.seen > self.warmup {
                         self.times.push(ms);
                     }
                     if self.times.len() >= self.frames {
-                        let pixel = sync.pixel.lock().map(|p| *p).unwrap_or_default();
                         self.result = Some(summary(&self.times, pixel, None));
                         self.sync = None;
                         return None;
                     }
                 }
-                _ => {
-                    let why = sync.why.lock().ok().and_then(|w| w.clone()).unwrap_or_default();
+                Outcome::Failed(why) => {
                     self.result = Some(summary(&self.times, [0; 4], Some(why)));
                     self.sync = None;
                     return None;
