@@ -64,6 +64,8 @@ pub struct How {
     /// Layered frames allowed (as the viewer does) or not
     /// ([`envmap_render::Renderer::set_layers`]); `None`: the renderer's default.
     pub layers: Option<bool>,
+    /// Optional steps of the frame plan left out (GPU).
+    pub without: Option<envmap_render::Steps>,
     /// Time the first frame after each toggle ([`toggles`]).
     pub toggles: bool,
     /// Warm the variants up before the toggles.
@@ -72,7 +74,7 @@ pub struct How {
 
 /// Run the frame benchmark and print the result.
 pub fn run(args: &SceneArgs, how: &How) -> Result<()> {
-    let &How { frames, warmup, readback, layers, toggles: time_toggles, warm_up } = how;
+    let &How { frames, warmup, readback, layers, without, toggles: time_toggles, warm_up } = how;
     let env = crate::load_env(args)?;
     let model = args.load_model()?;
     let (scene, camera, settings) = (args.scene(), args.camera(model.as_ref()), args.settings());
@@ -96,6 +98,11 @@ pub fn run(args: &SceneArgs, how: &How) -> Result<()> {
             if let Some(on) = layers {
                 gpu.renderer.set_layers(on);
             }
+            if let Some(without) = without {
+                let steps = envmap_render::Step::ALL.into_iter().filter(|s| without.contains(*s));
+                let kept = steps.fold(gpu.renderer.steps(), envmap_render::Steps::without);
+                gpu.renderer.set_steps(kept);
+            }
             let samples = gpu.renderer.config().sample_count;
             let timed = gpu.time_passes();
             let mut passes = PassLog::default();
@@ -110,7 +117,7 @@ pub fn run(args: &SceneArgs, how: &How) -> Result<()> {
             })?;
             let rb = if readback { "readback included" } else { "readback not included" };
             let what = format!("gpu on {}, {samples}x MSAA, submit and wait, {rb}", gpu.gpu.describe());
-            print_passes(timed, &passes, gpu.frame_kind(), size);
+            print_passes(timed, &passes, &gpu.frame_plan(), size);
             if time_toggles {
                 toggles(&mut gpu, &scene, &camera, size, readback, warm_up)?;
             }
@@ -208,8 +215,8 @@ impl PassLog {
 }
 
 /// The median GPU time of each pass, from timestamp queries, and how the frame was drawn.
-fn print_passes(timed: bool, passes: &PassLog, kind: envmap_render::FrameKind, size: (u32, u32)) {
-    let how = match kind {
+fn print_passes(timed: bool, passes: &PassLog, plan: &envmap_render::FramePlan, size: (u32, u32)) {
+    let how = match plan.kind {
         envmap_render::FrameKind::Single => "one pass".to_string(),
         envmap_render::FrameKind::SkyOnly => "one pass at one sample (no object on screen)".to_string(),
         envmap_render::FrameKind::Layered { rect } => format!(
@@ -217,7 +224,13 @@ fn print_passes(timed: bool, passes: &PassLog, kind: envmap_render::FrameKind, s
             rect[2], rect[3], size.0, size.1
         ),
     };
-    println!("frame drawn as {how}");
+    let steps: Vec<&str> = envmap_render::Step::ALL
+        .into_iter()
+        .filter(|s| plan.ran(*s))
+        .map(envmap_render::Step::name)
+        .collect();
+    let steps = if steps.is_empty() { "none (the plain frame)".to_string() } else { steps.join(", ") };
+    println!("frame drawn as {how}; optional steps taken: {steps}");
     print_pass_medians(timed, passes);
 }
 

@@ -117,7 +117,7 @@ pub struct OutArgs {
     /// Move the texels so that this tool's renderer shows what envmap shows: threejs
     /// turns the faces by 180° about +Y (three.js mirrors x where envmap mirrors z);
     /// envmap (the default, also Bevy, Unity, Babylon.js) keeps them.
-    #[arg(long = "for", value_parser = crate::args::parse_convention, value_name = "envmap|threejs")]
+    #[arg(long = "for", value_parser = crate::parse::parse_convention, value_name = "envmap|threejs")]
     pub for_tool: Option<envmap_core::Convention>,
     /// Overwrite output files that exist.
     #[arg(long)]

@@ -26,7 +26,7 @@ pub struct FiguresArgs {
     #[arg(long, default_value = "builtin:sky", value_name = "ENV")]
     pub env: String,
     /// Size of each figure.
-    #[arg(long, default_value = "640x480", value_parser = crate::args::parse_size, value_name = "WxH")]
+    #[arg(long, default_value = "640x480", value_parser = crate::parse::parse_size, value_name = "WxH")]
     pub size: (u32, u32),
     /// Which renderer draws them.
     #[arg(long, value_enum, default_value_t = Backend::Gpu)]

@@ -12,6 +12,7 @@ mod bench;
 mod compare;
 mod convert;
 mod figures;
+mod parse;
 mod progress;
 
 use anyhow::{Context, Result};
@@ -71,6 +72,11 @@ enum Command {
         /// Draw every frame with an object in one multisampled pass, never layered.
         #[arg(long)]
         one_pass: bool,
+        /// Leave these optional steps of the frame plan out (comma-separated: sky-alone,
+        /// layers, cull, no-depth, sky-ring, sphere-hull, grown-hull), or `all` of them: each
+        /// frame then drawn the plain way (GPU backend).
+        #[arg(long, value_parser = parse::parse_steps, value_name = "STEP,...")]
+        without: Option<envmap_render::Steps>,
         /// Then time the first frame after each toggle the viewer offers (tone mapper,
         /// diffuse IBL, roughness, transmission) against the frames after it: the hitch of
         /// a pipeline variant's first use (GPU backend).
@@ -170,12 +176,13 @@ fn run(cli: Cli) -> Result<()> {
             prefilter,
             layers,
             one_pass,
+            without,
             toggles,
             warm_up,
         }) => {
             scene.read_scene_file()?;
             let layers = (layers || one_pass).then_some(layers);
-            let how = bench::How { frames, warmup, readback, layers, toggles, warm_up };
+            let how = bench::How { frames, warmup, readback, layers, without, toggles, warm_up };
             if prefilter { bench::run_prefilter(&scene, &how) } else { bench::run(&scene, &how) }
         }
         Some(Command::Convert(args)) => convert::convert(&args),

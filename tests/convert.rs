@@ -10,24 +10,9 @@ use envmap_core::cube::Face;
 use envmap_core::load::{LoadOptions, load_path};
 use envmap_testkit::data as testdata;
 use std::path::Path;
-use std::process::{Command, Output};
 
-fn envmap(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_envmap")).args(args).output().expect("run envmap")
-}
-
-fn ok(args: &[&str]) {
-    let o = envmap(args);
-    assert!(o.status.success(), "envmap {}: {}", args.join(" "), String::from_utf8_lossy(&o.stderr));
-}
-
-fn fails(args: &[&str], code: i32, want: &str) -> String {
-    let o = envmap(args);
-    let err = String::from_utf8_lossy(&o.stderr).into_owned();
-    assert_eq!(o.status.code(), Some(code), "envmap {}: {err}", args.join(" "));
-    assert!(err.contains(want), "envmap {}: {err}", args.join(" "));
-    err
-}
+mod support;
+use support::{fails, ok};
 
 fn load(path: &Path) -> CubeMap {
     load_path(path, &LoadOptions::default()).unwrap().cube
