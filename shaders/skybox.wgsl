@@ -106,28 +106,27 @@ fn over_sky(layer: vec4<f32>, look: vec3<f32>, dx: vec3<f32>, dy: vec3<f32>) -> 
     return vec4<f32>(encoded(c), 1.0);
 }
 
-@fragment
-fn fs_sky_over_layer(in: OverOut) -> @location(0) vec4<f32> {
+// `layer` (the layer's texel under this fragment) over the sky: pixels it leaves out keep
+// the sky already drawn. The gradients are taken before the discard, where every fragment
+// of the quad runs.
+fn sky_over(in: OverOut, layer: vec4<f32>) -> vec4<f32> {
     let look = sky_look(in.ray);
     let dx = dpdx(look);
     let dy = dpdy(look);
-    let layer = layer_resolved_at(in.uv);
     if layer.a <= 0.0 {
         discard;
     }
     return over_sky(layer, look, dx, dy);
 }
 
+@fragment
+fn fs_sky_over_layer(in: OverOut) -> @location(0) vec4<f32> {
+    return sky_over(in, layer_resolved_at(in.uv));
+}
+
 // The layer's samples, averaged (WebGPU and native only: GLSL ES 3.00 has no multisampled
 // textures).
 @fragment
 fn fs_sky_over_samples(in: OverOut) -> @location(0) vec4<f32> {
-    let look = sky_look(in.ray);
-    let dx = dpdx(look);
-    let dy = dpdy(look);
-    let layer = layer_samples_at(in.uv);
-    if layer.a <= 0.0 {
-        discard;
-    }
-    return over_sky(layer, look, dx, dy);
+    return sky_over(in, layer_samples_at(in.uv));
 }
