@@ -280,9 +280,19 @@ pub fn convert(args: &ConvertArgs) -> Result<()> {
             if format == image::ImageFormat::Png {
                 check_ldr_png(&cube, out)?;
             }
+            // A float format holds radiance: an 8-bit cube's codes are decoded from sRGB
+            // first (written as they are, they would read back as codes / 255).
+            let float = format != image::ImageFormat::Png;
+            let linear;
+            let source = if float && !cube.is_hdr() {
+                linear = cube.to_linear_f32();
+                &linear
+            } else {
+                &cube
+            };
             let img = match layout {
-                Layout::Equirect => cube.to_equirect(args.width.unwrap_or(cube.size() * 4)),
-                _ => cube.to_layout_image(layout).expect("a layout of cells"),
+                Layout::Equirect => source.to_equirect(args.width.unwrap_or(cube.size() * 4)),
+                _ => source.to_layout_image(layout).expect("a layout of cells"),
             };
             write_atomic(out, args.out_args.force, |w| encode_image(&img, format, w))?;
             format!("{} ({layout}, {}x{})", out.display(), img.width(), img.height())

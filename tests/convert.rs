@@ -62,6 +62,45 @@ fn ldr_layouts_round_trip_texel_for_texel() {
     assert!(reader.header().supercompression_scheme.is_some());
 }
 
+/// An 8-bit cube written to a float format (EXR, Radiance HDR) holds radiance: its sRGB
+/// codes decoded, not the codes divided by 255, which would read back as light too bright
+/// by up to 4.6x in the midtones.
+#[test]
+fn ldr_cubes_written_as_float_images_read_back_as_radiance() {
+    let Some(creek) = testdata::data("cubemaps/Creek") else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let t = |name: &str| tmp.path().join(name);
+    ok(&["convert", s(&creek), "--face-size", "32", "--out", s(&t("c.png")), "--layout", "hcross"]);
+    let ldr = load(&t("c.png"));
+    assert!(!ldr.is_hdr());
+    for layout in ["hcross", "vcross", "hstrip"] {
+        let out = t(&format!("{layout}.exr"));
+        ok(&["convert", s(&t("c.png")), "--out", s(&out), "--layout", layout]);
+        let back = load(&out);
+        assert!(back.is_hdr(), "{layout}: an EXR is linear");
+        for face in Face::ALL {
+            for (x, y) in [(0, 0), (5, 17), (31, 31), (16, 16)] {
+                let (a, b) = (back.texel(face, x, y), ldr.texel(face, x, y));
+                assert!((a - b).abs().max_element() <= 1e-5, "{layout} {face} ({x},{y}): {a} against {b}");
+            }
+        }
+    }
+    // A panorama resamples: its light is the cube's (the buggy codes / 255 are far off).
+    ok(&["convert", s(&t("c.png")), "--out", s(&t("pano.exr")), "--layout", "panorama"]);
+    let back = load(&t("pano.exr"));
+    let (a, b) = (back.mean_radiance(), ldr.mean_radiance());
+    assert!(
+        (a - b).abs().max_element() <= 0.02 * b.max_element(),
+        "panorama's mean {a} against the cube's {b}"
+    );
+    ok(&["convert", s(&t("c.png")), "--out", s(&t("pano.hdr")), "--layout", "panorama"]);
+    let (a, b) = (load(&t("pano.hdr")).mean_radiance(), ldr.mean_radiance());
+    assert!(
+        (a - b).abs().max_element() <= 0.03 * b.max_element(),
+        "Radiance panorama's mean {a} against {b}"
+    );
+}
+
 #[test]
 fn hdr_layouts_round_trip_and_panoramas_resample() {
     let Some(venice) = testdata::data("hdri/venice_sunset_1k.hdr") else { return };
