@@ -33,6 +33,14 @@
 //! roughness = 0.0
 //! shininess = 64.0
 //! env_mapping = true
+//! material = "glass"            # a preset laid down first: plastic, metal, glass, water, diamond
+//! ior = 1.5                     # light through the object: its index of refraction
+//! transmission = 1.0            # the share of the unreflected light that enters
+//! thin = false                  # a thin shell (a bubble) instead of a solid
+//! thickness = 0.1               # the shell's wall, or the path through a mesh
+//! attenuation = { color = [0.3, 0.7, 0.9], distance = 1.0 }   # Beer–Lambert absorption
+//! dispersion = 0.0              # 20 / the Abbe number
+//! exact_fresnel = true          # the dielectric Fresnel equations (false: Schlick)
 //! ```
 //!
 //! Every key is checked: an unknown one, a value out of range or a second model is an
@@ -149,6 +157,21 @@ struct ObjectDoc {
     roughness: Option<f32>,
     shininess: Option<f32>,
     env_mapping: Option<bool>,
+    material: Option<String>,
+    ior: Option<f32>,
+    transmission: Option<f32>,
+    thin: Option<bool>,
+    thickness: Option<f32>,
+    attenuation: Option<AttenuationDoc>,
+    dispersion: Option<f32>,
+    exact_fresnel: Option<bool>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AttenuationDoc {
+    color: [f32; 3],
+    distance: f32,
 }
 
 /// Read and check the scene file at `path`.
@@ -272,6 +295,24 @@ fn object(o: &ObjectDoc) -> Result<(SceneObject, Material), String> {
     }
     object.transform.validate().map_err(|e| e.to_string())?;
     let mut m = Material::default();
+    // The preset and the refraction first, as on the command line: an explicit F0 after.
+    let preset = match &o.material {
+        Some(name) => Some(crate::material::MaterialPreset::parse(name).ok_or_else(|| {
+            format!("material {name:?} is not one of plastic, metal, glass, water, diamond")
+        })?),
+        None => None,
+    };
+    let refraction = crate::choices::RefractionChoices {
+        preset,
+        ior: o.ior,
+        transmission: o.transmission,
+        thin_walled: o.thin,
+        thickness: o.thickness,
+        attenuation: o.attenuation.as_ref().map(|a| (Vec3::from_array(a.color), a.distance)),
+        dispersion: o.dispersion,
+        exact_fresnel: o.exact_fresnel,
+    };
+    refraction.apply(&mut m);
     match &o.f0 {
         Some(F0Doc::Value(v)) => m.f0 = F0::new(*v).map_err(|e| e.to_string())?,
         Some(F0Doc::Name(n)) => m.f0 = F0::parse(n).map_err(|e| e.to_string())?,
@@ -339,6 +380,41 @@ mod tests {
         assert_eq!((cam.yaw_deg, cam.distance), (30.0, 8.0));
         assert_eq!(f.environment.as_deref(), Some("/scenes/faces/creek"));
         assert_eq!(f.model, None);
+    }
+
+    #[test]
+    fn clear_materials_read_as_on_the_command_line() {
+        let text = r#"
+            [[objects]]
+            shape = "sphere"
+            material = "glass"
+            [[objects]]
+            shape = "cube"
+            ior = 1.33
+            exact_fresnel = true
+            attenuation = { color = [0.3, 0.7, 0.9], distance = 2.0 }
+            [[objects]]
+            shape = "sphere"
+            material = "diamond"
+            thin = true
+            thickness = 0.05
+            transmission = 0.5
+        "#;
+        let s = parse(text, Path::new(".")).unwrap().scene;
+        let glass = s.material.transmission;
+        assert!(glass.is_on() && glass.ior == 1.5, "{glass:?}");
+        let water = s.props[0].material.transmission;
+        assert_eq!((water.weight, water.ior, water.exact_fresnel), (1.0, 1.33, true));
+        assert_eq!(
+            (water.attenuation_color, water.attenuation_distance),
+            (Vec3::new(0.3, 0.7, 0.9), Some(2.0))
+        );
+        let shell = s.props[1].material.transmission;
+        assert_eq!((shell.ior, shell.thin_walled, shell.thickness, shell.weight), (2.42, true, 0.05, 0.5));
+        let err = |text: &str| parse(text, Path::new(".")).unwrap_err();
+        assert!(err("[[objects]]\nshape = \"sphere\"\nmaterial = \"jade\"").contains("jade"));
+        assert!(err("[[objects]]\nshape = \"sphere\"\nior = 9.0").contains("IOR"));
+        assert!(err("[[objects]]\nshape = \"plane\"\nmaterial = \"glass\"").contains("transmission"));
     }
 
     #[test]
