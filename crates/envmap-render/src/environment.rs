@@ -323,7 +323,8 @@ impl GpuEnvironment {
     fn create_prefiltered(&self, device: &wgpu::Device, on_gpu: bool) -> GpuPrefiltered {
         let levels = prefilter_levels(self.size);
         let base = prefilter_base(self.size);
-        let (texture, view) = cube_texture(device, "prefiltered environment", (base, levels), self.format, self.usage);
+        let (texture, view) =
+            cube_texture(device, "prefiltered environment", (base, levels), self.format, self.usage);
         GpuPrefiltered { texture, view, levels, on_gpu, timing: Arc::new(Mutex::new(None)) }
     }
 }
