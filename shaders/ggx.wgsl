@@ -43,5 +43,5 @@ fn texel_solid_angle(size: f32) -> f32 {
 // angle omega_texel (filtered importance sampling, one level of bias).
 fn filtered_lod(pdf: f32, samples: u32, omega_texel: f32) -> f32 {
     let omega_sample = 1.0 / (f32(samples) * pdf + 1e-6);
-    return max(0.5 * log2(omega_sample / omega_texel) + 1.0, 0.0);
+    return max(0.5 * log2(omega_sample / omega_texel), 0.0);
 }

@@ -11,6 +11,13 @@ fn env_brdf_approx(roughness: f32, n_dot_v: f32) -> vec2<f32> {
     return vec2<f32>(-1.04, 1.04) * a004 + r.zw;
 }
 
+// Where a rough surface's lobe points: R bent towards N by alpha^2
+// (envmap_core::ibl::dominant_dir).
+fn dominant_dir(n: vec3<f32>, r: vec3<f32>, roughness: f32) -> vec3<f32> {
+    let a = roughness * roughness;
+    return normalize(mix(r, n, a * a));
+}
+
 // Split sum with multiple-scattering compensation (envmap_core::ibl::split_sum).
 fn split_sum(f0: f32, roughness: f32, n_dot_v: f32) -> f32 {
     let ab = env_brdf_approx(roughness, n_dot_v);

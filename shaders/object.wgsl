@@ -30,8 +30,8 @@ struct ObjectUniforms {
     roughness: f32,
     // 2^exposure.
     exposure_scale: f32,
-    // Last level of the prefiltered chain (levels - 1).
-    max_lod: f32,
+    // The roughness's level in the prefiltered chain (envmap_core::ibl::roughness_lod).
+    glossy_lod: f32,
     _pad0: u32,
     // World to the shape's unit space, for its exact inner hits.
     world_to_local: mat4x4<f32>,
@@ -42,7 +42,8 @@ struct ObjectUniforms {
     exact_fresnel: u32,
     // How many of `near` hold bounds; above 8, none are known.
     near_count: u32,
-    _pad1: u32,
+    // With EXACT, this object's index in the scene's list (interreflect.wgsl).
+    exact_self: u32,
     // Reflections look up box-projected from the shaded point when it is local (with a
     // dynamic cube: its capture point).
     probe: Probe,
@@ -73,6 +74,11 @@ override LOCAL_PROBE: bool = false;
 // The environment is a dynamic cube captured around the object, distances in alpha:
 // reflections are depth-corrected (dynamic.wgsl).
 override DYNAMIC: bool = false;
+// Reflected rays meet the scene's other built-in objects first (interreflect.wgsl).
+override EXACT: bool = false;
+// A lookup of one tap is the device's own (cube.wgsl's footprint_lookup; the frame plan's
+// DeviceLod step).
+override DEVICE_LOD: bool = false;
 
 // One glTF material (or white, for the built-in shapes).
 // One transmissive material: the scene's (ObjectUniforms) or a glTF primitive's own
@@ -115,17 +121,46 @@ struct MaterialUniforms {
 @group(1) @binding(1) var base_tex: texture_2d<f32>;
 @group(1) @binding(2) var base_sampler: sampler;
 
-// The environment along world direction d: the mirror lookup, or with GLOSSY the
-// roughness's level of the chain (below level 1, the mirror lookup blended into level 1:
-// envmap_core::ibl::sample_specular). Implicit derivatives: call in uniform control flow.
-fn env_lookup(d: vec3<f32>) -> vec3<f32> {
-    let c = world_to_cube(env_dir(d, u.env_rot.xy));
-    let sharp = textureSample(env_tex, env_sampler, c).rgb;
+// Ambient + Lambert + Phong highlight of the scene's light on a surface of normal n seen
+// along v, the highlight gated by N.L > 0 (envmap_core::material::phong_with_ambient).
+fn phong_with(n: vec3<f32>, v: vec3<f32>, base: vec3<f32>, ambient: vec3<f32>, specular: f32, shininess: f32) -> vec3<f32> {
+    let l = u.light_dir.xyz;
+    let n_dot_l = dot(n, l);
+    var c = ambient * base;
+    if n_dot_l > 0.0 {
+        let r_l = 2.0 * n_dot_l * n - l;
+        let spec = specular * pow(max(dot(r_l, v), 0.0), shininess);
+        c += base * u.light_color.rgb * n_dot_l + u.light_color.rgb * spec;
+    }
+    return c;
+}
+
+// World direction d in the environment's cube space.
+fn env_cube(d: vec3<f32>) -> vec3<f32> {
+    return world_to_cube(env_dir(d, u.env_rot.xy));
+}
+
+// The environment along cube-space c, whose neighbouring pixels look along c + dx and
+// c + dy: the mirror lookup filtered by that footprint (cube.wgsl's footprint_lookup), or
+// with GLOSSY the roughness's level of the chain (below level 1, the mirror lookup
+// blended into level 1: envmap_core::ibl::sample_specular). Callable anywhere.
+fn env_lookup_at(c: vec3<f32>, dx: vec3<f32>, dy: vec3<f32>) -> vec3<f32> {
+    return glossy_mix(c, footprint_lookup_grad(env_tex, env_sampler, c, dx, dy, false, DEVICE_LOD));
+}
+
+// With GLOSSY, `sharp` (the mirror lookup along cube-space c) blended into the chain.
+fn glossy_mix(c: vec3<f32>, sharp: vec3<f32>) -> vec3<f32> {
     if GLOSSY {
-        let lod = u.roughness * u.max_lod;
+        let lod = u.glossy_lod;
         let glossy = textureSampleLevel(prefiltered_tex, env_sampler, c, max(lod, 1.0)).rgb;
         return mix(sharp, glossy, min(lod, 1.0));
     }
     return sharp;
 }
 
+// The environment along world direction d, filtered by the footprint its neighbours'
+// directions give. Implicit derivatives: call in uniform control flow.
+fn env_lookup(d: vec3<f32>) -> vec3<f32> {
+    let c = env_cube(d);
+    return glossy_mix(c, footprint_lookup(env_tex, env_sampler, c, dpdx(c), dpdy(c), false, DEVICE_LOD));
+}

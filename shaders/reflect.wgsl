@@ -1,5 +1,5 @@
 // Reflective object: L_o = F * L_m + (1 - F) * L_d, the method's main path.
-// Modules: cube, tonemap, colour, output, material, refract, object, ibl, dynamic, transmission.
+// Modules: cube, tonemap, colour, output, material, refract, object, ibl, interreflect, dynamic, transmission.
 //
 // Per fragment: N (interpolated, flipped on back faces), V (surface to eye),
 // R = 2(N.V)N - V, L_m = the cube map along R, L_d = Phong with one directional light,
@@ -8,10 +8,12 @@
 // parts, each behind its pipeline constant (object.wgsl lists them and the rule):
 // - With a local probe, L_m is read box-projected from the shaded point (cube.wgsl's
 //   probe_dir); diffuse IBL and the refracted paths still read the environment as distant.
-// - Rough surfaces (GLOSSY) read the GGX-prefiltered chain at roughness * max_lod (below
+// - Rough surfaces (GLOSSY) read the GGX-prefiltered chain at the roughness's level (below
 //   level 1, the mirror lookup blended into level 1) with the split-sum Fresnel; diffuse
 //   IBL takes the ambient light from spherical harmonics (ibl.wgsl).
 // - A dynamic cube (DYNAMIC) is read depth-corrected (dynamic.wgsl).
+// - With exact reflections (EXACT), R first meets the scene's other built-in objects
+//   (interreflect.wgsl), and the lookup is along where it leaves the last one.
 // - A transmissive material (TRANSMISSION) splits the unreflected light between Phong and
 //   the paths through the object (transmission.wgsl):
 //   L_o = F * L_m + (1 - F) * (t * L_t + (1 - t) * L_d), with F from the IOR.
@@ -48,17 +50,9 @@ fn vs_object(in: VertexIn) -> VertexOut {
     return out;
 }
 
-// Ambient + Lambert + Phong highlight, the highlight gated by N.L > 0.
+// This object's Phong term (object.wgsl's phong_with, with its specular and shininess).
 fn phong(n: vec3<f32>, v: vec3<f32>, base: vec3<f32>, ambient: vec3<f32>) -> vec3<f32> {
-    let l = u.light_dir.xyz;
-    let n_dot_l = dot(n, l);
-    var c = ambient * base;
-    if n_dot_l > 0.0 {
-        let r_l = 2.0 * n_dot_l * n - l;
-        let spec = u.specular * pow(max(dot(r_l, v), 0.0), u.shininess);
-        c += base * u.light_color.rgb * n_dot_l + u.light_color.rgb * spec;
-    }
-    return c;
+    return phong_with(n, v, base, ambient, u.specular, u.shininess);
 }
 
 // A shaded point: world position and unit outward normal.
@@ -102,13 +96,18 @@ fn fs_object(in_mesh: VertexOut, @builtin(front_facing) front: bool) -> @locatio
     let n = select(-n_geom, n_geom, front);
     let v = normalize(u.eye.xyz - in.world_pos);
     let r = 2.0 * dot(n, v) * n - v;
-    // What the reflection reads: R itself, or box-projected from this point, or
-    // depth-corrected in a dynamic cube.
-    let r_probe = probe_dir(u.probe, LOCAL_PROBE, in.world_pos, r);
+    // Where the reflection looks: R, or for a rough surface its lobe's direction.
+    var r_lobe = r;
+    if GLOSSY {
+        r_lobe = dominant_dir(n, r, u.roughness);
+    }
+    // What the reflection reads: that direction itself, or box-projected from this point,
+    // or depth-corrected in a dynamic cube.
+    let r_probe = probe_dir(u.probe, LOCAL_PROBE, in.world_pos, r_lobe);
     var r_env = r_probe;
     var near = true;
     if DYNAMIC {
-        let d = depth_dir(in.world_pos - u.capture.xyz, r, u.env_rot.xy);
+        let d = depth_dir(in.world_pos - u.capture.xyz, r_lobe, u.env_rot.xy);
         r_env = d.xyz;
         near = d.w > 0.5;
     }
@@ -117,8 +116,14 @@ fn fs_object(in_mesh: VertexOut, @builtin(front_facing) front: bool) -> @locatio
     let texel = textureSample(base_tex, base_sampler, in.uv).rgb;
     let base = select(u.base_color.rgb, material.base_color.rgb * texel, u.material_from_model != 0u);
     let f0 = select(u.f0, material.f0, u.f0_from_model != 0u);
+    // What meets R first, with exact reflections: the lookup is along where it leaves.
+    var chain = Chain(r_env, in.world_pos, vec3<f32>(1.0), vec3<f32>(0.0));
+    if EXACT {
+        chain = follow_exact(u.exact_self, in.world_pos, r_lobe);
+        r_env = probe_dir(u.probe, LOCAL_PROBE, chain.start, chain.dir);
+    }
     // The mirror lookup, or the roughness's level of the chain (env_lookup).
-    var l_m = env_lookup(r_env);
+    var l_m = chain.add + chain.weight * env_lookup(r_env);
     var f: f32;
     // A branch on a pipeline constant: the implicit-derivative samples stay in uniform
     // control flow.
@@ -127,7 +132,8 @@ fn fs_object(in_mesh: VertexOut, @builtin(front_facing) front: bool) -> @locatio
     } else {
         if DYNAMIC {
             // Both sampled, so that each lookup's derivatives stay whole across the quad.
-            let far = textureSample(sky_tex, env_sampler, world_to_cube(env_dir(r_probe, rot))).rgb;
+            let sky = world_to_cube(env_dir(r_probe, rot));
+            let far = footprint_lookup(sky_tex, env_sampler, sky, dpdx(sky), dpdy(sky), false, DEVICE_LOD);
             l_m = select(far, l_m, near);
         }
         f = schlick(f0, n_dot_v);

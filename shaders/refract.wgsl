@@ -49,9 +49,12 @@ fn interface_fresnel(exact: bool, cos_i: f32, n1: f32, n2: f32) -> f32 {
 }
 
 // Where o + t d leaves the unit sphere (shape 1) or the cube [-1, 1]^3 (shape 2), in
-// unit space: the far root, t > 1e-4 (envmap_core::Builtin::exit). xyz the outward
-// normal there (unnormalised), w the distance, or w -1 for a miss. Always the far root:
-// a ray that starts on the surface, rounded to a hair outside, must not hit it again.
+// unit space (envmap_core::Builtin::exit). xyz the outward normal there (unnormalised),
+// w the distance, or w -1 for a miss. The sphere: always the far root, t > 1e-4, so that
+// a ray that starts on the surface, rounded to a hair outside, cannot hit it again. The
+// cube: the slab the ray leaves through gives the normal (at an edge the nearest face
+// may be the other one), and a ray on the surface heading out through a face leaves
+// there, at 0.
 fn unit_exit(shape: u32, o: vec3<f32>, d: vec3<f32>) -> vec4<f32> {
     let t_min = 1e-4;
     if shape == 1u {
@@ -69,18 +72,17 @@ fn unit_exit(shape: u32, o: vec3<f32>, d: vec3<f32>) -> vec4<f32> {
     let tb = (vec3<f32>(1.0) - o) * inv;
     let lo = min(ta, tb);
     let hi = max(ta, tb);
-    let t_near = max(max(lo.x, lo.y), lo.z);
-    let t_far = min(min(hi.x, hi.y), hi.z);
-    let t = t_far;
-    // NaN (a ray along a slab's plane) fails every comparison, so it misses too.
-    let ok = t_near <= t_far && t > t_min;
-    let p = o + t * d;
-    let a = abs(p);
-    var n = vec3<f32>(0.0, 0.0, sign(p.z));
-    if a.x >= a.y && a.x >= a.z {
-        n = vec3<f32>(sign(p.x), 0.0, 0.0);
-    } else if a.y >= a.z {
-        n = vec3<f32>(0.0, sign(p.y), 0.0);
+    var n = vec3<f32>(0.0, 0.0, sign(d.z));
+    var t = hi.z;
+    if hi.x <= hi.y && hi.x <= hi.z {
+        n = vec3<f32>(sign(d.x), 0.0, 0.0);
+        t = hi.x;
+    } else if hi.y <= hi.z {
+        n = vec3<f32>(0.0, sign(d.y), 0.0);
+        t = hi.y;
     }
-    return select(vec4<f32>(0.0, 0.0, 0.0, -1.0), vec4<f32>(n, t), ok);
+    let slack = 16.0 * t_min;
+    // NaN (a ray along a slab's plane, from on it) fails every comparison: a miss.
+    let ok = t > -slack && max(max(lo.x, lo.y), lo.z) <= t + slack;
+    return select(vec4<f32>(0.0, 0.0, 0.0, -1.0), vec4<f32>(n, select(0.0, t, t > t_min)), ok);
 }

@@ -31,6 +31,30 @@ struct SkyUniforms {
 // Box-projected lookups from the local probe (cube.wgsl's probe_dir), a pipeline constant
 // (object.wgsl gives the rule). TONEMAP, ENCODE_SRGB and CAPTURE are output.wgsl's.
 override LOCAL_PROBE: bool = false;
+// The footprint's taps (cube.wgsl's footprint_taps). Off where the renderer's frame plan
+// finds every sky pixel magnified and round (its MagnifiedSky step): one tap is then all
+// the footprint would take, and the sky is the device's own biased lookup.
+override SKY_TAPS: bool = true;
+// A single tap is the device's own lookup (cube.wgsl's footprint_lookup; the frame plan's
+// DeviceLod step).
+override DEVICE_LOD: bool = false;
+
+// The sky along cube-space `look`, whose own derivatives are dx and dy: call in uniform
+// control flow.
+fn sky_sample(look: vec3<f32>, dx: vec3<f32>, dy: vec3<f32>) -> vec3<f32> {
+    if SKY_TAPS || !DEVICE_LOD {
+        return footprint_lookup(env_tex, env_sampler, look, dx, dy, true, DEVICE_LOD);
+    }
+    return textureSampleBias(env_tex, env_sampler, look, FOOTPRINT_BIAS).rgb;
+}
+
+// The same with the neighbours' looks given: callable anywhere.
+fn sky_sample_grad(look: vec3<f32>, dx: vec3<f32>, dy: vec3<f32>) -> vec3<f32> {
+    if SKY_TAPS || !DEVICE_LOD {
+        return footprint_lookup_grad(env_tex, env_sampler, look, dx, dy, true, DEVICE_LOD);
+    }
+    return textureSampleGrad(env_tex, env_sampler, look, dx * FOOTPRINT_SCALE, dy * FOOTPRINT_SCALE).rgb;
+}
 
 @group(0) @binding(0) var<uniform> u: SkyUniforms;
 @group(0) @binding(1) var env_tex: texture_cube<f32>;
@@ -67,7 +91,8 @@ fn vs_sky(@location(0) ndc: vec2<f32>) -> SkyOut {
 
 @fragment
 fn fs_sky(in: SkyOut) -> @location(0) vec4<f32> {
-    let hdr = textureSample(env_tex, env_sampler, sky_look(in.ray)).rgb;
+    let look = sky_look(in.ray);
+    let hdr = sky_sample(look, dpdx(look), dpdy(look));
     let c = encoded(displayed(hdr, u.exposure_scale));
     // A dynamic capture keeps one over the distance in alpha: the sky's is 0.
     return vec4<f32>(c, select(1.0, 0.0, CAPTURE));
@@ -95,12 +120,12 @@ fn vs_sky_over(@location(0) ndc: vec2<f32>) -> OverOut {
 }
 
 // `layer` (premultiplied, linear) over the sky along `look`, encoded for the target. The
-// sky is looked up with the gradients the sky's own pass had (taken where every fragment
+// sky is looked up with the footprint the sky's own pass had (taken where every fragment
 // of the quad runs), since only partly covered pixels need it.
 fn over_sky(layer: vec4<f32>, look: vec3<f32>, dx: vec3<f32>, dy: vec3<f32>) -> vec4<f32> {
     var c = layer.rgb;
     if layer.a < 1.0 {
-        let hdr = textureSampleGrad(env_tex, env_sampler, look, dx, dy).rgb;
+        let hdr = sky_sample_grad(look, dx, dy);
         c += (1.0 - layer.a) * displayed(hdr, u.exposure_scale);
     }
     return vec4<f32>(encoded(c), 1.0);

@@ -4,9 +4,13 @@
 // looks the environment up with object.wgsl's env_lookup.
 // Needs: cube, refract, object.
 
-// Inner bounces followed before the rest is looked up along its last inside direction
-// (envmap_core::refract::BOUNCES, set by the renderer).
+// Inner hits always followed, in uniform control flow, each lookup with its own
+// derivatives (envmap_core::refract::BOUNCES, set by the renderer); then, while more than
+// REFRACT_RESIDUAL of the light is still inside, up to REFRACT_MAX_BOUNCES hits whose
+// lookups reuse the last of those footprints (refract::settled).
 override REFRACT_BOUNCES: u32 = 6u;
+override REFRACT_MAX_BOUNCES: u32 = 64u;
+override REFRACT_RESIDUAL: f32 = 0.01;
 
 // Where the ray from world point p along world unit d leaves the built-in shape:
 // xyz the outward world normal, w the distance (-1: a miss).
@@ -48,10 +52,11 @@ fn transmitted(k: ClearUniforms, ch: u32, p: vec3<f32>, n: vec3<f32>, v: vec3<f3
             var dir = into;
             var thr = vec3<f32>(1.0);
             var inside = true;
+            var last = into;
             for (var b = 0u; b < REFRACT_BOUNCES; b += 1u) {
                 let h = inner_hit(pos, dir);
                 // A miss (only by rounding) ends the path, as the CPU's does.
-                inside = inside && h.w > 0.0;
+                inside = inside && h.w >= 0.0;
                 let dist = select(0.0, h.w, inside);
                 let reach = thr * exp(-sigma * dist);
                 let n_out = h.xyz;
@@ -59,13 +64,40 @@ fn transmitted(k: ClearUniforms, ch: u32, p: vec3<f32>, n: vec3<f32>, v: vec3<f3
                 let inner = dir - 2.0 * dot(dir, n_out) * n_out;
                 let out = refract_dir(dir, -n_out, ior);
                 let w = select(vec3<f32>(0.0), reach * (1.0 - f), inside);
-                l_t += w * env_lookup(select(inner, out.xyz, out.w > 0.5));
+                last = select(inner, out.xyz, out.w > 0.5);
+                l_t += w * env_lookup(last);
                 thr = select(thr, reach * f, inside);
                 pos = select(pos, pos + dist * dir, inside);
                 dir = select(dir, inner, inside);
             }
+            // The last hit's footprint, moved along with each later lookup.
+            let c_last = env_cube(last);
+            let dx = dpdx(c_last);
+            let dy = dpdy(c_last);
+            // Non-uniform from here: explicit footprints only.
+            var b = REFRACT_BOUNCES;
+            loop {
+                let rest = (1.0 - f_in) * max(thr.x, max(thr.y, thr.z));
+                if !inside || b >= REFRACT_MAX_BOUNCES || rest < REFRACT_RESIDUAL {
+                    break;
+                }
+                let h = inner_hit(pos, dir);
+                if h.w < 0.0 {
+                    break;
+                }
+                let reach = thr * exp(-sigma * h.w);
+                let n_out = h.xyz;
+                let f = interface_fresnel(exact, dot(dir, n_out), ior, 1.0);
+                let inner = dir - 2.0 * dot(dir, n_out) * n_out;
+                let out = refract_dir(dir, -n_out, ior);
+                l_t += reach * (1.0 - f) * env_lookup_at(env_cube(select(inner, out.xyz, out.w > 0.5)), dx, dy);
+                thr = reach * f;
+                pos += h.w * dir;
+                dir = inner;
+                b += 1u;
+            }
             // What is still inside, looked up along where it is going.
-            l_t += thr * env_lookup(dir);
+            l_t += thr * env_lookup_at(env_cube(dir), dx, dy);
         }
     }
     return vec4<f32>(l_t, f_in);

@@ -64,9 +64,10 @@ pub struct LookArgs {
     /// box-projected from a local probe (--probe-position, --probe-box) captured inside a
     /// room, or (dynamic) the main object's from a cube map of the scene around it,
     /// captured at its centre every frame, so that it reflects the other objects (the sky
-    /// and the others keep the default lookup). Default: local for builtin:room (its own
-    /// box), else distant.
-    #[arg(long, value_parser = parse_reflections, value_name = "distant|local|dynamic")]
+    /// and the others keep the default lookup), or (exact) every object's reflected rays
+    /// traced among the other built-in shapes, one surface deeper where they meet a
+    /// mirror. Default: local for builtin:room (its own box), else distant.
+    #[arg(long, value_parser = parse_reflections, value_name = "distant|local|dynamic|exact")]
     pub reflections: Option<Reflections>,
     /// Face size of the dynamic cube map (--reflections dynamic), 4 to 2048 texels.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(4..=2048))]
@@ -92,7 +93,7 @@ impl LookArgs {
         let chosen = match self.reflections {
             Some(Reflections::Distant) => Some(false),
             Some(Reflections::Local) => Some(true),
-            Some(Reflections::Dynamic) | None => None,
+            Some(Reflections::Dynamic | Reflections::Exact) | None => None,
         };
         let local =
             chosen.or((room || self.probe_position.is_some() || self.probe_box.is_some()).then_some(true));
@@ -109,6 +110,8 @@ pub enum Reflections {
     Local,
     /// The main object's from a cube map captured around it.
     Dynamic,
+    /// Every object's reflected rays traced among the others.
+    Exact,
 }
 
 /// The material preset and refraction: the same flags for the viewer, `render` and
@@ -141,9 +144,22 @@ pub struct MaterialArgs {
     /// is 0.36; a few give a clear rainbow fringe).
     #[arg(long, value_parser = parse_dispersion, value_name = "D")]
     pub dispersion: Option<f32>,
-    /// Fresnel from the exact dielectric equations instead of Schlick's approximation.
-    #[arg(long)]
+    /// How light through the object is split at its surface: the exact dielectric
+    /// Fresnel equations (the default) or Schlick's approximation.
+    #[arg(long, value_enum, value_name = "exact|schlick")]
+    pub fresnel: Option<FresnelArg>,
+    /// The same as `--fresnel exact`, now the default.
+    #[arg(long, hide = true, conflicts_with = "fresnel")]
     pub exact_fresnel: bool,
+}
+
+/// The Fresnel term of a transmissive material.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum FresnelArg {
+    /// The dielectric Fresnel equations.
+    Exact,
+    /// Schlick's approximation from the index's F0.
+    Schlick,
 }
 
 impl MaterialArgs {
@@ -157,7 +173,11 @@ impl MaterialArgs {
             thickness: self.thickness,
             attenuation: self.attenuation,
             dispersion: self.dispersion,
-            exact_fresnel: self.exact_fresnel.then_some(true),
+            exact_fresnel: match (self.fresnel, self.exact_fresnel) {
+                (Some(f), _) => Some(f == FresnelArg::Exact),
+                (None, true) => Some(true),
+                (None, false) => None,
+            },
         }
     }
 }
@@ -215,7 +235,12 @@ impl LookArgs {
             env_rotation_deg: self.env_rotation,
             convention: self.convention,
             probe: self.probe_choices(env),
-            dynamic: self.reflections.map(|r| r == Reflections::Dynamic),
+            dynamic: self.reflections.map(|r| matches!(r, Reflections::Dynamic | Reflections::Exact)),
+            dynamic_method: self.reflections.and_then(|r| match r {
+                Reflections::Dynamic => Some(envmap_core::DynamicMethod::Cube),
+                Reflections::Exact => Some(envmap_core::DynamicMethod::Exact),
+                _ => None,
+            }),
             dynamic_size: self.dynamic_size,
             dynamic_faces: self.dynamic_faces,
             ..SceneChoices::default()
@@ -514,8 +539,9 @@ fn parse_reflections(s: &str) -> Result<Reflections, String> {
     match s.trim().to_ascii_lowercase().as_str() {
         "distant" => Ok(Reflections::Distant),
         "local" | "box" => Ok(Reflections::Local),
-        "dynamic" => Ok(Reflections::Dynamic),
-        _ => Err(format!("{s:?} is not a kind of reflection; use distant, local or dynamic")),
+        "dynamic" | "cube" => Ok(Reflections::Dynamic),
+        "exact" => Ok(Reflections::Exact),
+        _ => Err(format!("{s:?} is not a kind of reflection; use distant, local, dynamic or exact")),
     }
 }
 

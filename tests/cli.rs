@@ -224,7 +224,7 @@ fn bench_measures_the_prefilter() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = String::from_utf8_lossy(&o.stdout);
-    assert!(text.contains("prefilter time: median") && text.contains("6 levels from 256²"), "{text}");
+    assert!(text.contains("prefilter time: median") && text.contains("7 levels from 256²"), "{text}");
     let o = envmap(&["bench", "--prefilter", "--frames", "2", "--warmup", "1", "--env", "builtin:debug"]);
     if no_gpu_here(&o) {
         return;

@@ -163,10 +163,10 @@ fn bake_writes_what_engines_load() {
     let spec = std::fs::read(dir.join("specular.ktx2")).unwrap();
     let reader = ktx2::Reader::new(spec.as_slice()).unwrap();
     let h = reader.header();
-    assert_eq!((h.pixel_width, h.face_count, h.level_count), (64, 6, 6));
+    assert_eq!((h.pixel_width, h.face_count, h.level_count), (64, 6, 7));
     assert_eq!(h.format, Some(ktx2::Format::E5B9G9R9_UFLOAT_PACK32));
     let roughness = reader.key_value_data().find(|(k, _)| *k == "envmap.roughness").unwrap().1;
-    assert!(String::from_utf8_lossy(roughness).contains("i / 5"));
+    assert!(String::from_utf8_lossy(roughness).contains("i / 6"));
     let diffuse = load(&dir.join("diffuse.ktx2"));
     assert_eq!(diffuse.size(), 32);
     // The sky is above: irradiance from +Y beats that from -Y.

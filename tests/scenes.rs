@@ -39,11 +39,18 @@ fn the_room_renders_box_projected_and_ray_traced_and_bad_probes_are_refused() {
     // Any other environment is traced as infinitely far.
     let (o, _) = run("sky.png", &["--reference", "raytrace", "--rays", "1"]);
     assert!(o.status.success(), "{}", stderr(&o));
-    // The ray tracer says what it cannot do.
-    let (o, _) =
-        run("glass.png", &["--env", "builtin:room", "--reference", "raytrace", "--material", "glass"]);
+    // Glass is traced through its surfaces; rough refraction is not, and the ray tracer
+    // says so.
+    let (o, _) = run(
+        "glass.png",
+        &["--env", "builtin:room", "--reference", "raytrace", "--rays", "1", "--material", "glass"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rough =
+        ["--env", "builtin:room", "--reference", "raytrace", "--material", "glass", "--roughness", "0.3"];
+    let (o, _) = run("rough-glass.png", &rough);
     assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("transmission"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("rough refraction"), "{}", stderr(&o));
     let (o, _) = render(tmp.path(), "gpu.png", &["--env", "builtin:room", "--reference", "raytrace"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("--backend cpu"), "{}", stderr(&o));

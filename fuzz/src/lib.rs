@@ -57,4 +57,3 @@ unsafe impl GlobalAlloc for Budgeted {
         p
     }
 }
-

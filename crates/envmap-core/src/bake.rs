@@ -9,7 +9,9 @@
 //!   (the split-sum approximation). Level 0 is the environment itself, resampled to at
 //!   most [`crate::ibl::MAX_PREFILTER_SIZE`]. An engine picks the level
 //!   `r · (levels − 1)`: Bevy's `EnvironmentMapLight`, the glTF sample viewer and
-//!   Filament all map roughness to mip level that way.
+//!   Filament all map roughness to mip level that way. (envmap's own chain steps more
+//!   finely at low roughness, [`crate::ibl::level_roughness`]; the bake keeps the engines'
+//!   layout.)
 //! - **diffuse**: `E(n) / π` for every normal `n`, the radiance a white Lambertian
 //!   surface reflects (irradiance over π), from bands 0 to 2 of the spherical harmonics.
 //!   Multiply by the albedo; this is what Bevy's diffuse map and the sample viewer's
@@ -53,8 +55,12 @@ pub struct Baked {
 pub fn bake(env: CubeMap) -> Baked {
     let label = env.label().to_string();
     let env = env.to_linear_f32();
-    let env = PreparedEnvironment::with(env, Needs { mips: true, prefiltered: true, sh9: true });
-    let specular = env.prefiltered().expect("prepared").to_vec();
+    let env = PreparedEnvironment::with(env, Needs { mips: true, prefiltered: false, sh9: true });
+    // The engines' layout, not the renderer's own (whose steps are finer at low roughness).
+    let start = std::time::Instant::now();
+    let specular =
+        crate::ibl::prefilter_with(env.mips().expect("prepared"), crate::ibl::engine_level_roughness);
+    let prefilter_ms = start.elapsed().as_secs_f64() * 1e3;
     let sh9 = *env.sh9().expect("prepared");
     let irradiance = env.irradiance().expect("prepared");
     let diffuse0 = CubeMap::from_fn_linear(DIFFUSE_SIZE, format!("{label} irradiance"), true, |d| {
@@ -65,14 +71,7 @@ pub fn bake(env: CubeMap) -> Baked {
         let next = diffuse.last().map(CubeMap::downsample).expect("non-empty");
         diffuse.push(next);
     }
-    Baked {
-        specular,
-        diffuse,
-        sh9,
-        irradiance,
-        prefilter_ms: env.prefilter_ms().unwrap_or(0.0),
-        convention: Convention::Envmap,
-    }
+    Baked { specular, diffuse, sh9, irradiance, prefilter_ms, convention: Convention::Envmap }
 }
 
 impl Baked {

@@ -49,6 +49,8 @@ pub struct SceneChoices {
     pub position: Option<Vec3>,
     /// Dynamic reflections on or off.
     pub dynamic: Option<bool>,
+    /// How objects reflect each other.
+    pub dynamic_method: Option<crate::DynamicMethod>,
     /// The dynamic cube map's face size.
     pub dynamic_size: Option<u32>,
     /// Its faces captured a frame.
@@ -166,6 +168,7 @@ impl SceneChoices {
         scene.diffuse_ibl = self.diffuse_ibl.unwrap_or(scene.diffuse_ibl);
         self.probe.apply(&mut scene.probe);
         scene.dynamic.on = self.dynamic.unwrap_or(scene.dynamic.on);
+        scene.dynamic.method = self.dynamic_method.unwrap_or(scene.dynamic.method);
         scene.dynamic.size = self.dynamic_size.unwrap_or(scene.dynamic.size);
         scene.dynamic.faces_per_frame = self.dynamic_faces.unwrap_or(scene.dynamic.faces_per_frame);
     }

@@ -35,16 +35,18 @@
 use crate::camera::{OrbitCamera, RayGen};
 use crate::color::linear_to_srgb8;
 use crate::cubemap::CubeMap;
+use crate::footprint::Spread;
 use crate::geometry::{PreparedObject, Shape};
 use crate::ibl::{
     Needs, PreparedEnvironment, glossy_fresnel, irradiance_over_pi, sample_specular, specular_fresnel,
 };
+use crate::interreflect::{Mirror, follow};
 use crate::material::Material;
 use crate::material::{ParamError, SurfacePoint, blend, fresnel, phong_with_ambient};
 use crate::mips::MipChain;
 use crate::optics::f0_from_ior;
 use crate::probe::{LocalProbe, depth_corrected};
-use crate::refract::{PATH_LOOKUPS, Path, Volume, trace};
+use crate::refract::{BOUNCES, Path, Volume, trace};
 use crate::scene::Scene;
 use crate::tonemap::expose_and_map;
 use glam::{Vec2, Vec3};
@@ -142,6 +144,13 @@ struct Frame<'a> {
     scene: &'a Scene,
     objects: Vec<Shaded<'a>>,
     sky: EnvParts<'a>,
+    /// The distance, in pixels, to the neighbours whose lookups give a sample's footprint:
+    /// the sample's share of its pixel (one for one sample, a half for four), so that the
+    /// samples' footprints tile the pixel as the GPU's one footprint covers it.
+    spacing: f32,
+    /// With exact reflections, what reflected rays can meet: every object, by its index
+    /// in `objects`.
+    mirrors: Vec<(usize, Mirror<'a>)>,
 }
 
 impl<'a> Frame<'a> {
@@ -178,7 +187,16 @@ impl<'a> Frame<'a> {
                 objects.push(Shaded { obj, material: &p.material, env, probe, depth: None, near: None });
             }
         }
-        Ok(Frame { scene, objects, sky: env })
+        let mirrors = if scene.exact_reflections() {
+            objects
+                .iter()
+                .enumerate()
+                .map(|(k, o)| (k, Mirror { object: o.obj, material: o.material }))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        Ok(Frame { scene, objects, sky: env, spacing: 1.0, mirrors })
     }
 }
 
@@ -297,33 +315,31 @@ fn shade_linear(frame: &Frame<'_>, rays: &RayGen, pos: Vec2) -> Vec3 {
     let dir_at = |p: Vec2| rays.dir(rays.ndc(p));
     let dir = dir_at(pos);
     if let Some((k, at, p)) = nearest(&frame.objects, rays, dir) {
-        return shade_surface(scene, &frame.objects[k], frame.sky, rays, pos, at, p);
+        return shade_surface(frame, k, rays, (pos, frame.spacing), at, p);
     }
     if scene.skybox {
         let sky = frame.sky;
-        let cube = sky.mips.base();
         // With a local probe the sky is the room around the eye, box-projected too.
         let look = |d: Vec3| e(scene.probe.lookup_dir(rays.eye, d));
-        let lod = cube.lod(look(dir), look(dir_at(pos + Vec2::X)), look(dir_at(pos + Vec2::Y)));
-        sky.mips.sample_lod(look(dir), lod)
+        let (dx, dy) = (Vec2::X * frame.spacing, Vec2::Y * frame.spacing);
+        sky.mips.sample_footprint(look(dir), (look(dir_at(pos + dx)), look(dir_at(pos + dy))), Spread::Sky)
     } else {
         scene.background
     }
 }
 
-/// Linear HDR radiance of the sample at `pos` whose primary ray meets `object` at `at`.
-#[allow(clippy::too_many_arguments)]
+/// Linear HDR radiance of the sample at `pos` whose primary ray meets object `k` of the
+/// frame at `at`; its footprint reaches `spacing` pixels to its neighbours.
 fn shade_surface(
-    scene: &Scene,
-    object: &Shaded<'_>,
-    sky: EnvParts<'_>,
+    frame: &Frame<'_>,
+    k: usize,
     rays: &RayGen,
-    pos: Vec2,
+    (pos, spacing): (Vec2, f32),
     at: Vec3,
     p: SurfacePoint,
 ) -> Vec3 {
+    let (scene, object, sky) = (frame.scene, &frame.objects[k], frame.sky);
     let (obj, env, probe, m) = (&object.obj, object.env, &object.probe, object.material);
-    let cube = env.mips.base();
     let e = |d: Vec3| scene.env_dir(d);
     let dir_at = |p: Vec2| rays.dir(rays.ndc(p));
     // What a neighbouring sample (one pixel over along `step`) sees of the same smooth
@@ -335,8 +351,9 @@ fn shade_surface(
         };
         on_patch(pos + step).map(|h| (h, false)).or_else(|| on_patch(pos - step).map(|h| (h, true)))
     };
-    let hx = neighbour_hit(Vec2::X);
-    let hy = neighbour_hit(Vec2::Y);
+    let (step_x, step_y) = (Vec2::X * spacing, Vec2::Y * spacing);
+    let hx = neighbour_hit(step_x);
+    let hy = neighbour_hit(step_y);
     // A neighbour's direction from its own (forward) or mirrored (backward) one; with
     // neither, `fallback`.
     let step_dir = |h: &Option<((Vec3, SurfacePoint), bool)>,
@@ -360,6 +377,11 @@ fn shade_surface(
     // With a dynamic cube, the lookup is depth-corrected from its capture point; a ray
     // that meets nothing it shows reads the environment (a mirror) or r (a rough lobe).
     let glossy = m.roughness > 0.0;
+    // Where a rough surface's lobe points: towards N from R at grazing angles.
+    let lobe_dir = |sp: &SurfacePoint| {
+        let r = sp.reflection();
+        if glossy { crate::ibl::dominant_dir(sp.n, r, m.roughness) } else { r }
+    };
     let look = |q: Vec3, r: Vec3| match object.depth {
         Some((depth, c)) => {
             depth_corrected(q - c, r, object.near.as_deref(), |x| depth.sample(e(x)).x).unwrap_or(r)
@@ -367,17 +389,36 @@ fn shade_surface(
         None => on_probe(q, r),
     };
     let reflected = |look: &dyn Fn(Vec3, Vec3) -> Vec3| {
-        let local = |h: &(Vec3, SurfacePoint)| look(h.0, h.1.reflection());
+        let local = |h: &(Vec3, SurfacePoint)| look(h.0, lobe_dir(&h.1));
         let r_env = local(&(at, p));
-        let beside = |step: Vec2| look(at, crate::optics::reflect(p.n, -dir_at(pos + step)));
-        (r_env, step_dir(&hx, r_env, &local, beside(Vec2::X)), step_dir(&hy, r_env, &local, beside(Vec2::Y)))
+        let beside = |step: Vec2| {
+            let r = crate::optics::reflect(p.n, -dir_at(pos + step));
+            look(at, if glossy { crate::ibl::dominant_dir(p.n, r, m.roughness) } else { r })
+        };
+        (r_env, step_dir(&hx, r_env, &local, beside(step_x)), step_dir(&hy, r_env, &local, beside(step_y)))
     };
-    let (r_env, rx, ry) = reflected(&look);
-    let lookup = |d: Vec3, lod: f32| {
+    // With exact reflections, each reflected ray first meets the other objects
+    // (interreflect::follow): the lookup is along the last direction, from where it leaves.
+    let exact = !frame.mirrors.is_empty() && m.env_mapping;
+    let ambient_of = |hit: &Material, n: Vec3| match (scene.diffuse_ibl, &env.irradiance) {
+        (true, Some(k)) => irradiance_over_pi(k, e(n)),
+        _ => Vec3::splat(hit.ambient),
+    };
+    let chain = |q: Vec3, r: Vec3| follow(&frame.mirrors, Some(k), q, r, &scene.light, &ambient_of);
+    let (r_env, rx, ry) = if exact {
+        reflected(&|q: Vec3, r: Vec3| {
+            let c = chain(q, r);
+            on_probe(c.from, c.dir)
+        })
+    } else {
+        reflected(&look)
+    };
+    // Along d, filtered by the footprint its neighbours' directions dx and dy give.
+    let lookup = |d: Vec3, dx: Vec3, dy: Vec3| {
         if glossy {
-            sample_specular(env.mips, env.prefiltered, e(d), m.roughness, lod)
+            sample_specular(env.mips, env.prefiltered, e(d), (e(dx), e(dy)), m.roughness)
         } else {
-            env.mips.sample_lod(e(d), lod)
+            env.mips.sample_footprint(e(d), (e(dx), e(dy)), Spread::Object)
         }
     };
     let misses = object.depth.is_some_and(|(depth, c)| {
@@ -386,9 +427,15 @@ fn shade_surface(
     let l_m = if misses && !glossy {
         // The environment itself, as the scene's probe reads it (the GPU's `sky_tex`).
         let (r_sky, sx, sy) = reflected(&on_probe);
-        sky.mips.sample_lod(e(r_sky), sky.mips.base().lod(e(r_sky), e(sx), e(sy)))
+        sky.mips.sample_footprint(e(r_sky), (e(sx), e(sy)), Spread::Object)
     } else {
-        lookup(r_env, cube.lod(e(r_env), e(rx), e(ry)))
+        lookup(r_env, rx, ry)
+    };
+    let l_m = if exact {
+        let c = chain(at, lobe_dir(&p));
+        c.add + c.weight * l_m
+    } else {
+        l_m
     };
     let t = &m.transmission;
     if !(m.env_mapping && t.is_on()) {
@@ -406,18 +453,24 @@ fn shade_surface(
         let (path, f_in) = trace(t, volume, at, p.n, p.v, iors[c], sigma);
         let (px, py) = (hx.map(|(h, b)| (path_of(&h, c), b)), hy.map(|(h, b)| (path_of(&h, c), b)));
         let mut l_t = Vec3::ZERO;
-        for k in 0..PATH_LOOKUPS {
+        for k in 0..path.len {
             let w = path.weights[k];
             if w == Vec3::ZERO {
                 continue;
             }
             let d = path.dirs[k];
-            let nb = |q: &Option<(Path, bool)>| match q {
-                Some((qp, false)) => qp.dirs[k],
-                Some((qp, true)) => 2.0 * d - qp.dirs[k],
-                None => d,
+            // The neighbours' k-th directions; past the hits every path traces (BOUNCES),
+            // the last of those footprints moved along, as the GPU's explicit one is.
+            let j = k.min(BOUNCES - 1);
+            let nb = |q: &Option<(Path, bool)>| {
+                let theirs = match q {
+                    Some((qp, false)) => qp.dirs[j],
+                    Some((qp, true)) => 2.0 * path.dirs[j] - qp.dirs[j],
+                    None => path.dirs[j],
+                };
+                d + (theirs - path.dirs[j])
             };
-            l_t += w * lookup(d, cube.lod(e(d), e(nb(&px)), e(nb(&py))));
+            l_t += w * lookup(d, nb(&px), nb(&py));
         }
         let f0 = f0_from_ior(1.0, iors[c]);
         (glossy_fresnel(f_in, f0, m.roughness, p.n_dot_v()), l_t)
@@ -452,10 +505,11 @@ pub fn render_linear(
     }
     let parts = EnvParts::of(env, scene)?;
     let dynamic = dynamic_env(scene, parts)?;
-    let frame = Frame::new(scene, parts, dynamic.as_ref(), true)?;
+    let offsets = settings.offsets();
+    let spacing = 1.0 / (offsets.len() as f32).sqrt();
+    let frame = Frame { spacing, ..Frame::new(scene, parts, dynamic.as_ref(), true)? };
     let (w, h) = (settings.width as usize, settings.height as usize);
     let rays = RayGen::new(camera, settings.width, settings.height);
-    let offsets = settings.offsets();
     let mut out = vec![Vec3::ZERO; w * h];
     out.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
         for (x, px) in row.iter_mut().enumerate() {

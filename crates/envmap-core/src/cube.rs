@@ -190,21 +190,43 @@ pub fn dir_to_face_uv(c: Vec3) -> (Face, Vec2) {
 }
 
 /// The face coordinates `(s / |ma|, t / |ma|)` in `[-1, 1]²` of cube-space direction `c`
-/// projected onto `face`'s plane, whether or not `face` is the one `c` selects. Texture
-/// derivatives use this: neighbouring lookups are measured on the centre's face.
+/// projected onto `face`'s plane, whether or not `face` is the one `c` selects.
 #[inline]
 pub fn face_st(face: Face, c: Vec3) -> Vec2 {
-    let (ma, s, t) = match face {
+    let (ma, s, t) = face_mst(face, c);
+    // Behind the plane there is no projection; clamp far away rather than divide by ~0.
+    let ma = ma.max(1e-6);
+    Vec2::new(s / ma, t / ma)
+}
+
+/// `(ma, s, t)` of cube-space vector `c` on `face` by the face table (signed: `ma` is
+/// positive for a direction that selects `face`). Linear in `c`.
+#[inline]
+pub fn face_mst(face: Face, c: Vec3) -> (f32, f32, f32) {
+    match face {
         Face::PosX => (c.x, -c.z, -c.y),
         Face::NegX => (-c.x, c.z, -c.y),
         Face::PosY => (c.y, c.x, c.z),
         Face::NegY => (-c.y, c.x, -c.z),
         Face::PosZ => (c.z, c.x, -c.y),
         Face::NegZ => (-c.z, -c.x, -c.y),
-    };
-    // Behind the plane there is no projection; clamp far away rather than divide by ~0.
-    let ma = ma.max(1e-6);
-    Vec2::new(s / ma, t / ma)
+    }
+}
+
+/// How the face coordinates `(s / ma, t / ma)` of direction `c` on the face it selects move
+/// when `c` moves by `dc`: the derivative, as a GPU takes a cube lookup's. Unlike the
+/// difference of two projections, it stays finite however far `dc` reaches (a pixel on a
+/// silhouette, whose neighbour looks elsewhere).
+#[inline]
+pub fn face_st_derivative(c: Vec3, dc: Vec3) -> Vec2 {
+    let (face, _) = dir_to_face_uv(c);
+    let (ma, s, t) = face_mst(face, c);
+    let (dma, ds, dt) = face_mst(face, dc);
+    // Zero or NaN: no face, no derivative.
+    if ma.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+        return Vec2::ZERO;
+    }
+    Vec2::new(ds * ma - s * dma, dt * ma - t * dma) / (ma * ma)
 }
 
 /// The cube-space direction through `(u, v)` on `face`; not normalised.

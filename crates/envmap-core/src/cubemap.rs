@@ -386,20 +386,6 @@ impl CubeMap {
         self.level0().bilinear(c)
     }
 
-    /// The level of detail a GPU would pick for a lookup along world direction `d` whose
-    /// neighbours one pixel to the right and one down look along `d_dx` and `d_dy`:
-    /// log2 of the larger footprint, in level-0 texels, both projected onto `d`'s face.
-    pub fn lod(&self, d: Vec3, d_dx: Vec3, d_dy: Vec3) -> f32 {
-        let c = world_to_cube(d);
-        let (face, _) = dir_to_face_uv(c);
-        let st = |v: Vec3| crate::cube::face_st(face, world_to_cube(v));
-        let p = st(d);
-        // Face coordinates span [-1, 1] across `size` texels.
-        let texels = |q: Vec2| (q - p).length() * self.size as f32 * 0.5;
-        let rho = texels(st(d_dx)).max(texels(st(d_dy)));
-        if rho > 0.0 { rho.log2() } else { 0.0 }
-    }
-
     /// The mean linear colour of all texels, weighted by the solid angle each covers.
     pub fn mean_radiance(&self) -> Vec3 {
         let n = self.size;

@@ -150,7 +150,15 @@ impl Builtin {
     /// and the outward normal there. For rays inside, such as light refracted in: the far
     /// root always, so that a start on the surface rounded to a hair outside cannot hit
     /// the surface it starts on.
+    ///
+    /// The cube's normal is the face of the slab the ray leaves through, not the one the
+    /// exit point is nearest: at an edge those can differ, and a ray reflected about the
+    /// wrong one heads out through the other face at once. A ray on the cube's surface
+    /// already heading out through a face (an edge's second face) leaves there, at 0.
     pub fn exit(self, o: Vec3, d: Vec3, t_min: f32) -> Option<(f32, Vec3)> {
+        if self == Builtin::Cube {
+            return cube_exit(o, d, t_min);
+        }
         let (_, t) = self.span(o, d)?;
         (t > t_min).then(|| (t, self.normal_at(o + t * d)))
     }
@@ -172,6 +180,33 @@ pub fn slabs(o: Vec3, d: Vec3, lo: Vec3, hi: Vec3) -> (f32, f32) {
     let inv = d.recip();
     let (ta, tb) = ((lo - o) * inv, (hi - o) * inv);
     (ta.min(tb).max_element(), ta.max(tb).min_element())
+}
+
+/// Where a ray inside `[-1, 1]³` (or on its surface) leaves it: the nearest far plane of
+/// the three slabs, and that slab's outward normal (see [`Builtin::exit`]).
+fn cube_exit(o: Vec3, d: Vec3, t_min: f32) -> Option<(f32, Vec3)> {
+    let inv = d.recip();
+    let (ta, tb) = ((Vec3::NEG_ONE - o) * inv, (Vec3::ONE - o) * inv);
+    let (near, far) = (ta.min(tb), ta.max(tb));
+    // The far plane of each slab; a slab the ray runs along (NaN, or infinite) never ends it.
+    let far = Vec3::from_array(far.to_array().map(|t| if t.is_nan() { f32::INFINITY } else { t }));
+    let axis = if far.x <= far.y && far.x <= far.z {
+        0
+    } else if far.y <= far.z {
+        1
+    } else {
+        2
+    };
+    let t = far[axis];
+    // Behind the start by more than rounding, or missing the box: not inside.
+    let slack = 16.0 * t_min;
+    if !(t.is_finite() && t > -slack && near.max_element() <= t + slack) {
+        return None;
+    }
+    let mut n = Vec3::ZERO;
+    n[axis] = d[axis].signum();
+    // Far enough to leave the start's face, or right here through the next one.
+    Some((if t > t_min { t } else { 0.0 }, n))
 }
 
 /// The outward normal of the face of `[-1, 1]³` that `p` lies on (its dominant axis).

@@ -47,9 +47,11 @@ pub mod cube;
 pub mod cubemap;
 #[cfg(feature = "flip")]
 pub mod flip;
+pub mod footprint;
 pub mod geometry;
 pub mod ibl;
 pub mod inspect;
+pub mod interreflect;
 pub mod ktx;
 pub mod load;
 pub mod material;
@@ -76,4 +78,4 @@ pub use load::{EnvError, Layout, LoadOptions, LoadedEnv, load_environment};
 pub use material::{DirectionalLight, F0, F0Preset, Material, MaterialPreset, Transmission};
 pub use params::ParamError;
 pub use probe::LocalProbe;
-pub use scene::{DynamicReflections, Prop, Scene};
+pub use scene::{DynamicMethod, DynamicReflections, Prop, Scene};

@@ -83,6 +83,22 @@ impl MipChain {
         self.sample_cube_lod(world_to_cube(d), lod)
     }
 
+    /// The environment as one pixel sees it along unit world direction `d`, its neighbours
+    /// one pixel to the right and one down looking along `d_dx` and `d_dy`: the taps of its
+    /// [`footprint`](crate::footprint) (an object's or the sky's), the GPU's
+    /// `footprint_lookup`.
+    pub fn sample_footprint(
+        &self,
+        d: Vec3,
+        (d_dx, d_dy): (Vec3, Vec3),
+        spread: crate::footprint::Spread,
+    ) -> Vec3 {
+        let c = world_to_cube(d);
+        let (dx, dy) = (world_to_cube(d_dx) - c, world_to_cube(d_dy) - c);
+        let f = crate::footprint::footprint(self.base().size(), c, dx, dy, spread);
+        f.filter(c, |q, lod| self.sample_cube_lod(q, lod))
+    }
+
     /// Trilinear lookup along a cube-space direction at level of detail `lod`.
     pub fn sample_cube_lod(&self, c: Vec3, lod: f32) -> Vec3 {
         let max = (self.len() - 1) as f32;
@@ -146,13 +162,6 @@ mod tests {
         assert_eq!(chain.sample_lod(d, 0.0), cube.sample(d));
         assert_eq!(chain.sample_lod(d, -3.0), cube.sample(d));
         assert_eq!(chain.sample_lod(d, f32::NAN), cube.sample(d));
-        // A footprint of one texel is level 0; of four texels, level 2.
-        let texel = 2.0 / 64.0;
-        let face_centre = Vec3::NEG_Z; // world −Z is the +Z face's centre
-        let right = Vec3::new(texel, 0.0, -1.0);
-        assert!(cube.lod(face_centre, right, face_centre).abs() < 0.01);
-        let four = Vec3::new(4.0 * texel, 0.0, -1.0);
-        assert!((cube.lod(face_centre, face_centre, four) - 2.0).abs() < 0.01);
         // Halfway between levels blends them.
         let mid = chain.sample_lod(d, 1.5);
         let (a, b) = (chain.sample_lod(d, 1.0), chain.sample_lod(d, 2.0));

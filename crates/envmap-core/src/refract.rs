@@ -15,9 +15,14 @@
 //!
 //! - **solid sphere or cube**: exact. The ray refracts in, meets the far side (the
 //!   analytic second interface), and there splits: `1 − F` leaves, refracted, and `F`
-//!   reflects inside and goes on (all of it under total internal reflection). After
-//!   [`BOUNCES`] inner hits what is left is looked up along its last direction, so no
-//!   energy is lost: in a white environment a clear object is white.
+//!   reflects inside and goes on (all of it under total internal reflection). The path
+//!   is followed until what is still inside is under [`RESIDUAL`] of the light the pixel
+//!   shows ([`settled`]), at most [`MAX_BOUNCES`] inner hits, and only that last rest is
+//!   looked up along its last direction, so no energy is lost (in a white environment a
+//!   clear object is white) and almost none is guessed. A glass cube seen at a grazing
+//!   angle traps light by total internal reflection for dozens of hits: the six hits
+//!   this once stopped at left 11–15 % of it to the guess, measured against a path
+//!   tracer (`tests/data/truth`).
 //! - **solid mesh** (a glTF model): the thickness approximation of
 //!   `KHR_materials_volume`: the ray refracts in and is looked up along that direction
 //!   after crossing [`Transmission::thickness`] of absorbing material; the second
@@ -38,35 +43,50 @@ use crate::material::Transmission;
 use crate::optics::{reflect, refract};
 use glam::Vec3;
 
-/// Inner hits traced in a solid sphere or cube before the rest is looked up along its
-/// last direction. Each hit lets `1 − F` out; with glass (F ≈ 0.04 head-on) two hits
-/// leave under 0.2 % inside, but a cube traps light by total internal reflection, which
-/// is what the later hits are for.
+/// Inner hits always traced in a solid sphere or cube, each looked up with its own
+/// footprint (on the GPU: in uniform control flow, where derivatives are taken). The
+/// later hits, while the path has not [`settled`], reuse the last of these footprints.
 pub const BOUNCES: usize = 6;
 
-/// Environment lookups a path makes: one a bounce, and the rest.
-pub const PATH_LOOKUPS: usize = BOUNCES + 1;
+/// The most inner hits a path follows.
+pub const MAX_BOUNCES: usize = 64;
+
+/// The most of the light a pixel shows that may be left inside, to be looked up along
+/// the path's last direction: 1 %.
+pub const RESIDUAL: f32 = 0.01;
+
+/// Environment lookups a path may make: one a bounce, and the rest.
+pub const PATH_LOOKUPS: usize = MAX_BOUNCES + 1;
+
+/// Whether a path may stop: after [`BOUNCES`] inner hits, once what is still inside
+/// (`throughput` of the light that entered, which is `1 − f_in` of the light the pixel
+/// shows) is under [`RESIDUAL`], or after [`MAX_BOUNCES`].
+pub fn settled(bounces: usize, f_in: f32, throughput: Vec3) -> bool {
+    bounces >= MAX_BOUNCES || (bounces >= BOUNCES && (1.0 - f_in) * throughput.max_element() < RESIDUAL)
+}
 
 /// What the light that entered the object brings back out along one index's path: the
 /// environment along each direction, times its weight (per colour channel, which
 /// absorption tints), summed. Unused entries weigh 0.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Path {
-    /// Unit directions to look the environment up along.
+    /// Unit directions to look the environment up along (the first `len`).
     pub dirs: [Vec3; PATH_LOOKUPS],
     /// Their weights: what fraction of the light that entered leaves along each, per
     /// channel.
     pub weights: [Vec3; PATH_LOOKUPS],
+    /// How many lookups the path makes; the last of a solid's is its rest, guessed.
+    pub len: usize,
 }
 
 impl Path {
     fn new(fallback: Vec3) -> Self {
-        Path { dirs: [fallback; PATH_LOOKUPS], weights: [Vec3::ZERO; PATH_LOOKUPS] }
+        Path { dirs: [fallback; PATH_LOOKUPS], weights: [Vec3::ZERO; PATH_LOOKUPS], len: 1 }
     }
 
     /// The sum of the weights: 1 in every channel without absorption, by construction.
     pub fn total(&self) -> Vec3 {
-        self.weights.iter().sum()
+        self.weights[..self.len].iter().sum()
     }
 }
 
@@ -109,6 +129,7 @@ pub fn trace(
         path.weights[0] = (1.0 - f) * a * k;
         path.dirs[1] = reflect(n, v);
         path.weights[1] = (1.0 - f) * f * a * a * k;
+        path.len = 2;
         return (path, f_in);
     }
     // Entering a denser medium never reflects totally.
@@ -121,7 +142,7 @@ pub fn trace(
         Volume::Exact(object) => {
             let (mut pos, mut dir, mut thr) = (p, t1, Vec3::ONE);
             let mut k = 0;
-            while k < BOUNCES {
+            while !settled(k, f_in, thr) {
                 let Some((dist, n_out)) = object.exit(pos, dir) else { break };
                 thr *= (-sigma * dist).exp();
                 pos += dist * dir;
@@ -137,8 +158,9 @@ pub fn trace(
                 k += 1;
             }
             // What is still inside, looked up along where it is going.
-            path.dirs[BOUNCES] = dir;
-            path.weights[BOUNCES] = thr;
+            path.dirs[k] = dir;
+            path.weights[k] = thr;
+            path.len = k + 1;
         }
     }
     (path, f_in)
@@ -147,7 +169,7 @@ pub fn trace(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::{SceneObject, Shape};
+    use crate::geometry::{SceneObject, Shape, Transform};
     use crate::material::MaterialPreset;
     use crate::optics::*;
 
@@ -237,7 +259,7 @@ mod tests {
                         "{name} {i}: {}",
                         path.total()
                     );
-                    assert!(path.dirs.iter().all(|d| close(d.length(), 1.0, 1e-4)));
+                    assert!(path.dirs[..path.len].iter().all(|d| close(d.length(), 1.0, 1e-4)));
                 }
             }
         }
@@ -286,6 +308,51 @@ mod tests {
         // Refracted: sin t = sin 45° / 1.5 = 0.471, so the ray meets the −Z face at 62°.
         assert_eq!(path.weights[0], Vec3::ZERO, "total internal reflection at the first inner hit");
         assert!((path.total() - Vec3::ONE).abs().max_element() < 1e-5);
+    }
+
+    #[test]
+    fn no_path_leaves_more_than_a_hundredth_of_the_light_to_a_guess() {
+        // Glass, water and diamond spheres and cubes (one turned), every entry point of a
+        // fine grid over the visible half, grazing ones included, both Fresnel formulas.
+        let turned = Transform {
+            rotation: glam::Quat::from_euler(glam::EulerRot::XYZ, 0.3, 0.7, 0.2),
+            ..Default::default()
+        };
+        let shapes = [
+            SceneObject::new(Shape::Sphere).prepare().unwrap(),
+            SceneObject::new(Shape::Cube).prepare().unwrap(),
+            SceneObject { shape: Shape::Cube, transform: turned }.prepare().unwrap(),
+        ];
+        let eye = Vec3::new(0.0, 0.0, 6.0);
+        let mut worst = 0.0f32;
+        let mut long = 0;
+        for (k, obj) in shapes.iter().enumerate() {
+            for ior in [1.33, 1.5, 2.42] {
+                for exact in [false, true] {
+                    let t = Transmission { ior, exact_fresnel: exact, ..glass(false) };
+                    for i in 0..=120 {
+                        for j in 0..=120 {
+                            let at = Vec3::new(-1.8 + 0.03 * i as f32, -1.8 + 0.03 * j as f32, 0.0);
+                            let d = (at - eye).normalize();
+                            let Some((dist, n)) = obj.intersect(eye, d) else { continue };
+                            let (path, f_in) =
+                                trace(&t, Volume::Exact(obj), eye + dist * d, n, -d, ior, Vec3::ZERO);
+                            let guessed = (1.0 - f_in) * path.weights[path.len - 1].max_element();
+                            worst = worst.max(guessed);
+                            assert!(
+                                guessed <= RESIDUAL,
+                                "shape {k}, n {ior}, exact {exact}, {at}: {guessed} after {} lookups, f_in {f_in}",
+                                path.len
+                            );
+                            assert!((path.total() - Vec3::ONE).abs().max_element() < 1e-4);
+                            long += (path.len > BOUNCES + 1) as usize;
+                        }
+                    }
+                }
+            }
+        }
+        // The longer paths are there: six hits would not do.
+        assert!(long > 100, "{long} paths past six hits; worst guess {worst}");
     }
 
     #[test]

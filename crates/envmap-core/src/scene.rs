@@ -25,19 +25,44 @@ pub struct Prop {
     pub material: Material,
 }
 
-/// The main object's reflections from a cube map captured at its centre, of the scene
-/// around it (the sky and every other object), instead of the environment: objects then
-/// reflect each other.
+/// Objects that reflect each other: the main object's reflections from a cube map
+/// captured at its centre, of the scene around it (the sky and every other object),
+/// instead of the environment; or every object's reflected rays traced among the others
+/// exactly ([`DynamicMethod::Exact`], [`crate::interreflect`]).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct DynamicReflections {
-    /// Capture and use the dynamic cube map.
+    /// Objects reflect each other.
     pub on: bool,
+    /// How.
+    pub method: DynamicMethod,
     /// Its face size in texels.
     pub size: u32,
     /// Faces captured a frame once the cube is whole (1 to 6; the GPU renderer's budget,
     /// the CPU always captures all six).
     pub faces_per_frame: u32,
+}
+
+/// How objects reflect each other.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum DynamicMethod {
+    /// The main object reads a cube map captured around it (depth-corrected): what a game
+    /// engine does, and what a glTF model needs to be seen.
+    #[default]
+    Cube,
+    /// Every object's reflected rays meet the other built-in shapes exactly, one surface
+    /// deeper where they meet a mirror.
+    Exact,
+}
+
+impl DynamicMethod {
+    /// The name in scene files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            DynamicMethod::Cube => "cube",
+            DynamicMethod::Exact => "exact",
+        }
+    }
 }
 
 impl DynamicReflections {
@@ -47,7 +72,7 @@ impl DynamicReflections {
 
 impl Default for DynamicReflections {
     fn default() -> Self {
-        DynamicReflections { on: false, size: 256, faces_per_frame: 6 }
+        DynamicReflections { on: false, method: DynamicMethod::Cube, size: 256, faces_per_frame: 6 }
     }
 }
 
@@ -233,9 +258,18 @@ impl Scene {
         Some(self.props.iter().map(bound).collect())
     }
 
-    /// Whether the main object reads a dynamic cube map (on, and there is a main object).
+    /// Whether the main object reads a dynamic cube map (on, by a cube, and there is a
+    /// main object).
     pub fn dynamic_on(&self) -> bool {
-        self.dynamic.on && self.object.is_some() && self.material.env_mapping
+        self.dynamic.on
+            && self.dynamic.method == DynamicMethod::Cube
+            && self.object.is_some()
+            && self.material.env_mapping
+    }
+
+    /// Whether objects' reflections meet the others exactly ([`crate::interreflect`]).
+    pub fn exact_reflections(&self) -> bool {
+        self.dynamic.on && self.dynamic.method == DynamicMethod::Exact
     }
 
     /// `(cos φ, sin φ)` of the environment's rotation φ, the convention's turn included

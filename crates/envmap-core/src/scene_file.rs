@@ -14,8 +14,9 @@
 //! [light]                       # optional
 //! direction = [1.0, 1.0, 0.6]
 //!
-//! [dynamic]                     # optional: the first object reflects the others
+//! [dynamic]                     # optional: objects reflect each other
 //! on = true
+//! method = "cube"               # the first object's captured cube map, or "exact": traced
 //! size = 256                    # face size of the captured cube map
 //!
 //! [probe]                       # optional: a local (box-projected) probe
@@ -117,6 +118,7 @@ struct LightDoc {
 #[serde(deny_unknown_fields)]
 struct DynamicDoc {
     on: Option<bool>,
+    method: Option<String>,
     size: Option<u32>,
     faces_per_frame: Option<u32>,
 }
@@ -214,6 +216,13 @@ pub fn parse(text: &str, dir: &Path) -> Result<SceneFile, String> {
     }
     if let Some(d) = &doc.dynamic {
         scene.dynamic.on = d.on.unwrap_or(true);
+        if let Some(m) = &d.method {
+            scene.dynamic.method = match m.as_str() {
+                "cube" => crate::DynamicMethod::Cube,
+                "exact" => crate::DynamicMethod::Exact,
+                _ => return Err(format!("dynamic method: {m:?} is not one of cube, exact")),
+            };
+        }
         scene.dynamic.size = d.size.unwrap_or(scene.dynamic.size);
         scene.dynamic.faces_per_frame = d.faces_per_frame.unwrap_or(scene.dynamic.faces_per_frame);
     }
@@ -345,6 +354,7 @@ mod tests {
             distance = 8.0
             [dynamic]
             size = 128
+            method = "exact"
             [[objects]]
             shape = "sphere"
             position = [-1.2, 0.0, 0.0]
@@ -375,7 +385,7 @@ mod tests {
         let turned = s.props[1].object.transform.rotation * Vec3::X;
         assert!((turned - Vec3::NEG_Z).length() < 1e-5, "{turned}");
         assert_eq!(s.props[1].material.roughness, 0.4);
-        assert!(s.dynamic.on && s.dynamic.size == 128);
+        assert!(s.dynamic.on && s.dynamic.size == 128 && s.exact_reflections());
         let cam = f.camera.unwrap();
         assert_eq!((cam.yaw_deg, cam.distance), (30.0, 8.0));
         assert_eq!(f.environment.as_deref(), Some("/scenes/faces/creek"));
@@ -431,6 +441,7 @@ mod tests {
         assert!(err("[[objects]]\nshape = \"cube\"\nscale = 0.0").contains("scale"));
         assert!(err("[light]\ndirection = [0.0, 0.0, 0.0]").contains("light"));
         assert!(err("[dynamic]\nsize = 1").contains("dynamic cube size"));
+        assert!(err("[dynamic]\nmethod = \"mirror\"").contains("cube, exact"));
         assert!(err("[camera]\ndistance = -2.0").contains("camera"));
         assert!(err("objects = 3").contains("objects"));
         // A model first is fine, resolved against the file's folder.

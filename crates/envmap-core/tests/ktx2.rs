@@ -242,8 +242,10 @@ fn bad_files_are_refused_with_a_reason() {
 fn baked_maps_are_the_prefilter_and_the_harmonics() {
     let Some(env) = venice() else { return };
     let baked = bake(env.clone());
-    let prepared = PreparedEnvironment::with(env, Needs { mips: true, prefiltered: true, sh9: true });
-    let chain = prepared.prefiltered().unwrap();
+    let prepared = PreparedEnvironment::with(env, Needs { mips: true, prefiltered: false, sh9: true });
+    // The engines' layout: roughness i / (levels - 1).
+    let chain =
+        envmap_core::ibl::prefilter_with(prepared.mips().unwrap(), envmap_core::ibl::engine_level_roughness);
     assert_eq!(baked.specular.len(), chain.len());
     for (a, b) in baked.specular.iter().zip(chain) {
         assert_eq!(a.size(), b.size());
@@ -266,7 +268,8 @@ fn baked_maps_are_the_prefilter_and_the_harmonics() {
     let Some(ldr) = creek() else { return };
     let baked = bake(ldr);
     assert!(baked.specular.iter().all(CubeMap::is_hdr));
-    let blurred = baked.specular.last().unwrap().texel(Face::PosX, 3, 3);
+    let last = baked.specular.last().unwrap();
+    let blurred = last.texel(Face::PosX, last.size() / 2, last.size() / 2);
     let codes = |v: f32| (0..=255u8).any(|k| (srgb8_to_linear([k, k, k]).x - v).abs() < 1e-7);
     assert!(!(codes(blurred.x) && codes(blurred.y) && codes(blurred.z)), "{blurred}");
 }

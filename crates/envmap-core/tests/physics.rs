@@ -56,7 +56,11 @@ fn cameras() -> Vec<OrbitCamera> {
 }
 
 fn close8(a: [u8; 3], b: [u8; 3]) -> bool {
-    a.iter().zip(b).all(|(x, y)| x.abs_diff(y) <= 1)
+    within(a, b, 1)
+}
+
+fn within(a: [u8; 3], b: [u8; 3], codes: u8) -> bool {
+    a.iter().zip(b).all(|(x, y)| x.abs_diff(y) <= codes)
 }
 
 #[test]
@@ -69,8 +73,10 @@ fn metal_sphere_centre_shows_what_is_behind_the_camera() {
             let back = (cam.eye() - cam.target).normalize();
             let want = linear_to_srgb8(env.sample(back));
             let got = centre_pixel(&scene, &cam, &env);
+            // Within 3 codes: the mirror's lookup is filtered over the pixel's footprint
+            // (under a texel here, but a sharp edge there moves a code or two).
             assert!(
-                close8(got, want),
+                within(got, want, 3),
                 "{} yaw {} pitch {}: {got:?} vs {want:?}",
                 env.label(),
                 cam.yaw_deg,

@@ -193,10 +193,12 @@ fn the_dynamic_cube_map_reflects_the_neighbour_the_distant_one_cannot() {
         means.push((name, m));
     }
     let names: Vec<&str> = means.iter().map(|m| m.0).collect();
-    assert_eq!(names, ["distant", "dynamic"], "no box projection in a distant sky");
-    let (distant, dynamic) = (means[0].1, means[1].1);
+    assert_eq!(names, ["distant", "dynamic", "exact"], "no box projection in a distant sky");
+    let (distant, dynamic, exact) = (means[0].1, means[1].1, means[2].1);
     assert!(dynamic <= DYNAMIC_MAX, "dynamic {dynamic}");
     assert!(distant >= DISTANT_OVER_DYNAMIC * dynamic, "distant {distant} vs dynamic {dynamic}");
+    // Traced among the objects, the neighbour is seen from the reflecting point itself.
+    assert!(exact < dynamic, "exact {exact} vs dynamic {dynamic}");
 }
 
 #[test]

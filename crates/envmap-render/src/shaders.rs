@@ -58,13 +58,15 @@ pub const LAYER: Module = module(wgsl!("layer.wgsl"), &[COLOUR]);
 pub const OBJECT: Module = module(wgsl!("object.wgsl"), &[CUBE]);
 /// The split-sum Fresnel and the SH irradiance (`envmap_core::ibl`).
 pub const IBL: Module = module(wgsl!("ibl.wgsl"), &[MATERIAL]);
+/// Exact reflections of the scene's other objects (`envmap_core::interreflect`).
+pub const INTERREFLECT: Module = module(wgsl!("interreflect.wgsl"), &[CUBE, MATERIAL, OBJECT, IBL]);
 /// Depth-corrected lookups in a dynamic cube (`envmap_core::probe::depth_corrected`).
 pub const DYNAMIC: Module = module(wgsl!("dynamic.wgsl"), &[CUBE, OBJECT]);
 /// Light through the object (`envmap_core::refract::trace`).
 pub const TRANSMISSION: Module = module(wgsl!("transmission.wgsl"), &[CUBE, REFRACT, OBJECT]);
 
 /// Every module.
-pub const MODULES: [Module; 13] = [
+pub const MODULES: [Module; 14] = [
     COLOUR,
     CUBE,
     TONEMAP,
@@ -76,6 +78,7 @@ pub const MODULES: [Module; 13] = [
     LAYER,
     OBJECT,
     IBL,
+    INTERREFLECT,
     DYNAMIC,
     TRANSMISSION,
 ];
@@ -147,7 +150,7 @@ pub const SKYBOX: Shader = Shader::new(wgsl!("skybox.wgsl"), &[CUBE, TONEMAP, CO
 /// paths, dynamic reflections and refraction.
 pub const REFLECT: Shader = Shader::new(
     wgsl!("reflect.wgsl"),
-    &[CUBE, TONEMAP, COLOUR, OUTPUT, MATERIAL, REFRACT, OBJECT, IBL, DYNAMIC, TRANSMISSION],
+    &[CUBE, TONEMAP, COLOUR, OUTPUT, MATERIAL, REFRACT, OBJECT, IBL, INTERREFLECT, DYNAMIC, TRANSMISSION],
 );
 /// Cube-map mip generation by render passes.
 pub const MIPMAP: Shader = Shader::new(wgsl!("mipmap.wgsl"), &[CUBE, FULLSCREEN]);

@@ -88,8 +88,8 @@ pub struct ObjectUniforms {
     pub roughness: f32,
     /// 2^exposure.
     pub exposure_scale: f32,
-    /// Last level of the prefiltered chain.
-    pub max_lod: f32,
+    /// The roughness's level in the prefiltered chain (`envmap_core::ibl::roughness_lod`).
+    pub glossy_lod: f32,
     /// Padding to 16 bytes.
     pub _pad: u32,
     /// World to the built-in shape's unit space.
@@ -102,8 +102,8 @@ pub struct ObjectUniforms {
     pub exact_fresnel: u32,
     /// How many of `near` hold bounds; more than 8: none known, always search.
     pub near_count: u32,
-    /// Padding to 16 bytes.
-    pub _pad1: u32,
+    /// With exact reflections, this object's index in the scene's list ([`ExactObjects`]).
+    pub exact_self: u32,
     /// The local probe.
     pub probe: ProbeUniforms,
     /// With a dynamic cube, the other objects' bounding spheres about the capture point
@@ -305,7 +305,7 @@ impl ObjectUniforms {
             material_from_model: (object.shape == Shape::Model) as u32,
             roughness: m.roughness,
             exposure_scale: scene.exposure_scale(),
-            max_lod: env.prefilter_levels.saturating_sub(1) as f32,
+            glossy_lod: envmap_core::ibl::roughness_lod(m.roughness, env.prefilter_levels),
             _pad: 0,
             world_to_local: object.transform.matrix().inverse().to_cols_array_2d(),
             clear: ClearUniforms::new(t),
@@ -317,11 +317,65 @@ impl ObjectUniforms {
             },
             exact_fresnel: t.exact_fresnel as u32,
             near_count: 0,
-            _pad1: 0,
+            exact_self: u32::MAX,
             probe: ProbeUniforms::new(&scene.probe),
             near: [[0.0; 4]; 8],
             capture: [0.0; 4],
         }
+    }
+}
+
+/// One object a reflected ray can meet: `ExactObject` in `shaders/interreflect.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct ExactObject {
+    /// World to the shape's unit space.
+    pub world_to_local: [[f32; 4]; 4],
+    /// Linear base colour (w unused).
+    pub base_color: [f32; 4],
+    /// F0 (0 with environment mapping off), shininess, specular, ambient.
+    pub params: [f32; 4],
+    /// The shape (1 sphere, 2 cube, 3 plane), its index in the scene's list; zw unused.
+    pub shape: [u32; 4],
+}
+
+/// The scene's built-in objects as reflected rays meet them (`ExactObjects` in
+/// `shaders/interreflect.wgsl`; `envmap_core::interreflect`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct ExactObjects {
+    /// x: how many of `objects` hold one.
+    pub count: [u32; 4],
+    /// The main object (index 0) and the props, in the scene's order; a model left out.
+    pub objects: [ExactObject; envmap_core::interreflect::CAPACITY],
+}
+
+impl ExactObjects {
+    /// `scene`'s objects, with exact reflections on; none otherwise.
+    pub fn of(scene: &Scene) -> Box<ExactObjects> {
+        let mut out: Box<ExactObjects> = Box::new(Zeroable::zeroed());
+        if !scene.exact_reflections() {
+            return out;
+        }
+        let mut n = 0;
+        for (k, (object, m)) in scene.objects().enumerate().take(envmap_core::interreflect::CAPACITY) {
+            let shape = match object.shape {
+                Shape::Sphere => 1,
+                Shape::Cube => 2,
+                Shape::Plane => 3,
+                Shape::Model => continue,
+            };
+            let f0 = if m.env_mapping { m.f0.get() } else { 0.0 };
+            out.objects[n] = ExactObject {
+                world_to_local: object.transform.matrix().inverse().to_cols_array_2d(),
+                base_color: m.base_color.extend(0.0).to_array(),
+                params: [f0, m.shininess, m.specular, m.ambient],
+                shape: [shape, k as u32, 0, 0],
+            };
+            n += 1;
+        }
+        out.count[0] = n as u32;
+        out
     }
 }
 

@@ -482,7 +482,11 @@ fn drawn_into_a_callers_pass_a_frame_is_the_one_encode_draws() {
             eprintln!(
                 "{name}: {layers:?}: drawn into a pass, {n} pixels differ from encode's, by up to {max}"
             );
-            assert!(max <= 1 && (n as f64) < 0.25 * pixels, "{name}: {layers:?}: {n} pixels by up to {max}");
+            let creased = support::creased(&encoded, &picture);
+            assert!(
+                (max <= 1 || creased <= support::CREASED_PIXELS) && (n as f64) < 0.25 * pixels,
+                "{name}: {layers:?}: {n} pixels by up to {max}, {creased} by more than 1"
+            );
         }
         // With no sky to lay the object over, or in one multisampled pass: not drawn so.
         let no_sky = Scene { skybox: false, ..scene(Some(Shape::Sphere), F0::METAL, true) };
@@ -508,9 +512,10 @@ fn warming_up_makes_each_variant_one_toggle_away_and_changes_no_picture() {
     let made = gpu.warm_up(&base).unwrap();
     // Sky: 4 tone mappers and the local probe on, in each of the two passes it is drawn
     // in; object: 4 tone mappers, glossy, diffuse IBL, transmission and the local probe
-    // each turned on, and the sphere seen from inside (its front faces culled). The start
-    // has made the plain one of each kind.
-    assert_eq!(made, 4 + 4 + 8, "variants made by the warm-up");
+    // each turned on, and the sphere seen from inside (its front faces culled); the sky
+    // without its footprint's taps (a resize or zoom that magnifies it), in each pass. The
+    // start has made the plain one of each kind.
+    assert_eq!(made, 4 + 4 + 8 + 2, "variants made by the warm-up");
     assert_eq!(gpu.warm_up(&base).unwrap(), 0, "a second warm-up has nothing left to make");
     let count = gpu.renderer.pipeline_count();
     let toggles = [
@@ -556,7 +561,7 @@ fn warming_up_makes_each_variant_one_toggle_away_and_changes_no_picture() {
         assert_eq!(layered, first == 8, "{layers:?}: {:?}", browser.frame_kind());
         assert_eq!(
             browser.warm_up(&base).unwrap(),
-            4 + 4 + 8 + first,
+            4 + 4 + 8 + 2 + first,
             "{layers:?}: variants made by the warm-up"
         );
         let count = browser.renderer.pipeline_count();

@@ -232,9 +232,9 @@ fn gpu_prefilter_matches_the_cpu_prefilter() {
     let p = e.prefiltered.as_ref().expect("made for the rough sphere");
     assert!(p.on_gpu, "Rgba8UnormSrgb is renderable everywhere");
     assert!(p.ms().is_some_and(|ms| ms > 0.0), "the submitted-work callback reported its time");
-    assert_eq!(p.levels, 6);
+    assert_eq!(p.levels, 7);
     let chain = envmap_core::ibl::prefilter(&envmap_core::mips::MipChain::build(cube.clone()));
-    assert_eq!(chain.len(), 6);
+    assert_eq!(chain.len(), 7);
     let (mut report, mut failures) = (Vec::new(), Vec::new());
     for level in 0..p.levels {
         for face in [Face::PosY, Face::PosZ] {

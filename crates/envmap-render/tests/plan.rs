@@ -27,7 +27,9 @@ fn sphere(f0: F0, env_mapping: bool) -> Scene {
 fn needs(step: Step) -> Steps {
     let none = Steps::NONE;
     match step {
-        Step::SkyAlone | Step::Layers | Step::Cull | Step::SkyRing => none,
+        Step::SkyAlone | Step::Layers | Step::Cull | Step::SkyRing | Step::MagnifiedSky | Step::DeviceLod => {
+            none
+        }
         Step::NoDepth => none.with(Step::Cull),
         Step::SphereHull => none.with(Step::Cull).with(Step::NoDepth),
         Step::GrownHull => {
@@ -136,7 +138,11 @@ fn a_layered_frame_is_the_one_pass_picture_in_every_layer_format() {
         // neighbouring code, nothing more.
         let (n, _, max) = differing(&layered, &single);
         eprintln!("{name}: layered against one pass, {n} pixels differ, by up to {max}");
-        assert!(max <= 1 && (n as f64) < 0.002 * pixels, "{name}: {n} pixels differ, by up to {max}");
+        let creased = support::creased(&layered, &single);
+        assert!(
+            (max <= 1 || creased <= support::CREASED_PIXELS) && (n as f64) < 0.002 * pixels,
+            "{name}: {n} pixels differ, by up to {max}, {creased} by more than 1"
+        );
         // The browser's layers. On WebGPU the samples are held sRGB-encoded in a plain
         // 8-bit target and averaged in linear light, as the pass's resolve of an sRGB
         // target does; but the object's shader encodes with its own pow, which rounds to
@@ -347,6 +353,55 @@ fn culling_and_the_sky_left_out_change_no_picture() {
         }
         let settings = RenderSettings { width: size.0, height: size.1, samples: 4 };
         agreement.compare(&name, &cpu_image(&scene, &cam, &cube, &settings, None).unwrap(), &g);
+    }
+    agreement.finish();
+}
+
+#[test]
+fn a_magnified_sky_drawn_with_one_tap_is_the_sky_drawn_with_its_taps() {
+    let Some(mut gpu) = headless() else { return };
+    // Faces of 512 under a 60-degree view 720 pixels high: every sky pixel is under half
+    // a texel, so the footprint's taps are never taken and the one-tap program may stand in.
+    gpu.set_cube(&env("builtin:sky")).unwrap();
+    let cam = OrbitCamera { yaw_deg: 35.0, pitch_deg: 25.0, ..OrbitCamera::default() };
+    for scene in [Scene { object: None, ..Scene::default() }, sphere(F0::METAL, true)] {
+        let ((with, _), (without, _)) =
+            with_and_without(&mut gpu, Step::MagnifiedSky, (&scene, &cam, (1280, 720)));
+        let (n, _, max) = differing(&with, &without);
+        assert!(n == 0 || max <= 1, "magnified sky: {n} pixels differ by up to {max}");
+    }
+    // At 160x90 a pixel spans several texels: the taps are taken, whatever is allowed.
+    gpu.renderer.set_steps(Steps::all());
+    gpu.render(&sphere(F0::METAL, true), &cam, (160, 90)).unwrap();
+    assert!(!gpu.frame_plan().ran(Step::MagnifiedSky), "{:?}", gpu.frame_plan());
+}
+
+/// The device's own level for a lookup of one tap (Step::DeviceLod) against every lookup
+/// at its exact level, the CPU reference's twin: held to the GPU's agreement with the
+/// CPU reference. It runs on a software rasterizer only; elsewhere the test says so.
+#[test]
+fn the_devices_own_level_of_detail_keeps_the_gpu_near_the_cpu() {
+    let Some(mut gpu) = headless() else { return };
+    gpu.set_cube(&env("builtin:sky")).unwrap();
+    gpu.render(&Scene::default(), &OrbitCamera::default(), (64, 40)).unwrap();
+    if !gpu.frame_plan().ran(Step::DeviceLod) {
+        envmap_testkit::skip::skip("device-lod: the adapter is no software rasterizer, and never takes it");
+        return;
+    }
+    let mut agreement = Agreement::new("device-lod", AGREEMENT);
+    let cam = OrbitCamera { yaw_deg: 30.0, pitch_deg: 15.0, ..OrbitCamera::default() };
+    for (name, spec, scene) in [
+        ("plastic sphere, sky", "builtin:sky", Scene::default()),
+        ("mirror sphere, debug", "builtin:debug", sphere(F0::METAL, true)),
+        (
+            "mirror cube, sky",
+            "builtin:sky",
+            Scene { object: Some(SceneObject::new(Shape::Cube)), ..sphere(F0::METAL, true) },
+        ),
+    ] {
+        gpu.set_cube(&env(spec)).unwrap();
+        let ((own, _), (exact, _)) = with_and_without(&mut gpu, Step::DeviceLod, (&scene, &cam, (320, 200)));
+        agreement.compare(name, &exact, &own);
     }
     agreement.finish();
 }

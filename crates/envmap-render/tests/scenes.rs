@@ -123,10 +123,12 @@ fn the_dynamic_cube_map_brings_the_gpu_near_the_traced_neighbour() {
         means.push((name, m));
     }
     let names: Vec<&str> = means.iter().map(|m| m.0).collect();
-    assert_eq!(names, ["distant", "dynamic"]);
-    let (distant, dynamic) = (means[0].1, means[1].1);
+    assert_eq!(names, ["distant", "dynamic", "exact"]);
+    let (distant, dynamic, exact) = (means[0].1, means[1].1, means[2].1);
     assert!(dynamic <= 0.05, "dynamic {dynamic}");
     assert!(distant >= 3.0 * dynamic, "distant {distant} vs dynamic {dynamic}");
+    // Measured 0.0095: the neighbour met exactly, its rim and the second bounce included.
+    assert!(exact <= 0.02 && exact < dynamic, "exact {exact} vs dynamic {dynamic}");
 }
 
 #[test]

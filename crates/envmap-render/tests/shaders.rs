@@ -10,8 +10,8 @@ use envmap_testkit::data as testdata;
 
 use envmap_render::shaders;
 use envmap_render::uniforms::{
-    BlitUniforms, ClearUniforms, LayerMapUniforms, MaterialUniforms, MipUniforms, ObjectUniforms,
-    PrefilterUniforms, ProbeUniforms, SkyUniforms,
+    BlitUniforms, ClearUniforms, ExactObject, ExactObjects, LayerMapUniforms, MaterialUniforms, MipUniforms,
+    ObjectUniforms, PrefilterUniforms, ProbeUniforms, SkyUniforms,
 };
 use naga::valid::{Capabilities, ValidationFlags, Validator};
 use std::collections::BTreeMap;
@@ -111,6 +111,9 @@ fn override_combinations(module: &naga::Module) -> Vec<naga::back::PipelineConst
         // the renderer sets.
         let fixed = [
             ("REFRACT_BOUNCES", envmap_core::refract::BOUNCES as f64),
+            ("REFRACT_MAX_BOUNCES", envmap_core::refract::MAX_BOUNCES as f64),
+            ("REFRACT_RESIDUAL", envmap_core::refract::RESIDUAL as f64),
+            ("EXACT_DEPTH", envmap_core::interreflect::DEPTH as f64),
             // The frame's sample count.
             ("LAYER_SAMPLES", 4.0),
             ("DEPTH_SEARCH_FAR", probe::DEPTH_SEARCH_FAR as f64),
@@ -202,7 +205,16 @@ fn the_renderer_sets_only_constants_the_shaders_declare() {
     };
     assert_eq!(
         names(&sky),
-        ["CAPTURE", "DECODE_SAMPLES", "ENCODE_SRGB", "LAYER_SAMPLES", "LOCAL_PROBE", "TONEMAP"]
+        [
+            "CAPTURE",
+            "DECODE_SAMPLES",
+            "DEVICE_LOD",
+            "ENCODE_SRGB",
+            "LAYER_SAMPLES",
+            "LOCAL_PROBE",
+            "SKY_TAPS",
+            "TONEMAP"
+        ]
     );
     assert_eq!(
         names(&object),
@@ -212,19 +224,24 @@ fn the_renderer_sets_only_constants_the_shaders_declare() {
             "DEPTH_SEARCH_FAR",
             "DEPTH_SEARCH_NEAR",
             "DEPTH_SEARCH_STEPS",
+            "DEVICE_LOD",
             "DIFFUSE_IBL",
             "DYNAMIC",
             "ENCODE_SRGB",
+            "EXACT",
+            "EXACT_DEPTH",
             "GLOSSY",
             "LOCAL_PROBE",
             "REFRACT_BOUNCES",
+            "REFRACT_MAX_BOUNCES",
+            "REFRACT_RESIDUAL",
             "TONEMAP",
             "TRANSMISSION",
         ]
     );
-    // 512 object variants (four TONEMAP values, seven flags), all of which translate
+    // 2048 object variants (four TONEMAP values, nine flags), all of which translate
     // (checked above).
-    assert_eq!(override_combinations(&object).len(), 512);
+    assert_eq!(override_combinations(&object).len(), 2048);
 }
 
 #[test]
@@ -369,12 +386,13 @@ fn uniform_structs_match_their_rust_twins() {
             ("material_from_model", offset_of!(ObjectUniforms, material_from_model)),
             ("roughness", offset_of!(ObjectUniforms, roughness)),
             ("exposure_scale", offset_of!(ObjectUniforms, exposure_scale)),
-            ("max_lod", offset_of!(ObjectUniforms, max_lod)),
+            ("glossy_lod", offset_of!(ObjectUniforms, glossy_lod)),
             ("world_to_local", offset_of!(ObjectUniforms, world_to_local)),
             ("clear", offset_of!(ObjectUniforms, clear)),
             ("shape", offset_of!(ObjectUniforms, shape)),
             ("exact_fresnel", offset_of!(ObjectUniforms, exact_fresnel)),
             ("near_count", offset_of!(ObjectUniforms, near_count)),
+            ("exact_self", offset_of!(ObjectUniforms, exact_self)),
             ("probe", offset_of!(ObjectUniforms, probe)),
             ("near", offset_of!(ObjectUniforms, near)),
             ("capture", offset_of!(ObjectUniforms, capture)),
@@ -423,6 +441,24 @@ fn uniform_structs_match_their_rust_twins() {
             ("f0", offset_of!(MaterialUniforms, f0)),
             ("clear", offset_of!(MaterialUniforms, clear)),
         ],
+    );
+    check(
+        "shaders/reflect.wgsl",
+        "ExactObject",
+        size_of::<ExactObject>(),
+        &[
+            ("world_to_local", offset_of!(ExactObject, world_to_local)),
+            ("base_color", offset_of!(ExactObject, base_color)),
+            ("params", offset_of!(ExactObject, params)),
+            ("shape", offset_of!(ExactObject, shape)),
+        ],
+    );
+    // The size holds the capacity: the WGSL constant against envmap_core's.
+    check(
+        "shaders/reflect.wgsl",
+        "ExactObjects",
+        size_of::<ExactObjects>(),
+        &[("count", offset_of!(ExactObjects, count)), ("objects", offset_of!(ExactObjects, objects))],
     );
     check(
         "shaders/mipmap.wgsl",

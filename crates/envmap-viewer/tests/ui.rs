@@ -623,12 +623,15 @@ fn the_truth_window_sets_the_dynamic_lookup_beside_the_others() {
     h.run_steps(1);
     wait_for_truth(&mut h);
     let (captions, lines) = h.state().truth().expect("the comparison came back").unwrap();
-    // Distant and dynamic (no box projection in a distant sky), the truth, two errors.
-    assert_eq!(captions.len(), 5, "{captions:?}");
+    // Distant, dynamic and exact (no box projection in a distant sky), the truth, three
+    // errors.
+    assert_eq!(captions.len(), 7, "{captions:?}");
     assert!(captions.iter().any(|c| c.starts_with("dynamic")), "{captions:?}");
+    assert!(captions.iter().any(|c| c.starts_with("exact")), "{captions:?}");
     let mean = |name: &str| -> f32 {
         let l = lines.iter().find(|l| l.starts_with(name)).unwrap_or_else(|| panic!("{lines:?}"));
         l.split("mean FLIP ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap()
     };
     assert!(mean("distant") > 1.5 * mean("dynamic"), "{lines:?}");
+    assert!(mean("dynamic") > mean("exact"), "{lines:?}");
 }

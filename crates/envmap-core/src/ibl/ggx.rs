@@ -62,11 +62,14 @@ pub fn texel_solid_angle(size: f32) -> f32 {
 }
 
 /// The source mip level a sample of `pdf` reads, one of `samples` over texels of solid
-/// angle `omega_texel`: half the log2 of the sample's solid angle in texels, plus one
-/// level of bias.
+/// angle `omega_texel`: half the log2 of the sample's solid angle in texels (Colbert and
+/// Křivánek). Their usual extra level of bias is left out: it read every sample at twice
+/// its footprint, and the chain came out as blurred as a GGX lobe 10–40 % rougher than
+/// its level's (measured on Creek against a 4096-sample convolution of level 0: within
+/// 0.6–1.6 codes of the level's own roughness without it, 1.6–3.6 with it).
 pub fn filtered_lod(pdf: f32, samples: u32, omega_texel: f32) -> f32 {
     let omega_sample = 1.0 / (samples as f32 * pdf + 1e-6);
-    (0.5 * (omega_sample / omega_texel).log2() + 1.0).max(0.0)
+    (0.5 * (omega_sample / omega_texel).log2()).max(0.0)
 }
 
 #[cfg(test)]
@@ -99,9 +102,10 @@ mod tests {
             }
             assert!((sum - 1.0).abs() < 0.01, "alpha {alpha}: {sum}");
         }
-        // A sample whose solid angle is one texel reads level 1 (the bias).
+        // A sample whose solid angle is one texel reads level 0; four texels, level 1.
         let omega = texel_solid_angle(64.0);
         let pdf = 1.0 / (16.0 * omega);
-        assert!((filtered_lod(pdf, 16, omega) - 1.0).abs() < 1e-3);
+        assert!(filtered_lod(pdf, 16, omega).abs() < 1e-3);
+        assert!((filtered_lod(pdf / 4.0, 16, omega) - 1.0).abs() < 1e-3);
     }
 }

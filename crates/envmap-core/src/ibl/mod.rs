@@ -4,10 +4,11 @@
 //! **Glossy reflections (split sum).** A rough surface reflects a blurred environment.
 //! Following Karis' split-sum approximation, the environment is prefiltered once with the
 //! GGX distribution ([`prefilter()`]), into a chain of [`prefilter_levels`] cube maps whose
-//! level `i` holds roughness `i / (levels − 1)`. A surface of roughness `r` reads it
-//! trilinearly at level `r · (levels − 1)`; below level 1 it blends the mirror lookup
-//! itself (filtered by the pixel's footprint) into level 1, so that at `r = 0` it is
-//! exactly the mirror model ([`sample_specular`]). Each prefiltered texel assumes N = V = R
+//! level `i` holds roughness [`level_roughness`] (finer steps where the roughness is low).
+//! A surface of roughness `r` reads it trilinearly at [`roughness_lod`]; below level 1 it
+//! blends the mirror lookup itself (filtered by the pixel's footprint) into level 1, so
+//! that at `r = 0` it is exactly the mirror model ([`sample_specular`]). Each prefiltered
+//! texel assumes N = V = R
 //! and importance-samples GGX with [`PREFILTER_SAMPLES`] Hammersley points; each sample
 //! reads the source at the mip level its pdf calls for (Colbert and Křivánek's filtered
 //! importance sampling), so a few samples give a smooth result without fireflies. The
@@ -32,8 +33,8 @@ pub mod sh;
 
 pub use ggx::{PREFILTER_SAMPLES, prefilter_samples};
 pub use prefilter::{
-    MAX_PREFILTER_LEVELS, MAX_PREFILTER_SIZE, level_roughness, prefilter, prefilter_base, prefilter_levels,
-    prefilter_texel, roughness_lod,
+    LEVEL_POWER, MAX_PREFILTER_LEVELS, MAX_PREFILTER_SIZE, engine_level_roughness, level_roughness,
+    prefilter, prefilter_base, prefilter_levels, prefilter_texel, prefilter_with, roughness_lod,
 };
 pub use prepared::{Needs, PreparedEnvironment};
 pub use sh::{irradiance_coefficients, irradiance_over_pi, project_sh9, sh9_basis};
@@ -44,22 +45,29 @@ use crate::mips::MipChain;
 use glam::Vec3;
 
 /// The environment along unit world direction `d` for a surface of `roughness`, whose
-/// mirror lookup would read the environment at `mirror_lod` (the pixel's footprint,
-/// [`CubeMap::lod`]): a trilinear read of the prefiltered `chain` at the roughness's level.
+/// neighbouring pixels' mirror lookups look along `d_dx` and `d_dy` (the pixel's
+/// footprint, [`MipChain::sample_footprint`]): a trilinear read of the prefiltered `chain`
+/// at the roughness's level.
 ///
 /// Level 0 of the chain is the mirror, so between levels 0 and 1 the read blends the
 /// mirror lookup itself, filtered by the footprint, into level 1. Reading level 0
 /// unfiltered would alias wherever the footprint is large (small images, silhouettes),
 /// and taking a coarser level for a large footprint would over-blur, the chain's levels
-/// being GGX lobes far wider than their texels (level 1 is roughness 0.2, a lobe some
-/// five texels of level 0 wide). So at roughness 0 this is exactly the mirror lookup.
-pub fn sample_specular(env: &MipChain, chain: &[CubeMap], d: Vec3, roughness: f32, mirror_lod: f32) -> Vec3 {
+/// being GGX lobes wider than their texels. So at roughness 0 this is exactly the mirror
+/// lookup.
+pub fn sample_specular(
+    env: &MipChain,
+    chain: &[CubeMap],
+    d: Vec3,
+    neighbours: (Vec3, Vec3),
+    roughness: f32,
+) -> Vec3 {
     let levels = chain.len() as u32;
     let lod = roughness_lod(roughness, levels);
     let c = world_to_cube(d);
     let level = |i: u32| chain[(i as usize).min(chain.len() - 1)].sample_cube(c);
     if lod < 1.0 {
-        let sharp = env.sample_lod(d, mirror_lod);
+        let sharp = env.sample_footprint(d, neighbours, crate::footprint::Spread::Object);
         return if lod == 0.0 { sharp } else { sharp.lerp(level(1), lod) };
     }
     let l0 = lod.floor();
@@ -69,6 +77,19 @@ pub fn sample_specular(env: &MipChain, chain: &[CubeMap], d: Vec3, roughness: f3
         return a;
     }
     a.lerp(level(l0 as u32 + 1), t)
+}
+
+/// The direction a rough surface's reflection lobe points, seen from a view whose mirror
+/// direction is `r`: R itself when smooth, bent towards the normal `n` by `α²` (α the
+/// GGX width, roughness²), as Filament bends it. The prefiltered lobe is centred on R
+/// (N = V = R); at grazing angles the real one leans towards N. Measured against the
+/// path tracer (`tests/data/truth`, rough metal at 0.1, 0.3, 0.6, the CPU reference):
+/// 2.51, 4.17, 6.57 codes centred on R, 2.50, 4.10, 5.07 bent so; Frostbite's stronger
+/// bend (Lagarde and de Rousiers 2014, listing 22) 2.94, 4.53, 4.26, and its fit in N·V
+/// (clamped to R) 2.51, 4.10, 4.67.
+pub fn dominant_dir(n: Vec3, r: Vec3, roughness: f32) -> Vec3 {
+    let a = roughness * roughness;
+    r.lerp(n, a * a).normalize_or(r)
 }
 
 /// Karis' analytic fit of the split-sum DFG term: `(A, B)` with `F ≈ F0·A + B`.
@@ -201,10 +222,10 @@ mod tests {
         }));
         let chain = prefilter(&step);
         let near_edge = Vec3::new(-0.2, 0.0, -1.0).normalize();
-        let mut last = sample_specular(&step, &chain, near_edge, 0.0, 0.0).x;
+        let mut last = sample_specular(&step, &chain, near_edge, (near_edge, near_edge), 0.0).x;
         assert!(last < 0.01);
         for r in [0.25, 0.5, 0.75, 1.0] {
-            let v = sample_specular(&step, &chain, near_edge, r, 0.0).x;
+            let v = sample_specular(&step, &chain, near_edge, (near_edge, near_edge), r).x;
             assert!(v > last, "roughness {r}: {v} after {last}");
             last = v;
         }

@@ -20,7 +20,10 @@ pub struct Transmission {
     pub weight: f32,
     /// Index of refraction (glTF `KHR_materials_ior`), in [`IOR_RANGE`].
     pub ior: f32,
-    /// Fresnel from the exact dielectric equations instead of Schlick's approximation.
+    /// Fresnel from the exact dielectric equations (the default) instead of Schlick's
+    /// approximation. Schlick's leaves a bright rim on an object of index 1, where the
+    /// exact equations reflect nothing, and the two cost the same; opaque materials keep
+    /// Schlick's, the product's model.
     pub exact_fresnel: bool,
     /// A thin shell (a bubble, a window) instead of a solid.
     pub thin_walled: bool,
@@ -43,7 +46,7 @@ impl Default for Transmission {
         Transmission {
             weight: 0.0,
             ior: 1.5,
-            exact_fresnel: false,
+            exact_fresnel: true,
             thin_walled: false,
             thickness: 0.1,
             attenuation_color: Vec3::ONE,

@@ -85,3 +85,11 @@ pub(crate) fn layer_setup(
         _ => (format, Resolve::Pass),
     }
 }
+
+/// Whether `info` names a software rasterizer: lavapipe and llvmpipe say so; the
+/// browser's SwiftShader is named.
+pub(crate) fn is_software(info: &wgpu::AdapterInfo) -> bool {
+    let name = info.name.to_lowercase();
+    info.device_type == wgpu::DeviceType::Cpu
+        || ["swiftshader", "llvmpipe", "lavapipe", "softpipe"].iter().any(|s| name.contains(s))
+}

@@ -42,7 +42,7 @@ pub(crate) use targets::one_sample_texture;
 
 use crate::environment::GpuEnvironment;
 use crate::timing::PassTimer;
-use crate::uniforms::{EnvUniformInfo, ObjectUniforms, SkyUniforms, Viewpoint};
+use crate::uniforms::{EnvUniformInfo, ExactObjects, ObjectUniforms, SkyUniforms, Viewpoint};
 use crate::{RenderError, shaders};
 use environments::Environments;
 use envmap_core::ibl::{Needs, PreparedEnvironment};
@@ -81,6 +81,8 @@ pub struct Renderer {
     model: ModelFacts,
     // The format of callers' passes frames are drawn into, once asked for.
     direct: Option<wgpu::TextureFormat>,
+    // The adapter is a software rasterizer (Step::DeviceLod).
+    software: bool,
 }
 
 impl Renderer {
@@ -144,7 +146,9 @@ impl Renderer {
             steps,
             model: ModelFacts::default(),
             direct: None,
+            software: config::is_software(&adapter.get_info()),
         };
+        renderer.pipelines.set_device_lod(renderer.software && steps.contains(Step::DeviceLod));
         // The default look (the sphere alone, seen from outside: a mirror, a constant
         // ambient, no tone mapping) is ready at once.
         let scene = Scene::default();
@@ -278,6 +282,7 @@ impl Renderer {
             samples: self.config.sample_count,
             resolve: self.compositor.as_ref().map(|c| c.resolve),
             direct: self.direct.is_some(),
+            software: self.software,
         }
     }
 
@@ -349,7 +354,12 @@ impl Renderer {
             picture.bind_groups = Some((
                 generation,
                 self.resources.env_group(device, &picture.sky_uniforms, env, "sky"),
-                self.resources.env_group(device, &picture.object_uniforms, env, "object"),
+                self.resources.env_group_meeting(
+                    device,
+                    (&picture.object_uniforms, &picture.exact),
+                    env,
+                    "object",
+                ),
             ));
         }
         let aspect = size.0 as f32 / size.1 as f32;
@@ -363,6 +373,8 @@ impl Renderer {
             prefilter_levels: env.prefiltered.as_ref().map_or(1, |p| p.levels),
         };
         picture.use_dynamic = scene.dynamic_on();
+        // What reflected rays meet, with exact reflections (count 0 without).
+        queue.write_buffer(&picture.exact, 0, bytemuck::bytes_of(ExactObjects::of(scene).as_ref()));
         if let Some(object) = scene.object {
             match object.shape.builtin() {
                 None if self.resources.model.is_none() => return Err(RenderError::NoModel),
@@ -374,10 +386,12 @@ impl Renderer {
             scene,
             camera,
             size,
+            env_size: env.size,
             model: ModelInfo { bounds: self.model.bounds },
             sphere: &self.resources.sphere_positions,
         };
         let (plan, geometry) = plan::plan(&input, &self.caps(), self.steps);
+        self.pipelines.set_device_lod(plan.device_lod);
         // A dynamic cube's own chain (the same length as an environment of its size).
         let main_info = if picture.use_dynamic {
             EnvUniformInfo {
@@ -405,10 +419,19 @@ impl Renderer {
             if let Some(onto) = geometry.onto_layer {
                 u.view_proj = (onto * camera.view_proj(aspect)).to_cols_array_2d();
             }
+            // The main object is the scene's list's first.
+            u.exact_self = 0;
             queue.write_buffer(&picture.object_uniforms, 0, bytemuck::bytes_of(&u));
         }
         let view = Viewpoint::of(camera, aspect);
-        let props = object::PropContext { env, generation, cull: plan.cull_props, view, near: camera.near };
+        let props = object::PropContext {
+            env,
+            generation,
+            cull: plan.cull_props,
+            view,
+            near: camera.near,
+            exact: &picture.exact,
+        };
         object::prepare_props(
             &mut picture.props,
             (device, queue),
@@ -422,7 +445,7 @@ impl Renderer {
             self.capture(picture, device, queue, scene, &info)?;
         }
         // The pipelines this frame draws with.
-        let sky = Variant::sky(scene);
+        let sky = Variant { sky_taps: !plan.plain_sky, ..Variant::sky(scene) };
         picture.sky_variant = sky;
         picture.pipelines.sky = Some(self.pipelines.id(device, sky::key(sky, &plan)));
         picture.pipelines.object = None;

@@ -61,6 +61,8 @@ pub struct PropContext<'a> {
     pub view: Viewpoint,
     /// Its near plane.
     pub near: f32,
+    /// The objects their reflected rays meet (exact reflections).
+    pub exact: &'a wgpu::Buffer,
 }
 
 /// The uniforms, bind groups, meshes and pipelines of `scene`'s other objects.
@@ -91,11 +93,14 @@ pub fn prepare_props(
         }
         let d = &mut props[k];
         (d.shape, d.pipeline) = (shape, pipeline);
-        let u = ObjectUniforms::of(scene, p.object, &p.material, ctx.view, info);
+        let mut u = ObjectUniforms::of(scene, p.object, &p.material, ctx.view, info);
+        // Its index in the scene's list: after the main object, if there is one.
+        u.exact_self = (k + scene.object.is_some() as usize) as u32;
         queue.write_buffer(&d.uniforms, 0, bytemuck::bytes_of(&u));
         if d.group.as_ref().is_none_or(|(g, _)| *g != ctx.generation) {
-            d.group =
-                Some((ctx.generation, resources.env_group(device, &d.uniforms, ctx.env, "other object")));
+            let group =
+                resources.env_group_meeting(device, (&d.uniforms, ctx.exact), ctx.env, "other object");
+            d.group = Some((ctx.generation, group));
         }
     }
     Ok(())

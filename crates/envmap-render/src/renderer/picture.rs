@@ -66,6 +66,8 @@ pub(super) struct PropDraw {
 pub struct Picture {
     pub(super) sky_uniforms: wgpu::Buffer,
     pub(super) object_uniforms: wgpu::Buffer,
+    // The objects reflected rays meet, with exact reflections (uniforms::ExactObjects).
+    pub(super) exact: wgpu::Buffer,
     // Built for the environment of this generation: the sky's and the object's.
     pub(super) bind_groups: Option<(u64, wgpu::BindGroup, wgpu::BindGroup)>,
     pub(super) targets: Option<Targets>,
@@ -99,6 +101,7 @@ impl Picture {
         Picture {
             sky_uniforms: uniform_buffer(device, "sky uniforms", std::mem::size_of::<SkyUniforms>()),
             object_uniforms: uniform_buffer(device, "object uniforms", std::mem::size_of::<ObjectUniforms>()),
+            exact: super::resources::exact_buffer(device, "objects reflected rays meet"),
             bind_groups: None,
             targets: None,
             plan: FramePlan::reference(&scene, 1),

@@ -91,13 +91,16 @@ pub struct Sources {
 /// Every pipeline made so far.
 pub struct PipelineCache {
     sources: Sources,
-    entries: Vec<(Key, wgpu::RenderPipeline)>,
+    // Each with the DEVICE_LOD it was made with.
+    entries: Vec<((Key, bool), wgpu::RenderPipeline)>,
+    // Pipelines made from now take the device's own level of detail (Step::DeviceLod).
+    device_lod: bool,
 }
 
 impl PipelineCache {
     /// An empty cache over `sources`.
     pub fn new(sources: Sources) -> PipelineCache {
-        PipelineCache { sources, entries: Vec::new() }
+        PipelineCache { sources, entries: Vec::new(), device_lod: false }
     }
 
     /// The pipeline for `key`, made now if it is new.
@@ -106,13 +109,21 @@ impl PipelineCache {
             return id;
         }
         let pipeline = self.make(device, key);
-        self.entries.push((key, pipeline));
+        self.entries.push(((key, self.device_lod), pipeline));
         PipelineId(self.entries.len() as u32 - 1)
     }
 
     /// The pipeline for `key`, if it has been made.
     pub fn find(&self, key: Key) -> Option<PipelineId> {
+        let key = (key, self.device_lod);
         self.entries.iter().position(|(k, _)| *k == key).map(|i| PipelineId(i as u32))
+    }
+
+    /// Whether pipelines from now on take the device's own level of detail for a lookup
+    /// of one tap (`DEVICE_LOD`, the frame plan's `Step::DeviceLod`); those made with the
+    /// other setting stay.
+    pub fn set_device_lod(&mut self, on: bool) {
+        self.device_lod = on;
     }
 
     /// The pipeline `id` names.
@@ -143,6 +154,7 @@ impl PipelineCache {
         let s = &self.sources;
         let object = key.program == Program::Object;
         let mut constants = key.variant.constants(object, target.encode_srgb);
+        constants.push(("DEVICE_LOD", self.device_lod as u32 as f64));
         let (module, layout, (vertex, fragment)) = match key.program {
             Program::Sky => (&s.sky_module, &s.sky_layout, ("vs_sky", "fs_sky")),
             Program::Object => (&s.object_module, &s.object_layout, ("vs_object", "fs_object")),

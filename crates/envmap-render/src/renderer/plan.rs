@@ -40,11 +40,19 @@ pub enum Step {
     /// silhouette grown by a sample's reach ([`screen::grown_hull`]), not its whole
     /// rectangle.
     GrownHull,
+    /// Where every sky pixel's footprint is magnified (`envmap_core::footprint::
+    /// sky_takes_one_tap`), the sky is drawn without the footprint's taps: one tap is all
+    /// they would take, and the plain biased lookup is that tap.
+    MagnifiedSky,
+    /// On a software rasterizer, a lookup of one tap is the device's own, its level from
+    /// its own measure of the footprint with the bias, not the exact level's gradients:
+    /// lavapipe pays a lookup of per-pixel gradients several times over.
+    DeviceLod,
 }
 
 impl Step {
     /// Every step, in the order the module docs give them.
-    pub const ALL: [Step; 7] = [
+    pub const ALL: [Step; 9] = [
         Step::SkyAlone,
         Step::Layers,
         Step::Cull,
@@ -52,9 +60,11 @@ impl Step {
         Step::SkyRing,
         Step::SphereHull,
         Step::GrownHull,
+        Step::MagnifiedSky,
+        Step::DeviceLod,
     ];
 
-    fn bit(self) -> u8 {
+    fn bit(self) -> u16 {
         1 << self as u8
     }
 
@@ -68,6 +78,8 @@ impl Step {
             Step::SkyRing => "sky-ring",
             Step::SphereHull => "sphere-hull",
             Step::GrownHull => "grown-hull",
+            Step::MagnifiedSky => "magnified-sky",
+            Step::DeviceLod => "device-lod",
         }
     }
 
@@ -79,7 +91,7 @@ impl Step {
 
 /// A set of [`Step`]s.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub struct Steps(u8);
+pub struct Steps(u16);
 
 impl Steps {
     /// No step: every frame drawn by the reference plan.
@@ -220,6 +232,8 @@ pub struct Caps {
     pub resolve: Option<Resolve>,
     /// Frames may be drawn into a caller's pass ([`super::Renderer::draw_into_format`]).
     pub direct: bool,
+    /// The adapter is a software rasterizer ([`Step::DeviceLod`]).
+    pub software: bool,
 }
 
 /// The loaded model, as far as a plan cares.
@@ -238,6 +252,8 @@ pub struct PlanInput<'a> {
     pub camera: &'a OrbitCamera,
     /// The picture's size in pixels.
     pub size: (u32, u32),
+    /// The face size of the cube map the sky reads.
+    pub env_size: u32,
     /// The model on show.
     pub model: ModelInfo,
     /// The built-in sphere's mesh vertices, for its silhouette (empty: not uploaded).
@@ -284,6 +300,10 @@ pub struct FramePlan {
     pub sky_samples: u32,
     /// The sky leaves out the inside of the sphere ([`Step::SkyRing`]).
     pub ring: bool,
+    /// The sky is drawn without the footprint's taps ([`Step::MagnifiedSky`]).
+    pub plain_sky: bool,
+    /// A lookup of one tap is the device's own ([`Step::DeviceLod`]).
+    pub device_lod: bool,
     /// The main object, where it is drawn.
     pub object: Option<ObjectPlan>,
     /// The scene has other objects, and their hidden faces are culled ([`Step::Cull`]).
@@ -304,6 +324,8 @@ impl FramePlan {
             sky: scene.skybox,
             sky_samples: samples,
             ring: false,
+            plain_sky: false,
+            device_lod: false,
             object: scene.object.map(|o| ObjectPlan {
                 shape: o.shape,
                 cull: Cull::Nothing,
@@ -326,6 +348,8 @@ impl FramePlan {
             Step::SkyRing => self.ring,
             Step::SphereHull => self.object.is_some_and(|o| o.hull),
             Step::GrownHull => self.layer.is_some_and(|l| l.grown_hull),
+            Step::MagnifiedSky => self.plain_sky,
+            Step::DeviceLod => self.device_lod,
         }
     }
 
@@ -357,6 +381,10 @@ const LAYER_MAX_SHARE: f32 = 0.6;
 pub fn plan(input: &PlanInput<'_>, caps: &Caps, steps: Steps) -> (FramePlan, Geometry) {
     let PlanInput { scene, camera, size, .. } = *input;
     let mut plan = FramePlan::reference(scene, caps.samples);
+    plan.plain_sky = steps.contains(Step::MagnifiedSky)
+        && scene.skybox
+        && envmap_core::footprint::sky_takes_one_tap(scene, camera, size, input.env_size);
+    plan.device_lod = steps.contains(Step::DeviceLod) && caps.software;
     let mut geometry = Geometry::default();
     let multisampled = caps.samples > 1;
     let alone = scene.props.is_empty();
@@ -488,7 +516,7 @@ mod tests {
     use envmap_core::{Prop, Transform};
 
     fn caps(samples: u32, resolve: Option<Resolve>) -> Caps {
-        Caps { samples, resolve, direct: true }
+        Caps { samples, resolve, direct: true, software: false }
     }
 
     fn sphere() -> Vec<Vec3> {
@@ -497,7 +525,8 @@ mod tests {
 
     fn plan_of(scene: &Scene, camera: &OrbitCamera, size: (u32, u32), c: Caps, steps: Steps) -> FramePlan {
         let positions = sphere();
-        let input = PlanInput { scene, camera, size, model: ModelInfo::default(), sphere: &positions };
+        let input =
+            PlanInput { scene, camera, size, env_size: 512, model: ModelInfo::default(), sphere: &positions };
         plan(&input, &c, steps).0
     }
 
@@ -549,8 +578,21 @@ mod tests {
             assert!(p.ran(s), "{s:?} at 1280x720: {p:?}");
             assert!(!plan_of(&Scene::default(), &cam, big, shader, all.without(s)).ran(s), "{s:?} left out");
         }
-        assert!(!p.ran(Step::SkyAlone));
+        assert!(!p.ran(Step::SkyAlone) && !p.ran(Step::DeviceLod));
         assert_eq!((p.samples, p.sky_samples), (4, 1));
+        // Faces of 512 under 720 rows: a magnified sky; under 90 rows it is not.
+        assert!(
+            p.ran(Step::MagnifiedSky)
+                && !plan_of(&Scene::default(), &cam, big, shader, all.without(Step::MagnifiedSky))
+                    .ran(Step::MagnifiedSky)
+        );
+        assert!(!plan_of(&Scene::default(), &cam, (160, 90), shader, all).ran(Step::MagnifiedSky));
+        // The device's own level of detail, on a software rasterizer only.
+        let soft = Caps { software: true, ..shader };
+        assert!(plan_of(&Scene::default(), &cam, big, soft, all).ran(Step::DeviceLod));
+        assert!(
+            !plan_of(&Scene::default(), &cam, big, soft, all.without(Step::DeviceLod)).ran(Step::DeviceLod)
+        );
         // The ring needs a hole of 160 px: the default sphere at 256x160 spans about 105.
         assert!(!plan_of(&Scene::default(), &cam, (256, 160), shader, all).ran(Step::SkyRing));
         // The sky alone, at one sample.
@@ -577,6 +619,7 @@ mod tests {
             scene: &scene,
             camera: &cam,
             size: big,
+            env_size: 512,
             model: ModelInfo::default(),
             sphere: &positions,
         };

@@ -15,8 +15,10 @@ const FULLSCREEN: [[f32; 2]; 3] = [[-1.0, -1.0], [3.0, -1.0], [-1.0, 3.0]];
 /// The shared pieces of every pass.
 pub struct Resources {
     /// The environment group's layout: uniforms, the cube, its sampler, the prefiltered
-    /// chain and the environment itself.
+    /// chain, the environment itself, and the objects reflected rays can meet.
     pub bind_layout: wgpu::BindGroupLayout,
+    /// An empty list of those objects, for the groups of draws that meet none.
+    no_objects: wgpu::Buffer,
     /// A glTF primitive's material group's layout.
     pub material_layout: wgpu::BindGroupLayout,
     /// White, for the built-in shapes.
@@ -46,8 +48,11 @@ impl Resources {
                 // The environment itself, when 1 is a dynamic cube (a mirror's rays that
                 // meet nothing near read it); else the same as 1.
                 texture_entry(4, wgpu::TextureViewDimension::Cube),
+                // With exact reflections, the scene's objects (uniforms::ExactObjects).
+                uniform_entry(5, wgpu::ShaderStages::FRAGMENT, false, None),
             ],
         });
+        let no_objects = exact_buffer(device, "no objects to meet");
         let material_layout = crate::model::material_layout(device);
         // Trilinear and clamped: the seamless cube filter handles the edges.
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
@@ -68,6 +73,7 @@ impl Resources {
         Ok(Resources {
             default_material: crate::model::default_material(device, queue, &material_layout)?,
             bind_layout,
+            no_objects,
             material_layout,
             sampler,
             fullscreen,
@@ -77,7 +83,7 @@ impl Resources {
         })
     }
 
-    /// A bind group of `uniforms` with `env`'s cube and chain.
+    /// A bind group of `uniforms` with `env`'s cube and chain, meeting no objects.
     pub fn env_group(
         &self,
         device: &wgpu::Device,
@@ -85,10 +91,22 @@ impl Resources {
         env: &GpuEnvironment,
         label: &str,
     ) -> wgpu::BindGroup {
+        self.env_group_meeting(device, (uniforms, &self.no_objects), env, label)
+    }
+
+    /// A bind group of `uniforms` with `env`'s cube and chain, and the `objects`
+    /// ([`exact_buffer`]) its reflected rays meet with exact reflections.
+    pub fn env_group_meeting(
+        &self,
+        device: &wgpu::Device,
+        (uniforms, objects): (&wgpu::Buffer, &wgpu::Buffer),
+        env: &GpuEnvironment,
+        label: &str,
+    ) -> wgpu::BindGroup {
         // Until a rough surface needs the chain, the environment stands in (pipelines
         // without GLOSSY never read it).
         let chain = env.prefiltered.as_ref().map_or(&env.view, |p| &p.view);
-        self.group(device, uniforms, (&env.view, chain, &env.view), label)
+        self.group_meeting(device, (uniforms, objects), (&env.view, chain, &env.view), label)
     }
 
     /// A bind group of `uniforms`, a cube, its prefiltered chain and the environment.
@@ -96,6 +114,17 @@ impl Resources {
         &self,
         device: &wgpu::Device,
         uniforms: &wgpu::Buffer,
+        views: (&wgpu::TextureView, &wgpu::TextureView, &wgpu::TextureView),
+        label: &str,
+    ) -> wgpu::BindGroup {
+        self.group_meeting(device, (uniforms, &self.no_objects), views, label)
+    }
+
+    /// The same, with the objects reflected rays meet.
+    fn group_meeting(
+        &self,
+        device: &wgpu::Device,
+        (uniforms, objects): (&wgpu::Buffer, &wgpu::Buffer),
         (cube, chain, sky): (&wgpu::TextureView, &wgpu::TextureView, &wgpu::TextureView),
         label: &str,
     ) -> wgpu::BindGroup {
@@ -109,6 +138,7 @@ impl Resources {
                 wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&self.sampler) },
                 wgpu::BindGroupEntry { binding: 3, resource: view(chain) },
                 wgpu::BindGroupEntry { binding: 4, resource: view(sky) },
+                wgpu::BindGroupEntry { binding: 5, resource: objects.as_entire_binding() },
             ],
         })
     }
@@ -168,6 +198,12 @@ impl Resources {
             _ => self.draw_fullscreen(pass),
         }
     }
+}
+
+/// A uniform buffer for the objects reflected rays meet (`uniforms::ExactObjects`),
+/// zeroed: none.
+pub fn exact_buffer(device: &wgpu::Device, label: &str) -> wgpu::Buffer {
+    super::targets::uniform_buffer(device, label, std::mem::size_of::<crate::uniforms::ExactObjects>())
 }
 
 /// One mesh with its material: its own triangles, or those of `indices` (a buffer over

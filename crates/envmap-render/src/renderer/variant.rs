@@ -30,9 +30,14 @@ pub struct Variant {
     pub local: bool,
     /// `DYNAMIC`: depth-corrected lookups in a dynamic cube (object only).
     pub dynamic: bool,
+    /// `EXACT`: reflected rays meet the scene's other objects first (object only).
+    pub exact: bool,
     /// `CAPTURE`: drawn into a dynamic cube, linear radiance with one over the distance
     /// in alpha, neither exposed nor tone-mapped.
     pub capture: bool,
+    /// `SKY_TAPS`: the sky's footprint taps (sky only; off with the frame plan's
+    /// MagnifiedSky step).
+    pub sky_taps: bool,
     /// The faces left out (object only).
     pub cull: Cull,
     /// Depth-tested, in a pass with a depth buffer. An object drawn alone with its hidden
@@ -54,7 +59,9 @@ impl Variant {
             transmission: false,
             local: scene.probe.local,
             dynamic: false,
+            exact: false,
             capture: false,
+            sky_taps: true,
             cull: Cull::Nothing,
             depth_test: true,
         }
@@ -73,6 +80,7 @@ impl Variant {
             // A dynamic cube is read depth-corrected; what it does not hold, through the
             // probe.
             dynamic: scene.dynamic_on(),
+            exact: scene.exact_reflections() && scene.material.env_mapping,
             ..Variant::sky(scene)
         }
     }
@@ -83,6 +91,7 @@ impl Variant {
             glossy: m.env_mapping && m.roughness > 0.0,
             diffuse_ibl: scene.diffuse_ibl,
             transmission: m.env_mapping && m.transmission.is_on(),
+            exact: scene.exact_reflections() && m.env_mapping,
             ..Variant::sky(scene)
         }
     }
@@ -108,16 +117,23 @@ impl Variant {
             ("ENCODE_SRGB", flag(encode_srgb)),
             ("CAPTURE", flag(self.capture)),
         ];
+        if !object {
+            c.push(("SKY_TAPS", flag(self.sky_taps)));
+        }
         if object {
             c.push(("GLOSSY", flag(self.glossy)));
             c.push(("DIFFUSE_IBL", flag(self.diffuse_ibl)));
             c.push(("TRANSMISSION", flag(self.transmission)));
             c.push(("DYNAMIC", flag(self.dynamic)));
+            c.push(("EXACT", flag(self.exact)));
+            c.push(("EXACT_DEPTH", envmap_core::interreflect::DEPTH as f64));
             c.push(("DEPTH_SEARCH_STEPS", probe::DEPTH_SEARCH_STEPS as f64));
             c.push(("DEPTH_REFINE_STEPS", probe::DEPTH_REFINE_STEPS as f64));
             c.push(("DEPTH_SEARCH_NEAR", probe::DEPTH_SEARCH_NEAR as f64));
             c.push(("DEPTH_SEARCH_FAR", probe::DEPTH_SEARCH_FAR as f64));
             c.push(("REFRACT_BOUNCES", envmap_core::refract::BOUNCES as f64));
+            c.push(("REFRACT_MAX_BOUNCES", envmap_core::refract::MAX_BOUNCES as f64));
+            c.push(("REFRACT_RESIDUAL", envmap_core::refract::RESIDUAL as f64));
         }
         c
     }
@@ -159,8 +175,9 @@ pub fn neighbours(
     objects.push(Variant { transmission: !object.transmission, ..object });
     objects.push(Variant { local: !object.local, ..object });
     if !scene.props.is_empty() {
-        // With other objects, dynamic reflections are a toggle away too.
+        // With other objects, dynamic reflections are a toggle away too, either method.
         objects.push(Variant { dynamic: !object.dynamic, ..object });
+        objects.push(Variant { exact: !object.exact, dynamic: false, ..object });
     }
     if model_front_only && scene.object.is_some_and(|o| o.shape == Shape::Model) {
         let front_only: Vec<Variant> = objects.iter().map(|&v| Variant { cull: Cull::Back, ..v }).collect();
@@ -171,5 +188,7 @@ pub fn neighbours(
     let sky = Variant { depth_test: depth, ..Variant::sky(scene) };
     let mut skies: Vec<Variant> = tonemaps(sky).collect();
     skies.push(Variant { local: !sky.local, ..sky });
+    // A resize or a zoom turns the MagnifiedSky step on or off.
+    skies.push(Variant { sky_taps: !sky.sky_taps, ..sky });
     (skies, objects)
 }

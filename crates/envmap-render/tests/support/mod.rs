@@ -173,6 +173,17 @@ pub fn differing(a: &image::RgbaImage, b: &image::RgbaImage) -> (usize, usize, u
     (n, far, max)
 }
 
+/// How many pixels of `a` and `b` differ by more than one code. Two passes whose quads
+/// pair pixels differently (a layer or a viewport at an odd offset) take a lookup's
+/// footprint across a cube's crease in one and along a face in the other, at a handful
+/// of pixels on its edges (envmap_core::footprint): those may differ by more.
+pub fn creased(a: &image::RgbaImage, b: &image::RgbaImage) -> usize {
+    a.pixels().zip(b.pixels()).filter(|(p, q)| (0..3).any(|k| p[k].abs_diff(q[k]) > 1)).count()
+}
+
+/// At most this many such pixels.
+pub const CREASED_PIXELS: usize = 8;
+
 /// A renderer whose layered frames draw the object into a layer of `layers` (as the
 /// browser build's do: resolved in the composite's shader on WebGPU, half float on WebGL2).
 pub fn layered_into(layers: envmap_render::LayerFormat) -> Headless {

@@ -28,8 +28,14 @@
 //! infinity, exactly what a distant lookup assumes, so that against it only other objects
 //! (and parallax) separate the approximations from the truth.
 //!
-//! Not traced: refraction, diffuse light from the surroundings, shadows (the renderers
-//! have none either); each is refused with a clear error.
+//! Light through transmissive objects is traced through the real surfaces
+//! ([`refraction`]): a solid's inner hits, a thin shell's two walls, a model's triangles.
+//!
+//! Not traced: rough refraction, a glTF primitive's own transmission, diffuse light from
+//! the surroundings, shadows (the renderers have none either); each is refused with a
+//! clear error.
+
+pub mod refraction;
 
 use crate::bvh::MeshBvh;
 use crate::camera::{OrbitCamera, RayGen};
@@ -40,7 +46,7 @@ use crate::ibl::specular_fresnel;
 use crate::material::{Material, ParamError, SurfacePoint, blend, fresnel, phong_with_ambient};
 use crate::model::Model;
 use crate::probe::LocalProbe;
-use crate::scene::Scene;
+use crate::scene::{DynamicMethod, Scene};
 use crate::tonemap::expose_and_map;
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
@@ -98,8 +104,10 @@ pub const GLOSSY_RAYS: u32 = 32;
 
 /// The radiance a rough surface at normal `n`, seen along `v`, reflects from `radiance`
 /// (arriving from a direction): the mean over `rays` GGX-sampled reflection rays,
-/// each weighted by the BRDF over its pdf (Schlick on v·h times Smith's G, Schlick-GGX
-/// with k = α/2, over the half vector's pdf), normalised by the weights' sum. The
+/// each weighted by the BRDF over its pdf (Schlick on v·h times Smith's G, the exact
+/// GGX masking of each direction, over the half vector's pdf), normalised by the weights'
+/// sum. (Schlick-GGX's fit, k = α/2, leaned the rim of rough metal 0.5 codes away from a
+/// path tracer's; `tests/data/truth`.) The
 /// Hammersley set is turned by `shift` (Cranley–Patterson), so that neighbouring samples
 /// take different rays.
 fn glossy_mean(
@@ -112,8 +120,8 @@ fn glossy_mean(
     shift: Vec2,
 ) -> Vec3 {
     let alpha = roughness * roughness;
-    let k = alpha * 0.5;
-    let g1 = |x: f32| x / (x * (1.0 - k) + k);
+    let a2 = alpha * alpha;
+    let g1 = |x: f32| 2.0 * x / (x + (a2 + (1.0 - a2) * x * x).sqrt());
     let n_dot_v = n.dot(v).max(1e-4);
     let (mut sum, mut weights) = (Vec3::ZERO, 0.0f32);
     for i in 0..rays {
@@ -179,17 +187,18 @@ pub fn check_scene_with(
         if model.primitives.iter().any(|p| p.material.transmission.is_some()) && scene.material.env_mapping {
             return Err(ParamError::new(
                 "model",
-                "opaque for the ray tracer (refraction is not traced yet)",
+                "without glTF transmission materials for the ray tracer (a primitive's own \
+                 transmission is not traced; the scene's --material is)",
                 "a transmissive material",
             ));
         }
     }
     for (_, m) in scene.objects() {
-        if m.env_mapping && m.transmission.is_on() {
+        if m.env_mapping && m.transmission.is_on() && m.roughness > 0.0 {
             return Err(ParamError::new(
-                "transmission",
-                "0 for the ray tracer (refraction is not traced yet)",
-                m.transmission.weight,
+                "roughness",
+                "0 for a transmissive object in the ray tracer (rough refraction is not traced)",
+                m.roughness,
             ));
         }
     }
@@ -313,6 +322,26 @@ impl Tracer<'_> {
             let turned = (Vec2::new(seed.y, seed.x) + Vec2::new(l.x, l.z) * 97.0).fract_gl();
             self.radiance(from, l, depth, turned)
         };
+        let t = &m.transmission;
+        if t.is_on() {
+            // Light through the object (refraction.rs): each channel's path, with
+            // dispersion; the green index's for all without. As the renderers blend it:
+            // F·L_m + (1 − F)·(t·L_t + (1 − t)·L_d), F from the index.
+            let l_m = incoming(p.reflection());
+            let iors = t.channel_iors();
+            let cos_v = p.n_dot_v();
+            let channel = |c: usize| {
+                let l_t = self.through(k, t, (at, p.n, p.v), iors[c], depth, seed);
+                (t.fresnel(cos_v, 1.0, iors[c]), l_t)
+            };
+            let per = if t.dispersion > 0.0 { [channel(0), channel(1), channel(2)] } else { [channel(1); 3] };
+            let mut out = Vec3::ZERO;
+            for c in 0..3 {
+                let (f, l_t) = per[c];
+                out[c] = f * l_m[c] + (1.0 - f) * (t.weight * l_t[c] + (1.0 - t.weight) * l_d[c]);
+            }
+            return out;
+        }
         if m.roughness > 0.0 {
             let rays = if depth == 1 { GLOSSY_RAYS } else { DEEP_GLOSSY_RAYS };
             let l_m = glossy_mean(rays, incoming, p.n, p.v, m.f0.get(), m.roughness, seed);
@@ -384,7 +413,8 @@ pub fn render_linear_with(
 /// The ways environment mapping can read `scene`'s surroundings, named, for setting beside
 /// the traced truth: distant; box-projected from the scene's probe (turned on, its position
 /// and box as they are) where the surroundings are the room; and, where there are other
-/// objects, the main object's dynamic cube map (the sky read as the room's probe reads it).
+/// objects, the main object's dynamic cube map (the sky read as the room's probe reads it)
+/// and the objects' reflections traced exactly among them.
 pub fn lookup_variants(scene: &Scene, world: Surroundings<'_>) -> Vec<(&'static str, Scene)> {
     let local = LocalProbe { local: true, ..scene.probe };
     let off = crate::scene::DynamicReflections { on: false, ..scene.dynamic };
@@ -398,8 +428,12 @@ pub fn lookup_variants(scene: &Scene, world: Surroundings<'_>) -> Vec<(&'static 
     }
     if scene.object.is_some() && !scene.props.is_empty() {
         let probe = LocalProbe { local: room, ..scene.probe };
-        let on = crate::scene::DynamicReflections { on: true, ..scene.dynamic };
-        v.push(("dynamic", Scene { probe, dynamic: on, ..scene.clone() }));
+        let cube =
+            crate::scene::DynamicReflections { on: true, method: DynamicMethod::Cube, ..scene.dynamic };
+        v.push(("dynamic", Scene { probe, dynamic: cube, ..scene.clone() }));
+        let exact =
+            crate::scene::DynamicReflections { on: true, method: DynamicMethod::Exact, ..scene.dynamic };
+        v.push(("exact", Scene { probe, dynamic: exact, ..scene.clone() }));
     }
     v
 }
@@ -526,10 +560,13 @@ mod tests {
     fn refuses_what_it_does_not_trace() {
         let cam = OrbitCamera::default();
         let s = TraceSettings { width: 8, height: 8, samples_per_side: 2 };
-        let mut glass = Scene::default();
-        glass.material.transmission.weight = 1.0;
-        let e = render_linear(&glass, &cam, Surroundings::Room, &s).unwrap_err();
-        assert!(e.to_string().contains("transmission"), "{e}");
+        let mut frosted = Scene::default();
+        frosted.material.transmission.weight = 1.0;
+        frosted.material.roughness = 0.3;
+        let e = render_linear(&frosted, &cam, Surroundings::Room, &s).unwrap_err();
+        assert!(e.to_string().contains("rough refraction"), "{e}");
+        frosted.material.roughness = 0.0;
+        assert!(render_linear(&frosted, &cam, Surroundings::Room, &s).is_ok(), "smooth glass is traced");
         let ibl = Scene { diffuse_ibl: true, ..Scene::default() };
         assert!(render_linear(&ibl, &cam, Surroundings::Room, &s).is_err());
         let turned = Scene { env_rotation_deg: 90.0, ..Scene::default() };
