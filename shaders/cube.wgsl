@@ -82,11 +82,11 @@ const FOOTPRINT_SCALE: f32 = 0.70710678;
 // The taps of a lookup along cube-space c, its neighbours one pixel to the right and one
 // down looking along c + dx and c + dy (envmap_core::footprint::footprint): rgb their
 // mean, w 1; or w 0 where one tap does and `one` is false (the caller then takes the
-// device's own lookup). Along the major axis where the footprint is long; with `sky`,
+// device's own lookup). Along the major axis where the footprint is long; with `two`,
 // 2 x 2 where it is round and over a texel wide. Each tap's level is set by gradients
 // along the face's own axes, whose length gives it exactly on any sampler: callable
 // anywhere.
-fn footprint_taps(tex: texture_cube<f32>, samp: sampler, c: vec3<f32>, dx: vec3<f32>, dy: vec3<f32>, sky: bool, one: bool) -> vec4<f32> {
+fn footprint_taps(tex: texture_cube<f32>, samp: sampler, c: vec3<f32>, dx: vec3<f32>, dy: vec3<f32>, two: bool, one: bool) -> vec4<f32> {
     let half = 0.5 * f32(textureDimensions(tex).x);
     let f = face_frame(c);
     let ma = max(dot(f.ma, c), 1e-20);
@@ -104,7 +104,7 @@ fn footprint_taps(tex: texture_cube<f32>, samp: sampler, c: vec3<f32>, dx: vec3<
     // silhouette's neighbour looking elsewhere).
     let spread = ax <= half && ay <= half;
     let long = spread && ratio >= 2.0;
-    let wide = sky && spread && !long && minor > 1.0;
+    let wide = two && spread && !long && minor > 1.0;
     let n = select(select(1u, 2u, wide), u32(min(ratio, f32(MAX_TAPS))), long);
     let m = select(1u, 2u, wide);
     if n * m <= 1u && !one {
@@ -126,16 +126,18 @@ fn footprint_taps(tex: texture_cube<f32>, samp: sampler, c: vec3<f32>, dx: vec3<
 }
 
 // The cube map as one pixel sees it along cube-space c (MipChain::sample_footprint), c's
-// own derivatives dx and dy. With `device_lod` (the frame plan's DeviceLod step), a
-// single tap is the device's own lookup with the bias (its level from its own measure of
-// the footprint, cheap on a software rasterizer); otherwise every tap takes the exact
+// own derivatives dx and dy: 2 x 2 taps where the footprint is round and wide. With
+// `device_lod` (the frame plan's DeviceLod step, on software rasterizers), a single tap is
+// the device's own lookup with the bias, and only the `sky` takes 2 x 2 (envmap_core::
+// footprint::Spread::Long): a rasterizer that pays every lane's taps in all of a group's
+// lanes would pay them over most of a curved mirror. Otherwise every tap takes the exact
 // level. Call in uniform control flow.
 fn footprint_lookup(tex: texture_cube<f32>, samp: sampler, c: vec3<f32>, dx: vec3<f32>, dy: vec3<f32>, sky: bool, device_lod: bool) -> vec3<f32> {
     var one = vec3<f32>(0.0);
     if device_lod {
         one = textureSampleBias(tex, samp, c, FOOTPRINT_BIAS).rgb;
     }
-    let taps = footprint_taps(tex, samp, c, dx, dy, sky, !device_lod);
+    let taps = footprint_taps(tex, samp, c, dx, dy, sky || !device_lod, !device_lod);
     return select(one, taps.rgb, taps.w > 0.5);
 }
 
@@ -145,6 +147,6 @@ fn footprint_lookup_grad(tex: texture_cube<f32>, samp: sampler, c: vec3<f32>, dx
     if device_lod {
         one = textureSampleGrad(tex, samp, c, dx * FOOTPRINT_SCALE, dy * FOOTPRINT_SCALE).rgb;
     }
-    let taps = footprint_taps(tex, samp, c, dx, dy, sky, !device_lod);
+    let taps = footprint_taps(tex, samp, c, dx, dy, sky || !device_lod, !device_lod);
     return select(one, taps.rgb, taps.w > 0.5);
 }

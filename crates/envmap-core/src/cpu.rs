@@ -322,7 +322,7 @@ fn shade_linear(frame: &Frame<'_>, rays: &RayGen, pos: Vec2) -> Vec3 {
         // With a local probe the sky is the room around the eye, box-projected too.
         let look = |d: Vec3| e(scene.probe.lookup_dir(rays.eye, d));
         let (dx, dy) = (Vec2::X * frame.spacing, Vec2::Y * frame.spacing);
-        sky.mips.sample_footprint(look(dir), (look(dir_at(pos + dx)), look(dir_at(pos + dy))), Spread::Sky)
+        sky.mips.sample_footprint(look(dir), (look(dir_at(pos + dx)), look(dir_at(pos + dy))), Spread::Wide)
     } else {
         scene.background
     }
@@ -418,7 +418,7 @@ fn shade_surface(
         if glossy {
             sample_specular(env.mips, env.prefiltered, e(d), (e(dx), e(dy)), m.roughness)
         } else {
-            env.mips.sample_footprint(e(d), (e(dx), e(dy)), Spread::Object)
+            env.mips.sample_footprint(e(d), (e(dx), e(dy)), Spread::Wide)
         }
     };
     let misses = object.depth.is_some_and(|(depth, c)| {
@@ -427,7 +427,7 @@ fn shade_surface(
     let l_m = if misses && !glossy {
         // The environment itself, as the scene's probe reads it (the GPU's `sky_tex`).
         let (r_sky, sx, sy) = reflected(&on_probe);
-        sky.mips.sample_footprint(e(r_sky), (e(sx), e(sy)), Spread::Object)
+        sky.mips.sample_footprint(e(r_sky), (e(sx), e(sy)), Spread::Wide)
     } else {
         lookup(r_env, rx, ry)
     };

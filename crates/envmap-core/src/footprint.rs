@@ -16,13 +16,13 @@
 //!
 //! - **Long** (`major ≥ 2·max(minor, 1)`): `N = ⌊major / max(minor, 1)⌋` taps spread over
 //!   the pixel along the major axis, at most [`MAX_TAPS`], each covering `major / N`.
-//! - **Round and wide** (over a texel across, for the sky only, [`Spread::Sky`]): 2 × 2
-//!   taps, each covering half the pixel each way. One lookup's filter changes shape with
-//!   where it falls between texels, and four even that out: on a photograph, a footprint
-//!   of 1.5 texels went from 1.1 codes off its box to 0.4. An object's round footprints
-//!   keep one tap: they are most of a curved mirror, and a software rasterizer pays
-//!   every extra tap of a lane's group (measured on lavapipe: two extra taps over the
-//!   default sphere cost more than its whole frame had).
+//! - **Round and wide** (over a texel across, [`Spread::Wide`]): 2 × 2 taps, each
+//!   covering half the pixel each way. One lookup's filter changes shape with where it
+//!   falls between texels, and four even that out: on a photograph, a footprint of 1.5
+//!   texels went from 1.1 codes off its box to 0.4. On a software rasterizer the GPU's
+//!   objects keep one tap there ([`Spread::Long`], the frame plan's `DeviceLod` step):
+//!   they are most of a curved mirror, and it pays every extra tap of a lane's group in
+//!   every lane (two extra taps over the default sphere cost more than its whole frame).
 //! - Otherwise (magnified, or round): one tap, as before.
 //!
 //! Each tap reads the level a GPU picks for its width `w`, `log2(w)`, plus [`BIAS`] (and
@@ -34,7 +34,7 @@
 //! worse (7.5 and 2.8), so one bias serves both. On the GPU a single tap takes gradients
 //! along the face's axes, which give the exact level on any sampler, or on a software
 //! rasterizer the device's own biased lookup (the frame plan's `DeviceLod` step: on
-//! lavapipe the same picture, at half the cost).
+//! lavapipe the same level, at half the cost).
 //!
 //! Hardware anisotropic filtering (`anisotropy_clamp`) does the same in spirit, but how
 //! a device shapes its footprint, counts its taps and picks their level is its own: the
@@ -55,10 +55,12 @@ pub const BIAS: f32 = -0.5;
 /// Which footprints take several taps.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Spread {
-    /// An object's lookups: long footprints only.
-    Object,
-    /// The sky's: long ones, and round ones over a texel wide (2 × 2).
-    Sky,
+    /// Long footprints only: an object's lookups under the GPU's `DeviceLod` step, which
+    /// a software rasterizer would pay 2 × 2 taps for in every lane.
+    Long,
+    /// Long ones, and round ones over a texel wide (2 × 2): every lookup of the CPU
+    /// reference and of the GPU's plain path.
+    Wide,
 }
 
 /// How to read one pixel's lookup: a grid of `along.0 × across.0` taps, tap `(i, j)` at
@@ -101,7 +103,7 @@ pub fn footprint(size: u32, c: Vec3, dx: Vec3, dy: Vec3, spread: Spread) -> Foot
         (1, 1)
     } else if ratio >= 2.0 {
         (ratio.min(MAX_TAPS as f32) as u32, 1)
-    } else if spread == Spread::Sky && minor > 1.0 {
+    } else if spread == Spread::Wide && minor > 1.0 {
         (2, 2)
     } else {
         (1, 1)
@@ -183,34 +185,34 @@ mod tests {
         let d = |x: f32, y: f32| at(256, 128.0 + x, 128.0 + y) - c;
         // Four texels by four: the sky takes 2 x 2 taps, each two texels wide; an object
         // one, four wide.
-        let f = footprint(256, c, d(4.0, 0.0), d(0.0, 4.0), Spread::Sky);
+        let f = footprint(256, c, d(4.0, 0.0), d(0.0, 4.0), Spread::Wide);
         assert_eq!((f.along.0, f.across.0), (2, 2));
         assert!((f.lod - level_for_width(2.0)).abs() < 1e-5, "{f:?}");
-        let f = footprint(256, c, d(4.0, 0.0), d(0.0, 4.0), Spread::Object);
+        let f = footprint(256, c, d(4.0, 0.0), d(0.0, 4.0), Spread::Long);
         assert_eq!(f.taps(), 1);
         assert!((f.lod - (2.0 + BIAS)).abs() < 1e-5, "{f:?}");
         // Sixteen by two: eight taps along the long axis, each two texels wide.
-        for spread in [Spread::Sky, Spread::Object] {
+        for spread in [Spread::Wide, Spread::Long] {
             let f = footprint(256, c, d(0.0, 16.0), d(2.0, 0.0), spread);
             assert_eq!((f.along.0, f.across.0, f.taps()), (8, 1, 8));
             assert!((f.along.1 - d(0.0, 16.0)).length() < 1e-6);
             assert!((f.lod - level_for_width(2.0)).abs() < 1e-5);
         }
         // Magnified (under a texel a pixel): one tap at level 0, however thin.
-        let f = footprint(256, c, d(0.9, 0.0), d(0.0, 0.1), Spread::Sky);
+        let f = footprint(256, c, d(0.9, 0.0), d(0.0, 0.1), Spread::Wide);
         assert_eq!((f.taps(), f.lod), (1, 0.0));
         // Under twice as long as wide: round enough for one tap.
-        assert_eq!(footprint(256, c, d(1.9, 0.0), d(0.0, 0.9), Spread::Object).taps(), 1);
+        assert_eq!(footprint(256, c, d(1.9, 0.0), d(0.0, 0.9), Spread::Long).taps(), 1);
         // Very long: capped, each tap then wider than the footprint's width.
-        let f = footprint(256, c, d(100.0, 0.0), d(0.0, 1.0), Spread::Object);
+        let f = footprint(256, c, d(100.0, 0.0), d(0.0, 1.0), Spread::Long);
         assert_eq!(f.taps(), MAX_TAPS);
         assert!((f.lod - level_for_width(100.0 / 8.0)).abs() < 1e-3);
         // Over half a face: one tap, however long, at the whole length's level.
-        let f = footprint(256, c, d(140.0, 0.0), d(0.0, 1.0), Spread::Object);
+        let f = footprint(256, c, d(140.0, 0.0), d(0.0, 1.0), Spread::Long);
         assert_eq!(f.taps(), 1);
         assert!((f.lod - level_for_width(140.0)).abs() < 1e-2, "{f:?}");
         // Nonsense neighbours give one plain tap, not a panic.
-        let f = footprint(256, c, Vec3::NAN, Vec3::ZERO, Spread::Sky);
+        let f = footprint(256, c, Vec3::NAN, Vec3::ZERO, Spread::Wide);
         assert_eq!((f.taps(), f.lod), (1, 0.0));
     }
 
@@ -221,7 +223,7 @@ mod tests {
         let d = |x: f32, y: f32| at(256, 100.0 + x, 50.0 + y) - c;
         for (dx, dy) in [(d(4.0, 0.0), d(0.0, 4.0)), (d(0.0, 30.0), d(3.0, 0.0)), (d(0.5, 0.0), d(0.0, 0.5))]
         {
-            let f = footprint(256, c, dx, dy, Spread::Sky);
+            let f = footprint(256, c, dx, dy, Spread::Wide);
             let mut seen = Vec::new();
             let mean = f.filter(c, |q, _| {
                 seen.push(q);
@@ -249,7 +251,7 @@ mod tests {
             (0..w).step_by(3).all(|x| {
                 let p = Vec2::new(x as f32, y as f32);
                 let c = look(p);
-                footprint(512, c, look(p + Vec2::X) - c, look(p + Vec2::Y) - c, Spread::Sky).taps() == 1
+                footprint(512, c, look(p + Vec2::X) - c, look(p + Vec2::Y) - c, Spread::Wide).taps() == 1
             })
         });
         assert!(!one || all, "the grid said one tap, a pixel takes more");

@@ -50,7 +50,7 @@ fn footprint_lookups_are_the_pixels_box_where_one_trilinear_lookup_is_not() {
                 }
             }
             truth /= (n * n) as f32;
-            let f = footprint(size, c, dx, dy, Spread::Sky);
+            let f = footprint(size, c, dx, dy, Spread::Wide);
             taps += mean_codes(f.filter(c, |d, lod| chain.sample_cube_lod(d, lod)), truth);
             trilinear += mean_codes(chain.sample_cube_lod(c, lx.max(ly).log2()), truth);
         }

@@ -176,41 +176,47 @@ fn montage(name: &str, img: &image::RgbaImage, reference: &[Vec3]) -> PathBuf {
 }
 
 /// The limit a renderer's picture of `name` is held to, in codes over its main object (the
-/// skybox scenes: the picture; cubes: their worst face); `who` names the renderer and, for
-/// objects that reflect each other, the method ("gpu exact"). The targets where they are
-/// met; elsewhere today's value and a margin, so that a change for the worse shows, and a
-/// comment says the target. The CPU reference (four samples a pixel) meets every target
-/// but rough metal at 0.3 and 0.6; the GPU, one shading a pixel, misses several by up to
-/// 1.2 codes (docs/accuracy.md gives what is left and why). Its DeviceLod step changes
-/// no picture on lavapipe, and is held to the same limits.
+/// skybox scenes: the picture; cubes: their worst face); `who` names the renderer, for
+/// objects that reflect each other the method ("gpu exact"), and the GPU's DeviceLod step
+/// ("gpu device-lod": lavapipe's own path, one tap on an object's round footprints). The
+/// targets where they are met; elsewhere today's value and a margin, so that a change for
+/// the worse shows, with the target in a comment (docs/accuracy.md says what is left).
 fn limit(name: &str, who: &str) -> f32 {
     let exact = who.contains("exact");
     let gpu = who.starts_with("gpu");
-    let pick = |cpu: f32, gpu_limit: f32| if gpu { gpu_limit } else { cpu };
+    let device = who.ends_with("device-lod");
+    // The CPU reference and the GPU's plain path; the DeviceLod step.
+    let pick = |plain: f32, device_limit: f32| if device { device_limit } else { plain };
     match name {
         // Target 1.5: the GPU's sky looking up measures 1.51.
-        n if n.starts_with("skybox") => pick(1.5, 1.75),
-        // Target 4: the GPU measures 4.74.
+        n if n.starts_with("skybox") => {
+            if gpu {
+                1.6
+            } else {
+                1.5
+            }
+        }
+        // Target 4; the DeviceLod step measures 4.74.
         "mirror-sphere" => pick(4.0, 5.0),
+        // Target 3.5; the DeviceLod step measures up to 3.02.
         "glass-sphere" | "water-sphere" | "diamond-sphere" => 3.5,
-        // Target 3 for the glass cube's worst face: the GPU's measure 3.1 to 4.2.
-        "glass-cube" | "water-cube" | "diamond-cube" | "tinted-glass-cube" => pick(3.0, 4.5),
+        // Target 3 for the glass cube's worst face: the GPU's water cube measures 3.02, the
+        // DeviceLod step 2.7 to 4.1.
+        "glass-cube" | "water-cube" | "diamond-cube" | "tinted-glass-cube" => {
+            pick(if gpu { 3.25 } else { 3.0 }, 4.5)
+        }
         "mirror-cube" => pick(2.0, 3.0),
         "mirror-cube-and-sphere" => pick(1.5, 2.5),
         // A mirror reflecting a mirror neighbour, target 6: the exact reflections meet it
-        // on the CPU (3.9) and miss it on the GPU (6.4); the captured cube map meets it on
-        // neither (6.5 and 8.6).
-        "two-mirrors" => match (exact, gpu) {
-            (true, false) => 6.0,
-            (true, true) => 7.0,
-            (false, false) => 7.0,
-            (false, true) => 9.0,
+        // (3.1 CPU, 3.9 GPU; 6.4 under DeviceLod); the captured cube map does not (5.9 CPU,
+        // 6.4 GPU, 8.6 under DeviceLod).
+        "two-mirrors" => match exact {
+            true => pick(6.0, 7.0),
+            false => pick(7.0, 9.0),
         },
-        "three-mirrors" => match (exact, gpu) {
-            (true, false) => 4.5,
-            (true, true) => 7.0,
-            (false, false) => 5.0,
-            (false, true) => 7.5,
+        "three-mirrors" => match exact {
+            true => pick(4.5, 7.0),
+            false => pick(5.0, 7.5),
         },
         "rough-metal-r0.1" => 4.0,
         // The target is 4: not met at 0.3 (4.4) and 0.6 (5.3).

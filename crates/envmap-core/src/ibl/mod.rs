@@ -67,7 +67,7 @@ pub fn sample_specular(
     let c = world_to_cube(d);
     let level = |i: u32| chain[(i as usize).min(chain.len() - 1)].sample_cube(c);
     if lod < 1.0 {
-        let sharp = env.sample_footprint(d, neighbours, crate::footprint::Spread::Object);
+        let sharp = env.sample_footprint(d, neighbours, crate::footprint::Spread::Wide);
         return if lod == 0.0 { sharp } else { sharp.lerp(level(1), lod) };
     }
     let l0 = lod.floor();

@@ -45,8 +45,9 @@ pub enum Step {
     /// they would take, and the plain biased lookup is that tap.
     MagnifiedSky,
     /// On a software rasterizer, a lookup of one tap is the device's own, its level from
-    /// its own measure of the footprint with the bias, not the exact level's gradients:
-    /// lavapipe pays a lookup of per-pixel gradients several times over.
+    /// its own measure of the footprint with the bias, and an object's round footprint
+    /// takes one tap, not 2 × 2: lavapipe pays a lookup of per-pixel gradients several
+    /// times over, and every lane's taps in all of a group's lanes.
     DeviceLod,
 }
 
