@@ -41,6 +41,9 @@ STEP_CASES = [
     ("sky-ring", "1x", ["--msaa", "1"]),
     ("sphere-hull", "4x", ["--msaa", "4"]),
     ("sphere-hull", "1x", ["--msaa", "1"]),
+    ("magnified-sky", "1x, no object", ["--msaa", "1", "--object", "none"]),
+    ("device-lod", "1x", ["--msaa", "1"]),
+    ("device-lod", "4x", ["--msaa", "4"]),
     ("all", "4x", ["--msaa", "4"]),
     ("all", "1x", ["--msaa", "1"]),
 ]
