@@ -176,14 +176,20 @@ struct AttenuationDoc {
     distance: f32,
 }
 
-/// Read and check the scene file at `path`.
+/// Read and check the scene file at `path`: a regular file (a FIFO would block, a device
+/// such as `/dev/zero` never ends), read no further than [`MAX_BYTES`], as UTF-8.
 pub fn load(path: &Path) -> Result<SceneFile, SceneFileError> {
+    use std::io::Read;
     let fail = |message: String| SceneFileError { path: path.display().to_string(), message };
-    let len = std::fs::metadata(path).map_err(|e| fail(format!("cannot read it: {e}")))?.len();
-    if len > MAX_BYTES {
-        return Err(fail(format!("{len} bytes is too large for a scene file (at most {MAX_BYTES})")));
+    let file = crate::load::open_regular(path).map_err(|e| fail(format!("cannot read it: {e}")))?;
+    // The length is checked on what is read, not on what the file says it holds: it may
+    // grow while it is read.
+    let mut bytes = Vec::new();
+    file.take(MAX_BYTES + 1).read_to_end(&mut bytes).map_err(|e| fail(format!("cannot read it: {e}")))?;
+    if bytes.len() as u64 > MAX_BYTES {
+        return Err(fail(format!("it is over {MAX_BYTES} bytes, too large for a scene file")));
     }
-    let text = std::fs::read_to_string(path).map_err(|e| fail(format!("cannot read it: {e}")))?;
+    let text = String::from_utf8(bytes).map_err(|e| fail(format!("it is not UTF-8 text ({e})")))?;
     let dir = path.parent().unwrap_or(Path::new("."));
     parse(&text, dir)
         .map(|mut f| {
@@ -193,9 +199,25 @@ pub fn load(path: &Path) -> Result<SceneFile, SceneFileError> {
         .map_err(fail)
 }
 
+/// The longest line of a TOML error kept: the parser echoes the offending line whole, and
+/// one deep array is a line of hundreds of kilobytes.
+const MAX_ERROR_LINE: usize = 160;
+
+/// `message` with each line cut to [`MAX_ERROR_LINE`] characters.
+fn cut_lines(message: &str) -> String {
+    message
+        .lines()
+        .map(|l| match l.char_indices().nth(MAX_ERROR_LINE) {
+            Some((i, _)) => format!("{} ...", &l[..i]),
+            None => l.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
 /// Parse scene-file text, resolving relative paths against `dir`.
 pub fn parse(text: &str, dir: &Path) -> Result<SceneFile, String> {
-    let doc: Doc = toml::from_str(text).map_err(|e| e.to_string().trim_end().to_string())?;
+    let doc: Doc = toml::from_str(text).map_err(|e| cut_lines(e.to_string().trim_end()))?;
     let mut scene = Scene { object: None, ..Scene::default() };
     if let Some(s) = doc.skybox {
         scene.skybox = s;
@@ -344,6 +366,37 @@ fn object(o: &ObjectDoc) -> Result<(SceneObject, Material), String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_deep_arrays_error_is_cut_to_an_excerpt() {
+        let text = format!("environment = {}1{}\n", "[".repeat(20_000), "]".repeat(19_999));
+        let e = parse(&text, Path::new(".")).unwrap_err();
+        assert!(e.len() < 2_000, "{} bytes of error", e.len());
+        assert!(e.lines().all(|l| l.chars().count() <= MAX_ERROR_LINE + 4), "{e}");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn devices_pipes_and_oversized_files_are_refused_without_reading_them_whole() {
+        let e = load(Path::new("/dev/zero")).unwrap_err();
+        assert!(e.message.contains("not a regular file"), "{e:?}");
+        let tmp = tempfile::tempdir().unwrap();
+        let fifo = tmp.path().join("scene.toml");
+        if std::process::Command::new("mkfifo").arg(&fifo).status().is_ok_and(|s| s.success()) {
+            // Opened without a writer: refused at once, not blocked on.
+            let e = load(&fifo).unwrap_err();
+            assert!(e.message.contains("not a regular file"), "{e:?}");
+        } else {
+            envmap_testkit::skip::skip("mkfifo is not available: the FIFO part did not run");
+        }
+        let big = tmp.path().join("big.toml");
+        std::fs::write(&big, "# ".repeat(MAX_BYTES as usize)).unwrap();
+        let e = load(&big).unwrap_err();
+        assert!(e.message.contains("too large"), "{e:?}");
+        let bad = tmp.path().join("bad.toml");
+        std::fs::write(&bad, [0xff, 0xfe, b'\n']).unwrap();
+        assert!(load(&bad).unwrap_err().message.contains("UTF-8"));
+    }
 
     #[test]
     fn a_scene_of_several_objects_reads_as_written() {
