@@ -220,16 +220,19 @@ fn bad_files_are_refused_with_a_reason() {
     b[level0..level0 + 8].copy_from_slice(&(6u64 * 16384 * 16384 * 8).to_le_bytes());
     let e = load_bytes(&b, &opts).unwrap_err().to_string();
     assert!(e.contains("over the memory budget of 1 GiB"), "{e}");
-    // Half floats can hold NaN and infinity: they become black, counted in a note.
+    // Half floats can hold NaN, infinity and negative values: they become black, counted
+    // in a note; a full float over the largest half float becomes it (in a 32-bit file).
     let mut data = vec![0.5f32; 6 * 4 * 4 * 4];
     data[0] = f32::NAN;
     data[5] = f32::INFINITY;
+    data[10] = -65504.0;
     let nan = CubeMap::from_linear_f32(4, data, "nan").unwrap();
     let b = ktx::encode_cube(&[nan], &write(KtxFormat::Rgba16f, false)).unwrap();
     let loaded = reader::load_bytes(Path::new("nan.ktx2"), &b, &opts).unwrap();
     assert_eq!(loaded.cube.texel(Face::PosX, 0, 0), Vec3::new(0.0, 0.5, 0.5));
     assert_eq!(loaded.cube.texel(Face::PosX, 1, 0), Vec3::new(0.5, 0.0, 0.5));
-    assert!(loaded.notes[0].contains("2 non-finite texel values replaced by black"), "{:?}", loaded.notes);
+    assert_eq!(loaded.cube.texel(Face::PosX, 2, 0), Vec3::new(0.5, 0.5, 0.0));
+    assert!(loaded.notes[0].contains("3 texel values out of range replaced"), "{:?}", loaded.notes);
     // Garbage in place of the Zstandard frame.
     let mut b = small.clone();
     let start = b.len() - 20;

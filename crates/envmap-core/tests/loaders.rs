@@ -407,7 +407,7 @@ fn face_size_reduces_faces_and_crosses_while_decoding() {
 /// prefilter and SH). They are replaced at load, counted in a note, and the picture is
 /// the one the clean panorama gives.
 #[test]
-fn non_finite_texels_are_replaced_and_counted() {
+fn texels_out_of_range_are_replaced_and_counted() {
     use envmap_core::{F0, Needs, OrbitCamera, PreparedEnvironment, Scene, cpu};
     let tmp = tempfile::tempdir().unwrap();
     let clean = image::Rgba32FImage::from_fn(128, 64, |x, y| {
@@ -416,11 +416,12 @@ fn non_finite_texels_are_replaced_and_counted() {
     let mut bad = clean.clone();
     bad.put_pixel(10, 10, image::Rgba([f32::NAN, 0.5, 0.5, 1.0]));
     bad.put_pixel(70, 40, image::Rgba([f32::INFINITY, 0.5, 0.5, 1.0]));
+    bad.put_pixel(100, 20, image::Rgba([0.5, -65504.0, 0.5, 1.0]));
     let (clean_path, bad_path) = (tmp.path().join("clean.exr"), tmp.path().join("bad.exr"));
     image::DynamicImage::ImageRgba32F(clean).save(&clean_path).unwrap();
     image::DynamicImage::ImageRgba32F(bad).save(&bad_path).unwrap();
     let loaded = load_path(&bad_path, &opts()).unwrap();
-    assert!(loaded.notes.iter().any(|n| n.contains("2 non-finite texels replaced")), "{:?}", loaded.notes);
+    assert!(loaded.notes.iter().any(|n| n.contains("3 texels out of range replaced")), "{:?}", loaded.notes);
     let CubeMap { .. } = loaded.cube;
     let render = |cube: CubeMap| {
         let mut scene = Scene::default();
@@ -437,6 +438,46 @@ fn non_finite_texels_are_replaced_and_counted() {
     // Two texels of 8192 changed: the pictures differ by little, and only near them.
     let diff: u64 = got.pixels().zip(want.pixels()).map(|(a, b)| a.0[0].abs_diff(b.0[0]) as u64).sum();
     assert!(diff < 48 * 32 * 4, "mean difference over 4 codes: {diff}");
+
+    // The row: -65504 in one texel of 33 (a half float's most negative value, in
+    // KTX2 and EXR) made a glossy metal sphere black. Now those texels are black, and the
+    // sphere a little darker than the clean one.
+    let mut speckled = image::Rgba32FImage::from_fn(128, 64, |x, y| {
+        image::Rgba([0.2 + x as f32 / 128.0, 0.5, 0.1 + y as f32 / 64.0, 1.0])
+    });
+    let mut n = 0;
+    for (i, px) in speckled.pixels_mut().enumerate() {
+        if i % 33 == 0 {
+            px.0 = [-65504.0, -65504.0, -65504.0, 1.0];
+            n += 1;
+        }
+    }
+    let speckled_path = tmp.path().join("negative.exr");
+    image::DynamicImage::ImageRgba32F(speckled).save(&speckled_path).unwrap();
+    let loaded = load_path(&speckled_path, &opts()).unwrap();
+    assert!(
+        loaded.notes.iter().any(|l| l.contains(&format!("{n} texels out of range"))),
+        "{:?}",
+        loaded.notes
+    );
+    let got = render(loaded.cube);
+    let centre = got.get_pixel(24, 16).0;
+    assert!(centre[..3].iter().any(|&c| c > 20), "the sphere is black: {centre:?}");
+    let diff: u64 = got.pixels().zip(want.pixels()).map(|(a, b)| a.0[0].abs_diff(b.0[0]) as u64).sum();
+    assert!(diff < 48 * 32 * 8, "mean difference over 8 codes: {diff}");
+
+    // Over the largest half float: held at it, as the GPU's cube holds it.
+    let mut hot = image::Rgba32FImage::from_pixel(64, 32, image::Rgba([0.5, 0.5, 0.5, 1.0]));
+    hot.put_pixel(5, 5, image::Rgba([1e6, 0.5, 0.5, 1.0]));
+    let hot_path = tmp.path().join("hot.exr");
+    image::DynamicImage::ImageRgba32F(hot).save(&hot_path).unwrap();
+    let loaded = load_path(&hot_path, &LoadOptions { face_size: Some(16), ..opts() }).unwrap();
+    let envmap_core::cubemap::CubeTexels::LinearF32(texels) = loaded.cube.texels() else {
+        panic!("an EXR is linear")
+    };
+    let max = texels.iter().fold(0.0f32, |m, &t| m.max(t));
+    assert!(max <= envmap_core::load::MAX_TEXEL && max > 1000.0, "brightest texel {max}");
+    assert!(loaded.notes.iter().any(|l| l.contains("1 texel out of range")), "{:?}", loaded.notes);
 }
 
 /// A review finding: a FIFO named `posx.png` hung the loader (and a folder of them is

@@ -88,7 +88,8 @@ impl<'a> Header<'a> {
         self.decoder_bytes.saturating_add(ours)
     }
 
-    /// Decode the pixels; non-finite floats are replaced, and counted in the second value.
+    /// Decode the pixels; texels out of range are replaced ([`sanitized`]), and counted in the
+    /// second value.
     pub fn decode(&self, opts: &LoadOptions) -> Result<(Decoded, u64), EnvError> {
         if self.decode_bytes() > opts.memory_budget {
             return Err(over_budget(&self.path, self.decode_bytes(), opts, None));
@@ -106,7 +107,7 @@ impl<'a> Header<'a> {
         Ok(match img {
             DynamicImage::ImageRgb32F(_) | DynamicImage::ImageRgba32F(_) => {
                 let mut img = img.into_rgba32f();
-                let replaced = replace_non_finite(&mut img);
+                let replaced = sanitize_texels(&mut img);
                 (Decoded::Hdr(img), replaced)
             }
             DynamicImage::ImageRgba8(i) => (Decoded::Ldr(i), 0),
@@ -212,7 +213,7 @@ pub(crate) fn guarded<T>(path: &Path, work: impl FnOnce() -> Result<T, EnvError>
     })
 }
 
-/// Decode one image file under the limits in `opts` (non-finite texels replaced).
+/// Decode one image file under the limits in `opts` (texels out of range replaced).
 pub fn decode_image(path: &Path, opts: &LoadOptions) -> Result<Decoded, EnvError> {
     Ok(read_header(path, opts)?.decode(opts)?.0)
 }
@@ -315,17 +316,38 @@ fn image_error(path: &Path, e: ImageError, opts: &LoadOptions) -> EnvError {
     }
 }
 
-/// Replace NaN and ±∞ by 0, so that no filter, prefilter or SH sum downstream is
-/// poisoned; returns how many texels. (A corrupt texel goes dark rather than lighting the
-/// scene with the largest value a GPU can hold.)
-pub(super) fn replace_non_finite(img: &mut image::Rgba32FImage) -> u64 {
+/// The largest texel value kept: the largest half float, what the GPU's cube holds. A
+/// larger one became infinity there and stayed finite on the CPU, and the two disagreed.
+pub const MAX_TEXEL: f32 = 65504.0;
+
+/// How the loaders say what [`sanitized`] changed.
+pub(crate) const OUT_OF_RANGE: &str = "out of range replaced (NaN, infinite and negative values by 0; \
+     values over 65504, the largest half float, by 65504)";
+
+/// The value a loaded texel channel `v` is replaced by, where it is one to replace: NaN,
+/// ±∞ and negative values by 0, so that no filter, prefilter or SH sum downstream is
+/// poisoned (a corrupt texel goes dark rather than lighting, or darkening, the scene);
+/// values over [`MAX_TEXEL`] by it. One rule for every loader, so both renderers see
+/// the same cube.
+pub fn sanitized(v: f32) -> Option<f32> {
+    if v.is_nan() || v == f32::INFINITY || v == f32::NEG_INFINITY || v < 0.0 {
+        Some(0.0)
+    } else if v > MAX_TEXEL {
+        Some(MAX_TEXEL)
+    } else {
+        None
+    }
+}
+
+/// [`sanitized`] over an image; returns how many texels changed.
+pub(super) fn sanitize_texels(img: &mut image::Rgba32FImage) -> u64 {
     let mut replaced = 0;
     for px in img.pixels_mut() {
         let mut bad = false;
         for c in px.0.iter_mut() {
-            if !c.is_finite() {
+            if let Some(v) = sanitized(*c) {
                 bad = true;
-                *c = 0.0;
+                *c = v;
             }
         }
         replaced += bad as u64;

@@ -255,8 +255,9 @@ pub(super) fn notes(label: &str, resampled: Option<(u32, u32)>, replaced: u64) -
     }
     if replaced > 0 {
         notes.push(format!(
-            "{label}: {replaced} non-finite texel{} replaced by black (NaN or infinite)",
-            if replaced == 1 { "" } else { "s" }
+            "{label}: {replaced} texel{} {}",
+            if replaced == 1 { "" } else { "s" },
+            super::decode::OUT_OF_RANGE
         ));
     }
     notes

@@ -136,7 +136,7 @@ pub fn inspect(path: &Path, bytes: &[u8]) -> Result<KtxInfo, EnvError> {
 
 /// Decode the levels `range` of a KTX2 cube map (checked by [`inspect`]) into cube maps,
 /// after checking that what they decode to fits the memory budget; with the number of
-/// non-finite values replaced by black.
+/// values out of range replaced.
 pub fn decode_levels(
     path: &Path,
     bytes: &[u8],
@@ -223,10 +223,7 @@ pub fn load_bytes(path: &Path, bytes: &[u8], opts: &LoadOptions) -> Result<Loade
     }
     if replaced > 0 {
         let s = if replaced == 1 { "" } else { "s" };
-        notes.push(format!(
-            "{}: {replaced} non-finite texel value{s} replaced by black (NaN or infinite)",
-            path.display()
-        ));
+        notes.push(format!("{}: {replaced} texel value{s} {}", path.display(), super::decode::OUT_OF_RANGE));
     }
     Ok(LoadedEnv { cube, notes })
 }
@@ -248,17 +245,16 @@ pub fn load_file(path: &Path, opts: &LoadOptions) -> Result<LoadedEnv, EnvError>
     load_bytes(path, &bytes, opts)
 }
 
-/// A cube map from one level's texels, with the number of non-finite values (NaN, ±∞,
-/// which half and full floats can hold) replaced by black, as every loader does.
+/// A cube map from one level's texels, with the number of values out of range (NaN, ±∞,
+/// negative or over the largest half float) replaced, as every loader does.
 fn decode_texels(data: &[u8], size: u32, format: KtxFormat, label: String) -> (CubeMap, u64) {
     let word = |c: &[u8]| u32::from_le_bytes([c[0], c[1], c[2], c[3]]);
     let mut replaced = 0u64;
-    let mut finite = |v: f32| {
-        if v.is_finite() {
-            v
-        } else {
+    let mut finite = |v: f32| match super::decode::sanitized(v) {
+        None => v,
+        Some(r) => {
             replaced += 1;
-            0.0
+            r
         }
     };
     let cube = match format {

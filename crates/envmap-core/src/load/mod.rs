@@ -13,7 +13,8 @@
 //!   `--face-size` names.
 //!
 //! 8-bit images are sRGB and stay as their codes (see [`crate::cubemap`]); `.hdr` and
-//! `.exr` are linear floats, with non-finite values replaced (and counted in a note).
+//! `.exr` are linear floats, with values out of range replaced (and counted in a note):
+//! NaN, infinite and negative values by 0, values over the largest half float by it.
 //!
 //! **Memory.** Headers are read first; sizes, layout and the memory budget
 //! ([`LoadOptions::memory_budget`]) are checked before any pixel is decoded, and the
@@ -37,8 +38,8 @@ mod resample;
 
 pub use budget::{Cancel, DEFAULT_MEMORY_BUDGET, format_bytes, parse_bytes};
 pub use decode::{
-    Decoded, Header, decode_image, decode_image_bytes, in_decoder, open_regular, panic_message, read_header,
-    read_header_bytes,
+    Decoded, Header, MAX_TEXEL, decode_image, decode_image_bytes, in_decoder, open_regular, panic_message,
+    read_header, read_header_bytes, sanitized,
 };
 pub use equirect::{equirect_dir, equirect_to_cube, equirect_uv};
 pub use error::EnvError;
