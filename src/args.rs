@@ -310,7 +310,7 @@ impl LoadArgs {
         envmap_core::model::ModelLimits { memory_budget: self.budget(), ..Default::default() }
     }
 
-    fn budget(&self) -> u64 {
+    pub fn budget(&self) -> u64 {
         self.memory_budget.unwrap_or(envmap_core::load::DEFAULT_MEMORY_BUDGET)
     }
 }

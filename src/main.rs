@@ -73,8 +73,8 @@ enum Command {
         #[arg(long)]
         one_pass: bool,
         /// Leave these optional steps of the frame plan out (comma-separated: sky-alone,
-        /// layers, cull, no-depth, sky-ring, sphere-hull, grown-hull), or `all` of them: each
-        /// frame then drawn the plain way (GPU backend).
+        /// layers, cull, no-depth, sky-ring, sphere-hull, grown-hull, magnified-sky,
+        /// device-lod), or `all` of them: each frame then drawn the plain way (GPU backend).
         #[arg(long, value_parser = parse::parse_steps, value_name = "STEP,...")]
         without: Option<envmap_render::Steps>,
         /// Then time the first frame after each toggle the viewer offers (tone mapper,
@@ -278,9 +278,69 @@ pub fn report_prefilter(gpu: &envmap_render::Headless) {
     }
 }
 
+/// Bytes a pixel of a `render` takes while it is made: on the CPU the picture, its rows
+/// and the PNG encoder's copy; on the GPU each sample's colour and depth and the layer's,
+/// then the resolve, the read-back and the PNG encoder's copy.
+fn picture_bytes_per_pixel(args: &SceneArgs, samples: u32) -> u64 {
+    match (args.backend, args.reference) {
+        (Backend::Gpu, args::Reference::Envmap) => 12 * samples as u64 + 12,
+        _ => 12,
+    }
+}
+
+/// Refuse a picture whose working memory would pass the memory budget, before any of it
+/// is taken: the size and the budget named, and the ways on.
+fn check_picture_memory(args: &SceneArgs, (w, h): (u32, u32), samples: u32) -> Result<()> {
+    let need = w as u64 * h as u64 * picture_bytes_per_pixel(args, samples);
+    let budget = args.load.budget();
+    if need > budget {
+        let fmt = envmap_core::load::format_bytes;
+        anyhow::bail!(
+            "a {w}x{h} picture{} takes about {} to make, over the memory budget of {}: \
+             a smaller --size, or a larger --memory-budget",
+            if samples > 1 && args.backend == Backend::Gpu {
+                format!(" at {samples}x MSAA")
+            } else {
+                String::new()
+            },
+            fmt(need),
+            fmt(budget)
+        );
+    }
+    Ok(())
+}
+
+/// Refuse a picture larger than the GPU can draw or read back, naming its limit (the
+/// device said only "Validation Error").
+fn check_gpu_size(gpu: &envmap_render::Headless, (w, h): (u32, u32)) -> Result<()> {
+    let limits = gpu.gpu.device.limits();
+    let max = limits.max_texture_dimension_2d;
+    let way_on = "a smaller --size, or --backend cpu";
+    if w > max || h > max {
+        anyhow::bail!(
+            "a {w}x{h} picture is over this GPU's largest, {max} pixels a side ({}): {way_on}",
+            gpu.gpu.describe()
+        );
+    }
+    // The read-back buffer: rows of RGBA8 padded to 256 bytes.
+    let readback = (w as u64 * 4).div_ceil(256) * 256 * h as u64;
+    if readback > limits.max_buffer_size {
+        let fmt = envmap_core::load::format_bytes;
+        anyhow::bail!(
+            "a {w}x{h} picture is read back through a buffer of {}, over this GPU's largest, {} ({}): \
+             {way_on}",
+            fmt(readback),
+            fmt(limits.max_buffer_size),
+            gpu.gpu.describe()
+        );
+    }
+    Ok(())
+}
+
 fn render(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result<()> {
     envmap_core::output::check_png_path(out, force)?;
     let settings = args.settings();
+    check_picture_memory(args, (settings.width, settings.height), settings.samples)?;
     if args.reference == args::Reference::Raytrace {
         return render_traced(args, out, force);
     }
@@ -313,6 +373,7 @@ fn render(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result<()> {
         }
         Some(gpu) => {
             let mut gpu = gpu?;
+            check_gpu_size(&gpu, (settings.width, settings.height))?;
             upload_env(&mut gpu, env, &scene)?;
             gpu.set_model(model.as_ref())?;
             let img = gpu.render(&scene, &camera, (settings.width, settings.height))?;

@@ -491,3 +491,36 @@ fn a_panic_on_a_thread_exits_1_with_the_message() {
     assert!(err.contains("internal error on thread gpu-open") && err.contains("ENVMAP_TEST_PANIC"), "{err}");
     assert!(!out.exists());
 }
+
+/// The hardening issue's rows: `render --backend cpu --size 16384x16384` went past 3 GiB,
+/// the GPU at 8192² and 4x MSAA to 1.9 GiB, and 12000x12000 at 1x said only "Validation
+/// Error". Each is refused at once, before any of it is allocated, with the size, the
+/// limit and the way on; nothing is written.
+#[test]
+fn pictures_over_the_memory_budget_or_the_gpus_limits_are_refused_at_once() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (args, said) in [
+        (&["--backend", "cpu", "--size", "16384x16384"][..], "a 16384x16384 picture takes about 3 GiB"),
+        (&["--size", "8192x8192"], "at 4x MSAA takes about 3.8 GiB"),
+        (&["--backend", "cpu", "--reference", "raytrace", "--size", "16384x16384"], "over the memory budget"),
+    ] {
+        let start = std::time::Instant::now();
+        let (o, out) = render(tmp.path(), "big.png", args);
+        assert!(start.elapsed() < std::time::Duration::from_secs(20), "{:?}", start.elapsed());
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        let err = stderr(&o);
+        assert!(err.contains(said) && err.contains("over the memory budget of 1 GiB"), "{err}");
+        assert!(err.contains("--memory-budget"), "the way on: {err}");
+        assert!(!out.exists());
+    }
+    // A larger budget lets the CPU's size through to the GPU's own limit on its read-back.
+    let (o, out) =
+        render(tmp.path(), "wide.png", &["--size", "12000x12000", "--msaa", "1", "--memory-budget", "8GiB"]);
+    if no_gpu_here(&o) {
+        return;
+    }
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("over this GPU's largest") && err.contains("--backend cpu"), "{err}");
+    assert!(!out.exists());
+}
