@@ -129,6 +129,7 @@ pub fn run(args: &FiguresArgs) -> Result<()> {
     }
     let settings = cpu::RenderSettings { width: args.size.0, height: args.size.1, samples: 4 };
     settings.validate().map_err(|e| anyhow::anyhow!("--size: {e}"))?;
+    check_memory(args, figures.len() as u64)?;
     let env = crate::load_spec(&args.env, &args.load.load_options())?;
     let mut renderer = Renderer::open(args.backend, &settings, env, &figures[0].scene)?;
     let mut shots = Vec::new();
@@ -275,6 +276,57 @@ impl Pen {
     }
 }
 
+/// Refuse figures whose pictures, kept until the contact sheet is made, and one frame's
+/// working memory would pass the memory budget, before any is drawn.
+fn check_memory(args: &FiguresArgs, count: u64) -> Result<()> {
+    let (w, h) = args.size;
+    let px = w as u64 * h as u64;
+    // Each figure's RGBA8 picture, and a frame's own: at most 4 samples of colour and
+    // depth and the layer's, the resolve and the read-back (the CPU's is less).
+    let need = count * px * 4 + px * (12 * 4 + 12);
+    let budget = args.load.budget();
+    if need > budget {
+        let fmt = envmap_core::load::format_bytes;
+        anyhow::bail!(
+            "{count} figures of {w}x{h} take about {} to make, over the memory budget of {}: a smaller \
+             --size, or a larger --memory-budget",
+            fmt(need),
+            fmt(budget)
+        );
+    }
+    Ok(())
+}
+
+/// The largest a figure's tile on the contact sheet is: 320 wide, up to 480 tall (a
+/// portrait figure is narrowed instead), so that no figure's shape can make the sheet
+/// large (1x1000 figures made a sheet of 1340x640198).
+fn tile_size((w, h): (u32, u32)) -> (u32, u32) {
+    const TILE_W: u64 = 320;
+    const TILE_MAX_H: u64 = 480;
+    let (w, h) = (w.max(1) as u64, h.max(1) as u64);
+    let tall = TILE_W * h / w;
+    if tall <= TILE_MAX_H {
+        (TILE_W as u32, tall.max(1) as u32)
+    } else {
+        ((TILE_MAX_H * w / h).max(1) as u32, TILE_MAX_H as u32)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tile_size;
+
+    #[test]
+    fn every_figure_shape_makes_a_small_tile() {
+        assert_eq!(tile_size((640, 480)), (320, 240));
+        assert_eq!(tile_size((1280, 720)), (320, 180));
+        assert_eq!(tile_size((1, 16384)), (1, 480));
+        assert_eq!(tile_size((1, 1000)), (1, 480));
+        assert_eq!(tile_size((16384, 1)), (320, 1));
+        assert_eq!(tile_size((300, 900)), (160, 480));
+    }
+}
+
 /// Figures in a grid of four columns, each with its caption and time beneath, under a
 /// title.
 fn contact_sheet(title: &str, images: &[&RgbaImage], captions: &[(&str, f64)]) -> Result<RgbaImage> {
@@ -283,8 +335,7 @@ fn contact_sheet(title: &str, images: &[&RgbaImage], captions: &[(&str, f64)]) -
     const GAP: u32 = 12;
     const CAPTION_H: u32 = 62;
     let pen = Pen::new()?;
-    let (w0, h0) = images.first().map_or((4, 3), |i| i.dimensions());
-    let tile_h = (TILE_W as u64 * h0 as u64 / w0.max(1) as u64).max(1) as u32;
+    let (tile_w, tile_h) = tile_size(images.first().map_or((4, 3), |i| i.dimensions()));
     let rows = (images.len() as u32).div_ceil(COLUMNS);
     let width = COLUMNS * TILE_W + (COLUMNS + 1) * GAP;
     let title_lines = pen.wrap(title, 20.0, (width - 2 * GAP) as f32);
@@ -298,7 +349,7 @@ fn contact_sheet(title: &str, images: &[&RgbaImage], captions: &[(&str, f64)]) -
         let (col, row) = (i as u32 % COLUMNS, i as u32 / COLUMNS);
         let x = GAP + col * (TILE_W + GAP);
         let y = title_h + GAP + row * (tile_h + CAPTION_H + GAP);
-        let tile = image::imageops::resize(*img, TILE_W, tile_h, image::imageops::FilterType::Triangle);
+        let tile = image::imageops::resize(*img, tile_w, tile_h, image::imageops::FilterType::Triangle);
         image::imageops::overlay(&mut sheet, &tile, x as i64, y as i64);
         let mut line_y = (y + tile_h + 20) as f32;
         for line in pen.wrap(caption, 15.0, TILE_W as f32).iter().take(2) {

@@ -227,6 +227,23 @@ fn figures_show_what_their_captions_say() {
     assert!(dark > 500, "no caption text under the last row ({dark} dark pixels in rows {band:?})");
     // Again without --force: refused.
     fails(&args, 1, "already exists; use --force");
+
+    // The hardening issue's rows: a figure of 1x16384 made a contact sheet of 56 GB and
+    // aborted after writing eight figures; 1x1000 a sheet of 1340x640198. A tile is now
+    // at most 320x480, so the sheet stays small whatever the figures' shape.
+    let thin = tmp.path().join("thin");
+    ok(&["figures", "--out", s(&thin), "--size", "1x16384", "--frames", "1", "--backend", "cpu"]);
+    let sheet = image::open(thin.join("contact-sheet.png")).unwrap();
+    assert!(
+        sheet.width() == 4 * 320 + 5 * 12 && sheet.height() < 1400,
+        "{}x{}",
+        sheet.width(),
+        sheet.height()
+    );
+    // Figures that would pass the memory budget are refused before any is drawn.
+    let big = tmp.path().join("big");
+    fails(&["figures", "--out", s(&big), "--size", "16384x16384"], 1, "over the memory budget of 1 GiB");
+    assert!(!big.exists());
 }
 
 #[test]
