@@ -91,7 +91,7 @@ pub struct ConvertArgs {
     #[arg(long, value_enum, default_value_t = LayoutArg::Hcross)]
     pub layout: LayoutArg,
     /// Width of a panorama output (default: 4 × the face size).
-    #[arg(long, value_name = "PX", value_parser = clap::value_parser!(u32).range(2..=32768))]
+    #[arg(long, value_name = "PX", value_parser = parse_panorama_width)]
     pub width: Option<u32>,
     /// Face files of a folder output (default: png for LDR, exr for HDR).
     #[arg(long, value_enum)]
@@ -290,8 +290,24 @@ pub fn convert(args: &ConvertArgs) -> Result<()> {
             } else {
                 &cube
             };
+            let width = args.width.unwrap_or(cube.size() * 4);
+            // The picture, and the encoder's copy of it, checked before either is made.
+            let (w, h) = layout.image_size(cube.size(), width);
+            let need = w * h * if float { 16 } else { 4 } * 2;
+            let budget = args.out_args.load.budget();
+            if need > budget {
+                let fmt = envmap_core::load::format_bytes;
+                anyhow::bail!(
+                    "{}: a {w}x{h} {layout} takes about {} to write, over the memory budget of {}: a \
+                     smaller --face-size{}, or a larger --memory-budget",
+                    out.display(),
+                    fmt(need),
+                    fmt(budget),
+                    if layout == Layout::Equirect { " or --width" } else { "" }
+                );
+            }
             let img = match layout {
-                Layout::Equirect => source.to_equirect(args.width.unwrap_or(cube.size() * 4)),
+                Layout::Equirect => source.to_equirect(width),
                 _ => source.to_layout_image(layout).expect("a layout of cells"),
             };
             write_atomic(out, args.out_args.force, |w| encode_image(&img, format, w))?;
@@ -391,4 +407,14 @@ pub fn bake(args: &BakeArgs) -> Result<()> {
         files[2].display()
     );
     Ok(())
+}
+
+/// `--width`: a panorama is 2:1, so its width is even (a 3x1 panorama was written that
+/// envmap then refused to read), from 2 to 32768.
+fn parse_panorama_width(s: &str) -> Result<u32, String> {
+    let w: u32 = s.trim().parse().map_err(|_| format!("{s}: not a whole number of pixels"))?;
+    if !(2..=32768).contains(&w) || w % 2 != 0 {
+        return Err(format!("{w}: a panorama's width is an even number from 2 to 32768 (it is 2:1)"));
+    }
+    Ok(w)
 }

@@ -194,6 +194,22 @@ fn bad_conversions_fail_clearly_and_write_nothing() {
     fails(&["convert", s(&venice), "--out", s(&t("x.ktx2")), "--format", "rgba8-srgb"], 1, "HDR cube map");
     fails(&["bake", "builtin:sky", "--out", s(&t("b")), "--format", "rgba8-srgb"], 1, "HDR maps");
     fails(&["render", "--out", s(&t("c.png")), "--convention", "unreal"], 2, "expected envmap or threejs");
+    // A panorama is 2:1: an odd width was written as 3x1 and then refused on reading.
+    fails(
+        &["convert", "builtin:sky", "--layout", "panorama", "--width", "3", "--out", s(&t("p.exr"))],
+        2,
+        "even",
+    );
+    // Outputs over the memory budget are refused before they are made (a 32768-wide
+    // panorama of a 16-texel cube went past 4 GiB, an EXR cross of faces 3200 to 2.4 GiB).
+    let wide_out = t("wide.exr");
+    let wide = ["convert", "builtin:sky", "--face-size", "16", "--layout", "panorama", "--width", "32768"];
+    let wide = [&wide[..], &["--out", s(&wide_out)]].concat();
+    fails(
+        &wide,
+        1,
+        "32768x16384 equirectangular panorama takes about 16 GiB to write, over the memory budget",
+    );
     // No file was left behind by any of them, temporaries included.
     assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 0);
     std::fs::write(t("mine.ktx2"), b"mine").unwrap();

@@ -55,6 +55,18 @@ impl Layout {
     }
 
     /// Width and height in faces (2 × 1 for a panorama, its aspect ratio).
+    /// The size in pixels of an image of this layout for faces of `size` (a panorama's
+    /// width is its own, `panorama_width`).
+    pub fn image_size(self, size: u32, panorama_width: u32) -> (u64, u64) {
+        match self {
+            Layout::Equirect => (panorama_width as u64, (panorama_width / 2).max(1) as u64),
+            l => {
+                let (gw, gh) = l.grid();
+                (gw * size as u64, gh * size as u64)
+            }
+        }
+    }
+
     fn grid(self) -> (u64, u64) {
         match self {
             Layout::HorizontalCross => (4, 3),
