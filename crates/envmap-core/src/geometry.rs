@@ -239,19 +239,35 @@ impl Default for Transform {
     }
 }
 
+/// The largest coordinate a position (or a probe's box) may have: f32 holds a millimetre
+/// there, and ray–box and ray–sphere arithmetic squares distances.
+pub const MAX_COORD: f32 = 1e5;
+/// The smallest and largest scale on an axis, and the largest ratio between two axes:
+/// past them the normal matrix and the inner paths lost precision (scales of 1e4 against
+/// 1e-4 speckled on the CPU and in the ray tracer; from 1e15 the GPU drew garbage).
+pub const SCALE_RANGE: (f32, f32) = (1e-3, 1e4);
+/// See [`SCALE_RANGE`].
+pub const MAX_SCALE_RATIO: f32 = 1e4;
+
 impl Transform {
-    /// Check that the translation is finite, the rotation a finite non-zero quaternion and
-    /// each scale finite and positive.
+    /// Check that the translation is within [`MAX_COORD`], the rotation a finite non-zero
+    /// quaternion and each scale within [`SCALE_RANGE`], no axis over [`MAX_SCALE_RATIO`]
+    /// times another.
     pub fn validate(&self) -> Result<(), ParamError> {
-        if !self.translation.is_finite() {
-            return Err(ParamError::new("position", "finite", self.translation));
+        if !self.translation.is_finite() || self.translation.abs().max_element() > MAX_COORD {
+            return Err(ParamError::new("position", "finite, each coordinate within ±1e5", self.translation));
         }
         let q = self.rotation;
         if !q.is_finite() || q.length() < 1e-6 {
             return Err(ParamError::new("rotation", "a finite rotation", q));
         }
-        if !self.scale.is_finite() || self.scale.min_element() <= 0.0 {
-            return Err(ParamError::new("scale", "finite and above 0 on each axis", self.scale));
+        let (lo, hi) = SCALE_RANGE;
+        let s = self.scale;
+        if !s.is_finite() || s.min_element() < lo || s.max_element() > hi {
+            return Err(ParamError::new("scale", "from 1e-3 to 1e4 on each axis", s));
+        }
+        if s.max_element() > MAX_SCALE_RATIO * s.min_element() {
+            return Err(ParamError::new("scale", "no axis over 1e4 times another", s));
         }
         Ok(())
     }
@@ -442,6 +458,24 @@ impl Mesh {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn transforms_f32_cannot_hold_are_refused_with_the_range() {
+        let with = |scale: Vec3, translation: Vec3| Transform { scale, translation, ..Transform::default() };
+        assert!(with(Vec3::new(100.0, 1.0, 100.0), Vec3::new(0.0, -1.0, 0.0)).validate().is_ok());
+        assert!(with(Vec3::splat(SCALE_RANGE.0), Vec3::splat(MAX_COORD)).validate().is_ok());
+        for (scale, translation, said) in [
+            (Vec3::new(1e4, 1e-4, 1.0), Vec3::ZERO, "from 1e-3 to 1e4"),
+            (Vec3::new(1e15, 1.0, 1.0), Vec3::ZERO, "from 1e-3 to 1e4"),
+            (Vec3::new(1e4, 1e-1, 1.0), Vec3::ZERO, "no axis over 1e4 times another"),
+            (Vec3::ONE, Vec3::new(3e38, 0.0, 0.0), "within ±1e5"),
+        ] {
+            let e = with(scale, translation).validate().unwrap_err().to_string();
+            assert!(e.contains(said), "{e}");
+        }
+        assert_eq!(MAX_COORD, 1e5);
+        assert_eq!((SCALE_RANGE, MAX_SCALE_RATIO), ((1e-3, 1e4), 1e4), "the messages say these");
+    }
 
     fn check_mesh_matches_shape(shape: Builtin) {
         let mesh = shape.mesh();

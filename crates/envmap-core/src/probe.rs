@@ -52,14 +52,16 @@ impl LocalProbe {
         LocalProbe { local: true, ..LocalProbe::default() }
     }
 
-    /// Check that every coordinate is finite, the box has volume and the capture point
+    /// Check that every coordinate is finite and within `geometry::MAX_COORD`, the box has
+    /// volume and the capture point
     /// lies inside it (a cube map captured outside its box cannot be re-projected).
     pub fn validate(&self) -> Result<(), ParamError> {
         let all = [self.position, self.min, self.max];
-        if all.iter().any(|v| !v.is_finite()) {
+        let far = crate::geometry::MAX_COORD;
+        if all.iter().any(|v| !v.is_finite() || v.abs().max_element() > far) {
             return Err(ParamError::new(
                 "probe",
-                "finite coordinates",
+                "finite coordinates within ±1e5",
                 format!("position {} box {}..{}", self.position, self.min, self.max),
             ));
         }
@@ -233,6 +235,16 @@ mod tests {
     }
 
     use super::*;
+
+    #[test]
+    fn a_box_past_what_f32_holds_is_refused() {
+        let huge =
+            LocalProbe { local: true, position: Vec3::ZERO, min: Vec3::splat(-3e38), max: Vec3::splat(3e38) };
+        let e = huge.validate().unwrap_err().to_string();
+        assert!(e.contains("within ±1e5"), "{e}");
+        let wide = LocalProbe { min: Vec3::splat(-1e5), max: Vec3::splat(1e5), ..huge };
+        assert!(wide.validate().is_ok());
+    }
 
     #[test]
     fn from_the_capture_point_nothing_changes() {
