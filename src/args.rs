@@ -503,9 +503,16 @@ impl SceneArgs {
             fov_y_deg: self.fov.unwrap_or(d.fov_y_deg),
             ..d
         };
-        // A scene file's camera is the view its author chose; otherwise frame the model.
+        // A scene file's camera is the view its author chose; otherwise frame the model
+        // where the scene places it (a model scaled to 0.05 covered 0.04 % of the picture
+        // framed as if untransformed, and one moved to x = 40 was out of view).
         let framed = match (model, self.file.as_ref().and_then(|f| f.camera)) {
-            (Some(m), None) => angles.framing(m.center(), m.radius()),
+            (Some(m), None) => {
+                let placed = self.scene().object.filter(|o| o.shape == envmap_core::Shape::Model);
+                let t = placed.map(|o| o.transform).unwrap_or_default();
+                let centre = t.matrix().transform_point3(m.center());
+                angles.framing(centre, m.radius() * t.scale.max_element())
+            }
             _ => angles,
         };
         OrbitCamera { distance: self.distance.unwrap_or(framed.distance), ..framed }

@@ -524,3 +524,30 @@ fn pictures_over_the_memory_budget_or_the_gpus_limits_are_refused_at_once() {
     assert!(err.contains("over this GPU's largest") && err.contains("--backend cpu"), "{err}");
     assert!(!out.exists());
 }
+
+/// The hardening issue's row: a scene whose model is scaled or moved, with no `[camera]`,
+/// was framed as if untransformed (at scale 0.05 the Fox covered 0.04 % of the picture;
+/// moved to x = 40 it was out of view). The default camera frames it where it stands.
+#[test]
+fn a_placed_model_is_framed_where_it_stands() {
+    let Some(gltf) = testdata::data("gltf") else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("moved.toml");
+    let model = gltf.join("Fox/Fox.glb");
+    let text = format!(
+        "[[objects]]\nshape = \"model\"\nmodel = {:?}\nscale = 0.05\nposition = [40.0, 0.0, 0.0]\n",
+        model.display().to_string()
+    );
+    std::fs::write(&scene, text).unwrap();
+    let (o, out) =
+        render(tmp.path(), "moved.png", &["--scene", scene.to_str().unwrap(), "--size", "160x120"]);
+    if no_gpu_here(&o) {
+        return;
+    }
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image::open(&out).unwrap().into_rgb8();
+    let fox =
+        img.pixels().filter(|p| p[0] as i32 > p[1] as i32 + 40 && p[0] as i32 > p[2] as i32 + 60).count();
+    // Framed, it covers 1.5 % (its legs and tail are thin); unframed, none.
+    assert!(fox > 160 * 120 / 200, "the fox covers {fox} of {} pixels", 160 * 120);
+}
