@@ -375,10 +375,11 @@ impl ViewerApp {
         self.warming
     }
 
-    /// The camera framing the current object, at the current angles.
+    /// The camera framing the current object, at the current angles: a model where the
+    /// scene places it.
     fn framed(&self, camera: OrbitCamera) -> OrbitCamera {
         match (&self.model, self.settings.object) {
-            (Some((_, c, r)), ObjectChoice::Model) => camera.framing(*c, *r),
+            (Some((_, c, r)), ObjectChoice::Model) => camera.framing(*c + self.settings.position, *r),
             _ => camera.framing(glam::Vec3::ZERO, 1.0),
         }
     }
