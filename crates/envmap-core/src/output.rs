@@ -74,10 +74,10 @@ pub fn write_atomic(
     fill: impl FnOnce(&mut std::io::BufWriter<&mut std::fs::File>) -> Result<(), String>,
 ) -> Result<(), OutputError> {
     let io = |source| OutputError::Io { path: path.to_path_buf(), source };
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let prefix = temporary_prefix(path);
+    remove_stale_temporaries(parent_dir(path), &prefix);
     let mut builder = tempfile::Builder::new();
-    let prefix = format!(".{name}-");
-    builder.prefix(&prefix).suffix(".tmp");
+    builder.prefix(&prefix).suffix(".tmp").rand_bytes(RANDOM_LEN);
     // Like any other tool's output: read-write for all, less the user's umask (tempfile's
     // default, 0600, would hide a render from everyone else).
     #[cfg(unix)]
@@ -100,6 +100,53 @@ pub fn write_atomic(
         }
     })?;
     Ok(())
+}
+
+/// Random characters in a temporary's name.
+const RANDOM_LEN: usize = 6;
+/// The longest file name most file systems take, in bytes.
+const MAX_NAME: usize = 255;
+/// A temporary older than this, of a write that never finished (the process killed), is
+/// removed by the next write of the same file; a younger one may be another process's.
+const STALE: std::time::Duration = std::time::Duration::from_secs(600);
+
+/// The start of the name of `path`'s temporaries, `.NAME-`: with the random part and
+/// `.tmp` within [`MAX_NAME`] bytes (a legal 251-byte name was refused), the name cut at
+/// a character boundary where it must be.
+fn temporary_prefix(path: &Path) -> String {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let room = MAX_NAME - (2 + RANDOM_LEN + ".tmp".len());
+    let mut cut = name.len().min(room);
+    while !name.is_char_boundary(cut) {
+        cut -= 1;
+    }
+    format!(".{}-", &name[..cut])
+}
+
+/// Remove temporaries named like `prefix` in `dir` that are older than [`STALE`]: what a
+/// write killed part-way left. Errors are ignored: this only tidies.
+fn remove_stale_temporaries(dir: &Path, prefix: &str) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    let now = std::time::SystemTime::now();
+    for e in entries.flatten() {
+        let name = e.file_name();
+        let Some(name) = name.to_str() else { continue };
+        let ours =
+            name.len() == prefix.len() + RANDOM_LEN + 4 && name.starts_with(prefix) && name.ends_with(".tmp");
+        if !ours {
+            continue;
+        }
+        let old = e
+            .metadata()
+            .ok()
+            .filter(|m| m.is_file())
+            .and_then(|m| m.modified().ok())
+            .and_then(|t| now.duration_since(t).ok())
+            .is_some_and(|age| age > STALE);
+        if old {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
 }
 
 /// Fail early, before any work, if `path` cannot become a new file (any extension).
@@ -158,5 +205,38 @@ mod tests {
         ));
         // Only the files written remain: no temporaries.
         assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 3);
+    }
+
+    #[test]
+    fn the_longest_legal_name_is_written() {
+        let tmp = tempfile::tempdir().unwrap();
+        let img = image::RgbaImage::new(2, 2);
+        let name = format!("{}.png", "é".repeat(123)); // 250 bytes, and a character cut in two at 243
+        let p = tmp.path().join(&name);
+        write_png(&img, &p, false).unwrap();
+        assert!(p.exists());
+        let longest = tmp.path().join(format!("{}.png", "a".repeat(251)));
+        write_png(&img, &longest, false).unwrap();
+        assert!(longest.exists());
+    }
+
+    #[test]
+    fn a_killed_writes_old_temporary_is_removed_by_the_next_write() {
+        let tmp = tempfile::tempdir().unwrap();
+        let p = tmp.path().join("a.png");
+        let stale = tmp.path().join(".a.png-AbC123.tmp");
+        let fresh = tmp.path().join(".a.png-XyZ789.tmp");
+        let other = tmp.path().join(".b.png-AbC123.tmp");
+        for f in [&stale, &fresh, &other] {
+            std::fs::write(f, b"").unwrap();
+        }
+        let hour_ago = std::time::SystemTime::now() - std::time::Duration::from_secs(3600);
+        for f in [&stale, &other] {
+            std::fs::File::options().write(true).open(f).unwrap().set_modified(hour_ago).unwrap();
+        }
+        write_png(&image::RgbaImage::new(2, 2), &p, false).unwrap();
+        assert!(p.exists() && !stale.exists());
+        // Another file's temporary, and one young enough to be another process's, stay.
+        assert!(fresh.exists() && other.exists());
     }
 }
