@@ -276,3 +276,32 @@ fn baked_maps_are_the_prefilter_and_the_harmonics() {
     let codes = |v: f32| (0..=255u8).any(|k| (srgb8_to_linear([k, k, k]).x - v).abs() < 1e-7);
     assert!(!(codes(blurred.x) && codes(blurred.y) && codes(blurred.z)), "{blurred}");
 }
+
+/// The hardening issue's row: a level with Zstandard supercompression cost 256 MiB under a
+/// 16 MiB budget, the decoder's window (up to 128 MiB, as the frame asks) not counted. A
+/// frame asking for a window over what the budget leaves is refused, naming both; under
+/// a budget that holds it, it decodes.
+#[test]
+fn a_zstandard_window_is_held_to_the_memory_budget() {
+    // 384 zero bytes (one level of 4 x 4 RGBA8 faces) compressed by the zstandard
+    // library with a 128 MiB window and no content size, so the window is the frame's own.
+    const FRAME: [u8; 18] = [
+        0x28, 0xb5, 0x2f, 0xfd, 0x00, 0x88, 0x4d, 0x00, 0x00, 0x10, 0x00, 0x00, 0x01, 0x00, 0x7b, 0x2a, 0xc0,
+        0x02,
+    ];
+    let cube = CubeMap::from_srgb8(4, vec![9u8; 6 * 4 * 4 * 4], "nine").unwrap();
+    let file = ktx::encode_cube(&[cube], &write(KtxFormat::Rgba8Srgb, true)).unwrap();
+    let u64_at = |b: &[u8], at: usize| u64::from_le_bytes(b[at..at + 8].try_into().unwrap()) as usize;
+    let level0 = ktx2::Header::LENGTH;
+    let (offset, length) = (u64_at(&file, level0), u64_at(&file, level0 + 8));
+    assert_eq!(offset + length, file.len(), "the one level is the file's end");
+    let mut hostile = file[..offset].to_vec();
+    hostile.extend_from_slice(&FRAME);
+    hostile[level0 + 8..level0 + 16].copy_from_slice(&(FRAME.len() as u64).to_le_bytes());
+    let small = LoadOptions { memory_budget: 16 << 20, ..LoadOptions::default() };
+    let e = reader::load_bytes(Path::new("window.ktx2"), &hostile, &small).unwrap_err().to_string();
+    assert!(e.contains("Zstandard window of 128 MiB") && e.contains("memory budget of 16 MiB"), "{e}");
+    // The default budget holds the window: the level decodes, to black.
+    let loaded = reader::load_bytes(Path::new("window.ktx2"), &hostile, &LoadOptions::default()).unwrap();
+    assert_eq!(loaded.cube.texel(Face::PosX, 0, 0), Vec3::ZERO);
+}

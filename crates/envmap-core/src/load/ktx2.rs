@@ -172,9 +172,34 @@ pub fn decode_levels(
         let data = if info.zstd {
             let mut buf = vec![0u8; want];
             let mut decoder = ruzstd::decoding::FrameDecoder::new();
-            let got = decoder
-                .decode_all(level.data, &mut buf)
-                .map_err(|e| bad(path, format!("mip level {i}: cannot decompress: {e}")))?;
+            // The decoder's window is memory too (128 MiB at most): it gets what the
+            // budget leaves, and a frame asking for more is refused before it is taken.
+            let window = (opts.memory_budget - need).min(ruzstd::decoding::DEFAULT_MAX_WINDOW_SIZE);
+            decoder.set_max_window_size(window);
+            let got = decoder.decode_all(level.data, &mut buf).map_err(|e| {
+                use ruzstd::decoding::errors::FrameDecoderError as Z;
+                bad(
+                    path,
+                    match e {
+                        Z::WindowSizeTooBig { requested, .. } => format!(
+                            "mip level {i}: its Zstandard window of {} is over what the memory budget of {} \
+                             leaves ({}): a larger --memory-budget",
+                            super::format_bytes(requested),
+                            super::format_bytes(opts.memory_budget),
+                            super::format_bytes(window)
+                        ),
+                        Z::TargetTooSmall => {
+                            format!(
+                                "mip level {i}: decompresses to more than the {want} bytes the level holds"
+                            )
+                        }
+                        e => format!(
+                            "mip level {i}: cannot decompress: {}",
+                            super::decode::one_line(&e.to_string())
+                        ),
+                    },
+                )
+            })?;
             if got != want {
                 return Err(bad(path, format!("mip level {i}: decompressed to {got} bytes, not {want}")));
             }
