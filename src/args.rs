@@ -53,7 +53,7 @@ pub struct LookArgs {
     #[arg(long, value_parser = parse_tonemap, value_name = "none|aces|neutral|reinhard")]
     pub tonemap: Option<envmap_core::tonemap::ToneMapper>,
     /// Rotation of the environment about +Y, in degrees.
-    #[arg(long, value_parser = parse_finite, allow_negative_numbers = true, value_name = "DEG")]
+    #[arg(long, value_parser = parse_env_rotation, allow_negative_numbers = true, value_name = "DEG")]
     pub env_rotation: Option<f32>,
     /// Whose cube-map convention lookups follow: envmap (also Bevy's, Unity's and
     /// Babylon.js's) or threejs (three.js mirrors x where envmap mirrors z, so its

@@ -22,6 +22,11 @@ pub fn parse_finite(s: &str) -> Result<f32, String> {
     parse_f32(s)
 }
 
+/// `--env-rotation`: degrees, within the scene's own range (`Scene::validate`).
+pub fn parse_env_rotation(s: &str) -> Result<f32, String> {
+    in_range(s, -1e6, 1e6)
+}
+
 pub fn in_range(s: &str, lo: f32, hi: f32) -> Result<f32, String> {
     let v = parse_f32(s)?;
     if (lo..=hi).contains(&v) { Ok(v) } else { Err(format!("{v} is outside [{lo}, {hi}]")) }
@@ -55,8 +60,10 @@ pub fn parse_attenuation(s: &str) -> Result<(Vec3, f32), String> {
     let (c, d) =
         s.split_once('@').ok_or_else(|| format!("{s:?}: expected R,G,B@DIST, such as 0.9,0.5,0.2@1"))?;
     let c = parse_vec3(c)?;
-    if !(c.min_element() > 0.0 && c.max_element() <= 1.0) {
-        return Err(format!("{s:?}: each colour channel must be in (0, 1]"));
+    // Below 1e-6 a channel's absorption, -ln(c) / distance, is past what a ray's
+    // weight resolves: black already.
+    if !(c.min_element() >= 1e-6 && c.max_element() <= 1.0) {
+        return Err(format!("{s:?}: each colour channel must be from 1e-6 to 1"));
     }
     let d = parse_f32(d)?;
     if !(d.is_finite() && d > 0.0 && d <= 1e6) {
@@ -89,7 +96,8 @@ pub fn parse_fov(s: &str) -> Result<f32, String> {
 
 pub fn parse_distance(s: &str) -> Result<f32, String> {
     let v = parse_f32(s)?;
-    if v > 0.0 && v <= 1e4 { Ok(v) } else { Err(format!("{v} is not a distance in (0, 10000]")) }
+    // The camera's own range (OrbitCamera::validate), below 1e4.
+    if (1e-4..=1e4).contains(&v) { Ok(v) } else { Err(format!("{v} is not a distance from 0.0001 to 10000")) }
 }
 
 pub fn parse_msaa(s: &str) -> Result<u32, String> {

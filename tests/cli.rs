@@ -551,3 +551,20 @@ fn a_placed_model_is_framed_where_it_stands() {
     // Framed, it covers 1.5 % (its legs and tail are thin); unframed, none.
     assert!(fox > 160 * 120 / 200, "the fox covers {fox} of {} pixels", 160 * 120);
 }
+
+/// The hardening issue's rows: numbers in range for f32 but absurd for the flag exited 1
+/// with "must be finite"; they are usage errors (exit 2) that say the flag's range.
+#[test]
+fn absurd_numbers_are_usage_errors_that_give_the_range() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (flag, value, said) in [
+        ("--env-rotation", "1e7", "outside [-1000000, 1000000]"),
+        ("--distance", "1e-30", "from 0.0001 to 10000"),
+        ("--attenuation", "0.9,0.5,1e-45@1", "from 1e-6 to 1"),
+    ] {
+        let (o, out) = render(tmp.path(), "absurd.png", &["--backend", "cpu", "--size", "8x8", flag, value]);
+        assert_eq!(o.status.code(), Some(2), "{flag} {value}: {}", stderr(&o));
+        assert!(stderr(&o).contains(said), "{flag} {value}: {}", stderr(&o));
+        assert!(!out.exists());
+    }
+}

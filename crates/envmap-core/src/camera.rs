@@ -61,12 +61,12 @@ impl OrbitCamera {
             -Self::MAX_PITCH,
             Self::MAX_PITCH,
         )?;
-        check_range("distance", "a positive number", self.distance, 1e-4, 1e6)?;
+        check_range("distance", "a number from 1e-4 to 1e6", self.distance, 1e-4, 1e6)?;
         check_range("fov", "a number of degrees in [1, 179]", self.fov_y_deg, 1.0, 179.0)?;
         if !(self.target.is_finite()) {
             return Err(ParamError::new("camera target", "finite", self.target));
         }
-        check_range("near", "a positive number", self.near, 1e-6, 1e6)?;
+        check_range("near", "a number from 1e-6 to 1e6", self.near, 1e-6, 1e6)?;
         if !(self.far.is_finite() && self.far > self.near) {
             return Err(ParamError::new("far", "finite and greater than near", self.far));
         }

@@ -195,7 +195,13 @@ impl Scene {
             *Self::EXPOSURE_RANGE.start(),
             *Self::EXPOSURE_RANGE.end(),
         )?;
-        check_range("environment rotation", "a finite number of degrees", self.env_rotation_deg, -1e6, 1e6)?;
+        check_range(
+            "environment rotation",
+            "a number of degrees from -1e6 to 1e6",
+            self.env_rotation_deg,
+            -1e6,
+            1e6,
+        )?;
         self.probe.validate()?;
         if self.props.len() > MAX_PROPS {
             return Err(ParamError::new("objects", "at most 64 besides the main one", self.props.len()));
