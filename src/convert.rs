@@ -10,7 +10,7 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use envmap_core::cube::Face;
 use envmap_core::ktx::{self, KtxFormat, KtxWrite};
-use envmap_core::output::{check_new_file, write_atomic};
+use envmap_core::output::{check_new_file, commit_all, stage, write_atomic};
 use envmap_core::{CubeMap, Layout};
 use image::DynamicImage;
 use std::path::{Path, PathBuf};
@@ -326,21 +326,24 @@ pub fn convert(args: &ConvertArgs) -> Result<()> {
             if png {
                 check_ldr_png(&cube, out)?;
             }
-            std::fs::create_dir_all(out)
-                .with_context(|| format!("{}: cannot make the folder", out.display()))?;
-            for (face, path) in Face::ALL.into_iter().zip(&paths) {
-                let (img, format) = if png {
-                    (DynamicImage::ImageRgba8(face_srgb(&cube, face)), image::ImageFormat::Png)
-                } else {
-                    let f = if path.extension().is_some_and(|e| e == "hdr") {
-                        image::ImageFormat::Hdr
+            in_new_folder(out, || {
+                let mut staged = Vec::new();
+                for (face, path) in Face::ALL.into_iter().zip(&paths) {
+                    let (img, format) = if png {
+                        (DynamicImage::ImageRgba8(face_srgb(&cube, face)), image::ImageFormat::Png)
                     } else {
-                        image::ImageFormat::OpenExr
+                        let f = if path.extension().is_some_and(|e| e == "hdr") {
+                            image::ImageFormat::Hdr
+                        } else {
+                            image::ImageFormat::OpenExr
+                        };
+                        (face_linear(&cube, face), f)
                     };
-                    (face_linear(&cube, face), f)
-                };
-                write_atomic(path, args.out_args.force, |w| encode_image(&img, format, w))?;
-            }
+                    staged.push(stage(path, args.out_args.force, |w| encode_image(&img, format, w))?);
+                }
+                // Six faces staged, then moved into place: a failure leaves none.
+                Ok(commit_all(staged)?)
+            })?;
             format!("{} (six faces {}..{})", out.display(), FACE_NAMES[0], FACE_NAMES[5])
         }
     };
@@ -363,9 +366,12 @@ pub fn bake(args: &BakeArgs) -> Result<()> {
     }
     let files = ["specular.ktx2", "diffuse.ktx2", "sh9.json"].map(|n| dir.join(n));
     for f in &files {
-        if f.exists() && !args.out_args.force {
-            bail!("{}: already exists; use --force to overwrite it", f.display());
-        }
+        // A folder in a file's place is refused even with --force (two files were
+        // written before it was found).
+        check_new_file(f, args.out_args.force).or_else(|e| match e {
+            envmap_core::output::OutputError::NoFolder { .. } => Ok(()),
+            e => Err(e),
+        })?;
     }
     if args.format == FormatArg::Rgba8Srgb {
         bail!("bake writes HDR maps: choose --format rgba16f or rgb9e5");
@@ -381,20 +387,24 @@ pub fn bake(args: &BakeArgs) -> Result<()> {
     // cube files' texels move.
     baked.reorient(convention);
     let took = start.elapsed().as_secs_f64() * 1e3;
-    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot make the folder", dir.display()))?;
-    let write_ktx = |path: &Path, levels: &[CubeMap], metadata| -> Result<usize> {
-        let opts = KtxWrite { format: args.format.ktx(), zstd: args.zstd, metadata };
-        let bytes = ktx::encode_cube(levels, &opts).with_context(|| path.display().to_string())?;
-        write_atomic(path, args.out_args.force, |w| {
-            std::io::Write::write_all(w, &bytes).map_err(|e| e.to_string())
-        })?;
-        Ok(bytes.len())
-    };
-    let spec = write_ktx(&files[0], &baked.specular, baked.specular_metadata())?;
-    let diff = write_ktx(&files[1], &baked.diffuse, baked.diffuse_metadata())?;
-    let json = baked.sh9_json(&source);
-    write_atomic(&files[2], args.out_args.force, |w| {
-        std::io::Write::write_all(w, json.as_bytes()).map_err(|e| e.to_string())
+    let force = args.out_args.force;
+    let (spec, diff) = in_new_folder(dir, || {
+        let bytes_of = |path: &Path, levels: &[CubeMap], metadata| -> Result<Vec<u8>> {
+            let opts = KtxWrite { format: args.format.ktx(), zstd: args.zstd, metadata };
+            ktx::encode_cube(levels, &opts).with_context(|| path.display().to_string())
+        };
+        let spec = bytes_of(&files[0], &baked.specular, baked.specular_metadata())?;
+        let diff = bytes_of(&files[1], &baked.diffuse, baked.diffuse_metadata())?;
+        let json = baked.sh9_json(&source);
+        // All three staged, then moved into place: a failure leaves none of them.
+        let mut staged = Vec::new();
+        for (path, bytes) in files.iter().zip([&spec[..], &diff[..], json.as_bytes()]) {
+            staged.push(stage(path, force, |w| {
+                std::io::Write::write_all(w, bytes).map_err(|e| e.to_string())
+            })?);
+        }
+        commit_all(staged)?;
+        Ok((spec.len(), diff.len()))
     })?;
     let s0 = baked.specular[0].size();
     eprintln!(
@@ -413,8 +423,21 @@ pub fn bake(args: &BakeArgs) -> Result<()> {
 /// envmap then refused to read), from 2 to 32768.
 fn parse_panorama_width(s: &str) -> Result<u32, String> {
     let w: u32 = s.trim().parse().map_err(|_| format!("{s}: not a whole number of pixels"))?;
-    if !(2..=32768).contains(&w) || w % 2 != 0 {
+    if !(2..=32768).contains(&w) || !w.is_multiple_of(2) {
         return Err(format!("{w}: a panorama's width is an even number from 2 to 32768 (it is 2:1)"));
     }
     Ok(w)
+}
+
+/// Run `work`, which writes into folder `dir`, made first where it is missing; if `work`
+/// fails, a folder it made is removed again (where it is still empty), so that a failed
+/// command leaves nothing behind.
+pub(crate) fn in_new_folder<T>(dir: &Path, work: impl FnOnce() -> Result<T>) -> Result<T> {
+    let made = !dir.exists();
+    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot make the folder", dir.display()))?;
+    let result = work();
+    if result.is_err() && made {
+        let _ = std::fs::remove_dir(dir);
+    }
+    result
 }

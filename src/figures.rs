@@ -9,7 +9,7 @@
 //! (`epaint_default_fonts`, Ubuntu Font Licence), rasterised by `ab_glyph`.
 
 use crate::args::{Backend, LoadArgs};
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
 use envmap_core::{F0, Needs, OrbitCamera, PreparedEnvironment, Scene, SceneObject, Shape, cpu};
 use image::{Rgba, RgbaImage};
@@ -147,10 +147,7 @@ pub fn run(args: &FiguresArgs) -> Result<()> {
         eprintln!("{:<18} {median:>8.1} ms  {}", f.file, f.caption);
         shots.push((img.expect("at least one frame"), median));
     }
-    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot make the folder", dir.display()))?;
-    for ((img, _), path) in shots.iter().zip(&paths) {
-        envmap_core::output::write_png(img, path, args.force)?;
-    }
+
     let title = format!(
         "Environment mapping, reproduced by envmap on {}; the original CPU implementation took 13 to 20 s a frame",
         renderer.describe()
@@ -158,7 +155,15 @@ pub fn run(args: &FiguresArgs) -> Result<()> {
     let captions: Vec<(&str, f64)> =
         figures.iter().zip(&shots).map(|(f, (_, ms))| (f.caption, *ms)).collect();
     let sheet = contact_sheet(&title, &shots.iter().map(|(i, _)| i).collect::<Vec<_>>(), &captions)?;
-    envmap_core::output::write_png(&sheet, &paths[figures.len()], args.force)?;
+    // Every figure and the sheet staged, then moved into place: a failure leaves none.
+    crate::convert::in_new_folder(dir, || {
+        let images = shots.iter().map(|(img, _)| img).chain([&sheet]);
+        let staged: Result<Vec<_>, _> = images
+            .zip(&paths)
+            .map(|(img, path)| envmap_core::output::stage_png(img, path, args.force))
+            .collect();
+        Ok(envmap_core::output::commit_all(staged?)?)
+    })?;
     eprintln!("wrote {} figures and {} in {}", figures.len(), SHEET, dir.display());
     Ok(())
 }
@@ -312,21 +317,6 @@ fn tile_size((w, h): (u32, u32)) -> (u32, u32) {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::tile_size;
-
-    #[test]
-    fn every_figure_shape_makes_a_small_tile() {
-        assert_eq!(tile_size((640, 480)), (320, 240));
-        assert_eq!(tile_size((1280, 720)), (320, 180));
-        assert_eq!(tile_size((1, 16384)), (1, 480));
-        assert_eq!(tile_size((1, 1000)), (1, 480));
-        assert_eq!(tile_size((16384, 1)), (320, 1));
-        assert_eq!(tile_size((300, 900)), (160, 480));
-    }
-}
-
 /// Figures in a grid of four columns, each with its caption and time beneath, under a
 /// title.
 fn contact_sheet(title: &str, images: &[&RgbaImage], captions: &[(&str, f64)]) -> Result<RgbaImage> {
@@ -360,4 +350,19 @@ fn contact_sheet(title: &str, images: &[&RgbaImage], captions: &[(&str, f64)]) -
         pen.draw(&mut sheet, x as f32, (y + tile_h + CAPTION_H - 4) as f32, &time, 14.0, [90, 90, 90]);
     }
     Ok(sheet)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tile_size;
+
+    #[test]
+    fn every_figure_shape_makes_a_small_tile() {
+        assert_eq!(tile_size((640, 480)), (320, 240));
+        assert_eq!(tile_size((1280, 720)), (320, 180));
+        assert_eq!(tile_size((1, 16384)), (1, 480));
+        assert_eq!(tile_size((1, 1000)), (1, 480));
+        assert_eq!(tile_size((16384, 1)), (320, 1));
+        assert_eq!(tile_size((300, 900)), (160, 480));
+    }
 }

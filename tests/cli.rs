@@ -98,7 +98,7 @@ fn usage_errors_exit_2_with_a_message() {
         (vec!["render", "--out", "x.png", "--material", "jelly"], "plastic, metal, glass, water or diamond"),
         (vec!["render", "--out", "x.png", "--transmission", "2"], "outside [0, 1]"),
         (vec!["render", "--out", "x.png", "--attenuation", "0.5,0.5,0.5"], "R,G,B@DIST"),
-        (vec!["render", "--out", "x.png", "--attenuation", "0,0.5,0.5@1"], "(0, 1]"),
+        (vec!["render", "--out", "x.png", "--attenuation", "0,0.5,0.5@1"], "from 1e-6 to 1"),
         (vec!["render", "--out", "x.png", "--attenuation", "0.5,0.5,0.5@-1"], "distance"),
         (vec!["render", "--out", "x.png", "--dispersion", "NaN"], "--dispersion"),
         (vec!["render"], "--out"),

@@ -10,6 +10,7 @@ use envmap_core::cube::Face;
 use envmap_core::load::{LoadOptions, load_path};
 use envmap_testkit::data as testdata;
 use std::path::Path;
+use std::process::Command;
 
 mod support;
 use support::{fails, ok};
@@ -294,4 +295,48 @@ fn files_made_for_threejs_show_there_what_envmap_shows() {
     assert_eq!(sh1["radiance"], sh2["radiance"]);
     let (d1, d2) = (load(&t("b1").join("diffuse.ktx2")), load(&t("b2").join("diffuse.ktx2")));
     assert_eq!(d1.turned_half_about_y().texels(), d2.texels());
+}
+
+/// The hardening issue's rows: a folder of faces whose later face failed (a full disk, a
+/// file-size limit) kept the earlier faces; bake with --force into a folder where
+/// `sh9.json` is a folder wrote two files and then failed. A file-size limit in a child
+/// (`ulimit -f`, its signal ignored, so a write past it fails as on a full disk) stands in
+/// for the full disk: the faces before the one that fails are staged, never moved into
+/// place, and the folder the command made is gone.
+#[cfg(unix)]
+#[test]
+fn a_failed_folder_output_leaves_nothing_behind() {
+    let tmp = tempfile::tempdir().unwrap();
+    let t = |name: &str| tmp.path().join(name);
+    ok(&["convert", "builtin:sky", "--face-size", "128", "--out", s(&t("whole"))]);
+    let size = |f: &str| std::fs::metadata(t("whole").join(f)).unwrap().len();
+    let (first, third) = (size("px.png").max(size("nx.png")), size("py.png"));
+    assert!(third > first + 1024, "the test needs py.png larger than px and nx: {first} {third}");
+    // In 1024-byte blocks: px and nx fit, py does not.
+    let blocks = first.div_ceil(1024) + 1;
+    assert!(blocks * 1024 < third);
+    let out = t("faces");
+    let script = format!(
+        "trap '' XFSZ; ulimit -f {blocks}; exec \"$0\" convert builtin:sky --face-size 128 --out \"$1\""
+    );
+    let o =
+        Command::new("bash").args(["-c", &script, env!("CARGO_BIN_EXE_envmap"), s(&out)]).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("py.png") && err.contains("File too large"), "{err}");
+    assert!(!out.exists(), "left: {:?}", std::fs::read_dir(&out).map(|d| d.count()));
+    // Into a folder of the user's: its own files stay as they were, and no face is added.
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("notes.txt"), b"mine").unwrap();
+    let o =
+        Command::new("bash").args(["-c", &script, env!("CARGO_BIN_EXE_envmap"), s(&out)]).output().unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let left: Vec<_> = std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(left, ["notes.txt"], "{left:?}");
+    // bake: a folder where sh9.json goes is refused before anything is written.
+    let baked = t("baked");
+    std::fs::create_dir_all(baked.join("sh9.json")).unwrap();
+    fails(&["bake", "builtin:sky", "--face-size", "16", "--out", s(&baked), "--force"], 1, "is a folder");
+    let left: Vec<_> = std::fs::read_dir(&baked).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(left, ["sh9.json"], "{left:?}");
 }

@@ -73,6 +73,47 @@ pub fn write_atomic(
     force: bool,
     fill: impl FnOnce(&mut std::io::BufWriter<&mut std::fs::File>) -> Result<(), String>,
 ) -> Result<(), OutputError> {
+    stage(path, force, fill)?.commit()
+}
+
+/// A file written whole to its temporary beside `path`, not yet moved into place: a
+/// command that writes several files stages them all, then commits them, so that a
+/// failure (a full disk, an encoder's error) leaves none of them, and every file that was
+/// there before as it was. Dropped uncommitted, the temporary is removed.
+pub struct Staged {
+    tmp: tempfile::NamedTempFile,
+    path: PathBuf,
+    force: bool,
+}
+
+impl Staged {
+    /// Move the file into place (refusing to replace one without `force`).
+    pub fn commit(self) -> Result<(), OutputError> {
+        let Staged { tmp, path, force } = self;
+        let result = if force { tmp.persist(&path) } else { tmp.persist_noclobber(&path) };
+        result.map_err(|e| {
+            if e.error.kind() == std::io::ErrorKind::AlreadyExists {
+                OutputError::Exists(path.clone())
+            } else {
+                OutputError::Io { path: path.clone(), source: e.error }
+            }
+        })?;
+        Ok(())
+    }
+}
+
+/// Commit every staged file, in order.
+pub fn commit_all(files: Vec<Staged>) -> Result<(), OutputError> {
+    files.into_iter().try_for_each(Staged::commit)
+}
+
+/// Write what `fill` writes to a temporary beside `path` and flush it, ready to be
+/// [committed](Staged::commit) there.
+pub fn stage(
+    path: &Path,
+    force: bool,
+    fill: impl FnOnce(&mut std::io::BufWriter<&mut std::fs::File>) -> Result<(), String>,
+) -> Result<Staged, OutputError> {
     let io = |source| OutputError::Io { path: path.to_path_buf(), source };
     let prefix = temporary_prefix(path);
     remove_stale_temporaries(parent_dir(path), &prefix);
@@ -91,15 +132,12 @@ pub fn write_atomic(
         fill(&mut w).map_err(|message| OutputError::Encode { path: path.to_path_buf(), message })?;
         std::io::Write::flush(&mut w).map_err(io)?;
     }
-    let result = if force { tmp.persist(path) } else { tmp.persist_noclobber(path) };
-    result.map_err(|e| {
-        if e.error.kind() == std::io::ErrorKind::AlreadyExists {
-            OutputError::Exists(path.to_path_buf())
-        } else {
-            io(e.error)
-        }
-    })?;
-    Ok(())
+    Ok(Staged { tmp, path: path.to_path_buf(), force })
+}
+
+/// Stage a PNG of `img` at `path` ([`stage`]).
+pub fn stage_png(img: &image::RgbaImage, path: &Path, force: bool) -> Result<Staged, OutputError> {
+    stage(path, force, |w| img.write_to(w, image::ImageFormat::Png).map_err(|e| e.to_string()))
 }
 
 /// Random characters in a temporary's name.
