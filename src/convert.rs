@@ -189,7 +189,7 @@ fn encode_image(
             &converted
         }
     };
-    img.write_to(w, format).map_err(|e| e.to_string())
+    img.write_to(w, format).map_err(|e| envmap_core::output::image_write_error(&e))
 }
 
 fn check_ldr_png(cube: &CubeMap, what: &Path) -> Result<()> {
@@ -263,7 +263,7 @@ pub fn convert(args: &ConvertArgs) -> Result<()> {
             };
             let bytes = ktx::encode_cube(&levels, &opts).with_context(|| out.display().to_string())?;
             write_atomic(out, args.out_args.force, |w| {
-                std::io::Write::write_all(w, &bytes).map_err(|e| e.to_string())
+                std::io::Write::write_all(w, &bytes).map_err(|e| envmap_core::output::write_error(&e))
             })?;
             format!(
                 "{} ({} level{}, {}{}, {} bytes)",
@@ -400,7 +400,7 @@ pub fn bake(args: &BakeArgs) -> Result<()> {
         let mut staged = Vec::new();
         for (path, bytes) in files.iter().zip([&spec[..], &diff[..], json.as_bytes()]) {
             staged.push(stage(path, force, |w| {
-                std::io::Write::write_all(w, bytes).map_err(|e| e.to_string())
+                std::io::Write::write_all(w, bytes).map_err(|e| envmap_core::output::write_error(&e))
             })?);
         }
         commit_all(staged)?;

@@ -333,6 +333,16 @@ fn a_failed_folder_output_leaves_nothing_behind() {
     assert_eq!(o.status.code(), Some(1));
     let left: Vec<_> = std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(left, ["notes.txt"], "{left:?}");
+    // A full disk while writing an EXR is said as such (it said "Format error decoding").
+    let exr = t("cross.exr");
+    let script_exr = "trap '' XFSZ; ulimit -f 8; exec \"$0\" convert builtin:sky --face-size 128 --layout hcross --out \"$1\"";
+    let o = Command::new("bash")
+        .args(["-c", script_exr, env!("CARGO_BIN_EXE_envmap"), s(&exr)])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("cross.exr: cannot write it: File too large") && !err.contains("decoding"), "{err}");
+    assert!(!exr.exists());
     // bake: a folder where sh9.json goes is refused before anything is written.
     let baked = t("baked");
     std::fs::create_dir_all(baked.join("sh9.json")).unwrap();

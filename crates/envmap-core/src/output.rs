@@ -36,12 +36,12 @@ pub enum OutputError {
         /// The OS error.
         source: std::io::Error,
     },
-    /// Encoding failed.
-    #[error("{path}: cannot encode: {message}")]
+    /// Encoding or writing the contents failed.
+    #[error("{path}: {message}")]
     Encode {
         /// The file.
         path: PathBuf,
-        /// The encoder's message.
+        /// What failed ([`write_error`], [`image_write_error`]).
         message: String,
     },
 }
@@ -63,7 +63,7 @@ pub fn check_png_path(path: &Path, force: bool) -> Result<(), OutputError> {
 
 /// Encode `img` as PNG at `path`, atomically; replace an existing file only with `force`.
 pub fn write_png(img: &image::RgbaImage, path: &Path, force: bool) -> Result<(), OutputError> {
-    write_atomic(path, force, |w| img.write_to(w, image::ImageFormat::Png).map_err(|e| e.to_string()))
+    write_atomic(path, force, |w| img.write_to(w, image::ImageFormat::Png).map_err(|e| image_write_error(&e)))
 }
 
 /// Write a file at `path` atomically with what `fill` writes (its error becomes
@@ -137,7 +137,31 @@ pub fn stage(
 
 /// Stage a PNG of `img` at `path` ([`stage`]).
 pub fn stage_png(img: &image::RgbaImage, path: &Path, force: bool) -> Result<Staged, OutputError> {
-    stage(path, force, |w| img.write_to(w, image::ImageFormat::Png).map_err(|e| e.to_string()))
+    stage(path, force, |w| img.write_to(w, image::ImageFormat::Png).map_err(|e| image_write_error(&e)))
+}
+
+/// What a failed write of a file's contents says.
+pub fn write_error(e: &std::io::Error) -> String {
+    format!("cannot write it: {e}")
+}
+
+/// What an image encoder's failure says: a write that failed (a full disk, a file-size
+/// limit) as such, wherever the encoder put the OS's error; anything else as the
+/// encoder's own. (The EXR encoder wrapped a full disk as "Format error decoding".)
+pub fn image_write_error(e: &image::ImageError) -> String {
+    let mut source: Option<&dyn std::error::Error> = Some(e);
+    while let Some(s) = source {
+        if let Some(io) = s.downcast_ref::<std::io::Error>() {
+            return write_error(io);
+        }
+        source = s.source();
+    }
+    let text = e.to_string();
+    match text.rfind(" (os error ") {
+        // The OS's message is the last part, after the encoder's own words.
+        Some(_) => format!("cannot write it: {}", text.rsplit(": ").next().unwrap_or(&text)),
+        None => format!("cannot encode it: {text}"),
+    }
 }
 
 /// Random characters in a temporary's name.
