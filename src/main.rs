@@ -208,7 +208,11 @@ fn render_traced(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result
     let settings =
         trace::TraceSettings { width: args.size.0, height: args.size.1, samples_per_side: args.rays };
     let start = Instant::now();
-    let img = trace::render_with(&scene, &camera, world, &settings, model.as_ref())?;
+    let rows = AtomicUsize::new(0);
+    let linear = progress::with_progress("ray tracing", Some(settings.height as u64), &rows, || {
+        trace::render_linear_counted(&scene, &camera, world, &settings, model.as_ref(), Some(&rows))
+    })?;
+    let img = cpu::srgb8_image(settings.width, settings.height, linear);
     let took = start.elapsed();
     envmap_core::output::write_png(&img, out, force)?;
     eprintln!(

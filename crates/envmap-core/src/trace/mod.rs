@@ -385,6 +385,19 @@ pub fn render_linear_with(
     settings: &TraceSettings,
     model: Option<&Model>,
 ) -> Result<Vec<Vec3>, ParamError> {
+    render_linear_counted(scene, camera, world, settings, model, None)
+}
+
+/// [`render_linear_with`], counting finished rows in `rows` (for a progress bar: 64
+/// mirrors took 48 s, silently).
+pub fn render_linear_counted(
+    scene: &Scene,
+    camera: &OrbitCamera,
+    world: Surroundings<'_>,
+    settings: &TraceSettings,
+    model: Option<&Model>,
+    rows: Option<&std::sync::atomic::AtomicUsize>,
+) -> Result<Vec<Vec3>, ParamError> {
     crate::cpu::RenderSettings { width: settings.width, height: settings.height, samples: 1 }.validate()?;
     crate::cpu::check_samples_a_side(settings.samples_per_side)?;
     check_scene_with(scene, world, model)?;
@@ -405,6 +418,9 @@ pub fn render_linear_with(
                 }
             }
             *px = sum / (n * n) as f32;
+        }
+        if let Some(r) = rows {
+            r.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         }
     });
     Ok(out)
