@@ -84,11 +84,11 @@ function parsed(file, want) {
 }
 parsed(files.debug, { vkFormat: VK.R8G8B8A8_SRGB, size: 128, levels: 8, zstd: true });
 parsed(files.sky, { vkFormat: VK.R16G16B16A16_SFLOAT, size: 128, levels: 8, zstd: false });
-const spec = parsed(path.join(files.baked, "specular.ktx2"), { vkFormat: VK.R16G16B16A16_SFLOAT, size: 128, levels: 6, zstd: true });
+const spec = parsed(path.join(files.baked, "specular.ktx2"), { vkFormat: VK.R16G16B16A16_SFLOAT, size: 128, levels: 7, zstd: true });
 parsed(path.join(files.baked, "diffuse.ktx2"), { vkFormat: VK.R16G16B16A16_SFLOAT, size: 32, levels: 6, zstd: true });
-parsed(path.join(files.baked + "-9e5", "specular.ktx2"), { vkFormat: VK.E5B9G9R9_UFLOAT_PACK32, size: 128, levels: 6, zstd: false });
+parsed(path.join(files.baked + "-9e5", "specular.ktx2"), { vkFormat: VK.E5B9G9R9_UFLOAT_PACK32, size: 128, levels: 7, zstd: false });
 const roughness = text(spec.keyValue["envmap.roughness"]);
-check(/i \/ 5/.test(roughness), `the specular chain says how its levels map to roughness ("${roughness}")`);
+check(/i \/ 6/.test(roughness), `the specular chain says how its levels map to roughness ("${roughness}")`);
 
 // 2. three.js in Chromium.
 const page = `<!doctype html><html><body style="margin:0">
@@ -204,8 +204,11 @@ try {
     const turned = difference(three, render(c.swap ? "threejs" : "envmap"));
     check(info.isCube, `${c.name}: KTX2Loader loaded it (${JSON.stringify(info)})`);
     const how = c.swap ? "envmap's own convention, on the original file," : "envmap --convention threejs";
+    // envmap filters each lookup over the pixel's footprint, half a level sharper than
+    // three.js's trilinear lookup: on the debug cube's grid lines in the mirror sphere
+    // one pixel in a hundred differs by up to 40 codes. The turned cube differs by 150.
     check(
-      same.mean < 3 && same.p99 < 40,
+      same.mean < 3 && same.p99 < 56,
       `${c.name}: ${how} draws three.js's picture (mean ${same.mean.toFixed(2)}, p99 ${same.p99} of 255)`,
     );
     // builtin:sky is nearly the same turned by a half turn (its ground lines cross at the
