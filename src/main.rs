@@ -127,9 +127,27 @@ fn main() {
         exit_on_panic();
     }
     if let Err(e) = run(cli) {
-        eprintln!("error: {e:#}");
+        eprintln!("error: {}", each_cause_once(&e));
         std::process::exit(1);
     }
+}
+
+/// An error and its causes, `: `-separated as `{:#}` writes them, but each cause once: an
+/// error whose message already ends with its source's ("/dev/zero: is not a regular
+/// file") printed it twice.
+fn each_cause_once(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in e.chain() {
+        let c = cause.to_string();
+        if out.ends_with(&c) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&c);
+    }
+    out
 }
 
 /// A panic on any thread ends `render` and `bench` at once: exit 1 with the message, never

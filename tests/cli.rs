@@ -568,3 +568,16 @@ fn absurd_numbers_are_usage_errors_that_give_the_range() {
         assert!(!out.exists());
     }
 }
+
+/// The hardening issue's row: causes were repeated ("/dev/zero: is not a regular file (a
+/// device or a pipe): is not a regular file (a device or a pipe)"). Each is said once.
+#[cfg(unix)]
+#[test]
+fn each_cause_is_said_once() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (o, _) = render(tmp.path(), "zero.png", &["--backend", "cpu", "--size", "8x8", "--env", "/dev/zero"]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert_eq!(err.matches("is not a regular file").count(), 1, "{err}");
+    assert!(err.contains("/dev/zero"), "{err}");
+}
