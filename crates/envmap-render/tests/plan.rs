@@ -27,9 +27,9 @@ fn sphere(f0: F0, env_mapping: bool) -> Scene {
 fn needs(step: Step) -> Steps {
     let none = Steps::NONE;
     match step {
-        Step::SkyAlone | Step::Layers | Step::Cull | Step::SkyRing | Step::MagnifiedSky | Step::DeviceLod => {
-            none
-        }
+        Step::SkyAlone | Step::Layers | Step::Cull | Step::SkyRing | Step::DeviceLod => none,
+        // Without the device's own lookup the one-tap sky is the sky with its measure.
+        Step::MagnifiedSky => none.with(Step::DeviceLod),
         Step::NoDepth => none.with(Step::Cull),
         Step::SphereHull => none.with(Step::Cull).with(Step::NoDepth),
         Step::GrownHull => {
@@ -360,6 +360,12 @@ fn culling_and_the_sky_left_out_change_no_picture() {
 #[test]
 fn a_magnified_sky_drawn_with_one_tap_is_the_sky_drawn_with_its_taps() {
     let Some(mut gpu) = headless() else { return };
+    gpu.set_cube(&env("builtin:sky")).unwrap();
+    gpu.render(&Scene::default(), &OrbitCamera::default(), (64, 40)).unwrap();
+    if !gpu.frame_plan().ran(Step::DeviceLod) {
+        envmap_testkit::skip::skip("magnified-sky: it needs device-lod, which this adapter never takes");
+        return;
+    }
     // Faces of 512 under a 60-degree view 720 pixels high: every sky pixel is under half
     // a texel, so the footprint's taps are never taken and the one-tap program may stand in.
     gpu.set_cube(&env("builtin:sky")).unwrap();

@@ -40,9 +40,10 @@ pub enum Step {
     /// silhouette grown by a sample's reach ([`screen::grown_hull`]), not its whole
     /// rectangle.
     GrownHull,
-    /// Where every sky pixel's footprint is magnified (`envmap_core::footprint::
-    /// sky_takes_one_tap`), the sky is drawn without the footprint's taps: one tap is all
-    /// they would take, and the plain biased lookup is that tap.
+    /// With [`Step::DeviceLod`], where every sky pixel's footprint is magnified
+    /// (`envmap_core::footprint::sky_takes_one_tap`), the sky is drawn without the
+    /// footprint's measure and taps: one tap is all they would take, and the device's own
+    /// biased lookup is that tap.
     MagnifiedSky,
     /// On a software rasterizer, a lookup of one tap is the device's own, its level from
     /// its own measure of the footprint with the bias, and an object's round footprint
@@ -382,10 +383,13 @@ const LAYER_MAX_SHARE: f32 = 0.6;
 pub fn plan(input: &PlanInput<'_>, caps: &Caps, steps: Steps) -> (FramePlan, Geometry) {
     let PlanInput { scene, camera, size, .. } = *input;
     let mut plan = FramePlan::reference(scene, caps.samples);
+    plan.device_lod = steps.contains(Step::DeviceLod) && caps.software;
+    // Without the device's own lookup a single tap is the exact-level one, which needs
+    // the footprint's measure anyway: the one-tap sky saves nothing there.
     plan.plain_sky = steps.contains(Step::MagnifiedSky)
+        && plan.device_lod
         && scene.skybox
         && envmap_core::footprint::sky_takes_one_tap(scene, camera, size, input.env_size);
-    plan.device_lod = steps.contains(Step::DeviceLod) && caps.software;
     let mut geometry = Geometry::default();
     let multisampled = caps.samples > 1;
     let alone = scene.props.is_empty();

@@ -68,15 +68,16 @@ fn each_step_runs_where_it_applies_and_only_when_allowed() {
     }
     assert!(!p.ran(Step::SkyAlone) && !p.ran(Step::DeviceLod));
     assert_eq!((p.samples, p.sky_samples), (4, 1));
-    // Faces of 512 under 720 rows: a magnified sky; under 90 rows it is not.
-    assert!(
-        p.ran(Step::MagnifiedSky)
-            && !plan_of(&Scene::default(), &cam, big, shader, all.without(Step::MagnifiedSky))
-                .ran(Step::MagnifiedSky)
-    );
-    assert!(!plan_of(&Scene::default(), &cam, (160, 90), shader, all).ran(Step::MagnifiedSky));
-    // The device's own level of detail, on a software rasterizer only.
+    // The device's own level of detail, on a software rasterizer only; with it, faces
+    // of 512 under 720 rows are a magnified sky, under 90 rows not.
     let soft = Caps { software: true, ..shader };
+    assert!(!p.ran(Step::MagnifiedSky), "a hardware GPU's one tap is the exact one: {p:?}");
+    let q = plan_of(&Scene::default(), &cam, big, soft, all);
+    assert!(q.ran(Step::MagnifiedSky), "{q:?}");
+    for steps in [all.without(Step::MagnifiedSky), all.without(Step::DeviceLod)] {
+        assert!(!plan_of(&Scene::default(), &cam, big, soft, steps).ran(Step::MagnifiedSky));
+    }
+    assert!(!plan_of(&Scene::default(), &cam, (160, 90), soft, all).ran(Step::MagnifiedSky));
     assert!(plan_of(&Scene::default(), &cam, big, soft, all).ran(Step::DeviceLod));
     assert!(!plan_of(&Scene::default(), &cam, big, soft, all.without(Step::DeviceLod)).ran(Step::DeviceLod));
     // The ring needs a hole of 160 px: the default sphere at 256x160 spans about 105.
