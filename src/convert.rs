@@ -316,11 +316,8 @@ pub fn convert(args: &ConvertArgs) -> Result<()> {
         Target::Folder => {
             let paths = face_paths(cube.is_hdr());
             for p in &paths {
-                check_new_file(p, args.out_args.force).or_else(|e| match e {
-                    // The folder is made below.
-                    envmap_core::output::OutputError::NoFolder { .. } => Ok(()),
-                    e => Err(e),
-                })?;
+                // The folder is made below.
+                check_new_file_in_folder(p, args.out_args.force)?;
             }
             let png = paths[0].extension().is_some_and(|e| e == "png");
             if png {
@@ -368,10 +365,7 @@ pub fn bake(args: &BakeArgs) -> Result<()> {
     for f in &files {
         // A folder in a file's place is refused even with --force (two files were
         // written before it was found).
-        check_new_file(f, args.out_args.force).or_else(|e| match e {
-            envmap_core::output::OutputError::NoFolder { .. } => Ok(()),
-            e => Err(e),
-        })?;
+        check_new_file_in_folder(f, args.out_args.force)?;
     }
     if args.format == FormatArg::Rgba8Srgb {
         bail!("bake writes HDR maps: choose --format rgba16f or rgb9e5");
@@ -427,6 +421,15 @@ fn parse_panorama_width(s: &str) -> Result<u32, String> {
         return Err(format!("{w}: a panorama's width is an even number from 2 to 32768 (it is 2:1)"));
     }
     Ok(w)
+}
+
+/// [`check_new_file`] for a file of a folder output, whose folder may not exist yet
+/// ([`in_new_folder`] makes it).
+fn check_new_file_in_folder(path: &Path, force: bool) -> Result<(), envmap_core::output::OutputError> {
+    check_new_file(path, force).or_else(|e| match e {
+        envmap_core::output::OutputError::NoFolder { .. } => Ok(()),
+        e => Err(e),
+    })
 }
 
 /// Run `work`, which writes into folder `dir`, made first where it is missing; if `work`

@@ -286,9 +286,9 @@ impl Pen {
 fn check_memory(args: &FiguresArgs, count: u64) -> Result<()> {
     let (w, h) = args.size;
     let px = w as u64 * h as u64;
-    // Each figure's RGBA8 picture, and a frame's own: at most 4 samples of colour and
-    // depth and the layer's, the resolve and the read-back (the CPU's is less).
-    let need = count * px * 4 + px * (12 * 4 + 12);
+    // Each figure's RGBA8 picture, kept for the sheet, and one frame's own at 4 samples
+    // (the GPU's, the larger, whichever draws them).
+    let need = count * px * 4 + px * crate::picture_bytes_per_pixel(true, 4);
     let budget = args.load.budget();
     if need > budget {
         let fmt = envmap_core::load::format_bytes;

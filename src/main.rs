@@ -303,17 +303,15 @@ pub fn report_prefilter(gpu: &envmap_render::Headless) {
 /// Bytes a pixel of a `render` takes while it is made: on the CPU the picture, its rows
 /// and the PNG encoder's copy; on the GPU each sample's colour and depth and the layer's,
 /// then the resolve, the read-back and the PNG encoder's copy.
-fn picture_bytes_per_pixel(args: &SceneArgs, samples: u32) -> u64 {
-    match (args.backend, args.reference) {
-        (Backend::Gpu, args::Reference::Envmap) => 12 * samples as u64 + 12,
-        _ => 12,
-    }
+pub(crate) fn picture_bytes_per_pixel(gpu: bool, samples: u32) -> u64 {
+    if gpu { 12 * samples as u64 + 12 } else { 12 }
 }
 
 /// Refuse a picture whose working memory would pass the memory budget, before any of it
 /// is taken: the size and the budget named, and the ways on.
 fn check_picture_memory(args: &SceneArgs, (w, h): (u32, u32), samples: u32) -> Result<()> {
-    let need = w as u64 * h as u64 * picture_bytes_per_pixel(args, samples);
+    let gpu = args.backend == Backend::Gpu && args.reference == args::Reference::Envmap;
+    let need = w as u64 * h as u64 * picture_bytes_per_pixel(gpu, samples);
     let budget = args.load.budget();
     if need > budget {
         let fmt = envmap_core::load::format_bytes;

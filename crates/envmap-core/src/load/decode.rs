@@ -330,7 +330,7 @@ pub(crate) const OUT_OF_RANGE: &str = "out of range replaced (NaN, infinite and 
 /// values over [`MAX_TEXEL`] by it. One rule for every loader, so both renderers see
 /// the same cube.
 pub fn sanitized(v: f32) -> Option<f32> {
-    if v.is_nan() || v == f32::INFINITY || v == f32::NEG_INFINITY || v < 0.0 {
+    if !v.is_finite() || v < 0.0 {
         Some(0.0)
     } else if v > MAX_TEXEL {
         Some(MAX_TEXEL)
