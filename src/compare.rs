@@ -62,6 +62,31 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
     let world = args.surroundings(&traced_env, &scene);
     trace::check_scene_with(&scene, world, model.as_ref())?;
     let variants = trace::lookup_variants(&scene, world);
+    // What the pictures' count leaves out: the environment (the renderer's copy, the
+    // tracer's and what is derived from it: mips, the prefiltered chain) and the dynamic
+    // cube map (one variant's at a time; the renderer keeps it while it draws).
+    let gpu = args.backend == Backend::Gpu;
+    let dynamic = variants.iter().map(|(_, s)| s.dynamic_bytes(gpu)).max().unwrap_or(0);
+    let environment = 3 * traced_env.byte_len() as u64;
+    let total = needs + environment + dynamic;
+    if total > budget {
+        let fmt = envmap_core::load::format_bytes;
+        anyhow::bail!(
+            "compare at {w}x{h} needs about {} (its pictures {}, the environment's three copies {}{}), over the \
+             memory budget of {}: a smaller --size{}{}, or raise it with --memory-budget",
+            fmt(total),
+            fmt(needs),
+            fmt(environment),
+            if dynamic > 0 {
+                format!(", the dynamic cube map of {}² faces {}", scene.dynamic.size, fmt(dynamic))
+            } else {
+                String::new()
+            },
+            fmt(budget),
+            if environment > needs { " or --face-size" } else { "" },
+            if dynamic > 0 { " or --dynamic-size" } else { "" },
+        );
+    }
 
     // The approximations take the truth's N x N samples a pixel, each at the level of
     // detail of its own footprint; at one filtered sample a pixel, even an exact lookup (a
@@ -69,7 +94,7 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
     // the filter's, and that floor hid the approximations' own error.
     let mut pictures = Vec::new();
     let settings = envmap_core::cpu::RenderSettings { samples: 1, ..args.settings() };
-    let spare = budget.saturating_sub(needs);
+    let spare = budget.saturating_sub(total);
     let (n, limit) = match args.backend {
         Backend::Gpu => {
             let mut gpu = crate::open_gpu(&settings)?;

@@ -310,21 +310,31 @@ pub(crate) fn picture_bytes_per_pixel(gpu: bool, samples: u32) -> u64 {
 /// Refuse a picture whose working memory would pass the memory budget, before any of it
 /// is taken: the size and the budget named, and the ways on.
 fn check_picture_memory(args: &SceneArgs, (w, h): (u32, u32), samples: u32) -> Result<()> {
-    let gpu = args.backend == Backend::Gpu && args.reference == args::Reference::Envmap;
-    let need = w as u64 * h as u64 * picture_bytes_per_pixel(gpu, samples);
+    let envmap = args.reference == args::Reference::Envmap;
+    let gpu = args.backend == Backend::Gpu && envmap;
+    let scene = args.scene();
+    // The tracer captures nothing: its reflections are traced.
+    let dynamic = if envmap { scene.dynamic_bytes(gpu) } else { 0 };
+    let need = w as u64 * h as u64 * picture_bytes_per_pixel(gpu, samples) + dynamic;
     let budget = args.load.budget();
     if need > budget {
         let fmt = envmap_core::load::format_bytes;
         anyhow::bail!(
-            "a {w}x{h} picture{} takes about {} to make, over the memory budget of {}: \
-             a smaller --size, or a larger --memory-budget",
+            "a {w}x{h} picture{}{} takes about {} to make, over the memory budget of {}: \
+             a smaller --size{}, or a larger --memory-budget",
             if samples > 1 && args.backend == Backend::Gpu {
                 format!(" at {samples}x MSAA")
             } else {
                 String::new()
             },
+            if dynamic > 0 {
+                format!(" with a dynamic cube map of {}² faces ({})", scene.dynamic.size, fmt(dynamic))
+            } else {
+                String::new()
+            },
             fmt(need),
-            fmt(budget)
+            fmt(budget),
+            if dynamic > 0 { " or --dynamic-size" } else { "" }
         );
     }
     Ok(())

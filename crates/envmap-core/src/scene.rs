@@ -273,6 +273,27 @@ impl Scene {
             && self.material.env_mapping
     }
 
+    /// Memory the dynamic cube map takes where it is on ([`Scene::dynamic_on`]), so that a
+    /// command can check it against its budget before the capture allocates it: on the
+    /// CPU, the linear RGBA cube, its distances and its mip chain (and a prefiltered chain
+    /// for a rough object); on the GPU, the half-float cube and its chain, a depth face
+    /// and the prefiltered chain, upper bounds of what the driver takes (measured: 941 MB
+    /// on the CPU, 442 MB on lavapipe for faces of 2048; these give 939 MB and 269 MB of
+    /// texels, the rest of lavapipe's being its own).
+    pub fn dynamic_bytes(&self, gpu: bool) -> u64 {
+        if !self.dynamic_on() {
+            return 0;
+        }
+        let texels = 6 * (self.dynamic.size as u64).pow(2);
+        let chain = |bytes: u64| texels * bytes * 4 / 3;
+        let rough = self.material.roughness > 0.0;
+        if gpu {
+            chain(8) + texels / 6 * 4 + if rough { chain(8) } else { 0 }
+        } else {
+            texels * 16 * 2 + texels * 16 / 3 + if rough { chain(16) } else { 0 }
+        }
+    }
+
     /// Whether objects' reflections meet the others exactly ([`crate::interreflect`]).
     pub fn exact_reflections(&self) -> bool {
         self.dynamic.on && self.dynamic.method == DynamicMethod::Exact
