@@ -18,14 +18,14 @@ cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(env_image env_faces gltf_json glb)
+[ ${#targets[@]} -gt 0 ] || targets=(env_image env_faces gltf_json glb ktx2 scene_file)
 jobs="${FUZZ_JOBS:-1}"
 data="${ENVMAP_TEST_DATA:-tests/data}"
 
 command -v cargo-fuzz >/dev/null || cargo install cargo-fuzz || cargo install cargo-fuzz --locked
 corpus=target/fuzz-corpus
 mkdir -p "$corpus" target/fuzz-logs
-(cd fuzz && cargo run --quiet --release --bin seeds -- "../$data" "../$corpus")
+(cd fuzz && cargo run --quiet --release --bin seeds -- "../$data" "../$corpus" ../assets)
 for t in "${targets[@]}"; do
   (cd fuzz && cargo fuzz build --sanitizer none -O "$t")
 done

@@ -1,9 +1,10 @@
-//! Build the seed corpora: `seeds DATA_DIR CORPUS_DIR` writes `CORPUS_DIR/<target>/`.
+//! Build the seed corpora: `seeds DATA_DIR CORPUS_DIR [MORE_DIR...]` writes
+//! `CORPUS_DIR/<target>/`.
 //!
 //! Seeds are small on purpose (a fuzzer runs thousands of inputs a second on them): the
 //! debug cube made tiny in every layout and format (KTX2 included), six-face sets in the `env_faces`
 //! framing, and the small real files of the test data (malformed images from decoder
-//! suites, glTF validator inputs, sample models).
+//! suites, glTF validator inputs, sample models, KTX2 files, scene files).
 
 use envmap_core::Layout;
 use envmap_core::ktx::{KtxFormat, KtxWrite};
@@ -37,7 +38,7 @@ fn files_under(dir: &Path, out: &mut Vec<PathBuf>) {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let (Some(data), Some(corpus)) = (args.get(1), args.get(2)) else {
-        eprintln!("usage: seeds DATA_DIR CORPUS_DIR");
+        eprintln!("usage: seeds DATA_DIR CORPUS_DIR [MORE_DIR...]");
         std::process::exit(2);
     };
     let corpus = Path::new(corpus);
@@ -82,8 +83,10 @@ fn main() {
                 let levels = if format.is_hdr() { hdr_chain.levels() } else { chain.levels() };
                 let opts = KtxWrite { format, zstd, metadata: Vec::new() };
                 let bytes = envmap_core::ktx::encode_cube(levels, &opts).expect("a valid chain");
-                write("env_image", &format!("debug{size}-{}-{zstd}.ktx2", format.name()), &bytes);
-                count += 1;
+                let name = format!("debug{size}-{}-{zstd}.ktx2", format.name());
+                write("env_image", &name, &bytes);
+                write("ktx2", &name, &bytes);
+                count += 2;
             }
         }
         for (format, ext) in formats {
@@ -104,9 +107,32 @@ fn main() {
             }
         }
     }
+    // A level whose Zstandard frame asks for a 128 MiB window (and declares no content
+    // size): the decoder's window must come out of the budget.
+    {
+        const FRAME: [u8; 18] = [
+            0x28, 0xb5, 0x2f, 0xfd, 0x00, 0x88, 0x4d, 0x00, 0x00, 0x10, 0x00, 0x00, 0x01, 0x00, 0x7b, 0x2a,
+            0xc0, 0x02,
+        ];
+        let cube = envmap_core::CubeMap::from_srgb8(4, vec![9u8; 6 * 4 * 4 * 4], "nine").expect("a cube");
+        let opts = KtxWrite { format: KtxFormat::Rgba8Srgb, zstd: true, metadata: Vec::new() };
+        let file = envmap_core::ktx::encode_cube(&[cube], &opts).expect("a valid chain");
+        // The level index: after the 80-byte header, the one level's offset and length.
+        let at = |b: &[u8], i: usize| u64::from_le_bytes(b[i..i + 8].try_into().expect("8 bytes")) as usize;
+        let offset = at(&file, 80);
+        let mut hostile = file[..offset].to_vec();
+        hostile.extend_from_slice(&FRAME);
+        hostile[88..96].copy_from_slice(&(FRAME.len() as u64).to_le_bytes());
+        write("ktx2", "zstd-window-128mib.ktx2", &hostile);
+        count += 1;
+    }
     // Small real files.
     let mut real = Vec::new();
     files_under(Path::new(data), &mut real);
+    // More folders of real files (the example scenes under assets/).
+    for more in args.iter().skip(3) {
+        files_under(Path::new(more), &mut real);
+    }
     for p in real {
         let Ok(meta) = std::fs::metadata(&p) else { continue };
         if meta.len() > 256 << 10 {
@@ -117,10 +143,12 @@ fn main() {
             "png" | "jpg" | "jpeg" | "hdr" | "exr" => "env_image",
             "gltf" => "gltf_json",
             "glb" => "glb",
+            "ktx2" => "ktx2",
+            "toml" => "scene_file",
             _ => continue,
         };
         let Ok(bytes) = std::fs::read(&p) else { continue };
-        let rel = p.strip_prefix(data).unwrap_or(&p);
+        let rel = args[1..].iter().find_map(|root| p.strip_prefix(root).ok()).unwrap_or(&p);
         let name = rel.to_string_lossy().replace(['/', '\\', ' ', '#'], "_");
         write(target, &name, &bytes);
         count += 1;

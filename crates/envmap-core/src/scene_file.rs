@@ -215,9 +215,15 @@ fn cut_lines(message: &str) -> String {
         .join("\n")
 }
 
-/// Parse scene-file text, resolving relative paths against `dir`.
+/// Parse scene-file text, resolving relative paths against `dir`. The error's lines are
+/// cut to a useful excerpt: they quote what the file says (a TOML line, a material's name),
+/// and that may be a megabyte.
 pub fn parse(text: &str, dir: &Path) -> Result<SceneFile, String> {
-    let doc: Doc = toml::from_str(text).map_err(|e| cut_lines(e.to_string().trim_end()))?;
+    parse_whole(text, dir).map_err(|e| cut_lines(&e))
+}
+
+fn parse_whole(text: &str, dir: &Path) -> Result<SceneFile, String> {
+    let doc: Doc = toml::from_str(text).map_err(|e| e.to_string().trim_end().to_string())?;
     let mut scene = Scene { object: None, ..Scene::default() };
     if let Some(s) = doc.skybox {
         scene.skybox = s;

@@ -13,11 +13,13 @@ use std::time::Duration;
 fn fuzz_findings_stay_fixed() {
     let Some(dir) = testdata::data("fuzz-regressions") else { return };
     type Target = fn(&[u8]);
-    let targets: [(&str, Target); 4] = [
+    let targets: [(&str, Target); 6] = [
         ("env_image", replay::env_image),
         ("env_faces", replay::env_faces),
         ("gltf_json", replay::gltf_json),
         ("glb", replay::glb),
+        ("ktx2", replay::ktx2),
+        ("scene_file", replay::scene_file),
     ];
     let mut replayed = 0;
     let mut failures = Vec::new();

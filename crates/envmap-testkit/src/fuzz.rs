@@ -119,3 +119,66 @@ fn model(name: &str, data: &[u8]) {
         Err(e) => check_message(&e.to_string(), name),
     }
 }
+
+/// `ktx2`: a KTX2 cube map, every level decoded (Zstandard supercompression included),
+/// then level 0 loaded as an environment. The decoder's window comes out of the same
+/// budget as the texels, so a frame that asks for a large window is refused, not taken.
+pub fn ktx2(data: &[u8]) {
+    use envmap_core::load::ktx2;
+    pass_caught_panics();
+    let path = std::path::Path::new("fuzz.ktx2");
+    let opts = load_options();
+    match ktx2::decode_levels(path, data, 0..u32::MAX, &opts) {
+        Ok((info, cubes, _)) => {
+            assert_eq!(cubes.len() as u32, info.levels, "every level decoded");
+            for (i, c) in cubes.iter().enumerate() {
+                assert_eq!(c.size(), (info.size >> i).max(1), "level {i}'s size");
+                check_cube(c);
+            }
+        }
+        Err(e) => check_message(&e.to_string(), "fuzz.ktx2"),
+    }
+    match ktx2::load_bytes(path, data, &opts) {
+        Ok(loaded) => check_cube(&loaded.cube),
+        Err(e) => check_message(&e.to_string(), "fuzz.ktx2"),
+    }
+}
+
+/// `scene_file`: scene-file text. What parses must be a scene the renderers accept (it
+/// has been validated) and render to finite pixels: a 4x4 CPU picture of it under a tiny
+/// sky, with the dynamic cube made small so that one input stays fast. What does not
+/// parse must say why on a few short lines (a TOML error names the line and points at it).
+pub fn scene_file(data: &[u8]) {
+    use envmap_core::{Needs, PreparedEnvironment, Shape, cpu};
+    use std::sync::OnceLock;
+    static ENV: OnceLock<PreparedEnvironment> = OnceLock::new();
+    let Ok(text) = std::str::from_utf8(data) else { return };
+    match envmap_core::scene_file::parse(text, std::path::Path::new("/fuzz")) {
+        Ok(file) => {
+            let mut scene = file.scene;
+            scene.validate().expect("a parsed scene is valid");
+            let camera = file.camera.unwrap_or_default();
+            camera.validate().expect("a parsed camera is valid");
+            if scene.object.is_some_and(|o| o.shape == Shape::Model) {
+                // The model's file is not read here (the glTF targets fuzz models).
+                return;
+            }
+            scene.dynamic.size = 4;
+            let env = ENV.get_or_init(|| {
+                let mut env = PreparedEnvironment::new(envmap_core::builtin::sky(8));
+                env.prepare(Needs { mips: true, prefiltered: true, sh9: true });
+                env
+            });
+            let settings = cpu::RenderSettings { width: 4, height: 4, samples: 1 };
+            match cpu::render_linear(&scene, &camera, env, &settings, None) {
+                Ok(px) => assert!(px.iter().all(|p| p.is_finite()), "a non-finite pixel"),
+                Err(e) => panic!("a parsed scene the CPU renderer refuses: {e}"),
+            }
+        }
+        Err(message) => {
+            assert!(message.len() <= 2048, "an error of {} bytes", message.len());
+            // The parser cuts each line to 160 characters and an ellipsis.
+            assert!(message.lines().all(|l| l.chars().count() <= 164), "an error line uncut: {message}");
+        }
+    }
+}
