@@ -127,13 +127,12 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
         );
     }
     let start = std::time::Instant::now();
-    let truth = trace::render_with(
-        &scene,
-        &camera,
-        world,
-        &TraceSettings { width: w, height: h, samples_per_side: args.rays },
-        model.as_ref(),
-    )?;
+    let traced = TraceSettings { width: w, height: h, samples_per_side: args.rays };
+    let rows = std::sync::atomic::AtomicUsize::new(0);
+    let linear = crate::progress::with_progress("ray tracing the truth", Some(h as u64), &rows, || {
+        trace::render_linear_counted(&scene, &camera, world, &traced, model.as_ref(), Some(&rows))
+    })?;
+    let truth = cpu::srgb8_image(w, h, linear);
     eprintln!(
         "ray traced {}x{} at {} rays a pixel in {:.0} ms (the lookups at {} samples a pixel)",
         w,

@@ -323,9 +323,10 @@ pub fn convert(args: &ConvertArgs) -> Result<()> {
             if png {
                 check_ldr_png(&cube, out)?;
             }
-            in_new_folder(out, || {
+            in_new_folder(out, |folder| {
                 let mut staged = Vec::new();
                 for (face, path) in Face::ALL.into_iter().zip(&paths) {
+                    let path = &in_folder(folder, path);
                     let (img, format) = if png {
                         (DynamicImage::ImageRgba8(face_srgb(&cube, face)), image::ImageFormat::Png)
                     } else {
@@ -382,7 +383,7 @@ pub fn bake(args: &BakeArgs) -> Result<()> {
     baked.reorient(convention);
     let took = start.elapsed().as_secs_f64() * 1e3;
     let force = args.out_args.force;
-    let (spec, diff) = in_new_folder(dir, || {
+    let (spec, diff) = in_new_folder(dir, |folder| {
         let bytes_of = |path: &Path, levels: &[CubeMap], metadata| -> Result<Vec<u8>> {
             let opts = KtxWrite { format: args.format.ktx(), zstd: args.zstd, metadata };
             ktx::encode_cube(levels, &opts).with_context(|| path.display().to_string())
@@ -393,7 +394,7 @@ pub fn bake(args: &BakeArgs) -> Result<()> {
         // All three staged, then moved into place: a failure leaves none of them.
         let mut staged = Vec::new();
         for (path, bytes) in files.iter().zip([&spec[..], &diff[..], json.as_bytes()]) {
-            staged.push(stage(path, force, |w| {
+            staged.push(stage(&in_folder(folder, path), force, |w| {
                 std::io::Write::write_all(w, bytes).map_err(|e| envmap_core::output::write_error(&e))
             })?);
         }
@@ -432,15 +433,24 @@ fn check_new_file_in_folder(path: &Path, force: bool) -> Result<(), envmap_core:
     })
 }
 
-/// Run `work`, which writes into folder `dir`, made first where it is missing; if `work`
-/// fails, a folder it made is removed again (where it is still empty), so that a failed
-/// command leaves nothing behind.
-pub(crate) fn in_new_folder<T>(dir: &Path, work: impl FnOnce() -> Result<T>) -> Result<T> {
-    let made = !dir.exists();
-    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot make the folder", dir.display()))?;
-    let result = work();
-    if result.is_err() && made {
-        let _ = std::fs::remove_dir(dir);
+/// `path`'s file in `folder`.
+pub(crate) fn in_folder(folder: &Path, path: &Path) -> std::path::PathBuf {
+    folder.join(path.file_name().unwrap_or_default())
+}
+
+/// Run `work`, which writes into the folder it is given and commits its files there: a
+/// staged folder that then becomes `dir` where `dir` is missing ([`StagedFolder`]: a
+/// failure or a kill leaves no folder under that name), else `dir` itself.
+pub(crate) fn in_new_folder<T>(dir: &Path, work: impl FnOnce(&Path) -> Result<T>) -> Result<T> {
+    if dir.exists() {
+        return work(dir);
     }
-    result
+    let make = || format!("{}: cannot make the folder", dir.display());
+    if let Some(parent) = dir.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).with_context(make)?;
+    }
+    let staged = envmap_core::output::StagedFolder::new(dir).with_context(make)?;
+    let result = work(staged.path())?;
+    staged.commit()?;
+    Ok(result)
 }

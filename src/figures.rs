@@ -156,11 +156,13 @@ pub fn run(args: &FiguresArgs) -> Result<()> {
         figures.iter().zip(&shots).map(|(f, (_, ms))| (f.caption, *ms)).collect();
     let sheet = contact_sheet(&title, &shots.iter().map(|(i, _)| i).collect::<Vec<_>>(), &captions)?;
     // Every figure and the sheet staged, then moved into place: a failure leaves none.
-    crate::convert::in_new_folder(dir, || {
+    crate::convert::in_new_folder(dir, |folder| {
         let images = shots.iter().map(|(img, _)| img).chain([&sheet]);
         let staged: Result<Vec<_>, _> = images
             .zip(&paths)
-            .map(|(img, path)| envmap_core::output::stage_png(img, path, args.force))
+            .map(|(img, path)| {
+                envmap_core::output::stage_png(img, &crate::convert::in_folder(folder, path), args.force)
+            })
             .collect();
         Ok(envmap_core::output::commit_all(staged?)?)
     })?;

@@ -125,6 +125,7 @@ fn main() {
     let cli = Cli::parse();
     if cli.command.is_some() {
         exit_on_panic();
+        stop_cleanly_on_ctrl_c();
     }
     if let Err(e) = run(cli) {
         eprintln!("error: {}", each_cause_once(&e));
@@ -168,6 +169,24 @@ fn exit_on_panic() {
         );
         std::process::exit(1);
     }));
+}
+
+/// Ctrl-C (or SIGTERM) ends a command at once, cleanly: files being moved into place are
+/// finished, every temporary and every output folder it made and left empty is removed,
+/// and it exits 130. What was there before stays as it was; nothing is half-written. (The
+/// viewer keeps the usual handling.)
+fn stop_cleanly_on_ctrl_c() {
+    let handler = || {
+        let removed = envmap_core::output::remove_pending();
+        let s = if removed == 1 { "" } else { "s" };
+        eprintln!(
+            "\ninterrupted: stopped, {removed} unfinished file{s} removed; nothing was left half-written"
+        );
+        std::process::exit(130);
+    };
+    if let Err(e) = ctrlc::set_handler(handler) {
+        eprintln!("note: Ctrl-C will end envmap without cleaning up ({e})");
+    }
 }
 
 /// In debug builds, `ENVMAP_TEST_PANIC=1` panics on the thread that opens the GPU, so

@@ -84,12 +84,18 @@ pub struct Staged {
     tmp: tempfile::NamedTempFile,
     path: PathBuf,
     force: bool,
+    _pending: Pending,
 }
 
 impl Staged {
     /// Move the file into place (refusing to replace one without `force`).
     pub fn commit(self) -> Result<(), OutputError> {
-        let Staged { tmp, path, force } = self;
+        let _whole = committing();
+        self.commit_held()
+    }
+
+    fn commit_held(self) -> Result<(), OutputError> {
+        let Staged { tmp, path, force, _pending } = self;
         let result = if force { tmp.persist(&path) } else { tmp.persist_noclobber(&path) };
         result.map_err(|e| {
             if e.error.kind() == std::io::ErrorKind::AlreadyExists {
@@ -104,7 +110,107 @@ impl Staged {
 
 /// Commit every staged file, in order.
 pub fn commit_all(files: Vec<Staged>) -> Result<(), OutputError> {
-    files.into_iter().try_for_each(Staged::commit)
+    // Held through the renames: an interrupt waits, so it never lands between two files.
+    let _whole = committing();
+    files.into_iter().try_for_each(Staged::commit_held)
+}
+
+/// A new output folder made whole under a temporary name beside `path`, then renamed to
+/// it: killed part-way (a full disk, SIGKILL), a command leaves no folder under the final
+/// name, only a hidden temporary the next write there removes once it is stale. Dropped
+/// uncommitted, the temporary folder is removed.
+pub struct StagedFolder {
+    tmp: tempfile::TempDir,
+    path: PathBuf,
+    _pending: Pending,
+}
+
+impl StagedFolder {
+    /// Stage a folder that will become `path` (which must not exist yet).
+    pub fn new(path: &Path) -> Result<StagedFolder, OutputError> {
+        let io = |source| OutputError::Io { path: path.to_path_buf(), source };
+        let prefix = temporary_prefix(path);
+        remove_stale_temporaries(parent_dir(path), &prefix);
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(&prefix).suffix(".tmp").rand_bytes(RANDOM_LEN);
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            builder.permissions(std::fs::Permissions::from_mode(0o777));
+        }
+        let tmp = builder.tempdir_in(parent_dir(path)).map_err(io)?;
+        let _pending = Pending::new(tmp.path());
+        Ok(StagedFolder { tmp, path: path.to_path_buf(), _pending })
+    }
+
+    /// Where the folder's files are written until it is committed.
+    pub fn path(&self) -> &Path {
+        self.tmp.path()
+    }
+
+    /// Move the folder into place.
+    pub fn commit(self) -> Result<(), OutputError> {
+        let _whole = committing();
+        let StagedFolder { tmp, path, _pending } = self;
+        if path.exists() {
+            return Err(OutputError::Exists(path));
+        }
+        let kept = tmp.keep();
+        std::fs::rename(&kept, &path).map_err(|source| {
+            let _ = std::fs::remove_dir_all(&kept);
+            OutputError::Io { path: path.clone(), source }
+        })
+    }
+}
+
+/// What an interrupted command must remove: the temporary files and folders it has
+/// staged (newest last).
+static PENDING: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+/// Held while staged files are moved into place.
+static COMMITTING: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn committing() -> std::sync::MutexGuard<'static, ()> {
+    COMMITTING.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn pending() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    PENDING.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// A path on the list [`remove_pending`] clears, for as long as this lives.
+pub struct Pending(PathBuf);
+
+impl Pending {
+    /// Put `path` (a temporary file or folder) on the list.
+    pub fn new(path: &Path) -> Pending {
+        pending().push(path.to_path_buf());
+        Pending(path.to_path_buf())
+    }
+}
+
+impl Drop for Pending {
+    fn drop(&mut self) {
+        let mut list = pending();
+        if let Some(i) = list.iter().rposition(|p| *p == self.0) {
+            list.remove(i);
+        }
+    }
+}
+
+/// For a command that is being interrupted (Ctrl-C): wait for files being moved into
+/// place, then remove every staged temporary file and folder, so that what is left is what was there before, or a whole output. The caller
+/// exits next: what is removed stays on the list, and the commit lock stays held, so that
+/// nothing is written after. Returns how many paths were removed.
+pub fn remove_pending() -> usize {
+    std::mem::forget(committing());
+    let list = pending();
+    list.iter()
+        .rev()
+        .filter(
+            |p| if p.is_dir() { std::fs::remove_dir_all(p).is_ok() } else { std::fs::remove_file(p).is_ok() },
+        )
+        .count()
 }
 
 /// Write what `fill` writes to a temporary beside `path` and flush it, ready to be
@@ -127,12 +233,13 @@ pub fn stage(
         builder.permissions(std::fs::Permissions::from_mode(0o666));
     }
     let mut tmp = builder.tempfile_in(parent_dir(path)).map_err(io)?;
+    let _pending = Pending::new(tmp.path());
     {
         let mut w = std::io::BufWriter::new(tmp.as_file_mut());
         fill(&mut w).map_err(|message| OutputError::Encode { path: path.to_path_buf(), message })?;
         std::io::Write::flush(&mut w).map_err(io)?;
     }
-    Ok(Staged { tmp, path: path.to_path_buf(), force })
+    Ok(Staged { tmp, path: path.to_path_buf(), force, _pending })
 }
 
 /// Stage a PNG of `img` at `path` ([`stage`]).
@@ -201,12 +308,18 @@ fn remove_stale_temporaries(dir: &Path, prefix: &str) {
         let old = e
             .metadata()
             .ok()
-            .filter(|m| m.is_file())
             .and_then(|m| m.modified().ok())
             .and_then(|t| now.duration_since(t).ok())
             .is_some_and(|age| age > STALE);
-        if old {
-            let _ = std::fs::remove_file(e.path());
+        // A file, or a staged folder ([`StagedFolder`]); never through a link.
+        match e.file_type() {
+            Ok(t) if old && t.is_file() => {
+                let _ = std::fs::remove_file(e.path());
+            }
+            Ok(t) if old && t.is_dir() => {
+                let _ = std::fs::remove_dir_all(e.path());
+            }
+            _ => {}
         }
     }
 }
@@ -300,5 +413,38 @@ mod tests {
         assert!(p.exists() && !stale.exists());
         // Another file's temporary, and one young enough to be another process's, stay.
         assert!(fresh.exists() && other.exists());
+    }
+
+    #[test]
+    fn a_staged_folder_appears_whole_or_not_at_all_and_is_on_the_interrupt_list_meanwhile() {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("maps");
+        let listed = |p: &Path| pending().iter().any(|q| q == p);
+        // Dropped (an error on the way): nothing is left, under any name.
+        let staged = StagedFolder::new(&out).unwrap();
+        let inside = staged.path().to_path_buf();
+        assert!(inside.file_name().unwrap().to_string_lossy().starts_with(".maps-") && listed(&inside));
+        std::fs::write(inside.join("a.txt"), b"a").unwrap();
+        drop(staged);
+        assert!(!inside.exists() && !out.exists() && !listed(&inside));
+        assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 0);
+        // Committed: the folder, with its files, under its name; off the list.
+        let staged = StagedFolder::new(&out).unwrap();
+        let file = stage(&staged.path().join("a.txt"), false, |w| {
+            std::io::Write::write_all(w, b"whole").map_err(|e| write_error(&e))
+        })
+        .unwrap();
+        let file_tmp = file.tmp.path().to_path_buf();
+        assert!(listed(&file_tmp), "a staged file is on the list");
+        commit_all(vec![file]).unwrap();
+        assert!(!listed(&file_tmp));
+        let inside = staged.path().to_path_buf();
+        staged.commit().unwrap();
+        assert_eq!(std::fs::read(out.join("a.txt")).unwrap(), b"whole");
+        assert!(!inside.exists() && !listed(&inside));
+        // A folder that appeared meanwhile is not replaced.
+        let staged = StagedFolder::new(&out).unwrap();
+        assert!(matches!(staged.commit(), Err(OutputError::Exists(_))));
+        assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 1);
     }
 }
