@@ -365,3 +365,57 @@ fn exposure_scales_radiance_and_tone_mappers_compress_it() {
         assert!(f.within(ROUGH_AGREEMENT), "{}: mean {} p99 {}", mapper.name(), f.mean, f.p99);
     }
 }
+
+/// The hardening issue's row: a texel of 1e6 in an OpenEXR file (past half float's
+/// 65504, the GPU's upload format) lit a glossy sphere differently on the two renderers:
+/// its centre 210 on the GPU against 249 on the CPU. The loader now holds every texel to
+/// what half floats keep, with a note, so that both draw the same light.
+#[test]
+fn texels_past_half_float_light_both_renderers_alike() {
+    let Some(mut gpu) = headless() else { return };
+    // A dim sky with a small, very bright sun behind the camera, in an EXR cross.
+    let sun = Vec3::new(0.3, 0.4, 1.0).normalize();
+    let cube = CubeMap::from_fn_linear(32, "sun", true, |d| {
+        if d.normalize().dot(sun) > 0.995 { Vec3::splat(1e6) } else { Vec3::new(0.2, 0.3, 0.5) }
+    });
+    let cross = cube.to_layout_image(envmap_core::Layout::HorizontalCross).unwrap();
+    let mut exr = Vec::new();
+    image::DynamicImage::ImageRgba32F(cross.to_rgba32f())
+        .write_to(&mut std::io::Cursor::new(&mut exr), image::ImageFormat::OpenExr)
+        .unwrap();
+    let files = [("sun.exr".to_string(), exr)];
+    let loaded = envmap_core::load::load_files(&files, &envmap_core::LoadOptions::default()).unwrap();
+    assert!(
+        loaded.notes.iter().any(|n| n.contains("sun.exr") && n.contains("out of range")),
+        "{:?}",
+        loaded.notes
+    );
+    let mut brightest = 0.0f32;
+    for face in Face::ALL {
+        brightest =
+            brightest.max(loaded.cube.face_linear_f32(face).unwrap().iter().copied().fold(0.0, f32::max));
+    }
+    assert_eq!(brightest, 65504.0, "held to half float's largest");
+    let cube = loaded.cube;
+    gpu.set_cube(&cube).unwrap();
+    let cam = OrbitCamera::default();
+    let settings = RenderSettings { width: SIZE.0, height: SIZE.1, samples: 4 };
+    for roughness in [0.3, 0.6] {
+        let scene =
+            Scene { exposure: -12.0, tonemap: ToneMapper::AcesFitted, ..metal(Shape::Sphere, roughness) };
+        let on_gpu = gpu.render(&scene, &cam, SIZE).unwrap();
+        let on_cpu = cpu_image(&scene, &cam, &cube, &settings, None).unwrap();
+        let centre = |img: &image::RgbaImage| img.get_pixel(SIZE.0 / 2, SIZE.1 / 2).0;
+        let (g, c) = (centre(&on_gpu), centre(&on_cpu));
+        assert!(
+            (0..3).all(|k| g[k].abs_diff(c[k]) <= 4),
+            "roughness {roughness}: centre {g:?} on the GPU, {c:?} on the CPU"
+        );
+        let (_, far, max) = support::differing(&on_gpu, &on_cpu);
+        let n = (SIZE.0 * SIZE.1) as usize;
+        assert!(
+            far * 200 <= n,
+            "roughness {roughness}: {far} of {n} pixels differ by more than 4 (at most {max})"
+        );
+    }
+}
