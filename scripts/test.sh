@@ -29,7 +29,8 @@ apt_need() {
 }
 
 if command -v apt-get >/dev/null 2>&1; then
-  # pkg-config and a C++ compiler build nv-flip; Mesa gives Vulkan (lavapipe) and GL
+  # A C++ compiler builds nv-flip, NVIDIA's ꟻLIP, which envmap's own is checked against
+  # (crates/envmap-core/tests/flip.rs; envmap itself compiles no C or C++). Mesa gives Vulkan (lavapipe) and GL
   # (llvmpipe) without a GPU, so the GPU tests always have an adapter.
   # Xvfb runs the viewer's real window in the smoke test; winit loads the X11 and
   # xkbcommon libraries at run time.

@@ -17,6 +17,8 @@ const MIB: u64 = 1 << 20;
 const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenes/two-spheres.toml");
 
 /// Run `envmap args`: its exit code, its standard error and its peak resident bytes.
+// The child is reaped by wait4 itself, which `Child` cannot know of.
+#[allow(clippy::zombie_processes)]
 fn peak(args: &[&str]) -> (Option<i32>, String, u64) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_envmap"))
         .args(args)

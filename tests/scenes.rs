@@ -135,7 +135,8 @@ fn compare_sets_the_lookups_beside_the_ray_traced_truth_with_their_error() {
         "--size",
         "320x180",
         "--memory-budget",
-        "30MiB",
+        // The pictures 8 MB, the sky's three copies 19 MB: 3x3 samples fit what is left.
+        "48MiB",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(

@@ -45,7 +45,6 @@ pub mod color;
 pub mod cpu;
 pub mod cube;
 pub mod cubemap;
-#[cfg(feature = "flip")]
 pub mod flip;
 pub mod footprint;
 pub mod geometry;

@@ -1,4 +1,4 @@
-//! Golden-image checks with a perceptual metric (NVIDIA's ꟻLIP, through nv-flip).
+//! Golden-image checks with a perceptual metric (ꟻLIP, `envmap_core::flip`).
 //!
 //! Goldens live in `tests/snapshots/NAME.png`. A missing golden is a failure unless
 //! `UPDATE_SNAPSHOTS=1`, which writes goldens that are missing or out of tolerance (and
@@ -47,24 +47,15 @@ impl Flip {
     }
 }
 
-fn rgb(img: &image::RgbaImage) -> Vec<u8> {
-    img.pixels().flat_map(|p| [p[0], p[1], p[2]]).collect()
-}
-
 /// Compare `test` against `reference` with ꟻLIP at its default viewing distance.
 pub fn flip(reference: &image::RgbaImage, test: &image::RgbaImage) -> Flip {
     assert_eq!(reference.dimensions(), test.dimensions(), "images differ in size");
-    let (w, h) = reference.dimensions();
-    let r = nv_flip::FlipImageRgb8::with_data(w, h, &rgb(reference));
-    let t = nv_flip::FlipImageRgb8::with_data(w, h, &rgb(test));
-    let err = nv_flip::flip(r, t, nv_flip::DEFAULT_PIXELS_PER_DEGREE);
-    let mut pool = nv_flip::FlipPool::from_image(&err);
-    let map = err.apply_color_lut(&nv_flip::magma_lut());
+    let f = envmap_core::flip::flip(reference, test);
     Flip {
-        mean: pool.mean(),
-        p99: pool.get_percentile(0.99, true),
-        map: image::RgbImage::from_raw(w, h, map.to_vec()).expect("error map size"),
-        values: err.to_vec(),
+        mean: f.mean(None).unwrap_or(0.0),
+        p99: envmap_core::flip::weighted_percentile(&f.values, 0.99),
+        map: image::DynamicImage::ImageRgba8(f.picture).into_rgb8(),
+        values: f.values,
     }
 }
 

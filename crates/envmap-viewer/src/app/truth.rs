@@ -75,24 +75,15 @@ pub(crate) fn compute(
     )
     .map_err(|e| e.to_string())?;
     let mut lines = Vec::new();
-    #[cfg(not(target_arch = "wasm32"))]
-    {
-        let mask = trace::object_pixels(&scene, &camera, size.0, size.1);
-        let mut errors = Vec::new();
-        for ((name, _), (_, img)) in variants.iter().zip(&pictures) {
-            let f = envmap_core::flip::flip(&truth, img);
-            lines.push(f.summary(name, &mask));
-            errors.push((format!("{name}: FLIP error"), f.picture));
-        }
-        pictures.push(("ray traced (the truth)".into(), truth));
-        pictures.extend(errors);
+    let mask = trace::object_pixels(&scene, &camera, size.0, size.1);
+    let mut errors = Vec::new();
+    for ((name, _), (_, img)) in variants.iter().zip(&pictures) {
+        let f = envmap_core::flip::flip(&truth, img);
+        lines.push(f.summary(name, &mask));
+        errors.push((format!("{name}: FLIP error"), f.picture));
     }
-    #[cfg(target_arch = "wasm32")]
-    {
-        pictures.push(("ray traced (the truth)".into(), truth));
-        // Plain F: the UI font has no ꟻ.
-        lines.push("FLIP error pictures are in the desktop viewer and `envmap compare`.".into());
-    }
+    pictures.push(("ray traced (the truth)".into(), truth));
+    pictures.extend(errors);
     Ok(Computed { pictures, lines, columns: variants.len() + 1 })
 }
 

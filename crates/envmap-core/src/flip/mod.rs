@@ -1,9 +1,13 @@
-//! The ꟻLIP comparison of two pictures (NVIDIA's perceptual error metric, through nv-flip),
-//! for showing how far environment mapping is from the ray-traced truth: `envmap compare`
-//! and the viewer's comparison window. Behind the `flip` feature (nv-flip is C++, so the
-//! browser build goes without).
+//! The ꟻLIP comparison of two pictures (the perceptual error metric of Andersson et al.,
+//! 2020, LDR variant, written here in Rust: [`metric`]), for showing how far environment
+//! mapping is from the ray-traced truth: `envmap compare`, the viewer's comparison window
+//! (in the browser too) and the golden-image tests. Checked against NVIDIA's C++
+//! implementation (the `nv-flip` crate) in `tests/flip.rs`.
 
 use image::{Rgba, RgbaImage};
+
+mod magma;
+pub mod metric;
 
 /// What ꟻLIP says of a test picture against a reference of the same size.
 pub struct FlipResult {
@@ -43,23 +47,39 @@ impl FlipResult {
 /// Compare `test` with `reference` at ꟻLIP's default viewing distance (67 pixels a
 /// degree). Both must have the same size.
 pub fn flip(reference: &RgbaImage, test: &RgbaImage) -> FlipResult {
-    assert_eq!(reference.dimensions(), test.dimensions(), "ꟻLIP compares pictures of one size");
+    let values = metric::flip_values(reference, test, metric::default_pixels_per_degree());
     let (w, h) = reference.dimensions();
-    let rgb = |img: &RgbaImage| -> Vec<u8> { img.pixels().flat_map(|p| [p[0], p[1], p[2]]).collect() };
-    let r = nv_flip::FlipImageRgb8::with_data(w, h, &rgb(reference));
-    let t = nv_flip::FlipImageRgb8::with_data(w, h, &rgb(test));
-    let err = nv_flip::flip(r, t, nv_flip::DEFAULT_PIXELS_PER_DEGREE);
-    let map = err.apply_color_lut(&nv_flip::magma_lut()).to_vec();
     let picture = RgbaImage::from_fn(w, h, |x, y| {
-        let i = ((y * w + x) * 3) as usize;
-        Rgba([map[i], map[i + 1], map[i + 2], 255])
+        let [r, g, b] = paint(values[(y * w + x) as usize]);
+        Rgba([r, g, b, 255])
     });
-    FlipResult { values: err.to_vec(), picture }
+    FlipResult { values, picture }
+}
+
+/// The colour of error `v` on the magma scale (rounded to the nearest of its 256).
+pub fn paint(v: f32) -> [u8; 3] {
+    magma::MAGMA[(v.clamp(0.0, 1.0) * 255.0).round() as usize]
+}
+
+/// The error-weighted percentile ꟻLIP reports (`p` in [0, 1]): the smallest error at
+/// which the errors up to it hold more than `p` of the total error (0 for none).
+pub fn weighted_percentile(values: &[f32], p: f32) -> f32 {
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f32::total_cmp);
+    let total: f64 = sorted.iter().map(|v| *v as f64).sum();
+    let mut running = 0.0f64;
+    for v in &sorted {
+        running += *v as f64;
+        if running > p as f64 * total {
+            return *v;
+        }
+    }
+    0.0
 }
 
 /// The magma scale ꟻLIP paints errors with, 256 sRGB colours from no error to the most.
 pub fn magma() -> Vec<[u8; 3]> {
-    nv_flip::magma_lut().to_vec().chunks(3).map(|c| [c[0], c[1], c[2]]).collect()
+    magma::MAGMA.to_vec()
 }
 
 #[cfg(test)]
