@@ -100,22 +100,42 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
             let mut gpu = crate::open_gpu(&settings)?;
             let side = gpu.gpu.device.limits().max_texture_dimension_2d;
             let (n, limit) = samples_a_side(args.rays, (w, h), side, spare);
-            crate::upload_env(&mut gpu, env, &variants[0].1)?;
-            gpu.set_model(model.as_ref())?;
-            for (_, s) in &variants {
-                let big = gpu.render(s, &camera, (w * n, h * n))?;
-                pictures.push(envmap_core::color::downsample_srgb8(&big, n));
-            }
+            let drawn = std::sync::atomic::AtomicUsize::new(0);
+            crate::progress::with_progress(
+                "drawing the lookups",
+                Some(variants.len() as u64),
+                &drawn,
+                || {
+                    crate::upload_env(&mut gpu, env, &variants[0].1)?;
+                    gpu.set_model(model.as_ref())?;
+                    for (_, s) in &variants {
+                        let big = gpu.render(s, &camera, (w * n, h * n))?;
+                        pictures.push(envmap_core::color::downsample_srgb8(&big, n));
+                        drawn.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    }
+                    anyhow::Ok(())
+                },
+            )?;
             (n, limit)
         }
         Backend::Cpu => {
             let side = envmap_core::cpu::MAX_IMAGE_SIDE;
             let (n, limit) = samples_a_side(args.rays, (w, h), side, spare);
             let needs = variants.iter().fold(Needs::NOTHING, |n, (_, s)| n.union(Needs::cpu_render(s)));
-            let prepared = PreparedEnvironment::with(env, needs);
-            for (_, s) in &variants {
-                pictures.push(cpu::render_supersampled(s, &camera, &prepared, &settings, n)?);
-            }
+            let drawn = std::sync::atomic::AtomicUsize::new(0);
+            crate::progress::with_progress(
+                "drawing the lookups",
+                Some(variants.len() as u64),
+                &drawn,
+                || {
+                    let prepared = PreparedEnvironment::with(env, needs);
+                    for (_, s) in &variants {
+                        pictures.push(cpu::render_supersampled(s, &camera, &prepared, &settings, n)?);
+                        drawn.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    }
+                    anyhow::Ok(())
+                },
+            )?;
             (n, limit)
         }
     };

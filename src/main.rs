@@ -423,9 +423,14 @@ fn render(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result<()> {
         Some(gpu) => {
             let mut gpu = gpu?;
             check_gpu_size(&gpu, (settings.width, settings.height))?;
-            upload_env(&mut gpu, env, &scene)?;
-            gpu.set_model(model.as_ref())?;
-            let img = gpu.render(&scene, &camera, (settings.width, settings.height))?;
+            // Preparing the environment, compiling the pipelines and a scene's dynamic
+            // capture take seconds on a software rasteriser: a spinner says what is going on.
+            let counter = AtomicUsize::new(0);
+            let img = progress::with_progress("rendering on the GPU", None, &counter, || -> Result<_> {
+                upload_env(&mut gpu, env, &scene)?;
+                gpu.set_model(model.as_ref())?;
+                Ok(gpu.render(&scene, &camera, (settings.width, settings.height))?)
+            })?;
             report_prefilter(&gpu);
             img
         }

@@ -208,3 +208,22 @@ fn restore(target: &Path, snapshot: &BTreeMap<PathBuf, Vec<u8>>) {
         }
     }
 }
+
+/// The row: `compare` of the Fox printed nothing for 4.5 minutes. Piped (as here),
+/// every stage that takes time says so on a line of its own, and a long one with a known
+/// amount says how far it is and the time left.
+#[test]
+fn long_stages_say_what_they_are_doing_when_piped() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("traced.png");
+    let args = ["render", "--backend", "cpu", "--reference", "raytrace", "--size", "640x360", "--rays", "4"];
+    let start = Instant::now();
+    let (code, err) =
+        wait(spawn(&[&args[..], &["--out", out.to_str().unwrap()]].concat()), Duration::from_secs(120));
+    assert_eq!(code, Some(0), "{err}");
+    if start.elapsed() > Duration::from_millis(600) {
+        assert!(err.lines().any(|l| l == "ray tracing..."), "{err}");
+    } else {
+        envmap_testkit::skip("the trace took under 0.6 s: too fast to show progress");
+    }
+}
