@@ -50,7 +50,7 @@ pub struct LookArgs {
     #[arg(long, value_parser = parse_exposure, allow_negative_numbers = true, value_name = "EV")]
     pub exposure: Option<f32>,
     /// Tone mapper from HDR to the display.
-    #[arg(long, value_parser = parse_tonemap, value_name = "none|aces|neutral|reinhard")]
+    #[arg(long, value_parser = parse_tonemap, value_name = "none|aces|neutral|reinhard|agx")]
     pub tonemap: Option<envmap_core::tonemap::ToneMapper>,
     /// Rotation of the environment about +Y, in degrees.
     #[arg(long, value_parser = parse_env_rotation, allow_negative_numbers = true, value_name = "DEG")]

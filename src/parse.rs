@@ -78,8 +78,9 @@ pub fn parse_exposure(s: &str) -> Result<f32, String> {
 }
 
 pub fn parse_tonemap(s: &str) -> Result<envmap_core::tonemap::ToneMapper, String> {
-    envmap_core::tonemap::ToneMapper::parse(s)
-        .ok_or_else(|| format!("{s:?} is not a tone mapper; use none, aces, neutral or reinhard"))
+    envmap_core::tonemap::ToneMapper::parse(s).ok_or_else(|| {
+        format!("{s:?} is not a tone mapper; use {}", envmap_core::tonemap::ToneMapper::names())
+    })
 }
 
 pub fn parse_shininess(s: &str) -> Result<f32, String> {

@@ -91,7 +91,7 @@ fn usage_errors_exit_2_with_a_message() {
         (vec!["render", "--out", "x.png", "--roughness", "1.5"], "outside [0, 1]"),
         (vec!["render", "--out", "x.png", "--roughness", "NaN"], "roughness"),
         (vec!["render", "--out", "x.png", "--exposure", "40"], "outside [-20, 20]"),
-        (vec!["render", "--out", "x.png", "--tonemap", "filmic"], "use none, aces, neutral or reinhard"),
+        (vec!["render", "--out", "x.png", "--tonemap", "filmic"], "use none, aces, neutral, reinhard or agx"),
         (vec!["render", "--out", "x.png", "--env-rotation", "inf"], "finite"),
         (vec!["render", "--out", "x.png", "--ior", "0.5"], "outside [1, 4]"),
         (vec!["render", "--out", "x.png", "--ior", "glas"], "--ior"),

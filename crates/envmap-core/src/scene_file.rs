@@ -233,7 +233,7 @@ fn parse_whole(text: &str, dir: &Path) -> Result<SceneFile, String> {
     }
     if let Some(t) = &doc.tonemap {
         scene.tonemap = crate::tonemap::ToneMapper::parse(t)
-            .ok_or_else(|| format!("tonemap: {t:?} is not one of none, aces, neutral, reinhard"))?;
+            .ok_or_else(|| format!("tonemap: {t:?} is not one of {}", crate::tonemap::ToneMapper::names()))?;
     }
     if let Some(l) = &doc.light {
         let d = Vec3::from_array(l.direction);

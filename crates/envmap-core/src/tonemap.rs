@@ -23,12 +23,21 @@ pub enum ToneMapper {
     PbrNeutral,
     /// Reinhard, per channel: `c / (1 + c)`.
     Reinhard,
+    /// AgX (Troy Sobotka's, as Blender ships it), in the form three.js (r160 and later)
+    /// and Filament implement: highlights desaturate towards white instead of clipping to
+    /// a primary.
+    AgX,
 }
 
 impl ToneMapper {
     /// Every operator, in menu order.
-    pub const ALL: [ToneMapper; 4] =
-        [ToneMapper::None, ToneMapper::AcesFitted, ToneMapper::PbrNeutral, ToneMapper::Reinhard];
+    pub const ALL: [ToneMapper; 5] = [
+        ToneMapper::None,
+        ToneMapper::AcesFitted,
+        ToneMapper::PbrNeutral,
+        ToneMapper::Reinhard,
+        ToneMapper::AgX,
+    ];
 
     /// The name used on the command line.
     pub fn name(self) -> &'static str {
@@ -37,7 +46,14 @@ impl ToneMapper {
             ToneMapper::AcesFitted => "aces",
             ToneMapper::PbrNeutral => "neutral",
             ToneMapper::Reinhard => "reinhard",
+            ToneMapper::AgX => "agx",
         }
+    }
+
+    /// Every command-line name, for messages: "none, aces, neutral, reinhard or agx".
+    pub fn names() -> String {
+        let names: Vec<&str> = ToneMapper::ALL.iter().map(|t| t.name()).collect();
+        format!("{} or {}", names[..names.len() - 1].join(", "), names[names.len() - 1])
     }
 
     /// Parse a command-line name.
@@ -58,6 +74,7 @@ impl ToneMapper {
             ToneMapper::AcesFitted => aces_fitted(c),
             ToneMapper::PbrNeutral => pbr_neutral(c),
             ToneMapper::Reinhard => c / (Vec3::ONE + c),
+            ToneMapper::AgX => agx(c),
         }
     }
 }
@@ -104,6 +121,45 @@ fn pbr_neutral(c: Vec3) -> Vec3 {
     c.lerp(Vec3::splat(new_peak), g)
 }
 
+/// AgX's log encoding covers middle grey (0.18) from 10 stops below to 6.5 above.
+const AGX_MIN_EV: f32 = -12.47393;
+const AGX_MAX_EV: f32 = 4.026069;
+
+fn agx(c: Vec3) -> Vec3 {
+    // Linear Rec.709 to Rec.2020 and back (ITU-R BT.2407), columns.
+    let to_2020 = Mat3::from_cols(
+        Vec3::new(0.6274, 0.0691, 0.0164),
+        Vec3::new(0.3293, 0.9195, 0.0880),
+        Vec3::new(0.0433, 0.0113, 0.8956),
+    );
+    let from_2020 = Mat3::from_cols(
+        Vec3::new(1.6605, -0.1246, -0.0182),
+        Vec3::new(-0.5876, 1.1329, -0.1006),
+        Vec3::new(-0.0728, -0.0083, 1.1187),
+    );
+    // AgX's inset (towards the achromatic axis, so that bright saturated colours
+    // desaturate before they clip) and its outset, as Filament derives them.
+    let inset = Mat3::from_cols(
+        Vec3::new(0.856_627_15, 0.137_318_97, 0.111_898_21),
+        Vec3::new(0.095_121_24, 0.761_241_99, 0.076_799_42),
+        Vec3::new(0.048_251_61, 0.101_439_04, 0.811_302_37),
+    );
+    let outset = Mat3::from_cols(
+        Vec3::new(1.127_100_6, -0.141_329_76, -0.141_329_76),
+        Vec3::new(-0.110_606_64, 1.157_823_7, -0.110_606_64),
+        Vec3::new(-0.016_493_94, -0.016_493_94, 1.251_936_4),
+    );
+    let v = (inset * (to_2020 * c)).max(Vec3::splat(1e-10));
+    let log = Vec3::new(v.x.log2(), v.y.log2(), v.z.log2());
+    let x = ((log - AGX_MIN_EV) / (AGX_MAX_EV - AGX_MIN_EV)).clamp(Vec3::ZERO, Vec3::ONE);
+    // The sigmoid: the polynomial fit of AgX's base contrast curve.
+    let (x2, x4) = (x * x, x * x * x * x);
+    let curve =
+        15.5 * x4 * x2 - 40.14 * x4 * x + 31.96 * x4 - 6.868 * x2 * x + 0.4298 * x2 + 0.1191 * x - 0.00232;
+    let display = (outset * curve).max(Vec3::ZERO).powf(2.2);
+    (from_2020 * display).clamp(Vec3::ZERO, Vec3::ONE)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -139,6 +195,18 @@ mod tests {
         // Reinhard and ACES compress: 1.0 maps well below 1.
         assert!((ToneMapper::Reinhard.apply(Vec3::ONE).x - 0.5).abs() < 1e-6);
         assert!(ToneMapper::AcesFitted.apply(Vec3::ONE).x < 0.9);
+        // AgX against three.js r187's GLSL evaluated in double precision (numpy): middle
+        // grey, white, and a red that desaturates towards white as it brightens.
+        for (input, want) in [
+            (Vec3::splat(0.18), Vec3::new(0.214_549, 0.214_502, 0.214_499)),
+            (Vec3::ONE, Vec3::new(0.590_229, 0.590_136, 0.590_102)),
+            (Vec3::new(0.5, 0.0, 0.0), Vec3::new(0.500_606, 0.039_989, 0.023_884)),
+            (Vec3::new(50.0, 0.0, 0.0), Vec3::new(1.0, 0.905_164, 0.843_652)),
+        ] {
+            let got = agx(input);
+            assert!((got - want).abs().max_element() < 2e-4, "agx({input}) = {got}, three.js {want}");
+        }
+        assert_eq!(ToneMapper::names(), "none, aces, neutral, reinhard or agx");
         // Exposure doubles the input per stop.
         let c = Vec3::splat(0.1);
         assert_eq!(expose_and_map(c, 1.0, ToneMapper::None), Vec3::splat(0.2));

@@ -510,12 +510,12 @@ fn warming_up_makes_each_variant_one_toggle_away_and_changes_no_picture() {
     let cam = OrbitCamera::default();
     let before = gpu.render(&base, &cam, size).unwrap();
     let made = gpu.warm_up(&base).unwrap();
-    // Sky: 4 tone mappers and the local probe on, in each of the two passes it is drawn
-    // in; object: 4 tone mappers, glossy, diffuse IBL, transmission and the local probe
-    // each turned on, and the sphere seen from inside (its front faces culled); the sky
-    // without its footprint's taps (a resize or zoom that magnifies it), in each pass. The
-    // start has made the plain one of each kind.
-    assert_eq!(made, 4 + 4 + 8 + 2, "variants made by the warm-up");
+    // Sky: the 4 other tone mappers and the local probe on, in each of the two passes it
+    // is drawn in; object: the 4 other tone mappers, glossy, diffuse IBL, transmission
+    // and the local probe each turned on, and the sphere seen from inside (its front faces
+    // culled); the sky without its footprint's taps (a resize or zoom that magnifies it),
+    // in each pass. The start has made the plain one of each kind.
+    assert_eq!(made, 2 * (4 + 1) + (4 + 5) + 2, "variants made by the warm-up");
     assert_eq!(gpu.warm_up(&base).unwrap(), 0, "a second warm-up has nothing left to make");
     let count = gpu.renderer.pipeline_count();
     let toggles = [
@@ -549,19 +549,19 @@ fn warming_up_makes_each_variant_one_toggle_away_and_changes_no_picture() {
     let after = gpu.render(&base, &cam, size).unwrap();
     assert!(before.as_raw() == after.as_raw(), "warming up changed the picture");
     // With the browser's layers, of a format of their own, the object's layer pipelines
-    // are warmed too: all 9 object variants where the first frame made none of them. At
+    // are warmed too: all 10 object variants where the first frame made none of them. At
     // this size the half-float layer, rounded up to whole steps of 64 pixels, would take
     // too much of the picture, so that frame is one pass; the WebGPU layer is the frame's
     // size, scissored to the sphere's own rectangle, and its first frame made the plain one.
-    for (layers, first) in BROWSER_LAYERS.into_iter().zip([8, 9]) {
+    for (layers, first) in BROWSER_LAYERS.into_iter().zip([9, 10]) {
         let mut browser = layered_into(layers);
         browser.set_cube(&env("builtin:sky")).unwrap();
         let before = browser.render(&base, &cam, size).unwrap();
         let layered = matches!(browser.frame_kind(), envmap_render::FrameKind::Layered { .. });
-        assert_eq!(layered, first == 8, "{layers:?}: {:?}", browser.frame_kind());
+        assert_eq!(layered, first == 9, "{layers:?}: {:?}", browser.frame_kind());
         assert_eq!(
             browser.warm_up(&base).unwrap(),
-            4 + 4 + 8 + 2 + first,
+            2 * (4 + 1) + (4 + 5) + 2 + first,
             "{layers:?}: variants made by the warm-up"
         );
         let count = browser.renderer.pipeline_count();

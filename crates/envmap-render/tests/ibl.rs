@@ -51,6 +51,23 @@ fn glossy_metal_snapshots_on_a_real_hdr_panorama() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
+/// AgX beside ACES on a real sunset: its golden, and the CPU reference's picture held
+/// to it.
+#[test]
+fn agx_snapshot_on_a_real_hdr_panorama() {
+    let Some(mut gpu) = headless() else { return };
+    let Some(venice) = venice() else { return };
+    gpu.set_cube(&venice).unwrap();
+    let cam = OrbitCamera::default();
+    let scene = Scene { tonemap: ToneMapper::AgX, ..metal(Shape::Sphere, 0.25) };
+    let img = gpu.render(&scene, &cam, SIZE).unwrap();
+    snapshot::check("glossy-venice-sphere-r0.25-agx", &img, SNAPSHOT).unwrap();
+    let settings = RenderSettings { width: SIZE.0, height: SIZE.1, samples: 4 };
+    let c = cpu_image(&scene, &cam, &venice, &settings, None).unwrap();
+    let f = snapshot::flip(&c, &img);
+    assert!(f.within(ROUGH_AGREEMENT), "AgX, CPU against GPU: mean {} p99 {}", f.mean, f.p99);
+}
+
 /// A uniform environment of radiance 1, HDR so that nothing rounds it.
 fn furnace() -> CubeMap {
     CubeMap::from_fn_linear(64, "white furnace", true, |_| Vec3::ONE)
@@ -350,7 +367,7 @@ fn exposure_scales_radiance_and_tone_mappers_compress_it() {
     // The comparison means something only if "none" does clip a good part of the picture.
     let pixels = (SIZE.0 * SIZE.1) as usize;
     assert!(white(&clipped) * 20 > pixels, "+3 EV should clip over 5 % of the picture: {}", white(&clipped));
-    for mapper in [ToneMapper::AcesFitted, ToneMapper::PbrNeutral, ToneMapper::Reinhard] {
+    for mapper in [ToneMapper::AcesFitted, ToneMapper::PbrNeutral, ToneMapper::Reinhard, ToneMapper::AgX] {
         let mapped = gpu.render(&Scene { tonemap: mapper, ..hot.clone() }, &cam, SIZE).unwrap();
         assert!(
             white(&mapped) * 4 < white(&clipped),

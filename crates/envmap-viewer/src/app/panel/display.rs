@@ -54,5 +54,6 @@ fn tonemap_label(t: ToneMapper) -> &'static str {
         ToneMapper::AcesFitted => "ACES fitted",
         ToneMapper::PbrNeutral => "Khronos PBR Neutral",
         ToneMapper::Reinhard => "Reinhard",
+        ToneMapper::AgX => "AgX (Blender, three.js)",
     }
 }
