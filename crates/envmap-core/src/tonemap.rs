@@ -141,7 +141,7 @@ fn agx(c: Vec3) -> Vec3 {
     // desaturate before they clip) and its outset, as Filament derives them.
     let inset = Mat3::from_cols(
         Vec3::new(0.856_627_15, 0.137_318_97, 0.111_898_21),
-        Vec3::new(0.095_121_24, 0.761_241_99, 0.076_799_42),
+        Vec3::new(0.095_121_24, 0.761_242, 0.076_799_42),
         Vec3::new(0.048_251_61, 0.101_439_04, 0.811_302_37),
     );
     let outset = Mat3::from_cols(
