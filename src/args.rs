@@ -192,8 +192,8 @@ pub struct ViewerArgs {
     /// Open this environment (builtin:sky, builtin:debug, builtin:room, a folder, an image or a .ktx2).
     #[arg(long, value_name = "ENV")]
     pub env: Option<String>,
-    /// Show this object.
-    #[arg(long, value_parser = parse_object, value_name = "sphere|cube|none")]
+    /// Show this object: a built-in shape, none, or a glTF model file.
+    #[arg(long, value_parser = parse_object, value_name = "sphere|cube|plane|none|PATH.gltf|PATH.glb")]
     pub object: Option<ObjectArg>,
     /// Start with this F0.
     #[arg(long, value_parser = parse_f0, value_name = "dielectric|moderate|metal|FLOAT")]
@@ -537,9 +537,9 @@ pub fn parse_object(s: &str) -> Result<ObjectArg, String> {
     if lower.ends_with(".gltf") || lower.ends_with(".glb") {
         return Ok(ObjectArg::Model(s.into()));
     }
-    Shape::parse(s)
-        .map(ObjectArg::Shape)
-        .ok_or_else(|| format!("{s:?} is not an object; use sphere, cube, none, or a .gltf or .glb file"))
+    Shape::parse(s).map(ObjectArg::Shape).ok_or_else(|| {
+        format!("{s:?} is not an object; use sphere, cube, plane, none, or a .gltf or .glb file")
+    })
 }
 
 fn parse_reflections(s: &str) -> Result<Reflections, String> {
