@@ -135,6 +135,12 @@ impl Face {
         }
     }
 
+    /// The face's file name without extension, as a folder of six faces names it
+    /// (`posx` ... `negz`; `px` ... `nz` is read too).
+    pub fn file_name(self) -> &'static str {
+        ["posx", "negx", "posy", "negy", "posz", "negz"][self.layer()]
+    }
+
     /// The outward axis of this face in cube space.
     pub fn axis(self) -> Vec3 {
         match self {

@@ -42,12 +42,19 @@ pub struct Probe {
     pub v: Vec3,
     /// Unit reflection vector `R = 2(N·V)N − V`, in world space.
     pub r: Vec3,
-    /// The direction the cube map is read along, in cube space (the environment's
-    /// rotation and the convention applied): R, or with a local probe the box-projected
-    /// direction from the capture point to where R from the point meets the box.
+    /// The direction the cube map is read along, in world space: R, or with a local
+    /// probe the box-projected direction from the capture point to where R from the point
+    /// meets the box.
+    pub lookup: Vec3,
+    /// [`Probe::lookup`] in cube space: turned by the environment's rotation (and the
+    /// convention's half turn), then mirrored in z ([`crate::cube`]). The face and `(u, v)`
+    /// are this vector's.
     pub r_cube: Vec3,
-    /// The face R selects.
+    /// The face the lookup selects (the file it came from: [`Face::file_name`]).
     pub face: Face,
+    /// The world direction the face's centre shows: its cube-space axis taken back to
+    /// world space (so `negz` shows world +Z, with no rotation).
+    pub face_world: Vec3,
     /// Where on that face, in `[0, 1]²` (u right, v down).
     pub uv: Vec2,
     /// The level-0 texel containing `uv`.
@@ -102,8 +109,11 @@ pub fn probe_ray(
     let p = SurfacePoint { n, v };
     let r = p.reflection().normalize();
     let point = eye + t * dir;
-    let r_cube = world_to_cube(scene.env_dir(scene.probe.lookup_dir(point, r).normalize()));
+    let lookup = scene.probe.lookup_dir(point, r).normalize();
+    let r_cube = world_to_cube(scene.env_dir(lookup));
     let (face, uv) = dir_to_face_uv(r_cube);
+    // env_dir is a rotation: its inverse is its transpose.
+    let face_world = scene.env_matrix().transpose() * crate::cube::cube_to_world(face.axis());
     let s = cube.size();
     let texel = (((uv.x * s as f32) as u32).min(s - 1), ((uv.y * s as f32) as u32).min(s - 1));
     let m = &scene.material;
@@ -127,8 +137,10 @@ pub fn probe_ray(
         n,
         v,
         r,
+        lookup,
         r_cube,
         face,
+        face_world,
         uv,
         texel,
         cos_theta: n.dot(v),
@@ -233,5 +245,94 @@ mod tests {
             }
             assert!(checked >= 3, "{shape:?}: the pixels should be on the object");
         }
+    }
+
+    /// A cube whose every texel says where it is: red u, green v, blue the face's layer
+    /// over 5, linear (so that neither sRGB nor a tone mapper moves them).
+    fn coordinate_cube(n: u32) -> CubeMap {
+        let mut data = Vec::new();
+        for face in Face::ALL {
+            for y in 0..n {
+                for x in 0..n {
+                    let (u, v) = ((x as f32 + 0.5) / n as f32, (y as f32 + 0.5) / n as f32);
+                    data.extend_from_slice(&[u, v, face.layer() as f32 / 5.0, 1.0]);
+                }
+            }
+        }
+        CubeMap::from_linear_f32(n, data, "coordinates").unwrap()
+    }
+
+    /// The row: in the room the readout said "Face -Z" beside a wall labelled
+    /// "+Z", mixing world and cube space. Here the readout is held to what the renderer
+    /// read: on a mirror (F0 = 1, so the pixel is L_m) in a cube whose texels encode their
+    /// own face and (u, v), the CPU renderer's pixel decodes to the face and (u, v) the
+    /// probe names, in the distant sky, turned, in three.js's convention and in the room's
+    /// box projection; and the face's world side is where the lookup points.
+    #[test]
+    fn the_face_and_texel_named_are_the_ones_the_renderer_reads() {
+        let cube = coordinate_cube(64);
+        let base = Scene { object: Some(crate::SceneObject::new(Shape::Sphere)), ..Scene::default() };
+        let mut room = Scene { probe: crate::probe::LocalProbe::room(), ..base.clone() };
+        room.object.as_mut().unwrap().transform.translation = Vec3::new(1.0, 0.5, 0.8);
+        let cases = [
+            ("distant", base.clone()),
+            ("turned 30°", Scene { env_rotation_deg: 30.0, ..base.clone() }),
+            ("three.js", Scene { convention: crate::Convention::ThreeJs, ..base.clone() }),
+            ("room", room),
+        ];
+        let (w, h) = (160u32, 120u32);
+        for (name, mut scene) in cases {
+            scene.material.f0 = F0::METAL;
+            let camera = OrbitCamera { yaw_deg: 25.0, pitch_deg: 15.0, ..OrbitCamera::default() };
+            let settings = cpu::RenderSettings { width: w, height: h, samples: 1 };
+            let env = PreparedEnvironment::with(cube.clone(), Needs::cpu_render(&scene));
+            let img = cpu::render_linear(&scene, &camera, &env, &settings, None).unwrap();
+            let hit = builtin_intersect(&scene).unwrap();
+            let (mut checked, mut faces) = (0, std::collections::BTreeSet::new());
+            for y in (4..h - 4).step_by(6) {
+                for x in (4..w - 4).step_by(6) {
+                    let at = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
+                    let Some(p) = probe(&scene, &camera, &cube, None, (w, h), at, &hit) else { continue };
+                    // Away from the face's edges, where the picture's filter mixes faces,
+                    // and from the rim, where its footprint is wide.
+                    if p.uv.min_element() < 0.1 || p.uv.max_element() > 0.9 || p.cos_theta < 0.4 {
+                        continue;
+                    }
+                    let px = img[(y * w + x) as usize];
+                    let face = (px.z * 5.0).round() as usize;
+                    assert_eq!(
+                        face,
+                        p.face.layer(),
+                        "{name} ({x}, {y}): the picture read {face}, the readout says {}",
+                        p.face.file_name()
+                    );
+                    let uv = Vec2::new(px.x, px.y);
+                    assert!(
+                        (uv - p.uv).abs().max_element() < 0.02,
+                        "{name} ({x}, {y}): the picture read {uv}, the readout {}",
+                        p.uv
+                    );
+                    // The face shows the world's side the lookup points to.
+                    assert!(
+                        p.lookup.dot(p.face_world) > 0.5,
+                        "{name}: {} shows {} but the lookup is {}",
+                        p.face.file_name(),
+                        p.face_world,
+                        p.lookup
+                    );
+                    faces.insert(p.face);
+                    checked += 1;
+                }
+            }
+            assert!(checked > 40 && faces.len() >= 2, "{name}: {checked} pixels on {} faces", faces.len());
+        }
+        // The default view's centre: the sphere reflects the eye's direction back, world
+        // +Z, which the mirror stores in the cube's negz face.
+        let scene = Scene { material: crate::Material { f0: F0::METAL, ..Default::default() }, ..base };
+        let hit = builtin_intersect(&scene).unwrap();
+        let p = probe(&scene, &OrbitCamera::default(), &cube, None, (64, 64), Vec2::new(32.0, 32.0), &hit)
+            .unwrap();
+        assert_eq!((p.face, p.face.file_name()), (Face::NegZ, "negz"));
+        assert!((p.face_world - Vec3::Z).length() < 1e-6, "{}", p.face_world);
     }
 }

@@ -449,9 +449,11 @@ fn a_click_on_the_object_inspects_its_ray() {
     assert!((p.r - (2.0 * p.n.dot(p.v) * p.n - p.v)).length() < 1e-4);
     let schlick = 0.1 + 0.9 * (1.0 - p.cos_theta).powi(5);
     assert!((p.f - schlick).abs() < 1e-4);
-    // The readout names the face R hits and shows F.
+    // The readout names the face the lookup reads, as its file and in cube space, with
+    // the world side it shows, and F.
     h.get_by_label("Inspect a ray");
-    h.get_by_label_contains(&format!("{}, the largest |component| of R", p.face));
+    h.get_by_label_contains(&format!("{}: cube {}, world", p.face.file_name(), p.face.label()));
+    h.get_by_label_contains("R = 2(N·V)N − V, world");
     h.get_by_label_contains(&format!("{:.4} (Schlick, F0 = 0.1)", p.f));
     // The arrows are drawn: R's magenta near the clicked point.
     let img = h.render().unwrap();

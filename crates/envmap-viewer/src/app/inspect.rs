@@ -125,21 +125,29 @@ impl ViewerApp {
                         ui.end_row();
                     };
                     row("Pixel", format!("({:.0}, {:.0})", p.pixel.x, p.pixel.y));
-                    row("Point", v3(p.point));
-                    row("N (normal)", v3(p.n));
-                    row("V (to the eye)", v3(p.v));
-                    row("R = 2(N·V)N − V", v3(p.r));
+                    row("Point, world", v3(p.point));
+                    row("N (normal), world", v3(p.n));
+                    row("V (to the eye), world", v3(p.v));
+                    row("R = 2(N·V)N − V, world", v3(p.r));
                     row("cos θ = N·V", format!("{:.4}", p.cos_theta));
                     let f0 = m.f0.get();
                     let how = if m.roughness > 0.0 { "split-sum, rough" } else { "Schlick" };
                     row("F", format!("{:.4} ({how}, F0 = {f0})", p.f));
                     if self.settings.probe.local {
-                        row("Lookup (box-projected)", v3(p.r_cube));
-                        row("Face", format!("{}, the largest |component| of the lookup", p.face));
-                    } else {
-                        row("R in cube space", v3(p.r_cube));
-                        row("Face", format!("{}, the largest |component| of R", p.face));
+                        row("Lookup, world", format!("{}, R box-projected", v3(p.lookup)));
                     }
+                    let scene = self.settings.scene();
+                    let turn = scene.env_rotation_deg + scene.convention.turn_deg();
+                    let turned = if turn.rem_euclid(360.0).abs() > 1e-3 {
+                        format!("turned {turn:.0}°, ")
+                    } else {
+                        String::new()
+                    };
+                    row("Lookup, cube space", format!("{} = {turned}(x, y, −z)", v3(p.r_cube)));
+                    row(
+                        "Face (largest |c|)",
+                        format!("{}: cube {}, world {}", p.face.file_name(), p.face.label(), side(p.face_world)),
+                    );
                     row(
                         "(u, v)",
                         format!("({:.4}, {:.4}); texel ({}, {}) of {}²", p.uv.x, p.uv.y, p.texel.0, p.texel.1, cube.size()),
@@ -157,7 +165,7 @@ impl ViewerApp {
                         ui.label(name);
                     }
                 });
-                ui.label(format!("Face {} with the texel R samples:", p.face));
+                ui.label(format!("{}, the face file read, its texel marked:", p.face.file_name()));
                 let side = 128.0;
                 let (rect, _) = ui.allocate_exact_size(egui::vec2(side, side), egui::Sense::hover());
                 if let Some(tex) = &inset {
@@ -168,7 +176,9 @@ impl ViewerApp {
                 let texel = side / cube.size() as f32;
                 ui.painter().circle_stroke(at, (texel * 0.5).max(5.0), egui::Stroke::new(2.0, egui::Color32::from_rgb(255, 60, 200)));
                 ui.painter().circle_filled(at, 1.5, egui::Color32::WHITE);
-                ui.small("L_m is read at level 0 (bilinear); the picture reads\nthe mip level its pixel's footprint asks for.");
+                ui.small(
+                    "World space: right-handed, +Y up. The cube map's space mirrors z\n(turned first by the environment's rotation). L_m is read at level 0\n(bilinear); the picture reads the mip level its footprint asks for.",
+                );
             });
         if !open || ctx.input(|i| i.key_pressed(egui::Key::Escape)) {
             self.inspected = None;
@@ -203,4 +213,16 @@ impl ViewerApp {
         ins.inset = Some((key, face, tex.clone()));
         Some(tex)
     }
+}
+
+/// A world direction as an axis label (`+Z`) where it is one, else its components.
+fn side(d: Vec3) -> String {
+    for (axis, name) in [(Vec3::X, "X"), (Vec3::Y, "Y"), (Vec3::Z, "Z")] {
+        for (sign, s) in [(1.0, "+"), (-1.0, "-")] {
+            if (d - sign * axis).length() < 1e-3 {
+                return format!("{s}{name}");
+            }
+        }
+    }
+    format!("({:+.2}, {:+.2}, {:+.2})", d.x, d.y, d.z)
 }
