@@ -6,7 +6,7 @@
 #![allow(clippy::unwrap_used)]
 
 mod support;
-use support::{click_at, dist, scene_options, settle, view_centre, viewer, wait_for_truth};
+use support::{click_at, click_label, dist, scene_options, settle, view_centre, viewer, wait_for_truth};
 
 use envmap_testkit::data as testdata;
 
@@ -22,12 +22,12 @@ fn f0_presets_and_slider_change_state_and_picture() {
         OrbitCamera { yaw_deg: 0.0, pitch_deg: 10.0, ..OrbitCamera::default() };
     h.run_steps(2);
 
-    h.get_by_label("Metal 1").click();
+    click_label(&mut h, "Metal 1");
     h.run_steps(2);
     assert_eq!(h.state().settings().material.f0, F0::METAL);
     let metal = view_centre(&mut h);
 
-    h.get_by_label("Dielectric 0.04").click();
+    click_label(&mut h, "Dielectric 0.04");
     h.run_steps(2);
     assert_eq!(h.state().settings().material.f0, F0::DIELECTRIC);
     let dielectric = view_centre(&mut h);
@@ -59,7 +59,7 @@ fn f0_presets_and_slider_change_state_and_picture() {
     h.run_steps(2);
     assert_eq!(h.state().settings().material.f0, F0::METAL);
     // Environment mapping off: Phong only, the red comes back.
-    h.get_by_label("Environment mapping").click();
+    click_label(&mut h, "Environment mapping");
     h.run_steps(2);
     assert!(!h.state().settings().material.env_mapping);
     let off = view_centre(&mut h);
@@ -79,8 +79,8 @@ fn bad_file_shows_the_error_and_keeps_the_environment() {
     let err = h.state().last_error().expect("an error is shown").to_string();
     assert!(err.contains("broken.png"), "{err}");
     assert_eq!(h.state().environment(), Some(&before), "the previous environment stays");
-    // The message is on screen.
-    h.get_by_label_contains("broken.png");
+    // The message is on screen: in the status line and the toast, not among the controls.
+    assert_eq!(h.get_all_by_label_contains("broken.png").count(), 2);
 
     // A good one replaces it, and the error goes.
     h.state_mut().load(&ctx, "builtin:debug".into(), 0.0);
@@ -99,7 +99,7 @@ fn real_environment_loads_and_compare_mode_shows_four_views() {
     settle(&mut h);
     let env = h.state().environment().unwrap().clone();
     assert_eq!((env.size, env.hdr), (512, false), "{env:?}");
-    h.get_by_label("Compare F0 0.04 / 0.1 / 1.0 / no envmap").click();
+    click_label(&mut h, "Compare F0 0.04 / 0.1 / 1.0 / no envmap");
     h.run_steps(2);
     assert!(h.state().settings().compare);
     for label in ["Dielectric F0 0.04", "Moderate F0 0.1", "Metal F0 1", "Environment mapping off"] {
@@ -150,7 +150,7 @@ fn options_open_the_viewer_in_that_state_and_screenshots_never_overwrite() {
     // scrolling settle before clicking.
     h.get_by_label("Screenshot (F12)").scroll_to_me();
     h.run();
-    h.get_by_label("Screenshot (F12)").click();
+    click_label(&mut h, "Screenshot (F12)");
     h.run();
     let second = tmp.path().join("envmap-0002.png");
     assert!(second.exists());
@@ -216,10 +216,10 @@ fn models_open_as_the_object_and_are_framed() {
     let cam = h.state().settings().camera;
     assert!((cam.target - m.center()).length() < 1e-3 && cam.distance > 2.0 * m.radius(), "{cam:?}");
     // A preset overrides the model's F0; switching to the sphere re-frames it.
-    h.get_by_label("Metal 1").click();
+    click_label(&mut h, "Metal 1");
     h.run_steps(2);
     assert!(!h.state().settings().material.f0_from_model);
-    h.get_by_label("Sphere").click();
+    click_label(&mut h, "Sphere");
     h.run_steps(2);
     assert_eq!(h.state().settings().camera.target, glam::Vec3::ZERO);
     assert!((h.state().settings().camera.distance - OrbitCamera::default().distance).abs() < 1e-4);
@@ -274,14 +274,14 @@ fn roughness_exposure_and_tone_mapper_controls_drive_the_picture() {
     // Below the fold of the side panel since the refraction section came in.
     h.get_by_label("Diffuse light from the environment").scroll_to_me();
     h.run_steps(3);
-    h.get_by_label("Diffuse light from the environment").click();
+    click_label(&mut h, "Diffuse light from the environment");
     h.run_steps(2);
     assert!(h.state().settings().scene().diffuse_ibl);
     // The cube-map convention: three.js's turns the environment by a half turn.
     let before = view_centre(&mut h);
     h.get_by_role_and_label(egui::accesskit::Role::ComboBox, "Cube-map convention").click_accesskit();
     h.run_steps(3);
-    h.get_by_label("three.js").click();
+    click_label(&mut h, "three.js");
     h.run_steps(3);
     assert_eq!(h.state().settings().scene().convention, envmap_core::Convention::ThreeJs);
     let turned = view_centre(&mut h);
@@ -408,8 +408,7 @@ fn material_presets_make_the_sphere_clear_and_opaque_again() {
     h.run_steps(2);
     let red = view_centre(&mut h);
     assert!(red[0] > red[2] + 50, "the default sphere is red: {red:?}");
-    h.get_by_label("Glass").scroll_to_me();
-    h.get_by_label("Glass").click();
+    click_label(&mut h, "Glass");
     h.run_steps(2);
     let t = h.state().settings().material.transmission;
     assert!(t.is_on() && t.ior == 1.5, "{t:?}");
@@ -417,10 +416,10 @@ fn material_presets_make_the_sphere_clear_and_opaque_again() {
     // Through the ball the world behind shows, turned over: not the red base colour.
     let glass = view_centre(&mut h);
     assert!(dist(glass, red) > 80.0, "glass {glass:?} still looks like the red plastic {red:?}");
-    h.get_by_label("Water 1.33").click();
+    click_label(&mut h, "Water 1.33");
     h.run_steps(2);
     assert_eq!(h.state().settings().material.transmission.ior, 1.33);
-    h.get_by_label("Plastic").click();
+    click_label(&mut h, "Plastic");
     h.run_steps(2);
     assert!(!h.state().settings().material.transmission.is_on());
     let back = view_centre(&mut h);
@@ -492,33 +491,44 @@ fn a_click_on_the_object_inspects_its_ray() {
 #[test]
 fn the_room_turns_box_projection_on_and_the_toggle_changes_the_reflection() {
     let Some(mut h) = viewer(ViewerOptions::default()) else { return };
-    h.get_by_label("Metal 1").click();
+    click_label(&mut h, "Metal 1");
     h.run_steps(2);
     assert!(!h.state().settings().probe.local, "distant by default");
-    h.get_by_label("Room").click();
+    click_label(&mut h, "Room");
     h.run_steps(1);
     settle(&mut h);
     assert_eq!(h.state().environment().unwrap().label, "builtin:room");
     assert_eq!(h.state().settings().probe, envmap_core::LocalProbe::room(), "the room brings its probe");
-    h.get_by_label("Captured at");
+    assert!(h.get_all_by_label("Captured at").next().is_some());
     let local = h.render().unwrap();
     // The walls move: the sphere shows them where its rays meet them, and the sky is the
     // room around the eye, not around the capture point.
-    h.get_by_label("Distant").click();
+    click_label(&mut h, "Distant");
     h.run_steps(2);
     assert!(!h.state().settings().probe.local);
     let distant = h.render().unwrap();
+    // Compared over the 3D view only: the panel scrolls to the buttons clicked.
+    let view = h.state().view_rect().unwrap();
     let changed = |a: &image::RgbaImage, b: &image::RgbaImage| {
-        a.pixels().zip(b.pixels()).filter(|(p, q)| (0..3).any(|k| p[k].abs_diff(q[k]) > 24)).count() as f32
-            / (a.width() * a.height()) as f32
+        let ppp = a.width() as f32 / 1000.0;
+        let (x0, y0) = ((view.min.x * ppp) as u32, (view.min.y * ppp) as u32);
+        let (x1, y1) = ((view.max.x * ppp) as u32, (view.max.y * ppp) as u32);
+        let mut n = 0;
+        for y in y0..y1.min(a.height()) {
+            for x in x0..x1.min(a.width()) {
+                let (p, q) = (a.get_pixel(x, y), b.get_pixel(x, y));
+                n += (0..3).any(|k| p[k].abs_diff(q[k]) > 24) as u32;
+            }
+        }
+        n as f32 / ((x1 - x0) * (y1 - y0)) as f32
     };
     assert!(changed(&local, &distant) > 0.2, "{}", changed(&local, &distant));
-    h.get_by_label("Box-projected").click();
+    click_label(&mut h, "Box-projected");
     h.run_steps(2);
     assert!(h.state().settings().probe.local);
     assert!(changed(&h.render().unwrap(), &local) < 0.001, "back to the same picture");
     // Leaving the room turns the probe off.
-    h.get_by_label("Sky").click();
+    click_label(&mut h, "Sky");
     h.run_steps(1);
     settle(&mut h);
     assert_eq!(h.state().environment().unwrap().label, "builtin:sky");
@@ -532,9 +542,9 @@ fn the_truth_window_sets_both_lookups_beside_the_ray_tracer_with_their_error() {
         return;
     };
     settle(&mut h);
-    h.get_by_label("Metal 1").click();
+    click_label(&mut h, "Metal 1");
     h.run_steps(2);
-    h.get_by_label("Compare with the ray-traced truth").click();
+    click_label(&mut h, "Compare with the ray-traced truth");
     h.run_steps(1);
     wait_for_truth(&mut h);
     let (captions, lines) = h.state().truth().expect("the comparison came back").unwrap();
@@ -548,7 +558,7 @@ fn the_truth_window_sets_both_lookups_beside_the_ray_tracer_with_their_error() {
     h.get_by_label("ray traced (the truth)");
     // Again, from another view: it comes back for that one.
     h.state_mut().settings_mut().camera.yaw_deg = -30.0;
-    h.get_by_label("Again, for this view").click();
+    click_label(&mut h, "Again, for this view");
     h.run_steps(1);
     assert!(h.state().truth().is_none(), "being computed again");
     wait_for_truth(&mut h);
@@ -582,30 +592,30 @@ fn a_scene_file_opens_its_objects_and_dynamic_reflections_follow_the_orbit() {
     settle(&mut h);
     assert_eq!(h.state().settings().props.len(), 1);
     assert!(h.state().settings().dynamic.on);
-    h.get_by_label("2. sphere").click();
+    click_label(&mut h, "2. sphere");
     h.run_steps(2);
     // The selected object's editor shows; add a cube, then remove it again.
-    h.get_by_label("+ cube").click();
+    click_label(&mut h, "+ cube");
     h.run_steps(2);
     assert_eq!(h.state().settings().props.len(), 2);
     assert_eq!(h.state().settings().props[1].object.shape, envmap_core::Shape::Cube);
-    h.get_by_label("Remove").click();
+    click_label(&mut h, "Remove");
     h.run_steps(2);
     assert_eq!(h.state().settings().props.len(), 1);
     // Dynamic reflections off and on again change the mirror (it shows its neighbour).
     let with = h.render().unwrap();
-    h.get_by_label("Dynamic reflections").click();
+    click_label(&mut h, "Dynamic reflections");
     h.run_steps(3);
     assert!(!h.state().settings().dynamic.on);
     let without = h.render().unwrap();
     let differ = with.pixels().zip(without.pixels()).filter(|(a, b)| a.0 != b.0).count();
     assert!(differ > 200, "dynamic reflections changed {differ} pixels");
-    h.get_by_label("Dynamic reflections").click();
+    click_label(&mut h, "Dynamic reflections");
     h.run_steps(2);
     // The orbit moves object 2 round the main one, at its distance, and redraws.
     let centre = file.scene.object.unwrap().transform.translation;
     let before = h.state().settings().props[0].object.transform.translation;
-    h.get_by_label("Orbit: object 2 circles the main one").click();
+    click_label(&mut h, "Orbit: object 2 circles the main one");
     for _ in 0..10 {
         std::thread::sleep(std::time::Duration::from_millis(20));
         h.step();
@@ -621,7 +631,7 @@ fn the_truth_window_sets_the_dynamic_lookup_beside_the_others() {
     let (_, options) = scene_options("two-spheres.toml");
     let Some(mut h) = viewer(options) else { return };
     settle(&mut h);
-    h.get_by_label("Compare with the ray-traced truth").click();
+    click_label(&mut h, "Compare with the ray-traced truth");
     h.run_steps(1);
     wait_for_truth(&mut h);
     let (captions, lines) = h.state().truth().expect("the comparison came back").unwrap();

@@ -82,6 +82,8 @@ pub struct ViewerApp {
     env: Option<EnvInfo>,
     last_error: Option<String>,
     status: Option<String>,
+    /// The messages the toast showed when it was dismissed.
+    dismissed: Option<String>,
     gpu_ready: bool,
     frames: u64,
     quit_after: Option<u64>,
@@ -207,6 +209,7 @@ impl ViewerApp {
             env: None,
             last_error: None,
             status: None,
+            dismissed: None,
             gpu_ready: false,
             frames: 0,
             quit_after: options.quit_after_frames,
@@ -481,7 +484,7 @@ impl eframe::App for ViewerApp {
 
         egui::Panel::bottom("status").show(ui, |ui| self.status_line(ui, frame));
         let mut open = self.settings.side_panel;
-        egui::Panel::left("controls").resizable(true).default_size(300.0).show_collapsible(
+        egui::Panel::left("controls").resizable(false).exact_size(panel::PANEL_WIDTH).show_collapsible(
             ui,
             &mut open,
             |ui| {
@@ -506,6 +509,7 @@ impl eframe::App for ViewerApp {
             }
         });
         self.windows(&ctx, frame);
+        self.toast(&ctx);
 
         #[cfg(not(target_arch = "wasm32"))]
         if self.take_screenshot {

@@ -124,3 +124,14 @@ pub fn scene_options(name: &str) -> (envmap_core::scene_file::SceneFile, ViewerO
     };
     (file, options)
 }
+
+/// Click the widget labelled `label`, scrolled into view first (the panel scrolls).
+pub fn click_label(h: &mut Harness<'static, ViewerApp>, label: &str) {
+    use egui_kittest::kittest::Queryable;
+    h.get_by_label(label).scroll_to_me();
+    // The scroll is animated: let it settle before the click.
+    h.run_steps(20);
+    h.get_by_label(label).click();
+    // The click is taken on the next frame.
+    h.run_steps(1);
+}

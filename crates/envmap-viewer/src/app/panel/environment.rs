@@ -20,32 +20,17 @@ impl ViewerApp {
             self.open_environment_buttons(ui, now);
         });
         ui.horizontal(|ui| {
-            let edit =
-                ui.add(egui::TextEdit::singleline(&mut self.env_text).hint_text("path or builtin:NAME"));
+            let edit = ui.add(
+                egui::TextEdit::singleline(&mut self.env_text)
+                    .hint_text("path or builtin:NAME")
+                    .desired_width(f32::INFINITY),
+            );
             if edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter)) {
                 let spec = self.env_text.trim().to_string();
                 self.load(ui.ctx(), spec, now);
             }
         });
         ui.label(egui::RichText::new("Or drop a file or folder onto the window.").weak());
-        for l in [&self.loading_env, &self.loading_model].into_iter().flatten() {
-            ui.horizontal(|ui| {
-                ui.spinner();
-                ui.label(format!("loading {} ({:.1} s)", l.spec, now - l.started));
-            });
-        }
-        for n in &self.env_notes {
-            ui.colored_label(ui.visuals().warn_fg_color, n);
-        }
-        if let Some(e) = &self.last_error {
-            ui.colored_label(ui.visuals().error_fg_color, e);
-        }
-        self.reflections_ui(ui);
-    }
-
-    /// Distant or box-projected lookups, the probe's capture point and box, and the
-    /// comparison with the ray-traced truth.
-    fn reflections_ui(&mut self, ui: &mut egui::Ui) {
         let compare = ui.button("Compare with the ray-traced truth").on_hover_text(
             "Each lookup (distant; box-projected in builtin:room; dynamic with other objects) beside the \
              ray tracer's picture, with its FLIP error. The tracer knows builtin:room's walls as geometry \
@@ -54,6 +39,10 @@ impl ViewerApp {
         if compare.clicked() {
             self.start_truth();
         }
+    }
+
+    /// Distant or box-projected lookups, and the probe's capture point and box.
+    pub(super) fn reflections_ui(&mut self, ui: &mut egui::Ui) {
         let p = &mut self.settings.probe;
         ui.horizontal(|ui| {
             ui.label("Reflections");
@@ -65,23 +54,27 @@ impl ViewerApp {
                  point from where it was captured (parallax-corrected; exact for builtin:room)",
             );
         });
-        if !p.local {
-            return;
-        }
+        // Shown whether on or not, so that nothing below moves when it is switched.
+        let local = p.local;
         let edit = |ui: &mut egui::Ui, label: &str, v: &mut Vec3| {
             ui.horizontal(|ui| {
-                ui.label(label);
+                let name = ui.label(label).id;
                 for c in [&mut v.x, &mut v.y, &mut v.z] {
-                    ui.add(egui::DragValue::new(c).speed(0.05).range(-1000.0..=1000.0).max_decimals(2));
+                    ui.add(egui::DragValue::new(c).speed(0.05).range(-1000.0..=1000.0).max_decimals(2))
+                        .labelled_by(name);
                 }
             });
         };
-        edit(ui, "Captured at", &mut p.position);
-        edit(ui, "Box from", &mut p.min);
-        edit(ui, "Box to", &mut p.max);
-        *p = keep_valid(*p);
-        ui.checkbox(&mut self.settings.show_probe_box, "Show the box in the view")
-            .on_hover_text("Outline the proxy box and mark the capture point, to fit the box to the room");
+        let show_box = &mut self.settings.show_probe_box;
+        ui.add_enabled_ui(local, |ui| {
+            edit(ui, "Captured at", &mut p.position);
+            edit(ui, "Box from", &mut p.min);
+            edit(ui, "Box to", &mut p.max);
+            *p = keep_valid(*p);
+            ui.checkbox(show_box, "Show the box in the view").on_hover_text(
+                "Outline the proxy box and mark the capture point, to fit the box to the room",
+            );
+        });
         if ui.button("The room's probe").on_hover_text("builtin:room's box, captured at its centre").clicked()
         {
             *p = LocalProbe::room();

@@ -10,10 +10,8 @@ impl ViewerApp {
         let m = &mut self.settings.material;
         let model = self.settings.object == ObjectChoice::Model;
         let clear = m.transmission.is_on();
-        if clear {
-            ui.label("Transmissive: F comes from the IOR (Refraction, below).");
-        }
-        ui.add_enabled_ui(!clear, |ui| {
+        let why = "Transmissive: F comes from the IOR (Refraction, below)";
+        let presets = ui.add_enabled_ui(!clear, |ui| {
             ui.horizontal(|ui| {
                 for p in F0Preset::ALL {
                     let text = format!("{} {}", p.name(), p.f0());
@@ -31,10 +29,13 @@ impl ViewerApp {
                 m.f0 = v;
                 m.f0_from_model = false;
             }
-            if model {
-                ui.checkbox(&mut m.f0_from_model, "F0 from the model (0.04 + 0.96 × metallic)");
-            }
+            ui.add_enabled(model, egui::Checkbox::new(&mut m.f0_from_model, "F0 from the model"))
+                .on_hover_text("0.04 + 0.96 × the glTF model's metallic factor")
+                .on_disabled_hover_text("Open a glTF model to take F0 from it");
         });
+        if clear {
+            presets.response.on_hover_text(why);
+        }
         ui.checkbox(&mut m.env_mapping, "Environment mapping");
         ui.checkbox(&mut self.settings.skybox, "Skybox");
         ui.checkbox(&mut self.settings.compare, "Compare F0 0.04 / 0.1 / 1.0 / no envmap");

@@ -1,4 +1,5 @@
-//! The side panel: a header, then one section a file, in this order.
+//! The side panel, of a fixed width ([`PANEL_WIDTH`]): a header, then one section a file,
+//! in the order of use.
 
 mod camera;
 mod display;
@@ -14,6 +15,10 @@ mod scene;
 
 use super::ViewerApp;
 pub(crate) use environment::probe_for;
+
+/// The side panel's width, in points: fixed, so that a long path or message never moves
+/// the controls (it was 370 to 415 px wide).
+pub(crate) const PANEL_WIDTH: f32 = 372.0;
 
 impl ViewerApp {
     /// The side panel's contents.
@@ -32,19 +37,22 @@ impl ViewerApp {
         });
         ui.separator();
         egui::ScrollArea::vertical().show(ui, |ui| {
+            // Ordered by use: what is changed most comes first. Nothing in these sections
+            // appears or goes with a message or a mode (messages go to the status bar and
+            // the toast), so a control stays where it was.
             self.environment_section(ui, now);
             ui.separator();
             self.object_section(ui, now);
             ui.separator();
-            self.scene_section(ui);
-            ui.separator();
             self.fresnel_section(ui);
-            ui.separator();
-            self.refraction_section(ui);
             ui.separator();
             self.material_section(ui);
             ui.separator();
             self.display_section(ui);
+            ui.separator();
+            self.refraction_section(ui);
+            ui.separator();
+            self.scene_section(ui);
             ui.separator();
             self.camera_section(ui);
             #[cfg(not(target_arch = "wasm32"))]

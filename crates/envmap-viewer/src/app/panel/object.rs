@@ -12,19 +12,16 @@ impl ViewerApp {
                 if choice == ObjectChoice::Model && self.model.is_none() {
                     continue;
                 }
-                ui.selectable_value(&mut self.settings.object, choice, choice.label());
+                let r = ui.selectable_value(&mut self.settings.object, choice, choice.label());
+                if let (ObjectChoice::Model, Some((label, _, _))) = (choice, &self.model) {
+                    r.on_hover_text(label);
+                }
             }
             self.open_model_button(ui, now);
         });
         if self.settings.object != before {
             // Each object is framed by the camera at the same angles.
             self.settings.camera = self.framed(self.settings.camera);
-        }
-        if let (Some((label, _, _)), ObjectChoice::Model) = (&self.model, self.settings.object) {
-            ui.label(egui::RichText::new(label).weak());
-            for w in &self.model_warnings {
-                ui.colored_label(ui.visuals().warn_fg_color, w);
-            }
         }
     }
 }

@@ -14,9 +14,10 @@ const SIZES: [u32; 4] = [64, 128, 256, 512];
 
 impl ViewerApp {
     pub(super) fn scene_section(&mut self, ui: &mut egui::Ui) {
-        ui.heading("Scene");
+        ui.heading("Scene and probes");
+        self.reflections_ui(ui);
         let main = self.settings.object.label().to_lowercase();
-        ui.selectable_value(&mut self.selected, 0, format!("1. {main} (the main object: the panels below)"));
+        ui.selectable_value(&mut self.selected, 0, format!("1. {main} (the main object: the panels above)"));
         for (k, p) in self.settings.props.iter().enumerate() {
             ui.selectable_value(&mut self.selected, k + 1, format!("{}. {}", k + 2, p.object.shape.name()));
         }
