@@ -113,7 +113,11 @@ pub fn inspect(path: &Path, bytes: &[u8]) -> Result<KtxInfo, EnvError> {
     }
     for (i, level) in reader.levels().enumerate() {
         let n = mip_size(size, i as u32) as u64;
-        let want = 6 * n * n * format.texel_bytes() as u64;
+        // A header may say faces of four billion texels: 6 n² bytes is past u64.
+        let Some(want) = (6 * n).checked_mul(n).and_then(|t| t.checked_mul(format.texel_bytes() as u64))
+        else {
+            return Err(bad(path, format!("faces of {n}x{n} texels are too large to hold")));
+        };
         let stored = if zstd { level.uncompressed_byte_length } else { level.data.len() as u64 };
         if stored != want {
             return Err(bad(
@@ -150,10 +154,10 @@ pub fn decode_levels(
         .map(|l| {
             let n = mip_size(info.size, l) as u64;
             // The file's bytes, plus RGBA texels (f32 for HDR formats) of each level.
-            6 * n * n * (info.format.texel_bytes() as u64 + if info.format.is_hdr() { 16 } else { 4 })
+            let texel = info.format.texel_bytes() as u64 + if info.format.is_hdr() { 16 } else { 4 };
+            (6 * n).saturating_mul(n).saturating_mul(texel)
         })
-        .sum::<u64>()
-        + bytes.len() as u64;
+        .fold(bytes.len() as u64, u64::saturating_add);
     if need > opts.memory_budget {
         return Err(super::over_budget_error(path, need, opts));
     }
