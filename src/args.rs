@@ -506,13 +506,23 @@ impl SceneArgs {
         // A scene file's camera is the view its author chose; otherwise frame the model
         // where the scene places it (a model scaled to 0.05 covered 0.04 % of the picture
         // framed as if untransformed, and one moved to x = 40 was out of view).
+        // A built-in shape moved or scaled (`--position 2.5,0,-1` by the room's wall left
+        // the sphere half out of the picture) is framed the same way, where the scene has
+        // nothing else to frame.
+        let scene = self.scene();
         let framed = match (model, self.file.as_ref().and_then(|f| f.camera)) {
             (Some(m), None) => {
-                let placed = self.scene().object.filter(|o| o.shape == envmap_core::Shape::Model);
+                let placed = scene.object.filter(|o| o.shape == envmap_core::Shape::Model);
                 let t = placed.map(|o| o.transform).unwrap_or_default();
                 let centre = t.matrix().transform_point3(m.center());
                 angles.framing(centre, m.radius() * t.scale.max_element())
             }
+            (None, None) => match scene.object {
+                Some(o) if scene.props.is_empty() && o.shape != envmap_core::Shape::Model => {
+                    angles.framing(o.transform.translation, o.transform.scale.max_element())
+                }
+                _ => angles,
+            },
             _ => angles,
         };
         OrbitCamera { distance: self.distance.unwrap_or(framed.distance), ..framed }

@@ -550,6 +550,21 @@ fn a_placed_model_is_framed_where_it_stands() {
         img.pixels().filter(|p| p[0] as i32 > p[1] as i32 + 40 && p[0] as i32 > p[2] as i32 + 60).count();
     // Framed, it covers 1.5 % (its legs and tail are thin); unframed, none.
     assert!(fox > 160 * 120 / 200, "the fox covers {fox} of {} pixels", 160 * 120);
+    // A built-in shape moved by the room's wall (the README's by-the-wall.png had the
+    // sphere half out of frame): a metal sphere is as whole in the picture as at the centre.
+    let grey = |extra: &[&str]| {
+        let mut args =
+            vec!["--env", "builtin:debug", "--object", "sphere", "--no-envmap", "--size", "160x120"];
+        args.extend_from_slice(extra);
+        let (o, out) = render(tmp.path(), "placed.png", &[&args[..], &["--force"]].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        image::open(&out).unwrap().into_rgb8().pixels().filter(|p| p[0] > 150 && p[1] < 90).count()
+    };
+    let (centre, moved) = (grey(&[]), grey(&["--position", "2.5,0,-1"]));
+    assert!(
+        moved.abs_diff(centre) * 20 < centre,
+        "the sphere covers {moved} pixels moved, {centre} at the centre"
+    );
 }
 
 /// The hardening issue's rows: numbers in range for f32 but absurd for the flag exited 1
