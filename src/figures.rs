@@ -207,7 +207,7 @@ impl Renderer {
 
     fn describe(&self) -> String {
         match self {
-            Renderer::Gpu(gpu) => format!("the GPU ({})", gpu.gpu.describe()),
+            Renderer::Gpu(gpu) => gpu.gpu.in_words(),
             Renderer::Cpu(_) => {
                 format!("the CPU reference renderer ({} threads)", rayon::current_num_threads())
             }

@@ -107,6 +107,22 @@ impl Gpu {
     pub fn describe(&self) -> String {
         describe_adapter(&self.adapter.get_info())
     }
+
+    /// The adapter for a caption: its name without the driver's details, what kind of
+    /// device it is and the API ("llvmpipe, a software rasteriser (Vulkan)").
+    pub fn in_words(&self) -> String {
+        let info = self.adapter.get_info();
+        let name = info.name.split(" (").next().unwrap_or(&info.name).trim();
+        let name = if name.is_empty() { "WebGPU" } else { name };
+        let kind = match info.device_type {
+            wgpu::DeviceType::Cpu => "a software rasteriser",
+            wgpu::DeviceType::IntegratedGpu => "an integrated GPU",
+            wgpu::DeviceType::DiscreteGpu => "a discrete GPU",
+            wgpu::DeviceType::VirtualGpu => "a virtual GPU",
+            wgpu::DeviceType::Other => "a GPU",
+        };
+        format!("{name}, {kind} ({:?})", info.backend)
+    }
 }
 
 /// "name (backend, device type)".
