@@ -92,7 +92,7 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
     // detail of its own footprint; at one filtered sample a pixel, even an exact lookup (a
     // mirror alone in a distant sky) measured 0.025 against the traced picture, all of it
     // the filter's, and that floor hid the approximations' own error.
-    let mut pictures = Vec::new();
+    let pictures;
     let settings = envmap_core::cpu::RenderSettings { samples: 1, ..args.settings() };
     let spare = budget.saturating_sub(total);
     let (n, limit) = match args.backend {
@@ -100,42 +100,25 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
             let mut gpu = crate::open_gpu(&settings)?;
             let side = gpu.gpu.device.limits().max_texture_dimension_2d;
             let (n, limit) = samples_a_side(args.rays, (w, h), side, spare);
-            let drawn = std::sync::atomic::AtomicUsize::new(0);
-            crate::progress::with_progress(
-                "drawing the lookups",
-                Some(variants.len() as u64),
-                &drawn,
-                || {
-                    crate::upload_env(&mut gpu, env, &variants[0].1)?;
-                    gpu.set_model(model.as_ref())?;
-                    for (_, s) in &variants {
-                        let big = gpu.render(s, &camera, (w * n, h * n))?;
-                        pictures.push(envmap_core::color::downsample_srgb8(&big, n));
-                        drawn.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    }
-                    anyhow::Ok(())
-                },
-            )?;
+            let gpu = &mut gpu;
+            let prepare = || -> Result<_> {
+                crate::upload_env(gpu, env, &variants[0].1)?;
+                gpu.set_model(model.as_ref())?;
+                Ok(gpu)
+            };
+            pictures = draw_lookups(&variants, prepare, |gpu, s| {
+                Ok(envmap_core::color::downsample_srgb8(&gpu.render(s, &camera, (w * n, h * n))?, n))
+            })?;
             (n, limit)
         }
         Backend::Cpu => {
             let side = envmap_core::cpu::MAX_IMAGE_SIDE;
             let (n, limit) = samples_a_side(args.rays, (w, h), side, spare);
             let needs = variants.iter().fold(Needs::NOTHING, |n, (_, s)| n.union(Needs::cpu_render(s)));
-            let drawn = std::sync::atomic::AtomicUsize::new(0);
-            crate::progress::with_progress(
-                "drawing the lookups",
-                Some(variants.len() as u64),
-                &drawn,
-                || {
-                    let prepared = PreparedEnvironment::with(env, needs);
-                    for (_, s) in &variants {
-                        pictures.push(cpu::render_supersampled(s, &camera, &prepared, &settings, n)?);
-                        drawn.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    }
-                    anyhow::Ok(())
-                },
-            )?;
+            let prepare = || Ok(PreparedEnvironment::with(env, needs));
+            pictures = draw_lookups(&variants, prepare, |prepared, s| {
+                Ok(cpu::render_supersampled(s, &camera, prepared, &settings, n)?)
+            })?;
             (n, limit)
         }
     };
@@ -179,6 +162,25 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
         .with_context(|| format!("writing {}", out.display()))?;
     eprintln!("wrote {} ({}x{})", out.display(), sheet.width(), sheet.height());
     Ok(())
+}
+
+/// Each variant's picture by `draw`, after `prepare` (the environment, the pipelines),
+/// with progress: on a software rasteriser these take seconds.
+fn draw_lookups<P>(
+    variants: &[(&str, envmap_core::Scene)],
+    prepare: impl FnOnce() -> Result<P> + Send,
+    draw: impl Fn(&mut P, &envmap_core::Scene) -> Result<RgbaImage> + Sync,
+) -> Result<Vec<RgbaImage>> {
+    let drawn = std::sync::atomic::AtomicUsize::new(0);
+    crate::progress::with_progress("drawing the lookups", Some(variants.len() as u64), &drawn, || {
+        let mut state = prepare()?;
+        let mut pictures = Vec::new();
+        for (_, s) in variants {
+            pictures.push(draw(&mut state, s)?);
+            drawn.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        }
+        Ok(pictures)
+    })
 }
 
 /// Memory a sample of the lookups' pictures takes while they are drawn `n × n` a pixel

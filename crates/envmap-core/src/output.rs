@@ -129,16 +129,7 @@ impl StagedFolder {
     /// Stage a folder that will become `path` (which must not exist yet).
     pub fn new(path: &Path) -> Result<StagedFolder, OutputError> {
         let io = |source| OutputError::Io { path: path.to_path_buf(), source };
-        let prefix = temporary_prefix(path);
-        remove_stale_temporaries(parent_dir(path), &prefix);
-        let mut builder = tempfile::Builder::new();
-        builder.prefix(&prefix).suffix(".tmp").rand_bytes(RANDOM_LEN);
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::PermissionsExt;
-            builder.permissions(std::fs::Permissions::from_mode(0o777));
-        }
-        let tmp = builder.tempdir_in(parent_dir(path)).map_err(io)?;
+        let tmp = beside(path, 0o777, |b| b.tempdir_in(parent_dir(path))).map_err(io)?;
         let _pending = Pending::new(tmp.path());
         Ok(StagedFolder { tmp, path: path.to_path_buf(), _pending })
     }
@@ -221,18 +212,7 @@ pub fn stage(
     fill: impl FnOnce(&mut std::io::BufWriter<&mut std::fs::File>) -> Result<(), String>,
 ) -> Result<Staged, OutputError> {
     let io = |source| OutputError::Io { path: path.to_path_buf(), source };
-    let prefix = temporary_prefix(path);
-    remove_stale_temporaries(parent_dir(path), &prefix);
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(&prefix).suffix(".tmp").rand_bytes(RANDOM_LEN);
-    // Like any other tool's output: read-write for all, less the user's umask (tempfile's
-    // default, 0600, would hide a render from everyone else).
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        builder.permissions(std::fs::Permissions::from_mode(0o666));
-    }
-    let mut tmp = builder.tempfile_in(parent_dir(path)).map_err(io)?;
+    let mut tmp = beside(path, 0o666, |b| b.tempfile_in(parent_dir(path))).map_err(io)?;
     let _pending = Pending::new(tmp.path());
     {
         let mut w = std::io::BufWriter::new(tmp.as_file_mut());
@@ -240,6 +220,26 @@ pub fn stage(
         std::io::Write::flush(&mut w).map_err(io)?;
     }
     Ok(Staged { tmp, path: path.to_path_buf(), force, _pending })
+}
+
+/// Make a hidden temporary beside `path` (`.NAME-XXXXXXXX.tmp`) with `make`, after removing
+/// stale ones of that name. Its mode is `mode` less the user's umask, like any other tool's
+/// output (tempfile's default, 0600, would hide a render from everyone else).
+fn beside<T>(
+    path: &Path,
+    #[cfg_attr(not(unix), allow(unused_variables))] mode: u32,
+    make: impl FnOnce(&tempfile::Builder<'_, '_>) -> std::io::Result<T>,
+) -> std::io::Result<T> {
+    let prefix = temporary_prefix(path);
+    remove_stale_temporaries(parent_dir(path), &prefix);
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix).suffix(".tmp").rand_bytes(RANDOM_LEN);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(mode));
+    }
+    make(&builder)
 }
 
 /// Stage a PNG of `img` at `path` ([`stage`]).
