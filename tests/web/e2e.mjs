@@ -147,13 +147,16 @@ async function run(mode) {
     await page.screenshot({ path: path.join(artifacts, `${mode}-room.png`) });
     check(s.error === null && s.localProbe === true, `builtin:room loads box-projected (${s.error ?? "no error"}, local ${s.localProbe})`);
     // The comparison with the ray-traced truth runs in the page (no threads there): the
-    // two lookups and the traced picture, without the FLIP rows of the native build.
+    // two lookups, the traced picture and each lookup's FLIP error picture, with its mean
+    // error (envmap's own FLIP, in Rust, so the browser has it as the desktop does).
     await page.evaluate(() => window.envmap.compareWithTruth());
     s = await settle(page, (s) => s.truth !== null);
     await page.screenshot({ path: path.join(artifacts, `${mode}-truth.png`) });
     check(
-      s.truth && !s.truth.error && s.truth.captions.length === 3 && s.truth.captions[2].startsWith("ray traced"),
-      `the comparison with the ray-traced truth comes back (${JSON.stringify(s.truth)})`,
+      s.truth && !s.truth.error && s.truth.captions.length === 5 && s.truth.captions[2].startsWith("ray traced")
+        && s.truth.captions[3].endsWith("FLIP error") && s.truth.lines.length === 2
+        && s.truth.lines.every((l) => /mean FLIP 0\.\d+ over the picture/.test(l)),
+      `the comparison with the ray-traced truth comes back with its FLIP errors (${JSON.stringify(s.truth)})`,
     );
     await page.evaluate(() => window.envmap.closeTruth());
     s = await settle(page, (s) => s.truth === null);
