@@ -216,14 +216,10 @@ fn restore(target: &Path, snapshot: &BTreeMap<PathBuf, Vec<u8>>) {
 fn long_stages_say_what_they_are_doing_when_piped() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("traced.png");
-    let args = ["render", "--backend", "cpu", "--reference", "raytrace", "--size", "640x360", "--rays", "4"];
-    let start = Instant::now();
+    // 1280x720 at 64 rays a pixel: seconds on two cores, far past the bar's 0.3 s delay.
+    let args = ["render", "--backend", "cpu", "--reference", "raytrace", "--size", "1280x720", "--rays", "8"];
     let (code, err) =
-        wait(spawn(&[&args[..], &["--out", out.to_str().unwrap()]].concat()), Duration::from_secs(120));
+        wait(spawn(&[&args[..], &["--out", out.to_str().unwrap()]].concat()), Duration::from_secs(300));
     assert_eq!(code, Some(0), "{err}");
-    if start.elapsed() > Duration::from_millis(600) {
-        assert!(err.lines().any(|l| l == "ray tracing..."), "{err}");
-    } else {
-        envmap_testkit::skip("the trace took under 0.6 s: too fast to show progress");
-    }
+    assert!(err.lines().any(|l| l == "ray tracing..."), "{err}");
 }
