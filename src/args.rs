@@ -455,11 +455,9 @@ impl SceneArgs {
     /// The glTF model `--object` names, loaded (with a progress indication).
     pub fn load_model(&self) -> anyhow::Result<Option<envmap_core::model::Model>> {
         let Some(path) = self.model_path() else { return Ok(None) };
-        let counter = std::sync::atomic::AtomicUsize::new(0);
-        let model =
-            crate::progress::with_progress(&format!("loading {}", path.display()), None, &counter, || {
-                envmap_core::model::load_model(path, &self.load.model_limits())
-            })?;
+        let model = crate::progress::with_spinner(&format!("loading {}", path.display()), || {
+            envmap_core::model::load_model(path, &self.load.model_limits())
+        })?;
         for w in &model.warnings {
             eprintln!("warning: {}: {w}", path.display());
         }

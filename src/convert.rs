@@ -14,7 +14,6 @@ use envmap_core::output::{check_new_file, commit_all, stage, write_atomic};
 use envmap_core::{CubeMap, Layout};
 use image::DynamicImage;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicUsize;
 use std::time::Instant;
 
 /// A single-image layout to write.
@@ -374,10 +373,8 @@ pub fn bake(args: &BakeArgs) -> Result<()> {
     let convention = args.out_args.for_tool.unwrap_or_default();
     let cube = crate::load_spec(&args.input, &args.out_args.load.load_options())?;
     let source = cube.label().to_string();
-    let counter = AtomicUsize::new(0);
     let start = Instant::now();
-    let mut baked =
-        crate::progress::with_progress("prefiltering", None, &counter, || envmap_core::bake::bake(cube));
+    let mut baked = crate::progress::with_spinner("prefiltering", || envmap_core::bake::bake(cube));
     // The harmonics are of world directions, which both conventions share; only the
     // cube files' texels move.
     baked.reorient(convention);

@@ -172,8 +172,7 @@ fn exit_on_panic() {
 }
 
 /// Ctrl-C (or SIGTERM) ends a command at once, cleanly: files being moved into place are
-/// finished, every temporary and every output folder it made and left empty is removed,
-/// and it exits 130. What was there before stays as it was; nothing is half-written. (The
+/// finished, every staged temporary file and folder is removed, and it exits 130. What was there before stays as it was; nothing is half-written. (The
 /// viewer keeps the usual handling.)
 fn stop_cleanly_on_ctrl_c() {
     let handler = || {
@@ -271,12 +270,9 @@ pub fn load_env(args: &SceneArgs) -> Result<CubeMap> {
 /// Load what an `--env` argument names, with a progress indication, saying what loaded
 /// (and the loader's notes) on stderr.
 pub fn load_spec(spec: &str, opts: &envmap_core::LoadOptions) -> Result<CubeMap> {
-    let counter = AtomicUsize::new(0);
     let start = Instant::now();
-    let loaded = progress::with_progress(&format!("loading {spec}"), None, &counter, || {
-        envmap_core::load::load(spec, opts)
-    })
-    .with_context(|| "cannot load the environment".to_string())?;
+    let loaded = progress::with_spinner(&format!("loading {spec}"), || envmap_core::load::load(spec, opts))
+        .with_context(|| "cannot load the environment".to_string())?;
     for note in &loaded.notes {
         eprintln!("note: {note}");
     }
@@ -425,8 +421,7 @@ fn render(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result<()> {
             check_gpu_size(&gpu, (settings.width, settings.height))?;
             // Preparing the environment, compiling the pipelines and a scene's dynamic
             // capture take seconds on a software rasteriser: a spinner says what is going on.
-            let counter = AtomicUsize::new(0);
-            let img = progress::with_progress("rendering on the GPU", None, &counter, || -> Result<_> {
+            let img = progress::with_spinner("rendering on the GPU", || -> Result<_> {
                 upload_env(&mut gpu, env, &scene)?;
                 gpu.set_model(model.as_ref())?;
                 Ok(gpu.render(&scene, &camera, (settings.width, settings.height))?)

@@ -25,6 +25,12 @@ fn time_left(done: u64, total: u64, elapsed: Duration) -> Option<String> {
     })
 }
 
+/// [`with_progress`] for work whose amount is not known: a spinner (on a terminal) or one
+/// line (piped) once it takes longer than [`DELAY`].
+pub fn with_spinner<T: Send>(message: &str, work: impl FnOnce() -> T + Send) -> T {
+    with_progress(message, None, &AtomicUsize::new(0), work)
+}
+
 /// Run `work` while a watcher thread shows `message` and, when `total` is given, the
 /// value of `counter` against it.
 pub fn with_progress<T: Send>(

@@ -92,6 +92,10 @@ impl Convention {
     }
 }
 
+/// The faces' file names in layer order ([`Face::file_name`]), the first naming scheme a
+/// folder of six faces is read by.
+pub const FACE_FILE_NAMES: [&str; 6] = ["posx", "negx", "posy", "negy", "posz", "negz"];
+
 /// One of the six faces of a cube map, in GPU layer order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum Face {
@@ -138,7 +142,7 @@ impl Face {
     /// The face's file name without extension, as a folder of six faces names it
     /// (`posx` ... `negz`; `px` ... `nz` is read too).
     pub fn file_name(self) -> &'static str {
-        ["posx", "negx", "posy", "negy", "posz", "negz"][self.layer()]
+        FACE_FILE_NAMES[self.layer()]
     }
 
     /// The outward axis of this face in cube space.

@@ -190,9 +190,10 @@ impl Drop for Pending {
 }
 
 /// For a command that is being interrupted (Ctrl-C): wait for files being moved into
-/// place, then remove every staged temporary file and folder, so that what is left is what was there before, or a whole output. The caller
-/// exits next: what is removed stays on the list, and the commit lock stays held, so that
-/// nothing is written after. Returns how many paths were removed.
+/// place, then remove every staged temporary file and folder, so that what is left is
+/// what was there before, or a whole output. The caller exits next: what is removed stays
+/// on the list, and the commit lock stays held, so that nothing is written after. Returns
+/// how many paths were removed.
 pub fn remove_pending() -> usize {
     std::mem::forget(committing());
     let list = pending();

@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 /// The accepted face names, in layer order, for each naming scheme.
 pub(super) const SCHEMES: [[&str; 6]; 3] = [
-    ["posx", "negx", "posy", "negy", "posz", "negz"],
+    crate::cube::FACE_FILE_NAMES,
     ["px", "nx", "py", "ny", "pz", "nz"],
     ["right", "left", "top", "bottom", "front", "back"],
 ];
