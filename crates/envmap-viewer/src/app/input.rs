@@ -8,10 +8,25 @@ impl ViewerApp {
     /// Handle this frame's drops and shortcuts.
     pub(super) fn handle_input(&mut self, ui: &egui::Ui) {
         self.take_dropped_files(ui);
-        if ui.ctx().egui_wants_keyboard_input() {
+        // Only a text field keeps the keys: a button keeps the focus after a click, and
+        // the shortcuts must work after a click on the panel.
+        if ui.ctx().text_edit_focused() {
             return;
         }
         let mut reset = false;
+        let (undo, redo) = ui.input_mut(|i| {
+            use egui::{Key, Modifiers};
+            // Ctrl-Shift-Z first: Ctrl-Z's pattern would also take it.
+            let redo = i.consume_key(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z)
+                || i.consume_key(Modifiers::COMMAND, Key::Y);
+            (i.consume_key(Modifiers::COMMAND, Key::Z), redo)
+        });
+        if undo {
+            self.undo();
+        }
+        if redo {
+            self.redo();
+        }
         ui.input(|i| {
             use egui::Key;
             let s = &mut self.settings;
@@ -21,6 +36,10 @@ impl ViewerApp {
                     s.material.f0 = f0;
                     s.material.f0_from_model = false;
                 }
+            }
+            if i.modifiers.command {
+                // Ctrl-Z and the like are not the letters' shortcuts.
+                return;
             }
             if i.key_pressed(Key::E) {
                 s.material.env_mapping = !s.material.env_mapping;

@@ -1,11 +1,12 @@
 //! The viewer's app: its state and `eframe::App`. The rest of the UI is in rooms of its
 //! own: `panel` (one file a section of the side panel), `view3d` (the 3D view and
-//! camera input), `inspect` (a clicked ray and its readout), `input` (shortcuts and drops), `files` (native dialogs against the
+//! camera input), `inspect` (a clicked ray and its readout), `input` (shortcuts and drops), `history` (undo and redo), `files` (native dialogs against the
 //! browser's async files), `loading` (background loads and preparation), `status`
 //! `windows` (help, screenshots, Render) and `truth` (against the ray-traced truth).
 
 mod bench;
 mod files;
+mod history;
 mod input;
 mod inspect;
 mod loading;
@@ -149,6 +150,8 @@ pub struct ViewerApp {
     drawn_into_pass: bool,
     // The object the scene section edits: 0 the main one, k the k-th other.
     selected: usize,
+    // Undo and redo of the settings.
+    history: history::History,
 }
 
 impl ViewerApp {
@@ -201,6 +204,7 @@ impl ViewerApp {
             painted: 0,
             drawn_into_pass: false,
             selected: 0,
+            history: history::History::default(),
             env_text: settings.env.clone(),
             settings,
             loading_env: None,
@@ -510,6 +514,7 @@ impl eframe::App for ViewerApp {
         });
         self.windows(&ctx, frame);
         self.toast(&ctx);
+        self.record_history(&ctx);
 
         #[cfg(not(target_arch = "wasm32"))]
         if self.take_screenshot {

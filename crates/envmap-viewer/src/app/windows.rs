@@ -5,7 +5,7 @@ use super::ViewerApp;
 use crate::gpu_view::ViewerGpu;
 
 /// The keyboard and mouse shortcuts, shown in the help window.
-pub const SHORTCUTS: [(&str, &str); 11] = [
+pub const SHORTCUTS: [(&str, &str); 12] = [
     ("Left drag", "orbit"),
     ("Click the object", "inspect that ray: N, V, R, the face, F and L_o (Esc closes)"),
     ("Right or middle drag", "pan"),
@@ -16,6 +16,7 @@ pub const SHORTCUTS: [(&str, &str); 11] = [
     ("C", "compare the F0 presets side by side"),
     ("F12", "save a screenshot of the 3D view"),
     ("P", "show or hide the side panel"),
+    ("Ctrl-Z, Ctrl-Shift-Z", "undo, redo a change of the settings (not of the camera)"),
     ("F1, H", "this help"),
 ];
 

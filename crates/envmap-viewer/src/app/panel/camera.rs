@@ -5,7 +5,9 @@ use envmap_core::OrbitCamera;
 
 impl ViewerApp {
     pub(super) fn camera_section(&mut self, ui: &mut egui::Ui) {
-        ui.heading("Camera");
+        if super::heading(ui, "Camera", "Reset camera") {
+            self.settings.camera = self.framed(OrbitCamera::default());
+        }
         let c = &mut self.settings.camera;
         ui.add(egui::Slider::new(&mut c.yaw_deg, 0.0..=360.0).text("Yaw °"));
         ui.add(egui::Slider::new(&mut c.pitch_deg, -90.0..=90.0).text("Pitch °"));
@@ -13,9 +15,6 @@ impl ViewerApp {
         let range = c.near * 4.0..=c.far * 0.5;
         ui.add(egui::Slider::new(&mut c.distance, range).logarithmic(true).text("Distance"));
         ui.add(egui::Slider::new(&mut c.fov_y_deg, 10.0..=120.0).text("Field of view °"));
-        if ui.button("Reset camera").clicked() {
-            self.settings.camera = self.framed(OrbitCamera::default());
-        }
 
         // Reading frames back needs a blocking wait, which the browser does not allow.
     }

@@ -8,8 +8,13 @@ use envmap_core::tonemap::ToneMapper;
 
 impl ViewerApp {
     pub(super) fn display_section(&mut self, ui: &mut egui::Ui) {
-        ui.heading("Lighting and display");
+        let reset = super::heading(ui, "Lighting and display", "Reset display");
         let s = &mut self.settings;
+        if reset {
+            let d = Settings::default();
+            (s.diffuse_ibl, s.env_rotation_deg, s.convention, s.exposure, s.tonemap) =
+                (d.diffuse_ibl, d.env_rotation_deg, d.convention, d.exposure, d.tonemap);
+        }
         ui.checkbox(&mut s.diffuse_ibl, "Diffuse light from the environment")
             .on_hover_text("The ambient term from the environment's irradiance (spherical harmonics)");
         ui.add(egui::Slider::new(&mut s.env_rotation_deg, -180.0..=180.0).text("Environment rotation °"));
@@ -31,11 +36,6 @@ impl ViewerApp {
                 ui.selectable_value(&mut s.tonemap, t, tonemap_label(t));
             }
         });
-        if ui.button("Reset display").clicked() {
-            let d = Settings::default();
-            (s.diffuse_ibl, s.env_rotation_deg, s.convention, s.exposure, s.tonemap) =
-                (d.diffuse_ibl, d.env_rotation_deg, d.convention, d.exposure, d.tonemap);
-        }
     }
 }
 

@@ -7,7 +7,9 @@ use glam::Vec3;
 
 impl ViewerApp {
     pub(super) fn environment_section(&mut self, ui: &mut egui::Ui, now: f64) {
-        ui.heading("Environment");
+        if super::heading(ui, "Environment", "Reset the environment") && self.settings.env != "builtin:sky" {
+            self.load(ui.ctx(), "builtin:sky".into(), now);
+        }
         ui.horizontal(|ui| {
             for (label, spec) in
                 [("Sky", "builtin:sky"), ("Debug", "builtin:debug"), ("Room", "builtin:room")]

@@ -6,7 +6,12 @@ use envmap_core::{F0, F0Preset};
 
 impl ViewerApp {
     pub(super) fn fresnel_section(&mut self, ui: &mut egui::Ui) {
-        ui.heading("Fresnel");
+        if super::heading(ui, "Fresnel", "Reset Fresnel") {
+            let d = crate::settings::Settings::default();
+            let m = &mut self.settings.material;
+            (m.f0, m.f0_from_model, m.env_mapping) = (d.material.f0, false, d.material.env_mapping);
+            (self.settings.skybox, self.settings.compare) = (d.skybox, d.compare);
+        }
         let m = &mut self.settings.material;
         let model = self.settings.object == ObjectChoice::Model;
         let clear = m.transmission.is_on();

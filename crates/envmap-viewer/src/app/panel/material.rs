@@ -5,7 +5,13 @@ use envmap_core::{DirectionalLight, Material};
 
 impl ViewerApp {
     pub(super) fn material_section(&mut self, ui: &mut egui::Ui) {
-        ui.heading("Material");
+        if super::heading(ui, "Material", "Reset material") {
+            // Fresnel and refraction have Reset buttons of their own.
+            let (m, d) = (&mut self.settings.material, Material::default());
+            (m.base_color, m.roughness, m.shininess, m.specular, m.ambient) =
+                (d.base_color, d.roughness, d.shininess, d.specular, d.ambient);
+            self.settings.light = Default::default();
+        }
         let m = &mut self.settings.material;
         ui.horizontal(|ui| {
             let mut c = m.base_color.to_array();
@@ -25,10 +31,6 @@ impl ViewerApp {
         let b = ui.add(egui::Slider::new(&mut el, -90.0..=90.0).text("Elevation °"));
         if a.changed() || b.changed() {
             l.direction = DirectionalLight::direction_from_azimuth_elevation_deg(az, el);
-        }
-        if ui.button("Reset material").clicked() {
-            self.settings.material = Material::default();
-            self.settings.light = Default::default();
         }
     }
 }

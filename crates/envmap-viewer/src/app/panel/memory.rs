@@ -5,6 +5,10 @@ use crate::app::ViewerApp;
 impl ViewerApp {
     pub(super) fn memory_section(&mut self, ui: &mut egui::Ui) {
         ui.collapsing("Memory", |ui| {
+            if ui.button("Reset memory").clicked() {
+                let d = crate::settings::Settings::default();
+                (self.settings.memory_budget, self.settings.face_size) = (d.memory_budget, d.face_size);
+            }
             let (lo, hi) = crate::settings::Settings::MEMORY_BUDGET_RANGE;
             let mut mib = self.settings.memory_budget >> 20;
             ui.add(egui::DragValue::new(&mut mib).range((lo >> 20)..=(hi >> 20)).suffix(" MiB").speed(16))

@@ -20,6 +20,25 @@ pub(crate) use environment::probe_for;
 /// the controls (it was 370 to 415 px wide).
 pub(crate) const PANEL_WIDTH: f32 = 372.0;
 
+/// A section's heading with a small Reset button at its right, named `reset` ("Reset
+/// material") for screen readers and tests; whether it was clicked.
+fn heading(ui: &mut egui::Ui, title: &str, reset: &str) -> bool {
+    ui.horizontal(|ui| {
+        let h = ui.heading(title).rect;
+        // At the panel's right edge (the visible one: a row wider than the panel must
+        // not carry the button along).
+        let right = ui.clip_rect().right().min(ui.max_rect().right()) - 2.0;
+        let button = egui::Button::new("Reset").small().wrap_mode(egui::TextWrapMode::Extend);
+        let w = 44.0;
+        let y = h.center().y;
+        let rect = egui::Rect::from_min_max(egui::pos2(right - w, y - 9.0), egui::pos2(right, y + 9.0));
+        let r = ui.put(rect, button).on_hover_text(format!("{reset} to the defaults"));
+        r.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Button, true, reset));
+        r.clicked()
+    })
+    .inner
+}
+
 impl ViewerApp {
     /// The side panel's contents.
     pub(super) fn side_panel(&mut self, ui: &mut egui::Ui) {
@@ -33,6 +52,7 @@ impl ViewerApp {
                 if ui.small_button("?").on_hover_text("Help (F1)").clicked() {
                     self.show_help = true;
                 }
+                self.history_buttons(ui);
             });
         });
         ui.separator();

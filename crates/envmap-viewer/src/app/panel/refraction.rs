@@ -13,8 +13,11 @@ fn is_preset(m: &Material, p: MaterialPreset) -> bool {
 
 impl ViewerApp {
     pub(super) fn refraction_section(&mut self, ui: &mut egui::Ui) {
-        ui.heading("Refraction");
+        let reset = super::heading(ui, "Refraction", "Reset refraction");
         let m = &mut self.settings.material;
+        if reset {
+            m.transmission = Material::default().transmission;
+        }
         ui.horizontal_wrapped(|ui| {
             for p in MaterialPreset::ALL {
                 if ui.selectable_label(is_preset(m, p), p.name()).clicked() {

@@ -14,7 +14,14 @@ const SIZES: [u32; 4] = [64, 128, 256, 512];
 
 impl ViewerApp {
     pub(super) fn scene_section(&mut self, ui: &mut egui::Ui) {
-        ui.heading("Scene and probes");
+        if super::heading(ui, "Scene and probes", "Reset the scene") {
+            let d = crate::settings::Settings::default();
+            let s = &mut self.settings;
+            (s.props, s.dynamic, s.orbit, s.probe, s.show_probe_box) =
+                (d.props, d.dynamic, d.orbit, d.probe, d.show_probe_box);
+            s.position = d.position;
+            self.selected = 0;
+        }
         self.reflections_ui(ui);
         let main = self.settings.object.label().to_lowercase();
         ui.selectable_value(&mut self.selected, 0, format!("1. {main} (the main object: the panels above)"));
