@@ -68,12 +68,7 @@ impl Offscreen {
         readback: bool,
         mut timer: Option<&mut PassTimer>,
     ) -> Result<Option<image::RgbaImage>, RenderError> {
-        if renderer.config().target_format != OFFSCREEN_FORMAT {
-            return Err(RenderError::Gpu(format!(
-                "offscreen rendering needs a renderer for {OFFSCREEN_FORMAT:?}, not {:?}",
-                renderer.config().target_format
-            )));
-        }
+        check_format(renderer)?;
         renderer.prepare(picture, device, queue, scene, camera, size)?;
         let t = self.target(device, size);
         let mut encoder =
@@ -110,17 +105,83 @@ impl Offscreen {
             device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| RenderError::Gpu(e.to_string()))?;
             return Ok(None);
         }
-        let bytes = t.padded_row as u64 * size.1 as u64;
-        let pixels = crate::readback::read_back(device, &t.readback, bytes, "the frame", |data| {
-            let mut pixels = Vec::with_capacity(size.0 as usize * size.1 as usize * 4);
-            for row in data.chunks_exact(t.padded_row as usize) {
-                pixels.extend_from_slice(&row[..size.0 as usize * 4]);
-            }
-            pixels
-        })?;
-        let img = image::RgbaImage::from_raw(size.0, size.1, pixels)
-            .ok_or_else(|| RenderError::Readback("wrong number of bytes read back".into()))?;
+        let unread = Unread { buffer: t.readback.clone(), padded_row: t.padded_row, size };
+        let img = crate::readback::read_back(device, &unread.buffer, unread.bytes(), "the frame", |data| {
+            unread.image(data)
+        })??;
         Ok(Some(img))
+    }
+
+    /// Render one frame and copy it into the readback buffer, without waiting: where
+    /// nothing may block (the browser), the caller maps [`Unread::buffer`] itself.
+    #[allow(clippy::too_many_arguments)]
+    pub fn render_unread(
+        &mut self,
+        renderer: &mut Renderer,
+        picture: &mut Picture,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+        camera: &OrbitCamera,
+        size: (u32, u32),
+    ) -> Result<Unread, RenderError> {
+        check_format(renderer)?;
+        renderer.prepare(picture, device, queue, scene, camera, size)?;
+        let t = self.target(device, size);
+        let mut encoder =
+            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+        renderer.encode_timed(picture, &mut encoder, &t.view, None)?;
+        encoder.copy_texture_to_buffer(
+            t.texture.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &t.readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(t.padded_row),
+                    rows_per_image: Some(size.1),
+                },
+            },
+            wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
+        );
+        queue.submit([encoder.finish()]);
+        Ok(Unread { buffer: t.readback.clone(), padded_row: t.padded_row, size })
+    }
+}
+
+/// Offscreen rendering needs a renderer for [`OFFSCREEN_FORMAT`].
+fn check_format(renderer: &Renderer) -> Result<(), RenderError> {
+    if renderer.config().target_format != OFFSCREEN_FORMAT {
+        return Err(RenderError::Gpu(format!(
+            "offscreen rendering needs a renderer for {OFFSCREEN_FORMAT:?}, not {:?}",
+            renderer.config().target_format
+        )));
+    }
+    Ok(())
+}
+
+/// A frame copied into a readback buffer and not yet read.
+pub struct Unread {
+    /// The buffer: map its first [`Unread::bytes`] for reading.
+    pub buffer: wgpu::Buffer,
+    padded_row: u32,
+    size: (u32, u32),
+}
+
+impl Unread {
+    /// How many bytes of the buffer hold the frame.
+    pub fn bytes(&self) -> u64 {
+        self.padded_row as u64 * self.size.1 as u64
+    }
+
+    /// The frame from the mapped bytes (rows unpadded).
+    pub fn image(&self, data: &[u8]) -> Result<image::RgbaImage, RenderError> {
+        let (w, h) = self.size;
+        let mut pixels = Vec::with_capacity(w as usize * h as usize * 4);
+        for row in data.chunks_exact(self.padded_row as usize).take(h as usize) {
+            pixels.extend_from_slice(&row[..w as usize * 4]);
+        }
+        image::RgbaImage::from_raw(w, h, pixels)
+            .ok_or_else(|| RenderError::Readback("wrong number of bytes read back".into()))
     }
 }
 

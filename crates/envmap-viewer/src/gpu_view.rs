@@ -193,6 +193,28 @@ impl ViewerGpu {
             .ok_or_else(|| RenderError::Readback("no image".into()))
     }
 
+    /// Render `scene` offscreen at `size` into a readback buffer, without waiting (the
+    /// browser's Save PNG maps it with [`map_for_reading`]); and whether this is WebGL2.
+    pub fn render_unread(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+        camera: &OrbitCamera,
+        size: (u32, u32),
+    ) -> Result<(envmap_render::headless::Unread, bool), RenderError> {
+        let unread = self.offscreen.render_unread(
+            &mut self.renderer,
+            &mut self.shot_picture,
+            device,
+            queue,
+            scene,
+            camera,
+            size,
+        )?;
+        Ok((unread, self.gl))
+    }
+
     fn note(&self, message: String) {
         if let Ok(mut v) = self.errors.lock()
             && v.last() != Some(&message)
@@ -389,9 +411,7 @@ impl ViewerGpu {
     }
 }
 
-/// Map the readback buffer and hand its pixel to `sync`. WebGPU resolves the map by itself;
-/// WebGL2 only when wgpu is polled, and its fence moves only between tasks, so there the
-/// wait polls once a task.
+/// Map the readback buffer and hand its pixel to `sync`.
 #[cfg(target_arch = "wasm32")]
 async fn wait_for_pixel(
     buffer: wgpu::Buffer,
@@ -400,13 +420,40 @@ async fn wait_for_pixel(
     gl: bool,
     sync: Arc<FrameSync>,
 ) {
+    match map_for_reading(&buffer, 4, &device, gl).await {
+        Ok(()) => {
+            let pixel = match buffer.slice(..4).get_mapped_range() {
+                Ok(bytes) => [bytes[0], bytes[1], bytes[2], bytes[3]],
+                Err(_) => [0; 4],
+            };
+            buffer.unmap();
+            busy.store(false, std::sync::atomic::Ordering::Release);
+            sync.arrived(pixel);
+        }
+        Err(_) => {
+            busy.store(false, std::sync::atomic::Ordering::Release);
+            sync.failed("reading back the benchmark's pixel failed".into());
+        }
+    }
+}
+
+/// Map `buffer`'s first `bytes` for reading, without blocking. WebGPU resolves the map by
+/// itself; WebGL2 only when wgpu is polled, and its fence moves only between tasks, so
+/// there the wait polls once a task.
+#[cfg(target_arch = "wasm32")]
+pub(crate) async fn map_for_reading(
+    buffer: &wgpu::Buffer,
+    bytes: u64,
+    device: &wgpu::Device,
+    gl: bool,
+) -> Result<(), String> {
     use std::sync::Mutex;
     use std::task::{Poll, Waker};
     // The map's outcome, and the task to wake when it arrives.
     type Shared = Mutex<(Option<Result<(), wgpu::BufferAsyncError>>, Option<Waker>)>;
     let shared: Arc<Shared> = Arc::default();
     let done = shared.clone();
-    buffer.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+    buffer.slice(..bytes).map_async(wgpu::MapMode::Read, move |r| {
         if let Ok(mut s) = done.lock() {
             s.0 = Some(r);
             if let Some(w) = s.1.take() {
@@ -437,19 +484,9 @@ async fn wait_for_pixel(
         }
     };
     match outcome {
-        Some(Ok(())) => {
-            let pixel = match buffer.slice(..).get_mapped_range() {
-                Ok(bytes) => [bytes[0], bytes[1], bytes[2], bytes[3]],
-                Err(_) => [0; 4],
-            };
-            buffer.unmap();
-            busy.store(false, std::sync::atomic::Ordering::Release);
-            sync.arrived(pixel);
-        }
-        _ => {
-            busy.store(false, std::sync::atomic::Ordering::Release);
-            sync.failed("reading back the benchmark's pixel failed".into());
-        }
+        Some(Ok(())) => Ok(()),
+        Some(Err(e)) => Err(e.to_string()),
+        None => Err("the map's outcome was lost".into()),
     }
 }
 

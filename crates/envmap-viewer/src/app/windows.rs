@@ -1,7 +1,7 @@
-//! The windows: help (with the shortcuts), screenshots and the Render window.
+//! The windows: help (with the shortcuts), screenshots and the Render window. On the
+//! desktop a screenshot is a numbered file; in the browser, a download (`export`).
 
 use super::ViewerApp;
-#[cfg(not(target_arch = "wasm32"))]
 use crate::gpu_view::ViewerGpu;
 
 /// The keyboard and mouse shortcuts, shown in the help window.
@@ -14,13 +14,20 @@ pub const SHORTCUTS: [(&str, &str); 12] = [
     ("1, 2, 3", "F0 presets: dielectric, moderate, metal"),
     ("E", "environment mapping on/off"),
     ("C", "compare the F0 presets side by side"),
-    ("F12", "save a screenshot of the 3D view"),
+    ("F12", "save a PNG of the 3D view (in the browser, a download)"),
     ("P", "show or hide the side panel"),
     ("Ctrl-Z, Ctrl-Shift-Z", "undo, redo a change of the settings (not of the camera)"),
     ("F1, H", "this help"),
 ];
 
 impl ViewerApp {
+    /// Save the view at `size`: a download in the browser.
+    #[cfg(target_arch = "wasm32")]
+    pub(super) fn screenshot(&mut self, frame: &eframe::Frame, size: (u32, u32), _prefix: &str) {
+        self.save_png(frame, size);
+    }
+
+    /// Save the view at `size` as the next free `PREFIX-NNNN.png` in the screenshot folder.
     #[cfg(not(target_arch = "wasm32"))]
     pub(super) fn screenshot(&mut self, frame: &eframe::Frame, size: (u32, u32), prefix: &str) {
         let Some(rs) = frame.wgpu_render_state() else { return };
@@ -62,14 +69,10 @@ impl ViewerApp {
                     }
                 });
             });
-        #[cfg(not(target_arch = "wasm32"))]
         self.render_window(ctx, frame);
-        #[cfg(target_arch = "wasm32")]
-        let _ = frame;
     }
 
     /// "Render…": a chosen size through the offscreen path.
-    #[cfg(not(target_arch = "wasm32"))]
     pub(super) fn render_window(&mut self, ctx: &egui::Context, frame: &eframe::Frame) {
         let mut open = self.show_render;
         let mut go = false;
@@ -80,7 +83,10 @@ impl ViewerApp {
                 ui.label("×");
                 ui.add(egui::DragValue::new(h).range(16..=16384).suffix(" px"));
             });
+            #[cfg(not(target_arch = "wasm32"))]
             ui.label(format!("Saved as envmap-render-NNNN.png in {}", self.screenshot_dir.display()));
+            #[cfg(target_arch = "wasm32")]
+            ui.label("Saved as a download, envmap-WxH.png");
             go = ui.button("Render").clicked();
         });
         self.show_render = open && !go;

@@ -1,5 +1,5 @@
-//! Screenshots and the Render window. Desktop only: reading a frame back needs a
-//! blocking wait, which the browser does not allow.
+//! Screenshots and the Render window: numbered files on the desktop, downloads in the
+//! browser.
 
 use crate::app::ViewerApp;
 
@@ -9,7 +9,8 @@ impl ViewerApp {
             ui.separator();
             ui.heading("Output");
             ui.horizontal(|ui| {
-                if ui.button("Screenshot (F12)").clicked() {
+                let what = if cfg!(target_arch = "wasm32") { "Save PNG (F12)" } else { "Screenshot (F12)" };
+                if ui.button(what).on_hover_text("The 3D view at its size").clicked() {
                     self.take_screenshot = true;
                 }
                 if ui.button("Render…").clicked() {
