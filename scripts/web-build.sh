@@ -32,6 +32,13 @@ else
   echo "note: wasm-opt not found; the .wasm is not size-optimised" >&2
 fi
 cp crates/envmap-viewer/web/index.html "$out/"
+# The examples the page's Examples menu fetches (the viewer's app/examples.rs: those it
+# marks as shipped; its test checks that each is named here).
+for e in cubemaps/Creek cubemaps/SaintLazarusChurch hdri/venice_sunset_1k.hdr \
+  gltf/Fox/Fox.glb gltf/BoxTextured/BoxTextured.glb gltf/Box/Box.glb; do
+  mkdir -p "$out/examples/$(dirname "$e")"
+  cp -r "tests/data/$e" "$out/examples/$e"
+done
 
 raw=$(stat -c %s "$bg")
 gz=$(gzip -9 -c "$bg" | wc -c)

@@ -202,6 +202,55 @@ async function run(mode) {
     s = await settle(page, (s) => s.env === "cross.png", 8);
     check(s.env === "cross.png" && s.error === null, `the last drop wins (${s.env}, ${s.error ?? "no error"})`);
 
+    // Files that open (the teaching-tool issue): one click on "Open files…" shows the
+    // browser's own chooser, with no box of ours over the canvas, and the file loads as
+    // soon as it is chosen.
+    s = await settle(page, () => true, 2);
+    check(Array.isArray(s.openFiles), `the Open files… button is drawn (${JSON.stringify(s.openFiles)})`);
+    // A person's click: the pointer arrives, a frame shows it over the button, then the
+    // press and the release.
+    await page.mouse.move(s.openFiles[0], s.openFiles[1]);
+    await settle(page, () => true, 2);
+    const [chooser] = await Promise.all([
+      page.waitForEvent("filechooser", { timeout: 10000 }),
+      (async () => { await page.mouse.down(); await sleep(60); await page.mouse.up(); })(),
+    ]);
+    check(chooser.isMultiple(), "one click shows the browser's chooser, for one file or six faces");
+    const picked = new PNG({ width: 48, height: 36 });
+    picked.data.fill(90);
+    await chooser.setFiles([{ name: "picked.png", mimeType: "image/png", buffer: PNG.sync.write(picked) }]);
+    s = await settle(page, (s) => s.env === "picked.png");
+    check(s.env === "picked.png" && s.error === null, `the chosen file loads with no Ok to press (${s.env}, ${s.error ?? "no error"})`);
+    const over = await page.evaluate(([x, y]) => document.elementFromPoint(x, y)?.tagName, s.openFiles);
+    check(over === "CANVAS", `nothing is left over the canvas (${over})`);
+    await page.screenshot({ path: path.join(artifacts, `${mode}-picked.png`) });
+
+    // The bundled examples, fetched from beside the page.
+    await page.evaluate(() => window.envmap.openExample("Creek (six JPEG faces)"));
+    s = await settle(page, (s) => (s.env ?? "").includes("posx.jpg"));
+    check(s.error === null, `the Creek example loads from examples/ (${s.env}, ${s.error ?? "no error"})`);
+
+    // Save PNG: F12 downloads the view at its size, the picture on screen.
+    await page.mouse.move(s.view[0] + s.view[2] / 2, s.view[1] + 20);
+    const [download] = await Promise.all([
+      page.waitForEvent("download", { timeout: 60000 }),
+      page.keyboard.press("F12"),
+    ]);
+    const exported = path.join(artifacts, `${mode}-export.png`);
+    await download.saveAs(exported);
+    const png = PNG.sync.read(fs.readFileSync(exported));
+    const [vx2, vy2, vw2, vh2] = s.view.map(Math.round);
+    check(png.width === vw2 && png.height === vh2, `the PNG is the view's size (${png.width}x${png.height}, view ${vw2}x${vh2})`);
+    const shown = PNG.sync.read(await page.screenshot({ clip: { x: vx2, y: vy2, width: vw2, height: vh2 } }));
+    let diff = 0;
+    for (let i = 0; i < png.data.length; i += 4) {
+      for (let c = 0; c < 3; c++) diff += Math.abs(png.data[i + c] - shown.data[i + c]);
+    }
+    diff /= (png.data.length / 4) * 3;
+    check(diff < 8, `and the picture on screen (mean difference ${diff.toFixed(2)} of 255)`);
+    s = await settle(page, (s) => (s.status ?? "").startsWith("saved"));
+    check(/saved envmap-\d+x\d+\.png/.test(s.status), `the status line says so (${s.status})`);
+
     // The benchmark page (scripts/web-bench.sh runs it at length): a few frames, each
     // read back, on the default scene with the panel hidden; the read-back pixel is the
     // middle of the view, which the default camera fills with the red sphere.

@@ -12,6 +12,9 @@
 //!   `loadEnvironment("builtin:debug")`, and `redraw()` (egui draws only on change);
 //! - `setSidePanel(shown)`, `setSkybox(on)`, `setObject("sphere" | "cube" | "none")`,
 //!   `setContinuous(on)` (redraw every frame), `setLayers(on)`;
+//! - `openExample(name)`: one of the Examples menu's files, fetched from beside the page
+//!   (`state().openFiles` is where the "Open files…" button is, in CSS pixels, for a test
+//!   to click it; `state().status` the status line's message);
 //! - `startBench(frames, warmup)` and `benchResult()`: the benchmark (see `app::bench`),
 //!   its result as JSON `{frames, median_ms, p95_ms, min_ms, max_ms, pixel, error}`, or
 //!   null while it runs.
@@ -104,6 +107,8 @@ impl WebHandle {
             // The 3D view drawn straight into egui's pass (else into a texture, blitted).
             "drawnIntoPass": app.drawn_into_pass(),
             "error": app.last_error(),
+            "status": app.status(),
+            "openFiles": app.open_files_rect().map(|r| [r.center().x, r.center().y]),
             "backend": app.backend(),
             "view": view,
             "skyBehindCamera": app.sky_behind_camera(),
@@ -173,6 +178,12 @@ impl WebHandle {
     pub fn load_environment(&self, spec: String) -> Result<(), JsValue> {
         self.app()?.request_load(spec);
         Ok(())
+    }
+
+    /// Open one of the bundled examples by its name in the Examples menu.
+    #[wasm_bindgen(js_name = openExample)]
+    pub fn open_example(&self, name: String) -> Result<(), JsValue> {
+        self.app()?.open_example(&name).map_err(|e| JsValue::from_str(&e))
     }
 
     /// Open the comparison with the ray-traced truth (builtin:room), as the panel's button

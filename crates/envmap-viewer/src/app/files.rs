@@ -1,7 +1,8 @@
 //! The platform differences in opening files. On the desktop, native dialogs (rfd) and
-//! drops give paths, loaded on a worker thread. In the browser there are no paths: async
-//! pickers and drops hand over contents, which arrive later through the app's incoming
-//! channel ([`ViewerApp::poll_loading`] takes them).
+//! drops give paths, loaded on a worker thread; where no dialog can be shown, the path
+//! field takes over. In the browser there are no paths: the page's own file chooser (a
+//! hidden file input), drops and fetched examples hand over contents, which arrive later
+//! through the app's incoming channel ([`ViewerApp::poll_loading`] takes them).
 //!
 //! In the browser each pick or drop is numbered when it starts: a read that finishes
 //! after a newer request of its kind was made is dropped, so the last file chosen wins,
@@ -63,40 +64,43 @@ async fn read_within(
     Ok(out)
 }
 
+/// A JavaScript error as words.
+#[cfg(target_arch = "wasm32")]
+fn js_error(e: wasm_bindgen::JsValue) -> String {
+    e.as_string().unwrap_or_else(|| format!("{e:?}"))
+}
+
+/// The bytes at `url`, relative to the page.
+#[cfg(target_arch = "wasm32")]
+pub(crate) async fn fetch(url: &str) -> Result<Vec<u8>, String> {
+    use wasm_bindgen::JsCast;
+    use wasm_bindgen_futures::JsFuture;
+    let window = web_sys::window().ok_or("no window")?;
+    let response = JsFuture::from(window.fetch_with_str(url)).await.map_err(js_error)?;
+    let response: web_sys::Response = response.dyn_into().map_err(js_error)?;
+    if !response.ok() {
+        return Err(format!("HTTP {}", response.status()));
+    }
+    let buffer = JsFuture::from(response.array_buffer().map_err(js_error)?).await.map_err(js_error)?;
+    Ok(js_sys::Uint8Array::new(&buffer).to_vec())
+}
+
+/// How long a native dialog that was really shown takes at least: one that comes back
+/// sooner found no portal or zenity to show it (rfd says nothing else).
+#[cfg(not(target_arch = "wasm32"))]
+const NO_DIALOG: std::time::Duration = std::time::Duration::from_millis(300);
+
 impl ViewerApp {
     /// The buttons that open an environment: a file or a folder on the desktop, one or six
     /// files in the browser.
     pub(super) fn open_environment_buttons(&mut self, ui: &mut egui::Ui, now: f64) {
         #[cfg(target_arch = "wasm32")]
-        if ui.button("Open files…").on_hover_text("One cross, strip or 2:1 panorama, or six faces").clicked()
         {
-            let (tx, ctx, seq, budget) = (
-                self.incoming_tx.clone(),
-                ui.ctx().clone(),
-                self.request(false),
-                self.settings.memory_budget,
-            );
-            wasm_bindgen_futures::spawn_local(async move {
-                let picked = rfd::AsyncFileDialog::new()
-                    .add_filter("environments", &["png", "jpg", "jpeg", "hdr", "exr", "ktx2"])
-                    .pick_files()
-                    .await;
-                if let Some(handles) = picked {
-                    let reads = handles
-                        .iter()
-                        .map(|h| {
-                            let read: Read = Box::pin(async move { Ok(h.read().await) });
-                            (h.file_name(), h.inner().size() as u64, read)
-                        })
-                        .collect();
-                    let source = match read_within(reads, budget).await {
-                        Ok(files) => Source::Files(files),
-                        Err(e) => Source::Failed(e),
-                    };
-                    let _ = tx.send(Incoming { seq, model: false, source });
-                    ctx.request_repaint();
-                }
-            });
+            let r = ui.button("Open files…").on_hover_text("One cross, strip or 2:1 panorama, or six faces");
+            self.open_files_rect = Some(r.rect);
+            if r.clicked() {
+                self.pick_in_browser(ui.ctx(), false);
+            }
         }
         #[cfg(not(target_arch = "wasm32"))]
         {
@@ -104,54 +108,126 @@ impl ViewerApp {
                 .button("Open file…")
                 .on_hover_text("A cross, strip or 2:1 panorama image, or a KTX2 cube map")
                 .clicked()
-                && let Some(path) = rfd::FileDialog::new()
-                    .add_filter("environments", &["png", "jpg", "jpeg", "hdr", "exr", "ktx2"])
-                    .pick_file()
             {
-                self.load(ui.ctx(), path.display().to_string(), now);
+                let asked = web_time::Instant::now();
+                let picked = rfd::FileDialog::new()
+                    .add_filter("environments", &["png", "jpg", "jpeg", "hdr", "exr", "ktx2"])
+                    .pick_file();
+                self.picked(ui.ctx(), picked, asked, now);
             }
             if ui.button("Open folder…").on_hover_text("Six faces: posx…negz, px…nz or right…back").clicked()
-                && let Some(path) = rfd::FileDialog::new().pick_folder()
             {
-                self.load(ui.ctx(), path.display().to_string(), now);
+                let asked = web_time::Instant::now();
+                let picked = rfd::FileDialog::new().pick_folder();
+                self.picked(ui.ctx(), picked, asked, now);
             }
         }
         let _ = now;
     }
 
+    /// Open what a native dialog gave; where none could be shown, say so and hand the
+    /// keys to the path field.
+    #[cfg(not(target_arch = "wasm32"))]
+    fn picked(
+        &mut self,
+        ctx: &egui::Context,
+        picked: Option<std::path::PathBuf>,
+        asked: web_time::Instant,
+        now: f64,
+    ) {
+        match picked {
+            Some(path) => self.open_path(ctx, path.display().to_string(), now),
+            None if asked.elapsed() < NO_DIALOG => {
+                self.last_error = Some(
+                    "no file dialog can be shown here (no desktop portal or zenity): type or paste \
+                     the path in the field under the buttons, or drop the file onto the window"
+                        .into(),
+                );
+                self.focus_path = true;
+            }
+            // Cancelled.
+            None => {}
+        }
+    }
+
     /// The button that opens a glTF model.
     pub(super) fn open_model_button(&mut self, ui: &mut egui::Ui, now: f64) {
         #[cfg(not(target_arch = "wasm32"))]
-        if ui.button("Open model…").on_hover_text("A glTF model: .gltf or .glb").clicked()
-            && let Some(path) = rfd::FileDialog::new().add_filter("glTF", &["gltf", "glb"]).pick_file()
-        {
-            self.settings.material.f0_from_model = true;
-            self.load_model(ui.ctx(), path.display().to_string(), now);
+        if ui.button("Open model…").on_hover_text("A glTF model: .gltf or .glb").clicked() {
+            let asked = web_time::Instant::now();
+            let picked = rfd::FileDialog::new().add_filter("glTF", &["gltf", "glb"]).pick_file();
+            self.picked(ui.ctx(), picked, asked, now);
         }
         #[cfg(target_arch = "wasm32")]
         if ui.button("Open model…").on_hover_text("A .glb, or a .gltf with embedded data").clicked() {
-            let (tx, ctx, seq, budget) =
-                (self.incoming_tx.clone(), ui.ctx().clone(), self.request(true), self.settings.memory_budget);
-            wasm_bindgen_futures::spawn_local(async move {
-                if let Some(h) =
-                    rfd::AsyncFileDialog::new().add_filter("glTF", &["gltf", "glb"]).pick_file().await
-                {
-                    let read: Read = Box::pin(async { Ok(h.read().await) });
-                    let source =
-                        match read_within(vec![(h.file_name(), h.inner().size() as u64, read)], budget).await
-                        {
-                            Ok(mut files) => {
-                                let (name, bytes) = files.remove(0);
-                                Source::ModelBytes(name, bytes)
-                            }
-                            Err(e) => Source::Failed(e),
-                        };
-                    let _ = tx.send(Incoming { seq, model: true, source });
-                    ctx.request_repaint();
-                }
-            });
+            self.pick_in_browser(ui.ctx(), true);
         }
         let _ = now;
+    }
+
+    /// Show the browser's own file chooser, with no box of ours in between: a hidden file
+    /// input, clicked within the user's click (the browser allows a chooser for a few
+    /// seconds after one). The files load as soon as they are chosen.
+    #[cfg(target_arch = "wasm32")]
+    fn pick_in_browser(&mut self, ctx: &egui::Context, model: bool) {
+        use wasm_bindgen::JsCast;
+        let (tx, ctx, seq, budget) =
+            (self.incoming_tx.clone(), ctx.clone(), self.request(model), self.settings.memory_budget);
+        let accept = if model { ".gltf,.glb" } else { ".png,.jpg,.jpeg,.hdr,.exr,.ktx2" };
+        let shown = (|| -> Result<(), String> {
+            let doc = web_sys::window().and_then(|w| w.document()).ok_or("no document")?;
+            let input: web_sys::HtmlInputElement = match doc.get_element_by_id("envmap-file-input") {
+                Some(e) => e.dyn_into().map_err(|_| "envmap-file-input is not an input")?,
+                None => {
+                    let e: web_sys::HtmlInputElement =
+                        doc.create_element("input").map_err(js_error)?.dyn_into().map_err(|_| "no input")?;
+                    e.set_type("file");
+                    e.set_id("envmap-file-input");
+                    e.style().set_property("display", "none").map_err(js_error)?;
+                    doc.body().ok_or("no body")?.append_child(&e).map_err(js_error)?;
+                    e
+                }
+            };
+            input.set_accept(accept);
+            input.set_multiple(!model);
+            // So that choosing the same file again is a change too.
+            input.set_value("");
+            let chosen = input.clone();
+            let on_change = wasm_bindgen::closure::Closure::once_into_js(move || {
+                let Some(list) = chosen.files() else { return };
+                let files: Vec<web_sys::File> = (0..list.length()).filter_map(|k| list.get(k)).collect();
+                wasm_bindgen_futures::spawn_local(async move {
+                    let reads = files
+                        .iter()
+                        .map(|f| {
+                            let read: Read = Box::pin(async move {
+                                let buffer = wasm_bindgen_futures::JsFuture::from(f.array_buffer())
+                                    .await
+                                    .map_err(js_error)?;
+                                Ok(js_sys::Uint8Array::new(&buffer).to_vec())
+                            });
+                            (f.name(), f.size() as u64, read)
+                        })
+                        .collect();
+                    let source = match read_within(reads, budget).await {
+                        Ok(mut files) if model => {
+                            let (name, bytes) = files.remove(0);
+                            Source::ModelBytes(name, bytes)
+                        }
+                        Ok(files) => Source::Files(files),
+                        Err(e) => Source::Failed(e),
+                    };
+                    let _ = tx.send(Incoming { seq, model, source });
+                    ctx.request_repaint();
+                });
+            });
+            input.set_onchange(Some(on_change.unchecked_ref()));
+            input.click();
+            Ok(())
+        })();
+        if let Err(e) = shown {
+            self.last_error = Some(format!("cannot show the file chooser: {e}"));
+        }
     }
 
     /// Load what was dropped onto the window this frame: a model, a folder of faces or an
@@ -161,13 +237,7 @@ impl ViewerApp {
         #[cfg(not(target_arch = "wasm32"))]
         if let Some(file) = dropped.first() {
             // A model, a folder of faces or an environment image: the path says which.
-            let path = file.path().display().to_string();
-            if Source::is_model_name(&path) {
-                self.settings.material.f0_from_model = true;
-                self.load_model(ui.ctx(), path, now);
-            } else {
-                self.load(ui.ctx(), path, now);
-            }
+            self.open_path(ui.ctx(), file.path().display().to_string(), now);
         }
         #[cfg(target_arch = "wasm32")]
         if !dropped.is_empty() {

@@ -1,10 +1,13 @@
 //! The viewer's app: its state and `eframe::App`. The rest of the UI is in rooms of its
 //! own: `panel` (one file a section of the side panel), `view3d` (the 3D view and
-//! camera input), `inspect` (a clicked ray and its readout), `input` (shortcuts and drops), `history` (undo and redo), `files` (native dialogs against the
+//! camera input), `inspect` (a clicked ray and its readout), `input` (shortcuts and drops), `examples` (the bundled files' menu), `history` (undo and redo), `files` (native dialogs against the
 //! browser's async files), `loading` (background loads and preparation), `status`
 //! `windows` (help, screenshots, Render) and `truth` (against the ray-traced truth).
 
 mod bench;
+mod examples;
+#[cfg(target_arch = "wasm32")]
+mod export;
 mod files;
 mod history;
 mod input;
@@ -104,7 +107,6 @@ pub struct ViewerApp {
     truth: truth::Truth,
     // The environment on show only holds the place of the one asked for at start.
     placeholder_env: bool,
-    #[cfg_attr(target_arch = "wasm32", allow(dead_code))]
     show_render: bool,
     env_text: String,
     #[cfg_attr(target_arch = "wasm32", allow(dead_code))]
@@ -152,6 +154,13 @@ pub struct ViewerApp {
     selected: usize,
     // Undo and redo of the settings.
     history: history::History,
+    // Give the keyboard to the path field (no file dialog could be shown).
+    focus_path: bool,
+    // The browser's Save PNG, while one is being saved.
+    #[cfg(target_arch = "wasm32")]
+    export: std::sync::Arc<export::Export>,
+    // Where the browser's "Open files…" button was drawn (the page's tests click it).
+    open_files_rect: Option<egui::Rect>,
 }
 
 impl ViewerApp {
@@ -205,6 +214,10 @@ impl ViewerApp {
             drawn_into_pass: false,
             selected: 0,
             history: history::History::default(),
+            focus_path: false,
+            #[cfg(target_arch = "wasm32")]
+            export: Default::default(),
+            open_files_rect: None,
             env_text: settings.env.clone(),
             settings,
             loading_env: None,
@@ -320,6 +333,16 @@ impl ViewerApp {
     /// The last error shown to the user.
     pub fn last_error(&self) -> Option<&str> {
         self.last_error.as_deref()
+    }
+
+    /// What the status line says (the last success: saved, undone…).
+    pub fn status(&self) -> Option<&str> {
+        self.status.as_deref()
+    }
+
+    /// Where the browser's "Open files…" button was drawn last, in points.
+    pub fn open_files_rect(&self) -> Option<egui::Rect> {
+        self.open_files_rect
     }
 
     /// Whether an environment is being loaded.
@@ -516,7 +539,6 @@ impl eframe::App for ViewerApp {
         self.toast(&ctx);
         self.record_history(&ctx);
 
-        #[cfg(not(target_arch = "wasm32"))]
         if self.take_screenshot {
             self.take_screenshot = false;
             if let Some(r) = self.view_rect {
@@ -526,6 +548,8 @@ impl eframe::App for ViewerApp {
                 self.screenshot(frame, size, "envmap");
             }
         }
+        #[cfg(target_arch = "wasm32")]
+        self.poll_export();
         if let Some(sync) = self.frame_sync.take() {
             sync.failed("a frame of the benchmark drew no 3D view to read back".into());
         }

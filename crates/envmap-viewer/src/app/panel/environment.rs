@@ -22,14 +22,18 @@ impl ViewerApp {
             self.open_environment_buttons(ui, now);
         });
         ui.horizontal(|ui| {
+            self.examples_menu(ui, now);
             let edit = ui.add(
                 egui::TextEdit::singleline(&mut self.env_text)
-                    .hint_text("path or builtin:NAME")
+                    .hint_text("path (an environment or a .glb) or builtin:NAME")
                     .desired_width(f32::INFINITY),
             );
+            if std::mem::take(&mut self.focus_path) {
+                edit.request_focus();
+            }
             if edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter)) {
                 let spec = self.env_text.trim().to_string();
-                self.load(ui.ctx(), spec, now);
+                self.open_path(ui.ctx(), spec, now);
             }
         });
         ui.label(egui::RichText::new("Or drop a file or folder onto the window.").weak());

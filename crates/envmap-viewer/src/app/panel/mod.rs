@@ -8,7 +8,6 @@ mod fresnel;
 mod material;
 mod memory;
 mod object;
-#[cfg(not(target_arch = "wasm32"))]
 mod output;
 mod refraction;
 mod scene;
@@ -75,7 +74,6 @@ impl ViewerApp {
             self.scene_section(ui);
             ui.separator();
             self.camera_section(ui);
-            #[cfg(not(target_arch = "wasm32"))]
             self.output_section(ui);
             ui.separator();
             self.memory_section(ui);
