@@ -74,9 +74,9 @@ fn figures() -> Vec<Figure> {
         },
         Figure {
             file: "3-cube.png",
-            caption: "A cube with environment mapping (F0 = 1), from above",
-            scene: with(Shape::Cube, F0::METAL, true),
-            camera: above,
+            caption: "A tilted mirror cube (F0 = 1): each face mirrors another part",
+            scene: tilted_cube(),
+            camera: OrbitCamera { yaw_deg: 40.0, pitch_deg: 25.0, ..camera },
         },
         Figure {
             file: "4-f0-0.04.png",
@@ -109,6 +109,18 @@ fn figures() -> Vec<Figure> {
             camera,
         },
     ]
+}
+
+/// A mirror cube turned so that its faces meet the surroundings at different angles:
+/// upright, each of them mirrors the ground it stands on, and the cube reads as a floating
+/// blue square (its top, mirroring the sky).
+fn tilted_cube() -> Scene {
+    let mut o = SceneObject::new(Shape::Cube);
+    let d = f32::to_radians;
+    o.transform.rotation = glam::Quat::from_euler(glam::EulerRot::YXZ, d(30.0), d(35.0), d(20.0));
+    let mut s = Scene { object: Some(o), ..Scene::default() };
+    s.material.f0 = F0::METAL;
+    s
 }
 
 /// The contact sheet's file name.
