@@ -192,3 +192,39 @@ fn scene_files_render_and_their_mistakes_name_the_file() {
     let (o, _) = render(tmp.path(), "faces.png", &["--dynamic-faces", "7"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
+
+#[test]
+fn a_models_dynamic_cube_is_captured_at_its_centre_not_its_feet() {
+    // The teaching-tool issue: compare's "dynamic" column for the Fox matched "distant"
+    // to the last digit. The cube was captured at the model's origin, at its feet on the
+    // ground plane, which it saw edge-on; now at its bounds' centre, it sees the plane.
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenes/fox-on-a-plane.toml");
+    let sheet = tmp.path().join("fox.png");
+    let o = envmap(&[
+        "compare",
+        "--scene",
+        scene,
+        "--size",
+        "160x90",
+        "--rays",
+        "2",
+        "--out",
+        sheet.to_str().unwrap(),
+    ]);
+    if !o.status.success() && stderr(&o).contains("no GPU adapter found") && !envmap_testkit::in_ci() {
+        envmap_testkit::skip("no GPU adapter: the Fox's compare");
+        return;
+    }
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    // "NAME: mean FLIP A over the picture, B over the object"
+    let object = |name: &str| -> f64 {
+        let line =
+            text.lines().find(|l| l.starts_with(&format!("{name}:"))).unwrap_or_else(|| panic!("{text}"));
+        line.split(", ").nth(1).unwrap().split_whitespace().next().unwrap().parse().unwrap()
+    };
+    let (distant, dynamic, exact) = (object("distant"), object("dynamic"), object("exact"));
+    assert!(dynamic < distant * 0.9, "dynamic {dynamic} is no better than distant {distant}:\n{text}");
+    assert!((dynamic - exact).abs() < 0.25 * exact, "dynamic {dynamic} against exact {exact}");
+}

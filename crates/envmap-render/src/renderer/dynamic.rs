@@ -67,6 +67,21 @@ pub struct Capture<'a> {
     pub object_uniforms: &'a wgpu::Buffer,
     /// The other objects' hidden faces are culled (the frame plan's Cull step).
     pub cull: bool,
+    /// Where the cube is captured ([`capture_point`]).
+    pub centre: glam::Vec3,
+}
+
+/// Where the main object's cube is captured: its centre. A built-in shape's is its
+/// translation; a glTF model's origin is often at its feet (the Fox's is), where a
+/// capture sees the ground edge-on, so a model's is its bounds' centre.
+pub fn capture_point(
+    object: &envmap_core::SceneObject,
+    model_bounds: Option<(glam::Vec3, glam::Vec3)>,
+) -> glam::Vec3 {
+    match (object.shape.builtin(), model_bounds) {
+        (None, Some((lo, hi))) => object.transform.matrix().transform_point3((lo + hi) * 0.5),
+        _ => object.transform.translation,
+    }
 }
 
 impl DynamicCube {
@@ -186,7 +201,9 @@ impl DynamicCube {
         info: &EnvUniformInfo,
         ctx: Capture<'_>,
     ) {
-        let Some(object) = scene.object else { return };
+        if scene.object.is_none() {
+            return;
+        }
         let Capture {
             pipelines,
             resources,
@@ -194,8 +211,8 @@ impl DynamicCube {
             filters: (mips, prefilterer),
             object_uniforms,
             cull,
+            centre,
         } = ctx;
-        let centre = object.transform.translation;
         let (near, far) = envmap_core::cpu::CAPTURE_CLIP;
         let key =
             |program, variant: Variant| Key { program, variant: variant.captured(), target: Target::Capture };

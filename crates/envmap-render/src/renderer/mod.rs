@@ -404,7 +404,7 @@ impl Renderer {
         if let Some(mut u) = ObjectUniforms::new(scene, camera, aspect, &main_info) {
             if let (true, Some(object)) = (picture.use_dynamic, scene.object) {
                 // Depth-corrected lookups measure from the capture point.
-                let centre = object.transform.translation;
+                let centre = dynamic::capture_point(&object, self.model.bounds);
                 u.capture = centre.extend(0.0).to_array();
                 match scene.near_bounds(centre) {
                     Some(bounds) => {
@@ -535,6 +535,7 @@ impl Renderer {
             filters: (mips, prefilterer),
             object_uniforms: &picture.object_uniforms,
             cull: self.steps.contains(Step::Cull),
+            centre: scene.object.map_or(glam::Vec3::ZERO, |o| dynamic::capture_point(&o, self.model.bounds)),
         };
         cube.capture(device, queue, scene, info, ctx);
         Ok(())
