@@ -1,7 +1,9 @@
-//! Every command the README shows runs as pasted: each `envmap ...` line of its `sh`
-//! blocks, in order (some use what an earlier one wrote), in a folder where the
-//! repository's `tests/` and `assets/` are where the README's paths expect them. The
-//! viewer's lines open a window, so of those only the files they name are checked.
+//! Every command the README, the tutorial and the gallery show runs as pasted: each
+//! `envmap ...` line of their `sh` blocks, in order (some use what an earlier one wrote),
+//! in a folder where the repository's `tests/` and `assets/` are where their paths expect
+//! them. The viewer's lines open a window, so of those only the files they name are
+//! checked. The tutorial's and the gallery's pictures are what their lines write
+//! (`scripts/tutorial-pictures.sh`): each line's picture must be there.
 
 #![cfg(unix)]
 // A test fails by panicking; unwrap is its assertion.
@@ -30,10 +32,22 @@ fn commands(readme: &str) -> Vec<String> {
 
 #[test]
 fn every_readme_command_runs_as_pasted() {
+    runs_as_pasted("README.md", 20, None);
+}
+
+#[test]
+fn every_tutorial_and_gallery_command_runs_as_pasted_and_made_its_picture() {
+    runs_as_pasted("docs/tutorial.md", 10, Some("docs/tutorial"));
+    runs_as_pasted("docs/gallery.md", 6, Some("docs/gallery"));
+}
+
+/// Run `page`'s commands (at least `least` of them); with `pictures`, check that each
+/// picture a line writes is in that folder, as the page shows it.
+fn runs_as_pasted(page: &str, least: usize, pictures: Option<&str>) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let readme = std::fs::read_to_string(root.join(page)).unwrap();
     let lines = commands(&readme);
-    assert!(lines.len() > 20, "only {} commands found in the README", lines.len());
+    assert!(lines.len() > least, "only {} commands found in {page}", lines.len());
     let tmp = tempfile::tempdir().unwrap();
     for dir in ["tests", "assets"] {
         std::os::unix::fs::symlink(root.join(dir), tmp.path().join(dir)).unwrap();
@@ -42,6 +56,14 @@ fn every_readme_command_runs_as_pasted() {
     for line in &lines {
         assert!(!line.contains(['"', '\'', '$', '|', '>']), "not a plain command line: {line}");
         let args: Vec<&str> = line.split_whitespace().skip(1).collect();
+        if let (Some(dir), Some(k)) = (pictures, args.iter().position(|a| *a == "--out")) {
+            let shown = Path::new(dir).join(args[k + 1]);
+            if !root.join(&shown).is_file()
+                || !readme.contains(shown.strip_prefix("docs").unwrap().to_str().unwrap())
+            {
+                failures.push(format!("{line}: {page} does not show its picture {}", shown.display()));
+            }
+        }
         let viewer = args.first().is_none_or(|a| a.starts_with('-'));
         if viewer {
             for a in args.iter().filter(|a| a.contains('/') && !a.starts_with("builtin:")) {
@@ -70,5 +92,5 @@ fn every_readme_command_runs_as_pasted() {
         }
         assert!(took < Duration::from_secs(300), "{line} took {took:?}");
     }
-    assert!(failures.is_empty(), "README commands that fail as pasted:\n{}", failures.join("\n"));
+    assert!(failures.is_empty(), "{page}'s commands that fail as pasted:\n{}", failures.join("\n"));
 }
