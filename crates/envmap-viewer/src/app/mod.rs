@@ -103,8 +103,9 @@ pub struct ViewerApp {
     ready: Option<(String, PreparedEnvironment)>,
     dt_history: Vec<f32>,
     show_help: bool,
-    // The comparison with the ray-traced truth (its window).
+    // The comparison with the ray-traced truth (its window), and the view it was made for.
     truth: truth::Truth,
+    truth_for: Option<truth::View>,
     // The environment on show only holds the place of the one asked for at start.
     placeholder_env: bool,
     show_render: bool,
@@ -239,6 +240,7 @@ impl ViewerApp {
             dt_history: Vec::new(),
             show_help: false,
             truth: truth::Truth::default(),
+            truth_for: None,
             placeholder_env: false,
             show_render: false,
             screenshot_dir: options.screenshot_dir.unwrap_or_else(|| PathBuf::from(".")),

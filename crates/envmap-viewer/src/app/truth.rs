@@ -22,6 +22,9 @@ pub(crate) struct Computed {
     pub columns: usize,
 }
 
+/// What a comparison was made for: the scene, the camera and the environment.
+pub(crate) type View = (Scene, OrbitCamera, Option<String>);
+
 /// The window's state.
 #[derive(Default)]
 pub(crate) enum Truth {
@@ -88,6 +91,11 @@ pub(crate) fn compute(
 }
 
 impl ViewerApp {
+    /// The view a comparison started now would be made for.
+    fn truth_view(&self) -> View {
+        (self.settings.scene(), self.settings.camera, self.env.as_ref().map(|e| e.label.clone()))
+    }
+
     /// Whether the environment on show is the room, whose walls the tracer knows as
     /// geometry (any other is traced as an environment at infinity).
     pub(super) fn traced_room(&self) -> bool {
@@ -96,6 +104,7 @@ impl ViewerApp {
 
     /// Start the comparison for the current view.
     pub(super) fn start_truth(&mut self) {
+        self.truth_for = Some(self.truth_view());
         let Some(env) = self.prepared.clone() else {
             self.truth = Truth::Failed("the environment is still loading".into());
             return;
@@ -150,6 +159,12 @@ impl ViewerApp {
         if matches!(self.truth, Truth::Closed) {
             return;
         }
+        let changed = self.truth_for.as_ref() != Some(&self.truth_view());
+        if changed && matches!(self.truth, Truth::Failed(_)) {
+            // The error was the old view's: the change may have removed its cause (a
+            // material the tracer cannot follow, an environment still loading).
+            self.start_truth();
+        }
         let mut open = true;
         let mut again = false;
         let screen = ctx.content_rect();
@@ -159,9 +174,14 @@ impl ViewerApp {
             .default_width(screen.width() * 0.8)
             .max_height(screen.height() * 0.9);
         window.show(ctx, |ui| {
-            if !matches!(self.truth, Truth::Running(_)) && ui.button("Again, for this view").clicked() {
-                again = true;
-            }
+            ui.horizontal(|ui| {
+                if !matches!(self.truth, Truth::Running(_)) && ui.button("Again, for this view").clicked() {
+                    again = true;
+                }
+                if changed && matches!(self.truth, Truth::Shown(..)) {
+                    ui.label(egui::RichText::new("the view has changed since these were made").weak());
+                }
+            });
             match &self.truth {
                 Truth::Running(_) => {
                     ui.horizontal(|ui| {

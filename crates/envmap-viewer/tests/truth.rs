@@ -1,0 +1,42 @@
+//! The truth window follows the view: an error it showed goes once a change removes its
+//! cause (it kept a stale error after the material changed), and pictures made for an
+//! older view say so.
+
+// A test fails by panicking; unwrap is its assertion.
+#![allow(clippy::unwrap_used)]
+
+mod support;
+use envmap_viewer::ViewerOptions;
+use support::{click_label, settle, viewer, wait_for_truth};
+
+#[test]
+fn a_stale_error_goes_when_the_view_changes_and_old_pictures_say_so() {
+    let Some(mut h) = viewer(ViewerOptions { fresh: true, ..Default::default() }) else { return };
+    settle(&mut h);
+    // A glTF model: the CPU reference cannot draw it, so the comparison fails.
+    let boxed = envmap_testkit::data::data("gltf/Box/Box.glb").unwrap();
+    let ctx = h.ctx.clone();
+    h.state_mut().load_model(&ctx, boxed.display().to_string(), 0.0);
+    support::wait_until(&mut h, (600, std::time::Duration::from_millis(20)), "the model", |a| {
+        !a.is_loading()
+    });
+    click_label(&mut h, "Compare with the ray-traced truth");
+    h.run_steps(1);
+    wait_for_truth(&mut h);
+    let e = h.state().truth().unwrap().unwrap_err();
+    assert!(!e.is_empty());
+    // Back to the sphere: the error was the model's, and goes without a click.
+    click_label(&mut h, "Sphere");
+    h.run_steps(2);
+    wait_for_truth(&mut h);
+    let shown = h.state().truth().unwrap();
+    assert!(shown.is_ok(), "the error stayed after the change: {shown:?}");
+    // A change after the pictures: they stay, marked as the old view's.
+    use egui_kittest::kittest::Queryable;
+    assert!(h.query_by_label("the view has changed since these were made").is_none());
+    // (Set directly: the window covers the panel's presets.)
+    h.state_mut().settings_mut().material.f0 = envmap_core::F0::METAL;
+    h.run_steps(2);
+    h.get_by_label("the view has changed since these were made");
+    assert!(h.state().truth().unwrap().is_ok(), "no new run for a change after a success");
+}
