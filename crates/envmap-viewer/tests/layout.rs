@@ -99,3 +99,35 @@ fn controls_stay_where_they_were_whatever_is_said_or_switched() {
     assert!(h.state().last_error().is_none(), "a success clears the error");
     check(&h, "the error cleared");
 }
+
+#[test]
+fn every_section_in_one_tall_picture() {
+    // For a person to look at (target/snapshots/viewer-panel.png): the whole panel, each
+    // section with its Reset, in a window tall enough to need no scrolling.
+    let Some(mut h) = viewer(ViewerOptions { fresh: true, ..Default::default() }) else { return };
+    settle(&mut h);
+    h.set_size(egui::vec2(1000.0, 1750.0));
+    h.run_steps(4);
+    let heading = |h: &egui_kittest::Harness<'static, envmap_viewer::ViewerApp>, name: &str| {
+        h.get_by_label(name).rect()
+    };
+    let names = [
+        "Environment",
+        "Object",
+        "Fresnel",
+        "Material",
+        "Lighting and display",
+        "Refraction",
+        "Scene and probes",
+        "Camera",
+        "Output",
+        "Memory",
+    ];
+    let tops: Vec<f32> = names.iter().map(|n| heading(&h, n).top()).collect();
+    assert!(tops.windows(2).all(|w| w[0] < w[1]), "sections out of order: {names:?} at {tops:?}");
+    let bottom = h.state().view_rect().unwrap().bottom();
+    assert!(*tops.last().unwrap() < bottom, "the Memory section is below the window ({tops:?}, {bottom})");
+    let dir = envmap_testkit::snapshot::failure_dir();
+    std::fs::create_dir_all(&dir).unwrap();
+    h.render().unwrap().save(dir.join("viewer-panel.png")).unwrap();
+}
