@@ -17,6 +17,7 @@ pub struct Blitter {
     pipeline: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
     sampler: wgpu::Sampler,
+    linear: wgpu::Sampler,
     uniforms: wgpu::Buffer,
     raw: bool,
 }
@@ -51,6 +52,13 @@ impl Blitter {
         // The source has exactly the viewport's size: nearest is an exact copy.
         let sampler =
             device.create_sampler(&wgpu::SamplerDescriptor { label: Some("blit"), ..Default::default() });
+        // A source smaller than the viewport (the viewer's resolution scale) is filtered up.
+        let linear = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("blit, scaled up"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
         let raw = raw && !format.is_srgb();
         let u = BlitUniforms { encode_srgb: (!format.is_srgb() && !raw) as u32, _pad: [0; 3] };
         let uniforms = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -58,7 +66,7 @@ impl Blitter {
             contents: bytemuck::bytes_of(&u),
             usage: wgpu::BufferUsages::UNIFORM,
         });
-        Ok(Blitter { pipeline, layout, sampler, uniforms, raw })
+        Ok(Blitter { pipeline, layout, sampler, linear, uniforms, raw })
     }
 
     /// Whether sources may be copied code for code into targets of `format` on `adapter`:
@@ -80,15 +88,27 @@ impl Blitter {
         texture.create_view(&wgpu::TextureViewDescriptor { format, ..Default::default() })
     }
 
-    /// A bind group that blits from `source`.
+    /// A bind group that blits from `source`, of the viewport's size.
     pub fn bind(&self, device: &wgpu::Device, source: &wgpu::TextureView) -> wgpu::BindGroup {
+        self.bind_filtered(device, source, false)
+    }
+
+    /// A bind group that blits from `source`; with `scaled`, a source smaller than the
+    /// viewport, filtered up bilinearly (else read nearest, an exact copy).
+    pub fn bind_filtered(
+        &self,
+        device: &wgpu::Device,
+        source: &wgpu::TextureView,
+        scaled: bool,
+    ) -> wgpu::BindGroup {
+        let sampler = if scaled { &self.linear } else { &self.sampler };
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("blit"),
             layout: &self.layout,
             entries: &[
                 wgpu::BindGroupEntry { binding: 0, resource: self.uniforms.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(source) },
-                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(&self.sampler) },
+                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::Sampler(sampler) },
             ],
         })
     }

@@ -25,6 +25,8 @@ struct Slot {
     ready: bool,
     // Drawn straight into egui's pass this frame (Renderer::draw_into), not blitted.
     direct: bool,
+    // Drawn smaller than its pane, filtered up (the resolution scale).
+    scaled: bool,
     // For the benchmark's readback of a frame drawn into egui's pass: the view's middle
     // pixel drawn again, alone, into a texture of egui's format and the view's size.
     probe: Option<wgpu::Texture>,
@@ -239,6 +241,7 @@ impl ViewerGpu {
                 raw: None,
                 ready: false,
                 direct: false,
+                scaled: false,
                 probe: None,
             });
         }
@@ -253,7 +256,12 @@ impl ViewerGpu {
             slot.probe = None;
             slot.size = cb.size;
         }
-        slot.direct = self.renderer.prepare_into(&mut slot.picture, device, queue);
+        if slot.scaled != cb.scaled {
+            // Its blit reads with the other filter.
+            slot.texture = None;
+            slot.scaled = cb.scaled;
+        }
+        slot.direct = !cb.scaled && self.renderer.prepare_into(&mut slot.picture, device, queue);
         if slot.direct {
             self.renderer.encode_layer(&slot.picture, encoder)?;
             slot.ready = true;
@@ -281,7 +289,7 @@ impl ViewerGpu {
                 view_formats: &view_formats,
             });
             let view = texture.create_view(&Default::default());
-            let bind = self.blitter.bind(device, &self.blitter.source_view(&texture));
+            let bind = self.blitter.bind_filtered(device, &self.blitter.source_view(&texture), cb.scaled);
             slot.texture = Some((view, bind));
             slot.raw = Some(texture);
         }
@@ -516,6 +524,9 @@ pub struct ViewCallback {
     pub sync: Option<Arc<FrameSync>>,
     /// Warm up a pipeline variant after this frame (not during a benchmark).
     pub warm: bool,
+    /// `size` is smaller than the pane (the resolution scale): drawn into a texture and
+    /// filtered up, never straight into egui's pass.
+    pub scaled: bool,
 }
 
 impl egui_wgpu::CallbackTrait for ViewCallback {

@@ -113,6 +113,10 @@ pub struct Settings {
     pub memory_budget: u64,
     /// Face size environments are resampled to while they load (`--face-size`).
     pub face_size: Option<u32>,
+    /// The most of the view's pixels the 3D view is drawn at, 0.25 to 1.
+    pub resolution_scale: f32,
+    /// Lower the resolution while frames are slow (`app::resolution`).
+    pub auto_resolution: bool,
 }
 
 impl Default for Settings {
@@ -141,6 +145,8 @@ impl Default for Settings {
             show_probe_box: true,
             memory_budget: envmap_core::load::DEFAULT_MEMORY_BUDGET,
             face_size: None,
+            resolution_scale: 1.0,
+            auto_resolution: true,
         }
     }
 }
@@ -223,6 +229,9 @@ impl Settings {
         self.memory_budget =
             self.memory_budget.clamp(Self::MEMORY_BUDGET_RANGE.0, Self::MEMORY_BUDGET_RANGE.1);
         self.face_size = self.face_size.filter(|s| (1..=16384).contains(s));
+        if !(0.25..=1.0).contains(&self.resolution_scale) {
+            self.resolution_scale = d.resolution_scale;
+        }
         self
     }
 

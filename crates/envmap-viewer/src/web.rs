@@ -12,6 +12,7 @@
 //!   `loadEnvironment("builtin:debug")`, and `redraw()` (egui draws only on change);
 //! - `setSidePanel(shown)`, `setSkybox(on)`, `setObject("sphere" | "cube" | "none")`,
 //!   `setContinuous(on)` (redraw every frame), `setLayers(on)`;
+//! - `setResolution(scale, auto)`: the resolution scale (the bench page's `&scale=`);
 //! - `openExample(name)`: one of the Examples menu's files, fetched from beside the page
 //!   (`state().openFiles` is where the "Open files…" button is, in CSS pixels, for a test
 //!   to click it; `state().status` the status line's message);
@@ -108,6 +109,7 @@ impl WebHandle {
             "drawnIntoPass": app.drawn_into_pass(),
             "error": app.last_error(),
             "status": app.status(),
+            "resolutionScale": app.resolution_scale(),
             "openFiles": app.open_files_rect().map(|r| [r.center().x, r.center().y]),
             "backend": app.backend(),
             "view": view,
@@ -177,6 +179,18 @@ impl WebHandle {
     #[wasm_bindgen(js_name = loadEnvironment)]
     pub fn load_environment(&self, spec: String) -> Result<(), JsValue> {
         self.app()?.request_load(spec);
+        Ok(())
+    }
+
+    /// Draw the 3D view at `scale` of its pixels (0.25 to 1), and whether to lower it by
+    /// itself while frames are slow (the benchmark fixes it).
+    #[wasm_bindgen(js_name = setResolution)]
+    pub fn set_resolution(&self, scale: f32, auto: bool) -> Result<(), JsValue> {
+        let mut app = self.app()?;
+        let s = app.settings_mut();
+        s.resolution_scale = if scale.is_finite() { scale.clamp(0.25, 1.0) } else { 1.0 };
+        s.auto_resolution = auto;
+        app.request_repaint();
         Ok(())
     }
 

@@ -14,6 +14,7 @@ mod input;
 mod inspect;
 mod loading;
 mod panel;
+mod resolution;
 mod status;
 mod truth;
 mod view3d;
@@ -155,6 +156,8 @@ pub struct ViewerApp {
     selected: usize,
     // Undo and redo of the settings.
     history: history::History,
+    // The scale the 3D view is drawn at now (the automatic one follows frame times).
+    resolution: resolution::Resolution,
     // Give the keyboard to the path field (no file dialog could be shown).
     focus_path: bool,
     // The browser's Save PNG, while one is being saved.
@@ -215,6 +218,7 @@ impl ViewerApp {
             drawn_into_pass: false,
             selected: 0,
             history: history::History::default(),
+            resolution: Default::default(),
             focus_path: false,
             #[cfg(target_arch = "wasm32")]
             export: Default::default(),
@@ -402,6 +406,11 @@ impl ViewerApp {
         self.drawn_into_pass
     }
 
+    /// The scale the 3D view is drawn at now (1: every pixel).
+    pub fn resolution_scale(&self) -> f32 {
+        self.resolution.scale
+    }
+
     /// Whether pipeline variants one change away from the scene are still being made.
     pub fn is_warming(&self) -> bool {
         self.warming
@@ -475,6 +484,7 @@ impl eframe::App for ViewerApp {
                 self.dt_history.remove(0);
             }
         }
+        self.update_resolution();
         let now = ui.input(|i| i.time);
         let orbiting = self.animate(dt);
         self.poll_loading(frame.wgpu_render_state(), &ui.ctx().clone(), now);

@@ -34,6 +34,10 @@ impl ViewerApp {
                 );
                 ui.label(format!("{}: 6 × {}² {kind}", env.label, env.size)).on_hover_text(hover);
             }
+            if let Some(words) = self.resolution_words() {
+                ui.separator();
+                ui.label(words).on_hover_text("The resolution scale: Lighting and display");
+            }
             ui.separator();
             ui.label(format!("F0 {}", self.settings.material.f0));
             if let Some(s) = &self.status {

@@ -141,6 +141,14 @@ impl ViewerApp {
                 continue;
             }
             let size = (size.0.min(max), size.1.min(max));
+            // The resolution scale: fewer pixels, filtered up to the pane.
+            let scale = self.resolution.scale;
+            let drawn = if scale < 0.999 {
+                let s = |v: u32| ((v as f32 * scale).round() as u32).max(1);
+                (s(size.0), s(size.1))
+            } else {
+                size
+            };
             // The benchmark's readback comes from the main view.
             let sync = if i == 0 { self.frame_sync.take() } else { None };
             // Warming up pipeline variants waits while a benchmark runs.
@@ -149,10 +157,11 @@ impl ViewerApp {
                 slot: i,
                 scene,
                 camera: self.settings.camera,
-                size,
+                size: drawn,
                 layers: self.layers,
                 sync,
                 warm,
+                scaled: drawn != size,
             };
             ui.painter().add(egui_wgpu::Callback::new_paint_callback(pane, cb));
             if cols == 1 {

@@ -50,10 +50,11 @@ pub fn viewer_on_own_device(
         egui_kittest::wgpu::create_render_state(egui_kittest::wgpu::default_wgpu_setup(), Default::default());
     let device = rs.device.clone();
     let options = ViewerOptions { fresh: true, ..options };
-    let h = Harness::builder()
+    let mut h = Harness::builder()
         .with_size(size)
         .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(rs))
         .build_eframe(move |cc| ViewerApp::new(cc, options));
+    fixed_resolution(&mut h);
     Some((h, device))
 }
 
@@ -68,8 +69,15 @@ pub fn viewer(options: ViewerOptions) -> Option<Harness<'static, ViewerApp>> {
         .with_size(egui::vec2(1000.0, 640.0))
         .wgpu()
         .build_eframe(move |cc| ViewerApp::new(cc, options));
+    fixed_resolution(&mut h);
     h.run_steps(3);
     Some(h)
+}
+
+/// Every pixel, always: the harness's frames are a quarter of a second apart, which the
+/// automatic resolution would take for a slow GPU (tests/resolution.rs tests it).
+pub fn fixed_resolution(h: &mut Harness<'static, ViewerApp>) {
+    h.state_mut().settings_mut().auto_resolution = false;
 }
 
 /// Wait (a bounded number of frames) for a background load to finish.

@@ -14,6 +14,7 @@ impl ViewerApp {
             let d = Settings::default();
             (s.diffuse_ibl, s.env_rotation_deg, s.convention, s.exposure, s.tonemap) =
                 (d.diffuse_ibl, d.env_rotation_deg, d.convention, d.exposure, d.tonemap);
+            (s.resolution_scale, s.auto_resolution) = (d.resolution_scale, d.auto_resolution);
         }
         ui.checkbox(&mut s.diffuse_ibl, "Diffuse light from the environment")
             .on_hover_text("The ambient term from the environment's irradiance (spherical harmonics)");
@@ -31,6 +32,19 @@ impl ViewerApp {
                  Unity, Babylon.js) mirror z, so its pictures are turned by 180° about +Y",
             );
         ui.add(egui::Slider::new(&mut s.exposure, -8.0..=8.0).fixed_decimals(1).text("Exposure (EV)"));
+        ui.horizontal(|ui| {
+            let mut pct = s.resolution_scale * 100.0;
+            let r = ui
+                .add(egui::Slider::new(&mut pct, 25.0..=100.0).step_by(5.0).suffix(" %").text("Resolution"));
+            r.on_hover_text("Draw the 3D view at fewer pixels and filter it up: for slow GPUs");
+            s.resolution_scale = pct / 100.0;
+        });
+        ui.checkbox(&mut s.auto_resolution, "Lower it while frames are slow").on_hover_text(format!(
+            "Down to {:.0} % while frames take over {:.0} ms, back up when they are under {:.0} ms",
+            crate::app::resolution::LOWEST * 100.0,
+            crate::app::resolution::SLOW_MS,
+            crate::app::resolution::FAST_MS
+        ));
         egui::ComboBox::from_label("Tone mapper").selected_text(tonemap_label(s.tonemap)).show_ui(ui, |ui| {
             for t in ToneMapper::ALL {
                 ui.selectable_value(&mut s.tonemap, t, tonemap_label(t));
