@@ -94,6 +94,9 @@ async function run(mode) {
     check(startError === null, `the viewer starts (${startError ?? "no error"})`);
     if (startError) return;
 
+    // Every pixel, always: SwiftShader's frames would lower the automatic resolution, and
+    // the pixel checks below want the full picture (the scale's own check is further on).
+    await page.evaluate(() => window.envmap.setResolution(1, false));
     let s = await settle(page, (s) => s.env === "builtin:sky");
     const want = mode === "webgl2" ? "Gl" : "BrowserWebGpu";
     check(s.backend === want, `runs on ${want} (got ${s.backend})`);
@@ -250,6 +253,13 @@ async function run(mode) {
     check(diff < 8, `and the picture on screen (mean difference ${diff.toFixed(2)} of 255)`);
     s = await settle(page, (s) => (s.status ?? "").startsWith("saved"));
     check(/saved envmap-\d+x\d+\.png/.test(s.status), `the status line says so (${s.status})`);
+
+    // The resolution scale: half the pixels, filtered up, and the status line says so.
+    await page.evaluate(() => window.envmap.setResolution(0.5, false));
+    s = await settle(page, (s) => s.resolutionScale === 0.5);
+    await page.screenshot({ path: path.join(artifacts, `${mode}-resolution-50.png`) });
+    check(s.error === null, `the view draws at 50 % (${s.error ?? "no error"})`);
+    await page.evaluate(() => window.envmap.setResolution(1, false));
 
     // The benchmark page (scripts/web-bench.sh runs it at length): a few frames, each
     // read back, on the default scene with the panel hidden; the read-back pixel is the
