@@ -2,7 +2,8 @@
 // the same scene drawn by three.js (tests/web/bench/three.html), in the same headless
 // Chromium, in interleaved rounds, with the floor every page pays: an empty canvas cleared
 // and presented by plain WebGPU and by WebGL2 (tests/web/bench/empty.html; EMPTY=0 leaves
-// it out). Each configuration gets a fresh browser. Prints each round, then the medians
+// it out). Each configuration gets a fresh browser (a cold profile and cache), so each
+// run also gives the first picture: from navigation to the first frame shown. Prints each round, then the medians
 // over rounds and the ratios to three.js; writes them as JSON.
 //
 // Run: node tests/web/bench.mjs DIST SKY_FACES_DIR [OUT.json]   (scripts/web-bench.sh does)
@@ -122,6 +123,7 @@ try {
       if (r.error || r.console_errors) failed = true;
       console.log(`round ${round} ${name.padEnd(28)} ` + (r.error ? `FAILED: ${r.error}` :
         `median ${r.median_ms.toFixed(1)} ms  p95 ${r.p95_ms.toFixed(1)} ms  ` +
+        `first picture ${r.first_picture_ms != null ? r.first_picture_ms.toFixed(0) : "-"} ms  ` +
         `rAF ${r.raf_ms ? r.raf_ms.toFixed(1) : "-"} ms (callback ${r.raf_cpu_ms != null ? r.raf_cpu_ms.toFixed(1) : "-"} ms)` +
         `${r.drawn_into_pass !== undefined ? `  into egui's pass ${r.drawn_into_pass}` : ""}  canvas ${r.canvas?.join("x")}  pixel ${JSON.stringify(r.pixel)}${r.samples !== undefined ? `  samples ${r.samples}` : ""}` +
         (r.console_errors ? `  console errors: ${r.console_errors.join(" | ")}` : "")));
@@ -139,15 +141,18 @@ for (const [name] of configs) {
     median_ms: median(ok.map((r) => r.median_ms)),
     p95_ms: median(ok.map((r) => r.p95_ms)),
     raf_ms: raf > 0 ? median(ok.map((r) => r.raf_ms)) : null,
+    // From navigation, cold (a fresh browser and profile each run); empty pages have none.
+    first_picture_ms: ok.every((r) => r.first_picture_ms != null) ? median(ok.map((r) => r.first_picture_ms)) : null,
   };
 }
 const three = summary["three.js"];
 console.log(`\n${size}, ${frames} frames a run (after ${warmup}), medians of ${rounds} interleaved rounds:`);
-console.log("                              read-back frame     p95   rAF frame   frame rate vs three.js (read-back / rAF)");
+console.log("                              read-back frame     p95   rAF frame   frame rate vs three.js (read-back / rAF)   first picture");
 for (const [name, s] of Object.entries(summary)) {
   const ratio = three ? `${(three.median_ms / s.median_ms).toFixed(2)}x / ${s.raf_ms ? (three.raf_ms / s.raf_ms).toFixed(2) + "x" : "-"}` : "";
   console.log(`${name.padEnd(28)} ${s.median_ms.toFixed(1).padStart(10)} ms ${s.p95_ms.toFixed(1).padStart(7)} ms ` +
-    `${s.raf_ms ? s.raf_ms.toFixed(1).padStart(8) + " ms" : "      -   "}   ${ratio}`);
+    `${s.raf_ms ? s.raf_ms.toFixed(1).padStart(8) + " ms" : "      -   "}   ${ratio.padEnd(40)}` +
+    `${s.first_picture_ms != null ? s.first_picture_ms.toFixed(0).padStart(6) + " ms" : "     -"}`);
 }
 if (outArg) fs.writeFileSync(outArg, JSON.stringify({ size, frames, warmup, rounds, summary, results }, null, 2));
 process.exit(failed ? 1 : 0);

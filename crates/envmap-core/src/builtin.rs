@@ -41,7 +41,12 @@ pub fn sky_radiance(d: Vec3, texel_angle: f32) -> Vec3 {
         let cos_sun = d.dot(sun_dir);
         // Disc of about 2.5° radius, a soft edge, and a warm glow around it.
         let disc = smoothstep(0.9988, 0.9992, cos_sun);
-        let glow = cos_sun.max(0.0).powf(48.0) * 0.55 + cos_sun.max(0.0).powf(6.0) * 0.12;
+        // cos^48 and cos^6 by squaring: no powf in the texel loop (a third of the sky's
+        // making time in the browser went to powf).
+        let k = cos_sun.max(0.0);
+        let k6 = (k * k * k) * (k * k * k);
+        let k24 = (k6 * k6) * (k6 * k6);
+        let glow = (k24 * k24) * 0.55 + k6 * 0.12;
         c += Vec3::new(1.0, 0.75, 0.45) * glow;
         c = c.lerp(Vec3::new(1.0, 0.97, 0.88), disc);
         c.min(Vec3::ONE)

@@ -3,8 +3,8 @@
 //! second becomes an undo point, so a slider's drag is one step, not a hundred.
 //!
 //! What is undone is what the panel sets. The camera is not (orbiting is looking, not
-//! editing, as in Blender), nor is whether the panel is shown, the Render size or which
-//! model file is open. An environment comes back by loading it again (from the recent
+//! editing, as in Blender), nor is whether the panel is shown, the Render size, the
+//! resolution scale (how fast to draw, not what) or which model file is open. An environment comes back by loading it again (from the recent
 //! ones when it was shown lately); until it is on screen the history waits, so that the
 //! load's arrival is not taken for a new edit that would drop the redo steps.
 
@@ -33,6 +33,8 @@ fn undoable(s: &Settings) -> Settings {
         camera: d.camera,
         side_panel: d.side_panel,
         render_size: d.render_size,
+        resolution_scale: d.resolution_scale,
+        auto_resolution: d.auto_resolution,
         model: None,
         ..s.clone()
     }
@@ -106,6 +108,8 @@ impl ViewerApp {
             camera: s.camera,
             side_panel: s.side_panel,
             render_size: s.render_size,
+            resolution_scale: s.resolution_scale,
+            auto_resolution: s.auto_resolution,
             model: s.model.clone(),
             ..target
         };

@@ -54,8 +54,10 @@ impl ViewerApp {
             return;
         }
         self.env_text = source.label();
-        // A recent environment queued for install is superseded too.
+        // A recent environment queued for install is superseded too, and so is the one
+        // asked for at start: what arrives now is a switch from what is on screen.
         self.ready = None;
+        self.placeholder_env = false;
         // The harmonics are prepared with the load when the scene shows diffuse light; what
         // depends on the format (the fallback chains) follows once the file is decoded.
         let needs = Needs { sh9: self.cpu_needs(false).sh9, ..Needs::NOTHING };

@@ -29,6 +29,9 @@ use crate::settings::{ObjectChoice, Settings};
 use envmap_core::{OrbitCamera, PreparedEnvironment, SceneChoices};
 use std::path::PathBuf;
 
+/// The face size of the sky shown while the environment asked for at start loads.
+const PLACEHOLDER_SKY: u32 = 96;
+
 /// What the comparison with the ray-traced truth shows: its pictures' captions, and one
 /// line of measured error each.
 pub type TruthShown = (Vec<String>, Vec<String>);
@@ -270,17 +273,17 @@ impl ViewerApp {
             None => app.last_error = Some("this viewer needs the wgpu renderer, which did not start".into()),
         }
         if app.gpu_ready {
-            // The built-in sky first, so that the view is never empty; then what was asked.
+            // A small built-in sky first, so that the view is never empty and the first
+            // picture comes soon (the full sky took a third of a second to make in the
+            // browser); then what was asked, the full sky included, loads as any other.
             let wanted = app.settings.env.clone();
-            let sky = envmap_core::builtin::sky(512);
+            let sky = envmap_core::builtin::sky(PLACEHOLDER_SKY);
             let sky = PreparedEnvironment::with(sky, app.cpu_needs(false));
             app.install(cc.wgpu_render_state.as_ref(), &sky, "builtin:sky");
-            if wanted != "builtin:sky" {
-                // The sky only holds the place: the wanted environment arriving is no switch
-                // the probe should follow (it keeps what was remembered or chosen).
-                app.placeholder_env = true;
-                app.load(&cc.egui_ctx, wanted, 0.0);
-            }
+            app.load(&cc.egui_ctx, wanted, 0.0);
+            // The sky only holds the place: the wanted environment arriving is no switch
+            // the probe should follow (it keeps what was remembered or chosen).
+            app.placeholder_env = true;
             // A model asked for, or the one shown last time.
             let model = options.model.clone().or_else(|| {
                 (app.settings.object == ObjectChoice::Model).then(|| app.settings.model.clone()).flatten()
