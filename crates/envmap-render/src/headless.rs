@@ -40,6 +40,24 @@ pub struct Offscreen {
     target: Option<Target>,
 }
 
+impl Target {
+    /// Copy the whole target into its readback buffer, rows padded.
+    fn copy_to_readback(&self, encoder: &mut wgpu::CommandEncoder) {
+        encoder.copy_texture_to_buffer(
+            self.texture.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &self.readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.padded_row),
+                    rows_per_image: Some(self.size.1),
+                },
+            },
+            wgpu::Extent3d { width: self.size.0, height: self.size.1, depth_or_array_layers: 1 },
+        );
+    }
+}
+
 impl Offscreen {
     fn target(&mut self, device: &wgpu::Device, size: (u32, u32)) -> &Target {
         if self.target.as_ref().is_none_or(|t| t.size != size) {
@@ -78,20 +96,7 @@ impl Offscreen {
         }
         renderer.encode_timed(picture, &mut encoder, &t.view, timer.as_deref_mut())?;
         if readback {
-            let copy = |encoder: &mut wgpu::CommandEncoder| {
-                encoder.copy_texture_to_buffer(
-                    t.texture.as_image_copy(),
-                    wgpu::TexelCopyBufferInfo {
-                        buffer: &t.readback,
-                        layout: wgpu::TexelCopyBufferLayout {
-                            offset: 0,
-                            bytes_per_row: Some(t.padded_row),
-                            rows_per_image: Some(size.1),
-                        },
-                    },
-                    wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
-                )
-            };
+            let copy = |encoder: &mut wgpu::CommandEncoder| t.copy_to_readback(encoder);
             match timer.as_deref_mut() {
                 Some(timer) => timer.around(&mut encoder, "readback copy", copy),
                 None => copy(&mut encoder),
@@ -131,18 +136,7 @@ impl Offscreen {
         let mut encoder =
             device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
         renderer.encode_timed(picture, &mut encoder, &t.view, None)?;
-        encoder.copy_texture_to_buffer(
-            t.texture.as_image_copy(),
-            wgpu::TexelCopyBufferInfo {
-                buffer: &t.readback,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(t.padded_row),
-                    rows_per_image: Some(size.1),
-                },
-            },
-            wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
-        );
+        t.copy_to_readback(&mut encoder);
         queue.submit([encoder.finish()]);
         Ok(Unread { buffer: t.readback.clone(), padded_row: t.padded_row, size })
     }

@@ -64,6 +64,20 @@ async fn read_within(
     Ok(out)
 }
 
+/// What files read in the browser load as: a model (the first file), an environment, or
+/// why they could not be read.
+#[cfg(target_arch = "wasm32")]
+fn source_of(read: Result<Vec<(String, Vec<u8>)>, String>, model: bool) -> Source {
+    match read {
+        Ok(mut files) if model && !files.is_empty() => {
+            let (name, bytes) = files.remove(0);
+            Source::ModelBytes(name, bytes)
+        }
+        Ok(files) => Source::Files(files),
+        Err(e) => Source::Failed(e),
+    }
+}
+
 /// A JavaScript error as words.
 #[cfg(target_arch = "wasm32")]
 fn js_error(e: wasm_bindgen::JsValue) -> String {
@@ -209,14 +223,7 @@ impl ViewerApp {
                             (f.name(), f.size() as u64, read)
                         })
                         .collect();
-                    let source = match read_within(reads, budget).await {
-                        Ok(mut files) if model => {
-                            let (name, bytes) = files.remove(0);
-                            Source::ModelBytes(name, bytes)
-                        }
-                        Ok(files) => Source::Files(files),
-                        Err(e) => Source::Failed(e),
-                    };
+                    let source = source_of(read_within(reads, budget).await, model);
                     let _ = tx.send(Incoming { seq, model, source });
                     ctx.request_repaint();
                 });
@@ -258,14 +265,7 @@ impl ViewerApp {
                         (f.path().display().to_string(), size, f.bytes_async())
                     })
                     .collect();
-                let source = match read_within(reads, budget).await {
-                    Ok(mut files) if model => {
-                        let (name, bytes) = files.remove(0);
-                        Source::ModelBytes(name, bytes)
-                    }
-                    Ok(files) => Source::Files(files),
-                    Err(e) => Source::Failed(e),
-                };
+                let source = source_of(read_within(reads, budget).await, model);
                 let _ = tx.send(Incoming { seq, model, source });
                 ctx.request_repaint();
             });
