@@ -40,3 +40,27 @@ fn a_stale_error_goes_when_the_view_changes_and_old_pictures_say_so() {
     h.get_by_label("the view has changed since these were made");
     assert!(h.state().truth().unwrap().is_ok(), "no new run for a change after a success");
 }
+
+#[test]
+fn the_window_shows_how_far_the_comparison_has_come() {
+    let Some(mut h) = viewer(ViewerOptions { env: Some("builtin:room".into()), ..Default::default() }) else {
+        return;
+    };
+    settle(&mut h);
+    h.state_mut().compare_with_truth();
+    // A new window's first frame only sizes it.
+    h.run_steps(3);
+    use egui_kittest::kittest::Queryable;
+    // The trace takes a few seconds here (a debug build): the bar is there while it runs.
+    let bar = h.query_by_role(egui::accesskit::Role::ProgressIndicator);
+    assert!(bar.is_some() || h.state().truth().is_some(), "no progress bar while the comparison runs");
+    let dir = envmap_testkit::snapshot::failure_dir();
+    std::fs::create_dir_all(&dir).unwrap();
+    h.render().unwrap().save(dir.join("viewer-truth-progress.png")).unwrap();
+    wait_for_truth(&mut h);
+    assert!(h.state().truth().unwrap().is_ok());
+    assert!(
+        h.query_by_role(egui::accesskit::Role::ProgressIndicator).is_none(),
+        "the bar goes with the result"
+    );
+}

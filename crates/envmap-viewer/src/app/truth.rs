@@ -10,7 +10,49 @@
 use super::ViewerApp;
 use envmap_core::trace::{self, Surroundings, TraceSettings};
 use envmap_core::{Needs, OrbitCamera, PreparedEnvironment, Scene, cpu};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, channel};
+
+/// How far a comparison has come, for the window's bar: the stages done (each lookup, the
+/// trace, the error pictures) and the traced rows of the stage that takes most.
+pub(crate) struct Progress {
+    stage: AtomicUsize,
+    // Set once the lookups to draw are known.
+    stages: AtomicUsize,
+    rows: AtomicUsize,
+    height: usize,
+    started: web_time::Instant,
+}
+
+impl Progress {
+    fn new(height: u32) -> Self {
+        Progress {
+            stage: AtomicUsize::new(0),
+            stages: AtomicUsize::new(3),
+            rows: AtomicUsize::new(0),
+            height: height.max(1) as usize,
+            started: web_time::Instant::now(),
+        }
+    }
+
+    /// The share done, 0 to 1: each stage an equal part, the trace's by its rows.
+    pub fn fraction(&self) -> f32 {
+        let stages = self.stages.load(Ordering::Relaxed).max(2);
+        let stage = self.stage.load(Ordering::Relaxed).min(stages);
+        let rows = self.rows.load(Ordering::Relaxed).min(self.height) as f32 / self.height as f32;
+        // The trace is the stage before the last (the error pictures).
+        let within = if stage == stages - 2 { rows } else { 0.0 };
+        ((stage as f32 + within) / stages as f32).min(1.0)
+    }
+
+    /// Seconds left at the rate so far, once a tenth is done (before, a guess is noise).
+    pub fn seconds_left(&self) -> Option<f32> {
+        let f = self.fraction();
+        let spent = self.started.elapsed().as_secs_f32();
+        (f >= 0.1).then(|| spent / f * (1.0 - f))
+    }
+}
 
 /// One computed comparison: named pictures and what was measured.
 pub(crate) struct Computed {
@@ -31,8 +73,8 @@ pub(crate) enum Truth {
     /// Closed.
     #[default]
     Closed,
-    /// Being computed.
-    Running(Receiver<Result<Computed, String>>),
+    /// Being computed, this far.
+    Running(Receiver<Result<Computed, String>>, Arc<Progress>),
     /// Shown: the pictures as textures, and the lines.
     Shown(Vec<(String, egui::TextureHandle)>, Vec<String>, usize),
     /// It could not be done, and why.
@@ -55,11 +97,15 @@ pub(crate) fn compute(
     mut env: PreparedEnvironment,
     room: bool,
     size: (u32, u32),
+    progress: &Progress,
 ) -> Result<Computed, String> {
     let cube = env.cube().clone();
     let world = if room { Surroundings::Room } else { Surroundings::distant(&cube, &scene) };
     trace::check_scene(&scene, world).map_err(|e| e.to_string())?;
     let variants = trace::lookup_variants(&scene, world);
+    // The lookups, the trace and the error pictures.
+    progress.stages.store(variants.len() + 2, Ordering::Relaxed);
+    let next = || progress.stage.fetch_add(1, Ordering::Relaxed);
     // Every picture takes the tracer's rays x rays samples a pixel (the lookups drawn that
     // much larger and averaged), so that the error is the lookups' own.
     let rays = if cfg!(target_arch = "wasm32") { 2 } else { 4 };
@@ -69,14 +115,13 @@ pub(crate) fn compute(
         env.prepare(Needs::cpu_render(s));
         let img = cpu::render_supersampled(s, &camera, &env, &settings, rays).map_err(|e| e.to_string())?;
         pictures.push((format!("{name} lookup"), img));
+        next();
     }
-    let truth = trace::render(
-        &scene,
-        &camera,
-        world,
-        &TraceSettings { width: size.0, height: size.1, samples_per_side: rays },
-    )
-    .map_err(|e| e.to_string())?;
+    let traced = TraceSettings { width: size.0, height: size.1, samples_per_side: rays };
+    let linear = trace::render_linear_counted(&scene, &camera, world, &traced, None, Some(&progress.rows))
+        .map_err(|e| e.to_string())?;
+    let truth = cpu::srgb8_image(size.0, size.1, linear);
+    next();
     let mut lines = Vec::new();
     let mask = trace::object_pixels(&scene, &camera, size.0, size.1);
     let mut errors = Vec::new();
@@ -87,6 +132,7 @@ pub(crate) fn compute(
     }
     pictures.push(("ray traced (the truth)".into(), truth));
     pictures.extend(errors);
+    next();
     Ok(Computed { pictures, lines, columns: variants.len() + 1 })
 }
 
@@ -114,11 +160,13 @@ impl ViewerApp {
         let camera = self.settings.camera;
         let size = picture_size(self.view_rect);
         let (tx, rx) = channel();
+        let progress = Arc::new(Progress::new(size.1));
+        let counting = progress.clone();
         #[cfg(not(target_arch = "wasm32"))]
         {
             let ctx = self.ctx.clone();
             let spawned = std::thread::Builder::new().name("truth".into()).spawn(move || {
-                let _ = tx.send(compute(scene, camera, env, room, size));
+                let _ = tx.send(compute(scene, camera, env, room, size, &counting));
                 ctx.request_repaint();
             });
             if let Err(e) = spawned {
@@ -127,13 +175,13 @@ impl ViewerApp {
             }
         }
         #[cfg(target_arch = "wasm32")]
-        let _ = tx.send(compute(scene, camera, env, room, size));
-        self.truth = Truth::Running(rx);
+        let _ = tx.send(compute(scene, camera, env, room, size, &counting));
+        self.truth = Truth::Running(rx, progress);
     }
 
     /// The window, and the result once it has come.
     pub(super) fn truth_window(&mut self, ctx: &egui::Context) {
-        if let Truth::Running(rx) = &self.truth
+        if let Truth::Running(rx, _) = &self.truth
             && let Ok(result) = rx.try_recv()
         {
             self.truth = match result {
@@ -175,7 +223,7 @@ impl ViewerApp {
             .max_height(screen.height() * 0.9);
         window.show(ctx, |ui| {
             ui.horizontal(|ui| {
-                if !matches!(self.truth, Truth::Running(_)) && ui.button("Again, for this view").clicked() {
+                if !matches!(self.truth, Truth::Running(..)) && ui.button("Again, for this view").clicked() {
                     again = true;
                 }
                 if changed && matches!(self.truth, Truth::Shown(..)) {
@@ -183,11 +231,14 @@ impl ViewerApp {
                 }
             });
             match &self.truth {
-                Truth::Running(_) => {
-                    ui.horizontal(|ui| {
-                        ui.spinner();
-                        ui.label("tracing the room and drawing both lookups on the CPU…");
-                    });
+                Truth::Running(_, progress) => {
+                    let f = progress.fraction();
+                    let left =
+                        progress.seconds_left().map_or(String::new(), |s| format!(", about {s:.0} s left"));
+                    ui.label("drawing each lookup and tracing the truth on the CPU…");
+                    ui.add(egui::ProgressBar::new(f).text(format!("{:.0} %{left}", f * 100.0)));
+                    // The thread moves the bar; the window redraws to show it.
+                    ui.ctx().request_repaint_after(std::time::Duration::from_millis(100));
                 }
                 Truth::Failed(e) => {
                     ui.colored_label(ui.visuals().error_fg_color, e);
@@ -225,5 +276,26 @@ impl ViewerApp {
         } else if again {
             self.start_truth();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_bar_counts_stages_and_the_traced_rows_and_guesses_only_after_a_tenth() {
+        let p = Progress::new(100);
+        p.stages.store(4, Ordering::Relaxed); // two lookups, the trace, the errors
+        assert_eq!(p.fraction(), 0.0);
+        assert!(p.seconds_left().is_none(), "no guess before a tenth is done");
+        p.stage.store(2, Ordering::Relaxed);
+        assert_eq!(p.fraction(), 0.5, "two lookups drawn, the trace not begun");
+        p.rows.store(50, Ordering::Relaxed);
+        assert_eq!(p.fraction(), 0.625, "half the trace's rows");
+        assert!(p.seconds_left().is_some_and(|s| s >= 0.0));
+        p.stage.store(4, Ordering::Relaxed);
+        assert_eq!(p.fraction(), 1.0);
+        assert_eq!(p.seconds_left(), Some(0.0));
     }
 }
