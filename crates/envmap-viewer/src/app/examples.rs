@@ -48,9 +48,16 @@ pub const EXAMPLES: [Example; 9] = [
 #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
 pub const FACE_FILES: [&str; 6] = ["posx.jpg", "negx.jpg", "posy.jpg", "negy.jpg", "posz.jpg", "negz.jpg"];
 
-/// The folder holding the examples (`tests/data`), if one is found.
+/// The folder holding the examples (`tests/data`), if one is found: looked for once (the
+/// menu is drawn every frame).
 #[cfg(not(target_arch = "wasm32"))]
 pub fn data_dir() -> Option<std::path::PathBuf> {
+    static FOUND: std::sync::OnceLock<Option<std::path::PathBuf>> = std::sync::OnceLock::new();
+    FOUND.get_or_init(find_data_dir).clone()
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+fn find_data_dir() -> Option<std::path::PathBuf> {
     use std::path::PathBuf;
     let mut starts: Vec<PathBuf> = Vec::new();
     if let Ok(dir) = std::env::current_dir() {
@@ -71,9 +78,9 @@ pub fn data_dir() -> Option<std::path::PathBuf> {
 impl ViewerApp {
     /// The Examples menu.
     pub(super) fn examples_menu(&mut self, ui: &mut egui::Ui, now: f64) {
-        #[cfg(not(target_arch = "wasm32"))]
-        let dir = data_dir();
         let r = ui.menu_button("Examples", |ui| {
+            #[cfg(not(target_arch = "wasm32"))]
+            let dir = data_dir();
             ui.set_min_width(240.0);
             for (k, group) in ["Environments", "Models"].into_iter().enumerate() {
                 ui.label(egui::RichText::new(group).weak());

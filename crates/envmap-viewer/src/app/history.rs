@@ -15,6 +15,9 @@ use egui::util::undoer::{self, Undoer};
 /// The settings' history, and a restore under way.
 pub(crate) struct History {
     undoer: Undoer<Settings>,
+    // Whether there was something to undo and to redo at the end of the last frame (the
+    // panel's buttons, drawn before this frame's state is taken).
+    can: (bool, bool),
     // Settings restored by an undo or redo whose environment is still loading.
     restoring: Option<Settings>,
 }
@@ -22,7 +25,7 @@ pub(crate) struct History {
 impl Default for History {
     fn default() -> Self {
         let settings = undoer::Settings { stable_time: 0.25, ..Default::default() };
-        History { undoer: Undoer::with_settings(settings), restoring: None }
+        History { undoer: Undoer::with_settings(settings), can: (false, false), restoring: None }
     }
 }
 
@@ -56,6 +59,7 @@ impl ViewerApp {
         let now = ctx.input(|i| i.time);
         let state = undoable(&self.settings);
         self.history.undoer.feed_state(now, &state);
+        self.history.can = (self.history.undoer.has_undo(&state), self.history.undoer.has_redo(&state));
         if self.history.undoer.is_in_flux() {
             // Without a frame after the change settles, no undo point would be made.
             ctx.request_repaint_after(std::time::Duration::from_millis(300));
@@ -125,7 +129,7 @@ impl ViewerApp {
 
     /// The undo and redo arrows at the panel's top.
     pub(super) fn history_buttons(&mut self, ui: &mut egui::Ui) {
-        let (undo, redo) = (self.can_undo(), self.can_redo());
+        let (undo, redo) = self.history.can;
         if ui.add_enabled(redo, egui::Button::new("Redo").small()).on_hover_text("Ctrl-Shift-Z").clicked() {
             self.redo();
         }
