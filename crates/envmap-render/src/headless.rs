@@ -84,33 +84,13 @@ impl Offscreen {
         camera: &OrbitCamera,
         size: (u32, u32),
         readback: bool,
-        mut timer: Option<&mut PassTimer>,
+        timer: Option<&mut PassTimer>,
     ) -> Result<Option<image::RgbaImage>, RenderError> {
-        check_format(renderer)?;
-        renderer.prepare(picture, device, queue, scene, camera, size)?;
-        let t = self.target(device, size);
-        let mut encoder =
-            device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
-        if let Some(timer) = timer.as_deref_mut() {
-            timer.begin_frame();
-        }
-        renderer.encode_timed(picture, &mut encoder, &t.view, timer.as_deref_mut())?;
-        if readback {
-            let copy = |encoder: &mut wgpu::CommandEncoder| t.copy_to_readback(encoder);
-            match timer.as_deref_mut() {
-                Some(timer) => timer.around(&mut encoder, "readback copy", copy),
-                None => copy(&mut encoder),
-            }
-        }
-        if let Some(timer) = timer.as_deref() {
-            timer.resolve(&mut encoder);
-        }
-        queue.submit([encoder.finish()]);
+        let unread = self.submit(renderer, picture, (device, queue), scene, camera, size, readback, timer)?;
         if !readback {
             device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| RenderError::Gpu(e.to_string()))?;
             return Ok(None);
         }
-        let unread = Unread { buffer: t.readback.clone(), padded_row: t.padded_row, size };
         let img = crate::readback::read_back(device, &unread.buffer, unread.bytes(), "the frame", |data| {
             unread.image(data)
         })??;
@@ -130,27 +110,50 @@ impl Offscreen {
         camera: &OrbitCamera,
         size: (u32, u32),
     ) -> Result<Unread, RenderError> {
-        check_format(renderer)?;
+        self.submit(renderer, picture, (device, queue), scene, camera, size, true, None)
+    }
+
+    /// Prepare, encode and submit one frame (with `readback`, its copy into the readback
+    /// buffer too), and say where it will be read from; nothing here waits.
+    #[allow(clippy::too_many_arguments)]
+    fn submit(
+        &mut self,
+        renderer: &mut Renderer,
+        picture: &mut Picture,
+        (device, queue): (&wgpu::Device, &wgpu::Queue),
+        scene: &Scene,
+        camera: &OrbitCamera,
+        size: (u32, u32),
+        readback: bool,
+        mut timer: Option<&mut PassTimer>,
+    ) -> Result<Unread, RenderError> {
+        if renderer.config().target_format != OFFSCREEN_FORMAT {
+            return Err(RenderError::Gpu(format!(
+                "offscreen rendering needs a renderer for {OFFSCREEN_FORMAT:?}, not {:?}",
+                renderer.config().target_format
+            )));
+        }
         renderer.prepare(picture, device, queue, scene, camera, size)?;
         let t = self.target(device, size);
         let mut encoder =
             device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
-        renderer.encode_timed(picture, &mut encoder, &t.view, None)?;
-        t.copy_to_readback(&mut encoder);
+        if let Some(timer) = timer.as_deref_mut() {
+            timer.begin_frame();
+        }
+        renderer.encode_timed(picture, &mut encoder, &t.view, timer.as_deref_mut())?;
+        if readback {
+            let copy = |encoder: &mut wgpu::CommandEncoder| t.copy_to_readback(encoder);
+            match timer.as_deref_mut() {
+                Some(timer) => timer.around(&mut encoder, "readback copy", copy),
+                None => copy(&mut encoder),
+            }
+        }
+        if let Some(timer) = timer.as_deref() {
+            timer.resolve(&mut encoder);
+        }
         queue.submit([encoder.finish()]);
         Ok(Unread { buffer: t.readback.clone(), padded_row: t.padded_row, size })
     }
-}
-
-/// Offscreen rendering needs a renderer for [`OFFSCREEN_FORMAT`].
-fn check_format(renderer: &Renderer) -> Result<(), RenderError> {
-    if renderer.config().target_format != OFFSCREEN_FORMAT {
-        return Err(RenderError::Gpu(format!(
-            "offscreen rendering needs a renderer for {OFFSCREEN_FORMAT:?}, not {:?}",
-            renderer.config().target_format
-        )));
-    }
-    Ok(())
 }
 
 /// A frame copied into a readback buffer and not yet read.
