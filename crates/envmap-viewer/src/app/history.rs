@@ -29,18 +29,22 @@ impl Default for History {
     }
 }
 
-/// The part of `s` that the history keeps.
-fn undoable(s: &Settings) -> Settings {
-    let d = Settings::default();
+/// `kept` with what the history does not hold (see the module's docs) taken from `from`.
+fn unheld_from(kept: Settings, from: &Settings) -> Settings {
     Settings {
-        camera: d.camera,
-        side_panel: d.side_panel,
-        render_size: d.render_size,
-        resolution_scale: d.resolution_scale,
-        auto_resolution: d.auto_resolution,
-        model: None,
-        ..s.clone()
+        camera: from.camera,
+        side_panel: from.side_panel,
+        render_size: from.render_size,
+        resolution_scale: from.resolution_scale,
+        auto_resolution: from.auto_resolution,
+        model: from.model.clone(),
+        ..kept
     }
+}
+
+/// The part of `s` that the history keeps (the rest as by default).
+fn undoable(s: &Settings) -> Settings {
+    unheld_from(s.clone(), &Settings::default())
 }
 
 impl ViewerApp {
@@ -107,16 +111,7 @@ impl ViewerApp {
 
     /// Take over `target`, keeping what the history does not hold.
     fn apply_restored(&mut self, target: Settings) {
-        let s = &self.settings;
-        let mut next = Settings {
-            camera: s.camera,
-            side_panel: s.side_panel,
-            render_size: s.render_size,
-            resolution_scale: s.resolution_scale,
-            auto_resolution: s.auto_resolution,
-            model: s.model.clone(),
-            ..target
-        };
+        let mut next = unheld_from(target, &self.settings);
         if next.object == ObjectChoice::Model && self.model.is_none() {
             next.object = ObjectChoice::Sphere;
         }
