@@ -75,63 +75,69 @@ fn find_data_dir() -> Option<std::path::PathBuf> {
         .find(|d| d.join("cubemaps/Creek").is_dir())
 }
 
+impl Example {
+    /// Where this example is here: its path on the desktop, its folder beside the page
+    /// in the browser; or why it cannot be opened here.
+    fn location(&self) -> Result<String, &'static str> {
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let p = data_dir().map(|d| d.join(self.path)).filter(|p| p.exists());
+            p.map(|p| p.display().to_string())
+                .ok_or("not found: the examples come with the source (tests/data); run from its folder")
+        }
+        #[cfg(target_arch = "wasm32")]
+        {
+            if self.web {
+                Ok(format!("examples/{}", self.path))
+            } else {
+                Err("too large to ship with the page: open it from the desktop viewer")
+            }
+        }
+    }
+}
+
 impl ViewerApp {
     /// The Examples menu.
-    pub(super) fn examples_menu(&mut self, ui: &mut egui::Ui, now: f64) {
+    pub(super) fn examples_menu(&mut self, ui: &mut egui::Ui) {
         let r = ui.menu_button("Examples", |ui| {
-            #[cfg(not(target_arch = "wasm32"))]
-            let dir = data_dir();
             ui.set_min_width(240.0);
             for (k, group) in ["Environments", "Models"].into_iter().enumerate() {
                 ui.label(egui::RichText::new(group).weak());
                 for e in EXAMPLES.iter().filter(|e| e.model == (k == 1)) {
-                    #[cfg(not(target_arch = "wasm32"))]
-                    let path = dir.as_ref().map(|d| d.join(e.path)).filter(|p| p.exists());
-                    #[cfg(not(target_arch = "wasm32"))]
-                    let there = path.is_some();
-                    #[cfg(target_arch = "wasm32")]
-                    let there = e.web;
-                    let b = ui.add_enabled(there, egui::Button::new(e.name));
-                    let b = b.on_disabled_hover_text(if cfg!(target_arch = "wasm32") {
-                        "Too large to ship with the page: open it from the desktop viewer"
-                    } else {
-                        "Not found: the examples come with the source (tests/data); run from its folder"
-                    });
+                    let at = e.location();
+                    let mut b = ui.add_enabled(at.is_ok(), egui::Button::new(e.name));
+                    if let Err(why) = at {
+                        b = b.on_disabled_hover_text(why);
+                    }
                     if b.clicked() {
-                        #[cfg(not(target_arch = "wasm32"))]
-                        if let Some(p) = path {
-                            self.open_path(ui.ctx(), p.display().to_string(), now);
-                        }
-                        #[cfg(target_arch = "wasm32")]
-                        self.fetch_example(ui.ctx(), e);
+                        // Enabled only where it is found.
+                        let _ = self.open(e);
                         ui.close();
                     }
                 }
             }
         });
         r.response.on_hover_text("The environments and models that come with envmap");
-        let _ = now;
     }
 
     /// Open the example named `name` (as in the menu), or say why not.
     pub fn open_example(&mut self, name: &str) -> Result<(), String> {
         let e =
             EXAMPLES.iter().find(|e| e.name == name).ok_or_else(|| format!("no example named {name:?}"))?;
+        self.open(e).map_err(|why| format!("{name}: {why}"))
+    }
+
+    /// Open `e` from where it is here.
+    fn open(&mut self, e: &Example) -> Result<(), &'static str> {
+        let at = e.location()?;
         let ctx = self.ctx.clone();
         #[cfg(not(target_arch = "wasm32"))]
         {
-            let p = data_dir().map(|d| d.join(e.path)).filter(|p| p.exists());
-            let p = p.ok_or_else(|| format!("{name}: not found (the examples come with the source)"))?;
             let now = ctx.input(|i| i.time);
-            self.open_path(&ctx, p.display().to_string(), now);
+            self.open_path(&ctx, at, now);
         }
         #[cfg(target_arch = "wasm32")]
-        {
-            if !e.web {
-                return Err(format!("{name}: not shipped with the page"));
-            }
-            self.fetch_example(&ctx, e);
-        }
+        self.fetch_example(&ctx, e, at);
         ctx.request_repaint();
         Ok(())
     }
@@ -146,18 +152,15 @@ impl ViewerApp {
         }
     }
 
-    /// Fetch a shipped example from beside the page, then load it as a dropped file.
+    /// Fetch a shipped example from `at` beside the page, then load it as a dropped file.
     #[cfg(target_arch = "wasm32")]
-    fn fetch_example(&mut self, ctx: &egui::Context, e: &Example) {
+    fn fetch_example(&mut self, ctx: &egui::Context, e: &Example, at: String) {
         use crate::loader::Source;
         let (tx, ctx, seq) = (self.incoming_tx.clone(), ctx.clone(), self.request(e.model));
-        let (path, faces, model, name) = (e.path, e.faces, e.model, e.name);
+        let (faces, model, name) = (e.faces, e.model, e.name);
         wasm_bindgen_futures::spawn_local(async move {
-            let urls: Vec<String> = if faces {
-                FACE_FILES.iter().map(|f| format!("examples/{path}/{f}")).collect()
-            } else {
-                vec![format!("examples/{path}")]
-            };
+            let urls: Vec<String> =
+                if faces { FACE_FILES.iter().map(|f| format!("{at}/{f}")).collect() } else { vec![at] };
             let mut files = Vec::new();
             let mut failed = None;
             for url in urls {

@@ -22,7 +22,7 @@ impl ViewerApp {
             self.open_environment_buttons(ui, now);
         });
         ui.horizontal(|ui| {
-            self.examples_menu(ui, now);
+            self.examples_menu(ui);
             let edit = ui.add(
                 egui::TextEdit::singleline(&mut self.env_text)
                     .hint_text("path (an environment or a .glb) or builtin:NAME")
