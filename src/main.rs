@@ -315,12 +315,7 @@ pub fn report_prefilter(gpu: &envmap_render::Headless) {
     }
 }
 
-/// Bytes a pixel of a `render` takes while it is made: on the CPU the picture, its rows
-/// and the PNG encoder's copy; on the GPU each sample's colour and depth and the layer's,
-/// then the resolve, the read-back and the PNG encoder's copy.
-pub(crate) fn picture_bytes_per_pixel(gpu: bool, samples: u32) -> u64 {
-    if gpu { 12 * samples as u64 + 12 } else { 12 }
-}
+pub(crate) use envmap_render::headless::picture_bytes_per_pixel;
 
 /// Refuse a picture whose working memory would pass the memory budget, before any of it
 /// is taken: the size and the budget named, and the ways on.

@@ -156,6 +156,14 @@ impl Offscreen {
     }
 }
 
+/// Bytes a pixel of a picture takes while it is made and saved: on the CPU the picture,
+/// its rows and the PNG encoder's copy; on the GPU each sample's colour and depth and the
+/// layer's, then the resolve, the read-back and the PNG encoder's copy. `render` and the
+/// viewer's screenshots check it against the memory budget before allocating.
+pub fn picture_bytes_per_pixel(gpu: bool, samples: u32) -> u64 {
+    if gpu { 12 * samples as u64 + 12 } else { 12 }
+}
+
 /// A frame copied into a readback buffer and not yet read.
 pub struct Unread {
     /// The buffer: map its first [`Unread::bytes`] for reading.

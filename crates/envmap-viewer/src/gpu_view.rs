@@ -90,7 +90,7 @@ impl ViewerGpu {
             queue,
             RendererConfig {
                 target_format: OFFSCREEN_FORMAT,
-                sample_count: 4,
+                sample_count: Self::SAMPLES,
                 layers: layer_format(adapter),
             },
         )?;
@@ -165,6 +165,9 @@ impl ViewerGpu {
     ) -> Result<(), RenderError> {
         self.renderer.set_model(device, queue, Some(model))
     }
+
+    /// Samples a pixel of the viewer's pictures, screenshots included.
+    pub const SAMPLES: u32 = 4;
 
     /// The largest texture side the device allows.
     pub fn max_size(device: &wgpu::Device) -> u32 {

@@ -79,3 +79,34 @@ fn with_no_file_dialog_the_viewer_says_so_and_offers_the_path_field() {
     assert!(e.contains("no file dialog can be shown here"), "{e}");
     assert!(h.ctx.text_edit_focused(), "the keyboard goes to the path field");
 }
+
+#[test]
+fn a_render_over_the_memory_budget_is_refused_before_anything_is_allocated() {
+    // Render… takes up to 16384 x 16384: 16 GB of samples and read-back at 4x. The memory
+    // budget is checked first, and nothing is written.
+    let tmp = tempfile::tempdir().unwrap();
+    let opts = ViewerOptions { screenshot_dir: Some(tmp.path().to_path_buf()), ..Default::default() };
+    let Some(mut h) = viewer(opts) else { return };
+    settle(&mut h);
+    let s = h.state_mut().settings_mut();
+    s.memory_budget = 64 << 20;
+    s.render_size = [4000, 4000];
+    click_label(&mut h, "Render…");
+    h.run_steps(3);
+    h.get_by_role_and_label(egui::accesskit::Role::Button, "Render").click();
+    h.run_steps(3);
+    let e = h.state().last_error().unwrap_or_default().to_string();
+    assert!(
+        e.contains("a 4000x4000 picture takes about 915.5 MiB to make, over the memory budget of 64 MiB"),
+        "{e}"
+    );
+    assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 0, "nothing written");
+    // Within the budget, the same window writes its picture.
+    h.state_mut().settings_mut().render_size = [64, 48];
+    click_label(&mut h, "Render…");
+    h.run_steps(3);
+    h.get_by_role_and_label(egui::accesskit::Role::Button, "Render").click();
+    h.run_steps(3);
+    let img = image::open(tmp.path().join("envmap-render-0001.png")).unwrap();
+    assert_eq!((img.width(), img.height()), (64, 48));
+}

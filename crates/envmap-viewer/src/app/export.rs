@@ -16,19 +16,18 @@ pub(crate) struct Export {
 
 impl ViewerApp {
     /// Render the scene at `size` and download it as `envmap-WxH.png`.
-    pub(super) fn save_png(&mut self, frame: &eframe::Frame, size: (u32, u32)) {
+    pub(super) fn save_png(&mut self, frame: &eframe::Frame, scene: &envmap_core::Scene, size: (u32, u32)) {
         use std::sync::atomic::Ordering;
         let Some(rs) = frame.wgpu_render_state() else { return };
         if self.export.busy.swap(true, Ordering::AcqRel) {
             self.last_error = Some("the last PNG is still being saved".into());
             return;
         }
-        let scene = self.drawable(self.settings.scene());
         let unread = {
             let mut renderer = rs.renderer.write();
             match renderer.callback_resources.get_mut::<ViewerGpu>() {
                 Some(gpu) => gpu
-                    .render_unread(&rs.device, &rs.queue, &scene, &self.settings.camera, size)
+                    .render_unread(&rs.device, &rs.queue, scene, &self.settings.camera, size)
                     .map_err(|e| e.to_string()),
                 None => Err("no renderer".into()),
             }

@@ -21,22 +21,49 @@ pub const SHORTCUTS: [(&str, &str); 12] = [
 ];
 
 impl ViewerApp {
-    /// Save the view at `size`: a download in the browser.
-    #[cfg(target_arch = "wasm32")]
-    pub(super) fn screenshot(&mut self, frame: &eframe::Frame, size: (u32, u32), _prefix: &str) {
-        self.save_png(frame, size);
+    /// Save the view at `size`: a numbered file on the desktop, a download in the browser;
+    /// refused before anything is allocated where it would pass the memory budget.
+    pub(super) fn screenshot(&mut self, frame: &eframe::Frame, size: (u32, u32), prefix: &str) {
+        let scene = self.drawable(self.settings.scene());
+        let per_pixel = envmap_render::headless::picture_bytes_per_pixel(true, ViewerGpu::SAMPLES);
+        let need = size.0 as u64 * size.1 as u64 * per_pixel + scene.dynamic_bytes(true);
+        let budget = self.settings.memory_budget;
+        if need > budget {
+            let fmt = envmap_core::load::format_bytes;
+            self.last_error = Some(format!(
+                "a {}x{} picture takes about {} to make, over the memory budget of {}: a smaller size, \
+                 or a larger budget in the panel's Memory section",
+                size.0,
+                size.1,
+                fmt(need),
+                fmt(budget)
+            ));
+            return;
+        }
+        #[cfg(target_arch = "wasm32")]
+        {
+            let _ = prefix;
+            self.save_png(frame, &scene, size);
+        }
+        #[cfg(not(target_arch = "wasm32"))]
+        self.save_file(frame, &scene, size, prefix);
     }
 
     /// Save the view at `size` as the next free `PREFIX-NNNN.png` in the screenshot folder.
     #[cfg(not(target_arch = "wasm32"))]
-    pub(super) fn screenshot(&mut self, frame: &eframe::Frame, size: (u32, u32), prefix: &str) {
+    fn save_file(
+        &mut self,
+        frame: &eframe::Frame,
+        scene: &envmap_core::Scene,
+        size: (u32, u32),
+        prefix: &str,
+    ) {
         let Some(rs) = frame.wgpu_render_state() else { return };
-        let scene = self.drawable(self.settings.scene());
         let result = {
             let mut renderer = rs.renderer.write();
             match renderer.callback_resources.get_mut::<ViewerGpu>() {
                 Some(gpu) => gpu
-                    .render_image(&rs.device, &rs.queue, &scene, &self.settings.camera, size)
+                    .render_image(&rs.device, &rs.queue, scene, &self.settings.camera, size)
                     .map_err(|e| e.to_string()),
                 None => Err("no renderer".into()),
             }
