@@ -27,7 +27,8 @@
 //! - [`cpu`]: the multi-threaded CPU reference renderer, the oracle for the GPU tests;
 //!   [`inspect`]: what the method computes along one pixel's ray, for the viewer's readout.
 //! - [`probe`]: local probes, box-projected (parallax-corrected) lookups of a cube map
-//!   captured inside a room; [`trace`]: the ray-traced ground truth they approximate;
+//!   captured inside a room; [`probes`]: several probes of a scene, blended per pixel;
+//!   [`trace`]: the ray-traced ground truth they approximate;
 //!   `flip` (feature `flip`): the ꟻLIP error between two pictures.
 //! - [`ktx`], [`bake`]: KTX2 cube maps out, and the maps engines load for image-based
 //!   lighting.
@@ -61,6 +62,7 @@ pub mod optics;
 pub mod output;
 pub mod params;
 pub mod probe;
+pub mod probes;
 pub mod refract;
 pub mod scene;
 pub mod scene_file;
@@ -77,4 +79,5 @@ pub use load::{EnvError, Layout, LoadOptions, LoadedEnv, load_environment};
 pub use material::{DirectionalLight, F0, F0Preset, Material, MaterialPreset, Transmission};
 pub use params::ParamError;
 pub use probe::LocalProbe;
+pub use probes::ReflectionProbe;
 pub use scene::{DynamicMethod, DynamicReflections, Prop, Scene};

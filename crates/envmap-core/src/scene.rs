@@ -110,6 +110,9 @@ pub struct Scene {
     /// Where the environment was captured and the box around it: when on, reflections
     /// and the skybox look the cube map up box-projected ([`crate::probe`]).
     pub probe: LocalProbe,
+    /// Reflection probes, blended per pixel on top of the environment
+    /// ([`crate::probes`]); their cube maps travel beside the scene.
+    pub probes: Vec<crate::probes::ReflectionProbe>,
 }
 
 impl Default for Scene {
@@ -128,6 +131,7 @@ impl Default for Scene {
             convention: crate::cube::Convention::Envmap,
             diffuse_ibl: false,
             probe: LocalProbe::default(),
+            probes: Vec::new(),
         }
     }
 }
@@ -203,6 +207,16 @@ impl Scene {
             1e6,
         )?;
         self.probe.validate()?;
+        crate::probes::validate_all(&self.probes)?;
+        if !self.probes.is_empty() && self.dynamic.on {
+            // Each would be a second answer for the same reflections; the twins blend
+            // probes over the environment only.
+            return Err(ParamError::new(
+                "probes",
+                "used without dynamic reflections (turn [dynamic] off, or remove the probes)",
+                format!("{} probes with dynamic reflections on", self.probes.len()),
+            ));
+        }
         if self.props.len() > MAX_PROPS {
             return Err(ParamError::new("objects", "at most 64 besides the main one", self.props.len()));
         }

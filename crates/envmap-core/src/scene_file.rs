@@ -24,6 +24,14 @@
 //! position = [0.0, 1.5, 0.0]
 //! box = [[-5.0, -1.0, -5.0], [5.0, 4.0, 5.0]]
 //!
+//! [[probes]]                    # reflection probes, blended per pixel (crate::probes)
+//! position = [-2.5, 1.5, 0.0]   # the capture point, inside the proxy box
+//! proxy = [[-5.0, 0.0, -2.5], [0.0, 3.0, 2.5]]      # box-projection's box
+//! influence = [[-5.0, 0.0, -2.5], [0.6, 3.0, 2.5]]  # where it lights (default: proxy)
+//! blend = 0.6                   # or [x, y, z]: the fade inside the influence box
+//! importance = 0                # higher first; among equals the smaller box
+//! cube = "probes/left.ktx2"     # its baked cube map (envmap bake-probes writes them)
+//!
 //! [[objects]]                   # the first is the main object
 //! shape = "sphere"              # sphere, cube, plane, or model (with model = "x.glb")
 //! position = [-1.2, 0.0, 0.0]
@@ -50,6 +58,7 @@
 use crate::camera::OrbitCamera;
 use crate::geometry::{SceneObject, Shape};
 use crate::material::{F0, Material};
+use crate::probes::ReflectionProbe;
 use crate::scene::{Prop, Scene};
 use glam::{EulerRot, Quat, Vec3};
 use serde::Deserialize;
@@ -95,6 +104,8 @@ struct Doc {
     dynamic: Option<DynamicDoc>,
     probe: Option<ProbeDoc>,
     #[serde(default)]
+    probes: Vec<ProbesDoc>,
+    #[serde(default)]
     objects: Vec<ObjectDoc>,
 }
 
@@ -130,6 +141,17 @@ struct ProbeDoc {
     position: Option<[f32; 3]>,
     #[serde(rename = "box")]
     bounds: Option<[[f32; 3]; 2]>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ProbesDoc {
+    position: [f32; 3],
+    proxy: [[f32; 3]; 2],
+    influence: Option<[[f32; 3]; 2]>,
+    blend: Option<ScaleDoc>,
+    importance: Option<i32>,
+    cube: Option<String>,
 }
 
 #[derive(Deserialize)]
@@ -263,6 +285,9 @@ fn parse_whole(text: &str, dir: &Path) -> Result<SceneFile, String> {
             (scene.probe.min, scene.probe.max) = (Vec3::from_array(lo), Vec3::from_array(hi));
         }
     }
+    for (i, p) in doc.probes.iter().enumerate() {
+        scene.probes.push(reflection_probe(p, dir).map_err(|e| format!("probe {}: {e}", i + 1))?);
+    }
     let mut model = None;
     for (i, o) in doc.objects.iter().enumerate() {
         let at = |m: String| format!("object {}: {m}", i + 1);
@@ -307,6 +332,27 @@ fn parse_whole(text: &str, dir: &Path) -> Result<SceneFile, String> {
         }
     });
     Ok(SceneFile { path: PathBuf::new(), scene, camera, environment, model })
+}
+
+/// One `[[probes]]` entry, checked: the influence box is the proxy box unless given, the
+/// blend distance 0 (a hard edge) unless given, and a cube path is resolved against `dir`.
+fn reflection_probe(p: &ProbesDoc, dir: &Path) -> Result<ReflectionProbe, String> {
+    let corners = |[lo, hi]: [[f32; 3]; 2]| [Vec3::from_array(lo), Vec3::from_array(hi)];
+    let proxy = corners(p.proxy);
+    let probe = ReflectionProbe {
+        position: Vec3::from_array(p.position),
+        proxy,
+        influence: p.influence.map_or(proxy, corners),
+        blend: match p.blend {
+            Some(ScaleDoc::Uniform(b)) => Vec3::splat(b),
+            Some(ScaleDoc::Axes(a)) => Vec3::from_array(a),
+            None => Vec3::ZERO,
+        },
+        importance: p.importance.unwrap_or(0),
+        cube: p.cube.as_ref().map(|c| dir.join(c)),
+    };
+    probe.validate().map_err(|e| e.to_string())?;
+    Ok(probe)
 }
 
 /// One `[[objects]]` entry as a placed shape and its material.
@@ -509,6 +555,53 @@ mod tests {
         assert!(f.scene.material.f0_from_model);
         // No objects: the sky alone.
         assert_eq!(parse("", Path::new(".")).unwrap().scene.object, None);
+    }
+
+    #[test]
+    fn probes_read_as_written_and_their_mistakes_are_named_with_the_key() {
+        let text = r#"
+            [[probes]]
+            position = [-2.0, 1.5, 0.0]
+            proxy = [[-4.0, 0.0, -2.0], [0.0, 3.0, 2.0]]
+            influence = [[-4.0, 0.0, -2.0], [0.5, 3.0, 2.0]]
+            blend = [0.5, 0.0, 0.25]
+            importance = 2
+            cube = "baked/left.ktx2"
+            [[probes]]
+            position = [2.0, 1.5, 0.0]
+            proxy = [[0.0, 0.0, -2.0], [4.0, 3.0, 2.0]]
+        "#;
+        let s = parse(text, Path::new("/s")).unwrap().scene;
+        assert_eq!(s.probes.len(), 2);
+        let (a, b) = (&s.probes[0], &s.probes[1]);
+        assert_eq!(a.influence[1], Vec3::new(0.5, 3.0, 2.0));
+        assert_eq!((a.blend, a.importance), (Vec3::new(0.5, 0.0, 0.25), 2));
+        assert_eq!(a.cube.as_deref(), Some(Path::new("/s/baked/left.ktx2")));
+        // The influence box defaults to the proxy box, the blend to a hard edge.
+        assert_eq!((b.influence, b.blend, b.importance, b.cube.clone()), (b.proxy, Vec3::ZERO, 0, None));
+        let err = |text: &str| parse(text, Path::new(".")).unwrap_err();
+        let probe = |rest: &str| format!("[[probes]]\nposition = [0.0, 1.0, 0.0]\n{rest}");
+        let e = err(&probe("proxy = [[-1.0, 0.0, -1.0], [1.0, 2.0, 1.0]]\nimportanc = 1"));
+        assert!(e.contains("importanc"), "{e}");
+        let e = err(&probe("proxy = [[1.0, 0.0, -1.0], [-1.0, 2.0, 1.0]]"));
+        assert!(e.contains("probe 1: proxy") && e.contains("inverted"), "{e}");
+        let e = err(&probe("proxy = [[-1.0, 0.0, -1.0], [1.0, 0.0, 1.0]]"));
+        assert!(e.contains("probe 1: proxy") && e.contains("empty"), "{e}");
+        let e = err(&probe("proxy = [[-1.0, 2.0, -1.0], [1.0, 3.0, 1.0]]"));
+        assert!(e.contains("probe 1: position") && e.contains("inside the proxy box"), "{e}");
+        let e = err(&probe(
+            "proxy = [[-1.0, 0.0, -1.0], [1.0, 2.0, 1.0]]\ninfluence = [[0.0, 0.0, 0.0], [0.0, 1.0, 1.0]]",
+        ));
+        assert!(e.contains("probe 1: influence"), "{e}");
+        let e = err(&probe("proxy = [[-1.0, 0.0, -1.0], [1.0, 2.0, 1.0]]\nblend = -0.5"));
+        assert!(e.contains("probe 1: blend"), "{e}");
+        let e = err(&probe("influence = [[-1.0, 0.0, -1.0], [1.0, 2.0, 1.0]]"));
+        assert!(e.contains("proxy"), "{e}");
+        let ok = probe("proxy = [[-1.0, 0.0, -1.0], [1.0, 2.0, 1.0]]\n");
+        let e = err(&format!("{ok}[dynamic]\non = true"));
+        assert!(e.contains("probes") && e.contains("dynamic"), "{e}");
+        let e = err(&ok.repeat(5));
+        assert!(e.contains("at most 4"), "{e}");
     }
 
     #[test]
