@@ -20,6 +20,8 @@
 //! image-based lighting takes the ambient term from spherical harmonics ([`crate::ibl`]).
 //! With a local probe ([`crate::probe`]), reflections and the skybox look up box-projected
 //! directions; diffuse light and refraction still read the environment as distant.
+//! Reflection probes ([`crate::probes`]) blend over the environment's reflection per
+//! sample, each box-projected by its own box.
 //!
 //! Every lookup is trilinear from the mip chain at the level of detail a GPU would pick:
 //! the lookup directions of the neighbouring pixels (one right, one down) give the
@@ -46,6 +48,7 @@ use crate::material::{ParamError, SurfacePoint, blend, fresnel, phong_with_ambie
 use crate::mips::MipChain;
 use crate::optics::f0_from_ior;
 use crate::probe::{LocalProbe, depth_corrected};
+use crate::probes::ProbeSet;
 use crate::refract::{BOUNCES, Path, Volume, trace};
 use crate::scene::Scene;
 use crate::tonemap::expose_and_map;
@@ -54,50 +57,8 @@ use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// The standard 4× MSAA sample positions (D3D and Vulkan), relative to the pixel's
-/// top-left corner.
-pub const MSAA4_POSITIONS: [Vec2; 4] =
-    [Vec2::new(0.375, 0.125), Vec2::new(0.875, 0.375), Vec2::new(0.125, 0.625), Vec2::new(0.625, 0.875)];
-
-/// The largest image side the renderers accept.
-pub const MAX_IMAGE_SIDE: u32 = 16384;
-
-/// Image size and antialiasing.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct RenderSettings {
-    /// Width in pixels.
-    pub width: u32,
-    /// Height in pixels.
-    pub height: u32,
-    /// Samples a pixel: 1 (the pixel centre) or 4 (the MSAA pattern).
-    pub samples: u32,
-}
-
-impl Default for RenderSettings {
-    fn default() -> Self {
-        RenderSettings { width: 1280, height: 720, samples: 4 }
-    }
-}
-
-impl RenderSettings {
-    /// Check the size (1 to [`MAX_IMAGE_SIDE`] a side) and the sample count (1 or 4).
-    pub fn validate(&self) -> Result<(), ParamError> {
-        for (name, v) in [("width", self.width), ("height", self.height)] {
-            if v == 0 || v > MAX_IMAGE_SIDE {
-                return Err(ParamError::new(name, "between 1 and 16384 pixels", v));
-            }
-        }
-        if !matches!(self.samples, 1 | 4) {
-            return Err(ParamError::new("samples", "1 or 4", self.samples));
-        }
-        Ok(())
-    }
-
-    fn offsets(&self) -> &'static [Vec2] {
-        static CENTRE: [Vec2; 1] = [Vec2::new(0.5, 0.5)];
-        if self.samples == 4 { &MSAA4_POSITIONS } else { &CENTRE }
-    }
-}
+mod settings;
+pub use settings::{MAX_IMAGE_SIDE, MSAA4_POSITIONS, RenderSettings};
 
 /// What the shading of one sample reads from the prepared environment.
 #[derive(Clone, Copy)]
@@ -151,6 +112,8 @@ struct Frame<'a> {
     /// With exact reflections, what reflected rays can meet: every object, by its index
     /// in `objects`.
     mirrors: Vec<(usize, Mirror<'a>)>,
+    /// The scene's reflection probes in the rule's order, each with its cube map.
+    probes: Option<(ProbeSet, Vec<EnvParts<'a>>)>,
 }
 
 impl<'a> Frame<'a> {
@@ -196,7 +159,7 @@ impl<'a> Frame<'a> {
         } else {
             Vec::new()
         };
-        Ok(Frame { scene, objects, sky: env, spacing: 1.0, mirrors })
+        Ok(Frame { scene, objects, sky: env, spacing: 1.0, mirrors, probes: None })
     }
 }
 
@@ -437,6 +400,26 @@ fn shade_surface(
     } else {
         l_m
     };
+    // The probes over the environment, by the rule (crate::probes; `blend_probes` in
+    // shaders/probes.wgsl): each box-projected from here by its proxy box, in world space.
+    let l_m = match &frame.probes {
+        Some((set, envs)) if m.env_mapping && object.depth.is_none() => {
+            let blend = set.weights(at);
+            let mut sum = l_m * blend.sky();
+            for (i, w) in blend.probes.into_iter().flatten() {
+                let local = set.ordered[i].local();
+                let (d, dx, dy) = reflected(&|q: Vec3, r: Vec3| local.lookup_dir(q, r));
+                let pe = envs[i];
+                sum += w * if glossy {
+                    sample_specular(pe.mips, pe.prefiltered, d, (dx, dy), m.roughness)
+                } else {
+                    pe.mips.sample_footprint(d, (dx, dy), Spread::Wide)
+                };
+            }
+            sum
+        }
+        _ => l_m,
+    };
     let t = &m.transmission;
     if !(m.env_mapping && t.is_on()) {
         let f = if glossy { specular_fresnel(m.f0.get(), m.roughness, p.n_dot_v()) } else { fresnel(m, &p) };
@@ -485,11 +468,25 @@ fn shade_surface(
 }
 
 /// Render to linear RGB, row-major from the top. `rows_done` counts finished rows, for
-/// progress reporting.
+/// progress reporting. A scene with reflection probes needs their cube maps: see
+/// [`render_linear_probed`].
 pub fn render_linear(
     scene: &Scene,
     camera: &OrbitCamera,
     env: &PreparedEnvironment,
+    settings: &RenderSettings,
+    rows_done: Option<&AtomicUsize>,
+) -> Result<Vec<Vec3>, ParamError> {
+    render_linear_probed(scene, camera, (env, &[]), settings, rows_done)
+}
+
+/// [`render_linear`] of a scene with reflection probes: `probes` holds each probe's cube
+/// map, in the scene's order, prepared with the mip chain (and the prefiltered chain where
+/// a rough object reads it: [`Needs::cpu_render`]).
+pub fn render_linear_probed(
+    scene: &Scene,
+    camera: &OrbitCamera,
+    (env, probes): (&PreparedEnvironment, &[&PreparedEnvironment]),
     settings: &RenderSettings,
     rows_done: Option<&AtomicUsize>,
 ) -> Result<Vec<Vec3>, ParamError> {
@@ -507,7 +504,11 @@ pub fn render_linear(
     let dynamic = dynamic_env(scene, parts)?;
     let offsets = settings.offsets();
     let spacing = 1.0 / (offsets.len() as f32).sqrt();
-    let frame = Frame { spacing, ..Frame::new(scene, parts, dynamic.as_ref(), true)? };
+    let frame = Frame {
+        spacing,
+        probes: probe_parts(scene, probes)?,
+        ..Frame::new(scene, parts, dynamic.as_ref(), true)?
+    };
     let (w, h) = (settings.width as usize, settings.height as usize);
     let rays = RayGen::new(camera, settings.width, settings.height);
     let mut out = vec![Vec3::ZERO; w * h];
@@ -525,6 +526,32 @@ pub fn render_linear(
         }
     });
     Ok(out)
+}
+
+/// The scene's probes in the rule's order with their cube maps (given in the scene's
+/// order), or `None` without probes.
+fn probe_parts<'a>(
+    scene: &Scene,
+    envs: &[&'a PreparedEnvironment],
+) -> Result<Option<(ProbeSet, Vec<EnvParts<'a>>)>, ParamError> {
+    if scene.probes.is_empty() {
+        return Ok(None);
+    }
+    if envs.len() != scene.probes.len() {
+        return Err(ParamError::new(
+            "probes",
+            "each given its cube map (bake them with envmap bake-probes)",
+            format!("{} probes, {} cube maps", scene.probes.len(), envs.len()),
+        ));
+    }
+    let needs = Needs { sh9: false, ..Needs::cpu_render(scene) };
+    let set = ProbeSet::new(&scene.probes);
+    let parts = set
+        .source
+        .iter()
+        .map(|&i| EnvParts::with(envs[i], needs).map_err(|e| e.within(&format!("probe {}", i + 1))))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Some((set, parts)))
 }
 
 /// Render to an 8-bit sRGB RGBA image.
