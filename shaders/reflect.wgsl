@@ -1,5 +1,5 @@
 // Reflective object: L_o = F * L_m + (1 - F) * L_d, the method's main path.
-// Modules: cube, tonemap, colour, output, material, refract, object, ibl, interreflect, dynamic, transmission.
+// Modules: cube, tonemap, colour, output, material, refract, object, ibl, interreflect, dynamic, transmission, probes.
 //
 // Per fragment: N (interpolated, flipped on back faces), V (surface to eye),
 // R = 2(N.V)N - V, L_m = the cube map along R, L_d = Phong with one directional light,
@@ -12,6 +12,7 @@
 //   level 1, the mirror lookup blended into level 1) with the split-sum Fresnel; diffuse
 //   IBL takes the ambient light from spherical harmonics (ibl.wgsl).
 // - A dynamic cube (DYNAMIC) is read depth-corrected (dynamic.wgsl).
+// - Reflection probes (PROBES) blend over L_m per pixel (probes.wgsl).
 // - With exact reflections (EXACT), R first meets the scene's other built-in objects
 //   (interreflect.wgsl), and the lookup is along where it leaves the last one.
 // - A transmissive material (TRANSMISSION) splits the unreflected light between Phong and
@@ -137,6 +138,9 @@ fn fs_object(in_mesh: VertexOut, @builtin(front_facing) front: bool) -> @locatio
             l_m = select(far, l_m, near);
         }
         f = schlick(f0, n_dot_v);
+    }
+    if PROBES {
+        l_m = blend_probes(in.world_pos, r_lobe, l_m);
     }
     var ambient = vec3<f32>(u.ambient);
     if DIFFUSE_IBL {

@@ -35,6 +35,9 @@ pub use timing::{PassTime, PassTimer};
 /// What can go wrong on the GPU path. Every message is one line.
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
+    /// A scene's reflection probes cannot be drawn as given.
+    #[error("reflection probes: {0}")]
+    Probes(String),
     /// No adapter.
     #[error("{}", gpu::NO_ADAPTER)]
     NoAdapter,

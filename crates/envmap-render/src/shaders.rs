@@ -65,8 +65,11 @@ pub const DYNAMIC: Module = module(wgsl!("dynamic.wgsl"), &[CUBE, OBJECT]);
 /// Light through the object (`envmap_core::refract::trace`).
 pub const TRANSMISSION: Module = module(wgsl!("transmission.wgsl"), &[CUBE, REFRACT, OBJECT]);
 
+/// Reflection probes blended per pixel (`envmap_core::probes`).
+pub const PROBES: Module = module(wgsl!("probes.wgsl"), &[CUBE, OBJECT]);
+
 /// Every module.
-pub const MODULES: [Module; 14] = [
+pub const MODULES: [Module; 15] = [
     COLOUR,
     CUBE,
     TONEMAP,
@@ -81,6 +84,7 @@ pub const MODULES: [Module; 14] = [
     INTERREFLECT,
     DYNAMIC,
     TRANSMISSION,
+    PROBES,
 ];
 
 /// Where the constants written from Rust appear in locations.
@@ -147,10 +151,23 @@ impl Shader {
 /// caller's pass.
 pub const SKYBOX: Shader = Shader::new(wgsl!("skybox.wgsl"), &[CUBE, TONEMAP, COLOUR, OUTPUT, LAYER]);
 /// The reflective object: Phong, Schlick, the mirror term, and the named parts: the rough
-/// paths, dynamic reflections and refraction.
+/// paths, dynamic reflections, refraction and reflection probes.
 pub const REFLECT: Shader = Shader::new(
     wgsl!("reflect.wgsl"),
-    &[CUBE, TONEMAP, COLOUR, OUTPUT, MATERIAL, REFRACT, OBJECT, IBL, INTERREFLECT, DYNAMIC, TRANSMISSION],
+    &[
+        CUBE,
+        TONEMAP,
+        COLOUR,
+        OUTPUT,
+        MATERIAL,
+        REFRACT,
+        OBJECT,
+        IBL,
+        INTERREFLECT,
+        DYNAMIC,
+        TRANSMISSION,
+        PROBES,
+    ],
 );
 /// Cube-map mip generation by render passes.
 pub const MIPMAP: Shader = Shader::new(wgsl!("mipmap.wgsl"), &[CUBE, FULLSCREEN]);

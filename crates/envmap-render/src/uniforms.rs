@@ -170,6 +170,56 @@ impl MaterialUniforms {
     }
 }
 
+/// One reflection probe as `blend_probes` reads it (`BlendProbe` in
+/// `shaders/probes.wgsl`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct BlendProbeUniforms {
+    /// xyz: the capture point; w: the levels of its prefiltered chain.
+    pub position: [f32; 4],
+    /// The proxy box's lower corner (w unused).
+    pub proxy_min: [f32; 4],
+    /// The proxy box's upper corner.
+    pub proxy_max: [f32; 4],
+    /// The influence box's lower corner.
+    pub influence_min: [f32; 4],
+    /// The influence box's upper corner.
+    pub influence_max: [f32; 4],
+    /// xyz: the blend distance per axis.
+    pub blend: [f32; 4],
+}
+
+/// A scene's probes in the rule's order (`ProbeSet` in `shaders/probes.wgsl`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct ProbeSetUniforms {
+    /// x: how many.
+    pub count: [u32; 4],
+    /// The probes in the rule's order; those past the count unused.
+    pub probes: [BlendProbeUniforms; envmap_core::probes::MAX_PROBES],
+}
+
+impl ProbeSetUniforms {
+    /// `set`'s probes, each with the levels of its chain (`levels[i]` for ordered probe
+    /// `i`).
+    pub fn of(set: &envmap_core::probes::ProbeSet, levels: &[u32]) -> Self {
+        let mut u = ProbeSetUniforms::zeroed();
+        u.count[0] = set.ordered.len() as u32;
+        let v = |p: Vec3| p.extend(0.0).to_array();
+        for (slot, (p, &l)) in u.probes.iter_mut().zip(set.ordered.iter().zip(levels)) {
+            *slot = BlendProbeUniforms {
+                position: p.position.extend(l as f32).to_array(),
+                proxy_min: v(p.proxy[0]),
+                proxy_max: v(p.proxy[1]),
+                influence_min: v(p.influence[0]),
+                influence_max: v(p.influence[1]),
+                blend: v(p.blend),
+            };
+        }
+        u
+    }
+}
+
 /// `MipUniforms` in `shaders/mipmap.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]

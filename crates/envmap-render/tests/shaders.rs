@@ -10,8 +10,9 @@ use envmap_testkit::data as testdata;
 
 use envmap_render::shaders;
 use envmap_render::uniforms::{
-    BlitUniforms, ClearUniforms, ExactObject, ExactObjects, LayerMapUniforms, MaterialUniforms, MipUniforms,
-    ObjectUniforms, PrefilterUniforms, ProbeUniforms, SkyUniforms,
+    BlendProbeUniforms, BlitUniforms, ClearUniforms, ExactObject, ExactObjects, LayerMapUniforms,
+    MaterialUniforms, MipUniforms, ObjectUniforms, PrefilterUniforms, ProbeSetUniforms, ProbeUniforms,
+    SkyUniforms,
 };
 use naga::valid::{Capabilities, ValidationFlags, Validator};
 use std::collections::BTreeMap;
@@ -120,6 +121,7 @@ fn override_combinations(module: &naga::Module) -> Vec<naga::back::PipelineConst
             ("DEPTH_SEARCH_STEPS", probe::DEPTH_SEARCH_STEPS as f64),
             ("DEPTH_REFINE_STEPS", probe::DEPTH_REFINE_STEPS as f64),
             ("DEPTH_SEARCH_NEAR", probe::DEPTH_SEARCH_NEAR as f64),
+            ("LEVEL_POWER", envmap_core::ibl::LEVEL_POWER as f64),
         ];
         let one;
         let values: &[f64] = match (fixed.iter().find(|(n, _)| *n == name), &module.types[o.ty].inner) {
@@ -231,7 +233,9 @@ fn the_renderer_sets_only_constants_the_shaders_declare() {
             "EXACT",
             "EXACT_DEPTH",
             "GLOSSY",
+            "LEVEL_POWER",
             "LOCAL_PROBE",
+            "PROBES",
             "REFRACT_BOUNCES",
             "REFRACT_MAX_BOUNCES",
             "REFRACT_RESIDUAL",
@@ -239,9 +243,9 @@ fn the_renderer_sets_only_constants_the_shaders_declare() {
             "TRANSMISSION",
         ]
     );
-    // 2048 object variants (four TONEMAP values, nine flags), all of which translate
+    // 4096 object variants (four TONEMAP values, ten flags), all of which translate
     // (checked above).
-    assert_eq!(override_combinations(&object).len(), 2048);
+    assert_eq!(override_combinations(&object).len(), 4096);
 }
 
 #[test]
@@ -459,6 +463,26 @@ fn uniform_structs_match_their_rust_twins() {
         "ExactObjects",
         size_of::<ExactObjects>(),
         &[("count", offset_of!(ExactObjects, count)), ("objects", offset_of!(ExactObjects, objects))],
+    );
+    check(
+        "shaders/reflect.wgsl",
+        "BlendProbe",
+        size_of::<BlendProbeUniforms>(),
+        &[
+            ("position", offset_of!(BlendProbeUniforms, position)),
+            ("proxy_min", offset_of!(BlendProbeUniforms, proxy_min)),
+            ("proxy_max", offset_of!(BlendProbeUniforms, proxy_max)),
+            ("influence_min", offset_of!(BlendProbeUniforms, influence_min)),
+            ("influence_max", offset_of!(BlendProbeUniforms, influence_max)),
+            ("blend", offset_of!(BlendProbeUniforms, blend)),
+        ],
+    );
+    // The size holds the capacity: MAX_PROBES.
+    check(
+        "shaders/reflect.wgsl",
+        "ProbeSet",
+        size_of::<ProbeSetUniforms>(),
+        &[("count", offset_of!(ProbeSetUniforms, count)), ("probes", offset_of!(ProbeSetUniforms, probes))],
     );
     check(
         "shaders/mipmap.wgsl",

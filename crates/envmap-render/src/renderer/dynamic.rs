@@ -266,7 +266,7 @@ impl DynamicCube {
                 let Some(d) = p.object.shape.builtin().and_then(|b| resources.builtin(b)) else { continue };
                 pass.set_pipeline(pipelines.get(props[k]));
                 pass.set_bind_group(0, &prop_groups[k], &[]);
-                super::resources::draw_mesh(&mut pass, d, None);
+                resources.draw_mesh(&mut pass, d, None);
             }
         }
         queue.submit([encoder.finish()]);

@@ -28,6 +28,7 @@ mod object;
 mod picture;
 mod pipelines;
 pub mod plan;
+mod probes;
 mod resources;
 mod screen;
 mod sky;
@@ -83,6 +84,8 @@ pub struct Renderer {
     direct: Option<wgpu::TextureFormat>,
     // The adapter is a software rasterizer (Step::DeviceLod).
     software: bool,
+    // The reflection probes' cube maps, once given.
+    probes: Option<probes::GpuProbes>,
 }
 
 impl Renderer {
@@ -119,7 +122,10 @@ impl Renderer {
             sky_module: shaders::create_module(device, shaders::SKYBOX)?,
             object_module: shaders::create_module(device, shaders::REFLECT)?,
             sky_layout: layout("sky", &[env]),
-            object_layout: layout("reflective object", &[env, Some(&resources.material_layout)]),
+            object_layout: layout(
+                "reflective object",
+                &[env, Some(&resources.material_layout), Some(&resources.probe_layout)],
+            ),
             over_layout: layout("layer over the sky", &[env, Some(&layer_layout)]),
             pass,
             layer: TargetFormat {
@@ -147,6 +153,7 @@ impl Renderer {
             model: ModelFacts::default(),
             direct: None,
             software: config::is_software(&adapter.get_info()),
+            probes: None,
         };
         renderer.pipelines.set_device_lod(renderer.software && steps.contains(Step::DeviceLod));
         // The default look (the sphere alone, seen from outside: a mirror, a constant
@@ -344,6 +351,7 @@ impl Renderer {
         scene.validate()?;
         camera.validate()?;
         self.envs.ready_for(device, queue, scene)?;
+        self.probes_for(device, queue, scene)?;
         let max = device.limits().max_texture_dimension_2d;
         if size.0 == 0 || size.1 == 0 || size.0 > max || size.1 > max {
             return Err(RenderError::TargetTooLarge { width: size.0, height: size.1, max });

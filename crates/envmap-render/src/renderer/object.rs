@@ -4,7 +4,7 @@
 
 use super::picture::{Picture, PropDraw};
 use super::pipelines::{Key, PipelineCache, Program, Target};
-use super::resources::{self, Resources};
+use super::resources::Resources;
 use super::targets::uniform_buffer;
 use super::variant::Variant;
 use crate::RenderError;
@@ -38,14 +38,14 @@ pub fn draw(
                 bound = Some(id);
             }
             // The sphere's own vertices, its silhouette's triangles (the SphereHull step).
-            resources::draw_mesh(pass, d, hull);
+            resources.draw_mesh(pass, d, hull);
         }
     }
     for p in &picture.props {
         let (Some((_, group)), Some(d)) = (&p.group, resources.builtin(p.shape)) else { continue };
         pass.set_pipeline(pipelines.get(p.pipeline));
         pass.set_bind_group(0, group, &[]);
-        resources::draw_mesh(pass, d, None);
+        resources.draw_mesh(pass, d, None);
     }
 }
 

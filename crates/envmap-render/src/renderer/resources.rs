@@ -31,6 +31,10 @@ pub struct Resources {
     pub model: Option<Vec<GpuDraw>>,
     /// The built-in sphere's mesh vertices, once uploaded, for its silhouette.
     pub sphere_positions: Vec<Vec3>,
+    /// The reflection probes' group's layout (group 2 of the object pipelines).
+    pub probe_layout: wgpu::BindGroupLayout,
+    /// The probes every object draw binds.
+    pub probes: super::probes::ProbeGroup,
 }
 
 impl Resources {
@@ -70,7 +74,10 @@ impl Resources {
             contents: bytemuck::cast_slice(&FULLSCREEN),
             usage: wgpu::BufferUsages::VERTEX,
         });
+        let probe_layout = super::probes::layout(device);
         Ok(Resources {
+            probes: super::probes::ProbeGroup::empty(device, &probe_layout),
+            probe_layout,
             default_material: crate::model::default_material(device, queue, &material_layout)?,
             bind_layout,
             no_objects,
@@ -177,6 +184,22 @@ impl Resources {
         }
     }
 
+    /// One mesh with its material and the scene's probes: its own triangles, or those of
+    /// `indices` (a buffer over its vertices, and how many it holds).
+    pub fn draw_mesh(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        d: &GpuDraw,
+        indices: Option<(&wgpu::Buffer, u32)>,
+    ) {
+        let (buffer, count) = indices.unwrap_or((&d.indices, d.index_count));
+        pass.set_bind_group(1, &d.material, &[]);
+        pass.set_bind_group(2, &self.probes.group, &[]);
+        pass.set_vertex_buffer(0, d.vertices.slice(..));
+        pass.set_index_buffer(buffer.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..count, 0, 0..1);
+    }
+
     /// Draw the full-screen triangle with a pipeline of the sky's module set.
     pub fn draw_fullscreen(&self, pass: &mut wgpu::RenderPass<'_>) {
         pass.set_vertex_buffer(0, self.fullscreen.slice(..));
@@ -204,14 +227,4 @@ impl Resources {
 /// zeroed: none.
 pub fn exact_buffer(device: &wgpu::Device, label: &str) -> wgpu::Buffer {
     super::targets::uniform_buffer(device, label, std::mem::size_of::<crate::uniforms::ExactObjects>())
-}
-
-/// One mesh with its material: its own triangles, or those of `indices` (a buffer over
-/// its vertices, and how many it holds).
-pub fn draw_mesh(pass: &mut wgpu::RenderPass<'_>, d: &GpuDraw, indices: Option<(&wgpu::Buffer, u32)>) {
-    let (buffer, count) = indices.unwrap_or((&d.indices, d.index_count));
-    pass.set_bind_group(1, &d.material, &[]);
-    pass.set_vertex_buffer(0, d.vertices.slice(..));
-    pass.set_index_buffer(buffer.slice(..), wgpu::IndexFormat::Uint32);
-    pass.draw_indexed(0..count, 0, 0..1);
 }

@@ -32,6 +32,8 @@ pub struct Variant {
     pub dynamic: bool,
     /// `EXACT`: reflected rays meet the scene's other objects first (object only).
     pub exact: bool,
+    /// `PROBES`: reflections blend the scene's probes (object only).
+    pub probes: bool,
     /// `CAPTURE`: drawn into a dynamic cube, linear radiance with one over the distance
     /// in alpha, neither exposed nor tone-mapped.
     pub capture: bool,
@@ -60,6 +62,7 @@ impl Variant {
             local: scene.probe.local,
             dynamic: false,
             exact: false,
+            probes: false,
             capture: false,
             sky_taps: true,
             cull: Cull::Nothing,
@@ -81,6 +84,7 @@ impl Variant {
             // probe.
             dynamic: scene.dynamic_on(),
             exact: scene.exact_reflections() && scene.material.env_mapping,
+            probes: !scene.probes.is_empty() && scene.material.env_mapping,
             ..Variant::sky(scene)
         }
     }
@@ -92,6 +96,7 @@ impl Variant {
             diffuse_ibl: scene.diffuse_ibl,
             transmission: m.env_mapping && m.transmission.is_on(),
             exact: scene.exact_reflections() && m.env_mapping,
+            probes: !scene.probes.is_empty() && m.env_mapping,
             ..Variant::sky(scene)
         }
     }
@@ -126,6 +131,8 @@ impl Variant {
             c.push(("TRANSMISSION", flag(self.transmission)));
             c.push(("DYNAMIC", flag(self.dynamic)));
             c.push(("EXACT", flag(self.exact)));
+            c.push(("PROBES", flag(self.probes)));
+            c.push(("LEVEL_POWER", envmap_core::ibl::LEVEL_POWER as f64));
             c.push(("EXACT_DEPTH", envmap_core::interreflect::DEPTH as f64));
             c.push(("DEPTH_SEARCH_STEPS", probe::DEPTH_SEARCH_STEPS as f64));
             c.push(("DEPTH_REFINE_STEPS", probe::DEPTH_REFINE_STEPS as f64));

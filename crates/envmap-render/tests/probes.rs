@@ -1,0 +1,107 @@
+//! Reflection probes on the GPU: two rooms' probes blended across a doorway, against a
+//! golden and the CPU reference (the twins of `envmap_core::probes`' rule), for a mirror,
+//! a rough sphere and another object that reads them too.
+//!
+//! Without an adapter these tests skip with a note, except under CI, where they fail.
+
+// A test fails by panicking; unwrap is its assertion.
+#![allow(clippy::unwrap_used)]
+
+mod support;
+use envmap_core::cpu::{self, RenderSettings};
+use envmap_core::{
+    CubeMap, F0, Material, OrbitCamera, PreparedEnvironment, Prop, ReflectionProbe, Scene, SceneObject, Shape,
+};
+use envmap_render::RenderError;
+use envmap_testkit::thresholds::*;
+use envmap_testkit::{Agreement, snapshot};
+use glam::Vec3;
+use support::{SetCube, cpu_env, env, headless};
+
+const SIZE: (u32, u32) = (256, 160);
+
+/// Two rooms along x whose influence boxes overlap over a doorway at x = 0, fading over
+/// 0.8; the upper part of each falls off to the sky.
+fn probes() -> Vec<ReflectionProbe> {
+    let room = |x0: f32, x1: f32, at: f32| {
+        let (lo, hi) = (Vec3::new(x0, -1.0, -5.0), Vec3::new(x1, 4.0, 5.0));
+        ReflectionProbe {
+            influence: [Vec3::new(x0.min(-0.8), -1.0, -5.0), Vec3::new(x1.max(0.8), 2.5, 5.0)],
+            blend: Vec3::new(0.8, 0.8, 0.8),
+            ..ReflectionProbe::in_box(Vec3::new(at, 1.5, 0.0), lo, hi, 0.0)
+        }
+    };
+    vec![room(-5.0, 0.0, -2.5), room(0.0, 5.0, 2.5)]
+}
+
+/// A mirror sphere on the doorway (rough where `roughness` > 0), and a rough metal cube
+/// in the right-hand room.
+fn scene(roughness: f32) -> Scene {
+    let mut s = Scene { probes: probes(), ..Scene::default() };
+    s.material.f0 = F0::METAL;
+    s.material.roughness = roughness;
+    let mut cube = SceneObject::new(Shape::Cube);
+    cube.transform.translation = Vec3::new(2.2, -0.3, -0.5);
+    cube.transform.scale = Vec3::splat(0.6);
+    let material = Material { f0: F0::METAL, roughness: 0.25, ..Material::default() };
+    s.props.push(Prop { object: cube, material });
+    s
+}
+
+fn camera() -> OrbitCamera {
+    OrbitCamera {
+        yaw_deg: 10.0,
+        pitch_deg: 8.0,
+        distance: 6.0,
+        target: Vec3::new(0.8, 0.0, 0.0),
+        ..Default::default()
+    }
+}
+
+#[test]
+fn probes_blend_across_the_doorway_as_the_cpu_reference_blends_them() {
+    let Some(mut gpu) = headless() else { return };
+    let sky = env("builtin:sky");
+    let cubes: [CubeMap; 2] = [env("builtin:room"), env("builtin:debug")];
+    gpu.set_cube(&sky).unwrap();
+    // A rough object reads each probe's own chain: prepared as for the environment.
+    let prepared: Vec<PreparedEnvironment> =
+        cubes.iter().map(|c| gpu.prepare_for(c.clone(), &scene(0.3))).collect();
+    let refs: Vec<&PreparedEnvironment> = prepared.iter().collect();
+    gpu.renderer.set_probes(&gpu.gpu.device, &gpu.gpu.queue, &refs).unwrap();
+    let mut agreement = Agreement::new("agreement", AGREEMENT);
+    let settings = RenderSettings { width: SIZE.0, height: SIZE.1, samples: 4 };
+    for (name, roughness) in [("probes-doorway-mirror", 0.0), ("probes-doorway-r0.3", 0.3)] {
+        let s = scene(roughness);
+        let g = gpu.render(&s, &camera(), SIZE).unwrap();
+        if let Err(e) = snapshot::check(name, &g, SNAPSHOT) {
+            agreement.fail(e);
+        }
+        let env = cpu_env(&sky, &s);
+        let cpu_cubes: Vec<PreparedEnvironment> = cubes.iter().map(|c| cpu_env(c, &s)).collect();
+        let cpu_refs: Vec<&PreparedEnvironment> = cpu_cubes.iter().collect();
+        let linear = cpu::render_linear_probed(&s, &camera(), (&env, &cpu_refs), &settings, None).unwrap();
+        let c = cpu::srgb8_image(SIZE.0, SIZE.1, linear);
+        let tol = if roughness > 0.0 { ROUGH_AGREEMENT } else { AGREEMENT };
+        agreement.compare_within(name, &c, &g, tol);
+        // The probes changed the picture: without them the same scene reads the sky.
+        let plain = gpu.render(&Scene { probes: Vec::new(), ..s.clone() }, &camera(), SIZE).unwrap();
+        let (differ, _, _) = support::differing(&plain, &g);
+        assert!(differ > 2000, "{name}: only {differ} pixels differ with the probes");
+    }
+    agreement.finish();
+}
+
+#[test]
+fn a_scene_with_probes_and_no_cubes_is_refused_by_name() {
+    let Some(mut gpu) = headless() else { return };
+    gpu.set_cube(&env("builtin:sky")).unwrap();
+    let e = gpu.render(&scene(0.0), &camera(), (32, 32)).unwrap_err();
+    assert!(matches!(e, RenderError::Probes(_)), "{e}");
+    assert!(e.to_string().contains("2 probes and 0 cube maps"), "{e}");
+    // Too many cubes for the GPU's slots.
+    let one = gpu.prepare_for(env("builtin:sky"), &scene(0.0));
+    let five = vec![&one; 5];
+    let e = gpu.renderer.set_probes(&gpu.gpu.device, &gpu.gpu.queue, &five).unwrap_err();
+    assert!(e.to_string().contains("at most 4"), "{e}");
+}
