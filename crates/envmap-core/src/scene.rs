@@ -23,6 +23,9 @@ pub struct Prop {
     pub object: SceneObject,
     /// How it looks.
     pub material: Material,
+    /// It moves: reflection probes are baked without it (`envmap bake-probes`).
+    #[serde(default)]
+    pub moves: bool,
 }
 
 /// Objects that reflect each other: the main object's reflections from a cube map

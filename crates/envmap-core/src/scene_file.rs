@@ -50,6 +50,7 @@
 //! attenuation = { color = [0.3, 0.7, 0.9], distance = 1.0 }   # Beer–Lambert absorption
 //! dispersion = 0.0              # 20 / the Abbe number
 //! exact_fresnel = true          # the dielectric Fresnel equations (false: Schlick)
+//! moves = true                  # not the first object: left out of probe bakes
 //! ```
 //!
 //! Every key is checked: an unknown one, a value out of range or a second model is an
@@ -189,6 +190,7 @@ struct ObjectDoc {
     attenuation: Option<AttenuationDoc>,
     dispersion: Option<f32>,
     exact_fresnel: Option<bool>,
+    moves: Option<bool>,
 }
 
 #[derive(Deserialize)]
@@ -302,11 +304,16 @@ fn parse_whole(text: &str, dir: &Path) -> Result<SceneFile, String> {
         } else if o.model.is_some() {
             return Err(at("model = ... goes with shape = \"model\"".into()));
         }
+        if i == 0 && o.moves.is_some() {
+            return Err(at(
+                "moves = ... is for the other objects (the main one is always baked into probes)".into(),
+            ));
+        }
         if i == 0 {
             scene.object = Some(object);
             scene.material = material;
         } else {
-            scene.props.push(Prop { object, material });
+            scene.props.push(Prop { object, material, moves: o.moves.unwrap_or(false) });
         }
     }
     scene.validate().map_err(|e| e.to_string())?;

@@ -78,7 +78,7 @@ fn objects_hide_what_is_behind_them() {
     let cam = OrbitCamera { yaw_deg: 0.0, pitch_deg: 0.0, ..OrbitCamera::default() };
     let mut scene = Scene::default();
     scene.material.f0 = F0::METAL;
-    let mut red = Prop { object: SceneObject::new(Shape::Sphere), material: scene.material };
+    let mut red = Prop { object: SceneObject::new(Shape::Sphere), material: scene.material, moves: false };
     red.object.transform.translation = Vec3::new(0.0, 0.0, 1.2);
     red.object.transform.scale = Vec3::splat(0.5);
     red.material.f0 = F0::DIELECTRIC;
@@ -102,7 +102,7 @@ fn a_plane_is_a_floor_objects_stand_on() {
     // around the sphere and the sky does not.
     let env = sky();
     let mut scene = Scene::default();
-    let mut floor = Prop { object: SceneObject::new(Shape::Plane), material: scene.material };
+    let mut floor = Prop { object: SceneObject::new(Shape::Plane), material: scene.material, moves: false };
     floor.material.base_color = Vec3::splat(0.1);
     floor.material.env_mapping = false;
     scene.props.push(floor);

@@ -63,8 +63,11 @@ fn with_no_step_every_frame_is_the_reference() {
     gpu.set_cube(&env("builtin:sky")).unwrap();
     gpu.renderer.set_steps(Steps::NONE);
     let mut two = sphere(F0::METAL, true);
-    two.props
-        .push(envmap_core::Prop { object: SceneObject::new(Shape::Cube), material: Material::default() });
+    two.props.push(envmap_core::Prop {
+        object: SceneObject::new(Shape::Cube),
+        material: Material::default(),
+        moves: false,
+    });
     for scene in [sphere(F0::METAL, true), Scene { object: None, ..Scene::default() }, two] {
         gpu.render(&scene, &OrbitCamera::default(), (320, 200)).unwrap();
         assert_eq!(gpu.frame_plan(), FramePlan::reference(&scene, 4));

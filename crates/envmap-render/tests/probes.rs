@@ -44,7 +44,7 @@ fn scene(roughness: f32) -> Scene {
     cube.transform.translation = Vec3::new(2.2, -0.3, -0.5);
     cube.transform.scale = Vec3::splat(0.6);
     let material = Material { f0: F0::METAL, roughness: 0.25, ..Material::default() };
-    s.props.push(Prop { object: cube, material });
+    s.props.push(Prop { object: cube, material, moves: false });
     s
 }
 

@@ -39,6 +39,7 @@ fn cases() -> Vec<(&'static str, String, Scene, OrbitCamera)> {
             let mut floor = envmap_core::Prop {
                 object: envmap_core::SceneObject::new(envmap_core::Shape::Plane),
                 material: envmap_core::Material::default(),
+                moves: false,
             };
             floor.material.roughness = 0.4;
             floor.material.base_color = glam::Vec3::splat(0.2);

@@ -35,6 +35,7 @@
 //! the surroundings, shadows (the renderers have none either); each is refused with a
 //! clear error.
 
+pub mod capture;
 pub mod refraction;
 
 use crate::bvh::MeshBvh;

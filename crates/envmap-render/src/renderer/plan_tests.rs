@@ -91,7 +91,7 @@ fn each_step_runs_where_it_applies_and_only_when_allowed() {
     let mut two = Scene::default();
     let mut cube = SceneObject::new(Shape::Cube);
     cube.transform.translation = Vec3::new(2.5, 0.0, 0.0);
-    two.props.push(Prop { object: cube, material: Default::default() });
+    two.props.push(Prop { object: cube, material: Default::default(), moves: false });
     let p = plan_of(&two, &cam, big, shader, all);
     assert_eq!(p.kind, FrameKind::Single);
     assert!(p.depth && p.ran(Step::Cull) && !p.ran(Step::NoDepth) && !p.ran(Step::SphereHull), "{p:?}");
@@ -141,6 +141,10 @@ fn a_sphere_filling_the_picture_or_behind_the_eye_is_one_pass() {
     assert!(p.object.is_some() && p.kind == FrameKind::Single, "{p:?}");
     // Other objects but no main one: drawn, so not the sky alone.
     let mut props = Scene { object: None, ..Scene::default() };
-    props.props.push(Prop { object: SceneObject::new(Shape::Cube), material: Default::default() });
+    props.props.push(Prop {
+        object: SceneObject::new(Shape::Cube),
+        material: Default::default(),
+        moves: false,
+    });
     assert_eq!(plan_of(&props, &cam, (320, 200), shader, all).kind, FrameKind::Single);
 }

@@ -88,7 +88,7 @@ impl ViewerApp {
             base_color: Vec3::from_array(COLOURS[k % COLOURS.len()]),
             ..Material::default()
         };
-        self.settings.props.push(Prop { object, material });
+        self.settings.props.push(Prop { object, material, moves: false });
         self.selected = k + 1;
     }
 

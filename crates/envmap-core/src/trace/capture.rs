@@ -1,0 +1,114 @@
+//! A reflection probe's cube map, ray traced: the slow reference bake
+//! (`envmap bake-probes --backend cpu`).
+//!
+//! Each texel averages `k × k` rays from the capture point through its area, each the
+//! tracer's radiance along it: what the scene's static objects and surroundings send
+//! there, reflections traced. Objects that move ([`crate::Prop::moves`]) are left out, as
+//! engines bake probes of static geometry only. Linear HDR, no exposure or tone mapping:
+//! what the renderers read as radiance.
+
+use super::{Objects, Surroundings, Tracer};
+use crate::cubemap::CubeMap;
+use crate::material::ParamError;
+use crate::model::Model;
+use crate::scene::Scene;
+use glam::{Vec2, Vec3};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// The largest face a traced probe has (a bake of 512² × 6 at 2 × 2 is 6 M rays).
+pub const MAX_PROBE_FACE: u32 = 1024;
+
+/// Trace the cube map seen from `at` in `scene` (the main object, which may be `model`,
+/// and the props that do not move) and `world`, with faces of `size²` texels and
+/// `k × k` rays a texel. `done` counts the rays traced, of `6·size²·k²`.
+pub fn capture_probe(
+    scene: &Scene,
+    (world, model): (Surroundings<'_>, Option<&Model>),
+    at: Vec3,
+    (size, k): (u32, u32),
+    done: Option<&AtomicUsize>,
+) -> Result<CubeMap, ParamError> {
+    if !(1..=MAX_PROBE_FACE).contains(&size) {
+        return Err(ParamError::new("probe face size", "1 to 1024 texels", size));
+    }
+    crate::cpu::check_samples_a_side(k)?;
+    let far = crate::geometry::MAX_COORD;
+    if !at.is_finite() || at.abs().max_element() > far {
+        return Err(ParamError::new("capture point", "finite coordinates within ±1e5", at));
+    }
+    let still = Scene {
+        props: scene.props.iter().filter(|p| !p.moves).copied().collect(),
+        probes: Vec::new(),
+        dynamic: crate::scene::DynamicReflections { on: false, ..scene.dynamic },
+        ..scene.clone()
+    };
+    super::check_scene_with(&still, world, model)?;
+    let tracer = Tracer { scene: &still, objects: Objects::of(&still, model), world };
+    let label = format!("probe at {at}");
+    Ok(CubeMap::from_fn_linear_supersampled(size, k, label, true, |d| {
+        // Each ray's glossy sample set turns by its direction, so that neighbours differ.
+        let seed = Vec2::new(d.x * 97.31 + d.y * 13.17, d.z * 59.93 - d.x * 7.7).fract_gl();
+        let c = if still.skybox || tracer.objects.nearest(at, d, 1e-4, f32::INFINITY).is_some() {
+            tracer.radiance(at, d, 0, seed)
+        } else {
+            still.background
+        };
+        if let Some(n) = done {
+            n.fetch_add(1, Ordering::Relaxed);
+        }
+        c
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_empty_room_traced_from_its_capture_point_is_the_rooms_own_cube_map() {
+        // builtin:room is the room's radiance seen from its capture point: a traced bake
+        // there, of a scene with nothing in it, must be the same picture.
+        let scene = Scene { object: None, ..Scene::default() };
+        let at = crate::builtin::ROOM.capture;
+        let done = AtomicUsize::new(0);
+        let traced = capture_probe(&scene, (Surroundings::Room, None), at, (32, 3), Some(&done)).unwrap();
+        assert_eq!(done.load(Ordering::Relaxed), 6 * 32 * 32 * 9);
+        let room = crate::builtin::room(32);
+        let (mut sum, mut n) = (0.0, 0);
+        for face in crate::Face::ALL {
+            for y in 0..32 {
+                for x in 0..32 {
+                    sum += (traced.texel(face, x, y) - room.texel(face, x, y)).abs().max_element();
+                    n += 1;
+                }
+            }
+        }
+        // The room's map is 8-bit sRGB: its quantisation alone is ~0.002 linear.
+        assert!(sum / (n as f32) < 0.01, "mean texel difference {}", sum / n as f32);
+        // Away from the capture point the picture changes (parallax): the bake is of `at`.
+        let off =
+            capture_probe(&scene, (Surroundings::Room, None), at + Vec3::X * 2.0, (32, 1), None).unwrap();
+        let d = Vec3::new(1.0, 0.1, 0.2);
+        let (a, b) = (traced.sample(d), off.sample(d));
+        assert!((a - b).abs().max_element() > 0.01, "{a} {b}");
+    }
+
+    #[test]
+    fn moving_objects_are_left_out_and_bad_sizes_refused() {
+        let mut scene = Scene::default();
+        scene.material.f0 = crate::F0::METAL;
+        let mut ball = crate::SceneObject::new(crate::Shape::Sphere);
+        ball.transform.translation = Vec3::new(2.0, 0.0, 0.0);
+        scene.props.push(crate::Prop { object: ball, material: scene.material, moves: true });
+        let at = Vec3::new(0.0, 2.0, 0.0);
+        let still = capture_probe(&scene, (Surroundings::Room, None), at, (16, 1), None).unwrap();
+        let mut fixed = scene.clone();
+        fixed.props[0].moves = false;
+        let with = capture_probe(&fixed, (Surroundings::Room, None), at, (16, 1), None).unwrap();
+        assert_ne!(still, with, "a static prop shows in the bake, a moving one does not");
+        let e = capture_probe(&scene, (Surroundings::Room, None), at, (0, 1), None).unwrap_err();
+        assert!(e.to_string().contains("face size"), "{e}");
+        let e = capture_probe(&scene, (Surroundings::Room, None), Vec3::NAN, (8, 1), None).unwrap_err();
+        assert!(e.to_string().contains("capture point"), "{e}");
+    }
+}
