@@ -13,6 +13,7 @@ mod compare;
 mod convert;
 mod figures;
 mod parse;
+mod probes;
 mod progress;
 
 use anyhow::{Context, Result};
@@ -93,6 +94,9 @@ enum Command {
     /// Bake an environment for engines' image-based lighting: a GGX-prefiltered
     /// specular KTX2, a diffuse irradiance KTX2 and the SH9 coefficients as JSON.
     Bake(convert::BakeArgs),
+    /// Bake a scene's reflection probes: each captured from the scene (ray traced), one
+    /// KTX2 a probe, and the scene file again beside them naming them.
+    BakeProbes(probes::BakeProbesArgs),
     /// Regenerate the figures of the method's write-up, timed, with a contact sheet.
     Figures(figures::FiguresArgs),
     /// Environment mapping against the ray-traced truth: the distant lookup, the
@@ -223,6 +227,7 @@ fn run(cli: Cli) -> Result<()> {
         }
         Some(Command::Convert(args)) => convert::convert(&args),
         Some(Command::Bake(args)) => convert::bake(&args),
+        Some(Command::BakeProbes(args)) => probes::bake_probes(&args),
         Some(Command::Figures(args)) => figures::run(&args),
         Some(Command::Compare { mut scene, output }) => {
             scene.read_scene_file()?;
@@ -402,14 +407,19 @@ fn render(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result<()> {
     });
     let (env, model) = loaded?;
     let (scene, camera) = (args.scene(), args.camera(model.as_ref()));
+    let cubes = probes::load_cubes(&scene, &args.load)?;
     let start = Instant::now();
     let img = match gpu {
         None => {
-            let env = PreparedEnvironment::with(env, Needs::cpu_render(&scene));
+            let needs = Needs::cpu_render(&scene);
+            let env = PreparedEnvironment::with(env, needs);
+            let probes: Vec<_> = cubes.into_iter().map(|c| PreparedEnvironment::with(c, needs)).collect();
+            let probes: Vec<&PreparedEnvironment> = probes.iter().collect();
             let rows = AtomicUsize::new(0);
-            progress::with_progress("rendering", Some(settings.height as u64), &rows, || {
-                cpu::render(&scene, &camera, &env, &settings, Some(&rows))
-            })?
+            let linear = progress::with_progress("rendering", Some(settings.height as u64), &rows, || {
+                cpu::render_linear_probed(&scene, &camera, (&env, &probes), &settings, Some(&rows))
+            })?;
+            cpu::srgb8_image(settings.width, settings.height, linear)
         }
         Some(gpu) => {
             let mut gpu = gpu?;
@@ -418,6 +428,9 @@ fn render(args: &SceneArgs, out: &std::path::Path, force: bool) -> Result<()> {
             // capture take seconds on a software rasteriser: a spinner says what is going on.
             let img = progress::with_spinner("rendering on the GPU", || -> Result<_> {
                 upload_env(&mut gpu, env, &scene)?;
+                let probes: Vec<_> = cubes.into_iter().map(|c| gpu.prepare_for(c, &scene)).collect();
+                let probes: Vec<&PreparedEnvironment> = probes.iter().collect();
+                gpu.renderer.set_probes(&gpu.gpu.device, &gpu.gpu.queue, &probes)?;
                 gpu.set_model(model.as_ref())?;
                 Ok(gpu.render(&scene, &camera, (settings.width, settings.height))?)
             })?;

@@ -1,0 +1,230 @@
+//! `envmap bake-probes`: each reflection probe of a scene captured from the scene, as one
+//! KTX2 a probe (the GGX chain in its mips, as `envmap bake` writes), and the scene file
+//! again beside them, naming them, so that `envmap --scene DIR/scene.toml` opens the
+//! baked result.
+//!
+//! The capture is ray traced ([`envmap_core::trace::capture::capture_probe`]): every static object
+//! (not those marked `moves = true`), reflections among them traced, in the scene's
+//! surroundings (builtin:room as geometry, any other environment at infinity).
+
+use crate::args::LoadArgs;
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use envmap_core::ktx::{self, KtxFormat, KtxWrite};
+use envmap_core::output::{check_new_file, commit_all, stage};
+use envmap_core::scene_file::SceneFile;
+use envmap_core::trace::Surroundings;
+use std::path::{Component, Path, PathBuf};
+use std::sync::atomic::AtomicUsize;
+use std::time::Instant;
+
+/// `envmap bake-probes`'s flags.
+#[derive(Args, Debug, Clone)]
+pub struct BakeProbesArgs {
+    /// The scene file whose [[probes]] to bake.
+    #[arg(value_name = "SCENE")]
+    pub scene: PathBuf,
+    /// Folder to write probe-1.ktx2, probe-2.ktx2, ... and scene.toml into (made if
+    /// missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Face size of each probe's cube map.
+    #[arg(long, default_value_t = 128, value_parser = clap::value_parser!(u32).range(4..=1024))]
+    pub size: u32,
+    /// Rays a texel side (k × k rays a texel).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=8))]
+    pub rays: u32,
+    /// Overwrite output files that exist.
+    #[arg(long)]
+    pub force: bool,
+    #[command(flatten)]
+    pub load: LoadArgs,
+}
+
+/// Bake the probes of `args.scene` into `args.out`.
+pub fn bake_probes(args: &BakeProbesArgs) -> Result<()> {
+    let file = envmap_core::scene_file::load(&args.scene)?;
+    let scene = &file.scene;
+    if scene.probes.is_empty() {
+        bail!("{}: the scene has no [[probes]] to bake", args.scene.display());
+    }
+    let dir = &args.out;
+    if dir.exists() && !dir.is_dir() {
+        bail!("{}: exists and is not a folder", dir.display());
+    }
+    let names: Vec<String> = (1..=scene.probes.len()).map(|i| format!("probe-{i}.ktx2")).collect();
+    let scene_out = dir.join("scene.toml");
+    for f in names.iter().map(|n| dir.join(n)).chain([scene_out.clone()]) {
+        match check_new_file(&f, args.force) {
+            Err(envmap_core::output::OutputError::NoFolder { .. }) | Ok(()) => {}
+            Err(e) => return Err(e.into()),
+        }
+    }
+    // The scene file first: a mistake in its paths is found before minutes of tracing.
+    let text = rewritten(&args.scene, &file, dir, &names)?;
+    let spec = file.environment.clone().unwrap_or_else(|| "builtin:sky".into());
+    let env = crate::load_spec(&spec, &args.load.load_options())?;
+    let model = match &file.model {
+        Some(path) => Some(
+            crate::progress::with_spinner(&format!("loading {}", path.display()), || {
+                envmap_core::model::load_model(path, &args.load.model_limits())
+            })
+            .with_context(|| path.display().to_string())?,
+        ),
+        None => None,
+    };
+    let world = Surroundings::of_environment(&spec).unwrap_or(Surroundings::distant(&env, scene));
+    let start = Instant::now();
+    let mut files = Vec::new();
+    for (i, probe) in scene.probes.iter().enumerate() {
+        let rays = AtomicUsize::new(0);
+        let total = 6 * (args.size as u64).pow(2) * (args.rays as u64).pow(2);
+        let what = format!("tracing probe {} of {} at {}", i + 1, scene.probes.len(), probe.position);
+        let cube = crate::progress::with_progress(&what, Some(total), &rays, || {
+            envmap_core::trace::capture::capture_probe(
+                scene,
+                (world, model.as_ref()),
+                probe.position,
+                (args.size, args.rays),
+                Some(&rays),
+            )
+        })
+        .with_context(|| format!("{}: probe {}", args.scene.display(), i + 1))?;
+        let baked = crate::progress::with_spinner(&format!("prefiltering probe {}", i + 1), || {
+            envmap_core::bake::bake(cube)
+        });
+        let opts = KtxWrite { format: KtxFormat::Rgba16f, zstd: false, metadata: baked.specular_metadata() };
+        let path = dir.join(&names[i]);
+        let bytes = ktx::encode_cube(&baked.specular, &opts).with_context(|| path.display().to_string())?;
+        files.push((path, bytes));
+    }
+    files.push((scene_out.clone(), text.into_bytes()));
+    let took = start.elapsed().as_secs_f64();
+    crate::convert::in_new_folder(dir, |folder| {
+        // All staged, then moved into place: a failure leaves none of them.
+        let mut staged = Vec::new();
+        for (path, bytes) in &files {
+            staged.push(stage(&crate::convert::in_folder(folder, path), args.force, |w| {
+                std::io::Write::write_all(w, bytes).map_err(|e| envmap_core::output::write_error(&e))
+            })?);
+        }
+        commit_all(staged)?;
+        Ok(())
+    })?;
+    eprintln!(
+        "baked {} probes ({}² faces, {}x{} rays a texel) in {took:.1} s into {}; open {}",
+        scene.probes.len(),
+        args.size,
+        args.rays,
+        args.rays,
+        dir.display(),
+        scene_out.display()
+    );
+    Ok(())
+}
+
+/// The cube maps of `scene`'s probes, in its order, loaded as environments are; an error
+/// names the probe and the file, or says how to make a missing one.
+pub fn load_cubes(scene: &envmap_core::Scene, load: &LoadArgs) -> Result<Vec<envmap_core::CubeMap>> {
+    let mut cubes = Vec::with_capacity(scene.probes.len());
+    for (i, p) in scene.probes.iter().enumerate() {
+        let Some(path) = &p.cube else {
+            bail!("probe {} has no cube map: bake the scene's probes with envmap bake-probes", i + 1);
+        };
+        let spec = path.display().to_string();
+        cubes
+            .push(crate::load_spec(&spec, &load.load_options()).with_context(|| format!("probe {}", i + 1))?);
+    }
+    Ok(cubes)
+}
+
+/// The scene file's text with each probe's `cube` naming its bake and the paths it holds
+/// (environment, model) made relative to `dir`, where the new file goes; comments kept.
+fn rewritten(path: &Path, file: &SceneFile, dir: &Path, names: &[String]) -> Result<String> {
+    let fail = |m: String| anyhow::anyhow!("{}: {m}", path.display());
+    let text = std::fs::read_to_string(path).map_err(|e| fail(format!("cannot read it: {e}")))?;
+    let mut doc: toml_edit::DocumentMut = text.parse().map_err(|e| fail(format!("{e}")))?;
+    let here = absolute(path.parent().unwrap_or(Path::new(".")))?;
+    let there = absolute(dir)?;
+    let rebase = |v: &str| -> String {
+        if v.starts_with("builtin:") || Path::new(v).is_absolute() {
+            return v.to_string();
+        }
+        relative(&there, &normal(&here.join(v))).display().to_string()
+    };
+    if let Some(e) = doc.get("environment").and_then(|v| v.as_str()).map(rebase) {
+        doc["environment"] = toml_edit::value(e);
+    }
+    if let Some(objects) = doc.get_mut("objects").and_then(|o| o.as_array_of_tables_mut()) {
+        for o in objects.iter_mut() {
+            if let Some(m) = o.get("model").and_then(|v| v.as_str()).map(rebase) {
+                o["model"] = toml_edit::value(m);
+            }
+        }
+    }
+    let probes = doc
+        .get_mut("probes")
+        .and_then(|p| p.as_array_of_tables_mut())
+        .ok_or_else(|| fail("its probes are not written as [[probes]] tables".into()))?;
+    for (t, name) in probes.iter_mut().zip(names) {
+        t["cube"] = toml_edit::value(name.as_str());
+    }
+    let out = format!(
+        "# Written by envmap bake-probes from {}: each probe's cube is its bake.\n{doc}",
+        path.display()
+    );
+    // Read back as the viewer will read it: the same scene, the cubes named.
+    let again = envmap_core::scene_file::parse(&out, &there).map_err(fail)?;
+    let want: Vec<Option<PathBuf>> = names.iter().map(|n| Some(there.join(n))).collect();
+    let got: Vec<Option<PathBuf>> = again.scene.probes.iter().map(|p| p.cube.clone()).collect();
+    if got != want || again.scene.props.len() != file.scene.props.len() {
+        bail!("{}: the rewritten scene file does not read back as the same scene", path.display());
+    }
+    Ok(out)
+}
+
+fn absolute(p: &Path) -> Result<PathBuf> {
+    let p = if p.as_os_str().is_empty() { Path::new(".") } else { p };
+    Ok(normal(&std::path::absolute(p).with_context(|| p.display().to_string())?))
+}
+
+/// `p` with `.` and `..` resolved by name.
+fn normal(p: &Path) -> PathBuf {
+    let mut out = PathBuf::new();
+    for c in p.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir => {
+                out.pop();
+            }
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// `to` as a path from `from` (both absolute and normal).
+fn relative(from: &Path, to: &Path) -> PathBuf {
+    let (a, b): (Vec<_>, Vec<_>) = (from.components().collect(), to.components().collect());
+    let shared = a.iter().zip(&b).take_while(|(x, y)| x == y).count();
+    let mut out = PathBuf::new();
+    for _ in shared..a.len() {
+        out.push("..");
+    }
+    for c in &b[shared..] {
+        out.push(c);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paths_are_made_relative_to_the_new_folder() {
+        assert_eq!(relative(Path::new("/a/b/out"), Path::new("/a/b/m.glb")), PathBuf::from("../m.glb"));
+        assert_eq!(relative(Path::new("/a"), Path::new("/a/x/y.glb")), PathBuf::from("x/y.glb"));
+        assert_eq!(normal(Path::new("/a/./b/../c")), PathBuf::from("/a/c"));
+    }
+}
