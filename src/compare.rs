@@ -57,6 +57,13 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
     let scene = args.scene();
     let camera = args.camera(model.as_ref());
     let env = crate::load_env(args)?;
+    // The probes' cubes, by the file each came from (the variants keep the paths).
+    let cubes: Vec<(Option<std::path::PathBuf>, envmap_core::CubeMap)> = scene
+        .probes
+        .iter()
+        .map(|p| p.cube.clone())
+        .zip(crate::probes::load_cubes(&scene, &args.load)?)
+        .collect();
     // The tracer's own copy: the renderers take theirs.
     let traced_env = env.clone();
     let world = args.surroundings(&traced_env, &scene);
@@ -104,9 +111,13 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
             let prepare = || -> Result<_> {
                 crate::upload_env(gpu, env, &variants[0].1)?;
                 gpu.set_model(model.as_ref())?;
-                Ok(gpu)
+                let probes: Vec<_> = cubes.iter().map(|(p, c)| (p.clone(), gpu.prepare_for(c.clone(), &scene))).collect();
+                Ok((gpu, probes))
             };
-            pictures = draw_lookups(&variants, prepare, |gpu, s| {
+            pictures = draw_lookups(&variants, prepare, |(gpu, probes), s| {
+                // Each way of reading the scene has its own probes (or none).
+                let own = probes_of(s, probes)?;
+                gpu.renderer.set_probes(&gpu.gpu.device, &gpu.gpu.queue, &own)?;
                 Ok(envmap_core::color::downsample_srgb8(&gpu.render(s, &camera, (w * n, h * n))?, n))
             })?;
             (n, limit)
@@ -115,9 +126,14 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
             let side = envmap_core::cpu::MAX_IMAGE_SIDE;
             let (n, limit) = samples_a_side(args.rays, (w, h), side, spare);
             let needs = variants.iter().fold(Needs::NOTHING, |n, (_, s)| n.union(Needs::cpu_render(s)));
-            let prepare = || Ok(PreparedEnvironment::with(env, needs));
-            pictures = draw_lookups(&variants, prepare, |prepared, s| {
-                Ok(cpu::render_supersampled(s, &camera, prepared, &settings, n)?)
+            let prepare = || {
+                let probes: Vec<_> =
+                    cubes.iter().map(|(p, c)| (p.clone(), PreparedEnvironment::with(c.clone(), needs))).collect();
+                Ok((PreparedEnvironment::with(env, needs), probes))
+            };
+            pictures = draw_lookups(&variants, prepare, |(prepared, probes), s| {
+                let own = probes_of(s, probes)?;
+                Ok(cpu::render_supersampled_probed(s, &camera, (prepared, &own), &settings, n)?)
             })?;
             (n, limit)
         }
@@ -145,12 +161,19 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
         n * n
     );
 
-    let mask = trace::object_pixels_with(&scene, &camera, w, h, model.as_ref());
+    // Over the main object, or where it reflects nothing (a room's walls) over the
+    // objects that do.
+    let reflective = scene.object.is_none() || !scene.material.env_mapping;
+    let mask = if reflective {
+        trace::reflective_pixels_with(&scene, &camera, w, h, model.as_ref())
+    } else {
+        trace::object_pixels_with(&scene, &camera, w, h, model.as_ref())
+    };
     let mut captions = Vec::new();
     let mut errors = Vec::new();
     for ((name, _), picture) in variants.iter().zip(&pictures) {
         let f = flip(&truth, picture);
-        let line = f.summary(name, &mask);
+        let line = f.summary_over(name, &mask, if reflective { "the reflective objects" } else { "the object" });
         println!("{line}");
         captions.push(line);
         errors.push(f.picture);
@@ -162,6 +185,20 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
         .with_context(|| format!("writing {}", out.display()))?;
     eprintln!("wrote {} ({}x{})", out.display(), sheet.width(), sheet.height());
     Ok(())
+}
+
+/// The cube maps `scene`'s probes read, from those loaded (by the file each came from).
+fn probes_of<'a, E>(
+    scene: &envmap_core::Scene,
+    loaded: &'a [(Option<std::path::PathBuf>, E)],
+) -> Result<Vec<&'a E>> {
+    scene
+        .probes
+        .iter()
+        .map(|p| {
+            loaded.iter().find(|(path, _)| *path == p.cube).map(|(_, e)| e).context("a probe's cube is not loaded")
+        })
+        .collect()
 }
 
 /// Each variant's picture by `draw`, after `prepare` (the environment, the pipelines),

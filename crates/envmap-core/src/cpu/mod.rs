@@ -590,13 +590,24 @@ pub fn render_supersampled(
     settings: &RenderSettings,
     n: u32,
 ) -> Result<image::RgbaImage, ParamError> {
+    render_supersampled_probed(scene, camera, (env, &[]), settings, n)
+}
+
+/// [`render_supersampled`] with the probes' cube maps ([`render_linear_probed`]).
+pub fn render_supersampled_probed(
+    scene: &Scene,
+    camera: &OrbitCamera,
+    (env, probes): (&PreparedEnvironment, &[&PreparedEnvironment]),
+    settings: &RenderSettings,
+    n: u32,
+) -> Result<image::RgbaImage, ParamError> {
     check_samples_a_side(n)?;
     let big = RenderSettings {
         width: settings.width.saturating_mul(n),
         height: settings.height.saturating_mul(n),
         ..*settings
     };
-    let linear = render_linear(scene, camera, env, &big, None)?;
+    let linear = render_linear_probed(scene, camera, (env, probes), &big, None)?;
     let small = crate::color::downsample_linear(&linear, big.width, big.height, n);
     Ok(srgb8_image(settings.width, settings.height, small))
 }

@@ -36,9 +36,14 @@ impl FlipResult {
     /// One line for `name`: the mean error over the picture and, where `mask` picks any
     /// pixel, over those (the object).
     pub fn summary(&self, name: &str, mask: &[bool]) -> String {
+        self.summary_over(name, mask, "the object")
+    }
+
+    /// [`FlipResult::summary`], saying what `mask` picks.
+    pub fn summary_over(&self, name: &str, mask: &[bool], what: &str) -> String {
         let all = self.mean(None).unwrap_or(0.0);
         match self.mean(Some(mask)) {
-            Some(o) => format!("{name}: mean FLIP {all:.4} over the picture, {o:.4} over the object"),
+            Some(o) => format!("{name}: mean FLIP {all:.4} over the picture, {o:.4} over {what}"),
             None => format!("{name}: mean FLIP {all:.4} over the picture"),
         }
     }

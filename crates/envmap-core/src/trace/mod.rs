@@ -36,7 +36,10 @@
 //! clear error.
 
 pub mod capture;
+mod lookups;
 pub mod refraction;
+
+pub use lookups::{lookup_variants, object_pixels, object_pixels_with, reflective_pixels_with};
 
 use crate::bvh::MeshBvh;
 use crate::camera::{OrbitCamera, RayGen};
@@ -47,7 +50,7 @@ use crate::ibl::specular_fresnel;
 use crate::material::{Material, ParamError, SurfacePoint, blend, fresnel, phong_with_ambient};
 use crate::model::Model;
 use crate::probe::LocalProbe;
-use crate::scene::{DynamicMethod, Scene};
+use crate::scene::Scene;
 use crate::tonemap::expose_and_map;
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
@@ -425,70 +428,6 @@ pub fn render_linear_counted(
         }
     });
     Ok(out)
-}
-
-/// The ways environment mapping can read `scene`'s surroundings, named, for setting beside
-/// the traced truth: distant; box-projected from the scene's probe (turned on, its position
-/// and box as they are) where the surroundings are the room; and, where there are other
-/// objects, the main object's dynamic cube map (the sky read as the room's probe reads it)
-/// and the objects' reflections traced exactly among them.
-pub fn lookup_variants(scene: &Scene, world: Surroundings<'_>) -> Vec<(&'static str, Scene)> {
-    let local = LocalProbe { local: true, ..scene.probe };
-    let off = crate::scene::DynamicReflections { on: false, ..scene.dynamic };
-    let room = world == Surroundings::Room;
-    let mut v = vec![(
-        "distant",
-        Scene { probe: LocalProbe { local: false, ..local }, dynamic: off, ..scene.clone() },
-    )];
-    if room {
-        v.push(("box-projected", Scene { probe: local, dynamic: off, ..scene.clone() }));
-    }
-    if scene.object.is_some() && !scene.props.is_empty() {
-        let probe = LocalProbe { local: room, ..scene.probe };
-        let cube =
-            crate::scene::DynamicReflections { on: true, method: DynamicMethod::Cube, ..scene.dynamic };
-        v.push(("dynamic", Scene { probe, dynamic: cube, ..scene.clone() }));
-        let exact =
-            crate::scene::DynamicReflections { on: true, method: DynamicMethod::Exact, ..scene.dynamic };
-        v.push(("exact", Scene { probe, dynamic: exact, ..scene.clone() }));
-    }
-    v
-}
-
-/// The pixels of a `width × height` picture that lie wholly on the main object: their
-/// centre's primary ray and their eight neighbours' meet it first (before any other
-/// object). (A silhouette pixel mixes in the
-/// background by each renderer's own sample pattern, which is not what a comparison of
-/// lookups measures.) Row-major from the top; all false without an object.
-pub fn object_pixels(scene: &Scene, camera: &OrbitCamera, width: u32, height: u32) -> Vec<bool> {
-    object_pixels_with(scene, camera, width, height, None)
-}
-
-/// [`object_pixels`] with the glTF model the main object may be.
-pub fn object_pixels_with(
-    scene: &Scene,
-    camera: &OrbitCamera,
-    width: u32,
-    height: u32,
-    model: Option<&Model>,
-) -> Vec<bool> {
-    let rays = RayGen::new(camera, width.max(1), height.max(1));
-    let (w, h) = (width as i64, height as i64);
-    let objects = Objects::of(scene, model);
-    let main = scene.object.is_some() && objects.list.len() > scene.props.len();
-    let on: Vec<bool> = (0..h)
-        .flat_map(|y| (0..w).map(move |x| (x, y)))
-        .map(|(x, y)| {
-            let d = rays.dir(rays.ndc(Vec2::new(x as f32 + 0.5, y as f32 + 0.5)));
-            let (near, far) = rays.clip_range(d);
-            main && objects.nearest(rays.eye, d, near, far).is_some_and(|h| h.0 == 0)
-        })
-        .collect();
-    let at = |x: i64, y: i64| x >= 0 && y >= 0 && x < w && y < h && on[(y * w + x) as usize];
-    (0..h)
-        .flat_map(|y| (0..w).map(move |x| (x, y)))
-        .map(|(x, y)| (-1..=1).all(|dy| (-1..=1).all(|dx| at(x + dx, y + dy))))
-        .collect()
 }
 
 /// Trace to an 8-bit sRGB RGBA image.
