@@ -69,11 +69,12 @@ def room(x0, x1, inner_x, wall, floor):
 
 
 def doorway():
-    """The doorway's jambs and lintel, facing into the opening."""
+    """The doorway's jambs, lintel and threshold, facing into the opening."""
     return [
         ("door frame", quad((-0.1, 0, -0.8), (0.2, 0, 0), (0, 2.2, 0), (0, 0, 1))),
         ("door frame", quad((-0.1, 0, 0.8), (0.2, 0, 0), (0, 2.2, 0), (0, 0, -1))),
         ("door frame", quad((-0.1, 2.2, -0.8), (0.2, 0, 0), (0, 0, 1.6), (0, -1, 0))),
+        ("door frame", quad((-0.1, 0, -0.8), (0.2, 0, 0), (0, 0, 1.6), (0, 1, 0))),
     ]
 
 

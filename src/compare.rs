@@ -111,7 +111,8 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
             let prepare = || -> Result<_> {
                 crate::upload_env(gpu, env, &variants[0].1)?;
                 gpu.set_model(model.as_ref())?;
-                let probes: Vec<_> = cubes.iter().map(|(p, c)| (p.clone(), gpu.prepare_for(c.clone(), &scene))).collect();
+                let probes: Vec<_> =
+                    cubes.iter().map(|(p, c)| (p.clone(), gpu.prepare_for(c.clone(), &scene))).collect();
                 Ok((gpu, probes))
             };
             pictures = draw_lookups(&variants, prepare, |(gpu, probes), s| {
@@ -127,8 +128,10 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
             let (n, limit) = samples_a_side(args.rays, (w, h), side, spare);
             let needs = variants.iter().fold(Needs::NOTHING, |n, (_, s)| n.union(Needs::cpu_render(s)));
             let prepare = || {
-                let probes: Vec<_> =
-                    cubes.iter().map(|(p, c)| (p.clone(), PreparedEnvironment::with(c.clone(), needs))).collect();
+                let probes: Vec<_> = cubes
+                    .iter()
+                    .map(|(p, c)| (p.clone(), PreparedEnvironment::with(c.clone(), needs)))
+                    .collect();
                 Ok((PreparedEnvironment::with(env, needs), probes))
             };
             pictures = draw_lookups(&variants, prepare, |(prepared, probes), s| {
@@ -173,7 +176,8 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
     let mut errors = Vec::new();
     for ((name, _), picture) in variants.iter().zip(&pictures) {
         let f = flip(&truth, picture);
-        let line = f.summary_over(name, &mask, if reflective { "the reflective objects" } else { "the object" });
+        let line =
+            f.summary_over(name, &mask, if reflective { "the reflective objects" } else { "the object" });
         println!("{line}");
         captions.push(line);
         errors.push(f.picture);
@@ -196,7 +200,11 @@ fn probes_of<'a, E>(
         .probes
         .iter()
         .map(|p| {
-            loaded.iter().find(|(path, _)| *path == p.cube).map(|(_, e)| e).context("a probe's cube is not loaded")
+            loaded
+                .iter()
+                .find(|(path, _)| *path == p.cube)
+                .map(|(_, e)| e)
+                .context("a probe's cube is not loaded")
         })
         .collect()
 }

@@ -146,6 +146,17 @@ impl ViewerGpu {
         self.renderer.set_environment(device, queue, env).map(|_| ())
     }
 
+    /// Give the renderer the cube maps of the scene's reflection probes (in its order), or
+    /// none.
+    pub fn set_probes(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        envs: &[&PreparedEnvironment],
+    ) -> Result<(), RenderError> {
+        self.renderer.set_probes(device, queue, envs)
+    }
+
     /// What the CPU must prepare of an environment (HDR or not) to draw `scene` here.
     pub fn cpu_needs(&self, scene: &Scene, hdr: bool) -> Needs {
         self.renderer.cpu_needs(scene, hdr)

@@ -78,6 +78,9 @@ pub struct Settings {
     pub material: Material,
     /// The other objects of the scene, each with its own material.
     pub props: Vec<envmap_core::Prop>,
+    /// The scene file's reflection probes (their cubes named by path).
+    #[serde(default)]
+    pub probes: Vec<envmap_core::ReflectionProbe>,
     /// The main object reflects a cube map captured around it.
     pub dynamic: envmap_core::DynamicReflections,
     /// The second object (the first other one) circles the main object, to show
@@ -128,6 +131,7 @@ impl Default for Settings {
             position: glam::Vec3::ZERO,
             material: Material::default(),
             props: Vec::new(),
+            probes: Vec::new(),
             dynamic: envmap_core::DynamicReflections::default(),
             orbit: false,
             light: DirectionalLight::default(),
@@ -162,6 +166,7 @@ impl Settings {
             }),
             material: self.material,
             props: self.props.clone(),
+            probes: self.probes.clone(),
             dynamic: self.dynamic,
             light: self.light,
             skybox: self.skybox,
@@ -185,6 +190,7 @@ impl Settings {
         });
         self.material = scene.material;
         self.props = scene.props.clone();
+        self.probes = scene.probes.clone();
         self.dynamic = scene.dynamic;
         self.light = scene.light;
         self.skybox = scene.skybox;
@@ -216,6 +222,9 @@ impl Settings {
         }
         if !self.position.is_finite() {
             self.position = d.position;
+        }
+        if envmap_core::probes::validate_all(&self.probes).is_err() {
+            self.probes = d.probes.clone();
         }
         let probe = Scene { props: self.props.clone(), dynamic: self.dynamic, ..Scene::default() };
         if probe.validate().is_err() {

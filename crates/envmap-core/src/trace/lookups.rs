@@ -108,11 +108,16 @@ fn pixels_on(
 /// With reflection probes: the distant environment alone, the probes blended, and each
 /// probe alone lighting everything (its influence box made boundless).
 fn probe_variants(scene: &Scene) -> Vec<(&'static str, Scene)> {
-    const ALONE: [&str; crate::probes::MAX_PROBES] = ["probe 1 alone", "probe 2 alone", "probe 3 alone", "probe 4 alone"];
+    const ALONE: [&str; crate::probes::MAX_PROBES] =
+        ["probe 1 alone", "probe 2 alone", "probe 3 alone", "probe 4 alone"];
     let far = crate::geometry::MAX_COORD;
     let mut v = vec![("distant", Scene { probes: Vec::new(), ..scene.clone() }), ("probes", scene.clone())];
     for (i, p) in scene.probes.iter().enumerate() {
-        let all = crate::ReflectionProbe { influence: [Vec3::splat(-far), Vec3::splat(far)], blend: Vec3::ZERO, ..p.clone() };
+        let all = crate::ReflectionProbe {
+            influence: [Vec3::splat(-far), Vec3::splat(far)],
+            blend: Vec3::ZERO,
+            ..p.clone()
+        };
         v.push((ALONE[i], Scene { probes: vec![all], ..scene.clone() }));
     }
     v

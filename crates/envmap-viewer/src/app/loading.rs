@@ -84,7 +84,9 @@ impl ViewerApp {
                 self.model_warnings = model.warnings.clone();
                 self.settings.model = Some(model.label.clone());
                 self.settings.object = ObjectChoice::Model;
-                self.settings.camera = self.framed(self.settings.camera);
+                if !std::mem::take(&mut self.keep_camera) {
+                    self.settings.camera = self.framed(self.settings.camera);
+                }
                 self.last_error = None;
                 self.pick_model = Some(std::sync::Arc::new(model));
             }
@@ -133,7 +135,8 @@ impl ViewerApp {
     /// The scene as it can be drawn this frame: a part of the environment still being
     /// prepared off the UI thread (diffuse light just switched on) is left out until it
     /// arrives, a frame or two later.
-    pub(super) fn drawable(&self, mut scene: Scene) -> Scene {
+    pub(super) fn drawable(&self, scene: Scene) -> Scene {
+        let mut scene = self.with_drawable_probes(scene);
         let (Some(env), Some(adapter)) = (&self.prepared, &self.adapter) else { return scene };
         let missing =
             env.missing(envmap_render::environment::cpu_needs(adapter, &scene, env.cube().is_hdr()));

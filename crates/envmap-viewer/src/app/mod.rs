@@ -14,6 +14,7 @@ mod input;
 mod inspect;
 mod loading;
 mod panel;
+mod probes;
 mod resolution;
 mod status;
 mod truth;
@@ -110,6 +111,10 @@ pub struct ViewerApp {
     // The comparison with the ray-traced truth (its window), and the view it was made for.
     truth: truth::Truth,
     truth_for: Option<truth::View>,
+    // The reflection probes' cube maps on the renderer.
+    probes: probes::ProbeCubes,
+    // The scene file set the camera: the model it names does not reframe it.
+    keep_camera: bool,
     // The environment on show only holds the place of the one asked for at start.
     placeholder_env: bool,
     show_render: bool,
@@ -248,6 +253,8 @@ impl ViewerApp {
             show_help: false,
             truth: truth::Truth::default(),
             truth_for: None,
+            probes: Default::default(),
+            keep_camera: options.camera.is_some(),
             placeholder_env: false,
             show_render: false,
             screenshot_dir: options.screenshot_dir.unwrap_or_else(|| PathBuf::from(".")),
@@ -491,6 +498,7 @@ impl eframe::App for ViewerApp {
         let now = ui.input(|i| i.time);
         let orbiting = self.animate(dt);
         self.poll_loading(frame.wgpu_render_state(), &ui.ctx().clone(), now);
+        self.sync_probes(frame.wgpu_render_state());
         self.handle_input(ui);
         if let Some(rs) = frame.wgpu_render_state()
             && let Some(gpu) = rs.renderer.read().callback_resources.get::<ViewerGpu>()

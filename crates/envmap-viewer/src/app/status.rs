@@ -68,7 +68,13 @@ impl ViewerApp {
     /// The loaders' notes on what is on screen: the environment's and the model's.
     pub(super) fn notes(&self) -> Vec<String> {
         let model = self.model.is_some() && self.settings.object == crate::settings::ObjectChoice::Model;
-        self.env_notes.iter().chain(self.model_warnings.iter().filter(|_| model)).cloned().collect()
+        let probes = self.probes.note.iter().filter(|_| !self.settings.probes.is_empty());
+        self.env_notes
+            .iter()
+            .chain(self.model_warnings.iter().filter(|_| model))
+            .chain(probes)
+            .cloned()
+            .collect()
     }
 
     /// The last error and the notes over the view's corner, until dismissed (a new message

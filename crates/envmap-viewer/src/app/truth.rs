@@ -94,11 +94,13 @@ fn picture_size(view: Option<egui::Rect>) -> (u32, u32) {
 pub(crate) fn compute(
     scene: Scene,
     camera: OrbitCamera,
-    mut env: PreparedEnvironment,
+    (mut env, mut probes): (PreparedEnvironment, Vec<PreparedEnvironment>),
     room: bool,
     size: (u32, u32),
     progress: &Progress,
 ) -> Result<Computed, String> {
+    // The probes' cubes by the file each came from: each variant reads its own.
+    let paths: Vec<_> = scene.probes.iter().map(|p| p.cube.clone()).collect();
     let cube = env.cube().clone();
     let world = if room { Surroundings::Room } else { Surroundings::distant(&cube, &scene) };
     trace::check_scene(&scene, world).map_err(|e| e.to_string())?;
@@ -113,7 +115,15 @@ pub(crate) fn compute(
     let mut pictures = Vec::new();
     for (name, s) in &variants {
         env.prepare(Needs::cpu_render(s));
-        let img = cpu::render_supersampled(s, &camera, &env, &settings, rays).map_err(|e| e.to_string())?;
+        let mut own = Vec::new();
+        for p in &s.probes {
+            let i = paths.iter().position(|c| *c == p.cube).ok_or("a probe's cube is not loaded")?;
+            probes[i].prepare(Needs { sh9: false, ..Needs::cpu_render(s) });
+            own.push(i);
+        }
+        let own: Vec<&PreparedEnvironment> = own.iter().map(|&i| &probes[i]).collect();
+        let img = cpu::render_supersampled_probed(s, &camera, (&env, &own), &settings, rays)
+            .map_err(|e| e.to_string())?;
         pictures.push((format!("{name} lookup"), img));
         next();
     }
@@ -123,11 +133,21 @@ pub(crate) fn compute(
     let truth = cpu::srgb8_image(size.0, size.1, linear);
     next();
     let mut lines = Vec::new();
-    let mask = trace::object_pixels(&scene, &camera, size.0, size.1);
+    // Over the main object, or where it reflects nothing over the objects that do.
+    let reflective = scene.object.is_none() || !scene.material.env_mapping;
+    let mask = if reflective {
+        trace::reflective_pixels_with(&scene, &camera, size.0, size.1, None)
+    } else {
+        trace::object_pixels(&scene, &camera, size.0, size.1)
+    };
     let mut errors = Vec::new();
     for ((name, _), (_, img)) in variants.iter().zip(&pictures) {
         let f = envmap_core::flip::flip(&truth, img);
-        lines.push(f.summary(name, &mask));
+        lines.push(f.summary_over(
+            name,
+            &mask,
+            if reflective { "the reflective objects" } else { "the object" },
+        ));
         errors.push((format!("{name}: FLIP error"), f.picture));
     }
     pictures.push(("ray traced (the truth)".into(), truth));
@@ -156,7 +176,8 @@ impl ViewerApp {
             return;
         };
         let room = self.traced_room();
-        let scene = self.settings.scene();
+        let scene = self.with_drawable_probes(self.settings.scene());
+        let probes = if scene.probes.is_empty() { Vec::new() } else { self.probes.prepared.clone() };
         let camera = self.settings.camera;
         let size = picture_size(self.view_rect);
         let (tx, rx) = channel();
@@ -166,7 +187,7 @@ impl ViewerApp {
         {
             let ctx = self.ctx.clone();
             let spawned = std::thread::Builder::new().name("truth".into()).spawn(move || {
-                let _ = tx.send(compute(scene, camera, env, room, size, &counting));
+                let _ = tx.send(compute(scene, camera, (env, probes), room, size, &counting));
                 ctx.request_repaint();
             });
             if let Err(e) = spawned {
@@ -175,7 +196,7 @@ impl ViewerApp {
             }
         }
         #[cfg(target_arch = "wasm32")]
-        let _ = tx.send(compute(scene, camera, env, room, size, &counting));
+        let _ = tx.send(compute(scene, camera, (env, probes), room, size, &counting));
         self.truth = Truth::Running(rx, progress);
     }
 

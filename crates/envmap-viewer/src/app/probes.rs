@@ -1,0 +1,109 @@
+//! The scene's reflection probes in the viewer: their baked cube maps loaded and given to
+//! the renderer, and the scene drawn without them (with a note saying why) where they
+//! cannot be: not baked yet, a cube that does not load, the browser (no files to read), or
+//! dynamic reflections on (the two are not blended together).
+
+use super::ViewerApp;
+use crate::gpu_view::ViewerGpu;
+use envmap_core::{PreparedEnvironment, Scene};
+use std::path::PathBuf;
+
+/// The cube maps the renderer holds for the probes, and for which.
+#[derive(Default)]
+pub struct ProbeCubes {
+    /// The cube paths they were loaded for (one a probe, in the scene's order).
+    pub for_cubes: Option<Vec<Option<PathBuf>>>,
+    /// The renderer holds a cube for every probe.
+    pub installed: bool,
+    /// Why the probes are not drawn, when they are not.
+    pub note: Option<String>,
+    /// The cubes as loaded, for the truth window's CPU pictures.
+    pub prepared: Vec<PreparedEnvironment>,
+}
+
+impl ViewerApp {
+    /// Load and install the probes' cubes when the probes' cube paths changed.
+    pub(super) fn sync_probes(&mut self, rs: Option<&egui_wgpu::RenderState>) {
+        let want: Vec<Option<PathBuf>> = self.settings.probes.iter().map(|p| p.cube.clone()).collect();
+        if self.probes.for_cubes.as_ref() == Some(&want) {
+            return;
+        }
+        let Some(rs) = rs else { return };
+        self.probes = ProbeCubes { for_cubes: Some(want.clone()), ..ProbeCubes::default() };
+        if want.is_empty() {
+            if let Some(gpu) = rs.renderer.write().callback_resources.get_mut::<ViewerGpu>() {
+                let _ = gpu.set_probes(&rs.device, &rs.queue, &[]);
+            }
+            return;
+        }
+        match self.load_probe_cubes(&want) {
+            Ok(cubes) => {
+                let mut renderer = rs.renderer.write();
+                let Some(gpu) = renderer.callback_resources.get_mut::<ViewerGpu>() else { return };
+                let mut rough = self.settings.scene();
+                rough.material.roughness = 0.5;
+                let prepared: Vec<PreparedEnvironment> = cubes
+                    .into_iter()
+                    .map(|c| {
+                        let needs = gpu.cpu_needs(&rough, c.is_hdr());
+                        PreparedEnvironment::with(c, needs)
+                    })
+                    .collect();
+                let refs: Vec<&PreparedEnvironment> = prepared.iter().collect();
+                match gpu.set_probes(&rs.device, &rs.queue, &refs) {
+                    Ok(()) => {
+                        self.probes.installed = true;
+                        self.probes.prepared = prepared;
+                    }
+                    Err(e) => self.probes.note = Some(format!("probes not drawn: {e}")),
+                }
+            }
+            Err(e) => self.probes.note = Some(format!("probes not drawn: {e}")),
+        }
+    }
+
+    /// Each probe's cube map from its file (the viewer reads them as it reads environments).
+    #[cfg(not(target_arch = "wasm32"))]
+    fn load_probe_cubes(&self, paths: &[Option<PathBuf>]) -> Result<Vec<envmap_core::CubeMap>, String> {
+        let opts =
+            envmap_core::LoadOptions { memory_budget: self.settings.memory_budget, ..Default::default() };
+        paths
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let p = p.as_ref().ok_or_else(|| {
+                    format!("probe {} has no cube map (bake them: envmap bake-probes SCENE --out DIR)", i + 1)
+                })?;
+                envmap_core::load_environment(&p.display().to_string(), &opts)
+                    .map_err(|e| format!("probe {}: {e}", i + 1))
+            })
+            .collect()
+    }
+
+    /// The browser reads no files by path: its probes are not drawn.
+    #[cfg(target_arch = "wasm32")]
+    fn load_probe_cubes(&self, _: &[Option<PathBuf>]) -> Result<Vec<envmap_core::CubeMap>, String> {
+        Err("the browser build does not read probes' baked cube maps yet".into())
+    }
+
+    /// `scene` as it can be drawn: without probes where their cubes are not installed, or
+    /// with dynamic reflections on.
+    pub(super) fn with_drawable_probes(&self, mut scene: Scene) -> Scene {
+        if !self.probes.installed || scene.dynamic.on {
+            scene.probes.clear();
+        }
+        scene
+    }
+}
+
+impl ViewerApp {
+    /// Whether the scene's probes are drawn (their cubes loaded and given to the renderer).
+    pub fn probes_drawn(&self) -> bool {
+        self.probes.installed && !self.settings.probes.is_empty()
+    }
+
+    /// Why the scene's probes are not drawn, where they are not.
+    pub fn probe_note(&self) -> Option<&str> {
+        self.probes.note.as_deref()
+    }
+}

@@ -1,0 +1,56 @@
+//! Reflection probes in the viewer: a scene file's baked probes load and light the
+//! mirror; unbaked ones are left out with a note saying how to bake them.
+
+mod support;
+use envmap_core::{F0, ReflectionProbe, Scene};
+use envmap_viewer::ViewerOptions;
+use glam::Vec3;
+use support::{scene_options, settle, viewer};
+
+/// Two probes over a mirror sphere, their cubes the built-in room and debug maps.
+fn probed() -> Scene {
+    let room = |x0: f32, x1: f32, cube: &str| ReflectionProbe {
+        cube: Some(cube.into()),
+        ..ReflectionProbe::in_box(
+            Vec3::new((x0 + x1) * 0.5, 1.0, 0.0),
+            Vec3::new(x0, -2.0, -5.0),
+            Vec3::new(x1, 4.0, 5.0),
+            0.0,
+        )
+    };
+    let mut s = Scene {
+        probes: vec![room(-5.0, 0.0, "builtin:room"), room(0.0, 5.0, "builtin:debug")],
+        ..Scene::default()
+    };
+    s.material.f0 = F0::METAL;
+    s
+}
+
+#[test]
+fn baked_probes_load_and_light_the_mirror() {
+    let options = ViewerOptions { base_scene: Some(probed()), ..ViewerOptions::default() };
+    let Some(mut h) = viewer(options) else { return };
+    settle(&mut h);
+    h.run_steps(3);
+    assert!(h.state().probes_drawn(), "{:?}", h.state().probe_note());
+    let with = h.render().unwrap();
+    h.state_mut().settings_mut().probes.clear();
+    h.run_steps(3);
+    let without = h.render().unwrap();
+    let differ = with.pixels().zip(without.pixels()).filter(|(a, b)| a.0 != b.0).count();
+    assert!(differ > 2000, "the probes changed {differ} pixels");
+}
+
+#[test]
+fn unbaked_probes_are_left_out_with_a_note() {
+    let (file, options) = scene_options("two-rooms.toml");
+    assert_eq!(file.scene.probes.len(), 2);
+    let Some(mut h) = viewer(options) else { return };
+    settle(&mut h);
+    h.run_steps(3);
+    assert!(!h.state().probes_drawn());
+    let note = h.state().probe_note().unwrap_or_default().to_string();
+    assert!(note.contains("probe 1 has no cube map") && note.contains("bake-probes"), "{note}");
+    // The scene is drawn all the same, without them.
+    assert!(h.state().last_error().is_none(), "{:?}", h.state().last_error());
+}
