@@ -1,6 +1,9 @@
 //! Reflection probes in the viewer: a scene file's baked probes load and light the
 //! mirror; unbaked ones are left out with a note saying how to bake them.
 
+// A test fails by panicking; unwrap is its assertion.
+#![allow(clippy::unwrap_used)]
+
 mod support;
 use envmap_core::{F0, ReflectionProbe, Scene};
 use envmap_viewer::ViewerOptions;
