@@ -67,52 +67,78 @@ fn probe_lookup(tex: texture_cube<f32>, chain: texture_cube<f32>, levels: f32, c
     return sharp;
 }
 
+// Probe slot k's part of the blend at p along d: its weight by the rule, given what the
+// probes before it took (`taken`, `blended`), and its lookup times that weight. Each slot
+// is its own call with a constant index: an array of probes copied out of the uniform
+// block, or indexed in a loop, spilled to memory on lavapipe and tripled the frame.
+struct Part {
+    sum: vec3<f32>,
+    taken: f32,
+    blended: u32,
+}
+
+fn probe_weight(k: BlendProbe, p: vec3<f32>, at: Part) -> f32 {
+    let f = probe_factor(k, p);
+    return select(0.0, min(f, 1.0 - at.taken), f > 0.0 && at.blended < 2u && at.taken < 1.0);
+}
+
+fn with_part(at: Part, w: f32, lookup: vec3<f32>) -> Part {
+    return Part(at.sum + w * lookup, at.taken + w, at.blended + select(0u, 1u, w > 0.0));
+}
+
 // The reflection at p along d, `sky` being the distant environment's: the probes blended
-// over it by the rule. Takes derivatives: call in uniform control flow.
+// over it by the rule. Takes derivatives (in branches on the probe count, which is
+// uniform): call in uniform control flow.
 fn blend_probes(p: vec3<f32>, d: vec3<f32>, sky: vec3<f32>) -> vec3<f32> {
-    let s = probe_set.probes;
     let n = probe_set.count.x;
-    // Each probe's direction and its derivatives, in uniform control flow.
-    var c: array<vec3<f32>, 4>;
-    var dx: array<vec3<f32>, 4>;
-    var dy: array<vec3<f32>, 4>;
-    for (var i = 0u; i < 4u; i += 1u) {
-        c[i] = probe_cube(s[i], p, d);
-    }
-    dx[0] = dpdx(c[0]);
-    dy[0] = dpdy(c[0]);
-    dx[1] = dpdx(c[1]);
-    dy[1] = dpdy(c[1]);
-    dx[2] = dpdx(c[2]);
-    dy[2] = dpdy(c[2]);
-    dx[3] = dpdx(c[3]);
-    dy[3] = dpdy(c[3]);
-    var w = vec4<f32>(0.0);
-    var taken = 0.0;
-    var blended = 0u;
-    for (var i = 0u; i < min(n, 4u); i += 1u) {
-        if blended == 2u || taken >= 1.0 {
-            break;
+    var at = Part(vec3<f32>(0.0), 0.0, 0u);
+    if n > 0u {
+        let c = probe_cube(probe_set.probes[0], p, d);
+        let dx = dpdx(c);
+        let dy = dpdy(c);
+        let w = probe_weight(probe_set.probes[0], p, at);
+        var l = vec3<f32>(0.0);
+        if w > 0.0 {
+            // Only where the probe lights the point (its texture reads are explicit).
+            l = probe_lookup(probe0_tex, probe0_chain, probe_set.probes[0].position.w, c, dx, dy);
         }
-        let f = probe_factor(s[i], p);
-        if f > 0.0 {
-            w[i] = min(f, 1.0 - taken);
-            taken += w[i];
-            blended += 1u;
+        at = with_part(at, w, l);
+    }
+    if n > 1u {
+        let c = probe_cube(probe_set.probes[1], p, d);
+        let dx = dpdx(c);
+        let dy = dpdy(c);
+        let w = probe_weight(probe_set.probes[1], p, at);
+        var l = vec3<f32>(0.0);
+        if w > 0.0 {
+            // Only where the probe lights the point (its texture reads are explicit).
+            l = probe_lookup(probe1_tex, probe1_chain, probe_set.probes[1].position.w, c, dx, dy);
         }
+        at = with_part(at, w, l);
     }
-    var sum = sky * (1.0 - taken);
-    if w[0] > 0.0 {
-        sum += w[0] * probe_lookup(probe0_tex, probe0_chain, s[0].position.w, c[0], dx[0], dy[0]);
+    if n > 2u {
+        let c = probe_cube(probe_set.probes[2], p, d);
+        let dx = dpdx(c);
+        let dy = dpdy(c);
+        let w = probe_weight(probe_set.probes[2], p, at);
+        var l = vec3<f32>(0.0);
+        if w > 0.0 {
+            // Only where the probe lights the point (its texture reads are explicit).
+            l = probe_lookup(probe2_tex, probe2_chain, probe_set.probes[2].position.w, c, dx, dy);
+        }
+        at = with_part(at, w, l);
     }
-    if w[1] > 0.0 {
-        sum += w[1] * probe_lookup(probe1_tex, probe1_chain, s[1].position.w, c[1], dx[1], dy[1]);
+    if n > 3u {
+        let c = probe_cube(probe_set.probes[3], p, d);
+        let dx = dpdx(c);
+        let dy = dpdy(c);
+        let w = probe_weight(probe_set.probes[3], p, at);
+        var l = vec3<f32>(0.0);
+        if w > 0.0 {
+            // Only where the probe lights the point (its texture reads are explicit).
+            l = probe_lookup(probe3_tex, probe3_chain, probe_set.probes[3].position.w, c, dx, dy);
+        }
+        at = with_part(at, w, l);
     }
-    if w[2] > 0.0 {
-        sum += w[2] * probe_lookup(probe2_tex, probe2_chain, s[2].position.w, c[2], dx[2], dy[2]);
-    }
-    if w[3] > 0.0 {
-        sum += w[3] * probe_lookup(probe3_tex, probe3_chain, s[3].position.w, c[3], dx[3], dy[3]);
-    }
-    return sum;
+    return at.sum + sky * (1.0 - at.taken);
 }

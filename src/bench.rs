@@ -79,11 +79,16 @@ pub fn run(args: &SceneArgs, how: &How) -> Result<()> {
     let model = args.load_model()?;
     let (scene, camera, settings) = (args.scene(), args.camera(model.as_ref()), args.settings());
     let size = (settings.width, settings.height);
+    let cubes = crate::probes::load_cubes(&scene, &args.load)?;
     let (what, stats) = match args.backend {
         Backend::Cpu => {
-            let env = envmap_core::PreparedEnvironment::with(env, envmap_core::Needs::cpu_render(&scene));
+            let needs = envmap_core::Needs::cpu_render(&scene);
+            let env = envmap_core::PreparedEnvironment::with(env, needs);
+            let probes: Vec<_> =
+                cubes.into_iter().map(|c| envmap_core::PreparedEnvironment::with(c, needs)).collect();
+            let probes: Vec<_> = probes.iter().collect();
             let s = measure(frames, warmup, || {
-                cpu::render_linear(&scene, &camera, &env, &settings, None)?;
+                cpu::render_linear_probed(&scene, &camera, (&env, &probes), &settings, None)?;
                 Ok(())
             })?;
             (format!("cpu reference renderer, {} threads", rayon::current_num_threads()), s)
@@ -94,6 +99,9 @@ pub fn run(args: &SceneArgs, how: &How) -> Result<()> {
             // environment, as in the viewer.
             let needs = Scene { diffuse_ibl: time_toggles || scene.diffuse_ibl, ..scene.clone() };
             crate::upload_env(&mut gpu, env, &needs)?;
+            let probes: Vec<_> = cubes.into_iter().map(|c| gpu.prepare_for(c, &scene)).collect();
+            let probes: Vec<_> = probes.iter().collect();
+            gpu.renderer.set_probes(&gpu.gpu.device, &gpu.gpu.queue, &probes)?;
             gpu.set_model(model.as_ref())?;
             if let Some(on) = layers {
                 gpu.renderer.set_layers(on);
