@@ -1,0 +1,117 @@
+//! `envmap bake-probes` as a user runs it: the two rooms baked, the scene file written
+//! beside the cubes opening in `render` (the probes drawn), and its mistakes refused with
+//! the file named and nothing overwritten.
+
+// A test fails by panicking; unwrap is its assertion.
+#![allow(clippy::unwrap_used)]
+
+mod support;
+use std::path::Path;
+use support::{envmap, fails, no_gpu_here, stderr};
+
+const TWO_ROOMS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenes/two-rooms.toml");
+
+fn bake(out: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args =
+        vec!["bake-probes", TWO_ROOMS, "--out", out.to_str().unwrap(), "--size", "16", "--rays", "1"];
+    args.extend_from_slice(extra);
+    envmap(&args)
+}
+
+#[test]
+fn the_two_rooms_bake_and_their_scene_opens_with_the_probes() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("baked");
+    let o = bake(&out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // One cube a probe, with its GGX chain in the mips, and the scene naming them.
+    for i in 1..=2 {
+        let bytes = std::fs::read(out.join(format!("probe-{i}.ktx2"))).unwrap();
+        let reader = ktx2::Reader::new(&bytes[..]).unwrap();
+        let h = reader.header();
+        assert_eq!((h.pixel_width, h.face_count), (16, 6));
+        assert!(h.level_count > 1, "{} levels", h.level_count);
+    }
+    let file = envmap_core::scene_file::load(&out.join("scene.toml")).unwrap();
+    let cubes: Vec<_> = file.scene.probes.iter().map(|p| p.cube.clone().unwrap()).collect();
+    assert_eq!(cubes, vec![out.join("probe-1.ktx2"), out.join("probe-2.ktx2")]);
+    // The model's path is re-based onto the new folder, and the comments are kept.
+    assert!(file.model.as_ref().unwrap().canonicalize().unwrap().ends_with("assets/scenes/two-rooms.glb"));
+    assert!(
+        std::fs::read_to_string(out.join("scene.toml")).unwrap().contains("# Two rooms joined by a doorway")
+    );
+    // The baked scene renders with its probes: the mirror reads them, not the sky.
+    let scene = out.join("scene.toml");
+    let png = |name: &str| dir.path().join(name);
+    let render = |scene: &Path, name: &str| {
+        envmap(&[
+            "render",
+            "--scene",
+            scene.to_str().unwrap(),
+            "--size",
+            "160x90",
+            "--out",
+            png(name).to_str().unwrap(),
+        ])
+    };
+    let o = render(&scene, "baked.png");
+    if no_gpu_here(&o) {
+        return;
+    }
+    assert!(o.status.success(), "{}", stderr(&o));
+    let unprobed = dir.path().join("unprobed.toml");
+    let text = std::fs::read_to_string(&scene).unwrap();
+    let without: String =
+        text.split("[[probes]]").next().unwrap().to_string() + &text[text.find("# The rooms").unwrap()..];
+    std::fs::write(&unprobed, without).unwrap();
+    let o = render(&unprobed, "plain.png");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (a, b) =
+        (image::open(png("baked.png")).unwrap().to_rgb8(), image::open(png("plain.png")).unwrap().to_rgb8());
+    let differ = a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count();
+    assert!(differ > 100, "the probes changed {differ} pixels");
+}
+
+#[test]
+fn mistakes_are_refused_and_nothing_is_overwritten() {
+    let dir = tempfile::tempdir().unwrap();
+    // A scene without probes.
+    let plain = dir.path().join("plain.toml");
+    std::fs::write(&plain, "[[objects]]\nshape = \"sphere\"\n").unwrap();
+    let out = dir.path().join("out");
+    let e = fails(&["bake-probes", plain.to_str().unwrap(), "--out", out.to_str().unwrap()], 1, "plain.toml");
+    assert!(e.contains("no [[probes]]"), "{e}");
+    // A probe whose capture point is outside its proxy box, named with the key.
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(
+        &bad,
+        "[[probes]]\nposition = [9.0, 0.0, 0.0]\nproxy = [[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]]\n",
+    )
+    .unwrap();
+    let e = fails(&["bake-probes", bad.to_str().unwrap(), "--out", out.to_str().unwrap()], 1, "bad.toml");
+    assert!(e.contains("probe 1: position"), "{e}");
+    // An output that is a file.
+    let file = dir.path().join("file");
+    std::fs::write(&file, "mine").unwrap();
+    let e = fails(&["bake-probes", TWO_ROOMS, "--out", file.to_str().unwrap()], 1, "not a folder");
+    assert!(e.contains("file"), "{e}");
+    // A second bake into the same folder is refused without --force, and leaves the first.
+    let baked = dir.path().join("baked");
+    assert!(bake(&baked, &[]).status.success());
+    let before = std::fs::read(baked.join("probe-1.ktx2")).unwrap();
+    let o = bake(&baked, &[]);
+    assert!(!o.status.success() && stderr(&o).contains("probe-1.ktx2"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(baked.join("probe-1.ktx2")).unwrap(), before);
+    assert!(bake(&baked, &["--force"]).status.success());
+    // An unbaked scene renders its probes only once they are baked: the error says how.
+    let o = envmap(&[
+        "render",
+        "--scene",
+        TWO_ROOMS,
+        "--size",
+        "32x18",
+        "--out",
+        dir.path().join("x.png").to_str().unwrap(),
+    ]);
+    assert!(!o.status.success() && stderr(&o).contains("envmap bake-probes"), "{}", stderr(&o));
+}
