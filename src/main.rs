@@ -15,6 +15,7 @@ mod figures;
 mod parse;
 mod probes;
 mod progress;
+mod suggest;
 
 use anyhow::{Context, Result};
 use args::{Backend, SceneArgs, ViewerArgs};
@@ -97,6 +98,9 @@ enum Command {
     /// Bake a scene's reflection probes: each captured from the scene (ray traced), one
     /// KTX2 a probe, and the scene file again beside them naming them.
     BakeProbes(probes::BakeProbesArgs),
+    /// Reflection probes: `suggest` places them by measured error.
+    #[command(subcommand)]
+    Probes(suggest::ProbesCommand),
     /// Regenerate the figures of the method's write-up, timed, with a contact sheet.
     Figures(figures::FiguresArgs),
     /// Environment mapping against the ray-traced truth: the distant lookup, the
@@ -228,6 +232,7 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Convert(args)) => convert::convert(&args),
         Some(Command::Bake(args)) => convert::bake(&args),
         Some(Command::BakeProbes(args)) => probes::bake_probes(&args),
+        Some(Command::Probes(cmd)) => suggest::run(&cmd),
         Some(Command::Figures(args)) => figures::run(&args),
         Some(Command::Compare { mut scene, output }) => {
             scene.read_scene_file()?;

@@ -138,9 +138,9 @@ pub fn load_cubes(scene: &envmap_core::Scene, load: &LoadArgs) -> Result<Vec<env
     Ok(cubes)
 }
 
-/// The scene file's text with each probe's `cube` naming its bake and the paths it holds
-/// (environment, model) made relative to `dir`, where the new file goes; comments kept.
-fn rewritten(path: &Path, file: &SceneFile, dir: &Path, names: &[String]) -> Result<String> {
+/// The scene file at `path` as an editable document, its paths (environment, models)
+/// re-based onto `dir`, where the new file goes; comments kept. Also `dir`, absolute.
+pub fn rebased(path: &Path, dir: &Path) -> Result<(toml_edit::DocumentMut, PathBuf)> {
     let fail = |m: String| anyhow::anyhow!("{}: {m}", path.display());
     let text = std::fs::read_to_string(path).map_err(|e| fail(format!("cannot read it: {e}")))?;
     let mut doc: toml_edit::DocumentMut = text.parse().map_err(|e| fail(format!("{e}")))?;
@@ -162,6 +162,13 @@ fn rewritten(path: &Path, file: &SceneFile, dir: &Path, names: &[String]) -> Res
             }
         }
     }
+    Ok((doc, there))
+}
+
+/// The scene file's text with each probe's `cube` naming its bake, re-based onto `dir`.
+fn rewritten(path: &Path, file: &SceneFile, dir: &Path, names: &[String]) -> Result<String> {
+    let fail = |m: String| anyhow::anyhow!("{}: {m}", path.display());
+    let (mut doc, there) = rebased(path, dir)?;
     let probes = doc
         .get_mut("probes")
         .and_then(|p| p.as_array_of_tables_mut())

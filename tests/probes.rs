@@ -115,3 +115,53 @@ fn mistakes_are_refused_and_nothing_is_overwritten() {
     ]);
     assert!(!o.status.success() && stderr(&o).contains("envmap bake-probes"), "{}", stderr(&o));
 }
+
+#[test]
+fn suggest_places_probes_that_lower_the_error_and_writes_a_scene_that_bakes() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("suggested.toml");
+    let o = envmap(&[
+        "probes",
+        "suggest",
+        TWO_ROOMS,
+        "--count",
+        "2",
+        "--grid",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The table: the error with none, one and two probes, each addition lowering it.
+    let table = String::from_utf8_lossy(&o.stdout).to_string();
+    let errors: Vec<f32> = table
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| probes"))
+        .map(|l| l.split('|').nth(2).unwrap().trim().parse().unwrap())
+        .collect();
+    assert_eq!(errors.len(), 3, "{table}");
+    assert!(errors[1] < 0.5 * errors[0] && errors[2] <= errors[1], "{errors:?}");
+    // The scene reads back with the two probes, no cubes yet, and bakes.
+    let file = envmap_core::scene_file::load(&out).unwrap();
+    assert_eq!(file.scene.probes.len(), 2);
+    assert!(file.scene.probes.iter().all(|p| p.cube.is_none()));
+    assert_eq!(file.scene.props.len(), 2);
+    let o = envmap(&[
+        "bake-probes",
+        out.to_str().unwrap(),
+        "--out",
+        dir.path().join("b").to_str().unwrap(),
+        "--size",
+        "8",
+        "--rays",
+        "1",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // It does not overwrite what is there, and refuses a count past the GPU's slots.
+    fails(
+        &["probes", "suggest", TWO_ROOMS, "--grid", "2", "--out", out.to_str().unwrap()],
+        1,
+        "suggested.toml",
+    );
+    fails(&["probes", "suggest", TWO_ROOMS, "--count", "5", "--out", out.to_str().unwrap()], 2, "count");
+}

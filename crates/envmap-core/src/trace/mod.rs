@@ -37,6 +37,7 @@
 
 pub mod capture;
 mod lookups;
+pub mod placement;
 pub mod refraction;
 
 pub use lookups::{lookup_variants, object_pixels, object_pixels_with, reflective_pixels_with};
