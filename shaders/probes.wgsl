@@ -86,6 +86,20 @@ fn with_part(at: Part, w: f32, lookup: vec3<f32>) -> Part {
     return Part(at.sum + w * lookup, at.taken + w, at.blended + select(0u, 1u, w > 0.0));
 }
 
+// Probe k's part added to `at`: its direction and derivatives (call in uniform control
+// flow), its weight by the rule, and its texels read only where that weight is not zero.
+fn probe_slot(k: BlendProbe, tex: texture_cube<f32>, chain: texture_cube<f32>, p: vec3<f32>, d: vec3<f32>, at: Part) -> Part {
+    let c = probe_cube(k, p, d);
+    let dx = dpdx(c);
+    let dy = dpdy(c);
+    let w = probe_weight(k, p, at);
+    var l = vec3<f32>(0.0);
+    if w > 0.0 {
+        l = probe_lookup(tex, chain, k.position.w, c, dx, dy);
+    }
+    return with_part(at, w, l);
+}
+
 // The reflection at p along d, `sky` being the distant environment's: the probes blended
 // over it by the rule. Takes derivatives (in branches on the probe count, which is
 // uniform): call in uniform control flow.
@@ -93,52 +107,16 @@ fn blend_probes(p: vec3<f32>, d: vec3<f32>, sky: vec3<f32>) -> vec3<f32> {
     let n = probe_set.count.x;
     var at = Part(vec3<f32>(0.0), 0.0, 0u);
     if n > 0u {
-        let c = probe_cube(probe_set.probes[0], p, d);
-        let dx = dpdx(c);
-        let dy = dpdy(c);
-        let w = probe_weight(probe_set.probes[0], p, at);
-        var l = vec3<f32>(0.0);
-        if w > 0.0 {
-            // Only where the probe lights the point (its texture reads are explicit).
-            l = probe_lookup(probe0_tex, probe0_chain, probe_set.probes[0].position.w, c, dx, dy);
-        }
-        at = with_part(at, w, l);
+        at = probe_slot(probe_set.probes[0], probe0_tex, probe0_chain, p, d, at);
     }
     if n > 1u {
-        let c = probe_cube(probe_set.probes[1], p, d);
-        let dx = dpdx(c);
-        let dy = dpdy(c);
-        let w = probe_weight(probe_set.probes[1], p, at);
-        var l = vec3<f32>(0.0);
-        if w > 0.0 {
-            // Only where the probe lights the point (its texture reads are explicit).
-            l = probe_lookup(probe1_tex, probe1_chain, probe_set.probes[1].position.w, c, dx, dy);
-        }
-        at = with_part(at, w, l);
+        at = probe_slot(probe_set.probes[1], probe1_tex, probe1_chain, p, d, at);
     }
     if n > 2u {
-        let c = probe_cube(probe_set.probes[2], p, d);
-        let dx = dpdx(c);
-        let dy = dpdy(c);
-        let w = probe_weight(probe_set.probes[2], p, at);
-        var l = vec3<f32>(0.0);
-        if w > 0.0 {
-            // Only where the probe lights the point (its texture reads are explicit).
-            l = probe_lookup(probe2_tex, probe2_chain, probe_set.probes[2].position.w, c, dx, dy);
-        }
-        at = with_part(at, w, l);
+        at = probe_slot(probe_set.probes[2], probe2_tex, probe2_chain, p, d, at);
     }
     if n > 3u {
-        let c = probe_cube(probe_set.probes[3], p, d);
-        let dx = dpdx(c);
-        let dy = dpdy(c);
-        let w = probe_weight(probe_set.probes[3], p, at);
-        var l = vec3<f32>(0.0);
-        if w > 0.0 {
-            // Only where the probe lights the point (its texture reads are explicit).
-            l = probe_lookup(probe3_tex, probe3_chain, probe_set.probes[3].position.w, c, dx, dy);
-        }
-        at = with_part(at, w, l);
+        at = probe_slot(probe_set.probes[3], probe3_tex, probe3_chain, p, d, at);
     }
     return at.sum + sky * (1.0 - at.taken);
 }
