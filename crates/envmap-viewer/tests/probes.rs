@@ -48,12 +48,44 @@ fn baked_probes_load_and_light_the_mirror() {
 fn unbaked_probes_are_left_out_with_a_note() {
     let (file, options) = scene_options("two-rooms.toml");
     assert_eq!(file.scene.probes.len(), 2);
+    let options = ViewerOptions { model: file.model.as_ref().map(|p| p.display().to_string()), ..options };
     let Some(mut h) = viewer(options) else { return };
     settle(&mut h);
     h.run_steps(3);
     assert!(!h.state().probes_drawn());
     let note = h.state().probe_note().unwrap_or_default().to_string();
     assert!(note.contains("probe 1 has no cube map") && note.contains("bake-probes"), "{note}");
-    // The scene is drawn all the same, without them.
+    // The scene is drawn all the same, without them, from the file's camera (its model,
+    // once loaded, does not reframe it).
     assert!(h.state().last_error().is_none(), "{:?}", h.state().last_error());
+    for _ in 0..200 {
+        if h.state().settings().object == envmap_viewer::settings::ObjectChoice::Model {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        h.step();
+    }
+    assert_eq!(h.state().settings().object, envmap_viewer::settings::ObjectChoice::Model);
+    // The same camera (the panel shows its yaw of -52° as 308°).
+    let (got, want) = (h.state().settings().camera.eye(), file.camera.unwrap().eye());
+    assert!((got - want).length() < 1e-4, "{got} against {want}");
+}
+
+#[test]
+fn the_panel_adds_edits_and_removes_probes_and_keeps_them_valid() {
+    let Some(mut h) = viewer(ViewerOptions::default()) else { return };
+    settle(&mut h);
+    support::click_label(&mut h, "+ probe");
+    h.run_steps(2);
+    assert_eq!(h.state().settings().probes.len(), 1);
+    // Not baked: left out of the picture with a note, never an error.
+    assert!(!h.state().probes_drawn());
+    assert!(h.state().last_error().is_none(), "{:?}", h.state().last_error());
+    // An edit that would empty the box is repaired by the panel on its next frame.
+    h.state_mut().settings_mut().probes[0].proxy[1] = Vec3::splat(-9.0);
+    h.run_steps(2);
+    assert!(h.state().settings().probes[0].validate().is_ok(), "{:?}", h.state().settings().probes[0]);
+    support::click_label(&mut h, "Remove probe");
+    h.run_steps(2);
+    assert!(h.state().settings().probes.is_empty());
 }

@@ -42,38 +42,52 @@ impl ViewerApp {
     /// Outline the local probe's box and mark its capture point in `pane`, while the probe
     /// is on and the outline asked for.
     pub(super) fn draw_probe_box(&self, painter: &egui::Painter, pane: egui::Rect) {
-        let p = &self.settings.probe;
-        if !(p.local && self.settings.show_probe_box) {
+        if !self.settings.show_probe_box {
             return;
         }
         let view_proj = self.settings.camera.view_proj(pane.width() / pane.height().max(1.0));
         let painter = painter.with_clip_rect(pane);
-        let corner = |i: u32| {
-            Vec3::new(
-                if i & 1 == 0 { p.min.x } else { p.max.x },
-                if i & 2 == 0 { p.min.y } else { p.max.y },
-                if i & 4 == 0 { p.min.z } else { p.max.z },
-            )
-        };
-        let stroke = egui::Stroke::new(1.5, egui::Color32::from_rgb(80, 230, 255));
-        // The twelve edges: corners one bit apart.
-        for i in 0..8u32 {
-            for bit in [1, 2, 4] {
-                if i & bit == 0
-                    && let Some((a, b)) = segment_on_screen(view_proj, pane, corner(i), corner(i | bit))
-                {
-                    painter.line_segment([a, b], stroke);
+        let draw_box = |[lo, hi]: [Vec3; 2], stroke: egui::Stroke| {
+            let corner = |i: u32| {
+                Vec3::new(
+                    if i & 1 == 0 { lo.x } else { hi.x },
+                    if i & 2 == 0 { lo.y } else { hi.y },
+                    if i & 4 == 0 { lo.z } else { hi.z },
+                )
+            };
+            // The twelve edges: corners one bit apart.
+            for i in 0..8u32 {
+                for bit in [1, 2, 4] {
+                    if i & bit == 0
+                        && let Some((a, b)) = segment_on_screen(view_proj, pane, corner(i), corner(i | bit))
+                    {
+                        painter.line_segment([a, b], stroke);
+                    }
                 }
             }
-        }
+        };
         // The capture point: a small axis cross.
-        let arm = 0.02 * (p.max - p.min).max_element();
-        for axis in [Vec3::X, Vec3::Y, Vec3::Z] {
-            if let Some((a, b)) =
-                segment_on_screen(view_proj, pane, p.position - axis * arm, p.position + axis * arm)
-            {
-                painter.line_segment([a, b], egui::Stroke::new(2.0, egui::Color32::from_rgb(255, 240, 80)));
+        let cross = |at: Vec3, arm: f32| {
+            for axis in [Vec3::X, Vec3::Y, Vec3::Z] {
+                if let Some((a, b)) = segment_on_screen(view_proj, pane, at - axis * arm, at + axis * arm) {
+                    painter
+                        .line_segment([a, b], egui::Stroke::new(2.0, egui::Color32::from_rgb(255, 240, 80)));
+                }
             }
+        };
+        let p = &self.settings.probe;
+        if p.local {
+            draw_box([p.min, p.max], egui::Stroke::new(1.5, egui::Color32::from_rgb(80, 230, 255)));
+            cross(p.position, 0.02 * (p.max - p.min).max_element());
+        }
+        // Each reflection probe: its proxy box solid, its influence box fainter.
+        for r in &self.settings.probes {
+            draw_box(r.proxy, egui::Stroke::new(1.5, egui::Color32::from_rgb(80, 230, 255)));
+            draw_box(
+                r.influence,
+                egui::Stroke::new(1.0, egui::Color32::from_rgba_unmultiplied(255, 160, 60, 160)),
+            );
+            cross(r.position, 0.02 * (r.proxy[1] - r.proxy[0]).max_element());
         }
     }
 

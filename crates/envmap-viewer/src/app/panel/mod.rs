@@ -9,6 +9,7 @@ mod material;
 mod memory;
 mod object;
 mod output;
+mod probes;
 mod refraction;
 mod scene;
 
@@ -72,6 +73,7 @@ impl ViewerApp {
             self.refraction_section(ui);
             ui.separator();
             self.scene_section(ui);
+            self.probes_section(ui);
             ui.separator();
             self.camera_section(ui);
             self.output_section(ui);
