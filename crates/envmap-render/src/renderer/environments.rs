@@ -144,3 +144,24 @@ impl Environments {
         true
     }
 }
+
+impl super::Renderer {
+    /// Run the GGX prefilter of the current environment again, wait for it, and return its
+    /// wall time in milliseconds (for `envmap bench --prefilter`), each level timed by
+    /// `timer` when given; `None` without an environment or where the GPU cannot render
+    /// to its format (the CPU prefiltered it).
+    pub fn prefilter_again(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        timer: Option<&mut PassTimer>,
+    ) -> Option<f64> {
+        self.envs.prefilter_again(device, queue, timer)
+    }
+
+    /// Build the current environment's mip chain again on the GPU, timed by `timer`, and
+    /// wait for it; false where its mips came from the CPU (the format is not renderable).
+    pub fn mips_again(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, timer: &mut PassTimer) -> bool {
+        self.envs.mips_again(device, queue, timer)
+    }
+}
