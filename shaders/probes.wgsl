@@ -18,7 +18,7 @@ struct BlendProbe {
 }
 
 struct ProbeSet {
-    // x: how many probes (0 to 4).
+    // x: how many probes (0 to 4); y: 1 to draw the weights instead (probe_weights_colour).
     count: vec4<u32>,
     probes: array<BlendProbe, 4>,
 }
@@ -119,4 +119,25 @@ fn blend_probes(p: vec3<f32>, d: vec3<f32>, sky: vec3<f32>) -> vec3<f32> {
         at = probe_slot(probe_set.probes[3], probe3_tex, probe3_chain, p, d, at);
     }
     return at.sum + sky * (1.0 - at.taken);
+}
+
+// The overlay of which probes light p and how much (the viewer's "Show probe weights"):
+// each ordered probe's colour (red, green, blue, yellow) times its weight, the sky's share
+// grey. Arithmetic only: callable anywhere.
+fn probe_weights_colour(p: vec3<f32>) -> vec3<f32> {
+    let n = probe_set.count.x;
+    var at = Part(vec3<f32>(0.0), 0.0, 0u);
+    if n > 0u {
+        at = with_part(at, probe_weight(probe_set.probes[0], p, at), vec3<f32>(1.0, 0.1, 0.1));
+    }
+    if n > 1u {
+        at = with_part(at, probe_weight(probe_set.probes[1], p, at), vec3<f32>(0.1, 1.0, 0.1));
+    }
+    if n > 2u {
+        at = with_part(at, probe_weight(probe_set.probes[2], p, at), vec3<f32>(0.2, 0.3, 1.0));
+    }
+    if n > 3u {
+        at = with_part(at, probe_weight(probe_set.probes[3], p, at), vec3<f32>(1.0, 0.9, 0.1));
+    }
+    return at.sum + vec3<f32>(0.25) * (1.0 - at.taken);
 }

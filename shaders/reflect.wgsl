@@ -177,6 +177,11 @@ fn fs_object(in_mesh: VertexOut, @builtin(front_facing) front: bool) -> @locatio
     } else if u.env_mapping != 0u {
         c = f * l_m + (1.0 - f) * l_d;
     }
+    if PROBES && probe_set.count.y != 0u {
+        // The weights overlay: shown as it is, neither exposed nor tone-mapped.
+        c = probe_weights_colour(in.world_pos);
+        return vec4<f32>(encoded(c), 1.0);
+    }
     c = encoded(displayed(c, u.exposure_scale));
     if CAPTURE {
         // A dynamic capture: alpha holds one over the distance from the capture point.

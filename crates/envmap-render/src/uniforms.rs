@@ -193,7 +193,7 @@ pub struct BlendProbeUniforms {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
 pub struct ProbeSetUniforms {
-    /// x: how many.
+    /// x: how many; y: 1 to draw the weights overlay instead of the shading.
     pub count: [u32; 4],
     /// The probes in the rule's order; those past the count unused.
     pub probes: [BlendProbeUniforms; envmap_core::probes::MAX_PROBES],

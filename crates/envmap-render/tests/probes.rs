@@ -105,3 +105,36 @@ fn a_scene_with_probes_and_no_cubes_is_refused_by_name() {
     let e = gpu.renderer.set_probes(&gpu.gpu.device, &gpu.gpu.queue, &five).unwrap_err();
     assert!(e.to_string().contains("at most 4"), "{e}");
 }
+
+#[test]
+fn the_weights_overlay_paints_each_probes_share() {
+    let Some(mut gpu) = headless() else { return };
+    gpu.set_cube(&env("builtin:sky")).unwrap();
+    let cube = gpu.prepare_for(env("builtin:room"), &scene(0.0));
+    assert!(!gpu.renderer.set_probe_overlay(true), "no probes yet: nothing to overlay");
+    gpu.renderer.set_probes(&gpu.gpu.device, &gpu.gpu.queue, &[&cube, &cube]).unwrap();
+    assert!(gpu.renderer.set_probe_overlay(true));
+    // The mirror alone, head-on, on the doorway: its left half in the first probe's room.
+    let mut s = scene(0.0);
+    s.props.clear();
+    let cam = OrbitCamera { yaw_deg: 0.0, pitch_deg: 0.0, distance: 3.0, ..Default::default() };
+    let img = gpu.render(&s, &cam, (160, 120)).unwrap();
+    let at = |x: u32, y: u32| img.get_pixel(x, y).0;
+    let (left, right) = (at(44, 60), at(116, 60));
+    assert!(
+        left[0] > 200 && left[0] as i32 > left[1] as i32 + 60,
+        "left {left:?}: mostly the first probe's red"
+    );
+    assert!(
+        right[1] > 200 && right[1] as i32 > right[0] as i32 + 60,
+        "right {right:?}: mostly the second's green"
+    );
+    // Past the doorway, where the first probe fades out over its last 0.8, both: red
+    // and green mixed by the rule (at x = 0 the first still takes everything).
+    let mid = at(97, 60);
+    assert!(mid[0] > 120 && mid[1] > 120, "middle {mid:?}: both probes");
+    // Turned off, the mirror is shaded again.
+    gpu.renderer.set_probe_overlay(false);
+    let shaded = gpu.render(&s, &cam, (160, 120)).unwrap();
+    assert_ne!(shaded.get_pixel(44, 60).0, at(44, 60));
+}

@@ -157,6 +157,12 @@ impl ViewerGpu {
         self.renderer.set_probes(device, queue, envs)
     }
 
+    /// Draw the probes' weights instead of the shading, or not (see
+    /// `Renderer::set_probe_overlay`).
+    pub fn set_probe_overlay(&mut self, on: bool) {
+        self.renderer.set_probe_overlay(on);
+    }
+
     /// What the CPU must prepare of an environment (HDR or not) to draw `scene` here.
     pub fn cpu_needs(&self, scene: &Scene, hdr: bool) -> Needs {
         self.renderer.cpu_needs(scene, hdr)

@@ -81,6 +81,9 @@ pub struct Settings {
     /// The scene file's reflection probes (their cubes named by path).
     #[serde(default)]
     pub probes: Vec<envmap_core::ReflectionProbe>,
+    /// Draw which probes light each reflective pixel, and their weights, instead.
+    #[serde(default)]
+    pub probe_weights: bool,
     /// The main object reflects a cube map captured around it.
     pub dynamic: envmap_core::DynamicReflections,
     /// The second object (the first other one) circles the main object, to show
@@ -132,6 +135,7 @@ impl Default for Settings {
             material: Material::default(),
             props: Vec::new(),
             probes: Vec::new(),
+            probe_weights: false,
             dynamic: envmap_core::DynamicReflections::default(),
             orbit: false,
             light: DirectionalLight::default(),

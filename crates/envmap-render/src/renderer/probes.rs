@@ -78,6 +78,8 @@ impl ProbeGroup {
 pub struct GpuProbes {
     envs: Vec<GpuEnvironment>,
     bound: Option<Vec<usize>>,
+    // Draw which probes light each pixel, and their weights, instead of the shading.
+    overlay: bool,
 }
 
 impl Renderer {
@@ -104,11 +106,24 @@ impl Renderer {
             }
             gpu.push(g);
         }
-        self.probes = (!gpu.is_empty()).then_some(GpuProbes { envs: gpu, bound: None });
+        self.probes = (!gpu.is_empty()).then_some(GpuProbes { envs: gpu, bound: None, overlay: false });
         if self.probes.is_none() {
             self.resources.probes = ProbeGroup::empty(device, &self.resources.probe_layout);
         }
         Ok(())
+    }
+
+    /// Draw the reflective objects as the weights of the probes that light them (each
+    /// probe's colour, in the rule's order red, green, blue, yellow, times its weight; the
+    /// sky's share grey) instead of shading them, or not; false without probes.
+    pub fn set_probe_overlay(&mut self, on: bool) -> bool {
+        match &mut self.probes {
+            Some(p) => {
+                p.overlay = on;
+                true
+            }
+            None => false,
+        }
     }
 
     /// Write `scene`'s probes into group 2 for this frame, binding the cubes anew where
@@ -136,11 +151,9 @@ impl Renderer {
         if scene.reads_prefiltered_env() && levels.contains(&1) {
             return Err(RenderError::NotPreparedPart("a probe's GGX-prefiltered chain"));
         }
-        queue.write_buffer(
-            &self.resources.probes.uniforms,
-            0,
-            bytemuck::bytes_of(&ProbeSetUniforms::of(&set, &levels)),
-        );
+        let mut u = ProbeSetUniforms::of(&set, &levels);
+        u.count[1] = gpu.overlay as u32;
+        queue.write_buffer(&self.resources.probes.uniforms, 0, bytemuck::bytes_of(&u));
         if gpu.bound.as_ref() != Some(&set.source) {
             let views: Vec<_> = set
                 .source

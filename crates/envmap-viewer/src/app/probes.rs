@@ -19,6 +19,8 @@ pub struct ProbeCubes {
     pub note: Option<String>,
     /// The cubes as loaded, for the truth window's CPU pictures.
     pub prepared: Vec<PreparedEnvironment>,
+    /// The weights overlay as the renderer last had it.
+    pub overlay: Option<bool>,
 }
 
 impl ViewerApp {
@@ -26,6 +28,15 @@ impl ViewerApp {
     pub(super) fn sync_probes(&mut self, rs: Option<&egui_wgpu::RenderState>) {
         let want: Vec<Option<PathBuf>> = self.settings.probes.iter().map(|p| p.cube.clone()).collect();
         if self.probes.for_cubes.as_ref() == Some(&want) {
+            let on = self.settings.probe_weights;
+            if self.probes.installed
+                && self.probes.overlay != Some(on)
+                && let Some(rs) = rs
+                && let Some(gpu) = rs.renderer.write().callback_resources.get_mut::<ViewerGpu>()
+            {
+                gpu.set_probe_overlay(on);
+                self.probes.overlay = Some(on);
+            }
             return;
         }
         let Some(rs) = rs else { return };

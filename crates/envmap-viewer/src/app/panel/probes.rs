@@ -52,6 +52,10 @@ impl ViewerApp {
         if probes.is_empty() {
             ui.small("None: add one, or open a scene file with [[probes]]");
         }
+        ui.checkbox(&mut self.settings.probe_weights, "Show probe weights").on_hover_text(
+            "Colour each reflective pixel by the probes that light it (red, green, blue, yellow in the \
+             blending order) times their weights, the environment's share grey",
+        );
         ui.data_mut(|d| d.insert_temp(id, selected));
     }
 }
