@@ -59,7 +59,8 @@ fn the_two_rooms_bake_and_their_scene_opens_with_the_probes() {
         return;
     }
     assert!(o.status.success(), "{}", stderr(&o));
-    let unprobed = dir.path().join("unprobed.toml");
+    // Beside the baked scene: its paths are relative to its folder.
+    let unprobed = out.join("unprobed.toml");
     let text = std::fs::read_to_string(&scene).unwrap();
     let without: String =
         text.split("[[probes]]").next().unwrap().to_string() + &text[text.find("# The rooms").unwrap()..];

@@ -89,3 +89,25 @@ fn the_panel_adds_edits_and_removes_probes_and_keeps_them_valid() {
     h.run_steps(2);
     assert!(h.state().settings().probes.is_empty());
 }
+
+#[test]
+fn bake_here_traces_the_probes_and_draws_them() {
+    let (file, options) = scene_options("two-rooms.toml");
+    let options = ViewerOptions { model: file.model.as_ref().map(|p| p.display().to_string()), ..options };
+    let Some(mut h) = viewer(options) else { return };
+    settle(&mut h);
+    support::wait_until(&mut h, (300, std::time::Duration::from_millis(20)), "the model's load", |a| {
+        a.settings().object == envmap_viewer::settings::ObjectChoice::Model
+    });
+    assert!(!h.state().probes_drawn());
+    let before = h.render().unwrap();
+    support::click_label(&mut h, "Bake probes here");
+    support::wait_until(&mut h, (1500, std::time::Duration::from_millis(20)), "the bake", |a| {
+        !a.baking_probes()
+    });
+    h.run_steps(3);
+    assert!(h.state().probes_drawn(), "{:?}", h.state().probe_note());
+    let after = h.render().unwrap();
+    let differ = before.pixels().zip(after.pixels()).filter(|(a, b)| a.0 != b.0).count();
+    assert!(differ > 500, "the baked probes changed {differ} pixels");
+}

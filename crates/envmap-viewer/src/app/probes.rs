@@ -21,12 +21,30 @@ pub struct ProbeCubes {
     pub prepared: Vec<PreparedEnvironment>,
     /// The weights overlay as the renderer last had it.
     pub overlay: Option<bool>,
+    /// A bake running in the background (native): each probe's traced cube, in order.
+    pub baking: Option<std::sync::mpsc::Receiver<Result<Vec<envmap_core::CubeMap>, String>>>,
 }
 
 impl ViewerApp {
     /// Load and install the probes' cubes when the probes' cube paths changed.
     pub(super) fn sync_probes(&mut self, rs: Option<&egui_wgpu::RenderState>) {
         let want: Vec<Option<PathBuf>> = self.settings.probes.iter().map(|p| p.cube.clone()).collect();
+        if let Some(rx) = &self.probes.baking
+            && let Ok(result) = rx.try_recv()
+        {
+            self.probes.baking = None;
+            match result {
+                Ok(cubes) if cubes.len() == want.len() => {
+                    self.probes.for_cubes = Some(want);
+                    self.install_probe_cubes(rs, cubes);
+                }
+                Ok(_) => {
+                    self.probes.note = Some("the probes changed while they were baked: bake again".into())
+                }
+                Err(e) => self.probes.note = Some(format!("probes not baked: {e}")),
+            }
+            return;
+        }
         if self.probes.for_cubes.as_ref() == Some(&want) {
             let on = self.settings.probe_weights;
             if self.probes.installed
@@ -48,29 +66,79 @@ impl ViewerApp {
             return;
         }
         match self.load_probe_cubes(&want) {
-            Ok(cubes) => {
-                let mut renderer = rs.renderer.write();
-                let Some(gpu) = renderer.callback_resources.get_mut::<ViewerGpu>() else { return };
-                let mut rough = self.settings.scene();
-                rough.material.roughness = 0.5;
-                let prepared: Vec<PreparedEnvironment> = cubes
-                    .into_iter()
-                    .map(|c| {
-                        let needs = gpu.cpu_needs(&rough, c.is_hdr());
-                        PreparedEnvironment::with(c, needs)
-                    })
-                    .collect();
-                let refs: Vec<&PreparedEnvironment> = prepared.iter().collect();
-                match gpu.set_probes(&rs.device, &rs.queue, &refs) {
-                    Ok(()) => {
-                        self.probes.installed = true;
-                        self.probes.prepared = prepared;
-                    }
-                    Err(e) => self.probes.note = Some(format!("probes not drawn: {e}")),
-                }
+            Ok(cubes) => self.install_probe_cubes(Some(rs), cubes),
+            Err(e) => self.probes.note = Some(format!("probes not drawn: {e}")),
+        }
+    }
+
+    /// Give the renderer `cubes`, one a probe in the scene's order.
+    fn install_probe_cubes(&mut self, rs: Option<&egui_wgpu::RenderState>, cubes: Vec<envmap_core::CubeMap>) {
+        let Some(rs) = rs else { return };
+        let mut renderer = rs.renderer.write();
+        let Some(gpu) = renderer.callback_resources.get_mut::<ViewerGpu>() else { return };
+        let mut rough = self.settings.scene();
+        rough.material.roughness = 0.5;
+        let prepared: Vec<PreparedEnvironment> = cubes
+            .into_iter()
+            .map(|c| {
+                let needs = gpu.cpu_needs(&rough, c.is_hdr());
+                PreparedEnvironment::with(c, needs)
+            })
+            .collect();
+        let refs: Vec<&PreparedEnvironment> = prepared.iter().collect();
+        match gpu.set_probes(&rs.device, &rs.queue, &refs) {
+            Ok(()) => {
+                (self.probes.installed, self.probes.overlay, self.probes.note) = (true, None, None);
+                self.probes.prepared = prepared;
             }
             Err(e) => self.probes.note = Some(format!("probes not drawn: {e}")),
         }
+    }
+
+    /// Trace every probe's cube from the scene as it is now, in the background (64² faces,
+    /// one ray a texel: seconds); they are drawn once done, and not saved (`envmap
+    /// bake-probes` writes them).
+    #[cfg(not(target_arch = "wasm32"))]
+    pub(super) fn bake_probes_here(&mut self) {
+        use envmap_core::trace::Surroundings;
+        let Some(env) = self.prepared.as_ref().map(|e| e.cube().clone()) else {
+            self.probes.note = Some("probes not baked: the environment is still loading".into());
+            return;
+        };
+        let scene = self.settings.scene();
+        let room = self.traced_room();
+        let model =
+            self.pick_model.clone().filter(|_| self.settings.object == crate::settings::ObjectChoice::Model);
+        let (tx, rx) = std::sync::mpsc::channel();
+        let ctx = self.ctx.clone();
+        let spawned = std::thread::Builder::new().name("bake probes".into()).spawn(move || {
+            let world = if room { Surroundings::Room } else { Surroundings::distant(&env, &scene) };
+            let cubes = scene
+                .probes
+                .iter()
+                .map(|p| {
+                    envmap_core::trace::capture::capture_probe(
+                        &scene,
+                        (world, model.as_deref()),
+                        p.position,
+                        (64, 1),
+                        None,
+                    )
+                    .map_err(|e| e.to_string())
+                })
+                .collect();
+            let _ = tx.send(cubes);
+            ctx.request_repaint();
+        });
+        match spawned {
+            Ok(_) => self.probes.baking = Some(rx),
+            Err(e) => self.probes.note = Some(format!("probes not baked: {e}")),
+        }
+    }
+
+    /// Whether a bake is running.
+    pub fn baking_probes(&self) -> bool {
+        self.probes.baking.is_some()
     }
 
     /// Each probe's cube map from its file (the viewer reads them as it reads environments).
