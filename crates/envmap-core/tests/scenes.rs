@@ -231,7 +231,7 @@ fn the_example_scenes_load() {
         }
     }
     names.sort();
-    assert_eq!(names, ["fox-on-a-plane.toml", "room-mirror.toml", "two-spheres.toml"]);
+    assert_eq!(names, ["fox-on-a-plane.toml", "room-mirror.toml", "two-rooms.toml", "two-spheres.toml"]);
 }
 
 #[test]
