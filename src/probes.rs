@@ -62,17 +62,7 @@ pub fn bake_probes(args: &BakeProbesArgs) -> Result<()> {
     }
     // The scene file first: a mistake in its paths is found before minutes of tracing.
     let text = rewritten(&args.scene, &file, dir, &names)?;
-    let spec = file.environment.clone().unwrap_or_else(|| "builtin:sky".into());
-    let env = crate::load_spec(&spec, &args.load.load_options())?;
-    let model = match &file.model {
-        Some(path) => Some(
-            crate::progress::with_spinner(&format!("loading {}", path.display()), || {
-                envmap_core::model::load_model(path, &args.load.model_limits())
-            })
-            .with_context(|| path.display().to_string())?,
-        ),
-        None => None,
-    };
+    let (spec, env, model) = environment_and_model(&file, &args.load)?;
     let world = Surroundings::of_environment(&spec).unwrap_or(Surroundings::distant(&env, scene));
     let start = Instant::now();
     let mut files = Vec::new();
@@ -121,6 +111,26 @@ pub fn bake_probes(args: &BakeProbesArgs) -> Result<()> {
         scene_out.display()
     );
     Ok(())
+}
+
+/// What a scene file's probes are traced in: its environment spec (the built-in sky where
+/// it names none), that environment, and its glTF model, if any.
+pub fn environment_and_model(
+    file: &SceneFile,
+    load: &LoadArgs,
+) -> Result<(String, envmap_core::CubeMap, Option<envmap_core::model::Model>)> {
+    let spec = file.environment.clone().unwrap_or_else(|| "builtin:sky".into());
+    let env = crate::load_spec(&spec, &load.load_options())?;
+    let model = match &file.model {
+        Some(path) => Some(
+            crate::progress::with_spinner(&format!("loading {}", path.display()), || {
+                envmap_core::model::load_model(path, &load.model_limits())
+            })
+            .with_context(|| path.display().to_string())?,
+        ),
+        None => None,
+    };
+    Ok((spec, env, model))
 }
 
 /// The cube maps of `scene`'s probes, in its order, loaded as environments are; an error

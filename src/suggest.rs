@@ -47,15 +47,7 @@ pub fn run(cmd: &ProbesCommand) -> Result<()> {
     let ProbesCommand::Suggest(args) = cmd;
     check_new_file(&args.out, args.force)?;
     let file = envmap_core::scene_file::load(&args.scene)?;
-    let spec = file.environment.clone().unwrap_or_else(|| "builtin:sky".into());
-    let env = crate::load_spec(&spec, &args.load.load_options())?;
-    let model = match &file.model {
-        Some(path) => Some(
-            envmap_core::model::load_model(path, &args.load.model_limits())
-                .with_context(|| path.display().to_string())?,
-        ),
-        None => None,
-    };
+    let (spec, env, model) = crate::probes::environment_and_model(&file, &args.load)?;
     let scene = &file.scene;
     let camera = file.camera.unwrap_or_default();
     let world = Surroundings::of_environment(&spec).unwrap_or(Surroundings::distant(&env, scene));

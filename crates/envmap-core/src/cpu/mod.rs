@@ -84,6 +84,16 @@ impl<'a> EnvParts<'a> {
         })?;
         Ok(EnvParts { mips, prefiltered: env.prefiltered().unwrap_or(&[]), irradiance: env.irradiance() })
     }
+
+    /// The reflection along cube-frame direction `d`, its neighbours' `dx` and `dy` giving
+    /// the footprint: the mirror lookup, or a rough surface's level of the chain.
+    fn reflection(&self, d: Vec3, (dx, dy): (Vec3, Vec3), roughness: f32) -> Vec3 {
+        if roughness > 0.0 {
+            sample_specular(self.mips, self.prefiltered, d, (dx, dy), roughness)
+        } else {
+            self.mips.sample_footprint(d, (dx, dy), Spread::Wide)
+        }
+    }
 }
 
 /// One object as it is shaded: its surface, its material, the cube map its reflections
@@ -377,13 +387,7 @@ fn shade_surface(
         reflected(&look)
     };
     // Along d, filtered by the footprint its neighbours' directions dx and dy give.
-    let lookup = |d: Vec3, dx: Vec3, dy: Vec3| {
-        if glossy {
-            sample_specular(env.mips, env.prefiltered, e(d), (e(dx), e(dy)), m.roughness)
-        } else {
-            env.mips.sample_footprint(e(d), (e(dx), e(dy)), Spread::Wide)
-        }
-    };
+    let lookup = |d: Vec3, dx: Vec3, dy: Vec3| env.reflection(e(d), (e(dx), e(dy)), m.roughness);
     let misses = object.depth.is_some_and(|(depth, c)| {
         depth_corrected(at - c, p.reflection(), object.near.as_deref(), |x| depth.sample(e(x)).x).is_none()
     });
@@ -409,12 +413,8 @@ fn shade_surface(
             for (i, w) in blend.probes.into_iter().flatten() {
                 let local = set.ordered[i].local();
                 let (d, dx, dy) = reflected(&|q: Vec3, r: Vec3| local.lookup_dir(q, r));
-                let pe = envs[i];
-                sum += w * if glossy {
-                    sample_specular(pe.mips, pe.prefiltered, d, (dx, dy), m.roughness)
-                } else {
-                    pe.mips.sample_footprint(d, (dx, dy), Spread::Wide)
-                };
+                // Probes are captured in the world's frame: no environment turn.
+                sum += w * envs[i].reflection(d, (dx, dy), m.roughness);
             }
             sum
         }
