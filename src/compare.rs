@@ -57,13 +57,8 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
     let scene = args.scene();
     let camera = args.camera(model.as_ref());
     let env = crate::load_env(args)?;
-    // The probes' cubes, by the file each came from (the variants keep the paths).
-    let cubes: Vec<(Option<std::path::PathBuf>, envmap_core::CubeMap)> = scene
-        .probes
-        .iter()
-        .map(|p| p.cube.clone())
-        .zip(crate::probes::load_cubes(&scene, &args.load)?)
-        .collect();
+    // The probes' cubes, in the scene's order (each variant reads those of its own probes).
+    let cubes = crate::probes::load_cubes(&scene, &args.load)?;
     // The tracer's own copy: the renderers take theirs.
     let traced_env = env.clone();
     let world = args.surroundings(&traced_env, &scene);
@@ -111,13 +106,12 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
             let prepare = || -> Result<_> {
                 crate::upload_env(gpu, env, &variants[0].1)?;
                 gpu.set_model(model.as_ref())?;
-                let probes: Vec<_> =
-                    cubes.iter().map(|(p, c)| (p.clone(), gpu.prepare_for(c.clone(), &scene))).collect();
+                let probes: Vec<_> = cubes.iter().map(|c| gpu.prepare_for(c.clone(), &scene)).collect();
                 Ok((gpu, probes))
             };
             pictures = draw_lookups(&variants, prepare, |(gpu, probes), s| {
                 // Each way of reading the scene has its own probes (or none).
-                let own = probes_of(s, probes)?;
+                let own = probes_of(&scene, s, probes)?;
                 gpu.renderer.set_probes(&gpu.gpu.device, &gpu.gpu.queue, &own)?;
                 Ok(envmap_core::color::downsample_srgb8(&gpu.render(s, &camera, (w * n, h * n))?, n))
             })?;
@@ -128,14 +122,12 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
             let (n, limit) = samples_a_side(args.rays, (w, h), side, spare);
             let needs = variants.iter().fold(Needs::NOTHING, |n, (_, s)| n.union(Needs::cpu_render(s)));
             let prepare = || {
-                let probes: Vec<_> = cubes
-                    .iter()
-                    .map(|(p, c)| (p.clone(), PreparedEnvironment::with(c.clone(), needs)))
-                    .collect();
+                let probes: Vec<_> =
+                    cubes.iter().map(|c| PreparedEnvironment::with(c.clone(), needs)).collect();
                 Ok((PreparedEnvironment::with(env, needs), probes))
             };
             pictures = draw_lookups(&variants, prepare, |(prepared, probes), s| {
-                let own = probes_of(s, probes)?;
+                let own = probes_of(&scene, s, probes)?;
                 Ok(cpu::render_supersampled_probed(s, &camera, (prepared, &own), &settings, n)?)
             })?;
             (n, limit)
@@ -191,22 +183,15 @@ pub fn run(args: &SceneArgs, out: &Path, force: bool) -> Result<()> {
     Ok(())
 }
 
-/// The cube maps `scene`'s probes read, from those loaded (by the file each came from).
+/// The cube maps `variant`'s probes read, of those loaded for `scene`'s (in its order).
 fn probes_of<'a, E>(
     scene: &envmap_core::Scene,
-    loaded: &'a [(Option<std::path::PathBuf>, E)],
+    variant: &envmap_core::Scene,
+    loaded: &'a [E],
 ) -> Result<Vec<&'a E>> {
-    scene
-        .probes
-        .iter()
-        .map(|p| {
-            loaded
-                .iter()
-                .find(|(path, _)| *path == p.cube)
-                .map(|(_, e)| e)
-                .context("a probe's cube is not loaded")
-        })
-        .collect()
+    let sources = envmap_core::probes::sources(&scene.probes, &variant.probes)
+        .context("a probe's cube is not loaded")?;
+    Ok(sources.into_iter().map(|i| &loaded[i]).collect())
 }
 
 /// Each variant's picture by `draw`, after `prepare` (the environment, the pipelines),

@@ -198,6 +198,19 @@ impl ProbeSet {
     }
 }
 
+/// For each probe of `variant` (a scene made from one with `probes`, such as
+/// [`crate::trace::lookup_variants`]' "probe 2 alone"), the index in `probes` of the probe
+/// it was made from: the same capture point, proxy box and cube, so that it reads the same
+/// cube map (the influence may differ). `None` where one has no source.
+pub fn sources(probes: &[ReflectionProbe], variant: &[ReflectionProbe]) -> Option<Vec<usize>> {
+    variant
+        .iter()
+        .map(|v| {
+            probes.iter().position(|p| p.position == v.position && p.proxy == v.proxy && p.cube == v.cube)
+        })
+        .collect()
+}
+
 /// Check a scene's probes: at most [`MAX_PROBES`], each valid, the error naming the
 /// probe by its place in the file ("probe 2 proxy: ...").
 pub fn validate_all(probes: &[ReflectionProbe]) -> Result<(), ParamError> {
@@ -303,6 +316,16 @@ mod tests {
         let e = validate_all(&[ok.clone(), { ok.clone() }.with_position(Vec3::splat(-1.0))]).unwrap_err();
         assert_eq!(e.name, "probe 2: position");
         assert!(validate_all(&vec![ok; MAX_PROBES + 1]).unwrap_err().name == "probes");
+    }
+
+    #[test]
+    fn a_variants_probes_are_traced_to_the_ones_they_came_from() {
+        // Two probes without cubes (baked in memory): told apart by where they capture.
+        let (a, b) = (room(-4.0, 0.0, 0.5), room(0.0, 4.0, 0.5));
+        let alone = ReflectionProbe { influence: [Vec3::splat(-9.0), Vec3::splat(9.0)], ..b.clone() };
+        assert_eq!(sources(&[a.clone(), b.clone()], &[alone]), Some(vec![1]));
+        assert_eq!(sources(&[a.clone(), b.clone()], &[b.clone(), a.clone()]), Some(vec![1, 0]));
+        assert_eq!(sources(&[a], &[b]), None);
     }
 
     impl ReflectionProbe {

@@ -99,8 +99,6 @@ pub(crate) fn compute(
     size: (u32, u32),
     progress: &Progress,
 ) -> Result<Computed, String> {
-    // The probes' cubes by the file each came from: each variant reads its own.
-    let paths: Vec<_> = scene.probes.iter().map(|p| p.cube.clone()).collect();
     let cube = env.cube().clone();
     let world = if room { Surroundings::Room } else { Surroundings::distant(&cube, &scene) };
     trace::check_scene(&scene, world).map_err(|e| e.to_string())?;
@@ -115,11 +113,11 @@ pub(crate) fn compute(
     let mut pictures = Vec::new();
     for (name, s) in &variants {
         env.prepare(Needs::cpu_render(s));
-        let mut own = Vec::new();
-        for p in &s.probes {
-            let i = paths.iter().position(|c| *c == p.cube).ok_or("a probe's cube is not loaded")?;
+        // Each variant reads the cubes of its own probes (the probes' are in the scene's order).
+        let own =
+            envmap_core::probes::sources(&scene.probes, &s.probes).ok_or("a probe's cube is not loaded")?;
+        for &i in &own {
             probes[i].prepare(Needs { sh9: false, ..Needs::cpu_render(s) });
-            own.push(i);
         }
         let own: Vec<&PreparedEnvironment> = own.iter().map(|&i| &probes[i]).collect();
         let img = cpu::render_supersampled_probed(s, &camera, (&env, &own), &settings, rays)
