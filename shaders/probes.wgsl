@@ -123,21 +123,16 @@ fn blend_probes(p: vec3<f32>, d: vec3<f32>, sky: vec3<f32>) -> vec3<f32> {
 
 // The overlay of which probes light p and how much (the viewer's "Show probe weights"):
 // each ordered probe's colour (red, green, blue, yellow) times its weight, the sky's share
-// grey. Arithmetic only: callable anywhere.
+// grey. Arithmetic only, a debugging view: callable anywhere.
 fn probe_weights_colour(p: vec3<f32>) -> vec3<f32> {
-    let n = probe_set.count.x;
     var at = Part(vec3<f32>(0.0), 0.0, 0u);
-    if n > 0u {
-        at = with_part(at, probe_weight(probe_set.probes[0], p, at), vec3<f32>(1.0, 0.1, 0.1));
-    }
-    if n > 1u {
-        at = with_part(at, probe_weight(probe_set.probes[1], p, at), vec3<f32>(0.1, 1.0, 0.1));
-    }
-    if n > 2u {
-        at = with_part(at, probe_weight(probe_set.probes[2], p, at), vec3<f32>(0.2, 0.3, 1.0));
-    }
-    if n > 3u {
-        at = with_part(at, probe_weight(probe_set.probes[3], p, at), vec3<f32>(1.0, 0.9, 0.1));
+    for (var i = 0u; i < min(probe_set.count.x, 4u); i += 1u) {
+        let colour = select(
+            select(vec3<f32>(1.0, 0.9, 0.1), vec3<f32>(0.2, 0.3, 1.0), i == 2u),
+            select(vec3<f32>(0.1, 1.0, 0.1), vec3<f32>(1.0, 0.1, 0.1), i == 0u),
+            i < 2u,
+        );
+        at = with_part(at, probe_weight(probe_set.probes[i], p, at), colour);
     }
     return at.sum + vec3<f32>(0.25) * (1.0 - at.taken);
 }

@@ -84,8 +84,8 @@ pub struct GpuProbes {
 
 impl Renderer {
     /// Upload the cube map of each of a scene's probes (`envs`, in the scene's order),
-    /// with a prefiltered chain made on the GPU where the cube has none, replacing those
-    /// set before. Frames of a scene with probes need them; an empty list takes them away.
+    /// replacing those set before; a probe's prefiltered chain is made on the GPU when a
+    /// rough surface first reads it, as the environment's is. Frames of a scene with probes need them; an empty list takes them away.
     pub fn set_probes(
         &mut self,
         device: &wgpu::Device,
@@ -101,9 +101,6 @@ impl Renderer {
                 GpuEnvironment::upload(&self.adapter, device, queue, &mut self.envs.mips, env)
             })?;
             g.take_parts(device, queue, env);
-            if g.prefiltered.is_none() && g.can_prefilter_on_gpu() {
-                g.prefilter_on_gpu(device, queue, &mut self.envs.prefilterer);
-            }
             gpu.push(g);
         }
         self.probes = (!gpu.is_empty()).then_some(GpuProbes { envs: gpu, bound: None, overlay: false });
@@ -145,6 +142,13 @@ impl Renderer {
                 scene.probes.len()
             ))
         })?;
+        if scene.reads_prefiltered_env() {
+            for e in gpu.envs.iter_mut().filter(|e| e.prefiltered.is_none() && e.can_prefilter_on_gpu()) {
+                e.prefilter_on_gpu(device, queue, &mut self.envs.prefilterer);
+                // The group binds the chain's view in the cube's stead until now.
+                gpu.bound = None;
+            }
+        }
         let set = ProbeSet::new(&scene.probes);
         let levels: Vec<u32> =
             set.source.iter().map(|&i| gpu.envs[i].prefiltered.as_ref().map_or(1, |p| p.levels)).collect();
