@@ -9,7 +9,7 @@
 #   bash scripts/probe-path.sh [BAKED_SCENE]   # SIZE=1280x720 RAYS=4 STEPS=20 FROM=-1.5 TO=1.5
 #
 # BAKED_SCENE: a scene written by envmap bake-probes (default: the two rooms baked into
-# target/two-rooms-baked at 128² faces).
+# target/two-rooms-baked at 128² faces, ray traced; BACKEND=gpu bakes them on the GPU).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SIZE=${SIZE:-1280x720}
@@ -17,11 +17,12 @@ RAYS=${RAYS:-4}
 STEPS=${STEPS:-20}
 FROM=${FROM:--1.5}
 TO=${TO:-1.5}
+BACKEND=${BACKEND:-cpu}
 ENVMAP=${ENVMAP:-target/release/envmap}
 [ -x "$ENVMAP" ] || cargo build --release --locked --quiet
 scene=${1:-}
 if [ -z "$scene" ]; then
-    "$ENVMAP" bake-probes assets/scenes/two-rooms.toml --out target/two-rooms-baked --size 128 --rays 2 --force
+    "$ENVMAP" bake-probes assets/scenes/two-rooms.toml --out target/two-rooms-baked --size 128 --rays 2 --backend "$BACKEND" --force
     scene=target/two-rooms-baked/scene.toml
 fi
 grep -q '^position = \[0.0, 0.5, 0.0\]$' "$scene" || { echo "$scene: no mirror sphere at [0.0, 0.5, 0.0] to move" >&2; exit 1; }

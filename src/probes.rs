@@ -3,11 +3,14 @@
 //! again beside them, naming them, so that `envmap --scene DIR/scene.toml` opens the
 //! baked result.
 //!
-//! The capture is ray traced ([`envmap_core::trace::capture::capture_probe`]): every static object
-//! (not those marked `moves = true`), reflections among them traced, in the scene's
-//! surroundings (builtin:room as geometry, any other environment at infinity).
+//! Every static object (not those marked `moves = true`) is captured, in the scene's
+//! surroundings. By default on the GPU ([`envmap_render::Renderer::capture_probe`], the
+//! capture dynamic reflections draw with, the main object included): reflective objects
+//! reflect the environment. `--backend cpu` traces it
+//! ([`envmap_core::trace::capture::capture_probe`], the slow reference): reflections among
+//! the objects followed, builtin:room as geometry, any other environment at infinity.
 
-use crate::args::LoadArgs;
+use crate::args::{Backend, LoadArgs};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use envmap_core::ktx::{self, KtxFormat, KtxWrite};
@@ -31,9 +34,13 @@ pub struct BakeProbesArgs {
     /// Face size of each probe's cube map.
     #[arg(long, default_value_t = 128, value_parser = clap::value_parser!(u32).range(4..=1024))]
     pub size: u32,
-    /// Rays a texel side (k × k rays a texel).
+    /// Samples a texel side (k × k rays traced, or texels drawn, a texel).
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=8))]
     pub rays: u32,
+    /// What captures the probes: the GPU (as dynamic reflections do), or the CPU's ray
+    /// tracer (reflections among the objects followed; minutes).
+    #[arg(long, value_enum, default_value = "gpu")]
+    pub backend: Backend,
     /// Overwrite output files that exist.
     #[arg(long)]
     pub force: bool,
@@ -65,20 +72,43 @@ pub fn bake_probes(args: &BakeProbesArgs) -> Result<()> {
     let (spec, env, model) = environment_and_model(&file, &args.load)?;
     let world = Surroundings::of_environment(&spec).unwrap_or(Surroundings::distant(&env, scene));
     let start = Instant::now();
+    let mut gpu = match args.backend {
+        Backend::Cpu => None,
+        Backend::Gpu => Some(crate::progress::with_spinner("starting the GPU capture", || -> Result<_> {
+            let mut gpu = envmap_render::Headless::new(1)?;
+            eprintln!("GPU: {}", gpu.gpu.describe());
+            let still = envmap_render::renderer::still_scene(scene);
+            crate::upload_env(&mut gpu, env.clone(), &still)?;
+            gpu.set_model(model.as_ref())?;
+            Ok(gpu)
+        })?),
+    };
     let mut files = Vec::new();
     for (i, probe) in scene.probes.iter().enumerate() {
-        let rays = AtomicUsize::new(0);
-        let total = 6 * (args.size as u64).pow(2) * (args.rays as u64).pow(2);
-        let what = format!("tracing probe {} of {} at {}", i + 1, scene.probes.len(), probe.position);
-        let cube = crate::progress::with_progress(&what, Some(total), &rays, || {
-            envmap_core::trace::capture::capture_probe(
-                scene,
-                (world, model.as_ref()),
-                probe.position,
-                (args.size, args.rays),
-                Some(&rays),
-            )
-        })
+        let at = probe.position;
+        let n = scene.probes.len();
+        let cube = match gpu.as_mut() {
+            Some(gpu) => {
+                let what = format!("capturing probe {} of {n} at {at} on the GPU", i + 1);
+                crate::progress::with_spinner(&what, || gpu.capture_probe(scene, at, (args.size, args.rays)))
+                    .map_err(anyhow::Error::from)
+            }
+            None => {
+                let rays = AtomicUsize::new(0);
+                let total = 6 * (args.size as u64).pow(2) * (args.rays as u64).pow(2);
+                let what = format!("tracing probe {} of {n} at {at}", i + 1);
+                crate::progress::with_progress(&what, Some(total), &rays, || {
+                    envmap_core::trace::capture::capture_probe(
+                        scene,
+                        (world, model.as_ref()),
+                        at,
+                        (args.size, args.rays),
+                        Some(&rays),
+                    )
+                })
+                .map_err(anyhow::Error::from)
+            }
+        }
         .with_context(|| format!("{}: probe {}", args.scene.display(), i + 1))?;
         let baked = crate::progress::with_spinner(&format!("prefiltering probe {}", i + 1), || {
             envmap_core::bake::bake(cube)
@@ -102,11 +132,12 @@ pub fn bake_probes(args: &BakeProbesArgs) -> Result<()> {
         Ok(())
     })?;
     eprintln!(
-        "baked {} probes ({}² faces, {}x{} rays a texel) in {took:.1} s into {}; open {}",
+        "baked {} probes ({}² faces, {}x{} {} a texel) in {took:.1} s into {}; open {}",
         scene.probes.len(),
         args.size,
         args.rays,
         args.rays,
+        if gpu.is_some() { "texels drawn on the GPU" } else { "rays traced" },
         dir.display(),
         scene_out.display()
     );

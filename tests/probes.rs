@@ -1,6 +1,7 @@
-//! `envmap bake-probes` as a user runs it: the two rooms baked, the scene file written
-//! beside the cubes opening in `render` (the probes drawn), and its mistakes refused with
-//! the file named and nothing overwritten.
+//! `envmap bake-probes` as a user runs it: the two rooms baked on the GPU and traced (the
+//! two captures the same picture), the scene file written beside the cubes opening in
+//! `render` (the probes drawn), and its mistakes refused with the file named and nothing
+//! overwritten.
 
 // A test fails by panicking; unwrap is its assertion.
 #![allow(clippy::unwrap_used)]
@@ -21,25 +22,60 @@ fn bake(out: &Path, extra: &[&str]) -> std::process::Output {
 #[test]
 fn the_two_rooms_bake_and_their_scene_opens_with_the_probes() {
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("baked");
-    let o = bake(&out, &[]);
+    let traced = dir.path().join("traced");
+    let o = bake(&traced, &["--backend", "cpu"]);
     assert!(o.status.success(), "{}", stderr(&o));
     // One cube a probe, with its GGX chain in the mips, and the scene naming them.
     for i in 1..=2 {
-        let bytes = std::fs::read(out.join(format!("probe-{i}.ktx2"))).unwrap();
+        let bytes = std::fs::read(traced.join(format!("probe-{i}.ktx2"))).unwrap();
         let reader = ktx2::Reader::new(&bytes[..]).unwrap();
         let h = reader.header();
         assert_eq!((h.pixel_width, h.face_count), (16, 6));
         assert!(h.level_count > 1, "{} levels", h.level_count);
     }
-    let file = envmap_core::scene_file::load(&out.join("scene.toml")).unwrap();
+    let file = envmap_core::scene_file::load(&traced.join("scene.toml")).unwrap();
     let cubes: Vec<_> = file.scene.probes.iter().map(|p| p.cube.clone().unwrap()).collect();
-    assert_eq!(cubes, vec![out.join("probe-1.ktx2"), out.join("probe-2.ktx2")]);
+    assert_eq!(cubes, vec![traced.join("probe-1.ktx2"), traced.join("probe-2.ktx2")]);
     // The model's path is re-based onto the new folder, and the comments are kept.
     assert!(file.model.as_ref().unwrap().canonicalize().unwrap().ends_with("assets/scenes/two-rooms.glb"));
     assert!(
-        std::fs::read_to_string(out.join("scene.toml")).unwrap().contains("# Two rooms joined by a doorway")
+        std::fs::read_to_string(traced.join("scene.toml"))
+            .unwrap()
+            .contains("# Two rooms joined by a doorway")
     );
+    // The default, the GPU's capture, sees what the tracer sees (the walls are Phong-lit,
+    // nothing reflective stays: the spheres move).
+    let out = dir.path().join("baked");
+    let o = bake(&out, &[]);
+    if no_gpu_here(&o) {
+        return;
+    }
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("texels drawn on the GPU"), "{}", stderr(&o));
+    for i in 1..=2 {
+        let load = |d: &Path| {
+            let spec = d.join(format!("probe-{i}.ktx2")).display().to_string();
+            envmap_core::load_environment(&spec, &Default::default()).unwrap()
+        };
+        let (g, t) = (load(&out), load(&traced));
+        let (mut sum, mut far, mut n) = (0.0f64, 0, 0);
+        for face in envmap_core::Face::ALL {
+            for y in 0..16 {
+                for x in 0..16 {
+                    let srgb = |c: glam::Vec3| {
+                        c.min(glam::Vec3::ONE).to_array().map(envmap_core::color::linear_to_srgb)
+                    };
+                    let (a, b) = (srgb(g.texel(face, x, y)), srgb(t.texel(face, x, y)));
+                    let d = a.iter().zip(&b).map(|(p, q)| (p - q).abs()).fold(0.0f32, f32::max);
+                    sum += d as f64;
+                    far += (d > 16.0 / 255.0) as usize;
+                    n += 1;
+                }
+            }
+        }
+        let mean = sum / n as f64 * 255.0;
+        assert!(mean < 3.0 && far * 20 < n, "probe {i}: mean {mean:.2}/255, {far} of {n} texels over 16/255");
+    }
     // The baked scene renders with its probes: the mirror reads them, not the sky.
     let scene = out.join("scene.toml");
     let png = |name: &str| dir.path().join(name);
@@ -156,6 +192,8 @@ fn suggest_places_probes_that_lower_the_error_and_writes_a_scene_that_bakes() {
         "8",
         "--rays",
         "1",
+        "--backend",
+        "cpu",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     // It does not overwrite what is there, and refuses a count past the GPU's slots.

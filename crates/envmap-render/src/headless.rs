@@ -313,6 +313,19 @@ impl Headless {
         r
     }
 
+    /// Capture the cube map a reflection probe at `at` sees in `scene`, faces of `size²`
+    /// texels, `k × k` drawn a texel ([`Renderer::capture_probe`]).
+    pub fn capture_probe(
+        &mut self,
+        scene: &Scene,
+        at: glam::Vec3,
+        size: (u32, u32),
+    ) -> Result<CubeMap, RenderError> {
+        let cube = self.renderer.capture_probe(&self.gpu.device, &self.gpu.queue, scene, at, size);
+        self.gpu.check()?;
+        cube
+    }
+
     /// Make and draw every pipeline variant one change away from `scene`
     /// ([`Renderer::warm_up`]), and wait for the GPU; returns how many were new.
     pub fn warm_up(&mut self, scene: &Scene) -> Result<usize, RenderError> {

@@ -138,3 +138,65 @@ fn the_weights_overlay_paints_each_probes_share() {
     let shaded = gpu.render(&s, &cam, (160, 120)).unwrap();
     assert_ne!(shaded.get_pixel(44, 60).0, at(44, 60));
 }
+
+/// What a probe between a red cube, a mirror sphere and a sphere that moves sees.
+fn capture_scene() -> Scene {
+    let mut s = Scene { probes: probes(), ..Scene::default() };
+    let mut cube = SceneObject::new(Shape::Cube);
+    cube.transform.translation = Vec3::new(1.6, 0.0, 0.0);
+    cube.transform.scale = Vec3::splat(0.5);
+    s.object = Some(cube);
+    s.material = Material { env_mapping: false, base_color: Vec3::new(0.8, 0.1, 0.1), ..Material::default() };
+    let sphere = |at: Vec3, scale: f32| {
+        let mut o = SceneObject::new(Shape::Sphere);
+        o.transform.translation = at;
+        o.transform.scale = Vec3::splat(scale);
+        o
+    };
+    let mirror = Material { f0: F0::METAL, ..Material::default() };
+    s.props.push(Prop { object: sphere(Vec3::new(-1.5, 0.0, 0.6), 0.6), material: mirror, moves: false });
+    let green = Material { env_mapping: false, base_color: Vec3::new(0.1, 0.8, 0.1), ..Material::default() };
+    s.props.push(Prop { object: sphere(Vec3::new(0.0, 0.0, -1.6), 0.5), material: green, moves: true });
+    s
+}
+
+#[test]
+fn a_probe_captured_on_the_gpu_is_the_traced_capture() {
+    use envmap_core::Face;
+    use envmap_core::trace::{Surroundings, capture::capture_probe};
+    let Some(mut gpu) = headless() else { return };
+    let sky = env("builtin:sky");
+    gpu.set_cube(&sky).unwrap();
+    let s = capture_scene();
+    let at = Vec3::new(0.0, 0.3, 0.4);
+    let size = 48;
+    let g = gpu.capture_probe(&s, at, (size, 2)).unwrap();
+    let t = capture_probe(&s, (Surroundings::distant(&sky, &s), None), at, (size, 2), None).unwrap();
+    assert!(g.is_hdr() && g.size() == size);
+    let srgb = |c: Vec3| c.clamp(Vec3::ZERO, Vec3::ONE).to_array().map(envmap_core::color::linear_to_srgb);
+    let (mut sum, mut far, mut n) = (0.0f64, 0usize, 0usize);
+    for face in Face::ALL {
+        for y in 0..size {
+            for x in 0..size {
+                let (a, b) = (srgb(g.texel(face, x, y)), srgb(t.texel(face, x, y)));
+                let d = a.iter().zip(&b).map(|(p, q)| (p - q).abs()).fold(0.0f32, f32::max);
+                sum += d as f64;
+                far += (d > 16.0 / 255.0) as usize;
+                n += 1;
+            }
+        }
+    }
+    let (mean, share) = (sum / n as f64 * 255.0, far as f64 / n as f64);
+    eprintln!("GPU against traced probe capture: mean {mean:.2}/255, {:.2} % over 16/255", share * 100.0);
+    // Edges alias differently, and the mirror reflects the sky where the tracer follows
+    // its ray to the red cube: a few texels apart, the rest the same picture.
+    assert!(mean < 3.0 && share < 0.03, "mean {mean:.2}/255, {:.2} % over 16/255", share * 100.0);
+    // The red cube is there, in the +x face's middle; the green sphere, which moves, is not.
+    let towards = |p: Vec3| g.sample((p - at).normalize());
+    let red = towards(Vec3::new(1.6, 0.0, 0.0));
+    assert!(red.x > 4.0 * red.y && red.x > 0.04, "the cube, red: {red}");
+    let behind = towards(Vec3::new(0.0, 0.0, -1.6));
+    let traced = t.sample((Vec3::new(0.0, 0.0, -1.6) - at).normalize());
+    assert!(behind.y < 1.2 * behind.x, "the ground, not the green sphere: {behind}");
+    assert!((behind - traced).abs().max_element() < 0.02, "{behind} on the GPU, {traced} traced");
+}

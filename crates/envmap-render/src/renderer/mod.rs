@@ -28,6 +28,7 @@ mod object;
 mod picture;
 mod pipelines;
 pub mod plan;
+mod probe_capture;
 mod probes;
 mod resources;
 mod screen;
@@ -39,6 +40,7 @@ mod warm;
 pub use config::{DEPTH_FORMAT, LayerFormat, RendererConfig};
 pub use picture::Picture;
 pub use plan::{Cull, FrameKind, FramePlan, Step, Steps};
+pub use probe_capture::{MAX_CAPTURE_SIDE, still_scene};
 pub(crate) use targets::one_sample_texture;
 
 use crate::environment::GpuEnvironment;

@@ -1,0 +1,256 @@
+//! A reflection probe's cube map captured on the GPU: what `envmap bake-probes` draws by
+//! default (the ray tracer, `--backend cpu`, is its slow reference).
+//!
+//! Each face is drawn as a dynamic cube's face is ([`super::dynamic`]): by the face camera
+//! the CPU reference uses ([`envmap_core::cube::face_camera`], in world space, as a
+//! probe's cube is read), linear radiance with no exposure or tone mapping. Unlike a
+//! dynamic cube it holds the main object too (a probe is no object's own), and the
+//! objects that move (`moves = true`) are left out, as engines bake static geometry only.
+//! Reflective objects in it reflect the distant environment, one bounce, where the
+//! tracer follows reflections among them: the difference is measured in docs/accuracy.md.
+//!
+//! Each face is drawn at `size·k` texels a side and averaged `k × k` on the CPU, the
+//! tracer's `k × k` rays a texel, and read back one face at a time, so that the memory
+//! taken is one face's, checked before it is allocated.
+
+use super::Renderer;
+use super::config::{CAPTURE_FORMAT, DEPTH_FORMAT};
+use super::pipelines::{Key, Program, Target};
+use super::plan::Cull;
+use super::targets::{Targets, begin, uniform_buffer};
+use super::variant::Variant;
+use crate::RenderError;
+use crate::uniforms::{EnvUniformInfo, ObjectUniforms, SkyUniforms, Viewpoint};
+use envmap_core::{CubeMap, Face, Scene, SceneObject};
+use glam::{Mat3, Vec3};
+
+/// The largest side a face is drawn at (`size·k`): one face's target and readback of
+/// half floats then take 2 × 32 MiB.
+pub const MAX_CAPTURE_SIDE: u32 = 2048;
+
+/// Bytes of one `Rgba16Float` texel.
+const TEXEL_BYTES: u32 = 8;
+
+/// The scene a probe sees: the objects that stay, no probes, no dynamic cube.
+pub fn still_scene(scene: &Scene) -> Scene {
+    Scene {
+        props: scene.props.iter().filter(|p| !p.moves).copied().collect(),
+        probes: Vec::new(),
+        dynamic: envmap_core::scene::DynamicReflections { on: false, ..scene.dynamic },
+        ..scene.clone()
+    }
+}
+
+impl Renderer {
+    /// Capture the cube map seen from `at` in `scene` (its main object, a model's through
+    /// [`Renderer::set_model`], and the props that do not move) with faces of `size²`
+    /// texels, each the mean of `k × k` drawn ones, in the current environment. Linear
+    /// HDR, in world space: what [`Renderer::set_probes`] takes.
+    pub fn capture_probe(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+        at: Vec3,
+        (size, k): (u32, u32),
+    ) -> Result<CubeMap, RenderError> {
+        let side = size.checked_mul(k).filter(|&s| size > 0 && k > 0 && s <= MAX_CAPTURE_SIDE);
+        let max = device.limits().max_texture_dimension_2d.min(MAX_CAPTURE_SIDE);
+        let side = match side {
+            Some(s) if s <= max => s,
+            _ => {
+                return Err(RenderError::Probes(format!(
+                    "a probe face of {size}² texels at {k}x{k} samples a texel is drawn at {} texels a side, over the {max} this GPU capture allows; lower --size or --rays",
+                    size as u64 * k as u64
+                )));
+            }
+        };
+        if !at.is_finite() {
+            return Err(RenderError::Probes(format!("the capture point {at} is not finite")));
+        }
+        if !crate::environment::renderable(&self.adapter, true) {
+            return Err(RenderError::Unsupported(
+                "probe capture: this GPU cannot render to half-float textures",
+            ));
+        }
+        let still = still_scene(scene);
+        still.validate()?;
+        self.envs.ready_for(device, queue, &still)?;
+        let objects: Vec<(SceneObject, envmap_core::Material)> = still
+            .object
+            .map(|o| (o, still.material))
+            .into_iter()
+            .chain(still.props.iter().map(|p| (p.object, p.material)))
+            .collect();
+        for (o, _) in &objects {
+            match o.shape.builtin() {
+                None if self.resources.model.is_none() => return Err(RenderError::NoModel),
+                None => {}
+                Some(b) => self.resources.upload_builtin(device, b)?,
+            }
+        }
+        let env = self.envs.current().ok_or(RenderError::NoEnvironment)?;
+        let info = EnvUniformInfo {
+            irradiance: env.irradiance.unwrap_or_default(),
+            prefilter_levels: env.prefiltered.as_ref().map_or(1, |p| p.levels),
+        };
+        let (near, far) = envmap_core::cpu::CAPTURE_CLIP;
+        let key = |program, v: Variant| Key { program, variant: v.captured(), target: Target::Capture };
+        let sky =
+            self.pipelines.id(device, key(Program::Sky, Variant { tonemap: 0, ..Variant::sky(&still) }));
+        // Each object's pipeline, and with back faces culled for a model's single-sided
+        // primitives.
+        let mut pipelines = Vec::with_capacity(objects.len());
+        for (o, m) in &objects {
+            let v = Variant { tonemap: 0, ..Variant::prop(&still, m) };
+            let own = self.pipelines.id(device, key(Program::Object, v.culled(true, o, at, near)));
+            let front_only =
+                self.pipelines.id(device, key(Program::Object, Variant { cull: Cull::Back, ..v }));
+            pipelines.push((own, front_only));
+        }
+
+        let sky_uniforms = uniform_buffer(device, "probe sky uniforms", std::mem::size_of::<SkyUniforms>());
+        let object_uniforms: Vec<wgpu::Buffer> = objects
+            .iter()
+            .map(|_| uniform_buffer(device, "probe object uniforms", std::mem::size_of::<ObjectUniforms>()))
+            .collect();
+        let sky_group = self.resources.env_group(device, &sky_uniforms, env, "probe sky");
+        let groups: Vec<wgpu::BindGroup> = object_uniforms
+            .iter()
+            .map(|b| self.resources.env_group(device, b, env, "probe object"))
+            .collect();
+        let extent = wgpu::Extent3d { width: side, height: side, depth_or_array_layers: 1 };
+        let texture = |label, format, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: extent,
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let colour = texture(
+            "probe face",
+            CAPTURE_FORMAT,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        );
+        let colour_view = colour.create_view(&Default::default());
+        let depth = texture("probe depth", DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT)
+            .create_view(&Default::default());
+        let padded_row = (side * TEXEL_BYTES).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let bytes = padded_row as u64 * side as u64;
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("probe face readback"),
+            size: bytes,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+
+        let bg = still.background;
+        let clear = wgpu::Color { r: bg.x as f64, g: bg.y as f64, b: bg.z as f64, a: 1.0 };
+        let texels = (size * size) as usize;
+        let mut data = vec![0.0f32; 6 * texels * 4];
+        for (f, face) in Face::ALL.into_iter().enumerate() {
+            // A probe's cube is in world space: no environment rotation in its camera.
+            let (view_proj, _) = envmap_core::cube::face_camera(face, at, Mat3::IDENTITY, near, far);
+            let view = Viewpoint { view_proj, eye: at };
+            let sky_u = SkyUniforms { exposure_scale: 1.0, ..SkyUniforms::from(&still, view) };
+            queue.write_buffer(&sky_uniforms, 0, bytemuck::bytes_of(&sky_u));
+            for ((o, m), buffer) in objects.iter().zip(&object_uniforms) {
+                let u = ObjectUniforms::of(&still, *o, m, view, &info);
+                let u = ObjectUniforms { exposure_scale: 1.0, capture: at.extend(0.0).to_array(), ..u };
+                queue.write_buffer(buffer, 0, bytemuck::bytes_of(&u));
+            }
+            let mut encoder = device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("probe capture") });
+            {
+                let targets = Targets { size: (side, side), msaa: None, depth: depth.clone() };
+                let mut pass = begin(&mut encoder, &targets, true, &colour_view, clear, None);
+                if still.skybox {
+                    pass.set_pipeline(self.pipelines.get(sky));
+                    pass.set_bind_group(0, &sky_group, &[]);
+                    self.resources.draw_fullscreen(&mut pass);
+                }
+                for (((o, _), group), (own, front_only)) in objects.iter().zip(&groups).zip(&pipelines) {
+                    for d in self.resources.draws(o.shape) {
+                        let id = if d.front_only && o.shape.builtin().is_none() { *front_only } else { *own };
+                        pass.set_pipeline(self.pipelines.get(id));
+                        pass.set_bind_group(0, group, &[]);
+                        self.resources.draw_mesh(&mut pass, d, None);
+                    }
+                }
+            }
+            encoder.copy_texture_to_buffer(
+                colour.as_image_copy(),
+                wgpu::TexelCopyBufferInfo {
+                    buffer: &readback,
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(padded_row),
+                        rows_per_image: Some(side),
+                    },
+                },
+                extent,
+            );
+            queue.submit([encoder.finish()]);
+            let out = &mut data[f * texels * 4..(f + 1) * texels * 4];
+            crate::readback::read_back(device, &readback, bytes, "a probe face", |raw| {
+                average_face(raw, padded_row as usize, (size, k), out)
+            })?;
+        }
+        let label = format!("probe at {at} (GPU capture)");
+        CubeMap::from_linear_f32(size, data, label).map_err(|e| RenderError::Probes(e.to_string()))
+    }
+}
+
+/// Average the half-float face in `raw` (rows of `padded_row` bytes, `size·k` a side)
+/// `k × k` into `out` (`size²` linear RGBA texels; alpha 1).
+fn average_face(raw: &[u8], padded_row: usize, (size, k): (u32, u32), out: &mut [f32]) {
+    let (size, k) = (size as usize, k as usize);
+    let scale = 1.0 / (k * k) as f32;
+    for y in 0..size {
+        for x in 0..size {
+            let mut sum = [0.0f32; 3];
+            for sy in 0..k {
+                let row = &raw[(y * k + sy) * padded_row..];
+                for sx in 0..k {
+                    let at = (x * k + sx) * TEXEL_BYTES as usize;
+                    for (c, s) in sum.iter_mut().enumerate() {
+                        let b = [row[at + 2 * c], row[at + 2 * c + 1]];
+                        *s += half::f16::from_le_bytes(b).to_f32();
+                    }
+                }
+            }
+            let t = &mut out[(y * size + x) * 4..][..4];
+            t.copy_from_slice(&[sum[0] * scale, sum[1] * scale, sum[2] * scale, 1.0]);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_face_is_averaged_k_by_k_from_its_padded_rows() {
+        // 2x2 drawn texels of half floats, rows padded to 24 bytes, averaged to one.
+        let padded = 24;
+        let mut raw = vec![0u8; padded * 2];
+        let values = [[1.0, 2.0, 3.0], [3.0, 2.0, 1.0], [0.5, 0.5, 0.5], [2.5, 3.5, 7.5]];
+        for (i, v) in values.iter().enumerate() {
+            let (x, y) = (i % 2, i / 2);
+            for (c, &s) in v.iter().enumerate() {
+                let b = half::f16::from_f32(s).to_le_bytes();
+                let at = y * padded + x * 8 + 2 * c;
+                raw[at..at + 2].copy_from_slice(&b);
+            }
+        }
+        let mut out = [0.0f32; 4];
+        average_face(&raw, padded, (1, 2), &mut out);
+        assert_eq!(out, [7.0 / 4.0, 8.0 / 4.0, 12.0 / 4.0, 1.0]);
+    }
+}
