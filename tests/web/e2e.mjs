@@ -261,6 +261,38 @@ async function run(mode) {
     check(s.error === null, `the view draws at 50 % (${s.error ?? "no error"})`);
     await page.evaluate(() => window.envmap.setResolution(1, false));
 
+    // A reflection probe, baked in the page on the GPU (the page reads no baked files):
+    // left out with a note until then, then its cube, captured from the scene, lights the
+    // mirror. In front of the sphere, its box holding it.
+    await page.evaluate(() => { window.envmap.setF0(1.0); window.envmap.addProbe(0, 0, 2.5, 4); });
+    s = await settle(page, (s) => s.probes === 1 && Math.abs(s.f0 - 1) < 1e-6);
+    check(
+      s.probesDrawn === false && /Bake probes here/.test(s.probeNote ?? ""),
+      `an unbaked probe is left out with a note (${s.probeNote})`,
+    );
+    await pixelAt(page, path.join(artifacts, `${mode}-unprobed.png`), ...centre);
+    await page.evaluate(() => window.envmap.bakeProbes());
+    s = await settle(page, (s) => s.probesDrawn === true && s.bakingProbes === false);
+    await pixelAt(page, path.join(artifacts, `${mode}-probe-baked.png`), ...centre);
+    // The mirror's middle, a square half the view high: box-projected from the probe, its
+    // reflections move (the middle pixel itself looks back along the probe's axis).
+    const [a, b] = [`${mode}-unprobed.png`, `${mode}-probe-baked.png`]
+      .map((f) => PNG.sync.read(fs.readFileSync(path.join(artifacts, f))));
+    let moved = 0, inSquare = 0;
+    const half = Math.round(vh / 4);
+    for (let y = Math.round(centre[1]) - half; y < Math.round(centre[1]) + half; y++) {
+      for (let x = Math.round(centre[0]) - half; x < Math.round(centre[0]) + half; x++) {
+        const i = (y * a.width + x) * 4;
+        moved += dist3([a.data[i], a.data[i + 1], a.data[i + 2]], [b.data[i], b.data[i + 1], b.data[i + 2]]) > 12;
+        inSquare++;
+      }
+    }
+    check(
+      s.error === null && s.probeNote === null && moved > 0.2 * inSquare,
+      `the probe bakes on the GPU in the page and lights the mirror (${s.probeNote ?? "no note"}; ` +
+        `${(100 * moved / inSquare).toFixed(0)} % of the mirror's middle changed)`,
+    );
+
     // The benchmark page (scripts/web-bench.sh runs it at length): a few frames, each
     // read back, on the default scene with the panel hidden; the read-back pixel is the
     // middle of the view, which the default camera fills with the red sphere.

@@ -168,6 +168,44 @@ impl ViewerGpu {
         self.renderer.cpu_needs(scene, hdr)
     }
 
+    /// Capture the cube maps of `scene`'s probes from the scene on this GPU (faces of
+    /// `size.0²`, `size.1²` drawn a texel), submitted, not waited for.
+    pub fn capture_probes_unread(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+        size: (u32, u32),
+    ) -> Result<Vec<envmap_render::renderer::UnreadProbe>, RenderError> {
+        scene
+            .probes
+            .iter()
+            .map(|p| self.renderer.capture_probe_unread(device, queue, scene, p.position, size))
+            .collect()
+    }
+
+    /// Whether this is WebGL2 (or GL), whose buffer maps resolve only when polled.
+    #[cfg(target_arch = "wasm32")]
+    pub fn is_gl(&self) -> bool {
+        self.gl
+    }
+
+    /// [`ViewerGpu::capture_probes_unread`], waited for and read back (native).
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn capture_probes(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+        size: (u32, u32),
+    ) -> Result<Vec<envmap_core::CubeMap>, RenderError> {
+        scene
+            .probes
+            .iter()
+            .map(|p| self.renderer.capture_probe(device, queue, scene, p.position, size))
+            .collect()
+    }
+
     /// The GGX prefilter's time for the environment on screen, once the GPU has done it.
     pub fn prefilter_ms(&self) -> Option<f64> {
         self.renderer.environment()?.prefiltered.as_ref()?.ms()

@@ -13,6 +13,8 @@
 //! - `setSidePanel(shown)`, `setSkybox(on)`, `setObject("sphere" | "cube" | "none")`,
 //!   `setContinuous(on)` (redraw every frame), `setLayers(on)`;
 //! - `setResolution(scale, auto)`: the resolution scale (the bench page's `&scale=`);
+//! - `addProbe(x, y, z, half)`: a reflection probe with a box `half` each way, and
+//!   `bakeProbes()`: *Bake probes here* (`state().probes`, `probesDrawn`, `probeNote`);
 //! - `openExample(name)`: one of the Examples menu's files, fetched from beside the page
 //!   (`state().openFiles` is where the "Open files…" button is, in CSS pixels, for a test
 //!   to click it; `state().status` the status line's message);
@@ -96,6 +98,11 @@ impl WebHandle {
             // Objects in the scene (the main one included), and dynamic reflections.
             "objects": s.props.len() + usize::from(s.object != crate::ObjectChoice::None),
             "dynamic": s.dynamic.on,
+            // Reflection probes: how many, and whether their cubes light the scene.
+            "probes": s.probes.len(),
+            "probesDrawn": app.probes_drawn(),
+            "bakingProbes": app.baking_probes(),
+            "probeNote": app.probe_note(),
             // The comparison with the ray-traced truth, once computed: its pictures'
             // captions and measured lines, or its error.
             "truth": app.truth().map(|t| match t {
@@ -256,6 +263,28 @@ impl WebHandle {
             .ok_or_else(|| JsValue::from_str(&format!("no shape {name:?}: sphere, cube or plane")))?;
         let mut app = self.app()?;
         app.add_object(shape);
+        app.request_repaint();
+        Ok(())
+    }
+
+    /// Add a reflection probe at (x, y, z), its proxy and influence boxes `half` each way,
+    /// as the panel's *Add probe* does (its cube not baked yet).
+    #[wasm_bindgen(js_name = addProbe)]
+    pub fn add_probe(&self, x: f32, y: f32, z: f32, half: f32) -> Result<(), JsValue> {
+        let at = glam::Vec3::new(x, y, z);
+        let probe = envmap_core::ReflectionProbe::in_box(at, at - half, at + half, 0.0);
+        probe.validate().map_err(|e| JsValue::from_str(&e.to_string()))?;
+        let mut app = self.app()?;
+        app.settings_mut().probes.push(probe);
+        app.request_repaint();
+        Ok(())
+    }
+
+    /// Capture the probes' cube maps on the GPU, as *Bake probes here* does.
+    #[wasm_bindgen(js_name = bakeProbes)]
+    pub fn bake_probes(&self) -> Result<(), JsValue> {
+        let mut app = self.app()?;
+        app.ask_probe_bake();
         app.request_repaint();
         Ok(())
     }

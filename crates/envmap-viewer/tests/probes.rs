@@ -91,7 +91,7 @@ fn the_panel_adds_edits_and_removes_probes_and_keeps_them_valid() {
 }
 
 #[test]
-fn bake_here_traces_the_probes_and_draws_them() {
+fn bake_here_captures_the_probes_on_the_gpu_and_draws_them() {
     let (file, options) = scene_options("two-rooms.toml");
     let options = ViewerOptions { model: file.model.as_ref().map(|p| p.display().to_string()), ..options };
     let Some(mut h) = viewer(options) else { return };

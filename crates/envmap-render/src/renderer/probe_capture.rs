@@ -10,8 +10,10 @@
 //! tracer follows reflections among them: the difference is measured in docs/accuracy.md.
 //!
 //! Each face is drawn at `size·k` texels a side and averaged `k × k` on the CPU, the
-//! tracer's `k × k` rays a texel, and read back one face at a time, so that the memory
-//! taken is one face's, checked before it is allocated.
+//! tracer's `k × k` rays a texel. [`Renderer::capture_probe_unread`] records and submits
+//! the six faces without waiting (the browser maps the buffers itself);
+//! [`Renderer::capture_probe`] waits and reads them back. The side is checked before
+//! anything is allocated: at most [`MAX_CAPTURE_SIDE`].
 
 use super::Renderer;
 use super::config::{CAPTURE_FORMAT, DEPTH_FORMAT};
@@ -24,8 +26,8 @@ use crate::uniforms::{EnvUniformInfo, ObjectUniforms, SkyUniforms, Viewpoint};
 use envmap_core::{CubeMap, Face, Scene, SceneObject};
 use glam::{Mat3, Vec3};
 
-/// The largest side a face is drawn at (`size·k`): one face's target and readback of
-/// half floats then take 2 × 32 MiB.
+/// The largest side a face is drawn at (`size·k`): the target and the six faces'
+/// readbacks of half floats then take 7 × 32 MiB.
 pub const MAX_CAPTURE_SIDE: u32 = 2048;
 
 /// Bytes of one `Rgba16Float` texel.
@@ -52,8 +54,28 @@ impl Renderer {
         queue: &wgpu::Queue,
         scene: &Scene,
         at: Vec3,
-        (size, k): (u32, u32),
+        size: (u32, u32),
     ) -> Result<CubeMap, RenderError> {
+        let unread = self.capture_probe_unread(device, queue, scene, at, size)?;
+        let mut data = vec![0.0f32; unread.floats()];
+        for (f, buffer) in unread.buffers.iter().enumerate() {
+            crate::readback::read_back(device, buffer, unread.bytes(), "a probe face", |raw| {
+                unread.face_into(f, raw, &mut data)
+            })?;
+        }
+        unread.cube_of(data)
+    }
+
+    /// [`Renderer::capture_probe`]'s faces drawn, each copied into one of the returned
+    /// buffers, submitted, not waited for: map each and call [`UnreadProbe::cube`].
+    pub fn capture_probe_unread(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+        at: Vec3,
+        (size, k): (u32, u32),
+    ) -> Result<UnreadProbe, RenderError> {
         let side = size.checked_mul(k).filter(|&s| size > 0 && k > 0 && s <= MAX_CAPTURE_SIDE);
         let max = device.limits().max_texture_dimension_2d.min(MAX_CAPTURE_SIDE);
         let side = match side {
@@ -143,18 +165,20 @@ impl Renderer {
         let padded_row = (side * TEXEL_BYTES).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
             * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let bytes = padded_row as u64 * side as u64;
-        let readback = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("probe face readback"),
-            size: bytes,
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
+        let buffers: Vec<wgpu::Buffer> = (0..6)
+            .map(|_| {
+                device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("probe face readback"),
+                    size: bytes,
+                    usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                    mapped_at_creation: false,
+                })
+            })
+            .collect();
 
         let bg = still.background;
         let clear = wgpu::Color { r: bg.x as f64, g: bg.y as f64, b: bg.z as f64, a: 1.0 };
-        let texels = (size * size) as usize;
-        let mut data = vec![0.0f32; 6 * texels * 4];
-        for (f, face) in Face::ALL.into_iter().enumerate() {
+        for (face, readback) in Face::ALL.into_iter().zip(&buffers) {
             // A probe's cube is in world space: no environment rotation in its camera.
             let (view_proj, _) = envmap_core::cube::face_camera(face, at, Mat3::IDENTITY, near, far);
             let view = Viewpoint { view_proj, eye: at };
@@ -187,7 +211,7 @@ impl Renderer {
             encoder.copy_texture_to_buffer(
                 colour.as_image_copy(),
                 wgpu::TexelCopyBufferInfo {
-                    buffer: &readback,
+                    buffer: readback,
                     layout: wgpu::TexelCopyBufferLayout {
                         offset: 0,
                         bytes_per_row: Some(padded_row),
@@ -196,14 +220,58 @@ impl Renderer {
                 },
                 extent,
             );
+            // One submission a face: the uniform writes before it are the ones it reads.
             queue.submit([encoder.finish()]);
-            let out = &mut data[f * texels * 4..(f + 1) * texels * 4];
-            crate::readback::read_back(device, &readback, bytes, "a probe face", |raw| {
-                average_face(raw, padded_row as usize, (size, k), out)
-            })?;
         }
-        let label = format!("probe at {at} (GPU capture)");
-        CubeMap::from_linear_f32(size, data, label).map_err(|e| RenderError::Probes(e.to_string()))
+        Ok(UnreadProbe { size, k, padded_row, buffers, label: format!("probe at {at} (GPU capture)") })
+    }
+}
+
+/// A probe's six faces drawn and copied into [`UnreadProbe::buffers`], not yet read.
+pub struct UnreadProbe {
+    size: u32,
+    k: u32,
+    padded_row: u32,
+    /// One a face, in [`Face::ALL`]'s order, each [`UnreadProbe::bytes`] long.
+    pub buffers: Vec<wgpu::Buffer>,
+    label: String,
+}
+
+impl UnreadProbe {
+    /// Bytes to map of each buffer.
+    pub fn bytes(&self) -> u64 {
+        self.padded_row as u64 * (self.size * self.k) as u64
+    }
+
+    fn floats(&self) -> usize {
+        6 * (self.size * self.size) as usize * 4
+    }
+
+    /// Average face `f`'s drawn texels, `raw`, into its place in `data`.
+    fn face_into(&self, f: usize, raw: &[u8], data: &mut [f32]) {
+        let n = (self.size * self.size) as usize * 4;
+        average_face(raw, self.padded_row as usize, (self.size, self.k), &mut data[f * n..(f + 1) * n]);
+    }
+
+    fn cube_of(&self, data: Vec<f32>) -> Result<CubeMap, RenderError> {
+        CubeMap::from_linear_f32(self.size, data, self.label.clone())
+            .map_err(|e| RenderError::Probes(e.to_string()))
+    }
+
+    /// The cube map, once every buffer is mapped for reading (`..bytes()`); unmaps them.
+    pub fn cube(&self) -> Result<CubeMap, RenderError> {
+        let mut data = vec![0.0f32; self.floats()];
+        for (f, buffer) in self.buffers.iter().enumerate() {
+            {
+                let raw = buffer
+                    .slice(..self.bytes())
+                    .get_mapped_range()
+                    .map_err(|e| RenderError::Readback(format!("a probe face: {e}")))?;
+                self.face_into(f, &raw, &mut data);
+            }
+            buffer.unmap();
+        }
+        self.cube_of(data)
     }
 }
 

@@ -1,12 +1,21 @@
 //! The scene's reflection probes in the viewer: their baked cube maps loaded and given to
-//! the renderer, and the scene drawn without them (with a note saying why) where they
-//! cannot be: not baked yet, a cube that does not load, the browser (no files to read), or
-//! dynamic reflections on (the two are not blended together).
+//! the renderer, or captured from the scene on the GPU (*Bake probes here*, both
+//! platforms), and the scene drawn without them (with a note saying why) where they
+//! cannot be: not baked yet, a cube that does not load, the browser's baked files (it
+//! reads no paths), or dynamic reflections on (the two are not blended together).
 
 use super::ViewerApp;
 use crate::gpu_view::ViewerGpu;
 use envmap_core::{PreparedEnvironment, Scene};
 use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+
+/// Where a bake's cubes arrive (the browser's after its readbacks map), one a probe.
+pub type BakeSlot = Arc<Mutex<Option<Result<Vec<envmap_core::CubeMap>, String>>>>;
+
+/// Face size and samples a texel side of a bake in the viewer (`envmap bake-probes`'s
+/// default).
+pub const BAKE_HERE: (u32, u32) = (128, 2);
 
 /// The cube maps the renderer holds for the probes, and for which.
 #[derive(Default)]
@@ -21,16 +30,21 @@ pub struct ProbeCubes {
     pub prepared: Vec<PreparedEnvironment>,
     /// The weights overlay as the renderer last had it.
     pub overlay: Option<bool>,
-    /// A bake running in the background (native): each probe's traced cube, in order.
-    pub baking: Option<std::sync::mpsc::Receiver<Result<Vec<envmap_core::CubeMap>, String>>>,
+    /// A bake whose cubes have not been installed yet.
+    pub baking: Option<BakeSlot>,
+    /// *Bake probes here* was pressed (the bake needs the GPU, which the panel has not).
+    pub bake_asked: bool,
 }
 
 impl ViewerApp {
     /// Load and install the probes' cubes when the probes' cube paths changed.
     pub(super) fn sync_probes(&mut self, rs: Option<&egui_wgpu::RenderState>) {
+        if std::mem::take(&mut self.probes.bake_asked) {
+            self.bake_probes_here(rs);
+        }
         let want: Vec<Option<PathBuf>> = self.settings.probes.iter().map(|p| p.cube.clone()).collect();
-        if let Some(rx) = &self.probes.baking
-            && let Ok(result) = rx.try_recv()
+        if let Some(slot) = &self.probes.baking
+            && let Some(result) = slot.lock().ok().and_then(|mut r| r.take())
         {
             self.probes.baking = None;
             match result {
@@ -95,45 +109,56 @@ impl ViewerApp {
         }
     }
 
-    /// Trace every probe's cube from the scene as it is now, in the background (64² faces,
-    /// one ray a texel: seconds); they are drawn once done, and not saved (`envmap
-    /// bake-probes` writes them).
-    #[cfg(not(target_arch = "wasm32"))]
-    pub(super) fn bake_probes_here(&mut self) {
-        use envmap_core::trace::Surroundings;
-        let Some(env) = self.prepared.as_ref().map(|e| e.cube().clone()) else {
+    /// Capture every probe's cube from the scene as it is now on the GPU (128² faces, 2 x 2
+    /// texels drawn a texel, as `envmap bake-probes`); they are drawn once read back, and
+    /// not saved (`envmap bake-probes` writes them).
+    pub(super) fn bake_probes_here(&mut self, rs: Option<&egui_wgpu::RenderState>) {
+        let Some(rs) = rs else { return };
+        if self.prepared.is_none() {
             self.probes.note = Some("probes not baked: the environment is still loading".into());
             return;
-        };
-        let scene = self.settings.scene();
-        let room = self.traced_room();
-        let model =
-            self.pick_model.clone().filter(|_| self.settings.object == crate::settings::ObjectChoice::Model);
-        let (tx, rx) = std::sync::mpsc::channel();
-        let ctx = self.ctx.clone();
-        let spawned = std::thread::Builder::new().name("bake probes".into()).spawn(move || {
-            let world = if room { Surroundings::Room } else { Surroundings::distant(&env, &scene) };
-            let cubes = scene
-                .probes
-                .iter()
-                .map(|p| {
-                    envmap_core::trace::capture::capture_probe(
-                        &scene,
-                        (world, model.as_deref()),
-                        p.position,
-                        (64, 1),
-                        None,
-                    )
-                    .map_err(|e| e.to_string())
-                })
-                .collect();
-            let _ = tx.send(cubes);
-            ctx.request_repaint();
-        });
-        match spawned {
-            Ok(_) => self.probes.baking = Some(rx),
-            Err(e) => self.probes.note = Some(format!("probes not baked: {e}")),
         }
+        let scene = self.settings.scene();
+        let slot = BakeSlot::default();
+        let mut renderer = rs.renderer.write();
+        let Some(gpu) = renderer.callback_resources.get_mut::<ViewerGpu>() else { return };
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let cubes =
+                gpu.capture_probes(&rs.device, &rs.queue, &scene, BAKE_HERE).map_err(|e| e.to_string());
+            if let Ok(mut s) = slot.lock() {
+                *s = Some(cubes);
+            }
+        }
+        #[cfg(target_arch = "wasm32")]
+        {
+            let unread = match gpu.capture_probes_unread(&rs.device, &rs.queue, &scene, BAKE_HERE) {
+                Ok(u) => u,
+                Err(e) => {
+                    self.probes.note = Some(format!("probes not baked: {e}"));
+                    return;
+                }
+            };
+            let (done, device, ctx, gl) = (slot.clone(), rs.device.clone(), self.ctx.clone(), gpu.is_gl());
+            wasm_bindgen_futures::spawn_local(async move {
+                let result = async {
+                    let mut cubes = Vec::with_capacity(unread.len());
+                    for probe in &unread {
+                        for buffer in &probe.buffers {
+                            crate::gpu_view::map_for_reading(buffer, probe.bytes(), &device, gl).await?;
+                        }
+                        cubes.push(probe.cube().map_err(|e| e.to_string())?);
+                    }
+                    Ok::<_, String>(cubes)
+                }
+                .await;
+                if let Ok(mut s) = done.lock() {
+                    *s = Some(result);
+                }
+                ctx.request_repaint();
+            });
+        }
+        self.probes.baking = Some(slot);
     }
 
     /// Whether a bake is running.
@@ -159,10 +184,10 @@ impl ViewerApp {
             .collect()
     }
 
-    /// The browser reads no files by path: its probes are not drawn.
+    /// The browser reads no files by path: its probes are drawn once baked here.
     #[cfg(target_arch = "wasm32")]
     fn load_probe_cubes(&self, _: &[Option<PathBuf>]) -> Result<Vec<envmap_core::CubeMap>, String> {
-        Err("the browser build does not read probes' baked cube maps yet".into())
+        Err("the browser reads no baked cube maps from a scene file: press Bake probes here to capture them on the GPU".into())
     }
 
     /// `scene` as it can be drawn: without probes where their cubes are not installed, or
@@ -179,6 +204,11 @@ impl ViewerApp {
     /// Whether the scene's probes are drawn (their cubes loaded and given to the renderer).
     pub fn probes_drawn(&self) -> bool {
         self.probes.installed && !self.settings.probes.is_empty()
+    }
+
+    /// Capture the probes' cubes on the GPU at the next frame (*Bake probes here*).
+    pub fn ask_probe_bake(&mut self) {
+        self.probes.bake_asked = true;
     }
 
     /// Why the scene's probes are not drawn, where they are not.

@@ -52,14 +52,16 @@ impl ViewerApp {
         if probes.is_empty() {
             ui.small("None: add one, or open a scene file with [[probes]]");
         }
-        #[cfg(not(target_arch = "wasm32"))]
         ui.add_enabled_ui(!self.settings.probes.is_empty() && !self.baking_probes(), |ui| {
             if ui
                 .button(if self.baking_probes() { "Baking…" } else { "Bake probes here" })
-                .on_hover_text("Trace each probe's cube from the scene as it is now (64², not saved: envmap bake-probes writes them)")
+                .on_hover_text(
+                    "Capture each probe's cube from the scene as it is now on the GPU (128², not saved: \
+                     envmap bake-probes writes them)",
+                )
                 .clicked()
             {
-                self.bake_probes_here();
+                self.probes.bake_asked = true;
             }
         });
         ui.checkbox(&mut self.settings.probe_weights, "Show probe weights").on_hover_text(
