@@ -273,6 +273,11 @@ impl ViewerArgs {
                 Some(_) => None,
                 None => file.as_ref().and_then(|f| f.model.as_ref()).map(|p| p.display().to_string()),
             },
+            // A scene file's other models, placed with its first (not with --object).
+            more_models: match (&self.object, &file) {
+                (None, Some(f)) => f.more_models.clone(),
+                _ => Vec::new(),
+            },
             quit_after_frames: self.quit_after_frames,
             fresh: self.fresh,
             frame_log: self.frame_log.clone(),
@@ -455,8 +460,14 @@ impl SceneArgs {
     /// The glTF model `--object` names, loaded (with a progress indication).
     pub fn load_model(&self) -> anyhow::Result<Option<envmap_core::model::Model>> {
         let Some(path) = self.model_path() else { return Ok(None) };
-        let model = crate::progress::with_spinner(&format!("loading {}", path.display()), || {
-            envmap_core::model::load_model(path, &self.load.model_limits())
+        // A scene file's models together (its other models placed into the first's space),
+        // unless --object names one.
+        let file = self.file.as_ref().filter(|_| self.object.is_none());
+        let model = crate::progress::with_spinner(&format!("loading {}", path.display()), || match file {
+            Some(f) => f
+                .load_model(&self.load.model_limits())
+                .unwrap_or_else(|| envmap_core::model::load_model(path, &self.load.model_limits())),
+            None => envmap_core::model::load_model(path, &self.load.model_limits()),
         })?;
         for w in &model.warnings {
             eprintln!("warning: {}: {w}", path.display());

@@ -155,7 +155,8 @@ pub fn environment_and_model(
     let model = match &file.model {
         Some(path) => Some(
             crate::progress::with_spinner(&format!("loading {}", path.display()), || {
-                envmap_core::model::load_model(path, &load.model_limits())
+                file.load_model(&load.model_limits())
+                    .unwrap_or_else(|| envmap_core::model::load_model(path, &load.model_limits()))
             })
             .with_context(|| path.display().to_string())?,
         ),

@@ -228,3 +228,58 @@ fn a_models_dynamic_cube_is_captured_at_its_centre_not_its_feet() {
     assert!(dynamic < distant * 0.9, "dynamic {dynamic} is no better than distant {distant}:\n{text}");
     assert!((dynamic - exact).abs() < 0.25 * exact, "dynamic {dynamic} against exact {exact}");
 }
+
+#[test]
+fn a_scene_file_of_several_models_draws_and_traces_each_where_it_is_placed() {
+    let tmp = tempfile::tempdir().unwrap();
+    let boxed = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/gltf/BoxTextured/BoxTextured.glb");
+    let one = format!(
+        "[camera]\nyaw = 0.0\npitch = 0.0\ndistance = 5.0\n\
+         [[objects]]\nshape = \"model\"\nmodel = \"{boxed}\"\nposition = [-1.2, 0.0, 0.0]\nenv_mapping = false\n"
+    );
+    // The second box turned and smaller: placed by its own transform, its texture its own.
+    let two = format!(
+        "{one}[[objects]]\nshape = \"model\"\nmodel = \"{boxed}\"\nposition = [1.2, 0.0, 0.0]\nrotation = [0.0, 30.0, 0.0]\nscale = 0.8\n"
+    );
+    let write = |name: &str, text: &str| {
+        let p = tmp.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let (one, two) = (write("one.toml", &one), write("two.toml", &two));
+    let picture = |scene: &std::path::Path, name: &str, extra: &[&str]| {
+        let mut a = vec!["--scene", scene.to_str().unwrap(), "--size", "160x90"];
+        a.extend_from_slice(extra);
+        let (o, out) = render(tmp.path(), name, &a);
+        (o.status.success().then(|| image::open(&out).unwrap().into_rgb8()), o)
+    };
+    let half_differs = |a: &image::RgbImage, b: &image::RgbImage, right: bool| {
+        a.enumerate_pixels()
+            .filter(|(x, y, p)| {
+                (*x >= 80) == right && p.0.iter().zip(b.get_pixel(*x, *y).0).any(|(c, d)| c.abs_diff(d) > 24)
+            })
+            .count()
+    };
+    // Traced on the CPU (the CPU reference draws no models), then on the GPU.
+    let mut pictures = Vec::new();
+    let traced = vec!["--backend", "cpu", "--reference", "raytrace", "--rays", "1"];
+    for (what, extra) in [("traced", traced), ("gpu", vec![])] {
+        let (a, o) = picture(&one, &format!("one-{what}.png"), &extra);
+        if what == "gpu" && support::no_gpu_here(&o) {
+            return;
+        }
+        let a = a.unwrap_or_else(|| panic!("{}", stderr(&o)));
+        let (b, o) = picture(&two, &format!("two-{what}.png"), &extra);
+        let b = b.unwrap_or_else(|| panic!("{}", stderr(&o)));
+        // The second box is drawn on the right; the left, the first box, is as it was.
+        let (left, right) = (half_differs(&a, &b, false), half_differs(&a, &b, true));
+        assert!(right > 200 && left < 20, "{what}: {right} pixels changed on the right, {left} on the left");
+        pictures.push(b);
+    }
+    // The GPU draws what the tracer sees (Phong-lit, nothing reflective): the grid's and
+    // the boxes' edges apart (4 samples a pixel against 1 ray).
+    let (g, t) = (&pictures[1], &pictures[0]);
+    let sum: u64 = g.as_raw().iter().zip(t.as_raw()).map(|(a, b)| a.abs_diff(*b) as u64).sum();
+    let mean = sum as f64 / g.as_raw().len() as f64;
+    assert!(mean < 4.0, "the GPU and the tracer differ by {mean:.2} of 255 on average");
+}

@@ -38,6 +38,9 @@ pub enum Source {
     Files(Vec<(String, Vec<u8>)>),
     /// A glTF model on disk.
     ModelPath(String),
+    /// A glTF model on disk placed by a transform, and a scene file's other models placed
+    /// into its space.
+    ModelParts(String, envmap_core::Transform, Vec<envmap_core::model::placed::PlacedModel>),
     /// A glTF model held in memory (a `.glb`, or a `.gltf` with embedded data).
     ModelBytes(String, Vec<u8>),
     /// More parts of an environment already shown.
@@ -59,6 +62,7 @@ impl Source {
     pub fn label(&self) -> String {
         match self {
             Source::Spec(s) | Source::ModelPath(s) | Source::ModelBytes(s, _) => s.clone(),
+            Source::ModelParts(s, _, more) => format!("{s} and {} more models", more.len()),
             Source::Files(f) => f.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>().join(", "),
             Source::Prepare(env) => env.label().to_string(),
             Source::Failed(e) => e.clone(),
@@ -67,7 +71,7 @@ impl Source {
 
     /// Whether this is a model rather than an environment.
     pub fn is_model(&self) -> bool {
-        matches!(self, Source::ModelPath(_) | Source::ModelBytes(..))
+        matches!(self, Source::ModelPath(_) | Source::ModelParts(..) | Source::ModelBytes(..))
     }
 
     /// Whether a file name is a glTF model's.
@@ -104,6 +108,11 @@ impl Source {
             Source::ModelPath(p) => envmap_core::model::load_model(std::path::Path::new(&p), &limits)
                 .map(|m| Loaded::Model(Box::new(m)))
                 .map_err(|e| e.to_string()),
+            Source::ModelParts(p, at, more) => {
+                envmap_core::model::placed::load_placed((std::path::Path::new(&p), &at), &more, &limits)
+                    .map(|m| Loaded::Model(Box::new(m)))
+                    .map_err(|e| e.to_string())
+            }
             Source::ModelBytes(name, bytes) => envmap_core::model::load_model_bytes(&name, &bytes, &limits)
                 .map(|m| Loaded::Model(Box::new(m)))
                 .map_err(|e| e.to_string()),

@@ -110,3 +110,29 @@ fn a_render_over_the_memory_budget_is_refused_before_anything_is_allocated() {
     let img = image::open(tmp.path().join("envmap-render-0001.png")).unwrap();
     assert_eq!((img.width(), img.height()), (64, 48));
 }
+
+#[test]
+fn a_scene_files_other_models_load_with_its_first() {
+    let boxed = envmap_testkit::data::data("gltf/BoxTextured/BoxTextured.glb").unwrap();
+    let text = format!(
+        "[[objects]]\nshape = \"model\"\nmodel = {0:?}\nposition = [-1.2, 0.0, 0.0]\n\
+         [[objects]]\nshape = \"model\"\nmodel = {0:?}\nposition = [1.2, 0.0, 0.0]\n",
+        boxed.display().to_string()
+    );
+    let file = envmap_core::scene_file::parse(&text, std::path::Path::new(".")).unwrap();
+    let options = ViewerOptions {
+        fresh: true,
+        base_scene: Some(file.scene.clone()),
+        model: file.model.as_ref().map(|p| p.display().to_string()),
+        more_models: file.more_models.clone(),
+        ..Default::default()
+    };
+    let Some(mut h) = viewer(options) else { return };
+    settle(&mut h);
+    support::wait_until(&mut h, (600, std::time::Duration::from_millis(20)), "the models", |a| {
+        a.settings().object == envmap_viewer::ObjectChoice::Model
+    });
+    // One mesh of both, each its own primitive: "a.glb + b.glb".
+    let info = h.state().model_info().unwrap_or_default().to_string();
+    assert_eq!(info.matches("BoxTextured.glb").count(), 2, "{info} ({:?})", h.state().last_error());
+}

@@ -33,6 +33,7 @@ mod accessors;
 mod glb;
 mod materials;
 mod normals;
+pub mod placed;
 mod textures;
 mod uri;
 

@@ -5,7 +5,8 @@ use super::{EnvInfo, ViewerApp};
 use crate::gpu_view::ViewerGpu;
 use crate::loader::{Loaded, Loading, Poll, Source};
 use crate::settings::ObjectChoice;
-use envmap_core::{Needs, PreparedEnvironment, Scene};
+use envmap_core::model::placed::PlacedModel;
+use envmap_core::{Needs, PreparedEnvironment, Scene, Transform};
 
 impl ViewerApp {
     /// Start loading `spec` in the background; the current environment stays meanwhile.
@@ -27,14 +28,23 @@ impl ViewerApp {
         self.load_source(ctx, Source::ModelPath(path), now);
     }
 
-    /// Queue a model load to start on the next frame (a second load may be running).
-    pub(super) fn queue_model(&mut self, path: String, model_f0: bool) {
+    /// Queue a model load to start on the next frame (a second load may be running), with
+    /// `more` models placed into its space (the main object's transform, and theirs).
+    pub(super) fn queue_model(
+        &mut self,
+        path: String,
+        model_f0: bool,
+        more: Option<(Transform, Vec<PlacedModel>)>,
+    ) {
         self.settings.material.f0_from_model = model_f0;
         let seq = self.request(true);
         let _ = self.incoming_tx.send(super::files::Incoming {
             seq,
             model: true,
-            source: Source::ModelPath(path),
+            source: match more {
+                Some((at, others)) => Source::ModelParts(path, at, others),
+                None => Source::ModelPath(path),
+            },
         });
         self.ctx.request_repaint();
     }

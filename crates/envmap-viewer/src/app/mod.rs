@@ -50,6 +50,9 @@ pub struct ViewerOptions {
     pub scene: SceneChoices,
     /// Open this glTF model (`.gltf` or `.glb`) as the object.
     pub model: Option<String>,
+    /// With `model`, a scene file's other models, placed into its space
+    /// (`envmap_core::model::placed`).
+    pub more_models: Vec<envmap_core::model::placed::PlacedModel>,
     /// Close after this many frames (smoke tests).
     pub quit_after_frames: Option<u64>,
     /// Append each frame's time to this file.
@@ -300,7 +303,10 @@ impl ViewerApp {
                 app.settings.object = ObjectChoice::Sphere;
             }
             if let Some(path) = model {
-                app.queue_model(path, options.scene.f0.is_none());
+                let at = options.base_scene.as_ref().and_then(|s| s.object).map(|o| o.transform);
+                let more = (options.model.is_some() && !options.more_models.is_empty())
+                    .then(|| (at.unwrap_or_default(), options.more_models.clone()));
+                app.queue_model(path, options.scene.f0.is_none(), more);
             }
         }
         app
