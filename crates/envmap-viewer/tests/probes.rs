@@ -110,4 +110,21 @@ fn bake_here_captures_the_probes_on_the_gpu_and_draws_them() {
     let after = h.render().unwrap();
     let differ = before.pixels().zip(after.pixels()).filter(|(a, b)| a.0 != b.0).count();
     assert!(differ > 500, "the baked probes changed {differ} pixels");
+    // The truth window compares this layout: the rooms are a model, so the lookups are
+    // drawn on the GPU and the truth traced with the model.
+    h.state_mut().compare_with_truth();
+    support::wait_until(&mut h, (3000, std::time::Duration::from_millis(20)), "the comparison", |a| {
+        a.truth().is_some()
+    });
+    let (captions, lines) = h.state().truth().unwrap().unwrap();
+    let want = ["distant lookup", "probes lookup", "probe 1 alone lookup", "probe 2 alone lookup"];
+    assert_eq!(&captions[..4], &want, "{captions:?}");
+    assert!(captions[4].starts_with("ray traced"), "{captions:?}");
+    assert_eq!(lines.len(), 4, "{lines:?}");
+    eprintln!("{}", lines.join("\n"));
+    // The probes read the rooms better than the distant sky does.
+    let over = |l: &str| -> f32 {
+        l.split(", ").nth(1).unwrap().split_whitespace().next().unwrap().parse().unwrap()
+    };
+    assert!(over(&lines[1]) < 0.5 * over(&lines[0]), "{lines:?}");
 }

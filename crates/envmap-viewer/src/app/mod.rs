@@ -505,6 +505,7 @@ impl eframe::App for ViewerApp {
         let orbiting = self.animate(dt);
         self.poll_loading(frame.wgpu_render_state(), &ui.ctx().clone(), now);
         self.sync_probes(frame.wgpu_render_state());
+        self.begin_truth(frame.wgpu_render_state());
         self.handle_input(ui);
         if let Some(rs) = frame.wgpu_render_state()
             && let Some(gpu) = rs.renderer.read().callback_resources.get::<ViewerGpu>()

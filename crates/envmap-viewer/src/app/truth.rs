@@ -4,8 +4,10 @@
 //!
 //! It is computed off the UI thread on the desktop (the tracer and the CPU reference take
 //! about a second at the window's size); the browser has no threads, so there it runs at
-//! a small size in the frame that asks for it. The same comparison on the command line is
-//! `envmap compare`.
+//! a small size in the frame that asks for it. The CPU reference draws no glTF models: for
+//! a model's scene (the two rooms, the Fox) the desktop draws the lookups on the GPU when
+//! the comparison starts, as `envmap compare` does, and traces the truth with the model.
+//! The same comparison on the command line is `envmap compare`.
 
 use super::ViewerApp;
 use envmap_core::trace::{self, Surroundings, TraceSettings};
@@ -73,6 +75,8 @@ pub(crate) enum Truth {
     /// Closed.
     #[default]
     Closed,
+    /// Asked for: started by the next frame, which has the GPU.
+    Asked,
     /// Being computed, this far.
     Running(Receiver<Result<Computed, String>>, Arc<Progress>),
     /// Shown: the pictures as textures, and the lines.
@@ -83,6 +87,10 @@ pub(crate) enum Truth {
 
 /// The size the pictures are computed at: the view's shape, 426 pixels wide on the
 /// desktop, 240 in the browser (where it blocks a frame).
+/// Samples a pixel side of every picture: the tracer's rays, and the lookups drawn that
+/// much larger and averaged.
+const RAYS: u32 = if cfg!(target_arch = "wasm32") { 2 } else { 4 };
+
 fn picture_size(view: Option<egui::Rect>) -> (u32, u32) {
     let width = if cfg!(target_arch = "wasm32") { 240.0 } else { 426.0 };
     let aspect = view.map_or(16.0 / 9.0, |r| r.width() / r.height().max(1.0)).clamp(0.5, 3.0);
@@ -91,6 +99,8 @@ fn picture_size(view: Option<egui::Rect>) -> (u32, u32) {
 
 /// Draw `scene` both ways and trace it; with ꟻLIP (the native build), compare each with
 /// the truth.
+/// With `drawn`, the lookups are those pictures (drawn on the GPU, in
+/// [`trace::lookup_variants`]' order), and `model` is the main object's model.
 pub(crate) fn compute(
     scene: Scene,
     camera: OrbitCamera,
@@ -98,20 +108,28 @@ pub(crate) fn compute(
     room: bool,
     size: (u32, u32),
     progress: &Progress,
+    (drawn, model): (Option<Vec<image::RgbaImage>>, Option<Arc<envmap_core::model::Model>>),
 ) -> Result<Computed, String> {
     let cube = env.cube().clone();
     let world = if room { Surroundings::Room } else { Surroundings::distant(&cube, &scene) };
-    trace::check_scene(&scene, world).map_err(|e| e.to_string())?;
+    let model = model.as_deref();
+    trace::check_scene_with(&scene, world, model).map_err(|e| e.to_string())?;
     let variants = trace::lookup_variants(&scene, world);
     // The lookups, the trace and the error pictures.
     progress.stages.store(variants.len() + 2, Ordering::Relaxed);
     let next = || progress.stage.fetch_add(1, Ordering::Relaxed);
     // Every picture takes the tracer's rays x rays samples a pixel (the lookups drawn that
     // much larger and averaged), so that the error is the lookups' own.
-    let rays = if cfg!(target_arch = "wasm32") { 2 } else { 4 };
+    let rays = RAYS;
     let settings = cpu::RenderSettings { width: size.0, height: size.1, samples: 1 };
     let mut pictures = Vec::new();
-    for (name, s) in &variants {
+    if let Some(drawn) = drawn {
+        for ((name, _), img) in variants.iter().zip(drawn) {
+            pictures.push((format!("{name} lookup"), img));
+            next();
+        }
+    }
+    for (name, s) in variants.iter().skip(pictures.len()) {
         env.prepare(Needs::cpu_render(s));
         // Each variant reads the cubes of its own probes (the probes' are in the scene's order).
         let own =
@@ -126,7 +144,7 @@ pub(crate) fn compute(
         next();
     }
     let traced = TraceSettings { width: size.0, height: size.1, samples_per_side: rays };
-    let linear = trace::render_linear_counted(&scene, &camera, world, &traced, None, Some(&progress.rows))
+    let linear = trace::render_linear_counted(&scene, &camera, world, &traced, model, Some(&progress.rows))
         .map_err(|e| e.to_string())?;
     let truth = cpu::srgb8_image(size.0, size.1, linear);
     next();
@@ -134,9 +152,9 @@ pub(crate) fn compute(
     // Over the main object, or where it reflects nothing over the objects that do.
     let reflective = scene.object.is_none() || !scene.material.env_mapping;
     let mask = if reflective {
-        trace::reflective_pixels_with(&scene, &camera, size.0, size.1, None)
+        trace::reflective_pixels_with(&scene, &camera, size.0, size.1, model)
     } else {
-        trace::object_pixels(&scene, &camera, size.0, size.1)
+        trace::object_pixels_with(&scene, &camera, size.0, size.1, model)
     };
     let mut errors = Vec::new();
     for ((name, _), (_, img)) in variants.iter().zip(&pictures) {
@@ -166,9 +184,66 @@ impl ViewerApp {
         self.env.as_ref().is_some_and(|e| Surroundings::of_environment(&e.label).is_some())
     }
 
-    /// Start the comparison for the current view.
+    /// A model's scene: each lookup drawn on the GPU at `rays × rays` samples a pixel
+    /// (the probes of each its own), the view's probes given back after; `None` for a
+    /// scene of built-in shapes (the CPU reference draws those, off this thread), and in
+    /// the browser (whose readbacks cannot be waited for).
+    fn gpu_lookups(
+        &mut self,
+        rs: Option<&egui_wgpu::RenderState>,
+        (scene, camera): (&Scene, &OrbitCamera),
+        (size, rays, room): ((u32, u32), u32, bool),
+    ) -> Option<Result<Vec<image::RgbaImage>, String>> {
+        if scene.object.is_none_or(|o| o.shape != envmap_core::Shape::Model) {
+            return None;
+        }
+        if cfg!(target_arch = "wasm32") {
+            return Some(Err(
+                "the browser compares built-in shapes only: envmap compare --scene compares a model's scene"
+                    .into(),
+            ));
+        }
+        let (Some(rs), Some(env)) = (rs, self.prepared.as_ref()) else {
+            return Some(Err("no GPU to draw the model's lookups".into()));
+        };
+        let world = if room { Surroundings::Room } else { Surroundings::distant(env.cube(), scene) };
+        let variants = trace::lookup_variants(scene, world);
+        let mut renderer = rs.renderer.write();
+        let gpu = renderer.callback_resources.get_mut::<crate::gpu_view::ViewerGpu>()?;
+        let (device, queue) = (&rs.device, &rs.queue);
+        let mut draw = || -> Result<Vec<image::RgbaImage>, String> {
+            let mut out = Vec::new();
+            for (_, s) in &variants {
+                let own = envmap_core::probes::sources(&scene.probes, &s.probes)
+                    .ok_or("a probe's cube is not loaded")?;
+                let own: Vec<&PreparedEnvironment> = own.iter().map(|&i| &self.probes.prepared[i]).collect();
+                gpu.set_probes(device, queue, &own).map_err(|e| e.to_string())?;
+                let big = (size.0 * rays, size.1 * rays);
+                let img = gpu.render_image(device, queue, s, camera, big).map_err(|e| e.to_string())?;
+                out.push(envmap_core::color::downsample_srgb8(&img, rays));
+            }
+            Ok(out)
+        };
+        let drawn = draw();
+        let all: Vec<&PreparedEnvironment> = self.probes.prepared.iter().collect();
+        if let Err(e) = gpu.set_probes(device, queue, if self.probes.installed { &all } else { &[] }) {
+            self.probes.note = Some(format!("probes not drawn: {e}"));
+        }
+        Some(drawn)
+    }
+
+    /// Start the comparison for the current view (by the next frame).
     pub(super) fn start_truth(&mut self) {
         self.truth_for = Some(self.truth_view());
+        self.truth = Truth::Asked;
+        self.ctx.request_repaint();
+    }
+
+    /// Start the comparison asked for, if one is.
+    pub(super) fn begin_truth(&mut self, rs: Option<&egui_wgpu::RenderState>) {
+        if !matches!(self.truth, Truth::Asked) {
+            return;
+        }
         let Some(env) = self.prepared.clone() else {
             self.truth = Truth::Failed("the environment is still loading".into());
             return;
@@ -178,6 +253,15 @@ impl ViewerApp {
         let probes = if scene.probes.is_empty() { Vec::new() } else { self.probes.prepared.clone() };
         let camera = self.settings.camera;
         let size = picture_size(self.view_rect);
+        let drawn = match self.gpu_lookups(rs, (&scene, &camera), (size, RAYS, room)) {
+            Some(Err(e)) => {
+                self.truth = Truth::Failed(e);
+                return;
+            }
+            Some(Ok(d)) => Some(d),
+            None => None,
+        };
+        let model = self.pick_model.clone().filter(|_| drawn.is_some());
         let (tx, rx) = channel();
         let progress = Arc::new(Progress::new(size.1));
         let counting = progress.clone();
@@ -185,7 +269,7 @@ impl ViewerApp {
         {
             let ctx = self.ctx.clone();
             let spawned = std::thread::Builder::new().name("truth".into()).spawn(move || {
-                let _ = tx.send(compute(scene, camera, (env, probes), room, size, &counting));
+                let _ = tx.send(compute(scene, camera, (env, probes), room, size, &counting, (drawn, model)));
                 ctx.request_repaint();
             });
             if let Err(e) = spawned {
@@ -194,7 +278,7 @@ impl ViewerApp {
             }
         }
         #[cfg(target_arch = "wasm32")]
-        let _ = tx.send(compute(scene, camera, (env, probes), room, size, &counting));
+        let _ = tx.send(compute(scene, camera, (env, probes), room, size, &counting, (drawn, model)));
         self.truth = Truth::Running(rx, progress);
     }
 
@@ -242,7 +326,9 @@ impl ViewerApp {
             .max_height(screen.height() * 0.9);
         window.show(ctx, |ui| {
             ui.horizontal(|ui| {
-                if !matches!(self.truth, Truth::Running(..)) && ui.button("Again, for this view").clicked() {
+                if !matches!(self.truth, Truth::Running(..) | Truth::Asked)
+                    && ui.button("Again, for this view").clicked()
+                {
                     again = true;
                 }
                 if changed && matches!(self.truth, Truth::Shown(..)) {
@@ -250,6 +336,9 @@ impl ViewerApp {
                 }
             });
             match &self.truth {
+                Truth::Asked => {
+                    ui.label("starting the comparison…");
+                }
                 Truth::Running(_, progress) => {
                     let f = progress.fraction();
                     let left =
