@@ -76,6 +76,24 @@ fn the_two_rooms_bake_and_their_scene_opens_with_the_probes() {
         let mean = sum / n as f64 * 255.0;
         assert!(mean < 3.0 && far * 20 < n, "probe {i}: mean {mean:.2}/255, {far} of {n} texels over 16/255");
     }
+    // A face drawn past what the GPU capture allows is refused before anything is drawn.
+    let o = envmap(&[
+        "bake-probes",
+        TWO_ROOMS,
+        "--out",
+        dir.path().join("big").to_str().unwrap(),
+        "--size",
+        "1024",
+        "--rays",
+        "8",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("probe 1") && stderr(&o).contains("lower --size or --rays"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.path().join("big").exists(), "nothing written");
     // The baked scene renders with its probes: the mirror reads them, not the sky.
     let scene = out.join("scene.toml");
     let png = |name: &str| dir.path().join(name);

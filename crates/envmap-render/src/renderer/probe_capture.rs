@@ -19,7 +19,7 @@ use super::Renderer;
 use super::config::{CAPTURE_FORMAT, DEPTH_FORMAT};
 use super::pipelines::{Key, Program, Target};
 use super::plan::Cull;
-use super::targets::{Targets, begin, uniform_buffer};
+use super::targets::{Targets, begin, one_sample_texture, uniform_buffer};
 use super::variant::Variant;
 use crate::RenderError;
 use crate::uniforms::{EnvUniformInfo, ObjectUniforms, SkyUniforms, Viewpoint};
@@ -142,18 +142,7 @@ impl Renderer {
             .map(|b| self.resources.env_group(device, b, env, "probe object"))
             .collect();
         let extent = wgpu::Extent3d { width: side, height: side, depth_or_array_layers: 1 };
-        let texture = |label, format, usage| {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size: extent,
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage,
-                view_formats: &[],
-            })
-        };
+        let texture = |label, format, usage| one_sample_texture(device, label, (side, side), format, usage);
         let colour = texture(
             "probe face",
             CAPTURE_FORMAT,
