@@ -13,20 +13,17 @@ use support::{click_label, settle, viewer, wait_for_truth};
 fn a_stale_error_goes_when_the_view_changes_and_old_pictures_say_so() {
     let Some(mut h) = viewer(ViewerOptions { fresh: true, ..Default::default() }) else { return };
     settle(&mut h);
-    // A glTF model: the CPU reference cannot draw it, so the comparison fails.
-    let boxed = envmap_testkit::data::data("gltf/Box/Box.glb").unwrap();
-    let ctx = h.ctx.clone();
-    h.state_mut().load_model(&ctx, boxed.display().to_string(), 0.0);
-    support::wait_until(&mut h, (600, std::time::Duration::from_millis(20)), "the model", |a| {
-        !a.is_loading()
-    });
+    // Rough glass: the tracer follows no rough refraction, so the comparison fails.
+    h.state_mut().settings_mut().material.transmission.weight = 1.0;
+    h.state_mut().settings_mut().material.roughness = 0.3;
+    h.run_steps(2);
     click_label(&mut h, "Compare with the ray-traced truth");
     h.run_steps(1);
     wait_for_truth(&mut h);
     let e = h.state().truth().unwrap().unwrap_err();
-    assert!(!e.is_empty());
-    // Back to the sphere: the error was the model's, and goes without a click.
-    click_label(&mut h, "Sphere");
+    assert!(e.contains("rough refraction"), "{e}");
+    // Smooth again: the error was the roughness's, and goes without a click.
+    h.state_mut().settings_mut().material.roughness = 0.0;
     h.run_steps(2);
     wait_for_truth(&mut h);
     let shown = h.state().truth().unwrap();
