@@ -77,8 +77,7 @@ pub fn bake_probes(args: &BakeProbesArgs) -> Result<()> {
         Backend::Gpu => Some(crate::progress::with_spinner("starting the GPU capture", || -> Result<_> {
             let mut gpu = envmap_render::Headless::new(1)?;
             eprintln!("GPU: {}", gpu.gpu.describe());
-            let still = envmap_render::renderer::still_scene(scene);
-            crate::upload_env(&mut gpu, env.clone(), &still)?;
+            crate::upload_env(&mut gpu, env.clone(), &scene.still())?;
             gpu.set_model(model.as_ref())?;
             Ok(gpu)
         })?),
@@ -153,13 +152,11 @@ pub fn environment_and_model(
     let spec = file.environment.clone().unwrap_or_else(|| "builtin:sky".into());
     let env = crate::load_spec(&spec, &load.load_options())?;
     let model = match &file.model {
-        Some(path) => Some(
-            crate::progress::with_spinner(&format!("loading {}", path.display()), || {
-                file.load_model(&load.model_limits())
-                    .unwrap_or_else(|| envmap_core::model::load_model(path, &load.model_limits()))
-            })
-            .with_context(|| path.display().to_string())?,
-        ),
+        Some(path) => crate::progress::with_spinner(&format!("loading {}", path.display()), || {
+            file.load_model(&load.model_limits())
+        })
+        .transpose()
+        .with_context(|| path.display().to_string())?,
         None => None,
     };
     Ok((spec, env, model))

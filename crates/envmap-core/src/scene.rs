@@ -191,6 +191,18 @@ impl Scene {
         self.exposure.exp2()
     }
 
+    /// What a reflection probe's bake sees of this scene: the objects that stay (not those
+    /// that move, as engines bake static geometry only), no probes, no dynamic cube. The
+    /// tracer's bake and the GPU's take the same scene.
+    pub fn still(&self) -> Scene {
+        Scene {
+            props: self.props.iter().filter(|p| !p.moves).copied().collect(),
+            probes: Vec::new(),
+            dynamic: DynamicReflections { on: false, ..self.dynamic },
+            ..self.clone()
+        }
+    }
+
     /// Check the material, the light, the exposure and the rotation.
     pub fn validate(&self) -> Result<(), ParamError> {
         self.material.validate()?;

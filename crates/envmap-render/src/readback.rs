@@ -3,15 +3,26 @@
 
 use crate::RenderError;
 
-/// Bytes a row takes in a buffer copy: `width × 4` rounded up to 256.
+/// Bytes a row of 4-byte texels takes in a buffer copy: `width × 4` rounded up to 256.
 pub fn padded_row_bytes(width: u32) -> u32 {
-    let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-    (width * 4).div_ceil(align) * align
+    padded_row_of(width, 4)
 }
 
-/// A buffer to map and read `size` of a texture back through, and its padded row length.
+/// Bytes a row of `texel_bytes`-byte texels takes in a buffer copy, rounded up to 256.
+pub fn padded_row_of(width: u32, texel_bytes: u32) -> u32 {
+    let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    (width * texel_bytes).div_ceil(align) * align
+}
+
+/// A buffer to map and read `size` of a texture of 4-byte texels back through, and its
+/// padded row length.
 pub fn readback_buffer(device: &wgpu::Device, size: (u32, u32)) -> (wgpu::Buffer, u32) {
-    let padded_row = padded_row_bytes(size.0);
+    readback_buffer_of(device, size, 4)
+}
+
+/// [`readback_buffer`] for texels of `texel_bytes` bytes.
+pub fn readback_buffer_of(device: &wgpu::Device, size: (u32, u32), texel_bytes: u32) -> (wgpu::Buffer, u32) {
+    let padded_row = padded_row_of(size.0, texel_bytes);
     let buffer = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("readback"),
         size: padded_row as u64 * size.1 as u64,

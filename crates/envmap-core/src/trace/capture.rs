@@ -18,6 +18,15 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 /// The largest face a traced probe has (a bake of 512² × 6 at 2 × 2 is 6 M rays).
 pub const MAX_PROBE_FACE: u32 = 1024;
 
+/// Check that a probe can be captured at `at`: finite, within ±[`crate::geometry::MAX_COORD`]
+/// (both bakes, the tracer's and the GPU's).
+pub fn check_capture_point(at: Vec3) -> Result<(), ParamError> {
+    if !at.is_finite() || at.abs().max_element() > crate::geometry::MAX_COORD {
+        return Err(ParamError::new("capture point", "finite coordinates within ±1e5", at));
+    }
+    Ok(())
+}
+
 /// Trace the cube map seen from `at` in `scene` (the main object, which may be `model`,
 /// and the props that do not move) and `world`, with faces of `size²` texels and
 /// `k × k` rays a texel. `done` counts the rays traced, of `6·size²·k²`.
@@ -32,16 +41,8 @@ pub fn capture_probe(
         return Err(ParamError::new("probe face size", "1 to 1024 texels", size));
     }
     crate::cpu::check_samples_a_side(k)?;
-    let far = crate::geometry::MAX_COORD;
-    if !at.is_finite() || at.abs().max_element() > far {
-        return Err(ParamError::new("capture point", "finite coordinates within ±1e5", at));
-    }
-    let still = Scene {
-        props: scene.props.iter().filter(|p| !p.moves).copied().collect(),
-        probes: Vec::new(),
-        dynamic: crate::scene::DynamicReflections { on: false, ..scene.dynamic },
-        ..scene.clone()
-    };
+    check_capture_point(at)?;
+    let still = scene.still();
     super::check_scene_with(&still, world, model)?;
     let tracer = Tracer { scene: &still, objects: Objects::of(&still, model), world };
     let label = format!("probe at {at}");

@@ -40,7 +40,7 @@ mod warm;
 pub use config::{DEPTH_FORMAT, LayerFormat, RendererConfig};
 pub use picture::Picture;
 pub use plan::{Cull, FrameKind, FramePlan, Step, Steps};
-pub use probe_capture::{MAX_CAPTURE_SIDE, UnreadProbe, still_scene};
+pub use probe_capture::{MAX_CAPTURE_SIDE, UnreadProbe};
 pub(crate) use targets::one_sample_texture;
 
 use crate::environment::GpuEnvironment;

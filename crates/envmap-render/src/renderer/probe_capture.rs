@@ -33,16 +33,6 @@ pub const MAX_CAPTURE_SIDE: u32 = 2048;
 /// Bytes of one `Rgba16Float` texel.
 const TEXEL_BYTES: u32 = 8;
 
-/// The scene a probe sees: the objects that stay, no probes, no dynamic cube.
-pub fn still_scene(scene: &Scene) -> Scene {
-    Scene {
-        props: scene.props.iter().filter(|p| !p.moves).copied().collect(),
-        probes: Vec::new(),
-        dynamic: envmap_core::scene::DynamicReflections { on: false, ..scene.dynamic },
-        ..scene.clone()
-    }
-}
-
 impl Renderer {
     /// Capture the cube map seen from `at` in `scene` (its main object, a model's through
     /// [`Renderer::set_model`], and the props that do not move) with faces of `size²`
@@ -87,15 +77,13 @@ impl Renderer {
                 )));
             }
         };
-        if !at.is_finite() {
-            return Err(RenderError::Probes(format!("the capture point {at} is not finite")));
-        }
+        envmap_core::trace::capture::check_capture_point(at)?;
         if !crate::environment::renderable(&self.adapter, true) {
             return Err(RenderError::Unsupported(
                 "probe capture: this GPU cannot render to half-float textures",
             ));
         }
-        let still = still_scene(scene);
+        let still = scene.still();
         still.validate()?;
         self.envs.ready_for(device, queue, &still)?;
         let objects: Vec<(SceneObject, envmap_core::Material)> = still
@@ -151,18 +139,9 @@ impl Renderer {
         let colour_view = colour.create_view(&Default::default());
         let depth = texture("probe depth", DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT)
             .create_view(&Default::default());
-        let padded_row = (side * TEXEL_BYTES).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
-            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let bytes = padded_row as u64 * side as u64;
+        let padded_row = crate::readback::padded_row_of(side, TEXEL_BYTES);
         let buffers: Vec<wgpu::Buffer> = (0..6)
-            .map(|_| {
-                device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("probe face readback"),
-                    size: bytes,
-                    usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-                    mapped_at_creation: false,
-                })
-            })
+            .map(|_| crate::readback::readback_buffer_of(device, (side, side), TEXEL_BYTES).0)
             .collect();
 
         let bg = still.background;
