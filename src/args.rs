@@ -463,11 +463,10 @@ impl SceneArgs {
         // A scene file's models together (its other models placed into the first's space),
         // unless --object names one.
         let file = self.file.as_ref().filter(|_| self.object.is_none());
-        let model = crate::progress::with_spinner(&format!("loading {}", path.display()), || match file {
-            Some(f) => f
-                .load_model(&self.load.model_limits())
-                .unwrap_or_else(|| envmap_core::model::load_model(path, &self.load.model_limits())),
-            None => envmap_core::model::load_model(path, &self.load.model_limits()),
+        let limits = self.load.model_limits();
+        let model = crate::progress::with_spinner(&format!("loading {}", path.display()), || {
+            file.and_then(|f| f.load_model(&limits))
+                .unwrap_or_else(|| envmap_core::model::load_model(path, &limits))
         })?;
         for w in &model.warnings {
             eprintln!("warning: {}: {w}", path.display());

@@ -73,24 +73,10 @@ pub fn run(cmd: &ProbesCommand) -> Result<()> {
     let mut tables = toml_edit::ArrayOfTables::new();
     for p in &found.probes {
         let mut t = toml_edit::Table::new();
-        let v = |v: glam::Vec3| {
-            let mut a = toml_edit::Array::new();
-            for c in v.to_array() {
-                a.push(rounded(c));
-            }
-            toml_edit::value(a)
-        };
-        let pair = |[a, b]: [glam::Vec3; 2]| {
-            let mut arr = toml_edit::Array::new();
-            for c in [a, b] {
-                let mut inner = toml_edit::Array::new();
-                for x in c.to_array() {
-                    inner.push(rounded(x));
-                }
-                arr.push(inner);
-            }
-            toml_edit::value(arr)
-        };
+        let array = |v: glam::Vec3| v.to_array().into_iter().map(rounded).collect::<toml_edit::Array>();
+        let v = |v: glam::Vec3| toml_edit::value(array(v));
+        let pair =
+            |b: [glam::Vec3; 2]| toml_edit::value(b.map(array).into_iter().collect::<toml_edit::Array>());
         t["position"] = v(p.position);
         t["proxy"] = pair(p.proxy);
         t["influence"] = pair(p.influence);

@@ -85,7 +85,8 @@ pub struct GpuProbes {
 impl Renderer {
     /// Upload the cube map of each of a scene's probes (`envs`, in the scene's order),
     /// replacing those set before; a probe's prefiltered chain is made on the GPU when a
-    /// rough surface first reads it, as the environment's is. Frames of a scene with probes need them; an empty list takes them away.
+    /// rough surface first reads it, as the environment's is. Frames of a scene with
+    /// probes need them; an empty list takes them away.
     pub fn set_probes(
         &mut self,
         device: &wgpu::Device,

@@ -85,12 +85,12 @@ pub(crate) enum Truth {
     Failed(String),
 }
 
-/// The size the pictures are computed at: the view's shape, 426 pixels wide on the
-/// desktop, 240 in the browser (where it blocks a frame).
 /// Samples a pixel side of every picture: the tracer's rays, and the lookups drawn that
 /// much larger and averaged.
 const RAYS: u32 = if cfg!(target_arch = "wasm32") { 2 } else { 4 };
 
+/// The size the pictures are computed at: the view's shape, 426 pixels wide on the
+/// desktop, 240 in the browser (where it blocks a frame).
 fn picture_size(view: Option<egui::Rect>) -> (u32, u32) {
     let width = if cfg!(target_arch = "wasm32") { 240.0 } else { 426.0 };
     let aspect = view.map_or(16.0 / 9.0, |r| r.width() / r.height().max(1.0)).clamp(0.5, 3.0);
@@ -99,6 +99,7 @@ fn picture_size(view: Option<egui::Rect>) -> (u32, u32) {
 
 /// Draw `scene` both ways and trace it; with ꟻLIP (the native build), compare each with
 /// the truth.
+///
 /// With `drawn`, the lookups are those pictures (drawn on the GPU, in
 /// [`trace::lookup_variants`]' order), and `model` is the main object's model.
 pub(crate) fn compute(
@@ -118,9 +119,8 @@ pub(crate) fn compute(
     // The lookups, the trace and the error pictures.
     progress.stages.store(variants.len() + 2, Ordering::Relaxed);
     let next = || progress.stage.fetch_add(1, Ordering::Relaxed);
-    // Every picture takes the tracer's rays x rays samples a pixel (the lookups drawn that
-    // much larger and averaged), so that the error is the lookups' own.
-    let rays = RAYS;
+    // Every picture takes the tracer's samples a pixel (RAYS), so that the error is the
+    // lookups' own.
     let settings = cpu::RenderSettings { width: size.0, height: size.1, samples: 1 };
     let mut pictures = Vec::new();
     if let Some(drawn) = drawn {
@@ -138,12 +138,12 @@ pub(crate) fn compute(
             probes[i].prepare(Needs { sh9: false, ..Needs::cpu_render(s) });
         }
         let own: Vec<&PreparedEnvironment> = own.iter().map(|&i| &probes[i]).collect();
-        let img = cpu::render_supersampled_probed(s, &camera, (&env, &own), &settings, rays)
+        let img = cpu::render_supersampled_probed(s, &camera, (&env, &own), &settings, RAYS)
             .map_err(|e| e.to_string())?;
         pictures.push((format!("{name} lookup"), img));
         next();
     }
-    let traced = TraceSettings { width: size.0, height: size.1, samples_per_side: rays };
+    let traced = TraceSettings { width: size.0, height: size.1, samples_per_side: RAYS };
     let linear = trace::render_linear_counted(&scene, &camera, world, &traced, model, Some(&progress.rows))
         .map_err(|e| e.to_string())?;
     let truth = cpu::srgb8_image(size.0, size.1, linear);
@@ -184,15 +184,15 @@ impl ViewerApp {
         self.env.as_ref().is_some_and(|e| Surroundings::of_environment(&e.label).is_some())
     }
 
-    /// A model's scene: each lookup drawn on the GPU at `rays × rays` samples a pixel
+    /// A model's scene: each lookup drawn on the GPU at [`RAYS`]² samples a pixel
     /// (the probes of each its own), the view's probes given back after; `None` for a
-    /// scene of built-in shapes (the CPU reference draws those, off this thread), and in
-    /// the browser (whose readbacks cannot be waited for).
+    /// scene of built-in shapes (the CPU reference draws those, off this thread); an error
+    /// in the browser (whose readbacks cannot be waited for).
     fn gpu_lookups(
         &mut self,
         rs: Option<&egui_wgpu::RenderState>,
         (scene, camera): (&Scene, &OrbitCamera),
-        (size, rays, room): ((u32, u32), u32, bool),
+        (size, room): ((u32, u32), bool),
     ) -> Option<Result<Vec<image::RgbaImage>, String>> {
         if scene.object.is_none_or(|o| o.shape != envmap_core::Shape::Model) {
             return None;
@@ -218,9 +218,9 @@ impl ViewerApp {
                     .ok_or("a probe's cube is not loaded")?;
                 let own: Vec<&PreparedEnvironment> = own.iter().map(|&i| &self.probes.prepared[i]).collect();
                 gpu.set_probes(device, queue, &own).map_err(|e| e.to_string())?;
-                let big = (size.0 * rays, size.1 * rays);
+                let big = (size.0 * RAYS, size.1 * RAYS);
                 let img = gpu.render_image(device, queue, s, camera, big).map_err(|e| e.to_string())?;
-                out.push(envmap_core::color::downsample_srgb8(&img, rays));
+                out.push(envmap_core::color::downsample_srgb8(&img, RAYS));
             }
             Ok(out)
         };
@@ -253,7 +253,7 @@ impl ViewerApp {
         let probes = if scene.probes.is_empty() { Vec::new() } else { self.probes.prepared.clone() };
         let camera = self.settings.camera;
         let size = picture_size(self.view_rect);
-        let drawn = match self.gpu_lookups(rs, (&scene, &camera), (size, RAYS, room)) {
+        let drawn = match self.gpu_lookups(rs, (&scene, &camera), (size, room)) {
             Some(Err(e)) => {
                 self.truth = Truth::Failed(e);
                 return;

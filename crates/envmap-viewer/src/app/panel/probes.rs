@@ -61,7 +61,7 @@ impl ViewerApp {
                 )
                 .clicked()
             {
-                self.probes.bake_asked = true;
+                self.ask_probe_bake();
             }
         });
         ui.checkbox(&mut self.settings.probe_weights, "Show probe weights").on_hover_text(
