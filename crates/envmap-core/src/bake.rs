@@ -58,8 +58,13 @@ pub fn bake(env: CubeMap) -> Baked {
     let env = PreparedEnvironment::with(env, Needs { mips: true, prefiltered: false, sh9: true });
     // The engines' layout, not the renderer's own (whose steps are finer at low roughness).
     let start = std::time::Instant::now();
-    let specular =
+    let mut specular =
         crate::ibl::prefilter_with(env.mips().expect("prepared"), crate::ibl::engine_level_roughness);
+    // Level 0 (roughness 0) is the cube itself: it keeps the alpha, where a probe's bake
+    // holds one over the distance.
+    if env.cube().has_alpha() {
+        specular[0].take_alpha_of(env.cube());
+    }
     let prefilter_ms = start.elapsed().as_secs_f64() * 1e3;
     let sh9 = *env.sh9().expect("prepared");
     let irradiance = env.irradiance().expect("prepared");

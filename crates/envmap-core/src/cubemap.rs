@@ -209,40 +209,86 @@ impl CubeMap {
         hdr: bool,
         f: impl Fn(Vec3) -> Vec3 + Sync,
     ) -> Self {
+        let label = label.into();
+        if hdr {
+            return Self::from_fn_rgba_supersampled(size, k, label, |d| f(d).extend(1.0));
+        }
         use rayon::prelude::*;
         let n = size as usize;
-        let k = k.max(1);
-        let texel = |i: usize| {
-            let face = Face::ALL[i / (n * n)];
-            let (y, x) = ((i / n) % n, i % n);
-            let mut sum = Vec3::ZERO;
-            for sy in 0..k {
-                for sx in 0..k {
-                    let uv = Vec2::new(
-                        (x as f32 + (sx as f32 + 0.5) / k as f32) / size as f32,
-                        (y as f32 + (sy as f32 + 0.5) / k as f32) / size as f32,
-                    );
-                    sum += f(crate::cube::cube_to_world(face_uv_to_dir(face, uv).normalize()));
+        let mut data = vec![0u8; 6 * n * n * 4];
+        data.par_chunks_mut(4).enumerate().for_each(|(i, px)| {
+            let [r, g, b] = linear_to_srgb8(supersampled_texel(size, k, i, &f));
+            px.copy_from_slice(&[r, g, b, 255]);
+        });
+        CubeMap { size, texels: CubeTexels::Srgb8(data), label }
+    }
+
+    /// A linear HDR cube map whose texels, alpha too, each average `k × k` evaluations
+    /// of `f` over the texel's area (`f` gets the unit world direction): a probe's bake
+    /// keeps one over the distance in alpha.
+    pub fn from_fn_rgba_supersampled(
+        size: u32,
+        k: u32,
+        label: impl Into<String>,
+        f: impl Fn(Vec3) -> Vec4 + Sync,
+    ) -> Self {
+        use rayon::prelude::*;
+        let n = size as usize;
+        let mut data = vec![0.0f32; 6 * n * n * 4];
+        data.par_chunks_mut(4).enumerate().for_each(|(i, px)| {
+            px.copy_from_slice(&supersampled_texel(size, k, i, &f).to_array());
+        });
+        CubeMap { size, texels: CubeTexels::LinearF32(data), label: label.into() }
+    }
+
+    /// The alpha of texel `(x, y)` on `face` (1 for most cube maps; a probe's bake keeps
+    /// one over the distance there).
+    pub fn texel_alpha(&self, face: Face, x: u32, y: u32) -> f32 {
+        let i = face.layer() * self.face_len() + ((y * self.size + x) * 4 + 3) as usize;
+        match &self.texels {
+            CubeTexels::LinearF32(d) => d[i],
+            CubeTexels::Srgb8(d) => d[i] as f32 / 255.0,
+        }
+    }
+
+    /// Whether any texel's alpha is other than 1 (a probe's bake with its distances).
+    pub fn has_alpha(&self) -> bool {
+        match &self.texels {
+            CubeTexels::LinearF32(d) => d.chunks_exact(4).any(|p| p[3] != 1.0),
+            CubeTexels::Srgb8(d) => d.chunks_exact(4).any(|p| p[3] != 255),
+        }
+    }
+
+    /// Take `src`'s alpha, texel for texel, where both are HDR and of one size (a probe's
+    /// distances, onto the prefiltered level that stands for its mirror cube); false,
+    /// and nothing changed, otherwise.
+    pub fn take_alpha_of(&mut self, src: &CubeMap) -> bool {
+        let (CubeTexels::LinearF32(to), CubeTexels::LinearF32(from)) = (&mut self.texels, &src.texels) else {
+            return false;
+        };
+        if self.size != src.size {
+            return false;
+        }
+        for (t, f) in to.chunks_exact_mut(4).zip(from.chunks_exact(4)) {
+            t[3] = f[3];
+        }
+        true
+    }
+
+    /// The alpha channel as a cube map of its own (in red, green and blue; alpha 1): what
+    /// the CPU reference filters a probe's distances through, as the GPU filters the alpha.
+    pub fn alpha_cube(&self) -> CubeMap {
+        let n = self.size;
+        let mut data = Vec::with_capacity(self.face_len() * 6);
+        for face in Face::ALL {
+            for y in 0..n {
+                for x in 0..n {
+                    let a = self.texel_alpha(face, x, y);
+                    data.extend_from_slice(&[a, a, a, 1.0]);
                 }
             }
-            sum / (k * k) as f32
-        };
-        let texels = if hdr {
-            let mut data = vec![0.0f32; 6 * n * n * 4];
-            data.par_chunks_mut(4).enumerate().for_each(|(i, px)| {
-                let c = texel(i);
-                px.copy_from_slice(&[c.x, c.y, c.z, 1.0]);
-            });
-            CubeTexels::LinearF32(data)
-        } else {
-            let mut data = vec![0u8; 6 * n * n * 4];
-            data.par_chunks_mut(4).enumerate().for_each(|(i, px)| {
-                let [r, g, b] = linear_to_srgb8(texel(i));
-                px.copy_from_slice(&[r, g, b, 255]);
-            });
-            CubeTexels::Srgb8(data)
-        };
-        CubeMap { size, texels, label: label.into() }
+        }
+        CubeMap { size: n, texels: CubeTexels::LinearF32(data), label: format!("{} (alpha)", self.label) }
     }
 
     /// The same texels as linear floats (a copy; an HDR map is cloned as it is).
@@ -403,6 +449,29 @@ impl CubeMap {
         }
         sum.truncate() / sum.w
     }
+}
+
+/// Texel `i` (faces in layer order, rows from the top) of a cube of `size²` faces: the
+/// mean of `f` at `k × k` evenly spread directions over its area.
+fn supersampled_texel<T>(size: u32, k: u32, i: usize, f: &impl Fn(Vec3) -> T) -> T
+where
+    T: std::ops::Add<Output = T> + std::ops::Div<f32, Output = T> + Default,
+{
+    let n = size as usize;
+    let k = k.max(1);
+    let face = Face::ALL[i / (n * n)];
+    let (y, x) = ((i / n) % n, i % n);
+    let mut sum = T::default();
+    for sy in 0..k {
+        for sx in 0..k {
+            let uv = Vec2::new(
+                (x as f32 + (sx as f32 + 0.5) / k as f32) / size as f32,
+                (y as f32 + (sy as f32 + 0.5) / k as f32) / size as f32,
+            );
+            sum = sum + f(crate::cube::cube_to_world(face_uv_to_dir(face, uv).normalize()));
+        }
+    }
+    sum / (k * k) as f32
 }
 
 #[cfg(test)]

@@ -154,15 +154,17 @@ fn level_bytes(cube: &CubeMap, format: KtxFormat) -> Vec<u8> {
         for y in 0..n {
             for x in 0..n {
                 let c = cube.texel(face, x, y);
+                // Alpha is kept where the format has it: a probe's bake holds distances there.
+                let a = cube.texel_alpha(face, x, y);
                 match format {
                     KtxFormat::Rgba16f => {
-                        for v in [c.x, c.y, c.z, 1.0] {
+                        for v in [c.x, c.y, c.z, a] {
                             out.extend_from_slice(&f16::from_f32(v).to_le_bytes());
                         }
                     }
                     KtxFormat::Rgb9e5 => out.extend_from_slice(&pack_rgb9e5(c).to_le_bytes()),
                     KtxFormat::Rgba32f => {
-                        for v in [c.x, c.y, c.z, 1.0] {
+                        for v in [c.x, c.y, c.z, a] {
                             out.extend_from_slice(&v.to_le_bytes());
                         }
                     }
@@ -298,5 +300,25 @@ mod tests {
         // Known encodings: 1.0 is mantissa 256 with exponent 16; red 1, the rest 0.
         assert_eq!(pack_rgb9e5(Vec3::new(1.0, 0.0, 0.0)), 256 | (16 << 27));
         assert_eq!(unpack_rgb9e5(pack_rgb9e5(Vec3::new(-1.0, f32::NAN, 1e9))), Vec3::new(0.0, 0.0, 65408.0));
+    }
+
+    #[test]
+    fn half_and_full_floats_keep_alpha_where_a_probe_keeps_its_distances() {
+        let cube = CubeMap::from_fn_rgba_supersampled(4, 1, "probe", |d| (d.abs()).extend(0.25 + d.x.abs()));
+        assert!(cube.has_alpha());
+        for format in [KtxFormat::Rgba16f, KtxFormat::Rgba32f] {
+            let opts = KtxWrite { format, zstd: false, metadata: Vec::new() };
+            let bytes = encode_cube(std::slice::from_ref(&cube), &opts).unwrap();
+            let path = std::path::Path::new("probe.ktx2");
+            let back = crate::load::ktx2::load_bytes(path, &bytes, &crate::load::LoadOptions::default())
+                .unwrap()
+                .cube;
+            for face in Face::ALL {
+                for (x, y) in [(0, 0), (3, 1), (2, 3)] {
+                    let (a, b) = (cube.texel_alpha(face, x, y), back.texel_alpha(face, x, y));
+                    assert!((a - b).abs() < 1e-3, "{format:?} {face:?} {x},{y}: {a} -> {b}");
+                }
+            }
+        }
     }
 }

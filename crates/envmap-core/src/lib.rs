@@ -79,5 +79,5 @@ pub use load::{EnvError, Layout, LoadOptions, LoadedEnv, load_environment};
 pub use material::{DirectionalLight, F0, F0Preset, Material, MaterialPreset, Transmission};
 pub use params::ParamError;
 pub use probe::LocalProbe;
-pub use probes::ReflectionProbe;
+pub use probes::{Parallax, ReflectionProbe};
 pub use scene::{DynamicMethod, DynamicReflections, Prop, Scene};

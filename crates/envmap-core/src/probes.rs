@@ -23,7 +23,8 @@
 //! URP's forward path picks two probes per object and blends them by their overlap with
 //! the object's bounds; its Forward+ path, and this, weigh every pixel on its own, so a
 //! large object that spans a doorway blends across it. A probe's lookup is box-projected
-//! from the shaded point by its proxy box, and a rough surface reads the probe's own
+//! from the shaded point by its proxy box, or with [`Parallax::Depth`] searched against
+//! the distances its bake keeps in alpha, and a rough surface reads the probe's own
 //! prefiltered chain. Only reflections read probes: diffuse light and refracted paths
 //! read the environment, as they do with one local probe.
 
@@ -36,6 +37,30 @@ use std::path::PathBuf;
 /// The most probes a scene holds: the GPU binds each probe's cube and chain, and the
 /// WebGL2 floor is 16 textures a shader stage.
 pub const MAX_PROBES: usize = 4;
+
+/// The distances a probe searched by depth reads ([`ReflectionProbe::lookup_dir`]): its
+/// cube's alpha as a cube of its own; `None` for a box-projected probe. An error where a
+/// depth probe's cube keeps no distances (alpha 1 everywhere: not baked by `envmap
+/// bake-probes`).
+pub fn nearness_of(
+    probe: &ReflectionProbe,
+    cube: &crate::CubeMap,
+) -> Result<Option<crate::CubeMap>, ParamError> {
+    match probe.parallax {
+        Parallax::Box => Ok(None),
+        Parallax::Depth if cube.has_alpha() => Ok(Some(cube.alpha_cube())),
+        Parallax::Depth => Err(depth_missing(cube.label())),
+    }
+}
+
+/// The error for a probe searched by depth whose cube `label` keeps no distances.
+pub fn depth_missing(label: &str) -> ParamError {
+    ParamError::new(
+        "parallax",
+        "a cube baked by envmap bake-probes, whose alpha holds the distances, for parallax = \"depth\"",
+        format!("{label}, whose alpha is 1 everywhere"),
+    )
+}
 
 /// The most probes one pixel blends (URP's two).
 pub const MAX_BLENDED: usize = 2;
@@ -56,6 +81,34 @@ pub struct ReflectionProbe {
     /// Its baked cube map (a KTX2 file, or any environment `envmap` reads); without one
     /// the renderer must be given the cube another way (`envmap bake-probes` writes them).
     pub cube: Option<PathBuf>,
+    /// How a lookup finds what a reflected ray meets: by the proxy box, or by the
+    /// distances the bake keeps in the cube's alpha.
+    pub parallax: Parallax,
+}
+
+/// How a probe's lookups correct for the parallax between the shaded point and the
+/// capture point.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Parallax {
+    /// Box-projected by the proxy box (Lagarde and Zanuttini 2012): exact where the
+    /// surroundings are that box.
+    #[default]
+    Box,
+    /// Searched against the distances the bake stores in the cube's alpha (one over the
+    /// distance from the capture point; [`crate::probe::depth_corrected`], the dynamic
+    /// cube's search): a ray meets the walls, door frames and objects the capture point
+    /// saw about where they are. What the capture point could not see stays wrong.
+    Depth,
+}
+
+impl Parallax {
+    /// The scene file's name for it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Parallax::Box => "box",
+            Parallax::Depth => "depth",
+        }
+    }
 }
 
 impl ReflectionProbe {
@@ -69,12 +122,27 @@ impl ReflectionProbe {
             blend: Vec3::splat(blend),
             importance: 0,
             cube: None,
+            parallax: Parallax::Box,
         }
     }
 
     /// The proxy box as the one-probe lookup reads it.
     pub fn local(&self) -> LocalProbe {
         LocalProbe::new(self.position, self.proxy[0], self.proxy[1])
+    }
+
+    /// Where to read this probe's cube (in world space, unturned, relative to the
+    /// capture point) for a reflection from `p` along unit `d`: box-projected, or with
+    /// [`Parallax::Depth`] searched against `nearness` (the bake's alpha, one over the
+    /// distance: [`crate::CubeMap::alpha_cube`]); a ray that meets nothing the probe saw
+    /// reads along itself. `shaders/probes.wgsl`'s `probe_cube` is the twin.
+    pub fn lookup_dir(&self, p: Vec3, d: Vec3, nearness: Option<&crate::CubeMap>) -> Vec3 {
+        match (self.parallax, nearness) {
+            (Parallax::Depth, Some(near)) => {
+                crate::probe::depth_corrected(p - self.position, d, None, |x| near.sample(x).x).unwrap_or(d)
+            }
+            _ => self.local().lookup_dir(p, d),
+        }
     }
 
     /// The influence box's volume.

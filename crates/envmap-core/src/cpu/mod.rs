@@ -122,8 +122,9 @@ struct Frame<'a> {
     /// With exact reflections, what reflected rays can meet: every object, by its index
     /// in `objects`.
     mirrors: Vec<(usize, Mirror<'a>)>,
-    /// The scene's reflection probes in the rule's order, each with its cube map.
-    probes: Option<(ProbeSet, Vec<EnvParts<'a>>)>,
+    /// The scene's reflection probes in the rule's order, each with its cube map and,
+    /// searched by depth, the distances its alpha holds.
+    probes: Option<ProbeParts<'a>>,
 }
 
 impl<'a> Frame<'a> {
@@ -411,10 +412,10 @@ fn shade_surface(
             let blend = set.weights(at);
             let mut sum = l_m * blend.sky();
             for (i, w) in blend.probes.into_iter().flatten() {
-                let local = set.ordered[i].local();
-                let (d, dx, dy) = reflected(&|q: Vec3, r: Vec3| local.lookup_dir(q, r));
+                let (probe, (env, near)) = (&set.ordered[i], &envs[i]);
+                let (d, dx, dy) = reflected(&|q: Vec3, r: Vec3| probe.lookup_dir(q, r, near.as_ref()));
                 // Probes are captured in the world's frame: no environment turn.
-                sum += w * envs[i].reflection(d, (dx, dy), m.roughness);
+                sum += w * env.reflection(d, (dx, dy), m.roughness);
             }
             sum
         }
@@ -529,11 +530,13 @@ pub fn render_linear_probed(
 }
 
 /// The scene's probes in the rule's order with their cube maps (given in the scene's
-/// order), or `None` without probes.
+/// order) and depth probes' distances, or `None` without probes.
+type ProbeParts<'a> = (ProbeSet, Vec<(EnvParts<'a>, Option<CubeMap>)>);
+
 fn probe_parts<'a>(
     scene: &Scene,
     envs: &[&'a PreparedEnvironment],
-) -> Result<Option<(ProbeSet, Vec<EnvParts<'a>>)>, ParamError> {
+) -> Result<Option<ProbeParts<'a>>, ParamError> {
     if scene.probes.is_empty() {
         return Ok(None);
     }
@@ -549,8 +552,12 @@ fn probe_parts<'a>(
     let parts = set
         .source
         .iter()
-        .map(|&i| EnvParts::with(envs[i], needs).map_err(|e| e.within(&format!("probe {}", i + 1))))
-        .collect::<Result<Vec<_>, _>>()?;
+        .map(|&i| {
+            let within = |e: ParamError| e.within(&format!("probe {}", i + 1));
+            let near = crate::probes::nearness_of(&scene.probes[i], envs[i].cube()).map_err(within)?;
+            Ok((EnvParts::with(envs[i], needs).map_err(within)?, near))
+        })
+        .collect::<Result<Vec<_>, ParamError>>()?;
     Ok(Some((set, parts)))
 }
 

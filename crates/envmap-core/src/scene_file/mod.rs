@@ -31,6 +31,7 @@
 //! blend = 0.6                   # or [x, y, z]: the fade inside the influence box
 //! importance = 0                # higher first; among equals the smaller box
 //! cube = "probes/left.ktx2"     # its baked cube map (envmap bake-probes writes them)
+//! parallax = "depth"            # box (default): box-projected; depth: by the bake's distances
 //!
 //! [[objects]]                   # the first is the main object
 //! shape = "sphere"              # sphere, cube, plane, or model (with model = "x.glb")
@@ -61,7 +62,7 @@
 use crate::camera::OrbitCamera;
 use crate::geometry::{SceneObject, Shape};
 use crate::material::{F0, Material};
-use crate::probes::ReflectionProbe;
+use crate::probes::{Parallax, ReflectionProbe};
 use crate::scene::{Prop, Scene};
 use glam::{EulerRot, Quat, Vec3};
 use serde::Deserialize;
@@ -171,6 +172,7 @@ struct ProbesDoc {
     blend: Option<ScaleDoc>,
     importance: Option<i32>,
     cube: Option<String>,
+    parallax: Option<String>,
 }
 
 #[derive(Deserialize)]
@@ -409,6 +411,11 @@ fn reflection_probe(p: &ProbesDoc, dir: &Path) -> Result<ReflectionProbe, String
         },
         importance: p.importance.unwrap_or(0),
         cube: p.cube.as_ref().map(|c| dir.join(c)),
+        parallax: match p.parallax.as_deref().map(str::trim) {
+            None | Some("box") => Parallax::Box,
+            Some("depth") => Parallax::Depth,
+            Some(other) => return Err(format!("parallax: expected \"box\" or \"depth\", got {other:?}")),
+        },
     };
     probe.validate().map_err(|e| e.to_string())?;
     Ok(probe)

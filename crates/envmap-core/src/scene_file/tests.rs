@@ -146,6 +146,7 @@ fn probes_read_as_written_and_their_mistakes_are_named_with_the_key() {
         blend = [0.5, 0.0, 0.25]
         importance = 2
         cube = "baked/left.ktx2"
+        parallax = "depth"
         [[probes]]
         position = [2.0, 1.5, 0.0]
         proxy = [[0.0, 0.0, -2.0], [4.0, 3.0, 2.0]]
@@ -158,6 +159,8 @@ fn probes_read_as_written_and_their_mistakes_are_named_with_the_key() {
     assert_eq!(a.cube.as_deref(), Some(Path::new("/s/baked/left.ktx2")));
     // The influence box defaults to the proxy box, the blend to a hard edge.
     assert_eq!((b.influence, b.blend, b.importance, b.cube.clone()), (b.proxy, Vec3::ZERO, 0, None));
+    // Searched by the bake's distances where asked; box-projected by default.
+    assert_eq!((a.parallax, b.parallax), (crate::Parallax::Depth, crate::Parallax::Box));
     let err = |text: &str| parse(text, Path::new(".")).unwrap_err();
     let probe = |rest: &str| format!("[[probes]]\nposition = [0.0, 1.0, 0.0]\n{rest}");
     let e = err(&probe("proxy = [[-1.0, 0.0, -1.0], [1.0, 2.0, 1.0]]\nimportanc = 1"));
@@ -174,6 +177,8 @@ fn probes_read_as_written_and_their_mistakes_are_named_with_the_key() {
     assert!(e.contains("probe 1: influence"), "{e}");
     let e = err(&probe("proxy = [[-1.0, 0.0, -1.0], [1.0, 2.0, 1.0]]\nblend = -0.5"));
     assert!(e.contains("probe 1: blend"), "{e}");
+    let e = err(&probe("proxy = [[-1.0, 0.0, -1.0], [1.0, 2.0, 1.0]]\nparallax = \"deep\""));
+    assert!(e.contains("probe 1") && e.contains("parallax") && e.contains("deep"), "{e}");
     let e = err(&probe("influence = [[-1.0, 0.0, -1.0], [1.0, 2.0, 1.0]]"));
     assert!(e.contains("proxy"), "{e}");
     let ok = probe("proxy = [[-1.0, 0.0, -1.0], [1.0, 2.0, 1.0]]\n");

@@ -5,12 +5,16 @@
 //! tracer's radiance along it: what the scene's static objects and surroundings send
 //! there, reflections traced. Objects that move ([`crate::Prop::moves`]) are left out, as
 //! engines bake probes of static geometry only. Linear HDR, no exposure or tone mapping:
-//! what the renderers read as radiance.
+//! what the renderers read as radiance. Alpha holds one over the distance to what each
+//! ray meets (0 for the sky), averaged as the colour is: what a probe with
+//! `parallax = "depth"` searches ([`crate::probe::depth_corrected`]), as the GPU's
+//! capture writes it.
 
 use super::{Objects, Surroundings, Tracer};
 use crate::cubemap::CubeMap;
 use crate::material::ParamError;
 use crate::model::Model;
+use crate::probe::LocalProbe;
 use crate::scene::Scene;
 use glam::{Vec2, Vec3};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -46,18 +50,19 @@ pub fn capture_probe(
     super::check_scene_with(&still, world, model)?;
     let tracer = Tracer { scene: &still, objects: Objects::of(&still, model), world };
     let label = format!("probe at {at}");
-    Ok(CubeMap::from_fn_linear_supersampled(size, k, label, true, |d| {
+    Ok(CubeMap::from_fn_rgba_supersampled(size, k, label, |d| {
         // Each ray's glossy sample set turns by its direction, so that neighbours differ.
         let seed = Vec2::new(d.x * 97.31 + d.y * 13.17, d.z * 59.93 - d.x * 7.7).fract_gl();
-        let c = if still.skybox || tracer.objects.nearest(at, d, 1e-4, f32::INFINITY).is_some() {
-            tracer.radiance(at, d, 0, seed)
-        } else {
-            still.background
-        };
+        let hit = tracer.objects.nearest(at, d, 1e-4, f32::INFINITY).map(|h| h.1);
+        let c =
+            if still.skybox || hit.is_some() { tracer.radiance(at, d, 0, seed) } else { still.background };
+        // What the ray meets first: an object, builtin:room's walls, or the sky (0).
+        let room = || matches!(world, Surroundings::Room).then(|| LocalProbe::room().exit(at, d)).flatten();
+        let nearness = hit.or_else(room).map_or(0.0, |t| 1.0 / t.max(1e-6));
         if let Some(n) = done {
             n.fetch_add(1, Ordering::Relaxed);
         }
-        c
+        c.extend(nearness)
     }))
 }
 
@@ -111,5 +116,56 @@ mod tests {
         assert!(e.to_string().contains("face size"), "{e}");
         let e = capture_probe(&scene, (Surroundings::Room, None), Vec3::NAN, (8, 1), None).unwrap_err();
         assert!(e.to_string().contains("capture point"), "{e}");
+    }
+
+    #[test]
+    fn a_bake_keeps_the_distances_a_depth_probe_meets_a_box_with() {
+        use crate::probes::{Parallax, ReflectionProbe};
+        // A cube in builtin:room, between the capture point and the far wall.
+        let mut scene = Scene::default();
+        let mut block = crate::SceneObject::new(crate::Shape::Cube);
+        block.transform.translation = Vec3::new(2.0, 0.5, 0.0);
+        block.transform.scale = Vec3::splat(0.6);
+        scene.object = Some(block);
+        let at = crate::builtin::ROOM.capture;
+        let baked = capture_probe(&scene, (Surroundings::Room, None), at, (64, 1), None).unwrap();
+        // Alpha is one over the distance: to the cube's near face along +x, to the room's
+        // wall straight up.
+        let tracer = Objects::of(&scene, None);
+        let to_cube = (Vec3::new(2.0, 0.5, 0.0) - at).normalize();
+        let t = tracer.nearest(at, to_cube, 1e-4, f32::INFINITY).unwrap().1;
+        let near = baked.alpha_cube();
+        assert!((near.sample(to_cube).x * t - 1.0).abs() < 0.02, "{} against 1/{t}", near.sample(to_cube).x);
+        let up = LocalProbe::room().exit(at, Vec3::Y).unwrap();
+        assert!(
+            (near.sample(Vec3::Y).x * up - 1.0).abs() < 0.02,
+            "{} against 1/{up}",
+            near.sample(Vec3::Y).x
+        );
+        // From a point away from the capture point, rays that meet the cube: the depth
+        // probe reads where each meets it; the box-projected one reads the wall behind.
+        let room = crate::builtin::ROOM;
+        let mut probe = ReflectionProbe::in_box(at, room.min, room.max, 0.0);
+        let p = Vec3::new(0.5, 0.2, 1.5);
+        let (mut depth_err, mut box_err, mut n) = (0.0, 0.0, 0);
+        for (dy, dz) in [(0.0, 0.0), (0.15, 0.1), (-0.1, -0.15), (0.2, -0.2)] {
+            let d = (Vec3::new(2.0, 0.5 + dy, dz) - p).normalize();
+            let Some(hit) = tracer.nearest(p, d, 1e-4, f32::INFINITY) else { continue };
+            let truth = (p + hit.1 * d - at).normalize();
+            probe.parallax = Parallax::Depth;
+            depth_err += probe.lookup_dir(p, d, Some(&near)).normalize().angle_between(truth);
+            probe.parallax = Parallax::Box;
+            box_err += probe.lookup_dir(p, d, Some(&near)).normalize().angle_between(truth);
+            n += 1;
+        }
+        assert_eq!(n, 4, "every ray meets the cube");
+        let (depth_err, box_err) = (depth_err / n as f32, box_err / n as f32);
+        assert!(depth_err < 0.02, "depth-searched lookups {depth_err} rad from the hits");
+        assert!(box_err > 10.0 * depth_err, "box-projected {box_err} rad, depth {depth_err}");
+        // A cube whose alpha is all 1 keeps no distances: a depth probe refuses it by key.
+        probe.parallax = Parallax::Depth;
+        let e = crate::probes::nearness_of(&probe, &crate::builtin::room(8)).unwrap_err();
+        assert!(e.to_string().contains("parallax"), "{e}");
+        assert!(crate::probes::nearness_of(&probe, &baked).unwrap().is_some());
     }
 }
