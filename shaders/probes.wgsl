@@ -4,11 +4,13 @@
 // share the weight, the rest going to the distant environment. Each probe's lookup is
 // box-projected from the shaded point by its proxy box and reads its own cube, or for a
 // rough surface its own prefiltered chain.
-// Needs: cube, object.
+// Needs: cube, object, dynamic.
 
 struct BlendProbe {
     // xyz: the capture point; w: the levels of its prefiltered chain.
     position: vec4<f32>,
+    // xyz: the proxy box's lower corner; w: 1 where lookups are searched by depth
+    // (Parallax::Depth: the cube's alpha holds the distances), 0 box-projected.
     proxy_min: vec4<f32>,
     proxy_max: vec4<f32>,
     influence_min: vec4<f32>,
@@ -47,9 +49,13 @@ fn probe_factor(k: BlendProbe, p: vec3<f32>) -> f32 {
     return select(min(min(f.x, f.y), f.z), 0.0, min(min(inside.x, inside.y), inside.z) < 0.0);
 }
 
-// The cube-space direction probe k reads for a ray from p along d (probe_dir with its
-// proxy box; probes are captured in world space, unturned).
-fn probe_cube(k: BlendProbe, p: vec3<f32>, d: vec3<f32>) -> vec3<f32> {
+// The cube-space direction probe k (its cube `tex`) reads for a ray from p along d:
+// box-projected by its proxy box, or searched against the distances in the cube's alpha
+// (ReflectionProbe::lookup_dir; probes are captured in world space, unturned).
+fn probe_cube(k: BlendProbe, tex: texture_cube<f32>, p: vec3<f32>, d: vec3<f32>) -> vec3<f32> {
+    if k.proxy_min.w > 0.5 {
+        return world_to_cube(depth_search(tex, p - k.position.xyz, d, vec2<f32>(1.0, 0.0)).xyz);
+    }
     return world_to_cube(probe_dir(Probe(k.position, k.proxy_min, k.proxy_max), true, p, d));
 }
 
@@ -89,7 +95,7 @@ fn with_part(at: Part, w: f32, lookup: vec3<f32>) -> Part {
 // Probe k's part added to `at`: its direction and derivatives (call in uniform control
 // flow), its weight by the rule, and its texels read only where that weight is not zero.
 fn probe_slot(k: BlendProbe, tex: texture_cube<f32>, chain: texture_cube<f32>, p: vec3<f32>, d: vec3<f32>, at: Part) -> Part {
-    let c = probe_cube(k, p, d);
+    let c = probe_cube(k, tex, p, d);
     let dx = dpdx(c);
     let dy = dpdy(c);
     let w = probe_weight(k, p, at);

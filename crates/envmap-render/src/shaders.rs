@@ -66,7 +66,7 @@ pub const DYNAMIC: Module = module(wgsl!("dynamic.wgsl"), &[CUBE, OBJECT]);
 pub const TRANSMISSION: Module = module(wgsl!("transmission.wgsl"), &[CUBE, REFRACT, OBJECT]);
 
 /// Reflection probes blended per pixel (`envmap_core::probes`).
-pub const PROBES: Module = module(wgsl!("probes.wgsl"), &[CUBE, OBJECT]);
+pub const PROBES: Module = module(wgsl!("probes.wgsl"), &[CUBE, OBJECT, DYNAMIC]);
 
 /// Every module.
 pub const MODULES: [Module; 15] = [

@@ -177,7 +177,8 @@ impl MaterialUniforms {
 pub struct BlendProbeUniforms {
     /// xyz: the capture point; w: the levels of its prefiltered chain.
     pub position: [f32; 4],
-    /// The proxy box's lower corner (w unused).
+    /// The proxy box's lower corner; w: 1 where lookups are searched by depth
+    /// (`Parallax::Depth`), 0 box-projected.
     pub proxy_min: [f32; 4],
     /// The proxy box's upper corner.
     pub proxy_max: [f32; 4],
@@ -209,7 +210,9 @@ impl ProbeSetUniforms {
         for (slot, (p, &l)) in u.probes.iter_mut().zip(set.ordered.iter().zip(levels)) {
             *slot = BlendProbeUniforms {
                 position: p.position.extend(l as f32).to_array(),
-                proxy_min: v(p.proxy[0]),
+                proxy_min: p.proxy[0]
+                    .extend((p.parallax == envmap_core::Parallax::Depth) as u32 as f32)
+                    .to_array(),
                 proxy_max: v(p.proxy[1]),
                 influence_min: v(p.influence[0]),
                 influence_max: v(p.influence[1]),

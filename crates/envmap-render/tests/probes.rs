@@ -1,6 +1,7 @@
 //! Reflection probes on the GPU: two rooms' probes blended across a doorway, against a
 //! golden and the CPU reference (the twins of `envmap_core::probes`' rule), for a mirror,
-//! a rough sphere and another object that reads them too.
+//! a rough sphere and another object that reads them too; probes searched by the
+//! distances their bakes keep, and the GPU's capture of those distances.
 //!
 //! Without an adapter these tests skip with a note, except under CI, where they fail.
 
@@ -199,4 +200,64 @@ fn a_probe_captured_on_the_gpu_is_the_traced_capture() {
     let traced = t.sample((Vec3::new(0.0, 0.0, -1.6) - at).normalize());
     assert!(behind.y < 1.2 * behind.x, "the ground, not the green sphere: {behind}");
     assert!((behind - traced).abs().max_element() < 0.02, "{behind} on the GPU, {traced} traced");
+    // Both keep one over the distance in alpha: the same distances, but at edges.
+    let (mut near, mut m) = (0.0f64, 0usize);
+    for face in Face::ALL {
+        for y in 0..size {
+            for x in 0..size {
+                let (a, b) = (g.texel_alpha(face, x, y), t.texel_alpha(face, x, y));
+                near += ((a - b).abs() / b.max(0.05)) as f64;
+                m += 1;
+            }
+        }
+    }
+    let near = near / m as f64;
+    eprintln!("GPU against traced nearness: mean relative difference {near:.4}");
+    assert!(g.has_alpha() && near < 0.03, "nearness differs by {near:.4} on average");
+}
+
+#[test]
+fn probes_searched_by_depth_light_the_mirror_as_the_cpu_reference_does() {
+    use envmap_core::Parallax;
+    use envmap_core::trace::{Surroundings, capture::capture_probe};
+    let Some(mut gpu) = headless() else { return };
+    let sky = env("builtin:sky");
+    gpu.set_cube(&sky).unwrap();
+    // Each room's probe traced with its distances, the mirror sphere in the left room.
+    let mut s = capture_scene();
+    let bakes: Vec<CubeMap> = s
+        .probes
+        .iter()
+        .map(|p| {
+            capture_probe(&s, (Surroundings::distant(&sky, &s), None), p.position, (48, 2), None).unwrap()
+        })
+        .collect();
+    assert!(bakes.iter().all(CubeMap::has_alpha), "the bakes keep their distances");
+    let prepared: Vec<PreparedEnvironment> = bakes.iter().map(|c| gpu.prepare_for(c.clone(), &s)).collect();
+    let refs: Vec<&PreparedEnvironment> = prepared.iter().collect();
+    gpu.renderer.set_probes(&gpu.gpu.device, &gpu.gpu.queue, &refs).unwrap();
+    let boxed = gpu.render(&s, &camera(), SIZE).unwrap();
+    for p in &mut s.probes {
+        p.parallax = Parallax::Depth;
+    }
+    let g = gpu.render(&s, &camera(), SIZE).unwrap();
+    let mut agreement = Agreement::new("agreement", AGREEMENT);
+    if let Err(e) = snapshot::check("probes-depth-mirror", &g, SNAPSHOT) {
+        agreement.fail(e);
+    }
+    let env = cpu_env(&sky, &s);
+    let cpu_cubes: Vec<PreparedEnvironment> = bakes.iter().map(|c| cpu_env(c, &s)).collect();
+    let cpu_refs: Vec<&PreparedEnvironment> = cpu_cubes.iter().collect();
+    let settings = RenderSettings { width: SIZE.0, height: SIZE.1, samples: 4 };
+    let linear = cpu::render_linear_probed(&s, &camera(), (&env, &cpu_refs), &settings, None).unwrap();
+    agreement.compare_within("probes-depth-mirror", &cpu::srgb8_image(SIZE.0, SIZE.1, linear), &g, AGREEMENT);
+    agreement.finish();
+    // The search moved the mirror's reflections of the red cube and the ground.
+    let (differ, _, _) = support::differing(&boxed, &g);
+    assert!(differ > 300, "only {differ} pixels differ from the box-projected probes");
+    // A cube without distances is refused for a depth probe, naming the key.
+    let flat = gpu.prepare_for(support::env("builtin:room"), &s);
+    gpu.renderer.set_probes(&gpu.gpu.device, &gpu.gpu.queue, &[&flat, &flat]).unwrap();
+    let e = gpu.render(&s, &camera(), (32, 32)).unwrap_err();
+    assert!(e.to_string().contains("probe 1") && e.to_string().contains("parallax"), "{e}");
 }

@@ -3,7 +3,8 @@
 //!
 //! Each face is drawn as a dynamic cube's face is ([`super::dynamic`]): by the face camera
 //! the CPU reference uses ([`envmap_core::cube::face_camera`], in world space, as a
-//! probe's cube is read), linear radiance with no exposure or tone mapping. Unlike a
+//! probe's cube is read), linear radiance with no exposure or tone mapping, and one over
+//! the distance in alpha (0 for the sky), what a depth probe searches. Unlike a
 //! dynamic cube it holds the main object too (a probe is no object's own), and the
 //! objects that move (`moves = true`) are left out, as engines bake static geometry only.
 //! Reflective objects in it reflect the distant environment, one bounce, where the
@@ -250,7 +251,8 @@ fn average_face(raw: &[u8], padded_row: usize, (size, k): (u32, u32), out: &mut 
     let scale = 1.0 / (k * k) as f32;
     for y in 0..size {
         for x in 0..size {
-            let mut sum = [0.0f32; 3];
+            // Alpha too: one over the distance, what a depth probe searches.
+            let mut sum = [0.0f32; 4];
             for sy in 0..k {
                 let row = &raw[(y * k + sy) * padded_row..];
                 for sx in 0..k {
@@ -262,7 +264,7 @@ fn average_face(raw: &[u8], padded_row: usize, (size, k): (u32, u32), out: &mut 
                 }
             }
             let t = &mut out[(y * size + x) * 4..][..4];
-            t.copy_from_slice(&[sum[0] * scale, sum[1] * scale, sum[2] * scale, 1.0]);
+            t.copy_from_slice(&sum.map(|v| v * scale));
         }
     }
 }
@@ -276,7 +278,9 @@ mod tests {
         // 2x2 drawn texels of half floats, rows padded to 24 bytes, averaged to one.
         let padded = 24;
         let mut raw = vec![0u8; padded * 2];
-        let values = [[1.0, 2.0, 3.0], [3.0, 2.0, 1.0], [0.5, 0.5, 0.5], [2.5, 3.5, 7.5]];
+        // Alpha is one over the distance (0 for the sky): averaged as the colour is.
+        let values =
+            [[1.0, 2.0, 3.0, 0.5], [3.0, 2.0, 1.0, 0.25], [0.5, 0.5, 0.5, 0.0], [2.5, 3.5, 7.5, 0.25]];
         for (i, v) in values.iter().enumerate() {
             let (x, y) = (i % 2, i / 2);
             for (c, &s) in v.iter().enumerate() {
@@ -287,6 +291,6 @@ mod tests {
         }
         let mut out = [0.0f32; 4];
         average_face(&raw, padded, (1, 2), &mut out);
-        assert_eq!(out, [7.0 / 4.0, 8.0 / 4.0, 12.0 / 4.0, 1.0]);
+        assert_eq!(out, [7.0 / 4.0, 8.0 / 4.0, 12.0 / 4.0, 1.0 / 4.0]);
     }
 }

@@ -77,6 +77,8 @@ impl ProbeGroup {
 /// last bound in.
 pub struct GpuProbes {
     envs: Vec<GpuEnvironment>,
+    // Each cube's label, where its alpha keeps no distances (a depth probe needs them).
+    flat: Vec<Option<String>>,
     bound: Option<Vec<usize>>,
     // Draw which probes light each pixel, and their weights, instead of the shading.
     overlay: bool,
@@ -97,6 +99,7 @@ impl Renderer {
             return Err(RenderError::Probes(format!("{} cube maps, at most {MAX_PROBES}", envs.len())));
         }
         let mut gpu = Vec::with_capacity(envs.len());
+        let flat = envs.iter().map(|e| (!e.cube().has_alpha()).then(|| e.label().to_string())).collect();
         for env in envs {
             let mut g = crate::gpu::catching(device, env.label(), || {
                 GpuEnvironment::upload(&self.adapter, device, queue, &mut self.envs.mips, env)
@@ -104,7 +107,7 @@ impl Renderer {
             g.take_parts(device, queue, env);
             gpu.push(g);
         }
-        self.probes = (!gpu.is_empty()).then_some(GpuProbes { envs: gpu, bound: None, overlay: false });
+        self.probes = (!gpu.is_empty()).then_some(GpuProbes { envs: gpu, flat, bound: None, overlay: false });
         if self.probes.is_none() {
             self.resources.probes = ProbeGroup::empty(device, &self.resources.probe_layout);
         }
@@ -126,7 +129,8 @@ impl Renderer {
 
     /// Write `scene`'s probes into group 2 for this frame, binding the cubes anew where
     /// the rule's order changed; an error where the scene has probes and their cubes are
-    /// not given, or a rough object reads a chain a probe lacks.
+    /// not given, a probe searched by depth has a cube without distances, or a rough
+    /// object reads a chain a probe lacks.
     pub(super) fn probes_for(
         &mut self,
         device: &wgpu::Device,
@@ -143,6 +147,12 @@ impl Renderer {
                 scene.probes.len()
             ))
         })?;
+        for (i, p) in scene.probes.iter().enumerate() {
+            if let (envmap_core::Parallax::Depth, Some(label)) = (p.parallax, &gpu.flat[i]) {
+                let e = envmap_core::probes::depth_missing(label);
+                return Err(RenderError::Probes(format!("probe {}: {e}", i + 1)));
+            }
+        }
         if scene.reads_prefiltered_env() {
             for e in gpu.envs.iter_mut().filter(|e| e.prefiltered.is_none() && e.can_prefilter_on_gpu()) {
                 e.prefilter_on_gpu(device, queue, &mut self.envs.prefilterer);
