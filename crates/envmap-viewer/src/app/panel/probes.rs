@@ -4,8 +4,8 @@
 //! drawn is always a scene the renderers take.
 
 use crate::app::ViewerApp;
-use envmap_core::ReflectionProbe;
 use envmap_core::probes::MAX_PROBES;
+use envmap_core::{Parallax, ReflectionProbe};
 use glam::Vec3;
 
 impl ViewerApp {
@@ -43,8 +43,21 @@ impl ViewerApp {
             row(ui, "Influence max", &mut p.influence[1]);
             row(ui, "Blend", &mut p.blend);
             ui.add(egui::DragValue::new(&mut p.importance).prefix("importance ").range(-100..=100));
+            let mut depth = p.parallax == Parallax::Depth;
+            if ui
+                .checkbox(&mut depth, "Search by depth")
+                .on_hover_text(
+                    "Find what each reflection meets by the distances the bake keeps, not on the proxy box \
+                     (parallax = \"depth\"; bakes from envmap bake-probes or Bake probes here)",
+                )
+                .changed()
+            {
+                p.parallax = if depth { Parallax::Depth } else { Parallax::Box };
+            }
             repair(p);
-            if *p != before && p.cube.is_some() {
+            // How lookups search needs no new bake; anything else does.
+            let moved = ReflectionProbe { parallax: before.parallax, ..p.clone() } != before;
+            if moved && p.cube.is_some() {
                 // The cube was baked for the old capture point: it stays until baked again.
                 ui.small("Moved: bake again (envmap bake-probes) for a cube captured here");
             }
