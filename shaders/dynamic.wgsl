@@ -9,6 +9,7 @@ override DEPTH_SEARCH_STEPS: u32 = 24u;
 override DEPTH_REFINE_STEPS: u32 = 8u;
 override DEPTH_SEARCH_NEAR: f32 = 0.02;
 override DEPTH_SEARCH_FAR: f32 = 1000.0;
+override DEPTH_EDGE: f32 = 10.0;
 
 // Whether x (from the capture point) lies behind (> 0) or in front of (< 0) what cube `tex`
 // shows in its direction (turned by rot): its alpha holds one over the distance, 0 for the
@@ -39,8 +40,10 @@ fn depth_dir(o: vec3<f32>, r: vec3<f32>, rot: vec2<f32>) -> vec4<f32> {
 // Where a ray from o (relative to the capture point) along r meets what cube `tex` shows,
 // by the distances in its alpha: points along the ray, spaced geometrically, against the
 // distances the cube stores, the first behind them bisected with the one before, then one
-// secant step (envmap_core::probe::depth_corrected, the same steps). w is 0 where the ray
-// meets nothing the cube shows but the sky (xyz is r then).
+// secant step (envmap_core::probe::depth_search, the same steps). w is 0 where the ray
+// meets nothing the cube shows but the sky (xyz is r then), 1 where the search closed on a
+// surface the capture point saw, 2 where it did not (DepthHit::seen: on a jump in the
+// stored distance, or from a point hidden from the capture point).
 fn depth_search(tex: texture_cube<f32>, o: vec3<f32>, r: vec3<f32>, rot: vec2<f32>) -> vec4<f32> {
     let ratio = pow(DEPTH_SEARCH_FAR / DEPTH_SEARCH_NEAR, 1.0 / f32(DEPTH_SEARCH_STEPS));
     var t0 = 0.0;
@@ -63,11 +66,11 @@ fn depth_search(tex: texture_cube<f32>, o: vec3<f32>, r: vec3<f32>, rot: vec2<f3
         return vec4<f32>(r, 0.0);
     }
     var t = t0;
+    var a = t0;
+    var fa = f0;
+    var b = t1;
+    var fb = f1;
     {
-        var a = t0;
-        var fa = f0;
-        var b = t1;
-        var fb = f1;
         for (var j = 0u; j < DEPTH_REFINE_STEPS; j += 1u) {
             let m = 0.5 * (a + b);
             let x = o + m * r;
@@ -82,5 +85,15 @@ fn depth_search(tex: texture_cube<f32>, o: vec3<f32>, r: vec3<f32>, rot: vec2<f3
         }
         t = clamp(b - fb * (b - a) / (fb - fa), a, b);
     }
-    return vec4<f32>(o + t * r, 1.0);
+    // Seen (DepthHit::seen): a true bracket on one surface, the nearness changing between
+    // its ends at most DEPTH_EDGE times the angle between them (on_surface).
+    let xa = o + a * r;
+    let xb = o + b * r;
+    let la = max(length(xa), 1e-20);
+    let lb = max(length(xb), 1e-20);
+    let na = (fa + 1.0) / la;
+    let nb = (fb + 1.0) / lb;
+    let one_surface = abs(nb - na) <= DEPTH_EDGE * max(na, nb) * length(xb / lb - xa / la);
+    let seen = fa <= 0.0 && one_surface;
+    return vec4<f32>(o + t * r, select(2.0, 1.0, seen));
 }

@@ -1,5 +1,5 @@
 // Reflection probes blended per pixel (envmap_core::probes, the rule in its module doc:
-// URP's Forward+). The probes come ordered from the CPU (importance down, then the
+// URP's Forward+, and a step of envmap's own for probes searched by depth). The probes come ordered from the CPU (importance down, then the
 // smaller influence box); a pixel walks them and the first two with a non-zero factor
 // share the weight, the rest going to the distant environment. Each probe's lookup is
 // box-projected from the shaded point by its proxy box and reads its own cube, or for a
@@ -49,14 +49,16 @@ fn probe_factor(k: BlendProbe, p: vec3<f32>) -> f32 {
     return select(min(min(f.x, f.y), f.z), 0.0, min(min(inside.x, inside.y), inside.z) < 0.0);
 }
 
-// The cube-space direction probe k (its cube `tex`) reads for a ray from p along d:
-// box-projected by its proxy box, or searched against the distances in the cube's alpha
-// (ReflectionProbe::lookup_dir; probes are captured in world space, unturned).
-fn probe_cube(k: BlendProbe, tex: texture_cube<f32>, p: vec3<f32>, d: vec3<f32>) -> vec3<f32> {
+// The cube-space direction probe k (its cube `tex`) reads for a ray from p along d (xyz),
+// and whether it saw what the ray meets (w: 1, or 0; ReflectionProbe::lookup): box-
+// projected by its proxy box, or searched against the distances in the cube's alpha
+// (probes are captured in world space, unturned).
+fn probe_cube(k: BlendProbe, tex: texture_cube<f32>, p: vec3<f32>, d: vec3<f32>) -> vec4<f32> {
     if k.proxy_min.w > 0.5 {
-        return world_to_cube(depth_search(tex, p - k.position.xyz, d, vec2<f32>(1.0, 0.0)).xyz);
+        let hit = depth_search(tex, p - k.position.xyz, d, vec2<f32>(1.0, 0.0));
+        return vec4<f32>(world_to_cube(hit.xyz), select(1.0, 0.0, hit.w > 1.5));
     }
-    return world_to_cube(probe_dir(Probe(k.position, k.proxy_min, k.proxy_max), true, p, d));
+    return vec4<f32>(world_to_cube(probe_dir(Probe(k.position, k.proxy_min, k.proxy_max), true, p, d)), 1.0);
 }
 
 // One probe's lookup along cube-space c with neighbours' c + dx and c + dy: the mirror
@@ -78,9 +80,17 @@ fn probe_lookup(tex: texture_cube<f32>, chain: texture_cube<f32>, levels: f32, c
 // is its own call with a constant index: an array of probes copied out of the uniform
 // block, or indexed in a loop, spilled to memory on lavapipe and tripled the frame.
 struct Part {
-    sum: vec3<f32>,
+    // The first and second blended probes: their lookups (rgb) and weights (a).
+    first: vec4<f32>,
+    second: vec4<f32>,
+    // Whether each saw what the ray meets (1 or 0).
+    seen: vec2<f32>,
     taken: f32,
     blended: u32,
+}
+
+fn no_part() -> Part {
+    return Part(vec4<f32>(0.0), vec4<f32>(0.0), vec2<f32>(1.0), 0.0, 0u);
 }
 
 fn probe_weight(k: BlendProbe, p: vec3<f32>, at: Part) -> f32 {
@@ -88,22 +98,45 @@ fn probe_weight(k: BlendProbe, p: vec3<f32>, at: Part) -> f32 {
     return select(0.0, min(f, 1.0 - at.taken), f > 0.0 && at.blended < 2u && at.taken < 1.0);
 }
 
-fn with_part(at: Part, w: f32, lookup: vec3<f32>) -> Part {
-    return Part(at.sum + w * lookup, at.taken + w, at.blended + select(0u, 1u, w > 0.0));
+fn with_part(at: Part, w: f32, lookup: vec3<f32>, seen: f32) -> Part {
+    if w <= 0.0 {
+        return at;
+    }
+    var next = at;
+    if at.blended == 0u {
+        next.first = vec4<f32>(lookup, w);
+        next.seen.x = seen;
+    } else {
+        next.second = vec4<f32>(lookup, w);
+        next.seen.y = seen;
+    }
+    next.taken += w;
+    next.blended += 1u;
+    return next;
+}
+
+// The blended probes' part (Blend::mixed): each lookup times its weight, except that
+// where one of two did not see what the ray meets and the other did, the one that did
+// takes both weights (the rule's step 5).
+fn part_sum(at: Part) -> vec3<f32> {
+    if at.blended == 2u && at.seen.x != at.seen.y {
+        return select(at.second.rgb, at.first.rgb, at.seen.x > 0.5) * (at.first.a + at.second.a);
+    }
+    return at.first.rgb * at.first.a + at.second.rgb * at.second.a;
 }
 
 // Probe k's part added to `at`: its direction and derivatives (call in uniform control
 // flow), its weight by the rule, and its texels read only where that weight is not zero.
 fn probe_slot(k: BlendProbe, tex: texture_cube<f32>, chain: texture_cube<f32>, p: vec3<f32>, d: vec3<f32>, at: Part) -> Part {
     let c = probe_cube(k, tex, p, d);
-    let dx = dpdx(c);
-    let dy = dpdy(c);
+    let dx = dpdx(c.xyz);
+    let dy = dpdy(c.xyz);
     let w = probe_weight(k, p, at);
     var l = vec3<f32>(0.0);
     if w > 0.0 {
-        l = probe_lookup(tex, chain, k.position.w, c, dx, dy);
+        l = probe_lookup(tex, chain, k.position.w, c.xyz, dx, dy);
     }
-    return with_part(at, w, l);
+    return with_part(at, w, l, c.w);
 }
 
 // The reflection at p along d, `sky` being the distant environment's: the probes blended
@@ -111,7 +144,7 @@ fn probe_slot(k: BlendProbe, tex: texture_cube<f32>, chain: texture_cube<f32>, p
 // uniform): call in uniform control flow.
 fn blend_probes(p: vec3<f32>, d: vec3<f32>, sky: vec3<f32>) -> vec3<f32> {
     let n = probe_set.count.x;
-    var at = Part(vec3<f32>(0.0), 0.0, 0u);
+    var at = no_part();
     if n > 0u {
         at = probe_slot(probe_set.probes[0], probe0_tex, probe0_chain, p, d, at);
     }
@@ -124,21 +157,21 @@ fn blend_probes(p: vec3<f32>, d: vec3<f32>, sky: vec3<f32>) -> vec3<f32> {
     if n > 3u {
         at = probe_slot(probe_set.probes[3], probe3_tex, probe3_chain, p, d, at);
     }
-    return at.sum + sky * (1.0 - at.taken);
+    return part_sum(at) + sky * (1.0 - at.taken);
 }
 
 // The overlay of which probes light p and how much (the viewer's "Show probe weights"):
 // each ordered probe's colour (red, green, blue, yellow) times its weight, the sky's share
 // grey. Arithmetic only, a debugging view: callable anywhere.
 fn probe_weights_colour(p: vec3<f32>) -> vec3<f32> {
-    var at = Part(vec3<f32>(0.0), 0.0, 0u);
+    var at = no_part();
     for (var i = 0u; i < min(probe_set.count.x, 4u); i += 1u) {
         let colour = select(
             select(vec3<f32>(1.0, 0.9, 0.1), vec3<f32>(0.2, 0.3, 1.0), i == 2u),
             select(vec3<f32>(0.1, 1.0, 0.1), vec3<f32>(1.0, 0.1, 0.1), i == 0u),
             i < 2u,
         );
-        at = with_part(at, probe_weight(probe_set.probes[i], p, at), colour);
+        at = with_part(at, probe_weight(probe_set.probes[i], p, at), colour, 1.0);
     }
-    return at.sum + vec3<f32>(0.25) * (1.0 - at.taken);
+    return part_sum(at) + vec3<f32>(0.25) * (1.0 - at.taken);
 }

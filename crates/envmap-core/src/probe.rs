@@ -153,6 +153,43 @@ pub fn depth_corrected(
     {
         return None;
     }
+    depth_search(o, r, nearness).map(|h| h.at)
+}
+
+/// Where [`depth_search`] met what a cube shows.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DepthHit {
+    /// The point, relative to the capture point.
+    pub at: Vec3,
+    /// Whether the search closed on a surface the capture point saw, rather than on the
+    /// edge of something the ray passed behind (as the capture point sees it: the stored
+    /// distance jumps across the final bracket by over [`DEPTH_EDGE`]) or from a point
+    /// the capture point cannot see: what the ray really meets is hidden from it.
+    pub seen: bool,
+}
+
+/// How fast the stored nearness may change with the direction from the capture point, in
+/// its own measure (relative change a radian), across the search's final bracket for the
+/// hit to count as seen ([`DepthHit::seen`]). On a surface it is the tangent of the angle
+/// the capture point sees it at (10: 84°); across a silhouette the map's filter spreads a
+/// jump over one texel, so the two sides of an edge at distances in a ratio of 2 give
+/// about 40 at 64² faces and 80 at 128².
+pub const DEPTH_EDGE: f32 = 10.0;
+
+/// Whether the final bracket `(x, f)` at both ends (points relative to the capture point,
+/// and the search's function there: `|x|·nearness − 1`) lies on one surface: the nearness
+/// changes between them at most [`DEPTH_EDGE`] times the angle between them.
+fn on_surface((xa, fa): (Vec3, f32), (xb, fb): (Vec3, f32)) -> bool {
+    let (la, lb) = (xa.length().max(1e-20), xb.length().max(1e-20));
+    let (na, nb) = ((fa + 1.0) / la, (fb + 1.0) / lb);
+    let angle = (xb / lb - xa / la).length();
+    (nb - na).abs() <= DEPTH_EDGE * na.max(nb) * angle
+}
+
+/// [`depth_corrected`]'s search without the bounds: where the ray `o + t·r` (relative to
+/// the capture point) first lies behind what the cube shows by `nearness`, or `None`
+/// where it meets nothing but the sky. `depth_search` in `shaders/dynamic.wgsl` is the twin.
+pub fn depth_search(o: Vec3, r: Vec3, nearness: impl Fn(Vec3) -> f32) -> Option<DepthHit> {
     // Behind (> 0) or in front of (< 0) what the map shows, at t along the ray.
     let f = |t: f32| {
         let x = o + t * r;
@@ -177,7 +214,8 @@ pub fn depth_corrected(
                 }
             }
             let t = (b - fb * (b - a) / (fb - fa)).clamp(a, b);
-            return Some(o + t * r);
+            let (xa, xb) = (o + a * r, o + b * r);
+            return Some(DepthHit { at: o + t * r, seen: fa <= 0.0 && on_surface((xa, fa), (xb, fb)) });
         }
         (t0, f0) = (t1, f1);
         t1 *= ratio;

@@ -18,7 +18,13 @@
 //!    `min(factor, 1 − taken)` of the weight, and the walk stops after two such probes
 //!    ([`MAX_BLENDED`]) or when nothing is left;
 //! 4. what is left goes to the distant environment (box-projected by the scene's own
-//!    [`crate::LocalProbe`] where that is on).
+//!    [`crate::LocalProbe`] where that is on);
+//! 5. envmap's own step, for probes searched by depth ([`Parallax::Depth`]): where one of
+//!    the two probes did not see what the reflected ray meets (its search closed on the
+//!    edge of something the ray passed behind, or the shaded point is hidden from its
+//!    capture point: [`crate::probe::DepthHit::seen`]) and the other did, the one that saw
+//!    it takes both weights ([`Blend::mixed`]): across a doorway each probe sees what the
+//!    other cannot.
 //!
 //! URP's forward path picks two probes per object and blends them by their overlap with
 //! the object's bounds; its Forward+ path, and this, weigh every pixel on its own, so a
@@ -137,11 +143,21 @@ impl ReflectionProbe {
     /// distance: [`crate::CubeMap::alpha_cube`]); a ray that meets nothing the probe saw
     /// reads along itself. `shaders/probes.wgsl`'s `probe_cube` is the twin.
     pub fn lookup_dir(&self, p: Vec3, d: Vec3, nearness: Option<&crate::CubeMap>) -> Vec3 {
+        self.lookup(p, d, nearness).0
+    }
+
+    /// [`ReflectionProbe::lookup_dir`], and whether the probe saw what the ray meets
+    /// ([`crate::probe::DepthHit::seen`]; always, box-projected or where the ray meets
+    /// only the sky).
+    pub fn lookup(&self, p: Vec3, d: Vec3, nearness: Option<&crate::CubeMap>) -> (Vec3, bool) {
         match (self.parallax, nearness) {
             (Parallax::Depth, Some(near)) => {
-                crate::probe::depth_corrected(p - self.position, d, None, |x| near.sample(x).x).unwrap_or(d)
+                match crate::probe::depth_search(p - self.position, d, |x| near.sample(x).x) {
+                    Some(hit) => (hit.at, hit.seen),
+                    None => (d, true),
+                }
             }
-            _ => self.local().lookup_dir(p, d),
+            _ => (self.local().lookup_dir(p, d), true),
         }
     }
 
@@ -221,6 +237,26 @@ impl Blend {
     /// The distant environment's share: 1 minus the probes' weights.
     pub fn sky(&self) -> f32 {
         1.0 - self.probes.iter().flatten().map(|(_, w)| w).sum::<f32>()
+    }
+
+    /// The probes' part of the reflection (the sky's is [`Blend::sky`]): each blended
+    /// probe's lookup (`look(i)`: its radiance, and whether it saw what the ray meets)
+    /// times its weight, except that where one of two did not see it and the other did,
+    /// the one that did takes both weights (rule step 5). `blend_probes` in
+    /// `shaders/probes.wgsl` is the twin.
+    pub fn mixed(&self, mut look: impl FnMut(usize) -> (Vec3, bool)) -> Vec3 {
+        let part = |p: Option<(usize, f32)>, look: &mut dyn FnMut(usize) -> (Vec3, bool)| {
+            p.map(|(i, w)| {
+                let (l, seen) = look(i);
+                (l, w, seen)
+            })
+        };
+        let a = part(self.probes[0], &mut look);
+        let b = part(self.probes[1], &mut look);
+        match (a, b) {
+            (Some((la, wa, sa)), Some((lb, wb, sb))) if sa != sb => (if sa { la } else { lb }) * (wa + wb),
+            _ => [a, b].into_iter().flatten().map(|(l, w, _)| l * w).sum(),
+        }
     }
 }
 
@@ -337,6 +373,22 @@ mod tests {
         // Near the left room's outer wall its factor falls and the sky takes the rest.
         let edge = at(-4.25);
         assert!((edge.probes[0].unwrap().1 - 0.25).abs() < 1e-6 && (edge.sky() - 0.75).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_probe_that_saw_what_the_ray_meets_takes_the_weight_of_one_that_did_not() {
+        let blend = Blend { probes: [Some((0, 0.25)), Some((1, 0.5))] };
+        let (red, green) = (Vec3::X, Vec3::Y);
+        // Both saw it (or both did not): each by its weight, the sky the rest.
+        assert_eq!(blend.mixed(|i| ([red, green][i], true)), 0.25 * red + 0.5 * green);
+        assert_eq!(blend.mixed(|i| ([red, green][i], false)), 0.25 * red + 0.5 * green);
+        // One did not: the other takes both weights, the sky's share unchanged.
+        assert_eq!(blend.mixed(|i| ([red, green][i], i == 0)), 0.75 * red);
+        assert_eq!(blend.mixed(|i| ([red, green][i], i == 1)), 0.75 * green);
+        assert_eq!(blend.sky(), 0.25);
+        // One probe alone keeps its weight whatever it saw.
+        let one = Blend { probes: [Some((1, 0.5)), None] };
+        assert_eq!(one.mixed(|_| (green, false)), 0.5 * green);
     }
 
     #[test]

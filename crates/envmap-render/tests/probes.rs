@@ -223,8 +223,11 @@ fn probes_searched_by_depth_light_the_mirror_as_the_cpu_reference_does() {
     let Some(mut gpu) = headless() else { return };
     let sky = env("builtin:sky");
     gpu.set_cube(&sky).unwrap();
-    // Each room's probe traced with its distances, the mirror sphere in the left room.
+    // Each room's probe traced with its distances, the mirror sphere moved onto the
+    // doorway, where both blend and each sees some of what the other cannot (the rule's
+    // step 5).
     let mut s = capture_scene();
+    s.props[0].object.transform.translation = Vec3::new(0.2, 0.0, 0.6);
     let bakes: Vec<CubeMap> = s
         .probes
         .iter()

@@ -121,6 +121,7 @@ fn override_combinations(module: &naga::Module) -> Vec<naga::back::PipelineConst
             ("DEPTH_SEARCH_STEPS", probe::DEPTH_SEARCH_STEPS as f64),
             ("DEPTH_REFINE_STEPS", probe::DEPTH_REFINE_STEPS as f64),
             ("DEPTH_SEARCH_NEAR", probe::DEPTH_SEARCH_NEAR as f64),
+            ("DEPTH_EDGE", probe::DEPTH_EDGE as f64),
             ("LEVEL_POWER", envmap_core::ibl::LEVEL_POWER as f64),
         ];
         let one;
@@ -222,6 +223,7 @@ fn the_renderer_sets_only_constants_the_shaders_declare() {
         names(&object),
         [
             "CAPTURE",
+            "DEPTH_EDGE",
             "DEPTH_REFINE_STEPS",
             "DEPTH_SEARCH_FAR",
             "DEPTH_SEARCH_NEAR",

@@ -410,14 +410,14 @@ fn shade_surface(
     let l_m = match &frame.probes {
         Some((set, envs)) if m.env_mapping && object.depth.is_none() => {
             let blend = set.weights(at);
-            let mut sum = l_m * blend.sky();
-            for (i, w) in blend.probes.into_iter().flatten() {
+            let mixed = blend.mixed(|i| {
                 let (probe, (env, near)) = (&set.ordered[i], &envs[i]);
                 let (d, dx, dy) = reflected(&|q: Vec3, r: Vec3| probe.lookup_dir(q, r, near.as_ref()));
+                let seen = probe.lookup(at, lobe_dir(&p), near.as_ref()).1;
                 // Probes are captured in the world's frame: no environment turn.
-                sum += w * env.reflection(d, (dx, dy), m.roughness);
-            }
-            sum
+                (env.reflection(d, (dx, dy), m.roughness), seen)
+            });
+            l_m * blend.sky() + mixed
         }
         _ => l_m,
     };

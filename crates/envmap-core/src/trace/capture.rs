@@ -162,6 +162,21 @@ mod tests {
         let (depth_err, box_err) = (depth_err / n as f32, box_err / n as f32);
         assert!(depth_err < 0.02, "depth-searched lookups {depth_err} rad from the hits");
         assert!(box_err > 10.0 * depth_err, "box-projected {box_err} rad, depth {depth_err}");
+        // A ray that passes beside the cube to the far wall, where the capture point sees
+        // the cube in front of it: the search closes on the cube's edge and says it did
+        // not see what the ray meets.
+        let centre = Vec3::new(2.0, 0.5, 0.0);
+        let q = at + (centre - at) * ((4.5 - at.x) / (centre.x - at.x));
+        let d = (q - p).normalize();
+        assert!(tracer.nearest(p, d, 1e-4, f32::INFINITY).is_none(), "the ray misses the cube");
+        probe.parallax = Parallax::Depth;
+        assert!(!probe.lookup(p, d, Some(&near)).1, "hidden from the capture point");
+        // The cube's face towards the capture point, seen; its face towards +z, which the
+        // capture point (between its z faces) cannot see, not.
+        let to_face = (Vec3::new(1.4, 0.5, 0.2) - p).normalize();
+        assert!(probe.lookup(p, to_face, Some(&near)).1, "the face the capture point sees");
+        let to_side = (Vec3::new(2.3, 0.5, 0.6) - p).normalize();
+        assert!(!probe.lookup(p, to_side, Some(&near)).1, "the face it does not see");
         // A cube whose alpha is all 1 keeps no distances: a depth probe refuses it by key.
         probe.parallax = Parallax::Depth;
         let e = crate::probes::nearness_of(&probe, &crate::builtin::room(8)).unwrap_err();

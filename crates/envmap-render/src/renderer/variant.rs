@@ -138,6 +138,7 @@ impl Variant {
             c.push(("DEPTH_REFINE_STEPS", probe::DEPTH_REFINE_STEPS as f64));
             c.push(("DEPTH_SEARCH_NEAR", probe::DEPTH_SEARCH_NEAR as f64));
             c.push(("DEPTH_SEARCH_FAR", probe::DEPTH_SEARCH_FAR as f64));
+            c.push(("DEPTH_EDGE", probe::DEPTH_EDGE as f64));
             c.push(("REFRACT_BOUNCES", envmap_core::refract::BOUNCES as f64));
             c.push(("REFRACT_MAX_BOUNCES", envmap_core::refract::MAX_BOUNCES as f64));
             c.push(("REFRACT_RESIDUAL", envmap_core::refract::RESIDUAL as f64));
