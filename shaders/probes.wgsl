@@ -37,6 +37,9 @@ struct ProbeSet {
 
 // Reflections blend the scene's probes (the scene has some, and they are given).
 override PROBES: bool = false;
+// Some of them are searched by depth (Parallax::Depth): a constant, since the search behind
+// a uniform branch alone doubled lavapipe's frame for box-projected probes.
+override PROBE_DEPTH: bool = false;
 // envmap_core::ibl::LEVEL_POWER: level i of n holds roughness (i / (n - 1))^power.
 override LEVEL_POWER: f32 = 1.3;
 
@@ -54,7 +57,7 @@ fn probe_factor(k: BlendProbe, p: vec3<f32>) -> f32 {
 // projected by its proxy box, or searched against the distances in the cube's alpha
 // (probes are captured in world space, unturned).
 fn probe_cube(k: BlendProbe, tex: texture_cube<f32>, p: vec3<f32>, d: vec3<f32>) -> vec4<f32> {
-    if k.proxy_min.w > 0.5 {
+    if PROBE_DEPTH && k.proxy_min.w > 0.5 {
         let hit = depth_search(tex, p - k.position.xyz, d, vec2<f32>(1.0, 0.0));
         return vec4<f32>(world_to_cube(hit.xyz), select(1.0, 0.0, hit.w > 1.5));
     }

@@ -238,6 +238,7 @@ fn the_renderer_sets_only_constants_the_shaders_declare() {
             "LEVEL_POWER",
             "LOCAL_PROBE",
             "PROBES",
+            "PROBE_DEPTH",
             "REFRACT_BOUNCES",
             "REFRACT_MAX_BOUNCES",
             "REFRACT_RESIDUAL",
@@ -245,9 +246,9 @@ fn the_renderer_sets_only_constants_the_shaders_declare() {
             "TRANSMISSION",
         ]
     );
-    // 4096 object variants (four TONEMAP values, ten flags), all of which translate
+    // 8192 object variants (four TONEMAP values, eleven flags), all of which translate
     // (checked above).
-    assert_eq!(override_combinations(&object).len(), 4096);
+    assert_eq!(override_combinations(&object).len(), 8192);
 }
 
 #[test]

@@ -34,6 +34,10 @@ pub struct Variant {
     pub exact: bool,
     /// `PROBES`: reflections blend the scene's probes (object only).
     pub probes: bool,
+    /// `PROBE_DEPTH`: some of them are searched by depth (object only): a constant, since
+    /// the search's loop behind a uniform branch doubled lavapipe's one-probe frame even
+    /// where no probe took it.
+    pub probe_depth: bool,
     /// `CAPTURE`: drawn into a dynamic cube, linear radiance with one over the distance
     /// in alpha, neither exposed nor tone-mapped.
     pub capture: bool,
@@ -63,6 +67,7 @@ impl Variant {
             dynamic: false,
             exact: false,
             probes: false,
+            probe_depth: false,
             capture: false,
             sky_taps: true,
             cull: Cull::Nothing,
@@ -85,6 +90,7 @@ impl Variant {
             dynamic: scene.dynamic_on(),
             exact: scene.exact_reflections() && scene.material.env_mapping,
             probes: !scene.probes.is_empty() && scene.material.env_mapping,
+            probe_depth: searched_by_depth(scene) && scene.material.env_mapping,
             ..Variant::sky(scene)
         }
     }
@@ -97,6 +103,7 @@ impl Variant {
             transmission: m.env_mapping && m.transmission.is_on(),
             exact: scene.exact_reflections() && m.env_mapping,
             probes: !scene.probes.is_empty() && m.env_mapping,
+            probe_depth: searched_by_depth(scene) && m.env_mapping,
             ..Variant::sky(scene)
         }
     }
@@ -132,6 +139,7 @@ impl Variant {
             c.push(("DYNAMIC", flag(self.dynamic)));
             c.push(("EXACT", flag(self.exact)));
             c.push(("PROBES", flag(self.probes)));
+            c.push(("PROBE_DEPTH", flag(self.probe_depth)));
             c.push(("LEVEL_POWER", envmap_core::ibl::LEVEL_POWER as f64));
             c.push(("EXACT_DEPTH", envmap_core::interreflect::DEPTH as f64));
             c.push(("DEPTH_SEARCH_STEPS", probe::DEPTH_SEARCH_STEPS as f64));
@@ -145,6 +153,11 @@ impl Variant {
         }
         c
     }
+}
+
+/// Whether any of `scene`'s probes is searched by depth ([`envmap_core::Parallax::Depth`]).
+fn searched_by_depth(scene: &Scene) -> bool {
+    scene.probes.iter().any(|p| p.parallax == envmap_core::Parallax::Depth)
 }
 
 /// The variants one change away from `scene`'s (its own among them): sky and object
