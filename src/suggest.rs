@@ -35,11 +35,25 @@ pub struct SuggestArgs {
     /// Candidate capture points a side of the grid over the scene's bounds.
     #[arg(long, default_value_t = 6, value_parser = clap::value_parser!(u32).range(1..=16))]
     pub grid: u32,
+    /// How the probes' lookups correct for parallax (written into the scene, and how
+    /// candidates are judged): depth, by the distances each bake keeps; box, projected
+    /// onto the proxy box.
+    #[arg(long, value_enum, default_value_t = ParallaxArg::Depth)]
+    pub parallax: ParallaxArg,
     /// Overwrite the output file if it exists.
     #[arg(long)]
     pub force: bool,
     #[command(flatten)]
     pub load: LoadArgs,
+}
+
+/// `--parallax`'s values.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ParallaxArg {
+    /// Projected onto the proxy box.
+    Box,
+    /// Searched by the distances each bake keeps.
+    Depth,
 }
 
 /// Run `envmap probes ...`.
@@ -51,8 +65,16 @@ pub fn run(cmd: &ProbesCommand) -> Result<()> {
     let scene = &file.scene;
     let camera = file.camera.unwrap_or_default();
     let world = Surroundings::of_environment(&spec).unwrap_or(Surroundings::distant(&env, scene));
-    let settings =
-        SuggestSettings { count: args.count as usize, grid: args.grid, ..SuggestSettings::default() };
+    let parallax = match args.parallax {
+        ParallaxArg::Box => envmap_core::Parallax::Box,
+        ParallaxArg::Depth => envmap_core::Parallax::Depth,
+    };
+    let settings = SuggestSettings {
+        count: args.count as usize,
+        grid: args.grid,
+        parallax,
+        ..SuggestSettings::default()
+    };
     let total = placement::candidate_count(args.grid) * (1 + settings.count);
     let done = AtomicUsize::new(0);
     let found = crate::progress::with_progress("placing probes", Some(total as u64), &done, || {
@@ -81,6 +103,7 @@ pub fn run(cmd: &ProbesCommand) -> Result<()> {
         t["proxy"] = pair(p.proxy);
         t["influence"] = pair(p.influence);
         t["blend"] = v(p.blend);
+        t["parallax"] = toml_edit::value(p.parallax.name());
         tables.push(t);
     }
     doc.insert("probes", toml_edit::Item::ArrayOfTables(tables));

@@ -200,6 +200,8 @@ fn suggest_places_probes_that_lower_the_error_and_writes_a_scene_that_bakes() {
     let file = envmap_core::scene_file::load(&out).unwrap();
     assert_eq!(file.scene.probes.len(), 2);
     assert!(file.scene.probes.iter().all(|p| p.cube.is_none()));
+    // Searched by depth, as they were judged.
+    assert!(file.scene.probes.iter().all(|p| p.parallax == envmap_core::Parallax::Depth));
     assert_eq!(file.scene.props.len(), 2);
     let o = envmap(&[
         "bake-probes",
@@ -221,4 +223,20 @@ fn suggest_places_probes_that_lower_the_error_and_writes_a_scene_that_bakes() {
         "suggested.toml",
     );
     fails(&["probes", "suggest", TWO_ROOMS, "--count", "5", "--out", out.to_str().unwrap()], 2, "count");
+    fails(
+        &["probes", "suggest", TWO_ROOMS, "--parallax", "deep", "--out", out.to_str().unwrap()],
+        2,
+        "parallax",
+    );
+    // Box-projected when asked, and written so.
+    let boxed = dir.path().join("boxed.toml");
+    let o = envmap(
+        &["probes", "suggest", TWO_ROOMS, "--count", "1", "--grid", "2", "--parallax", "box", "--out"]
+            .into_iter()
+            .chain([boxed.to_str().unwrap()])
+            .collect::<Vec<_>>(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let file = envmap_core::scene_file::load(&boxed).unwrap();
+    assert_eq!(file.scene.probes[0].parallax, envmap_core::Parallax::Box);
 }

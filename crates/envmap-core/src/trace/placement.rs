@@ -12,7 +12,8 @@
 //!    small from its point ([`super::capture::capture_probe`]).
 //! 3. **Greedy choice.** From no probes (the distant environment alone), add the candidate
 //!    whose addition lowers the samples' mean error most, by the renderers' own blend
-//!    ([`crate::probes::ProbeSet`]) and box projection, until there are `count`. The mean
+//!    ([`crate::probes::ProbeSet`], [`crate::probes::Blend::mixed`]) and lookups (searched
+//!    by depth, or box-projected: [`SuggestSettings::parallax`]), until there are `count`. The mean
 //!    error after each addition is the table: what each extra probe buys.
 //!
 //! The error is the mean absolute difference of 8-bit sRGB codes (tone-mapped as the
@@ -26,7 +27,7 @@ use crate::color::linear_to_srgb8;
 use crate::cubemap::CubeMap;
 use crate::material::ParamError;
 use crate::model::Model;
-use crate::probes::{MAX_PROBES, ProbeSet, ReflectionProbe};
+use crate::probes::{MAX_PROBES, Parallax, ProbeSet, ReflectionProbe};
 use crate::scene::Scene;
 use crate::tonemap::expose_and_map;
 use glam::{Vec2, Vec3};
@@ -44,11 +45,14 @@ pub struct SuggestSettings {
     pub grid: u32,
     /// Face size of each candidate's traced cube.
     pub face: u32,
+    /// How the chosen probes' lookups correct for parallax, and so how candidates are
+    /// judged: box-projected, or searched by the distances each bake keeps.
+    pub parallax: Parallax,
 }
 
 impl Default for SuggestSettings {
     fn default() -> Self {
-        SuggestSettings { count: 2, view: (160, 90), grid: 6, face: 24 }
+        SuggestSettings { count: 2, view: (160, 90), grid: 6, face: 24, parallax: Parallax::Depth }
     }
 }
 
@@ -106,16 +110,19 @@ pub fn suggest(
         let room = crate::probe::LocalProbe::room();
         (lo, hi) = (lo.min(room.min), hi.max(room.max));
     }
-    let candidates: Vec<(ReflectionProbe, CubeMap)> = grid_points(lo, hi, settings.grid)
+    // Each candidate with its traced cube and, searched by depth, the distances it keeps.
+    let candidates: Vec<(ReflectionProbe, CubeMap, Option<CubeMap>)> = grid_points(lo, hi, settings.grid)
         .into_par_iter()
         .filter_map(|p| {
-            let probe = fitted(&statics, world, p, (lo, hi))?;
+            let probe =
+                ReflectionProbe { parallax: settings.parallax, ..fitted(&statics, world, p, (lo, hi))? };
             let cube =
                 super::capture::capture_probe(scene, (world, model), p, (settings.face, 1), None).ok()?;
+            let near = crate::probes::nearness_of(&probe, &cube).ok()?;
             if let Some(n) = done {
                 n.fetch_add(1, Ordering::Relaxed);
             }
-            Some((probe, cube))
+            Some((probe, cube, near))
         })
         .collect();
     let error_of = |chosen: &[usize]| -> f32 {
@@ -125,11 +132,12 @@ pub fn suggest(
             .par_iter()
             .map(|s| {
                 let w = set.weights(s.at);
-                let mut c = env.sample(scene.env_dir(s.dir)) * w.sky();
-                for (k, wk) in w.probes.into_iter().flatten() {
-                    let cube = &candidates[chosen[set.source[k]]].1;
-                    c += wk * cube.sample(set.ordered[k].local().lookup_dir(s.at, s.dir));
-                }
+                let c = env.sample(scene.env_dir(s.dir)) * w.sky()
+                    + w.mixed(|k| {
+                        let (_, cube, near) = &candidates[chosen[set.source[k]]];
+                        let (d, seen) = set.ordered[k].lookup(s.at, s.dir, near.as_ref());
+                        (cube.sample(d), seen)
+                    });
                 let got = linear_to_srgb8(expose_and_map(c, scene.exposure, scene.tonemap));
                 (0..3).map(|i| got[i].abs_diff(s.truth[i]) as u64).sum::<u64>()
             })
@@ -285,7 +293,8 @@ mod tests {
         let mut scene = Scene::default();
         scene.material.f0 = crate::F0::METAL;
         let env = crate::builtin::room(32);
-        let settings = SuggestSettings { count: 1, view: (48, 27), grid: 2, face: 16 };
+        let settings =
+            SuggestSettings { count: 1, view: (48, 27), grid: 2, face: 16, parallax: Parallax::Box };
         let s = suggest(&scene, (Surroundings::Room, None), &env, &OrbitCamera::default(), &settings, None)
             .unwrap();
         assert_eq!(s.probes.len(), 1);
