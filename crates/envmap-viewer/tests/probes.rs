@@ -37,11 +37,28 @@ fn baked_probes_load_and_light_the_mirror() {
     h.run_steps(3);
     assert!(h.state().probes_drawn(), "{:?}", h.state().probe_note());
     let with = h.render().unwrap();
+    // Searched by depth, cubes that keep no distances (the built-in maps) are drawn
+    // box-projected, as before, with a note naming the probes.
+    assert_eq!(h.state().probe_note(), None);
+    for p in &mut h.state_mut().settings_mut().probes {
+        p.parallax = envmap_core::Parallax::Depth;
+    }
+    h.run_steps(3);
+    assert!(h.state().probes_drawn());
+    let note = h.state().probe_note().unwrap_or_default().to_string();
+    assert!(note.contains("probe 1, 2 searched by depth") && note.contains("box-projected"), "{note}");
+    let fallback = h.render().unwrap();
     h.state_mut().settings_mut().probes.clear();
     h.run_steps(3);
     let without = h.render().unwrap();
-    let differ = with.pixels().zip(without.pixels()).filter(|(a, b)| a.0 != b.0).count();
+    let count = |a: &image::RgbaImage, b: &image::RgbaImage| {
+        a.pixels().zip(b.pixels()).filter(|(a, b)| a.0 != b.0).count()
+    };
+    let differ = count(&with, &without);
     assert!(differ > 2000, "the probes changed {differ} pixels");
+    // The view as box-projected (the panel's note aside).
+    let moved = count(&with, &fallback);
+    assert!(moved * 20 < differ, "{moved} pixels moved against the {differ} the probes change");
 }
 
 #[test]

@@ -2,7 +2,9 @@
 //! the renderer, or captured from the scene on the GPU (*Bake probes here*, both
 //! platforms), and the scene drawn without them (with a note saying why) where they
 //! cannot be: not baked yet, a cube that does not load, the browser's baked files (it
-//! reads no paths), or dynamic reflections on (the two are not blended together).
+//! reads no paths), or dynamic reflections on (the two are not blended together). A probe
+//! set to *Search by depth* whose cube keeps no distances is drawn box-projected, with a
+//! note.
 
 use super::ViewerApp;
 use crate::gpu_view::ViewerGpu;
@@ -26,6 +28,10 @@ pub struct ProbeCubes {
     pub installed: bool,
     /// Why the probes are not drawn, when they are not.
     pub note: Option<String>,
+    /// For each installed cube, whether it keeps no distances (alpha 1 everywhere).
+    pub flat: Vec<bool>,
+    /// Which probes searched by depth are drawn box-projected for want of distances.
+    pub depth_note: Option<String>,
     /// The cubes as loaded, for the truth window's CPU pictures.
     pub prepared: Vec<PreparedEnvironment>,
     /// The weights overlay as the renderer last had it.
@@ -39,6 +45,17 @@ pub struct ProbeCubes {
 impl ViewerApp {
     /// Load and install the probes' cubes when the probes' cube paths changed.
     pub(super) fn sync_probes(&mut self, rs: Option<&egui_wgpu::RenderState>) {
+        let flat: Vec<usize> = (self.settings.probes.iter().zip(&self.probes.flat).enumerate())
+            .filter(|(_, (p, flat))| p.parallax == envmap_core::Parallax::Depth && **flat)
+            .map(|(i, _)| i + 1)
+            .collect();
+        self.probes.depth_note = (!flat.is_empty()).then(|| {
+            let n: Vec<String> = flat.iter().map(|i| i.to_string()).collect();
+            format!(
+                "probe {} searched by depth, but its cube keeps no distances: drawn box-projected (Bake probes here, or envmap bake-probes)",
+                n.join(", ")
+            )
+        });
         if std::mem::take(&mut self.probes.bake_asked) {
             self.bake_probes_here(rs);
         }
@@ -103,6 +120,7 @@ impl ViewerApp {
         match gpu.set_probes(&rs.device, &rs.queue, &refs) {
             Ok(()) => {
                 (self.probes.installed, self.probes.overlay, self.probes.note) = (true, None, None);
+                self.probes.flat = prepared.iter().map(|e| !e.cube().has_alpha()).collect();
                 self.probes.prepared = prepared;
             }
             Err(e) => self.probes.note = Some(format!("probes not drawn: {e}")),
@@ -191,10 +209,13 @@ impl ViewerApp {
     }
 
     /// `scene` as it can be drawn: without probes where their cubes are not installed, or
-    /// with dynamic reflections on.
+    /// with dynamic reflections on; box-projected where a cube keeps no distances.
     pub(super) fn with_drawable_probes(&self, mut scene: Scene) -> Scene {
         if !self.probes.installed || scene.dynamic.on {
             scene.probes.clear();
+        }
+        for (p, _) in scene.probes.iter_mut().zip(&self.probes.flat).filter(|(_, flat)| **flat) {
+            p.parallax = envmap_core::Parallax::Box;
         }
         scene
     }
@@ -211,8 +232,8 @@ impl ViewerApp {
         self.probes.bake_asked = true;
     }
 
-    /// Why the scene's probes are not drawn, where they are not.
+    /// Why the scene's probes are not drawn, where they are not, or not as asked.
     pub fn probe_note(&self) -> Option<&str> {
-        self.probes.note.as_deref()
+        self.probes.note.as_deref().or(self.probes.depth_note.as_deref())
     }
 }
