@@ -60,10 +60,10 @@ pub fn bake(env: CubeMap) -> Baked {
     let start = std::time::Instant::now();
     let mut specular =
         crate::ibl::prefilter_with(env.mips().expect("prepared"), crate::ibl::engine_level_roughness);
-    // Level 0 (roughness 0) is the cube itself: it keeps the alpha, where a probe's bake
-    // holds one over the distance.
+    // Level 0 (roughness 0) stands for the cube itself: it keeps the alpha, where a
+    // probe's bake holds one over the distance.
     if env.cube().has_alpha() {
-        specular[0].take_alpha_of(env.cube());
+        keep_alpha(&mut specular[0], env.cube());
     }
     let prefilter_ms = start.elapsed().as_secs_f64() * 1e3;
     let sh9 = *env.sh9().expect("prepared");
@@ -142,6 +142,24 @@ pub fn convention_note(convention: Convention) -> &'static str {
     }
 }
 
+/// Give `level` (the chain's level 0) `src`'s alpha: as it is where the sizes agree, else
+/// filtered to the level's size as mips are (faces over `MAX_PREFILTER_SIZE` prefilter
+/// from a smaller level 0).
+fn keep_alpha(level: &mut CubeMap, src: &CubeMap) {
+    if level.size() == src.size() {
+        let kept = level.take_alpha_of(src);
+        debug_assert!(kept, "level 0 of a chain is HDR");
+        return;
+    }
+    let near = crate::mips::MipChain::build(src.alpha_cube());
+    let lod = (src.size() as f32 / level.size() as f32).log2();
+    let alpha = CubeMap::from_fn_rgba_supersampled(level.size(), 1, "alpha", |d| {
+        Vec3::ZERO.extend(near.sample_lod(d, lod).x)
+    });
+    let kept = level.take_alpha_of(&alpha);
+    debug_assert!(kept, "level 0 of a chain is HDR");
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -164,5 +182,21 @@ mod tests {
         assert!(baked.sh9[1..].iter().all(|c| c.length() < 1e-3));
         let json: serde_json::Value = serde_json::from_str(&baked.sh9_json("white")).unwrap();
         assert_eq!(json["radiance"].as_array().unwrap().len(), 9);
+    }
+
+    #[test]
+    fn a_probes_distances_stay_on_level_0_at_its_own_size_and_filtered_past_the_largest() {
+        // Alpha 1/2 on +x's side, 1/4 elsewhere: one over the distance, as a probe bakes it.
+        let near = |d: Vec3| if d.x > 0.0 { 0.5 } else { 0.25 };
+        let max = crate::ibl::prefilter::MAX_PREFILTER_SIZE;
+        for size in [32, 2 * max] {
+            let probe = CubeMap::from_fn_rgba_supersampled(size, 1, "probe", |d| Vec3::ONE.extend(near(d)));
+            let level = &bake(probe).specular[0];
+            assert_eq!(level.size(), size.min(max));
+            for (face, want) in [(crate::Face::PosX, 0.5), (crate::Face::NegX, 0.25)] {
+                let at = level.size() / 2;
+                assert_eq!(level.texel_alpha(face, at, at), want, "{size}: {face}");
+            }
+        }
     }
 }

@@ -163,8 +163,9 @@ pub struct DepthHit {
     pub at: Vec3,
     /// Whether the search closed on a surface the capture point saw, rather than on the
     /// edge of something the ray passed behind (as the capture point sees it: the stored
-    /// distance jumps across the final bracket by over [`DEPTH_EDGE`]) or from a point
-    /// the capture point cannot see: what the ray really meets is hidden from it.
+    /// nearness changes across the final bracket faster than [`DEPTH_EDGE`] allows) or
+    /// from a point the capture point cannot see: what the ray really meets is hidden
+    /// from it.
     pub seen: bool,
 }
 
