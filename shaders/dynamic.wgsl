@@ -65,26 +65,23 @@ fn depth_search(tex: texture_cube<f32>, o: vec3<f32>, r: vec3<f32>, rot: vec2<f3
     if !hit {
         return vec4<f32>(r, 0.0);
     }
-    var t = t0;
     var a = t0;
     var fa = f0;
     var b = t1;
     var fb = f1;
-    {
-        for (var j = 0u; j < DEPTH_REFINE_STEPS; j += 1u) {
-            let m = 0.5 * (a + b);
-            let x = o + m * r;
-            let fm = behind(tex, x, rot);
-            if fm > 0.0 {
-                b = m;
-                fb = fm;
-            } else {
-                a = m;
-                fa = fm;
-            }
+    for (var j = 0u; j < DEPTH_REFINE_STEPS; j += 1u) {
+        let m = 0.5 * (a + b);
+        let x = o + m * r;
+        let fm = behind(tex, x, rot);
+        if fm > 0.0 {
+            b = m;
+            fb = fm;
+        } else {
+            a = m;
+            fa = fm;
         }
-        t = clamp(b - fb * (b - a) / (fb - fa), a, b);
     }
+    let t = clamp(b - fb * (b - a) / (fb - fa), a, b);
     // Seen (DepthHit::seen): a true bracket on one surface, the nearness changing between
     // its ends at most DEPTH_EDGE times the angle between them (on_surface).
     let xa = o + a * r;

@@ -1,9 +1,10 @@
 // Reflection probes blended per pixel (envmap_core::probes, the rule in its module doc:
-// URP's Forward+, and a step of envmap's own for probes searched by depth). The probes come ordered from the CPU (importance down, then the
-// smaller influence box); a pixel walks them and the first two with a non-zero factor
-// share the weight, the rest going to the distant environment. Each probe's lookup is
-// box-projected from the shaded point by its proxy box and reads its own cube, or for a
-// rough surface its own prefiltered chain.
+// URP's Forward+, and a step of envmap's own for probes searched by depth). The probes
+// come ordered from the CPU (importance down, then the smaller influence box); a pixel
+// walks them and the first two with a non-zero factor share the weight, the rest going to
+// the distant environment. Each probe's lookup is box-projected from the shaded point by
+// its proxy box, or searched against the distances its cube keeps, and reads its own
+// cube, or for a rough surface its own prefiltered chain.
 // Needs: cube, object, dynamic.
 
 struct BlendProbe {

@@ -178,7 +178,6 @@ mod tests {
         let to_side = (Vec3::new(2.3, 0.5, 0.6) - p).normalize();
         assert!(!probe.lookup(p, to_side, Some(&near)).1, "the face it does not see");
         // A cube whose alpha is all 1 keeps no distances: a depth probe refuses it by key.
-        probe.parallax = Parallax::Depth;
         let e = crate::probes::nearness_of(&probe, &crate::builtin::room(8)).unwrap_err();
         assert!(e.to_string().contains("parallax"), "{e}");
         assert!(crate::probes::nearness_of(&probe, &baked).unwrap().is_some());
