@@ -5,6 +5,7 @@
 use crate::args::LoadArgs;
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand};
+use envmap_core::Parallax;
 use envmap_core::output::{check_new_file, write_atomic};
 use envmap_core::trace::Surroundings;
 use envmap_core::trace::placement::{self, SuggestSettings};
@@ -38,8 +39,8 @@ pub struct SuggestArgs {
     /// How the probes' lookups correct for parallax (written into the scene, and how
     /// candidates are judged): depth, by the distances each bake keeps; box, projected
     /// onto the proxy box.
-    #[arg(long, value_enum, default_value_t = ParallaxArg::Depth)]
-    pub parallax: ParallaxArg,
+    #[arg(long, default_value = "depth", value_parser = parallax_parser())]
+    pub parallax: Parallax,
     /// Overwrite the output file if it exists.
     #[arg(long)]
     pub force: bool,
@@ -47,13 +48,11 @@ pub struct SuggestArgs {
     pub load: LoadArgs,
 }
 
-/// `--parallax`'s values.
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ParallaxArg {
-    /// Projected onto the proxy box.
-    Box,
-    /// Searched by the distances each bake keeps.
-    Depth,
+/// `--parallax`'s values: the scene file's names ([`Parallax::name`]).
+fn parallax_parser() -> impl clap::builder::TypedValueParser<Value = Parallax> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(Parallax::ALL.map(Parallax::name))
+        .map(|name: String| Parallax::from_name(&name).expect("one of the names offered"))
 }
 
 /// Run `envmap probes ...`.
@@ -65,14 +64,10 @@ pub fn run(cmd: &ProbesCommand) -> Result<()> {
     let scene = &file.scene;
     let camera = file.camera.unwrap_or_default();
     let world = Surroundings::of_environment(&spec).unwrap_or(Surroundings::distant(&env, scene));
-    let parallax = match args.parallax {
-        ParallaxArg::Box => envmap_core::Parallax::Box,
-        ParallaxArg::Depth => envmap_core::Parallax::Depth,
-    };
     let settings = SuggestSettings {
         count: args.count as usize,
         grid: args.grid,
-        parallax,
+        parallax: args.parallax,
         ..SuggestSettings::default()
     };
     let total = placement::candidate_count(args.grid) * (1 + settings.count);

@@ -108,12 +108,20 @@ pub enum Parallax {
 }
 
 impl Parallax {
-    /// The scene file's name for it.
+    /// Every kind, in the order the scene file's docs list them.
+    pub const ALL: [Parallax; 2] = [Parallax::Box, Parallax::Depth];
+
+    /// The scene file's (and the command line's) name for it.
     pub fn name(self) -> &'static str {
         match self {
             Parallax::Box => "box",
             Parallax::Depth => "depth",
         }
+    }
+
+    /// The kind [`Parallax::name`] calls `name`.
+    pub fn from_name(name: &str) -> Option<Parallax> {
+        Parallax::ALL.into_iter().find(|p| p.name() == name)
     }
 }
 

@@ -412,9 +412,9 @@ fn reflection_probe(p: &ProbesDoc, dir: &Path) -> Result<ReflectionProbe, String
         importance: p.importance.unwrap_or(0),
         cube: p.cube.as_ref().map(|c| dir.join(c)),
         parallax: match p.parallax.as_deref().map(str::trim) {
-            None | Some("box") => Parallax::Box,
-            Some("depth") => Parallax::Depth,
-            Some(other) => return Err(format!("parallax: expected \"box\" or \"depth\", got {other:?}")),
+            None => Parallax::Box,
+            Some(name) => Parallax::from_name(name)
+                .ok_or_else(|| format!("parallax: expected \"box\" or \"depth\", got {name:?}"))?,
         },
     };
     probe.validate().map_err(|e| e.to_string())?;
