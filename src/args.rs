@@ -280,6 +280,8 @@ impl ViewerArgs {
             },
             quit_after_frames: self.quit_after_frames,
             fresh: self.fresh,
+            // Native pipelines are made by the first frame (ViewerOptions::screen).
+            screen: None,
             frame_log: self.frame_log.clone(),
             cycle_envs: self.cycle_envs.clone(),
             cycle_frames: self.cycle_frames,

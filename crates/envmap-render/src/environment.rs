@@ -97,8 +97,29 @@ pub fn renderable(adapter: &wgpu::Adapter, hdr: bool) -> bool {
 /// `scene`: the harmonics for diffuse light always (only the CPU projects them), and the
 /// mip and prefiltered chains only where the GPU cannot render to the format.
 pub fn cpu_needs(adapter: &wgpu::Adapter, scene: &Scene, hdr: bool) -> Needs {
-    let fallback = !renderable(adapter, hdr);
-    Needs { mips: fallback, prefiltered: fallback && scene.glossy(), sh9: scene.diffuse_from_sh() }
+    Renderable::of(adapter).cpu_needs(scene, hdr)
+}
+
+/// [`renderable`] for both formats, asked of the adapter once: a caller that needs it
+/// every frame keeps this (in the browser each question crosses into JavaScript and
+/// converts the adapter's whole feature list).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Renderable {
+    ldr: bool,
+    hdr: bool,
+}
+
+impl Renderable {
+    /// Ask `adapter`.
+    pub fn of(adapter: &wgpu::Adapter) -> Self {
+        Renderable { ldr: renderable(adapter, false), hdr: renderable(adapter, true) }
+    }
+
+    /// [`cpu_needs`] without asking the adapter again.
+    pub fn cpu_needs(self, scene: &Scene, hdr: bool) -> Needs {
+        let fallback = !if hdr { self.hdr } else { self.ldr };
+        Needs { mips: fallback, prefiltered: fallback && scene.glossy(), sh9: scene.diffuse_from_sh() }
+    }
 }
 
 /// The pipeline that renders one mip level of one face from the level above.

@@ -430,6 +430,13 @@ impl ExactObjects {
         out.count[0] = n as u32;
         out
     }
+
+    /// The bytes a shader reads: the count and the objects it counts (the rest of the
+    /// buffer is never read, and writing all 65 objects every frame cost 7 KB a frame).
+    pub fn used(&self) -> &[u8] {
+        let n = (self.count[0] as usize).min(self.objects.len());
+        &bytemuck::bytes_of(self)[..std::mem::size_of::<[u32; 4]>() + n * std::mem::size_of::<ExactObject>()]
+    }
 }
 
 /// Where the frame's pixels fall on a layered frame's object layer: `LayerMap` in

@@ -514,8 +514,9 @@ fn warming_up_makes_each_variant_one_toggle_away_and_changes_no_picture() {
     // is drawn in; object: the 4 other tone mappers, glossy, diffuse IBL, transmission
     // and the local probe each turned on, and the sphere seen from inside (its front faces
     // culled); the sky without its footprint's taps (a resize or zoom that magnifies it),
-    // in each pass. The start has made the plain one of each kind.
-    assert_eq!(made, 2 * (4 + 1) + (4 + 5) + 2, "variants made by the warm-up");
+    // in each pass; and the plain sky of the pass this layered frame did not draw its sky
+    // in. The renderer's start makes none: the first frame made the ones it drew with.
+    assert_eq!(made, 2 * (4 + 1) + (4 + 5) + 2 + 1, "variants made by the warm-up");
     assert_eq!(gpu.warm_up(&base).unwrap(), 0, "a second warm-up has nothing left to make");
     let count = gpu.renderer.pipeline_count();
     let toggles = [
@@ -553,12 +554,15 @@ fn warming_up_makes_each_variant_one_toggle_away_and_changes_no_picture() {
     // this size the half-float layer, rounded up to whole steps of 64 pixels, would take
     // too much of the picture, so that frame is one pass; the WebGPU layer is the frame's
     // size, scissored to the sphere's own rectangle, and its first frame made the plain one.
-    for (layers, first) in BROWSER_LAYERS.into_iter().zip([9, 10]) {
+    // With no pipeline made at the start, the plain ones of the passes a first frame does
+    // not draw in are the warm-up's too: one more for the one-pass frame (the sky at one
+    // sample), two for the layered one (the sky and the object in the multisampled pass).
+    for (layers, (layered_first, first)) in BROWSER_LAYERS.into_iter().zip([(true, 9 + 2), (false, 10 + 1)]) {
         let mut browser = layered_into(layers);
         browser.set_cube(&env("builtin:sky")).unwrap();
         let before = browser.render(&base, &cam, size).unwrap();
         let layered = matches!(browser.frame_kind(), envmap_render::FrameKind::Layered { .. });
-        assert_eq!(layered, first == 9, "{layers:?}: {:?}", browser.frame_kind());
+        assert_eq!(layered, layered_first, "{layers:?}: {:?}", browser.frame_kind());
         assert_eq!(
             browser.warm_up(&base).unwrap(),
             2 * (4 + 1) + (4 + 5) + 2 + first,

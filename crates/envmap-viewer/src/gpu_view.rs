@@ -130,6 +130,23 @@ impl ViewerGpu {
         })
     }
 
+    /// Make the pipelines a first frame of `scene` from `camera` at `size` pixels draws
+    /// with, drawing nothing. In the browser the GPU process then compiles them while the
+    /// page is still busy with its own first frame (laying it out, compiling the code it
+    /// runs for the first time), instead of after that frame is submitted.
+    pub fn premake(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+        camera: &OrbitCamera,
+        size: (u32, u32),
+    ) -> Result<(), RenderError> {
+        self.renderer.prepare(&mut self.warm_picture, device, queue, scene, camera, size)?;
+        self.renderer.prepare_into(&mut self.warm_picture, device, queue);
+        Ok(())
+    }
+
     /// Whether the main view's last frame was drawn straight into egui's pass.
     pub fn drawn_into_pass(&self) -> bool {
         self.slots.first().is_some_and(|s| s.ready && s.direct)

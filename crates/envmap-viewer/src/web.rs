@@ -67,12 +67,18 @@ impl WebHandle {
             },
             ..Default::default()
         };
+        // The canvas's size, so that the first frame's pipelines are made at once.
+        let dpr = web_sys::window().map_or(1.0, |w| w.device_pixel_ratio()) as f32;
+        let screen = ([canvas.client_width() as f32, canvas.client_height() as f32], dpr);
         self.runner
             .start(
                 canvas,
                 options,
                 Box::new(move |cc| {
-                    Ok(Box::new(ViewerApp::new(cc, crate::ViewerOptions { fresh, ..Default::default() })))
+                    Ok(Box::new(ViewerApp::new(
+                        cc,
+                        crate::ViewerOptions { fresh, screen: Some(screen), ..Default::default() },
+                    )))
                 }),
             )
             .await

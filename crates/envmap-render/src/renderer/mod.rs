@@ -158,20 +158,8 @@ impl Renderer {
             probes: None,
         };
         renderer.pipelines.set_device_lod(renderer.software && steps.contains(Step::DeviceLod));
-        // The default look (the sphere alone, seen from outside: a mirror, a constant
-        // ambient, no tone mapping) is ready at once.
-        let scene = Scene::default();
-        let plain = Variant::sky(&scene);
-        let sky =
-            |target| Key { program: Program::Sky, variant: Variant { depth_test: false, ..plain }, target };
-        renderer.pipelines.id(device, sky(Target::Pass));
-        if multisampled {
-            renderer.pipelines.id(device, Key { variant: plain, ..sky(Target::OneSample) });
-        }
-        let object = Variant { cull: Cull::Back, depth_test: false, ..Variant::object(&scene, false) };
-        renderer
-            .pipelines
-            .id(device, Key { program: Program::Object, variant: object, target: Target::Pass });
+        // No pipeline is made before a frame asks for it: a caller that knows its first
+        // frame can have its pipelines made early by preparing it (the viewer does).
         Ok(renderer)
     }
 
@@ -365,7 +353,7 @@ impl Renderer {
         };
         picture.use_dynamic = scene.dynamic_on();
         // What reflected rays meet, with exact reflections (count 0 without).
-        queue.write_buffer(&picture.exact, 0, bytemuck::bytes_of(ExactObjects::of(scene).as_ref()));
+        queue.write_buffer(&picture.exact, 0, ExactObjects::of(scene).used());
         if let Some(object) = scene.object {
             match object.shape.builtin() {
                 None if self.resources.model.is_none() => return Err(RenderError::NoModel),

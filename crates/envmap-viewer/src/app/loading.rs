@@ -135,11 +135,11 @@ impl ViewerApp {
     /// What the CPU must prepare of an environment (HDR or not) for the current settings,
     /// the compare mode's panes included.
     pub(super) fn cpu_needs(&self, hdr: bool) -> Needs {
-        let Some(adapter) = &self.adapter else { return Needs::NOTHING };
+        let Some(renderable) = self.renderable else { return Needs::NOTHING };
         let mut scene = self.settings.scene();
-        let needs = envmap_render::environment::cpu_needs(adapter, &scene, hdr);
+        let needs = renderable.cpu_needs(&scene, hdr);
         scene.material.env_mapping = true;
-        needs.union(envmap_render::environment::cpu_needs(adapter, &scene, hdr))
+        needs.union(renderable.cpu_needs(&scene, hdr))
     }
 
     /// The scene as it can be drawn this frame: a part of the environment still being
@@ -147,9 +147,8 @@ impl ViewerApp {
     /// arrives, a frame or two later.
     pub(super) fn drawable(&self, scene: Scene) -> Scene {
         let mut scene = self.with_drawable_probes(scene);
-        let (Some(env), Some(adapter)) = (&self.prepared, &self.adapter) else { return scene };
-        let missing =
-            env.missing(envmap_render::environment::cpu_needs(adapter, &scene, env.cube().is_hdr()));
+        let (Some(env), Some(renderable)) = (&self.prepared, self.renderable) else { return scene };
+        let missing = env.missing(renderable.cpu_needs(&scene, env.cube().is_hdr()));
         if missing.sh9 {
             scene.diffuse_ibl = false;
         }

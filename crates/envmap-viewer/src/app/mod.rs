@@ -64,6 +64,11 @@ pub struct ViewerOptions {
     pub cycle_frames: u64,
     /// Ignore remembered settings.
     pub fresh: bool,
+    /// The window's size in points and its pixels per point, where known before the
+    /// first frame (the browser's canvas): that frame's pipelines are then made at once,
+    /// for the browser's GPU process to compile while the page builds its first frame.
+    /// A native device compiles on the calling thread, where that gains nothing.
+    pub screen: Option<([f32; 2], f32)>,
     /// Where screenshots go (default: the current folder).
     pub screenshot_dir: Option<PathBuf>,
     /// Memory budget for loads, instead of the remembered one.
@@ -110,6 +115,8 @@ pub struct ViewerApp {
     // One of those, to be installed on the next frame.
     ready: Option<(String, PreparedEnvironment)>,
     dt_history: Vec<f32>,
+    // The status line's frame time and when it was last written (status.rs).
+    frame_time: (f64, String),
     show_help: bool,
     // The comparison with the ray-traced truth (its window), and the view it was made for.
     truth: truth::Truth,
@@ -139,8 +146,11 @@ pub struct ViewerApp {
     // That preparation, when one runs.
     preparing: Option<Loading>,
     backend: String,
-    // The adapter, for what the CPU must prepare on it.
-    adapter: Option<wgpu::Adapter>,
+    // The status line's adapter: "name (backend)", asked once (in the browser each
+    // question crosses into JavaScript).
+    adapter_label: Option<String>,
+    // What the adapter renders into, for what the CPU must prepare on it.
+    renderable: Option<envmap_render::environment::Renderable>,
     ctx: egui::Context,
     // The loaded model's label, centre and radius, for framing the camera.
     model: Option<(String, glam::Vec3, f32)>,
@@ -214,7 +224,16 @@ impl ViewerApp {
                 .wgpu_render_state
                 .as_ref()
                 .map_or_else(|| "none".into(), |rs| format!("{:?}", rs.adapter.get_info().backend)),
-            adapter: cc.wgpu_render_state.as_ref().map(|rs| rs.adapter.clone()),
+            adapter_label: cc.wgpu_render_state.as_ref().map(|rs| {
+                let info = rs.adapter.get_info();
+                // Browsers do not name their WebGPU adapter.
+                let name = if info.name.is_empty() { "WebGPU".to_string() } else { info.name };
+                format!("{name} ({:?})", info.backend)
+            }),
+            renderable: cc
+                .wgpu_render_state
+                .as_ref()
+                .map(|rs| envmap_render::environment::Renderable::of(&rs.adapter)),
             ctx: cc.egui_ctx.clone(),
             model: None,
             pick_model: None,
@@ -253,6 +272,7 @@ impl ViewerApp {
             recent: Vec::new(),
             ready: None,
             dt_history: Vec::new(),
+            frame_time: (f64::NEG_INFINITY, String::new()),
             show_help: false,
             truth: truth::Truth::default(),
             truth_for: None,
@@ -290,6 +310,9 @@ impl ViewerApp {
             let sky = envmap_core::builtin::sky(PLACEHOLDER_SKY);
             let sky = PreparedEnvironment::with(sky, app.cpu_needs(false));
             app.install(cc.wgpu_render_state.as_ref(), &sky, "builtin:sky");
+            if let (Some(screen), Some(rs)) = (options.screen, &cc.wgpu_render_state) {
+                app.premake(rs, screen);
+            }
             app.load(&cc.egui_ctx, wanted, 0.0);
             // The sky only holds the place: the wanted environment arriving is no switch
             // the probe should follow (it keeps what was remembered or chosen).
@@ -502,6 +525,7 @@ impl eframe::App for ViewerApp {
         }
         self.update_resolution();
         let now = ui.input(|i| i.time);
+        self.update_frame_time(now);
         let orbiting = self.animate(dt);
         self.poll_loading(frame.wgpu_render_state(), &ui.ctx().clone(), now);
         self.sync_probes(frame.wgpu_render_state());

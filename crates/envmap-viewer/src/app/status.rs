@@ -5,22 +5,21 @@
 use super::ViewerApp;
 use crate::gpu_view::ViewerGpu;
 
+/// How often the status line's frame time is written anew, in seconds.
+const FRAME_TIME_EVERY_S: f64 = 0.25;
+
 impl ViewerApp {
     pub(super) fn status_line(&self, ui: &mut egui::Ui, frame: &eframe::Frame) {
         ui.horizontal(|ui| {
             // Frame-to-frame times of recent back-to-back frames (egui sleeps when nothing
             // changes, and those pauses are not frames).
-            if !self.dt_history.is_empty() {
-                let dt = self.dt_history.iter().sum::<f32>() / self.dt_history.len() as f32;
-                ui.label(format!("{:.1} ms ({:.0} fps)", dt * 1e3, 1.0 / dt))
+            if !self.frame_time.1.is_empty() {
+                ui.label(&self.frame_time.1)
                     .on_hover_text("Wall time between recent frames while the view changes");
             }
-            if let Some(rs) = frame.wgpu_render_state() {
-                let info = rs.adapter.get_info();
+            if let Some(adapter) = &self.adapter_label {
                 ui.separator();
-                // Browsers do not name their WebGPU adapter.
-                let name = if info.name.is_empty() { "WebGPU".to_string() } else { info.name };
-                ui.label(format!("{name} ({:?})", info.backend));
+                ui.label(adapter);
             }
             if let Some(env) = &self.env {
                 ui.separator();
@@ -63,6 +62,18 @@ impl ViewerApp {
                     .on_hover_text(notes.join("\n"));
             }
         });
+    }
+
+    /// Write the frame time anew at most four times a second: readable, and a label that
+    /// changes is laid out again (text shaping, on the browser's main thread).
+    pub(super) fn update_frame_time(&mut self, now: f64) {
+        // Frame-to-frame times of recent back-to-back frames (egui sleeps when nothing
+        // changes, and those pauses are not frames).
+        if self.dt_history.is_empty() || now - self.frame_time.0 < FRAME_TIME_EVERY_S {
+            return;
+        }
+        let dt = self.dt_history.iter().sum::<f32>() / self.dt_history.len() as f32;
+        self.frame_time = (now, format!("{:.1} ms ({:.0} fps)", dt * 1e3, 1.0 / dt));
     }
 
     /// The loaders' notes on what is on screen: the environment's and the model's.

@@ -7,6 +7,9 @@ use crate::gpu_view::{ViewCallback, ViewerGpu};
 use envmap_core::OrbitCamera;
 use glam::{Mat4, Vec3, Vec4};
 
+/// The status line's height in egui's default style, in points.
+const STATUS_LINE_POINTS: f32 = 25.0;
+
 /// The part of the world segment `a`–`b` in front of the eye, in `pane`'s screen points
 /// under `view_proj`: clipped where it crosses the near plane (w = 0 would divide by
 /// nothing), `None` when wholly behind.
@@ -39,6 +42,28 @@ fn segment_on_screen(
 }
 
 impl ViewerApp {
+    /// Have the pipelines of the first frame made now, for a window of `screen` (points,
+    /// and pixels per point): the main view's size guessed from it as the layout will
+    /// make it (the side panel, if open, and the status line, [`STATUS_LINE_POINTS`]). A
+    /// wrong guess costs nothing but the early start: the frame makes what it needs.
+    pub(super) fn premake(&self, rs: &egui_wgpu::RenderState, (points, ppp): ([f32; 2], f32)) {
+        if self.settings.compare {
+            return;
+        }
+        let panel = if self.settings.side_panel { super::panel::PANEL_WIDTH } else { 0.0 };
+        let px = |v: f32| (v * ppp * self.resolution.scale).round().max(0.0) as u32;
+        let size = (px(points[0] - panel), px(points[1] - STATUS_LINE_POINTS));
+        if size.0 == 0 || size.1 == 0 {
+            return;
+        }
+        let scene = self.drawable(self.settings.scene());
+        let mut renderer = rs.renderer.write();
+        if let Some(gpu) = renderer.callback_resources.get_mut::<ViewerGpu>() {
+            // A frame that cannot be prepared yet says why when it is drawn.
+            let _ = gpu.premake(&rs.device, &rs.queue, &scene, &self.settings.camera, size);
+        }
+    }
+
     /// Outline the local probe's box and mark its capture point in `pane`, while the probe
     /// is on and the outline asked for.
     pub(super) fn draw_probe_box(&self, painter: &egui::Painter, pane: egui::Rect) {
