@@ -61,15 +61,38 @@ fn thresholds() -> &'static [f32; 255] {
     })
 }
 
+/// Where to start looking among the thresholds for a value in `[0, 1)`, by the top 16 bits
+/// of its pattern: the code of the smallest float with those bits. A bucket spans at most
+/// a few codes, so one or two steps from there find the value's code (a binary search over
+/// all 255 took a quarter of the built-in sky's making in the browser).
+fn buckets() -> &'static [u8] {
+    static B: OnceLock<Box<[u8]>> = OnceLock::new();
+    B.get_or_init(|| {
+        let t = thresholds();
+        (0..=1.0f32.to_bits() >> 16)
+            .map(|i| t.partition_point(|&th| th <= f32::from_bits(i << 16)) as u8)
+            .collect()
+    })
+}
+
 /// Encode one linear value to its 8-bit sRGB code, rounding to nearest (NaN is black,
 /// and values clamp to `[0, 1]`, as a UNORM store does).
 #[inline]
 pub fn linear_to_srgb8_channel(x: f32) -> u8 {
-    if x.is_nan() {
+    // NaN, zero and below are black; one and above white.
+    if x.is_nan() || x <= 0.0 {
         return 0;
     }
-    // The number of thresholds at or below x is the code.
-    thresholds().partition_point(|&t| t <= x) as u8
+    if x >= 1.0 {
+        return 255;
+    }
+    // The code is the number of thresholds at or below x.
+    let t = thresholds();
+    let mut code = buckets()[(x.to_bits() >> 16) as usize] as usize;
+    while code < t.len() && t[code] <= x {
+        code += 1;
+    }
+    code as u8
 }
 
 /// Encode a linear colour to 8-bit sRGB, rounding to nearest.
@@ -154,6 +177,16 @@ mod tests {
         }
         for i in 0..=200_000u32 {
             let x = i as f32 / 200_000.0;
+            assert_eq!(linear_to_srgb8_channel(x), linear_to_srgb8_by_formula(x), "at {x:e}");
+        }
+        // Each bucket's first and last value, and bit patterns spread over [0, 1).
+        for i in 0..1.0f32.to_bits() >> 16 {
+            for x in [f32::from_bits(i << 16), f32::from_bits((i << 16) | 0xffff)] {
+                assert_eq!(linear_to_srgb8_channel(x), linear_to_srgb8_by_formula(x), "at {x:e}");
+            }
+        }
+        for bits in (0..1.0f32.to_bits()).step_by(4099) {
+            let x = f32::from_bits(bits);
             assert_eq!(linear_to_srgb8_channel(x), linear_to_srgb8_by_formula(x), "at {x:e}");
         }
         for x in [-1.0, -0.0, 0.0, 1e-30, 1.0, 1.5, f32::INFINITY, f32::NEG_INFINITY] {
