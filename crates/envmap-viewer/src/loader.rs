@@ -133,9 +133,11 @@ pub struct Loading {
     pub started: f64,
     rx: Receiver<LoadResult>,
     cancel: Cancel,
-    /// In the browser: the work, run on the frame after the indicator first shows.
+    /// In the browser: the work, and egui's frame number when it was asked for (see `poll`).
     #[cfg(target_arch = "wasm32")]
-    deferred: Option<(Source, Needs, Budget, std::sync::mpsc::Sender<LoadResult>, u8)>,
+    deferred: Option<(Source, Needs, Budget, std::sync::mpsc::Sender<LoadResult>, u64)>,
+    #[cfg(target_arch = "wasm32")]
+    ctx: egui::Context,
 }
 
 impl Drop for Loading {
@@ -193,19 +195,23 @@ impl Loading {
         #[cfg(target_arch = "wasm32")]
         {
             ctx.request_repaint();
-            Loading { spec, model, started: now, rx, cancel, deferred: Some((source, needs, budget, tx, 0)) }
+            let deferred = Some((source, needs, budget, tx, ctx.cumulative_frame_nr()));
+            Loading { spec, model, started: now, rx, cancel, deferred, ctx: ctx.clone() }
         }
     }
 
     /// Check for the result without waiting (in the browser, do the work once the
     /// indicator has been on screen).
     pub fn poll(&mut self) -> Poll {
+        // The browser's page has one thread, which the work holds until done: it waits two
+        // whole frames (counted by egui's frames, not by calls: a frame may run its UI
+        // twice), the one that shows the indicator and the one after, so that the page
+        // shows the frame before (at the start, the first picture) at once.
         #[cfg(target_arch = "wasm32")]
-        if let Some((_, _, _, _, frames)) = &mut self.deferred
-            && *frames < 2
+        if let Some((_, _, _, _, asked)) = &self.deferred
+            && self.ctx.cumulative_frame_nr() < asked + 2
         {
-            // Two frames: one to lay the indicator out, one to present it.
-            *frames += 1;
+            self.ctx.request_repaint();
             return Poll::Pending;
         }
         #[cfg(target_arch = "wasm32")]
