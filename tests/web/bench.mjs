@@ -3,8 +3,9 @@
 // Chromium, in interleaved rounds, with the floor every page pays: an empty canvas cleared
 // and presented by plain WebGPU and by WebGL2 (tests/web/bench/empty.html; EMPTY=0 leaves
 // it out). Each configuration gets a fresh browser (a cold profile and cache), so each
-// run also gives the first picture: from navigation to the first frame shown. Prints each round, then the medians
-// over rounds and the ratios to three.js; writes them as JSON.
+// run also gives the first picture: from navigation to the first frame shown. Prints each
+// round, then the medians over rounds (the main thread's too: its time in each
+// animation-frame callback) and the ratios to three.js; writes them as JSON.
 //
 // Run: node tests/web/bench.mjs DIST SKY_FACES_DIR [OUT.json]   (scripts/web-bench.sh does)
 // Environment: ROUNDS (3), FRAMES (60), WARMUP (10), RAF seconds (5), SIZE (1280x720),
@@ -141,18 +142,21 @@ for (const [name] of configs) {
     median_ms: median(ok.map((r) => r.median_ms)),
     p95_ms: median(ok.map((r) => r.p95_ms)),
     raf_ms: raf > 0 ? median(ok.map((r) => r.raf_ms)) : null,
+    // The main thread's time in each animation-frame callback (each run's median).
+    raf_cpu_ms: raf > 0 && ok.every((r) => r.raf_cpu_ms != null) ? median(ok.map((r) => r.raf_cpu_ms)) : null,
     // From navigation, cold (a fresh browser and profile each run); empty pages have none.
     first_picture_ms: ok.every((r) => r.first_picture_ms != null) ? median(ok.map((r) => r.first_picture_ms)) : null,
   };
 }
 const three = summary["three.js"];
 console.log(`\n${size}, ${frames} frames a run (after ${warmup}), medians of ${rounds} interleaved rounds:`);
-console.log("                              read-back frame     p95   rAF frame   frame rate vs three.js (read-back / rAF)   first picture");
+console.log("                              read-back frame     p95   rAF frame   frame rate vs three.js (read-back / rAF)   first picture   main thread");
 for (const [name, s] of Object.entries(summary)) {
   const ratio = three ? `${(three.median_ms / s.median_ms).toFixed(2)}x / ${s.raf_ms ? (three.raf_ms / s.raf_ms).toFixed(2) + "x" : "-"}` : "";
   console.log(`${name.padEnd(28)} ${s.median_ms.toFixed(1).padStart(10)} ms ${s.p95_ms.toFixed(1).padStart(7)} ms ` +
     `${s.raf_ms ? s.raf_ms.toFixed(1).padStart(8) + " ms" : "      -   "}   ${ratio.padEnd(40)}` +
-    `${s.first_picture_ms != null ? s.first_picture_ms.toFixed(0).padStart(6) + " ms" : "     -"}`);
+    `${s.first_picture_ms != null ? s.first_picture_ms.toFixed(0).padStart(6) + " ms" : "     -   "}` +
+    `${s.raf_cpu_ms != null ? s.raf_cpu_ms.toFixed(1).padStart(10) + " ms" : ""}`);
 }
 if (outArg) fs.writeFileSync(outArg, JSON.stringify({ size, frames, warmup, rounds, summary, results }, null, 2));
 process.exit(failed ? 1 : 0);

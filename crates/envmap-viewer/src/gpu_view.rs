@@ -147,6 +147,11 @@ impl ViewerGpu {
         Ok(())
     }
 
+    /// Pipelines made so far (for the tests of [`ViewerGpu::premake`]).
+    pub fn pipeline_count(&self) -> usize {
+        self.renderer.pipeline_count()
+    }
+
     /// Whether the main view's last frame was drawn straight into egui's pass.
     pub fn drawn_into_pass(&self) -> bool {
         self.slots.first().is_some_and(|s| s.ready && s.direct)
