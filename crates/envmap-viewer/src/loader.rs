@@ -203,13 +203,14 @@ impl Loading {
     /// Check for the result without waiting (in the browser, do the work once the
     /// indicator has been on screen).
     pub fn poll(&mut self) -> Poll {
-        // The browser's page has one thread, which the work holds until done: it waits two
-        // whole frames (counted by egui's frames, not by calls: a frame may run its UI
-        // twice), the one that shows the indicator and the one after, so that the page
-        // shows the frame before (at the start, the first picture) at once.
+        // The browser's page has one thread, which the work holds until done: it waits
+        // three of egui's frames (not calls: a frame may run its UI twice), so that the
+        // frame showing the indicator, and at the start the first picture, is on screen
+        // and the page's next animation frame is not held up by it (eframe paints its
+        // first frame from the canvas's resize, before any animation frame).
         #[cfg(target_arch = "wasm32")]
         if let Some((_, _, _, _, asked)) = &self.deferred
-            && self.ctx.cumulative_frame_nr() < asked + 2
+            && self.ctx.cumulative_frame_nr() < asked + 3
         {
             self.ctx.request_repaint();
             return Poll::Pending;
