@@ -23,6 +23,7 @@ mod config;
 mod direct;
 mod dynamic;
 mod environments;
+mod hull;
 mod layer;
 mod object;
 mod picture;
