@@ -132,6 +132,7 @@ struct PngOut {
 fn main() {
     let cli = Cli::parse();
     if cli.command.is_some() {
+        write_past_a_size_limit_as_an_error();
         exit_on_panic();
         stop_cleanly_on_ctrl_c();
     }
@@ -193,6 +194,20 @@ fn stop_cleanly_on_ctrl_c() {
     };
     if let Err(e) = ctrlc::set_handler(handler) {
         eprintln!("note: Ctrl-C will end envmap without cleaning up ({e})");
+    }
+}
+
+/// A file-size limit (`ulimit -f`) reached while writing kills a process with SIGXFSZ by
+/// default, leaving its unfinished staging file behind. Ignored, the write fails instead
+/// ("File too large"), and the error names the file and removes what was begun, as for a
+/// full disk. Rust's runtime does the same for SIGPIPE.
+fn write_past_a_size_limit_as_an_error() {
+    #[cfg(unix)]
+    // SAFETY: signal() is thread-safe, and SIG_IGN runs no code of ours in a handler; it
+    // is called first thing, before any thread is started.
+    #[allow(unsafe_code)]
+    unsafe {
+        libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
     }
 }
 

@@ -2,7 +2,7 @@
 //! at once and cleanly (exit 130, its temporaries removed), and a SIGKILL at any moment
 //! leaves every output as it was before or whole, never half-written: each file is
 //! written to a hidden temporary and renamed, a new folder is made whole under a hidden
-//! name and renamed.
+//! name and renamed. A file-size limit reached is an error, not a kill.
 
 #![cfg(unix)]
 // A test fails by panicking; unwrap is its assertion.
@@ -222,4 +222,26 @@ fn long_stages_say_what_they_are_doing_when_piped() {
         wait(spawn(&[&args[..], &["--out", out.to_str().unwrap()]].concat()), Duration::from_secs(300));
     assert_eq!(code, Some(0), "{err}");
     assert!(err.lines().any(|l| l == "ray tracing..."), "{err}");
+}
+
+/// A file-size limit (`ulimit -f`) reached while writing is an error naming the file, not
+/// a kill by SIGXFSZ: the file it replaces stays as it was, and no staging file is left.
+#[test]
+fn a_file_size_limit_is_an_error_and_leaves_the_old_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("picture.png");
+    std::fs::write(&out, b"the old picture").unwrap();
+    // 50 blocks of 1 KiB: less than the picture's PNG.
+    let o = Command::new("sh")
+        .args(["-c", "ulimit -f 50 && exec \"$0\" \"$@\"", env!("CARGO_BIN_EXE_envmap")])
+        .args(["render", "--backend", "cpu", "--size", "640x360", "--force", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("picture.png") && stderr.contains("File too large"), "{stderr}");
+    let left = tree(dir.path());
+    assert_eq!(left.len(), 1, "{:?}", left.keys().collect::<Vec<_>>());
+    assert_eq!(left[Path::new("picture.png")], b"the old picture");
 }
