@@ -64,6 +64,8 @@ pub struct ViewerGpu {
     pub lost: Arc<Mutex<Option<String>>>,
 }
 
+/// Frames of the main view drawn before the warm-up begins.
+const WARM_AFTER_FRAMES: u64 = 2;
 /// The object layer's format: in the browser one that SwiftShader draws faster than the
 /// target's sRGB (see `RendererConfig::layers`), native the target's own.
 fn layer_format(adapter: &wgpu::Adapter) -> LayerFormat {
@@ -434,7 +436,9 @@ impl ViewerGpu {
         if cb.slot == 0 {
             self.painted += 1;
         }
-        if cb.slot == 0 && cb.warm && self.warming {
+        // Not in the first frames, the first picture: a variant is compiled on the page's
+        // thread on WebGL2 (0.1 to 0.4 s each).
+        if cb.slot == 0 && cb.warm && self.warming && self.painted > WARM_AFTER_FRAMES {
             self.warming = self
                 .renderer
                 .warm_up(&mut self.warm_picture, device, queue, encoder, &cb.scene)

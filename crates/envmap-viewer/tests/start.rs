@@ -43,17 +43,21 @@ fn the_first_frames_pipelines_are_made_before_it_and_no_others() {
     let early = pipelines(&told_rs);
     assert!(early > 0, "no pipeline made before the first frame");
     assert_eq!(pipelines(&blind_rs), 0, "without a size nothing is made early");
-    // The first frame (and the one variant its warm-up makes after it) then brings both
-    // to the same pipelines: the early ones were among the frame's, none wasted.
-    // (A harness paints only when asked to render.)
+    // The first frame then brings both to the same pipelines: the early ones were among
+    // the frame's, none wasted; and it made none of its own (the warm-up waits for the
+    // third frame). (A harness paints only when asked to render.)
     told.run_steps(1);
     blind.run_steps(1);
     told.render().unwrap();
     blind.render().unwrap();
     let (after_told, after_blind) = (pipelines(&told_rs), pipelines(&blind_rs));
     assert_eq!(after_told, after_blind, "the early pipelines were not the first frame's");
-    assert!(told.state().frames() >= 1 && after_told > early);
-    // And the first frame found every one of its own made: what it added is the warm-up's
-    // single variant (a frame prepared again makes nothing).
-    assert_eq!(after_told - early, 1, "the first frame made pipelines of its own");
+    assert!(told.state().frames() >= 1);
+    assert_eq!(after_told, early, "the first frame made pipelines of its own");
+    // The warm-up begins after the first frames.
+    for _ in 0..3 {
+        told.run_steps(1);
+        told.render().unwrap();
+    }
+    assert!(pipelines(&told_rs) > early, "the warm-up did not begin");
 }
