@@ -115,9 +115,14 @@ impl Renderable {
         Renderable { ldr: renderable(adapter, false), hdr: renderable(adapter, true) }
     }
 
+    /// [`renderable`] without asking the adapter again.
+    pub fn renders(self, hdr: bool) -> bool {
+        if hdr { self.hdr } else { self.ldr }
+    }
+
     /// [`cpu_needs`] without asking the adapter again.
     pub fn cpu_needs(self, scene: &Scene, hdr: bool) -> Needs {
-        let fallback = !if hdr { self.hdr } else { self.ldr };
+        let fallback = !self.renders(hdr);
         Needs { mips: fallback, prefiltered: fallback && scene.glossy(), sh9: scene.diffuse_from_sh() }
     }
 }

@@ -66,6 +66,7 @@ pub struct ViewerGpu {
 
 /// Frames of the main view drawn before the warm-up begins.
 const WARM_AFTER_FRAMES: u64 = 2;
+
 /// The object layer's format: in the browser one that SwiftShader draws faster than the
 /// target's sRGB (see `RendererConfig::layers`), native the target's own.
 fn layer_format(adapter: &wgpu::Adapter) -> LayerFormat {

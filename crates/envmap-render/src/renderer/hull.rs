@@ -110,7 +110,6 @@ mod tests {
             let mut kept = all.clone();
             drop_interior(&mut kept);
             most = most.max(kept.len() as f32 / all.len() as f32);
-
             assert_eq!(convex_hull(kept), convex_hull(all), "{k}: {cam:?}");
         }
         assert!(most < 0.3, "kept at most {:.0} % of the points", 100.0 * most);

@@ -75,6 +75,8 @@ struct ModelFacts {
 pub struct Renderer {
     config: RendererConfig,
     adapter: wgpu::Adapter,
+    // What it renders into, asked once: dynamic reflections ask every frame.
+    renderable: crate::environment::Renderable,
     pipelines: PipelineCache,
     resources: Resources,
     envs: Environments,
@@ -148,6 +150,7 @@ impl Renderer {
         let mut renderer = Renderer {
             config,
             adapter: adapter.clone(),
+            renderable: crate::environment::Renderable::of(adapter),
             pipelines: PipelineCache::new(sources),
             resources,
             envs: Environments::new(device)?,
@@ -247,7 +250,7 @@ impl Renderer {
     /// What the CPU must prepare of an environment for this renderer to draw `scene`
     /// ([`crate::environment::cpu_needs`]).
     pub fn cpu_needs(&self, scene: &Scene, hdr: bool) -> Needs {
-        crate::environment::cpu_needs(&self.adapter, scene, hdr)
+        self.renderable.cpu_needs(scene, hdr)
     }
 
     /// Pipelines made so far, of every kind (for tests of [`Renderer::warm_up`]).
@@ -493,7 +496,7 @@ impl Renderer {
         if size > max {
             return Err(RenderError::TargetTooLarge { width: size, height: size, max });
         }
-        if !crate::environment::renderable(&self.adapter, true) {
+        if !self.renderable.renders(true) {
             return Err(RenderError::Unsupported(
                 "dynamic reflections: this GPU cannot render to half-float textures",
             ));

@@ -79,7 +79,7 @@ impl Renderer {
             }
         };
         envmap_core::trace::capture::check_capture_point(at)?;
-        if !crate::environment::renderable(&self.adapter, true) {
+        if !self.renderable.renders(true) {
             return Err(RenderError::Unsupported(
                 "probe capture: this GPU cannot render to half-float textures",
             ));

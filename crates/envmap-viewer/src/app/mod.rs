@@ -213,6 +213,7 @@ impl ViewerApp {
         // Flags are checked by the CLI; this keeps a caller's nonsense from the renderer.
         let settings = settings.sanitized();
         let (incoming_tx, incoming) = std::sync::mpsc::channel();
+        let info = cc.wgpu_render_state.as_ref().map(|rs| rs.adapter.get_info());
         let mut app = ViewerApp {
             incoming_tx,
             incoming,
@@ -220,12 +221,8 @@ impl ViewerApp {
             newest_request: [0; 2],
             prepared: None,
             preparing: None,
-            backend: cc
-                .wgpu_render_state
-                .as_ref()
-                .map_or_else(|| "none".into(), |rs| format!("{:?}", rs.adapter.get_info().backend)),
-            adapter_label: cc.wgpu_render_state.as_ref().map(|rs| {
-                let info = rs.adapter.get_info();
+            backend: info.as_ref().map_or_else(|| "none".into(), |i| format!("{:?}", i.backend)),
+            adapter_label: info.map(|info| {
                 // Browsers do not name their WebGPU adapter.
                 let name = if info.name.is_empty() { "WebGPU".to_string() } else { info.name };
                 format!("{name} ({:?})", info.backend)

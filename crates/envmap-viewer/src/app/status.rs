@@ -11,8 +11,6 @@ const FRAME_TIME_EVERY_S: f64 = 0.25;
 impl ViewerApp {
     pub(super) fn status_line(&self, ui: &mut egui::Ui, frame: &eframe::Frame) {
         ui.horizontal(|ui| {
-            // Frame-to-frame times of recent back-to-back frames (egui sleeps when nothing
-            // changes, and those pauses are not frames).
             if !self.frame_time.1.is_empty() {
                 ui.label(&self.frame_time.1)
                     .on_hover_text("Wall time between recent frames while the view changes");

@@ -10,6 +10,17 @@ use glam::{Mat4, Vec3, Vec4};
 /// The status line's height in egui's default style, in points.
 const STATUS_LINE_POINTS: f32 = 25.0;
 
+/// The pixels a pane of `size` is drawn at under the resolution scale (fewer, filtered up
+/// to the pane).
+fn drawn_size(size: (u32, u32), scale: f32) -> (u32, u32) {
+    if scale < 0.999 {
+        let s = |v: u32| ((v as f32 * scale).round() as u32).max(1);
+        (s(size.0), s(size.1))
+    } else {
+        size
+    }
+}
+
 /// The part of the world segment `a`–`b` in front of the eye, in `pane`'s screen points
 /// under `view_proj`: clipped where it crosses the near plane (w = 0 would divide by
 /// nothing), `None` when wholly behind.
@@ -51,11 +62,12 @@ impl ViewerApp {
             return;
         }
         let panel = if self.settings.side_panel { super::panel::PANEL_WIDTH } else { 0.0 };
-        let px = |v: f32| (v * ppp * self.resolution.scale).round().max(0.0) as u32;
+        let px = |v: f32| (v * ppp).round().max(0.0) as u32;
         let size = (px(points[0] - panel), px(points[1] - STATUS_LINE_POINTS));
         if size.0 == 0 || size.1 == 0 {
             return;
         }
+        let size = drawn_size(size, self.resolution.scale);
         let scene = self.drawable(self.settings.scene());
         let mut renderer = rs.renderer.write();
         if let Some(gpu) = renderer.callback_resources.get_mut::<ViewerGpu>() {
@@ -181,13 +193,7 @@ impl ViewerApp {
             }
             let size = (size.0.min(max), size.1.min(max));
             // The resolution scale: fewer pixels, filtered up to the pane.
-            let scale = self.resolution.scale;
-            let drawn = if scale < 0.999 {
-                let s = |v: u32| ((v as f32 * scale).round() as u32).max(1);
-                (s(size.0), s(size.1))
-            } else {
-                size
-            };
+            let drawn = drawn_size(size, self.resolution.scale);
             // The benchmark's readback comes from the main view.
             let sync = if i == 0 { self.frame_sync.take() } else { None };
             // Warming up pipeline variants waits while a benchmark runs.
