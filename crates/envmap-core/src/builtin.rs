@@ -72,9 +72,10 @@ pub fn sky_radiance(d: Vec3, texel_angle: f32) -> Vec3 {
         let axis = |coord: f32| 1.0 - smoothstep(0.05 - footprint, 0.05 + footprint, coord.abs());
         c = c.lerp(Vec3::new(0.85, 0.08, 0.06), axis(p.y) * fade.max(0.3));
         c = c.lerp(Vec3::new(0.08, 0.25, 0.90), axis(p.x) * fade.max(0.3));
-        // Haze towards the horizon.
-        let h = (1.0 - down).powf(12.0);
-        c.lerp(haze, h)
+        // Haze towards the horizon: (1 - down)^12 by squaring, as the glow's powers.
+        let a = 1.0 - down;
+        let a6 = (a * a * a) * (a * a * a);
+        c.lerp(haze, a6 * a6)
     }
 }
 
