@@ -3,7 +3,8 @@
 # same scene in three.js, in one headless Chromium (SwiftShader here), interleaved rounds.
 # Builds the browser version (scripts/web-build.sh) unless SKIP_BUILD=1, writes the sky's
 # faces for three.js with `envmap convert builtin:sky --for threejs`, and runs
-# tests/web/bench.mjs. Settings: ROUNDS, FRAMES, WARMUP, RAF, SIZE, VARIANTS, THREE_VARIANTS, ONLY, EMPTY
+# tests/web/bench.mjs. Settings: ROUNDS, FRAMES, WARMUP, RAF, SIZE, VARIANTS, THREE_VARIANTS, ONLY, EMPTY,
+# PASSES
 # (see bench.mjs).
 # Results: the table on standard output, and target/web-bench.json.
 set -euo pipefail

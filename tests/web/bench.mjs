@@ -12,7 +12,9 @@
 // VARIANTS: extra envmap pages to time, as "name:query" pairs separated by spaces, e.g.
 // "no-layers:layers=0 sky-only:object=none" (each on WebGPU and WebGL2); THREE_VARIANTS,
 // the same for the three.js page (its parts: "sky:object=0 object:sky=0 neither:sky=0&object=0");
-// ONLY, a regular expression: only the configurations whose names match; EMPTY=0.
+// ONLY, a regular expression: only the configurations whose names match; EMPTY=0;
+// PASSES=1: also the GPU time of each render pass of envmap's WebGPU pages, from timestamp
+// queries the page's harness adds (tests/web/bench/passes.js), medians over the frames.
 
 import { chromium } from "playwright-core";
 import http from "node:http";
@@ -99,10 +101,13 @@ async function measure(url, key) {
     const page = await browser.newPage({ viewport: { width: w, height: h } });
     page.on("console", (m) => { if (m.type() === "error") errors.push(m.text()); });
     page.on("pageerror", (e) => errors.push(String(e)));
+    const passes = timePasses && key === "envmapBench" && !url.includes("backend=webgl2");
+    if (passes) await page.addInitScript({ path: path.join(here, "bench/passes.js") });
     await page.goto(url);
     const budget = 60000 + (frames + warmup) * 2000 + raf * 3000;
     await page.waitForFunction((k) => window[k] || window.envmapError, key, { timeout: budget, polling: 250 });
     const r = await page.evaluate((k) => window[k] ?? { error: window.envmapError }, key);
+    if (passes) r.gpu_passes = passMedians(await page.evaluate(() => window.gpuPasses ?? []));
     if (errors.length) r.console_errors = errors;
     return r;
   } finally {
@@ -114,6 +119,20 @@ const median = (xs) => {
   const s = [...xs].sort((a, b) => a - b), n = s.length;
   return n % 2 ? s[n >> 1] : 0.5 * (s[n / 2 - 1] + s[n / 2]);
 };
+const timePasses = process.env.PASSES === "1";
+// Each pass's median GPU time and the frame's (all its passes), over the frames after the
+// page's warm-up (its first frames compile pipelines and make the sky).
+function passMedians(frames) {
+  const timed = frames.slice(Math.floor(frames.length / 2));
+  if (!timed.length) return null;
+  const labels = [...new Set(timed.flatMap((f) => Object.keys(f)))];
+  const out = Object.fromEntries(labels.map((l) => [l, median(timed.filter((f) => l in f).map((f) => f[l]))]));
+  out["all passes"] = median(timed.map((f) => Object.values(f).reduce((a, b) => a + b, 0)));
+  out.frames = timed.length;
+  return out;
+}
+const passText = (p) => Object.entries(p).filter(([l]) => l !== "frames")
+  .map(([l, ms]) => `${l} ${ms.toFixed(1)} ms`).join(", ") + ` (${p.frames} frames)`;
 const results = Object.fromEntries(configs.map(([name]) => [name, []]));
 let failed = false;
 try {
@@ -127,6 +146,7 @@ try {
         `first picture ${r.first_picture_ms != null ? r.first_picture_ms.toFixed(0) : "-"} ms  ` +
         `rAF ${r.raf_ms ? r.raf_ms.toFixed(1) : "-"} ms (callback ${r.raf_cpu_ms != null ? r.raf_cpu_ms.toFixed(1) : "-"} ms)` +
         `${r.drawn_into_pass !== undefined ? `  into egui's pass ${r.drawn_into_pass}` : ""}  canvas ${r.canvas?.join("x")}  pixel ${JSON.stringify(r.pixel)}${r.samples !== undefined ? `  samples ${r.samples}` : ""}` +
+        (r.gpu_passes ? `\n    GPU passes: ${passText(r.gpu_passes)}` : "") +
         (r.console_errors ? `  console errors: ${r.console_errors.join(" | ")}` : "")));
     }
   }
@@ -147,6 +167,12 @@ for (const [name] of configs) {
     // From navigation, cold (a fresh browser and profile each run); empty pages have none.
     first_picture_ms: ok.every((r) => r.first_picture_ms != null) ? median(ok.map((r) => r.first_picture_ms)) : null,
   };
+  if (ok.every((r) => r.gpu_passes)) {
+    const labels = [...new Set(ok.flatMap((r) => Object.keys(r.gpu_passes)))].filter((l) => l !== "frames");
+    summary[name].gpu_passes = Object.fromEntries(labels.map((l) =>
+      [l, median(ok.filter((r) => l in r.gpu_passes).map((r) => r.gpu_passes[l]))]));
+    summary[name].gpu_passes.frames = ok.reduce((a, r) => a + r.gpu_passes.frames, 0);
+  }
 }
 const three = summary["three.js"];
 console.log(`\n${size}, ${frames} frames a run (after ${warmup}), medians of ${rounds} interleaved rounds:`);
@@ -157,6 +183,9 @@ for (const [name, s] of Object.entries(summary)) {
     `${s.raf_ms ? s.raf_ms.toFixed(1).padStart(8) + " ms" : "      -   "}   ${ratio.padEnd(40)}` +
     `${s.first_picture_ms != null ? s.first_picture_ms.toFixed(0).padStart(6) + " ms" : "     -   "}` +
     `${s.raf_cpu_ms != null ? s.raf_cpu_ms.toFixed(1).padStart(10) + " ms" : ""}`);
+}
+for (const [name, s] of Object.entries(summary)) {
+  if (s.gpu_passes) console.log(`GPU time a frame, ${name} (medians of the rounds' medians): ${passText(s.gpu_passes)}`);
 }
 if (outArg) fs.writeFileSync(outArg, JSON.stringify({ size, frames, warmup, rounds, summary, results }, null, 2));
 process.exit(failed ? 1 : 0);

@@ -256,7 +256,8 @@ impl DynamicCube {
             }
             let Some((_, sky_group, prop_groups)) = slot.groups.as_ref() else { continue };
             let targets = Targets { size: (self.size, self.size), msaa: None, depth: self.depth.clone() };
-            let mut pass = begin(&mut encoder, &targets, true, &self.faces[f], clear, None);
+            let mut pass =
+                begin("envmap: dynamic cube face", &mut encoder, &targets, true, &self.faces[f], clear, None);
             if scene.skybox {
                 pass.set_pipeline(pipelines.get(sky));
                 pass.set_bind_group(0, sky_group, &[]);

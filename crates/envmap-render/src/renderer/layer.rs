@@ -142,7 +142,8 @@ impl Compositor {
         timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) -> wgpu::RenderPass<'e> {
         let clear = wgpu::Color::TRANSPARENT;
-        let mut pass = begin(encoder, &layer.targets, depth, &layer.written, clear, timestamps);
+        let mut pass =
+            begin("envmap: object layer", encoder, &layer.targets, depth, &layer.written, clear, timestamps);
         if self.resolve.frame_sized() {
             pass.set_scissor_rect(rect[0], rect[1], rect[2], rect[3]);
         }

@@ -162,7 +162,8 @@ impl Renderer {
                 .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("probe capture") });
             {
                 let targets = Targets { size: (side, side), msaa: None, depth: depth.clone() };
-                let mut pass = begin(&mut encoder, &targets, true, &colour_view, clear, None);
+                let mut pass =
+                    begin("envmap: probe face", &mut encoder, &targets, true, &colour_view, clear, None);
                 if still.skybox {
                     pass.set_pipeline(self.pipelines.get(sky));
                     pass.set_bind_group(0, &sky_group, &[]);

@@ -75,8 +75,9 @@ pub fn uniform_buffer(device: &wgpu::Device, label: &str, size: usize) -> wgpu::
 }
 
 /// A pass into `targets` (multisampled where they are), resolved into `target`, with their
-/// depth buffer when `depth`.
+/// depth buffer when `depth`; `label` names it in GPU tools and the browser bench's passes.
 pub fn begin<'e>(
+    label: &str,
     encoder: &'e mut wgpu::CommandEncoder,
     targets: &Targets,
     depth: bool,
@@ -89,7 +90,7 @@ pub fn begin<'e>(
         None => (target, None),
     };
     encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-        label: Some("envmap"),
+        label: Some(label),
         color_attachments: &[Some(wgpu::RenderPassColorAttachment {
             view: color,
             depth_slice: None,
@@ -121,7 +122,7 @@ pub fn begin_plain<'e>(
     timestamp_writes: Option<wgpu::RenderPassTimestampWrites<'_>>,
 ) -> wgpu::RenderPass<'e> {
     encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-        label: Some("envmap, one sample"),
+        label: Some("envmap: one sample"),
         color_attachments: &[Some(wgpu::RenderPassColorAttachment {
             view: target,
             depth_slice: None,

@@ -139,7 +139,15 @@ pub fn draw(
         Job::Sky(key) => {
             let id = pipelines.id(device, key);
             let mut pass = if key.target == Target::Pass {
-                begin(encoder, targets, key.variant.depth_test, &target, picture.clear, None)
+                begin(
+                    "envmap: warm-up",
+                    encoder,
+                    targets,
+                    key.variant.depth_test,
+                    &target,
+                    picture.clear,
+                    None,
+                )
             } else {
                 begin_plain(encoder, &target, picture.clear, None)
             };
@@ -159,7 +167,15 @@ pub fn draw(
                 super::object::draw(&mut pass, picture, resources, pipelines, &object_group);
             } else {
                 let targets = picture.targets.as_ref().ok_or(RenderError::NotPrepared)?;
-                let mut pass = begin(encoder, targets, key.variant.depth_test, &target, picture.clear, None);
+                let mut pass = begin(
+                    "envmap: warm-up",
+                    encoder,
+                    targets,
+                    key.variant.depth_test,
+                    &target,
+                    picture.clear,
+                    None,
+                );
                 super::object::draw(&mut pass, picture, resources, pipelines, &object_group);
             }
         }
