@@ -559,15 +559,8 @@ impl Renderer {
                 let targets = picture.targets.as_ref().ok_or(RenderError::NotPrepared)?;
                 let timestamps =
                     timer.as_deref_mut().and_then(|t| t.pass("sky, object and resolve, one pass"));
-                let mut pass = begin(
-                    "envmap: one pass",
-                    encoder,
-                    targets,
-                    plan.depth,
-                    target,
-                    picture.clear,
-                    timestamps,
-                );
+                let (label, clear) = ("envmap: one pass", picture.clear);
+                let mut pass = begin(label, encoder, targets, plan.depth, target, clear, timestamps);
                 draw_sky(&mut pass);
                 object::draw(&mut pass, picture, resources, pipelines, object_group);
             }

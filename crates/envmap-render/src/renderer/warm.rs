@@ -16,6 +16,8 @@ use envmap_core::Scene;
 
 /// The warm-up's target size: one pass, never layered, at 16 px.
 pub const SIZE: (u32, u32) = (16, 16);
+/// What its passes are called (in GPU tools and the browser bench's passes).
+const WARM_UP: &str = "envmap: warm-up";
 
 /// One pipeline (or, for a caller's pass, the pair) to make and draw.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -139,15 +141,7 @@ pub fn draw(
         Job::Sky(key) => {
             let id = pipelines.id(device, key);
             let mut pass = if key.target == Target::Pass {
-                begin(
-                    "envmap: warm-up",
-                    encoder,
-                    targets,
-                    key.variant.depth_test,
-                    &target,
-                    picture.clear,
-                    None,
-                )
+                begin(WARM_UP, encoder, targets, key.variant.depth_test, &target, picture.clear, None)
             } else {
                 begin_plain(encoder, &target, picture.clear, None)
             };
@@ -167,15 +161,8 @@ pub fn draw(
                 super::object::draw(&mut pass, picture, resources, pipelines, &object_group);
             } else {
                 let targets = picture.targets.as_ref().ok_or(RenderError::NotPrepared)?;
-                let mut pass = begin(
-                    "envmap: warm-up",
-                    encoder,
-                    targets,
-                    key.variant.depth_test,
-                    &target,
-                    picture.clear,
-                    None,
-                );
+                let depth = key.variant.depth_test;
+                let mut pass = begin(WARM_UP, encoder, targets, depth, &target, picture.clear, None);
                 super::object::draw(&mut pass, picture, resources, pipelines, &object_group);
             }
         }
