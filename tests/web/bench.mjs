@@ -120,19 +120,20 @@ const median = (xs) => {
   return n % 2 ? s[n >> 1] : 0.5 * (s[n / 2 - 1] + s[n / 2]);
 };
 const timePasses = process.env.PASSES === "1";
+// The median of each label's times over a list of { label: ms } (a label missing from
+// some is the median of those that have it).
+const labelMedians = (list) => Object.fromEntries([...new Set(list.flatMap((o) => Object.keys(o)))]
+  .map((l) => [l, median(list.filter((o) => l in o).map((o) => o[l]))]));
 // Each pass's median GPU time and the frame's (all its passes), over the frames after the
 // page's warm-up (its first frames compile pipelines and make the sky).
 function passMedians(frames) {
   const timed = frames.slice(Math.floor(frames.length / 2));
   if (!timed.length) return null;
-  const labels = [...new Set(timed.flatMap((f) => Object.keys(f)))];
-  const out = Object.fromEntries(labels.map((l) => [l, median(timed.filter((f) => l in f).map((f) => f[l]))]));
-  out["all passes"] = median(timed.map((f) => Object.values(f).reduce((a, b) => a + b, 0)));
-  out.frames = timed.length;
-  return out;
+  const all = median(timed.map((f) => Object.values(f).reduce((a, b) => a + b, 0)));
+  return { ms: { ...labelMedians(timed), "all passes": all }, frames: timed.length };
 }
-const passText = (p) => Object.entries(p).filter(([l]) => l !== "frames")
-  .map(([l, ms]) => `${l} ${ms.toFixed(1)} ms`).join(", ") + ` (${p.frames} frames)`;
+const passText = (p) =>
+  Object.entries(p.ms).map(([l, ms]) => `${l} ${ms.toFixed(1)} ms`).join(", ") + ` (${p.frames} frames)`;
 const results = Object.fromEntries(configs.map(([name]) => [name, []]));
 let failed = false;
 try {
@@ -168,10 +169,10 @@ for (const [name] of configs) {
     first_picture_ms: ok.every((r) => r.first_picture_ms != null) ? median(ok.map((r) => r.first_picture_ms)) : null,
   };
   if (ok.every((r) => r.gpu_passes)) {
-    const labels = [...new Set(ok.flatMap((r) => Object.keys(r.gpu_passes)))].filter((l) => l !== "frames");
-    summary[name].gpu_passes = Object.fromEntries(labels.map((l) =>
-      [l, median(ok.filter((r) => l in r.gpu_passes).map((r) => r.gpu_passes[l]))]));
-    summary[name].gpu_passes.frames = ok.reduce((a, r) => a + r.gpu_passes.frames, 0);
+    summary[name].gpu_passes = {
+      ms: labelMedians(ok.map((r) => r.gpu_passes.ms)),
+      frames: ok.reduce((a, r) => a + r.gpu_passes.frames, 0),
+    };
   }
 }
 const three = summary["three.js"];

@@ -435,7 +435,8 @@ impl ExactObjects {
     /// buffer is never read, and writing all 65 objects every frame cost 7 KB a frame).
     pub fn used(&self) -> &[u8] {
         let n = (self.count[0] as usize).min(self.objects.len());
-        &bytemuck::bytes_of(self)[..std::mem::size_of::<[u32; 4]>() + n * std::mem::size_of::<ExactObject>()]
+        &bytemuck::bytes_of(self)
+            [..std::mem::offset_of!(ExactObjects, objects) + n * std::mem::size_of::<ExactObject>()]
     }
 }
 
